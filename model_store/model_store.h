@@ -1,0 +1,78 @@
+// Persistence of object classes, their training examples and trained models
+// (after LevelDB's Env: an interface, so tests and other back ends can swap it).
+// Every mutating call is atomic: it either happens completely or leaves the store as it
+// was. Implementations are thread-safe.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "silhouette/classify/class_model.h"
+#include "silhouette/core/result.h"
+#include "silhouette/descriptors/descriptor_kind.h"
+
+namespace silhouette {
+
+struct ClassInfo {
+  int64_t id = 0;
+  std::string name;
+  std::string description;
+  int64_t created_unix_ms = 0;
+  int64_t active_version = 0;  // 0: never trained
+  double active_cv_auc = 0;    // mean CV AUC of the active model's descriptors
+  int num_examples = 0;
+  int num_positive_contours = 0;
+  int num_negative_contours = 0;
+};
+
+// One contour of a training example, with the raw features computed so far, so that a
+// class can be retrained (and new descriptors added) without the scans.
+struct StoredContour {
+  int view_index = 0;
+  bool positive = false;
+  std::vector<cv::Point> points;
+  std::map<DescriptorKind, FeatureVector> features;
+};
+
+struct NewExample {
+  // "scan" or "silhouette" (a free-form tag shown to users).
+  std::string source;
+  std::vector<StoredContour> contours;
+};
+
+class ModelStore {
+ public:
+  virtual ~ModelStore() = default;
+
+  // AlreadyExists when the name is taken; InvalidArgument for an empty/oversized name.
+  virtual Result<ClassInfo> CreateClass(const std::string& name, const std::string& description) = 0;
+  virtual Result<std::vector<ClassInfo>> ListClasses() = 0;
+  // NotFound when absent.
+  virtual Result<ClassInfo> GetClass(const std::string& name) = 0;
+  // Deletes the class with its examples and models. NotFound when absent.
+  virtual Status DeleteClass(const std::string& name) = 0;
+
+  // Adds examples to a class in one transaction; returns their ids. NotFound for an
+  // unknown class id.
+  virtual Result<std::vector<int64_t>> AddExamples(int64_t class_id,
+                                                   const std::vector<NewExample>& examples) = 0;
+  // All stored contours of one class.
+  virtual Result<std::vector<StoredContour>> LoadContours(int64_t class_id) = 0;
+
+  // Stores `model` as the class's next version and makes it active, in one
+  // transaction; returns the version. NotFound for an unknown class.
+  virtual Result<int64_t> SaveModel(const ClassModel& model) = 0;
+  // The active model of every trained class.
+  virtual Result<std::vector<ClassModel>> LoadActiveModels() = 0;
+};
+
+// Opens (creating if needed) a SQLite store at `path` (":memory:" for tests), applying
+// schema migrations. InvalidArgument / DataLoss naming the path when it cannot.
+Result<std::unique_ptr<ModelStore>> OpenSqliteStore(const std::string& path);
+
+}  // namespace silhouette

@@ -1,0 +1,45 @@
+# The algorithm library, one target per stage along the data's path. No gRPC, no SQLite.
+silhouette_library(silhouette_core
+  SOURCES core/status.cc core/stage_timer.cc
+  DEPS Eigen3::Eigen)
+
+silhouette_library(silhouette_scan
+  SOURCES scan/scan.cc scan/organizer.cc
+          scan/readers/threedtk_reader.cc scan/readers/pcd_reader.cc
+          scan/readers/ply_reader.cc scan/readers/kitti_reader.cc
+          scan/readers/scan_reader.cc scan/readers/scan_writer.cc
+  DEPS silhouette_core ${LZF_LIBRARY})
+target_include_directories(silhouette_scan PRIVATE ${LZF_INCLUDE_DIR})
+
+silhouette_library(silhouette_floor
+  SOURCES floor/floor_labeller.cc
+  DEPS silhouette_scan)
+
+silhouette_library(silhouette_range_image
+  SOURCES range_image/range_image.cc range_image/range_image_renderer.cc
+  DEPS silhouette_scan opencv_core)
+
+silhouette_library(silhouette_contours
+  SOURCES contours/contour.cc contours/binariser.cc contours/contour_extractor.cc
+  DEPS silhouette_range_image opencv_core opencv_imgproc)
+
+silhouette_library(silhouette_descriptors
+  SOURCES descriptors/descriptor_kind.cc descriptors/eigen_css.cc
+          descriptors/eigen_css_space.cc descriptors/contour_descriptors.cc
+  DEPS silhouette_core opencv_core PkgConfig::FFTW3)
+
+silhouette_library(silhouette_classify
+  SOURCES classify/roc.cc classify/svm_classifier.cc classify/class_model.cc
+          classify/class_trainer.cc
+  DEPS silhouette_descriptors opencv_core opencv_ml)
+
+silhouette_library(silhouette_detect
+  SOURCES detect/segmenter.cc detect/detector.cc detect/example_labeller.cc
+  DEPS silhouette_floor silhouette_contours silhouette_classify)
+
+silhouette_library(silhouette_synth
+  SOURCES synth/synthetic_scanner.cc synth/demo_scenes.cc
+  DEPS silhouette_scan)
+
+add_library(silhouette INTERFACE)
+target_link_libraries(silhouette INTERFACE silhouette_detect silhouette_synth)

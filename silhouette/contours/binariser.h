@@ -1,0 +1,41 @@
+// Binarises a range image with an adaptive threshold plus a global offset, then opens
+// it morphologically (Stiene 2006 sec. 2, Fig. 2 steps 4-5).
+// Immutable: thread-safe.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include "silhouette/core/result.h"
+#include "silhouette/range_image/range_image.h"
+
+namespace silhouette {
+
+class Binariser {
+ public:
+  struct Params {
+    // Side of the local neighbourhood (odd). Our value: about 4 deg at 4 px/deg, wide
+    // enough to straddle the step between an object and a wall just behind it.
+    int block_size_px = 15;
+    // Global constant C of OpenCV's adaptiveThreshold (pixel on when it is brighter
+    // than local mean - C). Positive C keeps homogeneous areas on, which the paper
+    // gives as the reason for it; the value is ours (paper silent).
+    double offset = 4.0;
+    // Side of the square structuring element of the opening; removes structures
+    // thinner than this and splits bridges a few pixels wide.
+    int opening_size_px = 3;
+    Status Validate() const;
+  };
+
+  explicit Binariser(const Params& params) : params_(params) {}
+
+  // Step 4: 255 where adaptiveThreshold is on AND a surface was rendered (the black
+  // borders and empty space stay 0).
+  Result<cv::Mat1b> Threshold(const RangeImage& image) const;
+  // Step 5: morphological opening of a binary image.
+  Result<cv::Mat1b> Open(const cv::Mat1b& binary) const;
+
+ private:
+  Params params_;
+};
+
+}  // namespace silhouette

@@ -1,0 +1,36 @@
+// Follows the outer borders of the white regions of a binary image (Suzuki-Abe, via
+// OpenCV's findContours; Stiene 2006 Fig. 2 step 6) and drops small ones.
+// Immutable: thread-safe.
+#pragma once
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "silhouette/contours/contour.h"
+#include "silhouette/core/result.h"
+
+namespace silhouette {
+
+class ContourExtractor {
+ public:
+  struct Params {
+    // Contours enclosing fewer pixels are noise for every descriptor. Our value: a
+    // person at 10 m covers ~ 2000 px at 4 px/deg.
+    double min_area_px = 150;
+    // Fewer border points cannot be resampled meaningfully (Eigen-CSS uses 100).
+    int min_points = 30;
+    Status Validate() const;
+  };
+
+  explicit ContourExtractor(const Params& params) : params_(params) {}
+
+  // Outer contours of all regions, including regions lying inside holes of others
+  // (an object seen through a gap of the wall). Ordered by decreasing area.
+  Result<std::vector<Contour>> Extract(const cv::Mat1b& binary) const;
+
+ private:
+  Params params_;
+};
+
+}  // namespace silhouette

@@ -1,0 +1,63 @@
+// Turns one training scan with its object marked into labelled contours (Stiene 2006
+// sec. 5): the scan is segmented under each training view; a contour is positive when
+// most of its pixels come from marked points, a negative ("the other contours") when
+// few do; contours in between are ambiguous and dropped.
+// Immutable: thread-safe.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "silhouette/contours/contour.h"
+#include "silhouette/core/result.h"
+#include "silhouette/detect/segmenter.h"
+#include "silhouette/scan/scan.h"
+
+namespace silhouette {
+
+struct LabelledContour {
+  int view_index = 0;
+  Contour contour;
+  bool positive = false;
+  double marked_fraction = 0;  // of the contour's pixels that map to marked points
+};
+
+class ExampleLabeller {
+ public:
+  struct Params {
+    Segmenter::Params segment;
+    std::vector<Eigen::Isometry3d> views = DefaultTrainingViews();
+    // "Most of the pixels": positive at or above this marked fraction.
+    double positive_min_fraction = 0.5;
+    // Negative at or below this fraction; in between is ambiguous.
+    double negative_max_fraction = 0.1;
+    Status Validate() const;
+  };
+
+  explicit ExampleLabeller(const Params& params);
+
+  // `marked` has one flag per scan cell (1 = belongs to the object).
+  // InvalidArgument when sizes disagree or no point is marked.
+  Result<std::vector<LabelledContour>> Label(const Scan& scan,
+                                             const std::vector<uint8_t>& marked) const;
+
+ private:
+  Params params_;
+  Segmenter segmenter_;
+};
+
+// Marks for the ways a client can mark the object:
+// points inside an axis-aligned box (scanner frame);
+std::vector<uint8_t> MarkPointsInBox(const Scan& scan, const Eigen::Vector3d& min_m,
+                                     const Eigen::Vector3d& max_m);
+// listed point indices (InvalidArgument naming the first out-of-range index);
+Result<std::vector<uint8_t>> MarkPointIndices(const Scan& scan, const std::vector<int64_t>& indices);
+// pixels of a mask over the scanner's own range image (view identity), which must have
+// that image's size (InvalidArgument giving the expected size otherwise).
+Result<std::vector<uint8_t>> MarkPointsUnderMask(const Scan& scan, const cv::Mat1b& mask,
+                                                 const Segmenter& segmenter);
+
+}  // namespace silhouette

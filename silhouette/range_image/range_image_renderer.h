@@ -1,0 +1,59 @@
+// Renders a labelled scan as a range image under a virtual view (Stiene 2006 sec. 1.2
+// and 2): the scan grid is rasterised as a triangle mesh, gray values interpolated
+// inside each triangle, but no triangle spans a range jump above a threshold, so
+// every object standing apart from its background is enclosed by a black border.
+// Floor and ceiling points are removed first. Immutable: Render() is thread-safe.
+#pragma once
+
+#include <Eigen/Geometry>
+
+#include "silhouette/core/result.h"
+#include "silhouette/range_image/range_image.h"
+#include "silhouette/scan/scan.h"
+
+namespace silhouette {
+
+class RangeImageRenderer {
+ public:
+  struct Params {
+    // Image resolution. The paper renders "at a resolution above the scan's"; 4 px per
+    // degree is 0.25 deg, finer than the 3DLS's 0.5 deg x 0.24 deg at 361 x 500.
+    // Cost grows with its square.
+    double pixels_per_degree = 4.0;
+    // Largest range difference between two grid neighbours that is still bridged by a
+    // triangle. Our value: people stand >= 0.3 m before walls, while neighbouring
+    // points on one surface at 5 m differ by ~5 cm at 0.5 deg.
+    double max_jump_m = 0.3;
+    // ... plus this fraction of the nearer range, so grazing surfaces far away stay
+    // connected. 0 = the paper's fixed threshold.
+    double max_jump_fraction = 0.0;
+    // Ranges mapped to gray 255 (nearest) .. 1 (farthest); beyond: not drawn.
+    double min_range_m = 0.0;
+    double max_range_m = 20.0;
+    // The image covers the angular extent of the valid points, capped to this.
+    double max_fov_horizontal_deg = 360.0;
+    double max_fov_vertical_deg = 180.0;
+    // Image size cap, protecting memory against absurd extents.
+    int max_width_px = 4096;
+    int max_height_px = 2048;
+    // Remove labelled floor / ceiling points before rendering (paper sec. 2).
+    bool remove_floor = true;
+    bool remove_ceiling = true;
+    Status Validate() const;
+  };
+
+  explicit RangeImageRenderer(const Params& params) : params_(params) {}
+
+  // `labels` may be empty (then nothing is removed); otherwise it must match the scan.
+  // `view_from_scanner` moves the virtual camera: identity is the scanner's own view.
+  // Returns InvalidArgument for a bad scan/labels, FailedPrecondition when no point is
+  // left to draw.
+  Result<RangeImage> Render(const Scan& scan, const LabelGrid& labels,
+                            const Eigen::Isometry3d& view_from_scanner =
+                                Eigen::Isometry3d::Identity()) const;
+
+ private:
+  Params params_;
+};
+
+}  // namespace silhouette

@@ -1,0 +1,1 @@
+# tests for range_image
