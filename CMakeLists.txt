@@ -33,6 +33,8 @@ endfunction()
 
 add_subdirectory(silhouette)
 if(SILHOUETTE_BUILD_SERVICE)
+  find_package(Protobuf REQUIRED)
+  find_package(gRPC CONFIG REQUIRED)
   add_subdirectory(proto)
   add_subdirectory(model_store)
   add_subdirectory(server)

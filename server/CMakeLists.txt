@@ -1,1 +1,17 @@
-# server
+# The service core (no gRPC) and the gRPC front end over it.
+find_package(spdlog REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+
+add_library(silhouette_service_core STATIC service_core.cc model_registry.cc demo_seed.cc)
+target_include_directories(silhouette_service_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(silhouette_service_core PUBLIC silhouette_detect silhouette_synth
+  silhouette_model_store)
+
+add_library(silhouette_grpc_front STATIC grpc_services.cc status_mapping.cc request_log.cc)
+target_include_directories(silhouette_grpc_front PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(silhouette_grpc_front PUBLIC silhouette_service_core silhouette_proto_convert
+  gRPC::grpc++ spdlog::spdlog)
+
+add_executable(silhouette-server main.cc)
+target_link_libraries(silhouette-server PRIVATE silhouette_grpc_front gRPC::grpc++_reflection
+  CLI11::CLI11)

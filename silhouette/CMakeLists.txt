@@ -41,5 +41,5 @@ silhouette_library(silhouette_synth
   SOURCES synth/synthetic_scanner.cc synth/demo_scenes.cc
   DEPS silhouette_scan)
 
-add_library(silhouette INTERFACE)
-target_link_libraries(silhouette INTERFACE silhouette_detect silhouette_synth)
+add_library(silhouette_lib INTERFACE)
+target_link_libraries(silhouette_lib INTERFACE silhouette_detect silhouette_synth)

@@ -1,7 +1,9 @@
 // Turns a point list into the organized grid the pipeline needs, and fixes the row
 // order of grids that arrive upside down (camera-style clouds store the top row first).
+// ScanOrganizer is immutable after construction: Organize() may run on many threads.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include <Eigen/Core>
@@ -15,21 +17,36 @@ namespace silhouette {
 class ScanOrganizer {
  public:
   struct Params {
-    // Grid columns over the azimuth range of the points. 0: chosen from the data so
-    // that a cell holds about one point (sqrt of the point count, scaled by the
-    // aspect of the angular extent).
+    // Grid columns over the azimuth range of the points. 0: chosen from the data:
+    // the azimuth extent over the median azimuth step between successive points when
+    // the list is in scan order, else so that a cell holds about one point (sqrt of
+    // the point count, scaled by the aspect of the angular extent).
     int columns = 0;
-    // Grid rows over the elevation range. 0: chosen from the data as above.
+    // Grid rows over the elevation range. 0: chosen from the data: the ring count of
+    // a spinning multi-beam lidar (KITTI: 64), the point count over the columns for
+    // other ordered lists, or the sqrt rule above.
     int rows = 0;
+    // OK, or InvalidArgument naming the bad field (negative, or a grid above
+    // kMaxGridCells).
     Status Validate() const;
   };
+  // Caps the grid (about 220 MB of points and flags) against absurd parameters.
+  static constexpr int64_t kMaxGridCells = int64_t{1} << 24;
 
   explicit ScanOrganizer(const Params& params) : params_(params) {}
 
   // Bins points by azimuth (atan2(y, x)) and elevation (atan2(z, hypot(x, y))) into a
-  // grid with rising elevation by row; where several points fall in one cell the
-  // nearest is kept (it occludes the others). NaN points are dropped.
-  // Returns InvalidArgument when no point is finite.
+  // grid with rising elevation by row and rising azimuth by column; where several
+  // points fall in one cell the nearest is kept (it occludes the others). Non-finite
+  // and (0,0,0) points are dropped, but keep their place in the list's order.
+  // With both sizes 0 the list order is used when it is a scanner's order (the paper
+  // is silent; our reading of the 3DLS layout, sec. 1.2):
+  //  - equal-length sweeps separated by jumps (3DTK-style 2D line scanners): the grid
+  //    is the sweeps as written, a sweep per row when it runs across (horizontal
+  //    lines), per column when it runs up or down; then OrientRowsUpward;
+  //  - else whole revolutions (spinning lidar): one row per ring, ordered by the
+  //    ring's median elevation, instead of elevation bins that rings would straddle.
+  // Pose is identity. Returns InvalidArgument when no point is usable or params are bad.
   Result<Scan> Organize(const std::vector<Eigen::Vector3f>& points) const;
 
  private:
@@ -37,7 +54,16 @@ class ScanOrganizer {
 };
 
 // Flips the rows of an organized scan in place when its mean elevation falls with the
-// row index, so that row 0 is the lowest, as Scan requires.
-void OrientRowsUpward(Scan& scan);
+// row index, so that row 0 is the lowest, as Scan requires. Returns whether it flipped
+// (callers holding indices into the original layout remap them). Only meaningful for
+// REP-103 coordinates (z up): convert optical-frame clouds first.
+bool OrientRowsUpward(Scan& scan);
+
+// Re-expresses a camera-optical-frame scan (z forward, x right, y down: PCL's Kinect
+// clouds, e.g. template_alignment/person.pcd) in REP-103 (x forward, y left, z up):
+// p' = (z, -x, -y). The pose becomes world_from_rep103 = world_from_optical *
+// optical_from_rep103, so world points do not move; then OrientRowsUpward. The
+// readers keep coordinates as stored; clients expose this as an option ("--optical").
+Scan ConvertOpticalToRep103(Scan scan);
 
 }  // namespace silhouette

@@ -1,0 +1,393 @@
+// silhouette: command-line client of the silhouette recognition service.
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+#include <google/protobuf/util/json_util.h>
+#include <grpcpp/grpcpp.h>
+
+#include "client/annotate.h"
+#include "grpc/health/v1/health.grpc.pb.h"
+#include "proto/convert.h"
+#include "silhouette/scan/organizer.h"
+#include "silhouette/scan/readers/scan_reader.h"
+#include "silhouette/v1/silhouette.grpc.pb.h"
+
+namespace {
+
+using namespace silhouette;
+
+struct Global {
+  std::string server = "127.0.0.1:50051";
+  bool json = false;
+  double timeout_s = 60;
+  int max_message_mb = 64;
+};
+
+std::shared_ptr<grpc::Channel> Connect(const Global& g) {
+  grpc::ChannelArguments args;
+  args.SetMaxReceiveMessageSize(g.max_message_mb << 20);
+  args.SetMaxSendMessageSize(g.max_message_mb << 20);
+  // dns:///host:port with several addresses: spread requests over the replicas.
+  args.SetLoadBalancingPolicyName("round_robin");
+  return grpc::CreateCustomChannel(g.server, grpc::InsecureChannelCredentials(), args);
+}
+
+void SetDeadline(grpc::ClientContext& ctx, const Global& g) {
+  ctx.set_deadline(std::chrono::system_clock::now() +
+                   std::chrono::milliseconds(static_cast<int64_t>(g.timeout_s * 1000)));
+}
+
+int Fail(const grpc::Status& s) {
+  std::cerr << "error: " << StatusCodeName(static_cast<StatusCode>(s.error_code())) << ": "
+            << s.error_message() << "\n";
+  return 2 + static_cast<int>(s.error_code());
+}
+
+int Fail(const Status& s) {
+  std::cerr << "error: " << s.ToString() << "\n";
+  return 1;
+}
+
+void PrintJson(const google::protobuf::Message& m) {
+  std::string out;
+  google::protobuf::util::JsonPrintOptions opts;
+  opts.add_whitespace = true;
+  opts.preserve_proto_field_names = true;
+  (void)google::protobuf::util::MessageToJsonString(m, &out, opts);
+  std::cout << out;
+}
+
+// Reads a scan file; camera-style (optical frame) clouds are turned into x-forward.
+Result<Scan> LoadScan(const std::string& path, bool optical) {
+  SILHOUETTE_ASSIGN_OR_RETURN(Scan scan, ReadScanFile(path));
+  if (optical) scan = ConvertOpticalToRep103(std::move(scan));
+  return scan;
+}
+
+void PrintClass(const v1::ClassInfo& c) {
+  std::printf("%-20s version %-3lld examples %-4d contours +%d/-%d  cv_auc %.4f  %s\n",
+              c.name().c_str(), static_cast<long long>(c.active_version()), c.num_examples(),
+              c.num_positive_contours(), c.num_negative_contours(), c.cv_auc(),
+              c.description().c_str());
+  for (const auto& m : c.models()) {
+    std::printf("    %-12s kernel %-10s C %-7g gamma %-8.4g threshold %-8.4f cv_auc %.4f cv_acc %.4f (+%d/-%d, %d dims)\n",
+                m.descriptor_name().c_str(), m.kernel().c_str(), m.c(), m.gamma(), m.threshold(),
+                m.cv_auc(), m.cv_accuracy(), m.positives(), m.negatives(), m.eigenspace_dimensions());
+  }
+}
+
+std::vector<double> ParseNumbers(const std::string& text, size_t n, const std::string& flag) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) v.push_back(std::stod(item));
+  if (v.size() != n) throw CLI::ValidationError(flag, "expects " + std::to_string(n) + " comma-separated numbers");
+  return v;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Global g;
+  CLI::App app{"silhouette: client of the silhouette recognition service"};
+  app.require_subcommand(1);
+  app.add_option("--server", g.server, "Server address (host:port, or dns:///name:port)")->capture_default_str();
+  app.add_flag("--json", g.json, "Print responses as JSON");
+  app.add_option("--timeout", g.timeout_s, "Deadline of each call in seconds")->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--max-message-mb", g.max_message_mb, "Largest message in MiB; bigger scans are streamed")
+      ->capture_default_str()->check(CLI::Range(1, 2047));
+
+  // health
+  auto* health = app.add_subcommand("health", "Ask the server whether it is serving");
+
+  // recognize
+  auto* recognize = app.add_subcommand("recognize", "Recognise objects in a scan file (.3d .pcd .ply .bin)");
+  std::string scan_file, annotate_path;
+  std::vector<std::string> only_classes, descriptors;
+  double min_margin = 0;
+  bool optical = false, force_stream = false;
+  recognize->add_option("FILE", scan_file, "Scan file")->required()->check(CLI::ExistingFile);
+  recognize->add_option("--class", only_classes, "Only try these classes (repeatable)");
+  recognize->add_option("--descriptor", descriptors, "Only use these descriptors (repeatable)");
+  recognize->add_option("--min-margin", min_margin, "Report when score - threshold >= this")->capture_default_str();
+  recognize->add_option("--annotate", annotate_path, "Write the range image with contours and detections (PNG)");
+  recognize->add_flag("--optical-frame", optical, "The file is in a camera optical frame (z forward, y down)");
+  recognize->add_flag("--stream", force_stream, "Send the scan in chunks (RecognizeScanStream)");
+
+  // class create|list|get|delete
+  auto* cls = app.add_subcommand("class", "Manage object classes");
+  cls->require_subcommand(1);
+  std::string class_name, description;
+  auto* cls_create = cls->add_subcommand("create", "Create a class");
+  cls_create->add_option("NAME", class_name)->required();
+  cls_create->add_option("--description", description);
+  auto* cls_list = cls->add_subcommand("list", "List classes");
+  auto* cls_get = cls->add_subcommand("get", "Show one class and its active model");
+  cls_get->add_option("NAME", class_name)->required();
+  auto* cls_delete = cls->add_subcommand("delete", "Delete a class with its examples and models");
+  cls_delete->add_option("NAME", class_name)->required();
+
+  // examples add
+  auto* examples = app.add_subcommand("examples", "Manage training examples");
+  examples->require_subcommand(1);
+  auto* ex_add = examples->add_subcommand("add", "Upload labelled scans (or silhouette images) to a class");
+  std::vector<std::string> example_files;
+  std::string box_text, indices_file, mask_file;
+  bool silhouettes = false, ex_optical = false;
+  ex_add->add_option("CLASS", class_name)->required();
+  ex_add->add_option("FILES", example_files, "Scan files, or PNG silhouettes with --silhouette")->required()
+      ->check(CLI::ExistingFile);
+  ex_add->add_option("--box", box_text, "Object box in the sensor frame: xmin,ymin,zmin,xmax,ymax,zmax (m)");
+  ex_add->add_option("--indices", indices_file,
+                     "File of point indices marking the object (for one scan; or FILE.indices beside each scan when 'auto')");
+  ex_add->add_option("--mask", mask_file, "PNG mask over the scanner's own range image (one scan)");
+  ex_add->add_flag("--silhouette", silhouettes, "FILES are binary silhouette images");
+  ex_add->add_flag("--optical-frame", ex_optical, "Scans are in a camera optical frame");
+
+  // train
+  auto* train = app.add_subcommand("train", "Train a class from its examples");
+  std::vector<std::string> train_descriptors;
+  train->add_option("CLASS", class_name)->required();
+  train->add_option("--descriptor", train_descriptors, "Descriptors to train (default eigen_css)");
+
+  CLI11_PARSE(app, argc, argv);
+  auto channel = Connect(g);
+  auto recog = v1::Recognition::NewStub(channel);
+  auto models = v1::Models::NewStub(channel);
+
+  if (*health) {
+    auto stub = grpc::health::v1::Health::NewStub(channel);
+    grpc::ClientContext ctx;
+    SetDeadline(ctx, g);
+    grpc::health::v1::HealthCheckRequest req;
+    grpc::health::v1::HealthCheckResponse resp;
+    grpc::Status s = stub->Check(&ctx, req, &resp);
+    if (!s.ok()) return Fail(s);
+    if (g.json) {
+      PrintJson(resp);
+    } else {
+      std::printf("%s\n", grpc::health::v1::HealthCheckResponse::ServingStatus_Name(resp.status()).c_str());
+    }
+    return resp.status() == grpc::health::v1::HealthCheckResponse::SERVING ? 0 : 1;
+  }
+
+  if (*recognize) {
+    Result<Scan> scan = LoadScan(scan_file, optical);
+    if (!scan.ok()) return Fail(scan.status());
+    v1::RecognizeScanRequest req;
+    ScanToProto(*scan, req.mutable_scan());
+    v1::RecognizeOptions* opts = req.mutable_options();
+    for (const auto& c : only_classes) opts->add_classes(c);
+    for (const auto& d : descriptors) opts->add_descriptors(d);
+    opts->set_min_margin(min_margin);
+    opts->set_return_range_image(!annotate_path.empty());
+    v1::RecognizeScanResponse resp;
+    grpc::ClientContext ctx;
+    SetDeadline(ctx, g);
+    const bool stream = force_stream || req.ByteSizeLong() + (1 << 16) > (static_cast<size_t>(g.max_message_mb) << 20);
+    grpc::Status s;
+    if (stream) {
+      auto writer = recog->RecognizeScanStream(&ctx, &resp);
+      const std::string data = req.scan().data();
+      const size_t chunk = 1 << 20;
+      v1::RecognizeScanChunk first;
+      *first.mutable_scan() = req.scan();
+      first.mutable_scan()->set_data(data.substr(0, chunk));
+      *first.mutable_options() = req.options();
+      bool ok = writer->Write(first);
+      for (size_t off = chunk; ok && off < data.size(); off += chunk) {
+        v1::RecognizeScanChunk more;
+        more.mutable_scan()->set_data(data.substr(off, chunk));
+        ok = writer->Write(more);
+      }
+      writer->WritesDone();
+      s = writer->Finish();
+    } else {
+      s = recog->RecognizeScan(&ctx, req, &resp);
+    }
+    if (!s.ok()) return Fail(s);
+    if (!annotate_path.empty()) {
+      if (Status a = WriteAnnotatedImage(resp, 0, annotate_path); !a.ok()) return Fail(a);
+    }
+    if (g.json) {
+      v1::RecognizeScanResponse brief = resp;
+      brief.clear_views();  // the image goes to --annotate, not the terminal
+      PrintJson(brief);
+      return 0;
+    }
+    std::printf("%d valid points, %d contours, %d detections\n", resp.valid_points(),
+                resp.contours_considered(), resp.detections_size());
+    if (resp.detections_size() > 0) {
+      std::printf("%-16s %8s %8s %6s  %-22s %-22s %s\n", "class", "score", "thresh", "view",
+                  "centroid [m]", "extent [m]", "bbox [px]");
+    }
+    for (const auto& d : resp.detections()) {
+      std::printf("%-16s %8.3f %8.3f %6d  (%5.2f,%5.2f,%5.2f)    (%4.2f,%4.2f,%4.2f)     %d,%d %dx%d\n",
+                  d.class_name().c_str(), d.score(), d.threshold(), d.view_index(), d.centroid().x(),
+                  d.centroid().y(), d.centroid().z(), d.extent().x(), d.extent().y(), d.extent().z(),
+                  d.bbox().x(), d.bbox().y(), d.bbox().width(), d.bbox().height());
+    }
+    std::printf("stages:");
+    for (const auto& t : resp.timings()) std::printf(" %s %.2f ms", t.stage().c_str(), t.ms());
+    std::printf("\n");
+    return 0;
+  }
+
+  if (*cls) {
+    grpc::ClientContext ctx;
+    SetDeadline(ctx, g);
+    grpc::Status s;
+    if (*cls_create) {
+      v1::CreateClassRequest req;
+      req.set_name(class_name);
+      req.set_description(description);
+      v1::ClassInfo resp;
+      s = models->CreateClass(&ctx, req, &resp);
+      if (!s.ok()) return Fail(s);
+      g.json ? PrintJson(resp) : PrintClass(resp);
+    } else if (*cls_list) {
+      v1::ListClassesResponse resp;
+      s = models->ListClasses(&ctx, v1::ListClassesRequest(), &resp);
+      if (!s.ok()) return Fail(s);
+      if (g.json) {
+        PrintJson(resp);
+      } else {
+        for (const auto& c : resp.classes()) PrintClass(c);
+        if (resp.classes_size() == 0) std::printf("(no classes)\n");
+      }
+    } else if (*cls_get) {
+      v1::GetClassRequest req;
+      req.set_name(class_name);
+      v1::ClassInfo resp;
+      s = models->GetClass(&ctx, req, &resp);
+      if (!s.ok()) return Fail(s);
+      g.json ? PrintJson(resp) : PrintClass(resp);
+    } else if (*cls_delete) {
+      v1::DeleteClassRequest req;
+      req.set_name(class_name);
+      v1::DeleteClassResponse resp;
+      s = models->DeleteClass(&ctx, req, &resp);
+      if (!s.ok()) return Fail(s);
+      if (!g.json) std::printf("deleted %s\n", class_name.c_str());
+      else PrintJson(resp);
+    }
+    return 0;
+  }
+
+  if (*ex_add) {
+    const int marks = !box_text.empty() + !indices_file.empty() + !mask_file.empty();
+    if (!silhouettes && marks != 1) {
+      std::cerr << "error: scans need exactly one of --box, --indices or --mask\n";
+      return 1;
+    }
+    if ((!mask_file.empty() || (!indices_file.empty() && indices_file != "auto")) && example_files.size() != 1) {
+      std::cerr << "error: --mask and --indices FILE mark one scan; use --indices auto for several\n";
+      return 1;
+    }
+    int positives = 0, negatives = 0;
+    for (size_t i = 0; i < example_files.size(); ++i) {
+      const std::string& file = example_files[i];
+      v1::AddExamplesRequest req;
+      req.set_class_name(class_name);
+      v1::TrainingExample* ex = req.add_examples();
+      if (silhouettes) {
+        std::ifstream in(file, std::ios::binary);
+        std::string png((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        ex->mutable_silhouette()->mutable_image()->set_png(png);
+      } else {
+        Result<Scan> scan = LoadScan(file, ex_optical);
+        if (!scan.ok()) return Fail(scan.status());
+        v1::ScanExample* se = ex->mutable_scan();
+        ScanToProto(*scan, se->mutable_scan());
+        if (!box_text.empty()) {
+          const auto b = ParseNumbers(box_text, 6, "--box");
+          se->mutable_box()->mutable_min()->set_x(b[0]);
+          se->mutable_box()->mutable_min()->set_y(b[1]);
+          se->mutable_box()->mutable_min()->set_z(b[2]);
+          se->mutable_box()->mutable_max()->set_x(b[3]);
+          se->mutable_box()->mutable_max()->set_y(b[4]);
+          se->mutable_box()->mutable_max()->set_z(b[5]);
+        } else if (!indices_file.empty()) {
+          const std::string path = indices_file == "auto" ? file + ".indices" : indices_file;
+          std::ifstream in(path);
+          if (!in) {
+            std::cerr << "error: " << path << ": cannot open\n";
+            return 1;
+          }
+          int64_t index;
+          while (in >> index) se->mutable_indices()->add_indices(index);
+          if (!in.eof()) {
+            std::cerr << "error: " << path << ": not a list of integers\n";
+            return 1;
+          }
+        } else {
+          std::ifstream in(mask_file, std::ios::binary);
+          std::string png((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+          se->mutable_mask()->set_png(png);
+        }
+      }
+      grpc::ClientContext ctx;
+      SetDeadline(ctx, g);
+      v1::AddExamplesResponse resp;
+      grpc::Status s = models->AddExamples(&ctx, req, &resp);
+      if (!s.ok()) {
+        std::cerr << "\n" << file << ": ";
+        return Fail(s);
+      }
+      positives += resp.positive_contours();
+      negatives += resp.negative_contours();
+      if (!g.json) {
+        const int width = 30;
+        const int done = static_cast<int>(width * (i + 1) / example_files.size());
+        std::fprintf(stderr, "\r[%s%s] %zu/%zu  +%d/-%d contours", std::string(done, '#').c_str(),
+                     std::string(width - done, ' ').c_str(), i + 1, example_files.size(), positives,
+                     negatives);
+      }
+    }
+    if (g.json) {
+      std::printf("{\"examples\": %zu, \"positive_contours\": %d, \"negative_contours\": %d}\n",
+                  example_files.size(), positives, negatives);
+    } else {
+      std::fprintf(stderr, "\n");
+      std::printf("added %zu examples to %s: %d positive, %d negative contours\n",
+                  example_files.size(), class_name.c_str(), positives, negatives);
+    }
+    return 0;
+  }
+
+  if (*train) {
+    grpc::ClientContext ctx;
+    SetDeadline(ctx, g);
+    v1::TrainClassRequest req;
+    req.set_class_name(class_name);
+    for (const auto& d : train_descriptors) req.add_descriptors(d);
+    auto reader = models->TrainClass(&ctx, req);
+    v1::TrainProgress p, last;
+    while (reader->Read(&p)) {
+      if (!g.json) std::fprintf(stderr, "\r%5.1f%% %-60s", 100 * p.fraction(), p.stage().substr(0, 60).c_str());
+      last = p;
+    }
+    grpc::Status s = reader->Finish();
+    if (!g.json) std::fprintf(stderr, "\n");
+    if (!s.ok()) return Fail(s);
+    if (g.json) {
+      PrintJson(last.result());
+      return 0;
+    }
+    const auto& r = last.result();
+    std::printf("trained %s: version %lld, cv_auc %.4f in %.0f ms\n", class_name.c_str(),
+                static_cast<long long>(r.model_version()), r.cv_auc(), r.duration_ms());
+    for (const auto& m : r.models()) {
+      std::printf("    %-12s kernel %-10s C %-7g gamma %-8.4g threshold %-8.4f cv_auc %.4f cv_acc %.4f\n",
+                  m.descriptor_name().c_str(), m.kernel().c_str(), m.c(), m.gamma(), m.threshold(), m.cv_auc(),
+                  m.cv_accuracy());
+    }
+    return 0;
+  }
+  return 0;
+}

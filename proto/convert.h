@@ -1,0 +1,60 @@
+// Translation between the wire types (silhouette.v1) and the library's plain types.
+// The one place that knows both; used by the server and the CLI. Every error is
+// InvalidArgument naming the request field ("scan.point_step: ...").
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "silhouette/core/result.h"
+#include "silhouette/detect/detection.h"
+#include "silhouette/detect/detector.h"
+#include "silhouette/scan/scan.h"
+#include "silhouette/v1/silhouette.pb.h"
+
+namespace silhouette {
+
+struct ConvertLimits {
+  // Largest scan accepted, in points (protects memory; the 3DLS's largest is 721 x 500).
+  int64_t max_points = 4'000'000;
+  // Coordinates farther than this are absurd for any laser scanner.
+  double max_range_m = 1000.0;
+};
+
+struct ScanFromWire {
+  Scan scan;
+  // Rows were reversed to put the lowest elevation first; wire index i maps to
+  // WireToScanIndex(i).
+  bool rows_flipped = false;
+  int64_t WireToScanIndex(int64_t wire_index) const;
+};
+
+// Parses a PointCloud2-layout cloud. NaN points are invalid points (not errors);
+// infinite or absurd coordinates, inconsistent sizes, missing x/y/z fields, big-endian
+// data and scans with no valid point are InvalidArgument naming `field`.
+Result<ScanFromWire> ScanFromProto(const v1::PointCloud& cloud, const ConvertLimits& limits,
+                                   const std::string& field = "scan");
+// Packs a scan as FLOAT32 x y z (point_step 12), NaN for invalid points.
+void ScanToProto(const Scan& scan, v1::PointCloud* cloud);
+
+Result<Eigen::Isometry3d> PoseFromProto(const v1::Pose& pose, const std::string& field);
+void PoseToProto(const Eigen::Isometry3d& pose, v1::Pose* out);
+
+// PNG or raw 8-bit image. InvalidArgument for undecodable data or a size mismatch.
+Result<cv::Mat1b> GrayImageFromProto(const v1::GrayImage& image, const std::string& field);
+void GrayImageToProto(const cv::Mat1b& image, v1::GrayImage* out);  // as PNG
+
+// Options onto detector params (views; descriptor names; margin). InvalidArgument for
+// unknown descriptors or bad poses.
+Status ApplyRecognizeOptions(const v1::RecognizeOptions& options, Detector::Params* params);
+
+void RecognitionToProto(const Recognition& recognition, bool include_views, int valid_points,
+                        v1::RecognizeScanResponse* out);
+
+void ContourToProto(const std::vector<cv::Point>& points,
+                    google::protobuf::RepeatedPtrField<v1::Point2i>* out);
+
+}  // namespace silhouette

@@ -1,0 +1,233 @@
+#include "server/grpc_services.h"
+
+#include <chrono>
+
+#include "server/status_mapping.h"
+
+namespace silhouette {
+namespace {
+
+grpc::Status Invalid(const std::string& message) {
+  return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, message);
+}
+
+// Stops a pipeline run when the client gave up or its deadline passed.
+Detector::CancelCheck CancelCheckFor(grpc::ServerContext* ctx) {
+  return [ctx]() {
+    if (ctx->deadline() < std::chrono::system_clock::now()) {
+      return Status::DeadlineExceeded("deadline passed during recognition");
+    }
+    if (ctx->IsCancelled()) return Status::Cancelled("client cancelled the request");
+    return Status::Ok();
+  };
+}
+
+}  // namespace
+
+grpc::Status RecognitionService::Recognize(grpc::ServerContext* ctx, const v1::PointCloud& cloud,
+                                           const v1::RecognizeOptions& options,
+                                           v1::RecognizeScanResponse* resp) {
+  Result<ScanFromWire> scan = ScanFromProto(cloud, limits_.scan, "scan");
+  if (!scan.ok()) return ToGrpc(scan.status());
+  Detector::Params params = core_->params().detector;
+  Status applied = ApplyRecognizeOptions(options, &params);
+  if (!applied.ok()) return ToGrpc(applied);
+  std::vector<std::string> classes(options.classes().begin(), options.classes().end());
+  Result<Recognition> out = core_->Recognize(scan->scan, params, classes, CancelCheckFor(ctx));
+  if (!out.ok()) return ToGrpc(out.status());
+  RecognitionToProto(*out, options.return_range_image(), scan->scan.CountValid(), resp);
+  return grpc::Status::OK;
+}
+
+grpc::Status RecognitionService::RecognizeScan(grpc::ServerContext* ctx,
+                                               const v1::RecognizeScanRequest* req,
+                                               v1::RecognizeScanResponse* resp) {
+  if (!req->has_scan()) return Invalid("scan: missing");
+  return Recognize(ctx, req->scan(), req->options(), resp);
+}
+
+grpc::Status RecognitionService::RecognizeScanStream(
+    grpc::ServerContext* ctx, grpc::ServerReader<v1::RecognizeScanChunk>* reader,
+    v1::RecognizeScanResponse* resp) {
+  v1::RecognizeScanChunk first;
+  if (!reader->Read(&first)) return Invalid("stream: no chunk received");
+  v1::PointCloud cloud = first.scan();
+  std::string* data = cloud.mutable_data();
+  v1::RecognizeScanChunk chunk;
+  int index = 1;
+  while (reader->Read(&chunk)) {
+    if (chunk.scan().width() != 0 || chunk.scan().height() != 0 || chunk.scan().fields_size() != 0) {
+      return Invalid("chunk[" + std::to_string(index) +
+                     "].scan: only data may be set after the first chunk");
+    }
+    if (static_cast<int64_t>(data->size() + chunk.scan().data().size()) > limits_.max_stream_bytes) {
+      return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                          "stream: more than " + std::to_string(limits_.max_stream_bytes) +
+                              " bytes of scan data");
+    }
+    data->append(chunk.scan().data());
+    ++index;
+  }
+  return Recognize(ctx, cloud, first.options(), resp);
+}
+
+void DescriptorModelToProto(const DescriptorModel& model, v1::DescriptorModelInfo* out) {
+  const SvmClassifier::Selection& s = model.svm.selection();
+  out->set_descriptor_name(std::string(DescriptorName(model.kind)));
+  out->set_kernel(KernelName(s.kernel));
+  out->set_c(s.c);
+  out->set_gamma(s.gamma);
+  out->set_threshold(s.threshold);
+  out->set_cv_auc(s.cv_auc);
+  out->set_cv_accuracy(s.cv_accuracy);
+  out->set_positives(model.positives);
+  out->set_negatives(model.negatives);
+  if (model.eigenspace) out->set_eigenspace_dimensions(model.eigenspace->basis_size());
+}
+
+void ModelsService::FillClassInfo(const ClassInfo& info, v1::ClassInfo* out) const {
+  out->set_name(info.name);
+  out->set_description(info.description);
+  out->set_created_unix_ms(info.created_unix_ms);
+  out->set_active_version(info.active_version);
+  out->set_cv_auc(info.active_cv_auc);
+  out->set_num_examples(info.num_examples);
+  out->set_num_positive_contours(info.num_positive_contours);
+  out->set_num_negative_contours(info.num_negative_contours);
+  if (auto model = core_->ActiveModel(info.id)) {
+    for (const DescriptorModel& d : model->descriptors) DescriptorModelToProto(d, out->add_models());
+  }
+}
+
+grpc::Status ModelsService::CreateClass(grpc::ServerContext*, const v1::CreateClassRequest* req,
+                                        v1::ClassInfo* resp) {
+  Result<ClassInfo> info = core_->CreateClass(req->name(), req->description());
+  if (!info.ok()) return ToGrpc(info.status());
+  FillClassInfo(*info, resp);
+  return grpc::Status::OK;
+}
+
+grpc::Status ModelsService::ListClasses(grpc::ServerContext*, const v1::ListClassesRequest*,
+                                        v1::ListClassesResponse* resp) {
+  Result<std::vector<ClassInfo>> classes = core_->ListClasses();
+  if (!classes.ok()) return ToGrpc(classes.status());
+  for (const ClassInfo& c : *classes) FillClassInfo(c, resp->add_classes());
+  return grpc::Status::OK;
+}
+
+grpc::Status ModelsService::GetClass(grpc::ServerContext*, const v1::GetClassRequest* req,
+                                     v1::ClassInfo* resp) {
+  Result<ClassInfo> info = core_->GetClass(req->name());
+  if (!info.ok()) return ToGrpc(info.status());
+  FillClassInfo(*info, resp);
+  return grpc::Status::OK;
+}
+
+grpc::Status ModelsService::DeleteClass(grpc::ServerContext*, const v1::DeleteClassRequest* req,
+                                        v1::DeleteClassResponse*) {
+  return ToGrpc(core_->DeleteClass(req->name()));
+}
+
+grpc::Status ModelsService::AddExamples(grpc::ServerContext* ctx, const v1::AddExamplesRequest* req,
+                                        v1::AddExamplesResponse* resp) {
+  if (req->class_name().empty()) return Invalid("class_name: missing");
+  std::vector<ServiceCore::Example> examples;
+  for (int i = 0; i < req->examples_size(); ++i) {
+    if (ctx->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
+    const std::string field = "examples[" + std::to_string(i) + "]";
+    const v1::TrainingExample& in = req->examples(i);
+    ServiceCore::Example ex;
+    if (in.has_silhouette()) {
+      ex.is_silhouette = true;
+      Result<cv::Mat1b> image = GrayImageFromProto(in.silhouette().image(), field + ".silhouette.image");
+      if (!image.ok()) return ToGrpc(image.status());
+      ex.silhouette = *image;
+    } else if (in.has_scan()) {
+      const v1::ScanExample& s = in.scan();
+      Result<ScanFromWire> scan = ScanFromProto(s.scan(), limits_.scan, field + ".scan.scan");
+      if (!scan.ok()) return ToGrpc(scan.status());
+      ex.scan = scan->scan;
+      for (int v = 0; v < s.views_size(); ++v) {
+        Result<Eigen::Isometry3d> view =
+            PoseFromProto(s.views(v), field + ".scan.views[" + std::to_string(v) + "]");
+        if (!view.ok()) return ToGrpc(view.status());
+        ex.views.push_back(*view);
+      }
+      if (s.has_box()) {
+        const auto& lo = s.box().min();
+        const auto& hi = s.box().max();
+        if (!(lo.x() < hi.x() && lo.y() < hi.y() && lo.z() < hi.z())) {
+          return Invalid(field + ".scan.box: min must be below max on every axis");
+        }
+        ex.marked = MarkPointsInBox(ex.scan, {lo.x(), lo.y(), lo.z()}, {hi.x(), hi.y(), hi.z()});
+      } else if (s.has_indices()) {
+        std::vector<int64_t> indices;
+        indices.reserve(s.indices().indices_size());
+        for (int64_t wire : s.indices().indices()) {
+          if (wire < 0 || wire >= ex.scan.size()) {
+            return Invalid(field + ".scan.indices: index " + std::to_string(wire) +
+                           " outside the scan's " + std::to_string(ex.scan.size()) + " points");
+          }
+          indices.push_back(scan->WireToScanIndex(wire));
+        }
+        Result<std::vector<uint8_t>> marked = MarkPointIndices(ex.scan, indices);
+        if (!marked.ok()) return ToGrpc(marked.status().WithPrefix(field + ".scan.indices"));
+        ex.marked = std::move(marked).value();
+      } else if (s.has_mask()) {
+        Result<cv::Mat1b> mask = GrayImageFromProto(s.mask(), field + ".scan.mask");
+        if (!mask.ok()) return ToGrpc(mask.status());
+        Result<std::vector<uint8_t>> marked = MarkPointsUnderMask(ex.scan, *mask, core_->segmenter());
+        if (!marked.ok()) return ToGrpc(marked.status().WithPrefix(field + ".scan.mask"));
+        ex.marked = std::move(marked).value();
+      } else {
+        return Invalid(field + ".scan: one of mask, box or indices must mark the object");
+      }
+    } else {
+      return Invalid(field + ": neither scan nor silhouette is set");
+    }
+    examples.push_back(std::move(ex));
+  }
+  Result<ServiceCore::AddSummary> summary = core_->AddExamples(req->class_name(), examples);
+  if (!summary.ok()) return ToGrpc(summary.status());
+  for (int64_t id : summary->example_ids) resp->add_example_ids(id);
+  resp->set_positive_contours(summary->positives);
+  resp->set_negative_contours(summary->negatives);
+  return grpc::Status::OK;
+}
+
+grpc::Status ModelsService::TrainClass(grpc::ServerContext* ctx, const v1::TrainClassRequest* req,
+                                       grpc::ServerWriter<v1::TrainProgress>* writer) {
+  if (req->class_name().empty()) return Invalid("class_name: missing");
+  std::vector<DescriptorKind> kinds;
+  for (int i = 0; i < req->descriptors_size(); ++i) {
+    const auto kind = DescriptorFromName(req->descriptors(i));
+    if (!kind) {
+      return Invalid("descriptors[" + std::to_string(i) + "]: unknown descriptor '" +
+                     req->descriptors(i) + "'");
+    }
+    kinds.push_back(*kind);
+  }
+  Result<ServiceCore::TrainSummary> summary =
+      core_->Train(req->class_name(), kinds, [&](double fraction, const std::string& stage) {
+        if (ctx->IsCancelled()) return;  // training finishes; the client just stops listening
+        v1::TrainProgress p;
+        p.set_fraction(fraction);
+        p.set_stage(stage);
+        writer->Write(p);
+      });
+  if (!summary.ok()) return ToGrpc(summary.status());
+  v1::TrainProgress last;
+  last.set_fraction(1.0);
+  last.set_stage("done");
+  v1::TrainResult* result = last.mutable_result();
+  result->set_model_version(summary->model.version);
+  result->set_cv_auc(summary->model.MeanCvAuc());
+  result->set_duration_ms(summary->duration_ms);
+  for (const DescriptorModel& d : summary->model.descriptors) {
+    DescriptorModelToProto(d, result->add_models());
+  }
+  writer->Write(last);
+  return grpc::Status::OK;
+}
+
+}  // namespace silhouette

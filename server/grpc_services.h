@@ -1,0 +1,62 @@
+// The gRPC front end: translates silhouette.v1 messages to ServiceCore calls and back
+// (after Triton: no geometry or SQL here). Thread-safe as ServiceCore is.
+#pragma once
+
+#include <grpcpp/grpcpp.h>
+
+#include "proto/convert.h"
+#include "server/service_core.h"
+#include "silhouette/v1/silhouette.grpc.pb.h"
+
+namespace silhouette {
+
+struct FrontEndLimits {
+  ConvertLimits scan;
+  // Largest total of streamed scan bytes accepted by RecognizeScanStream.
+  int64_t max_stream_bytes = 512ll << 20;
+};
+
+class RecognitionService final : public v1::Recognition::Service {
+ public:
+  RecognitionService(ServiceCore* core, FrontEndLimits limits) : core_(core), limits_(limits) {}
+
+  grpc::Status RecognizeScan(grpc::ServerContext* ctx, const v1::RecognizeScanRequest* req,
+                             v1::RecognizeScanResponse* resp) override;
+  grpc::Status RecognizeScanStream(grpc::ServerContext* ctx,
+                                   grpc::ServerReader<v1::RecognizeScanChunk>* reader,
+                                   v1::RecognizeScanResponse* resp) override;
+
+ private:
+  grpc::Status Recognize(grpc::ServerContext* ctx, const v1::PointCloud& cloud,
+                         const v1::RecognizeOptions& options, v1::RecognizeScanResponse* resp);
+  ServiceCore* core_;
+  FrontEndLimits limits_;
+};
+
+class ModelsService final : public v1::Models::Service {
+ public:
+  ModelsService(ServiceCore* core, FrontEndLimits limits) : core_(core), limits_(limits) {}
+
+  grpc::Status CreateClass(grpc::ServerContext*, const v1::CreateClassRequest* req,
+                           v1::ClassInfo* resp) override;
+  grpc::Status ListClasses(grpc::ServerContext*, const v1::ListClassesRequest*,
+                           v1::ListClassesResponse* resp) override;
+  grpc::Status GetClass(grpc::ServerContext*, const v1::GetClassRequest* req,
+                        v1::ClassInfo* resp) override;
+  grpc::Status DeleteClass(grpc::ServerContext*, const v1::DeleteClassRequest* req,
+                           v1::DeleteClassResponse*) override;
+  grpc::Status AddExamples(grpc::ServerContext* ctx, const v1::AddExamplesRequest* req,
+                           v1::AddExamplesResponse* resp) override;
+  grpc::Status TrainClass(grpc::ServerContext* ctx, const v1::TrainClassRequest* req,
+                          grpc::ServerWriter<v1::TrainProgress>* writer) override;
+
+ private:
+  void FillClassInfo(const ClassInfo& info, v1::ClassInfo* out) const;
+  ServiceCore* core_;
+  FrontEndLimits limits_;
+};
+
+// Fills the wire form of one trained descriptor model.
+void DescriptorModelToProto(const DescriptorModel& model, v1::DescriptorModelInfo* out);
+
+}  // namespace silhouette

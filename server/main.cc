@@ -1,0 +1,125 @@
+// silhouette-server: the gRPC recognition service over an embedded SQLite model store.
+#include <csignal>
+#include <filesystem>
+#include <iostream>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <spdlog/spdlog.h>
+
+#include "model_store/model_store.h"
+#include "server/demo_seed.h"
+#include "server/grpc_services.h"
+#include "server/request_log.h"
+#include "server/service_core.h"
+
+namespace {
+
+struct Flags {
+  std::string listen = "127.0.0.1:50051";
+  std::string store = "data/silhouette.db";
+  int threads = 0;
+  int max_message_mb = 64;
+  std::string log_level = "info";
+  bool seed_demo = true;
+};
+
+void ConfigureLogging(const std::string& level) {
+  // One JSON object per line; messages below are written as JSON members.
+  spdlog::set_pattern(R"({"ts":"%Y-%m-%dT%H:%M:%S.%fZ","level":"%l",%v})", spdlog::pattern_time_type::utc);
+  spdlog::set_level(spdlog::level::from_str(level));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Flags flags;
+  CLI::App app{"silhouette-server: contour-based object recognition in range scans (gRPC)"};
+  app.add_option("--listen", flags.listen, "Address to serve on (host:port)")->capture_default_str();
+  app.add_option("--store", flags.store, "SQLite model store file (created if missing)")
+      ->capture_default_str();
+  app.add_option("--threads", flags.threads,
+                 "Request threads (0 = one per core)")->capture_default_str()->check(CLI::Range(0, 256));
+  app.add_option("--max-message-mb", flags.max_message_mb,
+                 "Largest request/response message in MiB (bigger scans: RecognizeScanStream)")
+      ->capture_default_str()->check(CLI::Range(1, 2047));
+  app.add_option("--log-level", flags.log_level, "trace, debug, info, warn, error")
+      ->capture_default_str()->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  app.add_flag("--seed-demo,!--no-seed-demo", flags.seed_demo,
+               "Seed the demo class 'person' when the store has no class")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  ConfigureLogging(flags.log_level);
+
+  // Block the shutdown signals in every thread; one thread waits for them below.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  using namespace silhouette;
+  const std::filesystem::path store_path(flags.store);
+  if (flags.store != ":memory:" && store_path.has_parent_path()) {
+    std::error_code ec;
+    std::filesystem::create_directories(store_path.parent_path(), ec);
+  }
+  Result<std::unique_ptr<ModelStore>> store = OpenSqliteStore(flags.store);
+  if (!store.ok()) {
+    spdlog::critical("\"event\":\"store_open_failed\",\"error\":\"{}\"", JsonEscape(store.status().ToString()));
+    return 1;
+  }
+  ServiceCore core(std::move(store).value(), ServiceCore::Params{});
+  if (Status s = core.LoadModels(); !s.ok()) {
+    spdlog::critical("\"event\":\"model_load_failed\",\"error\":\"{}\"", JsonEscape(s.ToString()));
+    return 1;
+  }
+  if (flags.seed_demo) {
+    if (Status s = SeedDemoClassIfEmpty(core); !s.ok()) {
+      spdlog::error("\"event\":\"demo_seed_failed\",\"error\":\"{}\"", JsonEscape(s.ToString()));
+    }
+  }
+
+  FrontEndLimits limits;
+  RecognitionService recognition(&core, limits);
+  ModelsService models(&core, limits);
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort(flags.listen, grpc::InsecureServerCredentials(), &port);
+  builder.RegisterService(&recognition);
+  builder.RegisterService(&models);
+  builder.SetMaxReceiveMessageSize(flags.max_message_mb << 20);
+  builder.SetMaxSendMessageSize(flags.max_message_mb << 20);
+  const int threads = flags.threads > 0 ? flags.threads
+                                        : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  grpc::ResourceQuota quota("silhouette");
+  quota.SetMaxThreads(threads + 2);  // + the polling threads gRPC keeps
+  builder.SetResourceQuota(quota);
+  builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS, threads);
+  std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
+  interceptors.push_back(MakeRequestLogInterceptor());
+  builder.experimental().SetInterceptorCreators(std::move(interceptors));
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (!server || port == 0) {
+    spdlog::critical("\"event\":\"listen_failed\",\"address\":\"{}\"", JsonEscape(flags.listen));
+    return 1;
+  }
+  spdlog::info("\"event\":\"serving\",\"address\":\"{}\",\"port\":{},\"store\":\"{}\",\"threads\":{}",
+               JsonEscape(flags.listen), port, JsonEscape(flags.store), threads);
+
+  std::thread waiter([&]() {
+    int sig = 0;
+    sigwait(&signals, &sig);
+    spdlog::info("\"event\":\"shutdown\",\"signal\":{}", sig);
+    // Let running requests finish for up to 5 s, then cancel them.
+    server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(5));
+  });
+  server->Wait();
+  waiter.join();
+  spdlog::info("\"event\":\"stopped\"");
+  return 0;
+}

@@ -1,0 +1,80 @@
+#include "server/request_log.h"
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+
+#include <grpcpp/grpcpp.h>
+#include <spdlog/spdlog.h>
+
+namespace silhouette {
+namespace {
+
+std::atomic<uint64_t> next_request_id{1};
+
+class RequestLogInterceptor final : public grpc::experimental::Interceptor {
+ public:
+  explicit RequestLogInterceptor(grpc::experimental::ServerRpcInfo* info)
+      : info_(info), id_(next_request_id++), start_(std::chrono::steady_clock::now()) {}
+
+  void Intercept(grpc::experimental::InterceptorBatchMethods* methods) override {
+    using grpc::experimental::InterceptionHookPoints;
+    if (methods->QueryInterceptionHookPoint(InterceptionHookPoints::PRE_SEND_STATUS)) {
+      const grpc::Status status = methods->GetSendStatus();
+      const double ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_)
+              .count();
+      const grpc::ServerContextBase* ctx = info_->server_context();
+      const std::string peer = ctx ? ctx->peer() : "";
+      spdlog::log(status.ok() ? spdlog::level::info : spdlog::level::warn,
+                  "\"event\":\"rpc\",\"request_id\":{},\"method\":\"{}\",\"peer\":\"{}\","
+                  "\"code\":{},\"ms\":{:.3f},\"error\":\"{}\"",
+                  id_, JsonEscape(info_->method()), JsonEscape(peer),
+                  static_cast<int>(status.error_code()), ms, JsonEscape(status.error_message()));
+    }
+    methods->Proceed();
+  }
+
+ private:
+  grpc::experimental::ServerRpcInfo* info_;
+  uint64_t id_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+class RequestLogFactory final : public grpc::experimental::ServerInterceptorFactoryInterface {
+ public:
+  grpc::experimental::Interceptor* CreateServerInterceptor(
+      grpc::experimental::ServerRpcInfo* info) override {
+    return new RequestLogInterceptor(info);
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface> MakeRequestLogInterceptor() {
+  return std::make_unique<RequestLogFactory>();
+}
+
+std::string JsonEscape(const std::string& s) {
+  std::string out;
+  out.reserve(s.size());
+  for (unsigned char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (c < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          out += buf;
+        } else {
+          out += static_cast<char>(c);
+        }
+    }
+  }
+  return out;
+}
+
+}  // namespace silhouette

@@ -1,0 +1,17 @@
+// One structured log line per RPC (method, peer, status code, duration, request id),
+// written by a gRPC server interceptor so that no handler has to remember it.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <grpcpp/support/server_interceptor.h>
+
+namespace silhouette {
+
+std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface> MakeRequestLogInterceptor();
+
+// JSON string escaping for log values.
+std::string JsonEscape(const std::string& s);
+
+}  // namespace silhouette

@@ -1,0 +1,229 @@
+#include "server/service_core.h"
+
+#include <algorithm>
+#include <chrono>
+
+#include "silhouette/contours/contour_extractor.h"
+
+namespace silhouette {
+namespace {
+
+double MsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+ServiceCore::ServiceCore(std::unique_ptr<ModelStore> store, Params params)
+    : params_(std::move(params)),
+      store_(std::move(store)),
+      segmenter_(params_.detector.segment),
+      labeller_(params_.labeller),
+      descriptors_(params_.detector.descriptors) {}
+
+Status ServiceCore::LoadModels() {
+  SILHOUETTE_ASSIGN_OR_RETURN(std::vector<ClassModel> models, store_->LoadActiveModels());
+  ModelSet set;
+  for (ClassModel& m : models) set.push_back(std::make_shared<const ClassModel>(std::move(m)));
+  registry_.ReplaceAll(std::move(set));
+  return Status::Ok();
+}
+
+Result<ClassInfo> ServiceCore::CreateClass(const std::string& name, const std::string& description) {
+  return store_->CreateClass(name, description);
+}
+
+Result<std::vector<ClassInfo>> ServiceCore::ListClasses() { return store_->ListClasses(); }
+
+Result<ClassInfo> ServiceCore::GetClass(const std::string& name) { return store_->GetClass(name); }
+
+std::shared_ptr<const ClassModel> ServiceCore::ActiveModel(int64_t class_id) const {
+  for (const auto& m : *registry_.Snapshot()) {
+    if (m->class_id == class_id) return m;
+  }
+  return nullptr;
+}
+
+Status ServiceCore::DeleteClass(const std::string& name) {
+  SILHOUETTE_ASSIGN_OR_RETURN(ClassInfo info, store_->GetClass(name));
+  SILHOUETTE_RETURN_IF_ERROR(store_->DeleteClass(name));
+  registry_.Remove(info.id);
+  return Status::Ok();
+}
+
+Result<std::vector<std::pair<StoredContour, bool>>> ServiceCore::ContoursOf(
+    const Example& example, const std::string& field) const {
+  std::vector<std::pair<StoredContour, bool>> out;
+  auto add = [&](const Contour& contour, int view, bool positive) {
+    StoredContour stored;
+    stored.view_index = view;
+    stored.positive = positive;
+    stored.points = contour.points;
+    const std::vector<cv::Point2f> points = ToFloatPoints(contour);
+    for (DescriptorKind kind : AllDescriptors()) {
+      Result<FeatureVector> f = descriptors_.Compute(kind, points);
+      if (f.ok()) stored.features.emplace(kind, std::move(f).value());
+    }
+    // A contour without any feature is useless for training.
+    if (!stored.features.empty()) out.emplace_back(std::move(stored), positive);
+  };
+  if (example.is_silhouette) {
+    if (example.silhouette.empty()) return Status::InvalidArgument(field + ".image: empty");
+    cv::Mat1b binary = example.silhouette > 0;
+    SILHOUETTE_ASSIGN_OR_RETURN(std::vector<Contour> contours,
+                                ContourExtractor(params_.detector.segment.contours).Extract(binary));
+    if (contours.empty()) {
+      return Status::InvalidArgument(field + ".image: no region large enough for a contour");
+    }
+    add(contours.front(), 0, true);  // the largest region is the object
+  } else {
+    Result<std::vector<LabelledContour>> labelled = Status::Internal("unset");
+    if (example.views.empty()) {
+      labelled = labeller_.Label(example.scan, example.marked);
+    } else {
+      ExampleLabeller::Params p = params_.labeller;
+      p.views = example.views;
+      labelled = ExampleLabeller(p).Label(example.scan, example.marked);
+    }
+    if (!labelled.ok()) return labelled.status().WithPrefix(field);
+    for (const LabelledContour& lc : *labelled) add(lc.contour, lc.view_index, lc.positive);
+  }
+  const bool any_positive =
+      std::any_of(out.begin(), out.end(), [](const auto& e) { return e.second; });
+  if (!any_positive) {
+    return Status::InvalidArgument(
+        field + ": no contour is mostly made of the marked object (is the marking right, and "
+                "does the object stand apart from its background?)");
+  }
+  return out;
+}
+
+Result<ServiceCore::AddSummary> ServiceCore::AddExamples(const std::string& class_name,
+                                                         const std::vector<Example>& examples) {
+  if (examples.empty()) return Status::InvalidArgument("examples: at least one example is needed");
+  if (static_cast<int>(examples.size()) > params_.max_examples_per_call) {
+    return Status::InvalidArgument("examples: " + std::to_string(examples.size()) +
+                                   " given, at most " +
+                                   std::to_string(params_.max_examples_per_call) + " per call");
+  }
+  SILHOUETTE_ASSIGN_OR_RETURN(ClassInfo info, store_->GetClass(class_name));
+  AddSummary summary;
+  std::vector<NewExample> rows;
+  for (size_t i = 0; i < examples.size(); ++i) {
+    const std::string field = "examples[" + std::to_string(i) + "]";
+    SILHOUETTE_ASSIGN_OR_RETURN(auto contours, ContoursOf(examples[i], field));
+    NewExample row;
+    row.source = examples[i].is_silhouette ? "silhouette" : "scan";
+    for (auto& [contour, positive] : contours) {
+      (positive ? summary.positives : summary.negatives)++;
+      row.contours.push_back(std::move(contour));
+    }
+    rows.push_back(std::move(row));
+  }
+  SILHOUETTE_ASSIGN_OR_RETURN(summary.example_ids, store_->AddExamples(info.id, rows));
+  return summary;
+}
+
+Result<ServiceCore::TrainSummary> ServiceCore::Train(const std::string& class_name,
+                                                     const std::vector<DescriptorKind>& requested,
+                                                     const Progress& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  auto report = [&](double f, const std::string& stage) {
+    if (progress) progress(f, stage);
+  };
+  SILHOUETTE_ASSIGN_OR_RETURN(ClassInfo info, store_->GetClass(class_name));
+  {
+    std::lock_guard<std::mutex> lock(training_mu_);
+    if (!training_.insert(info.id).second) {
+      return Status::FailedPrecondition("class '" + class_name + "' is already being trained");
+    }
+  }
+  struct Release {
+    ServiceCore* core;
+    int64_t id;
+    ~Release() {
+      std::lock_guard<std::mutex> lock(core->training_mu_);
+      core->training_.erase(id);
+    }
+  } release{this, info.id};
+
+  const std::vector<DescriptorKind> kinds = requested.empty() ? params_.default_descriptors : requested;
+  report(0.0, "loading examples");
+  SILHOUETTE_ASSIGN_OR_RETURN(std::vector<StoredContour> own, store_->LoadContours(info.id));
+  std::vector<StoredContour> others;
+  if (params_.other_classes_as_negatives) {
+    SILHOUETTE_ASSIGN_OR_RETURN(std::vector<ClassInfo> classes, store_->ListClasses());
+    for (const ClassInfo& other : classes) {
+      if (other.id == info.id) continue;
+      SILHOUETTE_ASSIGN_OR_RETURN(std::vector<StoredContour> theirs, store_->LoadContours(other.id));
+      for (StoredContour& c : theirs) {
+        if (c.positive) others.push_back(std::move(c));
+      }
+    }
+  }
+
+  const ClassTrainer trainer(params_.trainer);
+  ClassModel model;
+  model.class_id = info.id;
+  model.class_name = info.name;
+  for (size_t k = 0; k < kinds.size(); ++k) {
+    const DescriptorKind kind = kinds[k];
+    std::vector<FeatureVector> positives, negatives;
+    auto feature_of = [&](const StoredContour& c) -> Result<FeatureVector> {
+      auto it = c.features.find(kind);
+      if (it != c.features.end()) return it->second;
+      // Stored before this descriptor existed: compute it from the kept contour.
+      std::vector<cv::Point2f> pts(c.points.begin(), c.points.end());
+      return descriptors_.Compute(kind, pts);
+    };
+    for (const StoredContour& c : own) {
+      Result<FeatureVector> f = feature_of(c);
+      if (f.ok()) (c.positive ? positives : negatives).push_back(std::move(f).value());
+    }
+    for (const StoredContour& c : others) {
+      Result<FeatureVector> f = feature_of(c);
+      if (f.ok()) negatives.push_back(std::move(f).value());
+    }
+    const double base = 0.05 + 0.9 * static_cast<double>(k) / kinds.size();
+    const double span = 0.9 / kinds.size();
+    const std::string name(DescriptorName(kind));
+    SILHOUETTE_ASSIGN_OR_RETURN(
+        DescriptorModel dm,
+        trainer.Train(kind, positives, negatives, [&](double f, const std::string& what) {
+          report(base + span * f, name + ": " + what);
+        }));
+    model.descriptors.push_back(std::move(dm));
+  }
+  report(0.96, "saving model");
+  SILHOUETTE_ASSIGN_OR_RETURN(model.version, store_->SaveModel(model));
+  registry_.Put(std::make_shared<const ClassModel>(model));
+  report(1.0, "done");
+  return TrainSummary{std::move(model), MsSince(start)};
+}
+
+Result<Recognition> ServiceCore::Recognize(const Scan& scan, const Detector::Params& params,
+                                           const std::vector<std::string>& class_names,
+                                           const Detector::CancelCheck& cancel) {
+  std::shared_ptr<const ModelSet> snapshot = registry_.Snapshot();
+  ModelSet selected;
+  if (class_names.empty()) {
+    selected = *snapshot;
+  } else {
+    for (size_t i = 0; i < class_names.size(); ++i) {
+      auto it = std::find_if(snapshot->begin(), snapshot->end(),
+                             [&](const auto& m) { return m->class_name == class_names[i]; });
+      if (it != snapshot->end()) {
+        selected.push_back(*it);
+        continue;
+      }
+      Result<ClassInfo> info = store_->GetClass(class_names[i]);
+      const std::string field = "options.classes[" + std::to_string(i) + "]";
+      if (!info.ok()) return info.status().WithPrefix(field);
+      return Status::FailedPrecondition(field + ": class '" + class_names[i] +
+                                        "' has no trained model yet (call TrainClass)");
+    }
+  }
+  return Detector::Run(scan, selected, params, cancel);
+}
+
+}  // namespace silhouette

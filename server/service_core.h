@@ -1,0 +1,111 @@
+// The service's core, apart from the network front end (after Triton's split): class
+// administration, example ingestion, training and recognition over the library, the
+// model store and the model registry. Knows nothing of gRPC; the gRPC services only
+// translate messages to these calls. Thread-safe.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "model_store/model_store.h"
+#include "server/model_registry.h"
+#include "silhouette/classify/class_trainer.h"
+#include "silhouette/detect/detector.h"
+#include "silhouette/detect/example_labeller.h"
+
+namespace silhouette {
+
+class ServiceCore {
+ public:
+  struct Params {
+    Detector::Params detector;
+    // Views and labelling thresholds for training scans (paper: three views).
+    ExampleLabeller::Params labeller;
+    ClassTrainer::Params trainer;
+    // Descriptors trained when a request names none (issue 2: Eigen-CSS).
+    std::vector<DescriptorKind> default_descriptors = {DescriptorKind::kEigenCss};
+    // Use the other classes' positive contours as extra negatives, so classes learn
+    // to tell each other apart, not only the background.
+    bool other_classes_as_negatives = true;
+    // Largest number of examples in one AddExamples call.
+    int max_examples_per_call = 256;
+  };
+
+  // One example: a scan with the object's points marked, or a silhouette image.
+  struct Example {
+    bool is_silhouette = false;
+    Scan scan;
+    std::vector<uint8_t> marked;  // per scan cell
+    std::vector<Eigen::Isometry3d> views;  // empty: params.labeller.views
+    cv::Mat1b silhouette;  // nonzero = object
+  };
+
+  struct AddSummary {
+    std::vector<int64_t> example_ids;
+    int positives = 0;
+    int negatives = 0;
+  };
+
+  struct TrainSummary {
+    ClassModel model;
+    double duration_ms = 0;
+  };
+
+  using Progress = std::function<void(double fraction, const std::string& stage)>;
+
+  ServiceCore(std::unique_ptr<ModelStore> store, Params params);
+
+  // Loads every active model from the store into the registry.
+  Status LoadModels();
+
+  Result<ClassInfo> CreateClass(const std::string& name, const std::string& description);
+  Result<std::vector<ClassInfo>> ListClasses();
+  Result<ClassInfo> GetClass(const std::string& name);
+  // The active model of a class, or nullptr when it was never trained.
+  std::shared_ptr<const ClassModel> ActiveModel(int64_t class_id) const;
+  Status DeleteClass(const std::string& name);
+
+  // Labels every example's contours and stores them with their features, all or
+  // nothing. InvalidArgument (naming "examples[i]") when an example yields no positive
+  // contour; NotFound for an unknown class.
+  Result<AddSummary> AddExamples(const std::string& class_name, const std::vector<Example>& examples);
+
+  // Trains the class from its stored examples, saves the model as a new version and
+  // swaps it in. The previous model stays active on any failure. FailedPrecondition
+  // when there are too few examples or the class is already being trained.
+  Result<TrainSummary> Train(const std::string& class_name,
+                             const std::vector<DescriptorKind>& descriptors,
+                             const Progress& progress = {});
+
+  // Recognises with the active models of `class_names` (empty = all trained classes).
+  // NotFound for an unknown class, FailedPrecondition for an untrained one.
+  Result<Recognition> Recognize(const Scan& scan, const Detector::Params& params,
+                                const std::vector<std::string>& class_names,
+                                const Detector::CancelCheck& cancel = {});
+
+  const Params& params() const { return params_; }
+  const Segmenter& segmenter() const { return segmenter_; }
+
+ private:
+  Result<std::vector<std::pair<StoredContour, bool>>> ContoursOf(const Example& example,
+                                                                 const std::string& field) const;
+
+  Params params_;
+  std::unique_ptr<ModelStore> store_;
+  ModelRegistry registry_;
+  Segmenter segmenter_;
+  ExampleLabeller labeller_;
+  ContourDescriptors descriptors_;
+
+  std::mutex training_mu_;               // guards training_
+  std::set<int64_t> training_;           // classes being trained now
+};
+
+}  // namespace silhouette

@@ -1,0 +1,85 @@
+#include "tests/e2e/server_process.h"
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+namespace silhouette::testing {
+
+ServerProcess::ServerProcess(const std::string& store_path, const std::vector<std::string>& extra_flags,
+                             double timeout_s) {
+  log_path_ = store_path + ".log." + std::to_string(::getpid()) + "." +
+              std::to_string(std::chrono::steady_clock::now().time_since_epoch().count());
+  std::vector<std::string> args = {std::string(SILHOUETTE_BIN_DIR) + "/silhouette-server",
+                                   "--listen", "127.0.0.1:0", "--store", store_path,
+                                   "--threads", "4"};
+  args.insert(args.end(), extra_flags.begin(), extra_flags.end());
+  pid_ = ::fork();
+  if (pid_ == 0) {
+    FILE* log = std::fopen(log_path_.c_str(), "w");
+    if (log != nullptr) {
+      ::dup2(::fileno(log), 1);
+      ::dup2(::fileno(log), 2);
+    }
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(argv[0], argv.data());
+    std::_Exit(127);
+  }
+  const std::regex serving(R"("event":"serving".*"port":([0-9]+))");
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::milliseconds(static_cast<int>(timeout_s * 1000));
+  while (std::chrono::steady_clock::now() < deadline) {
+    std::smatch m;
+    const std::string text = log();
+    if (std::regex_search(text, m, serving)) {
+      port_ = std::stoi(m[1]);
+      return;
+    }
+    int status = 0;
+    if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+      pid_ = -1;
+      return;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+}
+
+ServerProcess::~ServerProcess() {
+  Stop();
+  std::remove(log_path_.c_str());
+}
+
+std::shared_ptr<grpc::Channel> ServerProcess::Channel() const {
+  grpc::ChannelArguments args;
+  args.SetMaxReceiveMessageSize(256 << 20);
+  args.SetMaxSendMessageSize(256 << 20);
+  return grpc::CreateCustomChannel(address(), grpc::InsecureChannelCredentials(), args);
+}
+
+int ServerProcess::Stop() {
+  if (pid_ <= 0) return -1;
+  ::kill(pid_, SIGTERM);
+  int status = 0;
+  ::waitpid(pid_, &status, 0);
+  pid_ = -1;
+  port_ = 0;
+  return status;
+}
+
+std::string ServerProcess::log() const {
+  std::ifstream in(log_path_);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace silhouette::testing

@@ -1,0 +1,37 @@
+// Starts the real silhouette-server binary on 127.0.0.1 with an ephemeral port and a
+// given store, for end-to-end tests; stops it with SIGTERM.
+#pragma once
+
+#include <sys/types.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <grpcpp/grpcpp.h>
+
+namespace silhouette::testing {
+
+class ServerProcess {
+ public:
+  // Waits (up to `timeout_s`) until the server logs that it is serving.
+  // On failure, ok() is false and log() tells why.
+  ServerProcess(const std::string& store_path, const std::vector<std::string>& extra_flags,
+                double timeout_s = 120);
+  ~ServerProcess();
+
+  bool ok() const { return port_ > 0; }
+  int port() const { return port_; }
+  std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
+  std::shared_ptr<grpc::Channel> Channel() const;
+  // Sends SIGTERM and waits; returns the exit status (as from waitpid) or -1.
+  int Stop();
+  std::string log() const;
+
+ private:
+  pid_t pid_ = -1;
+  int port_ = 0;
+  std::string log_path_;
+};
+
+}  // namespace silhouette::testing
