@@ -1,0 +1,142 @@
+// silhouette-load: a load client for RecognizeScan over loopback. Optionally sets up
+// classes first (person, box, cylinder from generated scans), then sends the same
+// 361 x 500 scan from N concurrent clients for a bounded number of requests and reports
+// p50 / p99 latency and requests per second. Bounded in count and time; loopback only.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <thread>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <grpcpp/grpcpp.h>
+
+#include "proto/convert.h"
+#include "silhouette/synth/demo_scenes.h"
+#include "silhouette/v1/silhouette.grpc.pb.h"
+
+namespace {
+
+using namespace silhouette;
+
+// Scans of the demo rooms with every object of `class_name` marked.
+bool AddClass(v1::Models::Stub* models, const std::string& class_name, int scans, uint64_t seed) {
+  grpc::ClientContext c0;
+  v1::CreateClassRequest create;
+  create.set_name(class_name);
+  v1::ClassInfo info;
+  grpc::Status s = models->CreateClass(&c0, create, &info);
+  if (!s.ok() && s.error_code() != grpc::StatusCode::ALREADY_EXISTS) {
+    std::fprintf(stderr, "create %s: %s\n", class_name.c_str(), s.error_message().c_str());
+    return false;
+  }
+  const SyntheticScanner scanner({});
+  int added = 0;
+  for (int i = 0; i < 4 * scans && added < scans; ++i) {
+    const DemoScene scene = MakeDemoScene(i, seed);
+    Result<SyntheticScan> scan = scanner.Capture(scene.scene, scene.scanner_pose, seed + i);
+    if (!scan.ok()) continue;
+    v1::AddExamplesRequest req;
+    req.set_class_name(class_name);
+    v1::ScanExample* ex = req.add_examples()->mutable_scan();
+    ScanToProto(scan->scan, ex->mutable_scan());
+    // One instance of the class per example (the largest), so other instances of it
+    // do not become negatives.
+    std::vector<int> count(scan->instance_class.size(), 0);
+    for (int k = 0; k < scan->scan.size(); ++k) {
+      const int id = scan->instance[k];
+      if (id > 0 && scan->instance_class[id] == class_name) ++count[id];
+    }
+    const int best = static_cast<int>(std::max_element(count.begin(), count.end()) - count.begin());
+    if (count[best] < 200) continue;
+    for (int k = 0; k < scan->scan.size(); ++k) {
+      if (scan->instance[k] == best) ex->mutable_indices()->add_indices(k);
+    }
+    grpc::ClientContext ctx;
+    v1::AddExamplesResponse resp;
+    if (models->AddExamples(&ctx, req, &resp).ok()) ++added;
+  }
+  grpc::ClientContext ctx;
+  v1::TrainClassRequest train;
+  train.set_class_name(class_name);
+  auto reader = models->TrainClass(&ctx, train);
+  v1::TrainProgress p, last;
+  while (reader->Read(&p)) last = p;
+  s = reader->Finish();
+  std::printf("class %-9s %2d examples  %s  cv_auc %.4f\n", class_name.c_str(), added,
+              s.ok() ? "trained" : s.error_message().c_str(), last.result().cv_auc());
+  return s.ok();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string server = "127.0.0.1:50051";
+  int concurrency = 4, requests = 400, warmup = 10;
+  bool setup = false;
+  CLI::App app{"silhouette-load: RecognizeScan load client (loopback)"};
+  app.add_option("--server", server)->capture_default_str();
+  app.add_option("--concurrency", concurrency, "Concurrent clients")->capture_default_str()->check(CLI::Range(1, 64));
+  app.add_option("--requests", requests, "Measured requests in total")->capture_default_str()->check(CLI::Range(1, 100000));
+  app.add_option("--warmup", warmup, "Unmeasured requests first")->capture_default_str();
+  app.add_flag("--setup", setup, "Create and train classes person, box, cylinder first");
+  CLI11_PARSE(app, argc, argv);
+
+  grpc::ChannelArguments args;
+  args.SetMaxSendMessageSize(64 << 20);
+  args.SetMaxReceiveMessageSize(64 << 20);
+  auto channel = grpc::CreateCustomChannel(server, grpc::InsecureChannelCredentials(), args);
+  auto models = v1::Models::NewStub(channel);
+  if (setup) {
+    for (const char* c : {"person", "box", "cylinder"}) {
+      if (!AddClass(models.get(), c, 12, 5000)) return 1;
+    }
+  }
+
+  // The measured scan: a demo room not used for training.
+  const DemoScene scene = MakeDemoScene(0, 777);
+  Result<SyntheticScan> scan = SyntheticScanner({}).Capture(scene.scene, scene.scanner_pose, 1);
+  if (!scan.ok()) return 1;
+  v1::RecognizeScanRequest req;
+  ScanToProto(scan->scan, req.mutable_scan());
+
+  std::atomic<int> next{0}, errors{0};
+  std::vector<double> latencies(requests);
+  auto worker = [&]() {
+    auto stub = v1::Recognition::NewStub(channel);
+    for (int i; (i = next++) < requests;) {
+      grpc::ClientContext ctx;
+      ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+      v1::RecognizeScanResponse resp;
+      const auto t0 = std::chrono::steady_clock::now();
+      grpc::Status s = stub->RecognizeScan(&ctx, req, &resp);
+      latencies[i] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      if (!s.ok()) ++errors;
+    }
+  };
+  {
+    auto stub = v1::Recognition::NewStub(channel);
+    for (int w = 0; w < warmup; ++w) {
+      grpc::ClientContext ctx;
+      v1::RecognizeScanResponse resp;
+      grpc::Status s = stub->RecognizeScan(&ctx, req, &resp);
+      if (!s.ok()) {
+        std::fprintf(stderr, "warm-up request failed: %s\n", s.error_message().c_str());
+        return 1;
+      }
+    }
+  }
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<std::thread> threads;
+  for (int t = 0; t < concurrency; ++t) threads.emplace_back(worker);
+  for (auto& t : threads) t.join();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::sort(latencies.begin(), latencies.end());
+  auto pct = [&](double p) { return latencies[std::min<size_t>(latencies.size() - 1, p * latencies.size())]; };
+  std::printf("requests %d  concurrency %d  errors %d  scan %dx%d (%zu bytes)\n", requests, concurrency,
+              errors.load(), scan->scan.width, scan->scan.height, req.ByteSizeLong());
+  std::printf("p50 %.2f ms  p90 %.2f ms  p99 %.2f ms  max %.2f ms  throughput %.1f scans/s\n", pct(0.5),
+              pct(0.9), pct(0.99), latencies.back(), requests / seconds);
+  return errors.load() == 0 ? 0 : 1;
+}

@@ -1,0 +1,203 @@
+#include "model_store/model_rows.h"
+
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <utility>
+
+#include "model_store/blob_codec.h"
+#include "model_store/validation.h"
+
+namespace silhouette::internal {
+
+const char kInsertModelSql[] =
+    "INSERT INTO models (class_id, version, descriptor, kernel, c, gamma, degree, coef0, "
+    "threshold, cv_auc, cv_accuracy, positives, negatives, score_sign, feature_mean, "
+    "feature_scale, svm, created_unix_ms) "
+    "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18)";
+
+const char kInsertEigenspaceSql[] =
+    "INSERT INTO eigenspaces (model_id, centring, rows, cols, basis, class_mean, "
+    "singular_values) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)";
+
+const char kSelectActiveModelsSql[] =
+    "SELECT m.id, m.class_id, c.name, m.version, "
+    "m.descriptor, m.kernel, m.c, m.gamma, m.degree, m.coef0, m.threshold, m.cv_auc, "
+    "m.cv_accuracy, m.positives, m.negatives, m.score_sign, m.feature_mean, "
+    "m.feature_scale, m.svm, "
+    "e.model_id, e.centring, e.rows, e.cols, e.basis, e.class_mean, e.singular_values "
+    "FROM classes c JOIN models m ON m.class_id = c.id AND m.version = c.active_version "
+    "LEFT JOIN eigenspaces e ON e.model_id = m.id "
+    "ORDER BY c.id, m.descriptor";
+
+namespace {
+
+// Column numbers of kSelectActiveModelsSql.
+enum Column : int {
+  kModelId = 0,
+  kClassId,
+  kClassName,
+  kVersion,
+  kDescriptor,
+  kKernel,
+  kC,
+  kGamma,
+  kDegree,
+  kCoef0,
+  kThreshold,
+  kCvAuc,
+  kCvAccuracy,
+  kPositives,
+  kNegatives,
+  kScoreSign,
+  kFeatureMean,
+  kFeatureScale,
+  kSvm,
+  kEigenModelId,  // NULL without an eigenspace
+  kCentring,
+  kRows,
+  kCols,
+  kBasis,
+  kClassMean,
+  kSingularValues,
+};
+
+// Builds "<table> row <id> column <column>: <what>" errors for one model row.
+class RowErrors {
+ public:
+  explicit RowErrors(int64_t model_id) : row_(std::to_string(model_id)) {}
+  Status Bad(const char* table, const char* column, const std::string& what) const {
+    return Status::DataLoss(std::string(table) + " row " + row_ + " column " + column + ": " +
+                            what);
+  }
+  BlobLocation At(const char* table, const char* column) const { return {table, row_, column}; }
+
+ private:
+  std::string row_;
+};
+
+Result<double> FiniteColumn(const Statement& row, int col, const char* name, const RowErrors& e) {
+  const double v = row.ColumnDouble(col);
+  if (!std::isfinite(v)) return e.Bad("models", name, "not finite");
+  return v;
+}
+
+Result<int> IntColumn(const Statement& row, int col, int64_t lo, int64_t hi, const char* table,
+                      const char* name, const RowErrors& e) {
+  const int64_t v = row.ColumnInt(col);
+  if (v < lo || v > hi) return e.Bad(table, name, std::to_string(v) + " out of range");
+  return static_cast<int>(v);
+}
+
+Result<EigenCssSpace> DecodeEigenspace(const Statement& row, const RowErrors& e) {
+  constexpr int64_t kIntMax = std::numeric_limits<int>::max();
+  SILHOUETTE_ASSIGN_OR_RETURN(const int centring,
+                              IntColumn(row, kCentring, 0, 1, "eigenspaces", "centring", e));
+  SILHOUETTE_ASSIGN_OR_RETURN(const int rows,
+                              IntColumn(row, kRows, 1, kIntMax, "eigenspaces", "rows", e));
+  SILHOUETTE_ASSIGN_OR_RETURN(const int cols,
+                              IntColumn(row, kCols, 1, kIntMax, "eigenspaces", "cols", e));
+  SILHOUETTE_ASSIGN_OR_RETURN(
+      Eigen::MatrixXd basis,
+      DecodeMatrix(row.ColumnBlob(kBasis), rows, cols, e.At("eigenspaces", "basis")));
+  SILHOUETTE_ASSIGN_OR_RETURN(
+      Eigen::VectorXd class_mean,
+      DecodeVector(row.ColumnBlob(kClassMean), rows, e.At("eigenspaces", "class_mean")));
+  SILHOUETTE_ASSIGN_OR_RETURN(
+      Eigen::VectorXd singular_values,
+      DecodeVector(row.ColumnBlob(kSingularValues), cols, e.At("eigenspaces", "singular_values")));
+  Result<EigenCssSpace> space =
+      EigenCssSpace::FromParts(static_cast<EigenCssSpace::Centring>(centring), std::move(basis),
+                               std::move(class_mean), std::move(singular_values));
+  if (!space.ok()) return e.Bad("eigenspaces", "basis", space.status().message());
+  return space;
+}
+
+}  // namespace
+
+Status BindModel(int64_t class_id, int64_t version, const DescriptorModel& model,
+                 const std::string& svm_yaml, int64_t created_unix_ms, Statement* insert) {
+  const SvmClassifier::Selection& s = model.svm.selection();
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(1, class_id));
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(2, version));
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(3, static_cast<int64_t>(model.kind)));
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(4, static_cast<int64_t>(s.kernel)));
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindDouble(5, s.c));
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindDouble(6, s.gamma));
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(7, s.degree));
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindDouble(8, s.coef0));
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindDouble(9, s.threshold));
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindDouble(10, s.cv_auc));
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindDouble(11, s.cv_accuracy));
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(12, model.positives));
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(13, model.negatives));
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindDouble(14, model.svm.score_sign()));
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindBlob(15, EncodeVector(model.svm.feature_mean())));
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindBlob(16, EncodeVector(model.svm.feature_scale())));
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindText(17, svm_yaml));
+  return insert->BindInt(18, created_unix_ms);
+}
+
+Status BindEigenspace(int64_t model_id, const EigenCssSpace& space, Statement* insert) {
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(1, model_id));
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(2, static_cast<int64_t>(space.centring())));
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(3, space.basis().rows()));
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(4, space.basis().cols()));
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindBlob(5, EncodeMatrix(space.basis())));
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindBlob(6, EncodeVector(space.class_mean())));
+  return insert->BindBlob(7, EncodeVector(space.singular_values()));
+}
+
+ActiveModelRow ReadActiveModelRow(const Statement& row) {
+  return {row.ColumnInt(kModelId), row.ColumnInt(kClassId), row.ColumnText(kClassName),
+          row.ColumnInt(kVersion)};
+}
+
+Result<DescriptorModel> DecodeModelRow(const Statement& row) {
+  constexpr int64_t kIntMax = std::numeric_limits<int>::max();
+  const RowErrors e(row.ColumnInt(kModelId));
+  const int64_t descriptor = row.ColumnInt(kDescriptor);
+  if (!KnownDescriptor(descriptor)) {
+    return e.Bad("models", "descriptor", "unknown descriptor " + std::to_string(descriptor));
+  }
+  SvmClassifier::Selection s;
+  SILHOUETTE_ASSIGN_OR_RETURN(const int kernel,
+                              IntColumn(row, kKernel, 0, 2, "models", "kernel", e));
+  s.kernel = static_cast<Kernel>(kernel);
+  SILHOUETTE_ASSIGN_OR_RETURN(s.c, FiniteColumn(row, kC, "c", e));
+  SILHOUETTE_ASSIGN_OR_RETURN(s.gamma, FiniteColumn(row, kGamma, "gamma", e));
+  SILHOUETTE_ASSIGN_OR_RETURN(s.degree, IntColumn(row, kDegree, 0, kIntMax, "models", "degree", e));
+  SILHOUETTE_ASSIGN_OR_RETURN(s.coef0, FiniteColumn(row, kCoef0, "coef0", e));
+  SILHOUETTE_ASSIGN_OR_RETURN(s.threshold, FiniteColumn(row, kThreshold, "threshold", e));
+  SILHOUETTE_ASSIGN_OR_RETURN(s.cv_auc, FiniteColumn(row, kCvAuc, "cv_auc", e));
+  SILHOUETTE_ASSIGN_OR_RETURN(s.cv_accuracy, FiniteColumn(row, kCvAccuracy, "cv_accuracy", e));
+  SILHOUETTE_ASSIGN_OR_RETURN(const int positives,
+                              IntColumn(row, kPositives, 0, kIntMax, "models", "positives", e));
+  SILHOUETTE_ASSIGN_OR_RETURN(const int negatives,
+                              IntColumn(row, kNegatives, 0, kIntMax, "models", "negatives", e));
+  SILHOUETTE_ASSIGN_OR_RETURN(const double score_sign,
+                              FiniteColumn(row, kScoreSign, "score_sign", e));
+
+  std::optional<EigenCssSpace> eigenspace;
+  if (!row.ColumnIsNull(kEigenModelId)) {
+    SILHOUETTE_ASSIGN_OR_RETURN(eigenspace, DecodeEigenspace(row, e));
+  }
+  // With an eigenspace the SVM reads its projections: one value per basis vector.
+  const int64_t dims = eigenspace ? eigenspace->basis_size() : -1;
+  SILHOUETTE_ASSIGN_OR_RETURN(Eigen::VectorXd mean, DecodeVector(row.ColumnBlob(kFeatureMean), dims,
+                                                                 e.At("models", "feature_mean")));
+  if (mean.size() == 0) return e.Bad("models", "feature_mean", "empty");
+  SILHOUETTE_ASSIGN_OR_RETURN(
+      Eigen::VectorXd scale,
+      DecodeVector(row.ColumnBlob(kFeatureScale), mean.size(), e.At("models", "feature_scale")));
+  Result<SvmClassifier> svm = SvmClassifier::FromParts(row.ColumnText(kSvm), std::move(mean),
+                                                       std::move(scale), score_sign, s);
+  if (!svm.ok()) return e.Bad("models", "svm", svm.status().message());
+  return DescriptorModel{.kind = static_cast<DescriptorKind>(descriptor),
+                         .eigenspace = std::move(eigenspace),
+                         .svm = std::move(svm).value(),
+                         .positives = positives,
+                         .negatives = negatives};
+}
+
+}  // namespace silhouette::internal

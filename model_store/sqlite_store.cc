@@ -1,0 +1,592 @@
+// SqliteStore. The schema (version 1, PRAGMA user_version = 1, application_id 'SILH'):
+//
+//   classes(id INTEGER PRIMARY KEY, name TEXT UNIQUE, description TEXT,
+//           created_unix_ms INTEGER, active_version INTEGER  -- 0: never trained)
+//   examples(id INTEGER PRIMARY KEY, class_id -> classes ON DELETE CASCADE,
+//            source TEXT, created_unix_ms INTEGER)
+//   example_contours(id INTEGER PRIMARY KEY, example_id -> examples ON DELETE CASCADE,
+//                    view_index INTEGER, positive INTEGER (0/1), points BLOB)
+//   contour_features(contour_id -> example_contours ON DELETE CASCADE,
+//                    descriptor INTEGER, dims INTEGER, vector BLOB,
+//                    PRIMARY KEY (contour_id, descriptor))
+//   models(id INTEGER PRIMARY KEY, class_id -> classes ON DELETE CASCADE, version INTEGER,
+//          descriptor INTEGER, kernel INTEGER, c REAL, gamma REAL, degree INTEGER,
+//          coef0 REAL, threshold REAL, cv_auc REAL, cv_accuracy REAL, positives INTEGER,
+//          negatives INTEGER, score_sign REAL, feature_mean BLOB, feature_scale BLOB,
+//          svm TEXT (OpenCV ml YAML), created_unix_ms INTEGER,
+//          UNIQUE (class_id, version, descriptor))
+//   eigenspaces(model_id INTEGER PRIMARY KEY -> models ON DELETE CASCADE,
+//               centring INTEGER, rows INTEGER, cols INTEGER, basis BLOB (rows x cols,
+//               column-major), class_mean BLOB (rows), singular_values BLOB (cols))
+//
+// Tables are STRICT, every column NOT NULL. Enums are stored as the library's integers
+// (DescriptorKind, Kernel, EigenCssSpace::Centring: never renumbered). Blobs are
+// little-endian float64 (points: int32 x, y pairs), see blob_codec.h. One model version
+// of a class is one `models` row per descriptor; classes.active_version names the
+// version LoadActiveModels returns. Indices on every foreign key keep cascades cheap.
+//
+// Migrations: kMigrations[i] takes user_version i to i + 1. Open applies the missing
+// steps in order inside one transaction, so a store is at one version or the next,
+// never in between. Add a step for a schema change; never edit a released one.
+#include "model_store/sqlite_store.h"
+
+#include <sqlite3.h>
+
+#include <chrono>
+#include <limits>
+#include <unordered_map>
+#include <utility>
+
+#include "model_store/blob_codec.h"
+#include "model_store/model_rows.h"
+#include "model_store/sqlite_statement.h"
+#include "model_store/validation.h"
+
+namespace silhouette {
+namespace {
+
+using internal::BlobLocation;
+using internal::ExecConstant;
+using internal::SqliteError;
+using internal::Statement;
+
+constexpr const char* kMigrations[] = {
+    // 0 -> 1: the initial schema.
+    R"sql(
+CREATE TABLE classes (
+  id INTEGER PRIMARY KEY,
+  name TEXT NOT NULL UNIQUE CHECK (length(name) BETWEEN 1 AND 128),
+  description TEXT NOT NULL,
+  created_unix_ms INTEGER NOT NULL,
+  active_version INTEGER NOT NULL DEFAULT 0 CHECK (active_version >= 0)
+) STRICT;
+CREATE TABLE examples (
+  id INTEGER PRIMARY KEY,
+  class_id INTEGER NOT NULL REFERENCES classes (id) ON DELETE CASCADE,
+  source TEXT NOT NULL,
+  created_unix_ms INTEGER NOT NULL
+) STRICT;
+CREATE INDEX examples_by_class ON examples (class_id);
+CREATE TABLE example_contours (
+  id INTEGER PRIMARY KEY,
+  example_id INTEGER NOT NULL REFERENCES examples (id) ON DELETE CASCADE,
+  view_index INTEGER NOT NULL,
+  positive INTEGER NOT NULL CHECK (positive IN (0, 1)),
+  points BLOB NOT NULL
+) STRICT;
+CREATE INDEX example_contours_by_example ON example_contours (example_id);
+CREATE TABLE contour_features (
+  contour_id INTEGER NOT NULL REFERENCES example_contours (id) ON DELETE CASCADE,
+  descriptor INTEGER NOT NULL,
+  dims INTEGER NOT NULL CHECK (dims >= 0),
+  vector BLOB NOT NULL,
+  PRIMARY KEY (contour_id, descriptor)
+) STRICT;
+CREATE TABLE models (
+  id INTEGER PRIMARY KEY,
+  class_id INTEGER NOT NULL REFERENCES classes (id) ON DELETE CASCADE,
+  version INTEGER NOT NULL CHECK (version >= 1),
+  descriptor INTEGER NOT NULL,
+  kernel INTEGER NOT NULL,
+  c REAL NOT NULL,
+  gamma REAL NOT NULL,
+  degree INTEGER NOT NULL,
+  coef0 REAL NOT NULL,
+  threshold REAL NOT NULL,
+  cv_auc REAL NOT NULL,
+  cv_accuracy REAL NOT NULL,
+  positives INTEGER NOT NULL,
+  negatives INTEGER NOT NULL,
+  score_sign REAL NOT NULL,
+  feature_mean BLOB NOT NULL,
+  feature_scale BLOB NOT NULL,
+  svm TEXT NOT NULL,
+  created_unix_ms INTEGER NOT NULL,
+  UNIQUE (class_id, version, descriptor)
+) STRICT;
+CREATE TABLE eigenspaces (
+  model_id INTEGER PRIMARY KEY REFERENCES models (id) ON DELETE CASCADE,
+  centring INTEGER NOT NULL,
+  rows INTEGER NOT NULL,
+  cols INTEGER NOT NULL,
+  basis BLOB NOT NULL,
+  class_mean BLOB NOT NULL,
+  singular_values BLOB NOT NULL
+) STRICT;
+PRAGMA application_id = 1397312584;
+)sql",
+};
+constexpr int kNumMigrations = static_cast<int>(std::size(kMigrations));
+// "SILH": marks the file as ours, so another application's database is refused.
+constexpr int64_t kApplicationId = 1397312584;
+
+int64_t NowUnixMs() {
+  using namespace std::chrono;
+  return duration_cast<milliseconds>(system_clock::now().time_since_epoch()).count();
+}
+
+Result<int64_t> QueryInt(sqlite3* db, const char* sql) {
+  SILHOUETTE_ASSIGN_OR_RETURN(Statement st, Statement::Prepare(db, sql));
+  SILHOUETTE_ASSIGN_OR_RETURN(bool row, st.Step());
+  if (!row) return Status::Internal(std::string("no result from '") + sql + "'");
+  return st.ColumnInt(0);
+}
+
+// Reads the header before anything writes, so a foreign or newer file stays untouched.
+// `version` gets the store's schema version.
+Status CheckHeader(sqlite3* db, int64_t* version) {
+  SILHOUETTE_ASSIGN_OR_RETURN(const int64_t app, QueryInt(db, "PRAGMA application_id"));
+  SILHOUETTE_ASSIGN_OR_RETURN(*version, QueryInt(db, "PRAGMA user_version"));
+  SILHOUETTE_ASSIGN_OR_RETURN(const int64_t objects,
+                              QueryInt(db, "SELECT count(*) FROM sqlite_schema"));
+  if (app != 0 && app != kApplicationId) {
+    return Status::FailedPrecondition("application_id " + std::to_string(app) +
+                                      " is another program's; not a silhouette store");
+  }
+  if (app == 0 && (*version != 0 || objects != 0)) {
+    return Status::FailedPrecondition("a database that is neither empty nor a silhouette store");
+  }
+  if (*version < 0) return Status::DataLoss("negative schema version " + std::to_string(*version));
+  if (*version > kNumMigrations) {
+    return Status::FailedPrecondition(
+        "schema version " + std::to_string(*version) + " is newer than this program's " +
+        std::to_string(kNumMigrations) + "; left untouched (run a newer silhouette)");
+  }
+  return Status::Ok();
+}
+
+enum class ClassFilter { kAll, kById, kByName };
+
+// Counts come from SQL aggregates, so they are consistent with the rows they count.
+Result<std::vector<ClassInfo>> QueryClasses(sqlite3* db, ClassFilter filter, int64_t id,
+                                            const std::string& name) {
+  static const std::string kSelect = R"sql(
+SELECT c.id, c.name, c.description, c.created_unix_ms, c.active_version,
+  (SELECT AVG(m.cv_auc) FROM models m WHERE m.class_id = c.id AND m.version = c.active_version),
+  (SELECT COUNT(*) FROM examples e WHERE e.class_id = c.id),
+  (SELECT COUNT(*) FROM example_contours ec JOIN examples e ON ec.example_id = e.id
+     WHERE e.class_id = c.id AND ec.positive = 1),
+  (SELECT COUNT(*) FROM example_contours ec JOIN examples e ON ec.example_id = e.id
+     WHERE e.class_id = c.id AND ec.positive = 0)
+FROM classes c)sql";
+  static const std::string kAll = kSelect + " ORDER BY c.name";
+  static const std::string kById = kSelect + " WHERE c.id = ?1";
+  static const std::string kByName = kSelect + " WHERE c.name = ?1";
+  const std::string& sql = filter == ClassFilter::kAll    ? kAll
+                           : filter == ClassFilter::kById ? kById
+                                                          : kByName;
+  SILHOUETTE_ASSIGN_OR_RETURN(Statement st, Statement::Prepare(db, sql.c_str()));
+  if (filter == ClassFilter::kById) SILHOUETTE_RETURN_IF_ERROR(st.BindInt(1, id));
+  if (filter == ClassFilter::kByName) SILHOUETTE_RETURN_IF_ERROR(st.BindText(1, name));
+  std::vector<ClassInfo> out;
+  while (true) {
+    SILHOUETTE_ASSIGN_OR_RETURN(bool row, st.Step());
+    if (!row) break;
+    ClassInfo info;
+    info.id = st.ColumnInt(0);
+    info.name = st.ColumnText(1);
+    info.description = st.ColumnText(2);
+    info.created_unix_ms = st.ColumnInt(3);
+    info.active_version = st.ColumnInt(4);
+    info.active_cv_auc = st.ColumnDouble(5);  // NULL (untrained) reads as 0
+    info.num_examples = static_cast<int>(st.ColumnInt(6));
+    info.num_positive_contours = static_cast<int>(st.ColumnInt(7));
+    info.num_negative_contours = static_cast<int>(st.ColumnInt(8));
+    out.push_back(std::move(info));
+  }
+  return out;
+}
+
+Status ClassMustExist(sqlite3* db, int64_t class_id) {
+  SILHOUETTE_ASSIGN_OR_RETURN(Statement st,
+                              Statement::Prepare(db, "SELECT 1 FROM classes WHERE id = ?1"));
+  SILHOUETTE_RETURN_IF_ERROR(st.BindInt(1, class_id));
+  SILHOUETTE_ASSIGN_OR_RETURN(bool row, st.Step());
+  if (!row) return Status::NotFound("class id " + std::to_string(class_id) + ": not found");
+  return Status::Ok();
+}
+
+}  // namespace
+
+const int SqliteStore::kSchemaVersion = kNumMigrations;
+
+Status SqliteStore::Params::Validate() const {
+  if (busy_timeout_ms < 0) return Status::InvalidArgument("busy_timeout_ms: negative");
+  return Status::Ok();
+}
+
+Result<std::unique_ptr<SqliteStore>> SqliteStore::Open(const std::string& path,
+                                                       const Params& params) {
+  SILHOUETTE_RETURN_IF_ERROR(params.Validate());
+  if (path.empty()) return Status::InvalidArgument("model store path: empty");
+  const std::string where = "model store '" + path + "'";
+  sqlite3* db = nullptr;
+  // NOMUTEX: the store's own mutex serialises every use of the connection.
+  const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX;
+  const int rc = sqlite3_open_v2(path.c_str(), &db, flags, nullptr);
+  if (rc != SQLITE_OK) {
+    Status status = Status::InvalidArgument(
+        where + ": cannot open: " + (db != nullptr ? sqlite3_errmsg(db) : sqlite3_errstr(rc)));
+    sqlite3_close_v2(db);
+    return status;
+  }
+  std::unique_ptr<SqliteStore> store(new SqliteStore(db, path));
+  Status status = store->Setup(params);
+  if (!status.ok()) return status.WithPrefix(where);
+  return Result<std::unique_ptr<SqliteStore>>(std::move(store));
+}
+
+Result<std::unique_ptr<ModelStore>> OpenSqliteStore(const std::string& path) {
+  SILHOUETTE_ASSIGN_OR_RETURN(std::unique_ptr<SqliteStore> store, SqliteStore::Open(path));
+  return Result<std::unique_ptr<ModelStore>>(std::move(store));
+}
+
+SqliteStore::SqliteStore(sqlite3* db, std::string path) : path_(std::move(path)), db_(db) {}
+
+SqliteStore::~SqliteStore() { sqlite3_close_v2(db_); }
+
+Status SqliteStore::Setup(const Params& params) {
+  std::lock_guard<std::mutex> lock(mu_);
+  // Connection settings first: none of them writes to the file.
+  sqlite3_extended_result_codes(db_, 1);
+  const int rc = sqlite3_busy_timeout(db_, params.busy_timeout_ms);
+  if (rc != SQLITE_OK) return SqliteError(db_, rc, "busy_timeout");
+  SILHOUETTE_RETURN_IF_ERROR(ExecConstant(db_, "PRAGMA foreign_keys = ON"));
+  SILHOUETTE_ASSIGN_OR_RETURN(const int64_t foreign_keys, QueryInt(db_, "PRAGMA foreign_keys"));
+  if (foreign_keys != 1) {
+    return Status::FailedPrecondition("this SQLite has no foreign keys (cascades need them)");
+  }
+  int64_t version = 0;
+  SILHOUETTE_RETURN_IF_ERROR(CheckHeader(db_, &version));
+  if (path_ != ":memory:") {
+    // WAL: readers keep their snapshot while one writer appends, across processes too.
+    // The mode is kept in the file, so this is a no-op after the first open.
+    SILHOUETTE_ASSIGN_OR_RETURN(Statement wal,
+                                Statement::Prepare(db_, "PRAGMA journal_mode = WAL"));
+    SILHOUETTE_ASSIGN_OR_RETURN(const bool row, wal.Step());
+    const std::string mode = row ? wal.ColumnText(0) : "";
+    if (mode != "wal") {
+      return Status::FailedPrecondition("cannot use WAL journal mode (got '" + mode + "')");
+    }
+  }
+  // synchronous stays FULL (SQLite's default): writes are rare and a trained model must
+  // survive a power cut once SaveModel has returned.
+  if (version == kNumMigrations) return Status::Ok();
+  return Migrate();
+}
+
+Status SqliteStore::Migrate() {
+  return InTransaction(Transaction::kWrite, [&]() -> Status {
+    // Again under the write lock: another process may have migrated meanwhile.
+    int64_t version = 0;
+    SILHOUETTE_RETURN_IF_ERROR(CheckHeader(db_, &version));
+    for (int64_t v = version; v < kNumMigrations; ++v) {
+      const std::string step = "migration to schema version " + std::to_string(v + 1);
+      SILHOUETTE_RETURN_IF_ERROR(ExecConstant(db_, kMigrations[v]).WithPrefix(step));
+      // PRAGMA takes no bound parameters; the number is ours, never user data.
+      const std::string set_version = "PRAGMA user_version = " + std::to_string(v + 1);
+      SILHOUETTE_RETURN_IF_ERROR(ExecConstant(db_, set_version.c_str()).WithPrefix(step));
+    }
+    return Status::Ok();
+  });
+}
+
+Status SqliteStore::InTransaction(Transaction kind, const std::function<Status()>& body) {
+  SILHOUETTE_RETURN_IF_ERROR(
+      ExecConstant(db_, kind == Transaction::kWrite ? "BEGIN IMMEDIATE" : "BEGIN"));
+  Status status = body();
+  if (status.ok()) status = ExecConstant(db_, "COMMIT");
+  // After some failures SQLite has already rolled back; only roll back what is still
+  // open. ROLLBACK's own error would hide the one that matters.
+  if (!status.ok() && !sqlite3_get_autocommit(db_)) (void)ExecConstant(db_, "ROLLBACK");
+  return status;
+}
+
+Result<ClassInfo> SqliteStore::CreateClass(const std::string& name,
+                                           const std::string& description) {
+  SILHOUETTE_RETURN_IF_ERROR(internal::ValidateName("class.name", name));
+  SILHOUETTE_RETURN_IF_ERROR(internal::ValidateDescription(description));
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<ClassInfo> created;
+  SILHOUETTE_RETURN_IF_ERROR(InTransaction(Transaction::kWrite, [&]() -> Status {
+    SILHOUETTE_ASSIGN_OR_RETURN(
+        Statement insert,
+        Statement::Prepare(db_,
+                           "INSERT INTO classes (name, description, created_unix_ms, "
+                           "active_version) VALUES (?1, ?2, ?3, 0)"));
+    SILHOUETTE_RETURN_IF_ERROR(insert.BindText(1, name));
+    SILHOUETTE_RETURN_IF_ERROR(insert.BindText(2, description));
+    SILHOUETTE_RETURN_IF_ERROR(insert.BindInt(3, NowUnixMs()));
+    // The UNIQUE constraint decides, so two processes cannot both create the name.
+    const Status run = insert.Run();
+    if (run.code() == StatusCode::kAlreadyExists) {
+      return Status::AlreadyExists("class.name: '" + name + "' already exists");
+    }
+    SILHOUETTE_RETURN_IF_ERROR(run);
+    SILHOUETTE_ASSIGN_OR_RETURN(
+        created, QueryClasses(db_, ClassFilter::kById, sqlite3_last_insert_rowid(db_), ""));
+    return Status::Ok();
+  }));
+  if (created.size() != 1) return Status::Internal("class '" + name + "' vanished on creation");
+  return created.front();
+}
+
+Result<std::vector<ClassInfo>> SqliteStore::ListClasses() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return QueryClasses(db_, ClassFilter::kAll, 0, "");
+}
+
+Result<ClassInfo> SqliteStore::GetClass(const std::string& name) {
+  SILHOUETTE_RETURN_IF_ERROR(internal::ValidateName("class.name", name));
+  std::lock_guard<std::mutex> lock(mu_);
+  SILHOUETTE_ASSIGN_OR_RETURN(std::vector<ClassInfo> found,
+                              QueryClasses(db_, ClassFilter::kByName, 0, name));
+  if (found.empty()) return Status::NotFound("class '" + name + "': not found");
+  return found.front();
+}
+
+Status SqliteStore::DeleteClass(const std::string& name) {
+  SILHOUETTE_RETURN_IF_ERROR(internal::ValidateName("class.name", name));
+  std::lock_guard<std::mutex> lock(mu_);
+  return InTransaction(Transaction::kWrite, [&]() -> Status {
+    SILHOUETTE_ASSIGN_OR_RETURN(Statement del,
+                                Statement::Prepare(db_, "DELETE FROM classes WHERE name = ?1"));
+    SILHOUETTE_RETURN_IF_ERROR(del.BindText(1, name));
+    SILHOUETTE_RETURN_IF_ERROR(del.Run());
+    // Counts the class row only; its examples and models go by ON DELETE CASCADE.
+    if (sqlite3_changes(db_) == 0) return Status::NotFound("class '" + name + "': not found");
+    return Status::Ok();
+  });
+}
+
+Result<std::vector<int64_t>> SqliteStore::AddExamples(int64_t class_id,
+                                                      const std::vector<NewExample>& examples) {
+  SILHOUETTE_RETURN_IF_ERROR(internal::ValidateExamples(examples));
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<int64_t> ids;
+  SILHOUETTE_RETURN_IF_ERROR(InTransaction(Transaction::kWrite, [&]() -> Status {
+    ids.clear();
+    SILHOUETTE_RETURN_IF_ERROR(ClassMustExist(db_, class_id));
+    SILHOUETTE_ASSIGN_OR_RETURN(
+        Statement add_example,
+        Statement::Prepare(db_,
+                           "INSERT INTO examples (class_id, source, created_unix_ms) "
+                           "VALUES (?1, ?2, ?3)"));
+    SILHOUETTE_ASSIGN_OR_RETURN(
+        Statement add_contour,
+        Statement::Prepare(db_,
+                           "INSERT INTO example_contours (example_id, view_index, positive, "
+                           "points) VALUES (?1, ?2, ?3, ?4)"));
+    SILHOUETTE_ASSIGN_OR_RETURN(
+        Statement add_feature,
+        Statement::Prepare(db_,
+                           "INSERT INTO contour_features (contour_id, descriptor, dims, vector) "
+                           "VALUES (?1, ?2, ?3, ?4)"));
+    const int64_t now = NowUnixMs();
+    for (const NewExample& example : examples) {
+      SILHOUETTE_RETURN_IF_ERROR(add_example.BindInt(1, class_id));
+      SILHOUETTE_RETURN_IF_ERROR(add_example.BindText(2, example.source));
+      SILHOUETTE_RETURN_IF_ERROR(add_example.BindInt(3, now));
+      SILHOUETTE_RETURN_IF_ERROR(add_example.Run());
+      const int64_t example_id = sqlite3_last_insert_rowid(db_);
+      ids.push_back(example_id);
+      for (const StoredContour& contour : example.contours) {
+        SILHOUETTE_RETURN_IF_ERROR(add_contour.BindInt(1, example_id));
+        SILHOUETTE_RETURN_IF_ERROR(add_contour.BindInt(2, contour.view_index));
+        SILHOUETTE_RETURN_IF_ERROR(add_contour.BindInt(3, contour.positive ? 1 : 0));
+        SILHOUETTE_RETURN_IF_ERROR(add_contour.BindBlob(4, internal::EncodePoints(contour.points)));
+        SILHOUETTE_RETURN_IF_ERROR(add_contour.Run());
+        const int64_t contour_id = sqlite3_last_insert_rowid(db_);
+        for (const auto& [kind, vector] : contour.features) {
+          SILHOUETTE_RETURN_IF_ERROR(add_feature.BindInt(1, contour_id));
+          SILHOUETTE_RETURN_IF_ERROR(add_feature.BindInt(2, static_cast<int64_t>(kind)));
+          SILHOUETTE_RETURN_IF_ERROR(add_feature.BindInt(3, vector.size()));
+          SILHOUETTE_RETURN_IF_ERROR(add_feature.BindBlob(4, internal::EncodeVector(vector)));
+          SILHOUETTE_RETURN_IF_ERROR(add_feature.Run());
+        }
+      }
+    }
+    return Status::Ok();
+  }));
+  return ids;
+}
+
+Result<std::vector<StoredContour>> SqliteStore::LoadContours(int64_t class_id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<StoredContour> contours;
+  SILHOUETTE_RETURN_IF_ERROR(InTransaction(Transaction::kRead, [&]() -> Status {
+    contours.clear();
+    SILHOUETTE_RETURN_IF_ERROR(ClassMustExist(db_, class_id));
+    SILHOUETTE_ASSIGN_OR_RETURN(
+        Statement select_contours,
+        Statement::Prepare(db_,
+                           "SELECT ec.id, ec.view_index, ec.positive, ec.points "
+                           "FROM example_contours ec JOIN examples e ON ec.example_id = e.id "
+                           "WHERE e.class_id = ?1 ORDER BY ec.id"));
+    SILHOUETTE_RETURN_IF_ERROR(select_contours.BindInt(1, class_id));
+    std::unordered_map<int64_t, size_t> index_of;
+    while (true) {
+      SILHOUETTE_ASSIGN_OR_RETURN(const bool row, select_contours.Step());
+      if (!row) break;
+      const int64_t id = select_contours.ColumnInt(0);
+      const int64_t view = select_contours.ColumnInt(1);
+      const BlobLocation where{"example_contours", std::to_string(id), "points"};
+      if (view < 0 || view > std::numeric_limits<int>::max()) {
+        return Status::DataLoss("example_contours row " + std::to_string(id) +
+                                " column view_index: out of range");
+      }
+      StoredContour contour;
+      contour.view_index = static_cast<int>(view);
+      contour.positive = select_contours.ColumnInt(2) != 0;
+      SILHOUETTE_ASSIGN_OR_RETURN(contour.points,
+                                  internal::DecodePoints(select_contours.ColumnBlob(3), where));
+      index_of[id] = contours.size();
+      contours.push_back(std::move(contour));
+    }
+    SILHOUETTE_ASSIGN_OR_RETURN(
+        Statement select_features,
+        Statement::Prepare(db_,
+                           "SELECT cf.contour_id, cf.descriptor, cf.dims, cf.vector "
+                           "FROM contour_features cf "
+                           "JOIN example_contours ec ON cf.contour_id = ec.id "
+                           "JOIN examples e ON ec.example_id = e.id "
+                           "WHERE e.class_id = ?1 ORDER BY cf.contour_id, cf.descriptor"));
+    SILHOUETTE_RETURN_IF_ERROR(select_features.BindInt(1, class_id));
+    while (true) {
+      SILHOUETTE_ASSIGN_OR_RETURN(const bool row, select_features.Step());
+      if (!row) break;
+      const int64_t contour_id = select_features.ColumnInt(0);
+      const int64_t descriptor = select_features.ColumnInt(1);
+      const int64_t dims = select_features.ColumnInt(2);
+      const std::string key = "(contour " + std::to_string(contour_id) + ", descriptor " +
+                              std::to_string(descriptor) + ")";
+      if (!internal::KnownDescriptor(descriptor)) {
+        return Status::DataLoss("contour_features row " + key + " column descriptor: unknown");
+      }
+      if (dims < 0)
+        return Status::DataLoss("contour_features row " + key + " column dims: negative");
+      const auto at = index_of.find(contour_id);
+      if (at == index_of.end()) continue;  // not reachable: the join picked the same contours
+      SILHOUETTE_ASSIGN_OR_RETURN(
+          FeatureVector vector,
+          internal::DecodeVector(select_features.ColumnBlob(3), dims,
+                                 BlobLocation{"contour_features", key, "vector"}));
+      contours[at->second].features[static_cast<DescriptorKind>(descriptor)] = std::move(vector);
+    }
+    return Status::Ok();
+  }));
+  return contours;
+}
+
+Result<int64_t> SqliteStore::SaveModel(const ClassModel& model) {
+  SILHOUETTE_RETURN_IF_ERROR(internal::ValidateModel(model));
+  // Serialised before taking the lock: OpenCV's writer is the slow part.
+  std::vector<std::string> svm_yaml;
+  for (size_t i = 0; i < model.descriptors.size(); ++i) {
+    svm_yaml.push_back(model.descriptors[i].svm.SerializeModel());
+    if (svm_yaml.back().empty()) {
+      return Status::InvalidArgument("model.descriptors[" + std::to_string(i) +
+                                     "].svm: not trained (nothing to serialise)");
+    }
+  }
+  std::lock_guard<std::mutex> lock(mu_);
+  int64_t version = 0;
+  // One transaction: the new rows and the switch of active_version land together, so a
+  // failed or interrupted save leaves the previous model active.
+  SILHOUETTE_RETURN_IF_ERROR(InTransaction(Transaction::kWrite, [&]() -> Status {
+    const std::string class_key = "class id " + std::to_string(model.class_id);
+    SILHOUETTE_ASSIGN_OR_RETURN(Statement select_class,
+                                Statement::Prepare(db_, "SELECT name FROM classes WHERE id = ?1"));
+    SILHOUETTE_RETURN_IF_ERROR(select_class.BindInt(1, model.class_id));
+    SILHOUETTE_ASSIGN_OR_RETURN(const bool found, select_class.Step());
+    if (!found) return Status::NotFound(class_key + ": not found");
+    const std::string name = select_class.ColumnText(0);
+    if (!model.class_name.empty() && model.class_name != name) {
+      return Status::InvalidArgument("model.class_name: '" + model.class_name +
+                                     "' is not the name of " + class_key + " ('" + name + "')");
+    }
+    SILHOUETTE_ASSIGN_OR_RETURN(
+        Statement next_version,
+        Statement::Prepare(db_,
+                           "SELECT COALESCE(MAX(version), 0) + 1 FROM models WHERE class_id = ?1"));
+    SILHOUETTE_RETURN_IF_ERROR(next_version.BindInt(1, model.class_id));
+    SILHOUETTE_ASSIGN_OR_RETURN(const bool row, next_version.Step());
+    if (!row) return Status::Internal("no next version for " + class_key);
+    version = next_version.ColumnInt(0);
+
+    SILHOUETTE_ASSIGN_OR_RETURN(Statement insert_model,
+                                Statement::Prepare(db_, internal::kInsertModelSql));
+    SILHOUETTE_ASSIGN_OR_RETURN(Statement insert_space,
+                                Statement::Prepare(db_, internal::kInsertEigenspaceSql));
+    const int64_t now = NowUnixMs();
+    for (size_t i = 0; i < model.descriptors.size(); ++i) {
+      const DescriptorModel& d = model.descriptors[i];
+      SILHOUETTE_RETURN_IF_ERROR(
+          internal::BindModel(model.class_id, version, d, svm_yaml[i], now, &insert_model));
+      SILHOUETTE_RETURN_IF_ERROR(insert_model.Run());
+      if (!d.eigenspace) continue;
+      SILHOUETTE_RETURN_IF_ERROR(
+          internal::BindEigenspace(sqlite3_last_insert_rowid(db_), *d.eigenspace, &insert_space));
+      SILHOUETTE_RETURN_IF_ERROR(insert_space.Run());
+    }
+    SILHOUETTE_ASSIGN_OR_RETURN(
+        Statement activate,
+        Statement::Prepare(db_, "UPDATE classes SET active_version = ?1 WHERE id = ?2"));
+    SILHOUETTE_RETURN_IF_ERROR(activate.BindInt(1, version));
+    SILHOUETTE_RETURN_IF_ERROR(activate.BindInt(2, model.class_id));
+    return activate.Run();
+  }));
+  return version;
+}
+
+Result<std::vector<ClassModel>> SqliteStore::LoadActiveModels() {
+  std::lock_guard<std::mutex> lock(mu_);
+  // One statement, so one consistent snapshot without an explicit transaction.
+  SILHOUETTE_ASSIGN_OR_RETURN(Statement select,
+                              Statement::Prepare(db_, internal::kSelectActiveModelsSql));
+  std::vector<ClassModel> models;
+  while (true) {
+    SILHOUETTE_ASSIGN_OR_RETURN(const bool row, select.Step());
+    if (!row) break;
+    const internal::ActiveModelRow head = internal::ReadActiveModelRow(select);
+    SILHOUETTE_ASSIGN_OR_RETURN(DescriptorModel descriptor, internal::DecodeModelRow(select));
+    if (models.empty() || models.back().class_id != head.class_id) {
+      models.push_back(ClassModel{.class_id = head.class_id,
+                                  .class_name = head.class_name,
+                                  .version = head.version,
+                                  .descriptors = {}});
+    }
+    models.back().descriptors.push_back(std::move(descriptor));
+  }
+  return models;
+}
+
+Status SqliteStore::CheckIntegrity() {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::string problems;
+  int count = 0;
+  const auto note = [&](const std::string& what) {
+    if (++count <= 5) problems += (problems.empty() ? "" : "; ") + what;
+  };
+  {
+    SILHOUETTE_ASSIGN_OR_RETURN(Statement check, Statement::Prepare(db_, "PRAGMA integrity_check"));
+    while (true) {
+      SILHOUETTE_ASSIGN_OR_RETURN(const bool row, check.Step());
+      if (!row) break;
+      const std::string line = check.ColumnText(0);
+      if (line != "ok") note(line);
+    }
+  }
+  SILHOUETTE_ASSIGN_OR_RETURN(Statement fk, Statement::Prepare(db_, "PRAGMA foreign_key_check"));
+  while (true) {
+    SILHOUETTE_ASSIGN_OR_RETURN(const bool row, fk.Step());
+    if (!row) break;
+    note(fk.ColumnText(0) + " row " + fk.ColumnText(1) + " references a missing " +
+         fk.ColumnText(2) + " row");
+  }
+  if (count == 0) return Status::Ok();
+  return Status::DataLoss("model store '" + path_ + "': " + std::to_string(count) +
+                          " problem(s): " + problems);
+}
+
+}  // namespace silhouette

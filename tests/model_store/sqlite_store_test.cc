@@ -1,0 +1,763 @@
+#include "model_store/sqlite_store.h"
+
+#include <sqlite3.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <ostream>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace silhouette {
+namespace {
+
+namespace fs = std::filesystem;
+
+// ---- helpers -------------------------------------------------------------------------
+
+// A second, plain connection to a store file, to look at or damage what the store wrote.
+class RawDb {
+ public:
+  explicit RawDb(const std::string& path) {
+    EXPECT_EQ(sqlite3_open(path.c_str(), &db_), SQLITE_OK) << path;
+  }
+  ~RawDb() { sqlite3_close(db_); }
+  RawDb(const RawDb&) = delete;
+  RawDb& operator=(const RawDb&) = delete;
+
+  // Test-only SQL text: no user data goes through here.
+  void Exec(const std::string& sql) {
+    char* error = nullptr;
+    EXPECT_EQ(sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &error), SQLITE_OK)
+        << sql << ": " << (error != nullptr ? error : "");
+    sqlite3_free(error);
+  }
+  int64_t Int(const std::string& sql) {
+    return Column(sql, [](sqlite3_stmt* s) { return sqlite3_column_int64(s, 0); });
+  }
+  std::string Text(const std::string& sql) {
+    return Column(sql, [](sqlite3_stmt* s) {
+      const unsigned char* t = sqlite3_column_text(s, 0);
+      return std::string(t != nullptr ? reinterpret_cast<const char*>(t) : "");
+    });
+  }
+
+ private:
+  template <typename F>
+  auto Column(const std::string& sql, F read) -> decltype(read(nullptr)) {
+    sqlite3_stmt* stmt = nullptr;
+    EXPECT_EQ(sqlite3_prepare_v2(db_, sql.c_str(), -1, &stmt, nullptr), SQLITE_OK) << sql;
+    decltype(read(nullptr)) value{};
+    if (stmt != nullptr && sqlite3_step(stmt) == SQLITE_ROW) {
+      value = read(stmt);
+    } else {
+      ADD_FAILURE() << "no row from " << sql;
+    }
+    sqlite3_finalize(stmt);
+    return value;
+  }
+  sqlite3* db_ = nullptr;
+};
+
+std::string ReadBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+void RemoveStoreFiles(const std::string& path) {
+  for (const char* suffix : {"", "-wal", "-shm", "-journal"}) fs::remove(path + suffix);
+}
+
+// A unique file under the temp directory, removed (with WAL files) before and after.
+class TempStorePath {
+ public:
+  TempStorePath() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = std::string(info->test_suite_name()) + "_" + info->name();
+    for (char& c : name) {
+      if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+    }
+    path_ = (fs::temp_directory_path() /
+             ("silhouette_store_" + std::to_string(getpid()) + "_" + name + ".db"))
+                .string();
+    RemoveStoreFiles(path_);
+  }
+  ~TempStorePath() { RemoveStoreFiles(path_); }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+std::unique_ptr<SqliteStore> MustOpen(const std::string& path,
+                                      const SqliteStore::Params& params = {}) {
+  Result<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(path, params);
+  EXPECT_TRUE(store.ok()) << store.status().ToString();
+  return store.ok() ? std::move(store).value() : nullptr;
+}
+
+FeatureVector Noisy(const std::vector<double>& base, double sigma, std::mt19937* rng) {
+  std::normal_distribution<double> noise(0.0, sigma);
+  FeatureVector v(static_cast<int>(base.size()));
+  for (size_t i = 0; i < base.size(); ++i) v(static_cast<int>(i)) = base[i] + noise(*rng);
+  return v;
+}
+
+// A real model, trained once with the library: an Eigen-CSS eigenspace on the positives
+// and an SVM on the projections, on two well-separated synthetic feature clouds.
+struct Trained {
+  DescriptorModel model;
+  std::vector<FeatureVector> probes;  // raw features to score
+};
+
+const Trained& TrainedModel() {
+  static const Trained* trained = [] {
+    constexpr int kDims = 12;
+    std::vector<double> pos_base(kDims), neg_base(kDims);
+    for (int i = 0; i < kDims; ++i) {
+      pos_base[i] = std::sin(0.5 * i);
+      neg_base[i] = std::cos(0.9 * i) * 0.8;
+    }
+    std::mt19937 rng(7);
+    std::vector<FeatureVector> positives, negatives;
+    for (int i = 0; i < 15; ++i) positives.push_back(Noisy(pos_base, 0.15, &rng));
+    for (int i = 0; i < 15; ++i) negatives.push_back(Noisy(neg_base, 0.15, &rng));
+
+    Result<EigenCssSpace> space = EigenCssSpace::Fit(positives, EigenCssSpace::Params());
+    EXPECT_TRUE(space.ok()) << space.status().ToString();
+    std::vector<FeatureVector> inputs;
+    std::vector<int> labels;
+    for (const FeatureVector& p : positives)
+      inputs.push_back(space->Project(p)), labels.push_back(1);
+    for (const FeatureVector& n : negatives)
+      inputs.push_back(space->Project(n)), labels.push_back(0);
+    SvmClassifier::Params params;
+    params.kernels = {Kernel::kLinear, Kernel::kRadial};
+    params.c_values = {1.0, 10.0};
+    params.radial_gamma_scales = {1.0};
+    params.radial_gamma_absolute = {};
+    params.cv_folds = 3;
+    Result<SvmClassifier> svm = SvmClassifier::Train(inputs, labels, params);
+    EXPECT_TRUE(svm.ok()) << svm.status().ToString();
+
+    std::vector<FeatureVector> probes;
+    for (int i = 0; i < 6; ++i) probes.push_back(Noisy(pos_base, 0.3, &rng));
+    for (int i = 0; i < 6; ++i) probes.push_back(Noisy(neg_base, 0.3, &rng));
+    return new Trained{DescriptorModel{.kind = DescriptorKind::kEigenCss,
+                                       .eigenspace = std::move(space).value(),
+                                       .svm = std::move(svm).value(),
+                                       .positives = 15,
+                                       .negatives = 15},
+                       std::move(probes)};
+  }();
+  return *trained;
+}
+
+ClassModel ModelFor(const ClassInfo& info) {
+  ClassModel model;
+  model.class_id = info.id;
+  model.class_name = info.name;
+  model.descriptors.push_back(TrainedModel().model);
+  return model;
+}
+
+StoredContour Contour(int view, bool positive, int seed) {
+  StoredContour c;
+  c.view_index = view;
+  c.positive = positive;
+  for (int i = 0; i < 5 + seed; ++i) c.points.emplace_back(i * seed - 3, -i * 1000 + seed);
+  FeatureVector f(7);
+  for (int i = 0; i < f.size(); ++i) f(i) = 0.125 * i * seed - 1e-300;
+  c.features[DescriptorKind::kEigenCss] = f;
+  return c;
+}
+
+void ExpectSameContour(const StoredContour& a, const StoredContour& b) {
+  EXPECT_EQ(a.view_index, b.view_index);
+  EXPECT_EQ(a.positive, b.positive);
+  EXPECT_EQ(a.points, b.points);
+  ASSERT_EQ(a.features.size(), b.features.size());
+  for (const auto& [kind, v] : a.features) {
+    ASSERT_TRUE(b.features.count(kind));
+    ASSERT_EQ(v.size(), b.features.at(kind).size());
+    EXPECT_TRUE(v == b.features.at(kind));
+  }
+}
+
+// ---- tests on both back ends -----------------------------------------------------------
+
+enum class Backend { kMemory, kFile };
+void PrintTo(Backend b, std::ostream* os) { *os << (b == Backend::kMemory ? ":memory:" : "file"); }
+
+class StoreTest : public ::testing::TestWithParam<Backend> {
+ protected:
+  void SetUp() override {
+    path_ = GetParam() == Backend::kMemory ? ":memory:" : temp_.path();
+    store_ = MustOpen(path_);
+    ASSERT_NE(store_, nullptr);
+  }
+  bool file() const { return GetParam() == Backend::kFile; }
+  ClassInfo MustCreate(const std::string& name) {
+    Result<ClassInfo> info = store_->CreateClass(name, "a " + name);
+    EXPECT_TRUE(info.ok()) << info.status().ToString();
+    return info.ok() ? *info : ClassInfo{};
+  }
+
+  TempStorePath temp_;
+  std::string path_;
+  std::unique_ptr<SqliteStore> store_;
+};
+
+TEST_P(StoreTest, CreateListGetDelete) {
+  const ClassInfo table = MustCreate("table");
+  const ClassInfo chair = MustCreate("chair");
+  EXPECT_NE(table.id, chair.id);
+  EXPECT_EQ(chair.description, "a chair");
+  EXPECT_GT(chair.created_unix_ms, 0);
+  EXPECT_EQ(chair.active_version, 0);
+  EXPECT_EQ(chair.num_examples, 0);
+
+  Result<std::vector<ClassInfo>> all = store_->ListClasses();
+  ASSERT_TRUE(all.ok());
+  ASSERT_EQ(all->size(), 2u);
+  EXPECT_EQ((*all)[0].name, "chair");  // by name
+  EXPECT_EQ((*all)[1].name, "table");
+
+  Result<ClassInfo> got = store_->GetClass("table");
+  ASSERT_TRUE(got.ok());
+  EXPECT_EQ(got->id, table.id);
+  EXPECT_EQ(got->created_unix_ms, table.created_unix_ms);
+
+  ASSERT_TRUE(store_->DeleteClass("chair").ok());
+  EXPECT_EQ(store_->GetClass("chair").status().code(), StatusCode::kNotFound);
+  all = store_->ListClasses();
+  ASSERT_TRUE(all.ok());
+  ASSERT_EQ(all->size(), 1u);
+  EXPECT_EQ((*all)[0].name, "table");
+}
+
+TEST_P(StoreTest, DuplicateNameIsAlreadyExists) {
+  MustCreate("chair");
+  Result<ClassInfo> again = store_->CreateClass("chair", "other");
+  EXPECT_EQ(again.status().code(), StatusCode::kAlreadyExists);
+  EXPECT_NE(again.status().message().find("class.name"), std::string::npos);
+  Result<ClassInfo> kept = store_->GetClass("chair");
+  ASSERT_TRUE(kept.ok());
+  EXPECT_EQ(kept->description, "a chair");
+}
+
+TEST_P(StoreTest, UnknownIsNotFound) {
+  const ClassInfo chair = MustCreate("chair");
+  const int64_t unknown = chair.id + 1000;
+  EXPECT_EQ(store_->GetClass("sofa").status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(store_->DeleteClass("sofa").code(), StatusCode::kNotFound);
+  EXPECT_EQ(store_->AddExamples(unknown, {}).status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(store_->LoadContours(unknown).status().code(), StatusCode::kNotFound);
+  ClassModel model = ModelFor(chair);
+  model.class_id = unknown;
+  model.class_name = "";
+  EXPECT_EQ(store_->SaveModel(model).status().code(), StatusCode::kNotFound);
+}
+
+TEST_P(StoreTest, BadNamesAreInvalidArgument) {
+  for (const std::string& name : {std::string(), std::string(129, 'x'), std::string("a\nb")}) {
+    Result<ClassInfo> r = store_->CreateClass(name, "");
+    EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_EQ(r.status().message().rfind("class.name: ", 0), 0u) << r.status().message();
+  }
+  EXPECT_TRUE(store_->CreateClass(std::string(128, 'x'), "").ok());
+  Result<std::vector<ClassInfo>> all = store_->ListClasses();
+  ASSERT_TRUE(all.ok());
+  EXPECT_EQ(all->size(), 1u);
+}
+
+TEST_P(StoreTest, AddExamplesRoundTrip) {
+  const ClassInfo chair = MustCreate("chair");
+  const ClassInfo other = MustCreate("other");
+  std::vector<NewExample> examples(2);
+  examples[0].source = "scan";
+  examples[0].contours = {Contour(0, true, 1), Contour(0, false, 2), Contour(1, false, 3)};
+  examples[1].source = "silhouette";
+  examples[1].contours = {Contour(2, true, 4)};
+  examples[1].contours[0].features.clear();  // a contour without features yet
+  Result<std::vector<int64_t>> ids = store_->AddExamples(chair.id, examples);
+  ASSERT_TRUE(ids.ok()) << ids.status().ToString();
+  ASSERT_EQ(ids->size(), 2u);
+  EXPECT_LT((*ids)[0], (*ids)[1]);
+  ASSERT_TRUE(store_->AddExamples(other.id, {examples[1]}).ok());
+
+  Result<std::vector<StoredContour>> back = store_->LoadContours(chair.id);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ASSERT_EQ(back->size(), 4u);
+  for (int i = 0; i < 3; ++i) ExpectSameContour(examples[0].contours[i], (*back)[i]);
+  ExpectSameContour(examples[1].contours[0], (*back)[3]);
+
+  Result<ClassInfo> info = store_->GetClass("chair");
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(info->num_examples, 2);
+  EXPECT_EQ(info->num_positive_contours, 2);
+  EXPECT_EQ(info->num_negative_contours, 2);
+}
+
+TEST_P(StoreTest, InvalidExamplesAddNothing) {
+  const ClassInfo chair = MustCreate("chair");
+  std::vector<NewExample> examples(2);
+  examples[0].source = "scan";
+  examples[0].contours = {Contour(0, true, 1)};
+  examples[1].source = "scan";
+  examples[1].contours = {Contour(0, true, 2)};
+  examples[1].contours[0].features[DescriptorKind::kEigenCss](0) = std::nan("");
+  Result<std::vector<int64_t>> ids = store_->AddExamples(chair.id, examples);
+  EXPECT_EQ(ids.status().code(), StatusCode::kInvalidArgument);
+  Result<ClassInfo> info = store_->GetClass("chair");
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(info->num_examples, 0);
+}
+
+TEST_P(StoreTest, SaveModelTwiceMakesVersionTwoActive) {
+  const ClassInfo chair = MustCreate("chair");
+  const ClassInfo table = MustCreate("table");
+  Result<int64_t> v1 = store_->SaveModel(ModelFor(chair));
+  ASSERT_TRUE(v1.ok()) << v1.status().ToString();
+  EXPECT_EQ(*v1, 1);
+  Result<int64_t> v2 = store_->SaveModel(ModelFor(chair));
+  ASSERT_TRUE(v2.ok()) << v2.status().ToString();
+  EXPECT_EQ(*v2, 2);
+
+  Result<std::vector<ClassModel>> active = store_->LoadActiveModels();
+  ASSERT_TRUE(active.ok()) << active.status().ToString();
+  ASSERT_EQ(active->size(), 1u);  // the table was never trained
+  EXPECT_EQ((*active)[0].class_id, chair.id);
+  EXPECT_EQ((*active)[0].class_name, "chair");
+  EXPECT_EQ((*active)[0].version, 2);
+  ASSERT_EQ((*active)[0].descriptors.size(), 1u);
+
+  Result<ClassInfo> info = store_->GetClass("chair");
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(info->active_version, 2);
+  EXPECT_DOUBLE_EQ(info->active_cv_auc, TrainedModel().model.svm.selection().cv_auc);
+  EXPECT_EQ(store_->GetClass("table")->active_version, 0);
+  if (file()) {
+    RawDb raw(path_);
+    EXPECT_EQ(raw.Int("SELECT count(*) FROM models"), 2);
+    EXPECT_EQ(raw.Int("SELECT count(*) FROM eigenspaces"), 2);
+  }
+}
+
+TEST_P(StoreTest, SaveModelRejectsBadModels) {
+  const ClassInfo chair = MustCreate("chair");
+  ClassModel twice = ModelFor(chair);
+  twice.descriptors.push_back(TrainedModel().model);
+  EXPECT_EQ(store_->SaveModel(twice).status().code(), StatusCode::kInvalidArgument);
+  ClassModel misnamed = ModelFor(chair);
+  misnamed.class_name = "table";
+  EXPECT_EQ(store_->SaveModel(misnamed).status().code(), StatusCode::kInvalidArgument);
+  ClassModel empty = ModelFor(chair);
+  empty.descriptors.clear();
+  EXPECT_EQ(store_->SaveModel(empty).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(store_->GetClass("chair")->active_version, 0);
+}
+
+TEST_P(StoreTest, TrainedModelRoundTrip) {
+  const ClassInfo chair = MustCreate("chair");
+  ASSERT_TRUE(store_->SaveModel(ModelFor(chair)).ok());
+  if (file()) {  // read it back through a fresh connection
+    store_.reset();
+    store_ = MustOpen(path_);
+    ASSERT_NE(store_, nullptr);
+  }
+  Result<std::vector<ClassModel>> active = store_->LoadActiveModels();
+  ASSERT_TRUE(active.ok()) << active.status().ToString();
+  ASSERT_EQ(active->size(), 1u);
+  ASSERT_EQ((*active)[0].descriptors.size(), 1u);
+  const DescriptorModel& want = TrainedModel().model;
+  const DescriptorModel& got = (*active)[0].descriptors[0];
+  EXPECT_EQ(got.kind, want.kind);
+  EXPECT_EQ(got.positives, want.positives);
+  EXPECT_EQ(got.negatives, want.negatives);
+  ASSERT_TRUE(got.eigenspace.has_value());
+  EXPECT_EQ(got.eigenspace->centring(), want.eigenspace->centring());
+  ASSERT_EQ(got.eigenspace->basis().rows(), want.eigenspace->basis().rows());
+  ASSERT_EQ(got.eigenspace->basis().cols(), want.eigenspace->basis().cols());
+  EXPECT_TRUE(got.eigenspace->basis() == want.eigenspace->basis());
+  EXPECT_TRUE(got.eigenspace->singular_values() == want.eigenspace->singular_values());
+  EXPECT_TRUE(got.eigenspace->class_mean() == want.eigenspace->class_mean());
+  const SvmClassifier::Selection& a = got.svm.selection();
+  const SvmClassifier::Selection& b = want.svm.selection();
+  EXPECT_EQ(a.kernel, b.kernel);
+  EXPECT_EQ(a.c, b.c);
+  EXPECT_EQ(a.gamma, b.gamma);
+  EXPECT_EQ(a.degree, b.degree);
+  EXPECT_EQ(a.coef0, b.coef0);
+  EXPECT_EQ(a.threshold, b.threshold);
+  EXPECT_EQ(a.cv_auc, b.cv_auc);
+  EXPECT_EQ(a.cv_accuracy, b.cv_accuracy);
+  EXPECT_EQ(got.svm.score_sign(), want.svm.score_sign());
+  EXPECT_TRUE(got.svm.feature_mean() == want.svm.feature_mean());
+  EXPECT_TRUE(got.svm.feature_scale() == want.svm.feature_scale());
+  int decided_positive = 0;
+  for (const FeatureVector& probe : TrainedModel().probes) {
+    EXPECT_EQ(got.Score(probe), want.Score(probe));
+    decided_positive += got.svm.Decide(got.ClassifierInput(probe)) ? 1 : 0;
+  }
+  // The model is not degenerate: it tells the two clouds apart on some probes.
+  EXPECT_GT(decided_positive, 0);
+  EXPECT_LT(decided_positive, static_cast<int>(TrainedModel().probes.size()));
+}
+
+TEST_P(StoreTest, FailedSaveForDeletedClassChangesNothing) {
+  const ClassInfo chair = MustCreate("chair");
+  const ClassInfo table = MustCreate("table");
+  ASSERT_TRUE(store_->SaveModel(ModelFor(table)).ok());
+  ASSERT_TRUE(store_->DeleteClass("chair").ok());
+  EXPECT_EQ(store_->SaveModel(ModelFor(chair)).status().code(), StatusCode::kNotFound);
+  Result<std::vector<ClassModel>> active = store_->LoadActiveModels();
+  ASSERT_TRUE(active.ok());
+  ASSERT_EQ(active->size(), 1u);
+  EXPECT_EQ((*active)[0].class_name, "table");
+  EXPECT_EQ((*active)[0].version, 1);
+}
+
+TEST_P(StoreTest, IntegrityCheckPasses) {
+  const ClassInfo chair = MustCreate("chair");
+  NewExample e;
+  e.source = "scan";
+  e.contours = {Contour(0, true, 1)};
+  ASSERT_TRUE(store_->AddExamples(chair.id, {e}).ok());
+  ASSERT_TRUE(store_->SaveModel(ModelFor(chair)).ok());
+  ASSERT_TRUE(store_->DeleteClass("chair").ok());
+  MustCreate("table");
+  const Status integrity = store_->CheckIntegrity();
+  EXPECT_TRUE(integrity.ok()) << integrity.ToString();
+}
+
+TEST_P(StoreTest, ConcurrentReadersAndWriters) {
+  constexpr int kWriters = 2;
+  constexpr int kClassesPerWriter = 8;
+  // On a file the second writer uses a connection of its own (as another process
+  // would); the busy timeout orders the two writers.
+  std::unique_ptr<SqliteStore> second = file() ? MustOpen(path_) : nullptr;
+  std::atomic<int> writers_left{kWriters};
+  std::atomic<int> failures{0};
+  std::vector<std::thread> threads;
+  for (int w = 0; w < kWriters; ++w) {
+    threads.emplace_back([&, w] {
+      SqliteStore* store = (w == 1 && second) ? second.get() : store_.get();
+      for (int i = 0; i < kClassesPerWriter; ++i) {
+        Result<ClassInfo> info =
+            store->CreateClass("w" + std::to_string(w) + "_" + std::to_string(i), "");
+        if (!info.ok()) {
+          ++failures;
+          ADD_FAILURE() << info.status().ToString();
+          continue;
+        }
+        NewExample e;
+        e.source = "scan";
+        e.contours = {Contour(0, true, i + 1), Contour(0, false, i + 2)};
+        if (!store->AddExamples(info->id, {e}).ok()) ++failures;
+        if (!store->SaveModel(ModelFor(*info)).ok()) ++failures;
+      }
+      --writers_left;
+    });
+  }
+  for (int r = 0; r < 2; ++r) {
+    threads.emplace_back([&] {
+      do {
+        Result<std::vector<ClassInfo>> classes = store_->ListClasses();
+        if (!classes.ok()) {
+          ++failures;
+          ADD_FAILURE() << classes.status().ToString();
+          continue;
+        }
+        for (const ClassInfo& c : *classes) {
+          // An example is added whole: both contours or none.
+          if (c.num_positive_contours != c.num_negative_contours) ++failures;
+        }
+        Result<std::vector<ClassModel>> models = store_->LoadActiveModels();
+        if (!models.ok()) {
+          ++failures;
+          ADD_FAILURE() << models.status().ToString();
+          continue;
+        }
+        for (const ClassModel& m : *models) {
+          if (m.version != 1 || m.descriptors.size() != 1) ++failures;
+        }
+      } while (writers_left.load() > 0);
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  EXPECT_EQ(failures.load(), 0);
+  Result<std::vector<ClassInfo>> classes = store_->ListClasses();
+  ASSERT_TRUE(classes.ok());
+  EXPECT_EQ(classes->size(), static_cast<size_t>(kWriters * kClassesPerWriter));
+  for (const ClassInfo& c : *classes) {
+    EXPECT_EQ(c.num_examples, 1) << c.name;
+    EXPECT_EQ(c.active_version, 1) << c.name;
+  }
+  Result<std::vector<ClassModel>> models = store_->LoadActiveModels();
+  ASSERT_TRUE(models.ok());
+  EXPECT_EQ(models->size(), static_cast<size_t>(kWriters * kClassesPerWriter));
+  EXPECT_TRUE(store_->CheckIntegrity().ok());
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, StoreTest, ::testing::Values(Backend::kMemory, Backend::kFile),
+                         [](const ::testing::TestParamInfo<Backend>& info) {
+                           return info.param == Backend::kMemory ? "Memory" : "File";
+                         });
+
+// ---- file-only tests: the file itself, other connections -------------------------------
+
+class FileStoreTest : public ::testing::Test {
+ protected:
+  std::string path() const { return temp_.path(); }
+  TempStorePath temp_;
+};
+
+TEST_F(FileStoreTest, FreshStoreIsWalWithSchemaVersion) {
+  {
+    Result<std::unique_ptr<ModelStore>> store = OpenSqliteStore(path());
+    ASSERT_TRUE(store.ok()) << store.status().ToString();
+    ASSERT_TRUE((*store)->CreateClass("chair", "").ok());
+  }
+  RawDb raw(path());
+  EXPECT_EQ(raw.Text("PRAGMA journal_mode"), "wal");
+  EXPECT_EQ(raw.Int("PRAGMA user_version"), SqliteStore::kSchemaVersion);
+  EXPECT_EQ(raw.Int("PRAGMA application_id"), 1397312584);
+  EXPECT_EQ(raw.Text("PRAGMA integrity_check"), "ok");
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM classes"), 1);
+}
+
+TEST_F(FileStoreTest, ReopenIsIdempotent) {
+  int64_t chair_id = 0;
+  {
+    auto store = MustOpen(path());
+    ASSERT_NE(store, nullptr);
+    chair_id = store->CreateClass("chair", "")->id;
+  }
+  std::string schema_before;
+  {
+    RawDb raw(path());
+    schema_before = raw.Text("SELECT group_concat(sql, ';') FROM sqlite_schema");
+  }
+  for (int i = 0; i < 3; ++i) {
+    auto store = MustOpen(path());
+    ASSERT_NE(store, nullptr);
+    Result<ClassInfo> chair = store->GetClass("chair");
+    ASSERT_TRUE(chair.ok());
+    EXPECT_EQ(chair->id, chair_id);
+  }
+  RawDb raw(path());
+  EXPECT_EQ(raw.Text("SELECT group_concat(sql, ';') FROM sqlite_schema"), schema_before);
+  EXPECT_EQ(raw.Int("PRAGMA user_version"), SqliteStore::kSchemaVersion);
+}
+
+TEST_F(FileStoreTest, MigratesAnEmptyDatabase) {
+  {
+    RawDb raw(path());
+    raw.Exec("PRAGMA user_version = 0");
+  }  // creates the file
+  auto store = MustOpen(path());
+  ASSERT_NE(store, nullptr);
+  EXPECT_TRUE(store->CreateClass("chair", "").ok());
+}
+
+TEST_F(FileStoreTest, FutureSchemaIsRefusedAndUntouched) {
+  {
+    auto store = MustOpen(path());
+    ASSERT_NE(store, nullptr);
+    ASSERT_TRUE(store->CreateClass("chair", "").ok());
+  }
+  const int64_t future = SqliteStore::kSchemaVersion + 1;
+  {
+    RawDb raw(path());
+    raw.Exec("PRAGMA user_version = " + std::to_string(future));
+  }
+  const std::string before = ReadBytes(path());
+  ASSERT_FALSE(before.empty());
+
+  Result<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(path());
+  ASSERT_FALSE(store.ok());
+  EXPECT_EQ(store.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(store.status().message().find(path()), std::string::npos);
+  EXPECT_NE(store.status().message().find(std::to_string(future)), std::string::npos);
+  EXPECT_EQ(ReadBytes(path()), before);
+  RawDb raw(path());
+  EXPECT_EQ(raw.Int("PRAGMA user_version"), future);
+}
+
+TEST_F(FileStoreTest, AnotherProgramsDatabaseIsRefusedAndUntouched) {
+  {
+    RawDb raw(path());
+    raw.Exec("CREATE TABLE notes (id INTEGER PRIMARY KEY, text TEXT)");
+  }
+  const std::string before = ReadBytes(path());
+  Result<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(path());
+  EXPECT_EQ(store.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_EQ(ReadBytes(path()), before);
+  RawDb raw(path());
+  EXPECT_EQ(raw.Text("PRAGMA journal_mode"), "delete");
+}
+
+TEST_F(FileStoreTest, GarbageFileIsDataLoss) {
+  {
+    std::ofstream out(path(), std::ios::binary);
+    out << std::string(4096, 'z');
+  }
+  const std::string before = ReadBytes(path());
+  Result<std::unique_ptr<SqliteStore>> store = SqliteStore::Open(path());
+  EXPECT_EQ(store.status().code(), StatusCode::kDataLoss) << store.status().ToString();
+  EXPECT_NE(store.status().message().find(path()), std::string::npos);
+  EXPECT_EQ(ReadBytes(path()), before);
+}
+
+TEST_F(FileStoreTest, UnopenablePathIsInvalidArgument) {
+  Result<std::unique_ptr<SqliteStore>> store =
+      SqliteStore::Open("/nonexistent-dir-silhouette/store.db");
+  EXPECT_EQ(store.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(SqliteStore::Open("").status().code(), StatusCode::kInvalidArgument);
+}
+
+// A trigger planted through another connection makes the second insert of a write fail
+// halfway, after the first rows are in: the transaction must take them all back.
+TEST_F(FileStoreTest, ForcedFailureMidSaveKeepsPreviousModel) {
+  auto store = MustOpen(path());
+  ASSERT_NE(store, nullptr);
+  const ClassInfo chair = *store->CreateClass("chair", "");
+  ASSERT_EQ(*store->SaveModel(ModelFor(chair)), 1);
+  RawDb raw(path());
+  raw.Exec(
+      "CREATE TRIGGER fail_eigenspace BEFORE INSERT ON eigenspaces "
+      "BEGIN SELECT RAISE(ABORT, 'forced failure'); END");
+  Result<int64_t> failed = store->SaveModel(ModelFor(chair));
+  ASSERT_FALSE(failed.ok());
+  EXPECT_NE(failed.status().message().find("forced failure"), std::string::npos);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM models"), 1);
+  EXPECT_EQ(store->GetClass("chair")->active_version, 1);
+  Result<std::vector<ClassModel>> active = store->LoadActiveModels();
+  ASSERT_TRUE(active.ok());
+  ASSERT_EQ(active->size(), 1u);
+  EXPECT_EQ((*active)[0].version, 1);
+
+  raw.Exec("DROP TRIGGER fail_eigenspace");
+  EXPECT_EQ(*store->SaveModel(ModelFor(chair)), 2);  // the failed save used no version
+}
+
+TEST_F(FileStoreTest, ForcedFailureMidAddExamplesAddsNothing) {
+  auto store = MustOpen(path());
+  ASSERT_NE(store, nullptr);
+  const ClassInfo chair = *store->CreateClass("chair", "");
+  NewExample e;
+  e.source = "scan";
+  e.contours = {Contour(0, true, 1), Contour(1, false, 2)};
+  ASSERT_TRUE(store->AddExamples(chair.id, {e}).ok());
+  RawDb raw(path());
+  raw.Exec(
+      "CREATE TRIGGER fail_feature BEFORE INSERT ON contour_features "
+      "WHEN (SELECT count(*) FROM contour_features) >= 3 "
+      "BEGIN SELECT RAISE(ABORT, 'forced failure'); END");
+  EXPECT_FALSE(store->AddExamples(chair.id, {e, e}).ok());
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM examples"), 1);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM example_contours"), 2);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM contour_features"), 2);
+  EXPECT_EQ(store->GetClass("chair")->num_examples, 1);
+}
+
+TEST_F(FileStoreTest, DeleteCascadesToExamplesAndModels) {
+  auto store = MustOpen(path());
+  ASSERT_NE(store, nullptr);
+  for (const char* name : {"chair", "table"}) {
+    const ClassInfo info = *store->CreateClass(name, "");
+    NewExample e;
+    e.source = "scan";
+    e.contours = {Contour(0, true, 1), Contour(1, false, 2)};
+    ASSERT_TRUE(store->AddExamples(info.id, {e}).ok());
+    ASSERT_TRUE(store->SaveModel(ModelFor(info)).ok());
+  }
+  ASSERT_TRUE(store->DeleteClass("chair").ok());
+  RawDb raw(path());
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM classes"), 1);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM examples"), 1);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM example_contours"), 2);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM contour_features"), 2);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM models"), 1);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM eigenspaces"), 1);
+}
+
+TEST_F(FileStoreTest, HeldWriteLockIsUnavailableAfterTimeout) {
+  SqliteStore::Params params;
+  params.busy_timeout_ms = 50;
+  auto store = MustOpen(path(), params);
+  ASSERT_NE(store, nullptr);
+  RawDb raw(path());
+  raw.Exec("BEGIN IMMEDIATE");
+  Result<ClassInfo> blocked = store->CreateClass("chair", "");
+  EXPECT_EQ(blocked.status().code(), StatusCode::kUnavailable) << blocked.status().ToString();
+  raw.Exec("COMMIT");
+  EXPECT_TRUE(store->CreateClass("chair", "").ok());
+}
+
+// Each case damages one column through a plain connection; loading must report it as
+// DataLoss naming table, row and column, never crash.
+TEST_F(FileStoreTest, CorruptRowsAreDataLoss) {
+  struct Case {
+    const char* sql;  // %ID% is replaced by the row's id
+    const char* expected;
+    bool contours;  // LoadContours (else LoadActiveModels)
+  };
+  const std::vector<Case> cases = {
+      {"UPDATE models SET feature_mean = x'0102' WHERE id = %ID%", "column feature_mean", false},
+      {"UPDATE models SET feature_scale = x'' WHERE id = %ID%", "column feature_scale", false},
+      {"UPDATE models SET kernel = 7 WHERE id = %ID%", "column kernel", false},
+      {"UPDATE models SET descriptor = 42 WHERE id = %ID%", "column descriptor", false},
+      {"UPDATE models SET svm = 'not yaml {' WHERE id = %ID%", "column svm", false},
+      {"UPDATE eigenspaces SET basis = substr(basis, 9) WHERE model_id = %ID%",
+       "eigenspaces row %ID% column basis", false},
+      {"UPDATE eigenspaces SET rows = 1000000000 WHERE model_id = %ID%",
+       "eigenspaces row %ID% column basis", false},
+      {"UPDATE eigenspaces SET singular_values = CAST(x'000000000000F87F' || "
+       "substr(singular_values, 9) AS BLOB) WHERE model_id = %ID%",
+       "eigenspaces row %ID% column singular_values", false},
+      {"UPDATE example_contours SET points = x'010203' WHERE id = %ID%",
+       "example_contours row %ID% column points", true},
+      {"UPDATE contour_features SET dims = dims + 1 WHERE contour_id = %ID%", "column vector",
+       true},
+      {"UPDATE contour_features SET descriptor = 9 WHERE contour_id = %ID%", "column descriptor",
+       true},
+  };
+  for (const Case& c : cases) {
+    RemoveStoreFiles(path());
+    auto store = MustOpen(path());
+    ASSERT_NE(store, nullptr);
+    const ClassInfo chair = *store->CreateClass("chair", "");
+    NewExample e;
+    e.source = "scan";
+    e.contours = {Contour(0, true, 1)};
+    ASSERT_TRUE(store->AddExamples(chair.id, {e}).ok());
+    ASSERT_TRUE(store->SaveModel(ModelFor(chair)).ok());
+    RawDb raw(path());
+    const std::string id = std::to_string(
+        raw.Int(c.contours ? "SELECT id FROM example_contours" : "SELECT id FROM models"));
+    const auto with_id = [&](std::string s) {
+      for (size_t at; (at = s.find("%ID%")) != std::string::npos;) s.replace(at, 4, id);
+      return s;
+    };
+    raw.Exec(with_id(c.sql));
+    const Status status =
+        c.contours ? store->LoadContours(chair.id).status() : store->LoadActiveModels().status();
+    EXPECT_EQ(status.code(), StatusCode::kDataLoss) << c.sql << ": " << status.ToString();
+    EXPECT_NE(status.message().find(with_id(c.expected)), std::string::npos)
+        << c.sql << ": " << status.message();
+  }
+}
+
+}  // namespace
+}  // namespace silhouette
