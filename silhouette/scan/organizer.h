@@ -3,10 +3,9 @@
 // ScanOrganizer is immutable after construction: Organize() may run on many threads.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "silhouette/core/angle.h"
 #include "silhouette/core/result.h"
@@ -17,14 +16,15 @@ namespace silhouette {
 class ScanOrganizer {
  public:
   struct Params {
-    // Grid columns over the azimuth range of the points. 0: chosen from the data:
-    // the azimuth extent over the median azimuth step between successive points when
-    // the list is in scan order, else so that a cell holds about one point (sqrt of
-    // the point count, scaled by the aspect of the angular extent).
+    // Grid columns over the azimuth range of the points. 0: chosen from the data. For
+    // a list in scan order, one column per sample: the azimuth extent over the median
+    // azimuth step between successive points (lines across), or over the median
+    // advance between sweeps (sweeps up or down). Otherwise so that a cell holds
+    // about one point (sqrt of the point count, scaled by the angular aspect).
     int columns = 0;
     // Grid rows over the elevation range. 0: chosen from the data: the ring count of
-    // a spinning multi-beam lidar (KITTI: 64), the point count over the columns for
-    // other ordered lists, or the sqrt rule above.
+    // a spinning multi-beam lidar (KITTI: 64), the elevation extent over the median
+    // elevation step for sweeps up or down, else the point count over the columns.
     int rows = 0;
     // OK, or InvalidArgument naming the bad field (negative, or a grid above
     // kMaxGridCells).
@@ -39,13 +39,15 @@ class ScanOrganizer {
   // grid with rising elevation by row and rising azimuth by column; where several
   // points fall in one cell the nearest is kept (it occludes the others). Non-finite
   // and (0,0,0) points are dropped, but keep their place in the list's order.
-  // With both sizes 0 the list order is used when it is a scanner's order (the paper
-  // is silent; our reading of the 3DLS layout, sec. 1.2):
-  //  - equal-length sweeps separated by jumps (3DTK-style 2D line scanners): the grid
-  //    is the sweeps as written, a sweep per row when it runs across (horizontal
-  //    lines), per column when it runs up or down; then OrientRowsUpward;
-  //  - else whole revolutions (spinning lidar): one row per ring, ordered by the
-  //    ring's median elevation, instead of elevation bins that rings would straddle.
+  // The list order is used when it is a scanner's order (the paper is silent; our
+  // reading of the 3DLS layout, sec. 1.2):
+  //  - both sizes 0 and equal-length sweeps separated by jumps (3DTK-style 2D line
+  //    scanners): the grid is the sweeps as written (column order too), a sweep per
+  //    row when it runs across, per column when it runs up or down; then
+  //    OrientRowsUpward;
+  //  - rows 0 and >= 4 whole revolutions one way (spinning lidar, list ring by ring):
+  //    one row per ring, ordered by the ring's median elevation, instead of elevation
+  //    bins that the rings' parallax-smeared elevations would straddle.
   // Pose is identity. Returns InvalidArgument when no point is usable or params are bad.
   Result<Scan> Organize(const std::vector<Eigen::Vector3f>& points) const;
 

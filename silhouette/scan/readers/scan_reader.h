@@ -1,6 +1,8 @@
 // Reads laser scans from the file formats robots produce. Every reader returns an
 // organized Scan (see scan.h) in metres in the REP-103 scanner frame; malformed input
-// gives InvalidArgument/DataLoss naming the file and the line or byte offset.
+// gives InvalidArgument/DataLoss naming the file and the line or byte offset (a
+// missing file: NotFound; over 1 GiB: ResourceExhausted). Sizes claimed by a header are
+// checked against the file's size before anything is allocated. Stateless: thread-safe.
 #pragma once
 
 #include <string>
@@ -14,22 +16,44 @@ namespace silhouette {
 // (x right, y up, z forward), an optional first line "W x H" giving the grid; beside it
 // an optional ".pose" file (position in cm, then Euler angles in degrees). Without the
 // header the points are organized by ScanOrganizer. Max-range returns are invalid.
+// With the header, points fill the grid row by row as written (a 2D scan line per row,
+// as the 3DLS writes them), then OrientRowsUpward. Points at (0,0,0), non-finite or at
+// least kThreeDtkMaxRangeCm from the scanner are invalid. The pose is converted to
+// REP-103 metres: position p = (z, -x, y) / 100, rotation C * Rx(rx) Ry(ry) Rz(rz) * C^T
+// with C the same axis map (3DTK's EulerToMatrix4 convention, world_from_scanner).
 Result<Scan> Read3dtk(const std::string& path);
+
+// The SICK scanners of the 3DTK example scans report "no return" as 3275-3276 cm; the
+// farthest real return there is 3238 cm. Readings from this range on are invalid.
+inline constexpr double kThreeDtkMaxRangeCm = 3270.0;
 
 // PCD v0.7, DATA ascii / binary / binary_compressed (PCL's LZF form); fields x y z
 // (others skipped); organized when HEIGHT > 1, else organized by ScanOrganizer.
+// x y z must be TYPE F (SIZE 4 or 8), COUNT 1. NaN/inf points are invalid cells, not
+// errors. VIEWPOINT (tx ty tz qw qx qy qz) becomes the pose. Coordinates are kept as
+// stored: PCL's Kinect clouds are in the camera optical frame, see
+// ConvertOpticalToRep103 (organizer.h); OrientRowsUpward runs on the stored frame.
+// HEIGHT 1 clouds are always reorganized, so a 1-row scan does not round-trip.
 Result<Scan> ReadPcd(const std::string& path);
 
-// PLY, ascii or binary_little_endian, vertex x y z (float or double).
+// PLY, ascii or binary_little_endian (big endian: Unimplemented), vertex x y z (float
+// or double); other properties and elements before the vertices are skipped, lists
+// included; elements after them (faces) are not read. Organized by ScanOrganizer.
 Result<Scan> ReadPly(const std::string& path);
 
-// KITTI Velodyne ".bin": float32 x y z intensity per point, organized by ScanOrganizer.
+// KITTI Velodyne ".bin": float32 x y z intensity per point, organized by ScanOrganizer
+// (one row per laser ring). A size not a multiple of 16 is DataLoss at the cut record.
 Result<Scan> ReadKittiBin(const std::string& path);
 
-// Picks the reader from the extension (.3d, .pcd, .ply, .bin).
+// Picks the reader from the extension (.3d, .pcd, .ply, .bin; any case). Another
+// extension is InvalidArgument naming it.
 Result<Scan> ReadScanFile(const std::string& path);
 
-// Writers used by tools and tests to make fixtures.
+// Writers used by tools and tests to make fixtures; the readers give back the same
+// grid (points to float precision, 3DTK: 1e-5 m), valid flags and pose. Invalid cells
+// are written as NaN (PCD) or "0 0 0" (3DTK). 3DTK ranges from kThreeDtkMaxRangeCm on
+// read back as invalid. InvalidArgument for an inconsistent scan, FailedPrecondition
+// when the file cannot be created.
 Status WritePcdBinary(const Scan& scan, const std::string& path);
 Status Write3dtk(const Scan& scan, const std::string& path);  // with "W x H" header + .pose
 

@@ -1,0 +1,34 @@
+// KITTI Velodyne ".bin": packed little-endian float32 x y z reflectance, metres, REP-103.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "silhouette/scan/organizer.h"
+#include "silhouette/scan/readers/reader_internal.h"
+#include "silhouette/scan/readers/scan_reader.h"
+
+namespace silhouette {
+
+Result<Scan> ReadKittiBin(const std::string& path) {
+  constexpr int64_t kRecordBytes = 16;  // x y z reflectance, float32 each
+  SILHOUETTE_ASSIGN_OR_RETURN(std::string data, internal::ReadWholeFile(path));
+  const int64_t size = static_cast<int64_t>(data.size());
+  if (size % kRecordBytes != 0) {
+    return internal::ByteError(path, size - size % kRecordBytes,
+                               "truncated point record: file size " + std::to_string(size) +
+                                   " is not a multiple of 16 bytes (float32 x y z reflectance)");
+  }
+  if (size == 0) return Status::InvalidArgument(path + ": no points (empty file)");
+  const int64_t n = size / kRecordBytes;
+  std::vector<Eigen::Vector3f> points(static_cast<size_t>(n));
+  for (int64_t i = 0; i < n; ++i) {
+    const char* rec = data.data() + i * kRecordBytes;
+    points[i] = Eigen::Vector3f(internal::LoadLE<float>(rec), internal::LoadLE<float>(rec + 4),
+                                internal::LoadLE<float>(rec + 8));
+  }
+  Result<Scan> organized = ScanOrganizer(ScanOrganizer::Params{}).Organize(points);
+  if (!organized.ok()) return organized.status().WithPrefix(path);
+  return std::move(organized).value();
+}
+
+}  // namespace silhouette

@@ -1,0 +1,141 @@
+#include "silhouette/scan/readers/scan_reader.h"
+
+#include <gtest/gtest.h>
+
+#include <limits>
+#include <random>
+#include <string>
+
+#include "tests/scan/scan_test_util.h"
+
+namespace silhouette {
+namespace {
+
+using testing_util::TempDir;
+using testing_util::WriteBytes;
+
+Scan SmallGrid() {
+  Scan s;
+  s.width = 5;
+  s.height = 3;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 5; ++c) {
+      s.points.push_back(testing_util::FromPolar((20 - 10.0 * c) * testing_util::kDeg,
+                                                 (-10 + 10.0 * r) * testing_util::kDeg, 3.0));
+      s.valid.push_back(1);
+    }
+  }
+  return s;
+}
+
+TEST(ReadScanFileTest, DispatchesByExtensionIgnoringCase) {
+  TempDir dir;
+  const Scan s = SmallGrid();
+  ASSERT_TRUE(WritePcdBinary(s, dir.File("A.PCD")).ok());
+  ASSERT_TRUE(Write3dtk(s, dir.File("scan000.3D")).ok());
+  for (const char* name : {"A.PCD", "scan000.3D"}) {
+    Result<Scan> r = ReadScanFile(dir.File(name));
+    ASSERT_TRUE(r.ok()) << name << ": " << r.status().ToString();
+    EXPECT_EQ(r->width, 5);
+    EXPECT_EQ(r->height, 3);
+    EXPECT_EQ(r->CountValid(), 15);
+  }
+  WriteBytes(dir.File("x.Ply"),
+             "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+             "property float y\nproperty float z\nend_header\n1 2 3\n");
+  EXPECT_TRUE(ReadScanFile(dir.File("x.Ply")).ok());
+  std::string bin(16, '\0');
+  bin[3] = 0x3f;  // x = 0.5 (float bits 0x3f000000)
+  WriteBytes(dir.File("k.BIN"), bin);
+  EXPECT_TRUE(ReadScanFile(dir.File("k.BIN")).ok());
+}
+
+TEST(ReadScanFileTest, UnknownExtensionIsAClearError) {
+  for (const std::string path : {"/tmp/cloud.xyz", "/tmp/noextension"}) {
+    Result<Scan> r = ReadScanFile(path);
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_NE(r.status().message().find(path + ": unknown scan file extension"), std::string::npos)
+        << r.status().message();
+  }
+}
+
+TEST(WriterTest, RefusesInconsistentScan) {
+  TempDir dir;
+  Scan s = SmallGrid();
+  s.valid.pop_back();
+  EXPECT_FALSE(WritePcdBinary(s, dir.File("a.pcd")).ok());
+  EXPECT_FALSE(Write3dtk(s, dir.File("a.3d")).ok());
+  EXPECT_EQ(WritePcdBinary(SmallGrid(), dir.File("missing/dir/a.pcd")).code(),
+            StatusCode::kFailedPrecondition);
+}
+
+// Damaged files (cut short, bytes overwritten) must give an error or a consistent scan,
+// never a crash or an inconsistent Scan, in every format.
+TEST(ReadScanFileTest, CorruptedFilesNeverCrash) {
+  TempDir dir;
+  Scan s;
+  s.width = 24;
+  s.height = 10;
+  for (int r = 0; r < s.height; ++r) {
+    for (int c = 0; c < s.width; ++c) {
+      s.points.push_back(testing_util::FromPolar((-60 + 5.0 * c) * testing_util::kDeg,
+                                                 (-20 + 4.0 * r) * testing_util::kDeg,
+                                                 2.0 + 0.1 * c));
+      s.valid.push_back((r + c) % 9 != 0);
+      if (!s.valid.back()) s.points.back() = Eigen::Vector3f::Constant(std::nanf(""));
+    }
+  }
+  ASSERT_TRUE(WritePcdBinary(s, dir.File("seed.pcd")).ok());
+  ASSERT_TRUE(Write3dtk(s, dir.File("seed.3d")).ok());
+  std::string ply =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 240\nproperty float x\n"
+      "property float y\nproperty float z\nproperty list uchar int idx\nend_header\n";
+  std::string kitti;
+  for (int i = 0; i < s.size(); ++i) {
+    const Eigen::Vector3f p = s.IsValid(i) ? s.points[i] : Eigen::Vector3f(1, 1, 1);
+    for (int a = 0; a < 3; ++a) testing_util::AppendRaw<float>(&ply, p[a]);
+    testing_util::AppendRaw<uint8_t>(&ply, 1);
+    testing_util::AppendRaw<int32_t>(&ply, i);
+    for (int a = 0; a < 3; ++a) testing_util::AppendRaw<float>(&kitti, p[a]);
+    testing_util::AppendRaw<float>(&kitti, 0.5f);
+  }
+  WriteBytes(dir.File("seed.ply"), ply);
+  WriteBytes(dir.File("seed.bin"), kitti);
+  std::mt19937 rng(12345);
+  int ok = 0, failed = 0;
+  for (const char* ext : {".pcd", ".3d", ".ply", ".bin"}) {
+    const std::string seed = testing_util::ReadBytes(dir.File(std::string("seed") + ext));
+    ASSERT_FALSE(seed.empty());
+    for (int trial = 0; trial < 150; ++trial) {
+      std::string bytes = seed;
+      if (trial % 3 == 0) {
+        bytes.resize(std::uniform_int_distribution<size_t>(0, bytes.size() - 1)(rng));
+      } else {
+        const int flips = 1 + trial % 8;
+        for (int f = 0; f < flips; ++f) {
+          // Bias towards the header, where damage is most dangerous.
+          const size_t limit = trial % 2 ? std::min<size_t>(bytes.size(), 200) : bytes.size();
+          bytes[std::uniform_int_distribution<size_t>(0, limit - 1)(rng)] =
+              static_cast<char>(std::uniform_int_distribution<int>(0, 255)(rng));
+        }
+      }
+      const std::string path = dir.File("fuzz" + std::string(ext));
+      WriteBytes(path, bytes);
+      Result<Scan> r = ReadScanFile(path);
+      if (r.ok()) {
+        ++ok;
+        EXPECT_TRUE(r->Validate(std::numeric_limits<double>::infinity()).ok())
+            << ext << " trial " << trial << ": " << r->Validate().ToString();
+      } else {
+        ++failed;
+        EXPECT_NE(r.status().message().find(path), std::string::npos) << r.status().message();
+      }
+    }
+  }
+  EXPECT_GT(failed, 0);
+  EXPECT_GT(ok, 0);
+}
+
+}  // namespace
+}  // namespace silhouette
