@@ -36,7 +36,9 @@ class FloorLabeller {
 
   // One label per cell, same grid as `scan`; invalid points are kInvalid. The lowest
   // valid point of a sweep, which has no neighbour below, takes the slope to its
-  // neighbour above. Requires a scan that passes Scan::Validate(); otherwise
+  // neighbour above; so do the points above it for which the sweep begins before a
+  // neighbour min_step_m away is found, when such a neighbour lies above (else the
+  // farthest one seen below). Requires a scan that passes Scan::Validate(); otherwise
   // returns InvalidArgument.
   Result<LabelGrid> Label(const Scan& scan) const;
 

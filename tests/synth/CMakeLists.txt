@@ -1,1 +1,4 @@
-# tests for synth
+# tests for synth: the analytic scanner's geometry, noise and determinism, and the demo scenes.
+silhouette_test(synth_test
+  SOURCES synthetic_scanner_test.cc demo_scenes_test.cc
+  DEPS silhouette_synth)

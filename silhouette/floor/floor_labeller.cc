@@ -1,0 +1,414 @@
+#include "silhouette/floor/floor_labeller.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+// The vector helpers below are internal and always inlined; their ABI is irrelevant.
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+namespace silhouette {
+namespace {
+
+// Columns labelled together, one per SIMD lane (GCC/Clang vector extensions: SSE2 on
+// any x86-64, AVX2 where the CPU has it, NEON on ARM).
+constexpr int kLanes = 8;
+// Alignment spelled out: without AVX in the translation unit GCC would align them to 16
+// bytes only, while the AVX2 clone of LabelAll() loads them as aligned 32-byte vectors.
+typedef float VecF __attribute__((vector_size(4 * kLanes), aligned(4 * kLanes)));
+typedef int32_t VecI __attribute__((vector_size(4 * kLanes), aligned(4 * kLanes)));
+
+typedef uint8_t VecB __attribute__((vector_size(kLanes)));
+
+inline VecF Splat(float v) { return VecF{} + v; }
+template <typename V>
+inline V Select(VecI mask, V a, V b) {
+  return mask < 0 ? a : b;  // masks are all ones or zero: the sign bit blends
+}
+template <typename V>
+inline bool Any(V mask) {
+  uint64_t words[sizeof(V) / 8];
+  std::memcpy(words, &mask, sizeof(mask));
+  uint64_t any = 0;
+  for (uint64_t w : words) any |= w;
+  return any != 0;
+}
+// Correctly rounded, as std::sqrt; written out because -fmath-errno keeps the compiler
+// from vectorising std::sqrt over lanes. Halves by shuffles, not through memory (a
+// store-forwarding stall).
+inline VecF Sqrt(VecF v) {
+#if defined(__SSE2__)
+  typedef float Half __attribute__((vector_size(16)));
+  const Half lo = __builtin_shufflevector(v, v, 0, 1, 2, 3);
+  const Half hi = __builtin_shufflevector(v, v, 4, 5, 6, 7);
+  const Half rlo = reinterpret_cast<Half>(_mm_sqrt_ps(reinterpret_cast<__m128>(lo)));
+  const Half rhi = reinterpret_cast<Half>(_mm_sqrt_ps(reinterpret_cast<__m128>(hi)));
+  return __builtin_shufflevector(rlo, rhi, 0, 1, 2, 3, 4, 5, 6, 7);
+#else
+  for (int l = 0; l < kLanes; ++l) v[l] = std::sqrt(v[l]);
+  return v;
+#endif
+}
+
+// Loads kLanes consecutive points (x y z interleaved) as three lane vectors.
+inline void LoadPoints(const Eigen::Vector3f* p, VecF* x, VecF* y, VecF* z) {
+  static_assert(kLanes == 8 && sizeof(Eigen::Vector3f) == 3 * sizeof(float));
+  // Unaligned, aliasing loads straight into registers (a memcpy into a vector here
+  // went through the stack and stalled on store forwarding).
+  typedef float Unaligned __attribute__((vector_size(4 * kLanes), aligned(4), may_alias));
+  const float* f = p->data();
+  const VecF v0 = *reinterpret_cast<const Unaligned*>(f);
+  const VecF v1 = *reinterpret_cast<const Unaligned*>(f + 8);
+  const VecF v2 = *reinterpret_cast<const Unaligned*>(f + 16);
+  const VecF tx = __builtin_shufflevector(v0, v1, 0, 3, 6, 9, 12, 15, 0, 0);
+  const VecF ty = __builtin_shufflevector(v0, v1, 1, 4, 7, 10, 13, 0, 0, 0);
+  const VecF tz = __builtin_shufflevector(v0, v1, 2, 5, 8, 11, 14, 0, 0, 0);
+  *x = __builtin_shufflevector(tx, v2, 0, 1, 2, 3, 4, 5, 10, 13);
+  *y = __builtin_shufflevector(ty, v2, 0, 1, 2, 3, 4, 8, 11, 14);
+  *z = __builtin_shufflevector(tz, v2, 0, 1, 2, 3, 4, 9, 12, 15);
+}
+
+// kLanes adjacent cells of one row, as the search needs them: scanner-frame x, y, z
+// (the 3D step; NaN in invalid cells, so that no distance to them passes a test),
+// levelled cylindrical radius r and height h (Stiene 2006 sec. 2, p = (phi, r, z); phi
+// is implicit in the column) and validity.
+struct alignas(32) Block {
+  VecF x, y, z, r, h;
+  VecI valid;
+};
+
+// The paper's three sectors of alpha = atan2(dz, dr) in [-pi/2, 3pi/2), decided without
+// atan2: with T = tan(tau), 0 < tau < pi/2,
+//   alpha < tau        <=> dr >= 0 and dz < T * dr   (the sector [-pi/2, tau)),
+//   alpha > pi - tau   <=> dr < 0  and dz < -T * dr  (the sector (pi - tau, 3pi/2)),
+// and everything else is [tau, pi - tau]: object. A zero-length step (dr = dz = 0, only
+// possible when all neighbours coincide) has no slope and is called object.
+inline PointLabel SlopeLabel(float dr, float dz, float tan_tau) {
+  if (dr >= 0.0f) return dz < tan_tau * dr ? PointLabel::kFloor : PointLabel::kObject;
+  return dz < -tan_tau * dr ? PointLabel::kCeiling : PointLabel::kObject;
+}
+inline VecI SlopeLabels(VecF dr, VecF dz, float tan_tau) {
+  const VecI up = dr >= 0.0f;
+  const VecI floor = up & (dz < tan_tau * dr);
+  const VecI ceiling = ~up & (dz < -tan_tau * dr);
+  const VecI object = VecI{} + static_cast<int32_t>(PointLabel::kObject);
+  return (floor & static_cast<int32_t>(PointLabel::kFloor)) |
+         (ceiling & static_cast<int32_t>(PointLabel::kCeiling)) | (~(floor | ceiling) & object);
+}
+
+struct Setup {
+  const Scan* scan;
+  float level[3][3];  // levelled_from_scanner
+  float tan_tau, min_d2;
+  int max_k;
+};
+
+inline void Levelled(const Setup& s, const Eigen::Vector3f& p, float* r, float* h) {
+  const float lx = s.level[0][0] * p.x() + s.level[0][1] * p.y() + s.level[0][2] * p.z();
+  const float ly = s.level[1][0] * p.x() + s.level[1][1] * p.y() + s.level[1][2] * p.z();
+  *r = std::sqrt(lx * lx + ly * ly);
+  *h = s.level[2][0] * p.x() + s.level[2][1] * p.y() + s.level[2][2] * p.z();
+}
+
+inline float SquaredStep(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+  const float dx = a.x() - b.x(), dy = a.y() - b.y(), dz = a.z() - b.z();
+  return dx * dx + dy * dy + dz * dz;
+}
+
+// Nearest valid point of the column at least min_step from `p` within max_k rows in
+// direction `dir`, else the farthest one seen (*far_enough = false), else -1. Sets
+// *cut_short when the sweep ended before max_k rows.
+int Search(const Setup& s, const Eigen::Vector3f& p, int row, int col, int dir, bool* far_enough,
+           bool* cut_short) {
+  const Scan& scan = *s.scan;
+  int best = -1;
+  float best_d2 = -1.0f;
+  *far_enough = false;
+  *cut_short = false;
+  for (int k = 1; k <= s.max_k; ++k) {
+    const int q = row + dir * k;
+    if (q < 0 || q >= scan.height) {
+      *cut_short = true;
+      break;
+    }
+    const size_t j = static_cast<size_t>(q) * scan.width + col;
+    if (!scan.valid[j]) continue;
+    const float d2 = SquaredStep(p, scan.points[j]);
+    if (d2 >= s.min_d2) {
+      *far_enough = true;
+      return q;
+    }
+    if (d2 > best_d2) {
+      best_d2 = d2;
+      best = q;
+    }
+  }
+  return best;
+}
+
+// The whole neighbour rule, plainly, on the scan itself; LabelAll() uses it for the
+// rare points its vector search leaves open. In order:
+//  1. the nearest valid point at least min_step below, within max_step_rows;
+//  2. when the sweep begins before that (its lowest points) or nothing valid lies
+//     within max_step_rows below (the first point after a gap): the nearest such point
+//     above, the slope taken from the point up to it (the lower-to-upper orientation
+//     of the paper's equation kept);
+//  3. the farthest valid point seen below ("beyond max_step_rows", the header);
+//  4. the farthest seen above;
+//  5. none at all (an isolated point): object, no slope, so it stays visible.
+PointLabel SlowLabel(const Setup& s, int row, int col) {
+  const Scan& scan = *s.scan;
+  const Eigen::Vector3f& p = scan.points[static_cast<size_t>(row) * scan.width + col];
+  bool below_far = false, below_cut = false, above_far = false, above_cut = false;
+  const int below = Search(s, p, row, col, -1, &below_far, &below_cut);
+  int q = below;
+  bool up = false;
+  if (!below_far && (below_cut || below < 0)) {
+    const int above = Search(s, p, row, col, +1, &above_far, &above_cut);
+    if (above_far || below < 0) {
+      q = above;
+      up = true;
+    }
+  }
+  if (q < 0) return PointLabel::kObject;
+  float pr, ph, qr, qh;
+  Levelled(s, p, &pr, &ph);
+  Levelled(s, scan.points[static_cast<size_t>(q) * scan.width + col], &qr, &qh);
+  return up ? SlopeLabel(qr - pr, qh - ph, s.tan_tau) : SlopeLabel(pr - qr, ph - qh, s.tan_tau);
+}
+
+// Lambdas are not cloned with the function that holds them: inline them into each clone.
+#define SILHOUETTE_INLINE __attribute__((always_inline))
+
+// Labels every cell, row by row, kLanes columns at a time; the rows within max_k of the
+// current one live in a ring of Blocks. Returns false when some valid point is not
+// finite or lies beyond Scan::Validate()'s range (the caller then words the error).
+// Each group of lanes tests k = 1, 2, ... until every lane has its smallest k whose
+// valid neighbour is >= min_step away (a path-length bound that skips rows provably too
+// near saved nothing here: the test it spares costs no more than the bound). Points of
+// the bottom max_k rows whose search below ran out of rows look upwards (SlowLabel's
+// step 2) once the ring holds the max_k rows above them.
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+bool LabelAll(const Setup& s, LabelGrid& labels) {
+  const Scan& scan = *s.scan;
+  const int width = scan.width, height = scan.height;
+  const int groups = (width + kLanes - 1) / kLanes;
+  const int ring_rows = std::min(s.max_k, height - 1) + 1;
+  std::vector<Block> ring(static_cast<size_t>(ring_rows) * groups);
+  // Lanes of the bottom rows waiting for the upward search, per (row, group).
+  const int bottom_rows = std::min(s.max_k, height);
+  struct alignas(32) Waiting {
+    VecI lanes;
+  };
+  std::vector<Waiting> waiting(static_cast<size_t>(bottom_rows) * groups);
+  const VecF min_d2 = Splat(s.min_d2);
+  const VecF max_range2 = Splat(1000.0f * 1000.0f);  // Scan::Validate()'s default range
+  const VecF nan = Splat(std::numeric_limits<float>::quiet_NaN());
+  VecI bad{};
+  // Ring row holding `row` (within ring_rows of the current row).
+  auto ring_row = [&](int row) SILHOUETTE_INLINE {
+    return &ring[static_cast<size_t>(row % ring_rows) * groups];
+  };
+  // below[k]: the ring row holding row - k, for k = 0..max_k.
+  std::vector<Block*> below(static_cast<size_t>(ring_rows));
+
+  auto store = [&](int row, int g, VecI label) SILHOUETTE_INLINE {
+    const int c0 = g * kLanes;
+    const int lanes = std::min(kLanes, width - c0);
+    const size_t i0 = static_cast<size_t>(row) * width + c0;
+    // Labels are 0..3: the low byte of each lane is the label.
+    typedef uint8_t Bytes32 __attribute__((vector_size(4 * kLanes)));
+    const Bytes32 all = reinterpret_cast<Bytes32>(label);
+    const VecB bytes = __builtin_shufflevector(all, all, 0, 4, 8, 12, 16, 20, 24, 28);
+    if (lanes == kLanes) {
+      std::memcpy(&labels[i0], &bytes, sizeof(bytes));
+    } else {
+      std::memcpy(&labels[i0], &bytes, static_cast<size_t>(lanes));
+    }
+  };
+  // Upward search for the waiting lanes of (row, g), over rows row+1..row+up_k.
+  auto look_up = [&](int row, int g, int up_k) SILHOUETTE_INLINE {
+    VecI pending = waiting[static_cast<size_t>(row) * groups + g].lanes;
+    if (!Any(pending)) return;
+    const Block& b = ring_row(row)[g];
+    const VecI asked = pending;
+    VecF nr{}, nh{};
+    for (int k = 1; k <= up_k && Any(pending); ++k) {
+      const Block& q = ring_row(row + k)[g];
+      const VecF ex = b.x - q.x, ey = b.y - q.y, ez = b.z - q.z;
+      const VecI hit = pending & (ex * ex + ey * ey + ez * ez >= min_d2);
+      nr = Select(hit, q.r, nr);
+      nh = Select(hit, q.h, nh);
+      pending &= ~hit;
+    }
+    const VecI label = SlopeLabels(nr - b.r, nh - b.h, s.tan_tau);
+    const int c0 = g * kLanes;
+    const int lanes = std::min(kLanes, width - c0);
+    for (int l = 0; l < lanes; ++l) {
+      if (!asked[l]) continue;
+      labels[static_cast<size_t>(row) * width + c0 + l] =
+          pending[l] ? SlowLabel(s, row, c0 + l) : static_cast<PointLabel>(label[l]);
+    }
+  };
+
+  for (int row = 0; row < height; ++row) {
+    const int max_k = std::min(s.max_k, row);
+    for (int k = 0; k <= max_k; ++k) below[k] = ring_row(row - k);
+    for (int g = 0; g < groups; ++g) {
+      const int c0 = g * kLanes;
+      const int lanes = std::min(kLanes, width - c0);
+      const size_t i0 = static_cast<size_t>(row) * width + c0;
+      Block& b = below[0][g];
+
+      // Load and level this row's cells.
+      VecF x{}, y{}, z{};
+      VecI valid{};
+      if (lanes == kLanes) {
+        LoadPoints(&scan.points[i0], &x, &y, &z);
+        // Each lane tests its own byte of the 8 validity flags.
+        uint32_t half[2];
+        std::memcpy(half, &scan.valid[i0], sizeof(half));
+        const VecI flags = {static_cast<int32_t>(half[0]), static_cast<int32_t>(half[0]),
+                            static_cast<int32_t>(half[0]), static_cast<int32_t>(half[0]),
+                            static_cast<int32_t>(half[1]), static_cast<int32_t>(half[1]),
+                            static_cast<int32_t>(half[1]), static_cast<int32_t>(half[1])};
+        constexpr int32_t kByte3 = static_cast<int32_t>(0xFF000000u);
+        const VecI byte_of_lane = {0xFF, 0xFF00, 0xFF0000, kByte3, 0xFF, 0xFF00, 0xFF0000, kByte3};
+        valid = (flags & byte_of_lane) != 0;
+      } else {
+        for (int l = 0; l < lanes; ++l) {
+          x[l] = scan.points[i0 + l].x();
+          y[l] = scan.points[i0 + l].y();
+          z[l] = scan.points[i0 + l].z();
+          valid[l] = scan.valid[i0 + l] ? -1 : 0;
+        }
+      }
+      bad |= valid & ~(x * x + y * y + z * z <= max_range2);  // NaN and inf fail too
+      b.x = x = Select(valid, x, nan);
+      b.y = y = Select(valid, y, nan);
+      b.z = z = Select(valid, z, nan);
+      b.valid = valid;
+      const VecF lx = s.level[0][0] * x + s.level[0][1] * y + s.level[0][2] * z;
+      const VecF ly = s.level[1][0] * x + s.level[1][1] * y + s.level[1][2] * z;
+      b.r = Sqrt(lx * lx + ly * ly);
+      b.h = s.level[2][0] * x + s.level[2][1] * y + s.level[2][2] * z;
+      // The ring now holds the s.max_k rows above a bottom row: its upward search.
+      if (row >= s.max_k && row - s.max_k < bottom_rows) look_up(row - s.max_k, g, s.max_k);
+      if (!Any(valid)) continue;
+
+      VecI pending = valid;
+      VecF nr{}, nh{};
+      for (int k = 1; k <= max_k; ++k) {
+        const Block& q = below[k][g];
+        const VecF ex = x - q.x, ey = y - q.y, ez = z - q.z;
+        const VecI hit = pending & (ex * ex + ey * ey + ez * ez >= min_d2);
+        nr = Select(hit, q.r, nr);
+        nh = Select(hit, q.h, nh);
+        pending &= ~hit;
+        if (!Any(pending)) break;
+      }
+      VecI label = (valid & ~pending) & SlopeLabels(b.r - nr, b.h - nh, s.tan_tau);
+      if (Any(pending)) {
+        if (row < s.max_k) {
+          // The sweep began before max_k rows: look upwards later (step 2).
+          waiting[static_cast<size_t>(row) * groups + g].lanes = pending;
+        } else {
+          // max_k rows searched: the farthest valid point seen below (step 3).
+          VecF best = Splat(-1.0f);
+          VecI none_below = pending;
+          for (int k = 1; k <= max_k; ++k) {
+            const Block& q = below[k][g];
+            const VecF ex = x - q.x, ey = y - q.y, ez = z - q.z;
+            const VecF d2 = ex * ex + ey * ey + ez * ez;
+            const VecI farther = pending & (d2 > best);  // false for NaN
+            best = Select(farther, d2, best);
+            nr = Select(farther, q.r, nr);
+            nh = Select(farther, q.h, nh);
+            none_below &= ~farther;
+          }
+          label = Select(pending & ~none_below, SlopeLabels(b.r - nr, b.h - nh, s.tan_tau), label);
+          // Nothing valid within max_k rows below (after a gap): steps 2 and 4.
+          for (int l = 0; l < lanes; ++l) {
+            if (none_below[l]) label[l] = static_cast<int32_t>(SlowLabel(s, row, c0 + l));
+          }
+        }
+      }
+      store(row, g, label);
+    }
+  }
+  // Bottom rows whose max_k rows above were never all loaded (short scans).
+  for (int row = std::max(0, height - s.max_k); row < bottom_rows; ++row) {
+    for (int g = 0; g < groups; ++g) look_up(row, g, height - 1 - row);
+  }
+  return !Any(bad);
+}
+
+}  // namespace
+
+Status FloorLabeller::Params::Validate() const {
+  const double t = tau.radians();
+  if (!(t > 0.0 && t < std::numbers::pi / 2)) {
+    return Status::InvalidArgument(
+        "FloorLabeller.Params.tau: must lie in (0, 90) deg so that the floor and ceiling "
+        "sectors do not overlap, got " +
+        std::to_string(tau.degrees()) + " deg");
+  }
+  if (!(min_step_m >= 0.0 && std::isfinite(min_step_m))) {
+    return Status::InvalidArgument(
+        "FloorLabeller.Params.min_step_m: must be finite and >= 0, got " +
+        std::to_string(min_step_m));
+  }
+  if (max_step_rows < 1) {
+    return Status::InvalidArgument("FloorLabeller.Params.max_step_rows: must be >= 1, got " +
+                                   std::to_string(max_step_rows));
+  }
+  return Status::Ok();
+}
+
+Result<LabelGrid> FloorLabeller::Label(const Scan& scan) const {
+  SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
+  // Scan::Validate() costs about a fifth of the labelling, so its checks are made
+  // inline (structure here, points in LabelAll) and it runs only to word an error.
+  const size_t n = static_cast<size_t>(std::max(scan.width, 0)) * std::max(scan.height, 0);
+  if (scan.width <= 0 || scan.height <= 0 || scan.points.size() != n || scan.valid.size() != n ||
+      !scan.pose.position.allFinite() || !scan.pose.orientation.coeffs().allFinite() ||
+      scan.pose.orientation.norm() < 1e-6) {
+    Status st = scan.Validate();
+    return st.ok() ? Status::Internal("FloorLabeller: scan structure checks disagree") : st;
+  }
+
+  Setup s;
+  s.scan = &scan;
+  // Levelling: the world z of a point and its horizontal distance from the scanner's
+  // vertical axis do not depend on yaw, so rotating by the full orientation removes
+  // exactly roll and pitch.
+  Eigen::Matrix3f level = Eigen::Matrix3f::Identity();
+  if (params_.level_with_pose) {
+    level = scan.pose.orientation.normalized().toRotationMatrix().cast<float>();
+  }
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) s.level[a][b] = level(a, b);
+  }
+  s.tan_tau = static_cast<float>(std::tan(params_.tau.radians()));
+  s.min_d2 = static_cast<float>(params_.min_step_m * params_.min_step_m);
+  s.max_k = params_.max_step_rows;
+
+  LabelGrid labels(n, PointLabel::kInvalid);
+  if (!LabelAll(s, labels)) {
+    SILHOUETTE_RETURN_IF_ERROR(scan.Validate());
+  }
+  return labels;
+}
+
+}  // namespace silhouette

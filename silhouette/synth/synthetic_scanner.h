@@ -1,0 +1,176 @@
+// An analytic scene and a ray-casting model of the AIS 3DLS scanner of Stiene 2006
+// sec. 1.2 (a 2D line scanner tilted step-wise: 181/361/721 points per line over 180 deg,
+// 250/500 lines over 120 deg). It yields an organized Scan with per-point ground truth,
+// for tests of every stage, the server's demo class and the shipped sample scan.
+// SyntheticScanner is immutable after construction: Capture() may run on many threads.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <numbers>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "silhouette/core/angle.h"
+#include "silhouette/core/result.h"
+#include "silhouette/scan/scan.h"
+
+namespace silhouette {
+
+// ---- Scene (world frame, REP-103: x forward, y left, z up, metres) ----
+
+// One term of the floor's unevenness: amplitude * sin(wave_vector . (x, y) + phase).
+struct FloorUndulation {
+  Eigen::Vector2d wave_vector_per_m = Eigen::Vector2d(2.0 * std::numbers::pi, 0.0);
+  double amplitude_m = 0.0;
+  double phase_rad = 0.0;
+};
+
+// The floor: a height field z = plane(x, y) + sum of undulations, the plane through
+// `point` with up-facing `normal` (a tilted floor has a normal off the z axis).
+struct SceneFloor {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // need not be unit; z > 0
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  std::vector<FloorUndulation> undulations;
+
+  // World z of the floor surface under (x, y).
+  double HeightAt(double x, double y) const;
+};
+
+// Four vertical walls around a rectangle (a room), up to world z `top_m`.
+struct SceneWalls {
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();
+  Eigen::Vector2d size_m = Eigen::Vector2d(10.0, 10.0);  // along the room's x and y
+  Angle yaw;
+  double top_m = 2.8;
+};
+
+// A ceiling plane through (0, 0, height_m) with `normal` (tilt), hit from either side.
+struct SceneCeiling {
+  double height_m = 2.8;
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+};
+
+struct Sphere {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  double radius_m = 0.1;
+};
+// The points within radius_m of the segment a-b (limbs).
+struct Capsule {
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::UnitZ();
+  double radius_m = 0.05;
+};
+// A capped cylinder with a vertical axis standing on `base_center`.
+struct VerticalCylinder {
+  Eigen::Vector3d base_center = Eigen::Vector3d::Zero();
+  double radius_m = 0.2;
+  double height_m = 1.0;
+};
+// Leave `orientation` out of a brace initialiser or give it explicitly: `{}` would
+// leave Eigen's quaternion uninitialised.
+struct OrientedBox {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  Eigen::Vector3d half_extents_m = Eigen::Vector3d::Constant(0.25);
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // world_from_box
+};
+using Primitive = std::variant<Sphere, Capsule, VerticalCylinder, OrientedBox>;
+
+// One object instance (a person, a box) made of primitives; all its points share its
+// instance id and class name in the ground truth.
+struct SceneObject {
+  std::string class_name;
+  std::vector<Primitive> parts;
+};
+
+struct SyntheticScene {
+  SceneFloor floor;
+  std::optional<SceneWalls> walls;
+  std::optional<SceneCeiling> ceiling;
+  // Instance id of objects[i] is i + 1 (0 = no object).
+  std::vector<SceneObject> objects;
+};
+
+// ---- Scanner and its output ----
+
+// Ground truth per point. Never renumber (tests and tools store it).
+enum class SurfaceKind : uint8_t { kNone = 0, kFloor = 1, kCeiling = 2, kWall = 3, kObject = 4 };
+
+struct SyntheticScan {
+  Scan scan;
+  // Per cell, same indexing as scan.points; kNone and 0 where the cell has no valid point.
+  std::vector<SurfaceKind> kind;
+  std::vector<int32_t> instance;
+  // World-frame unit normal of the true surface at the hit, facing the scanner (zero
+  // where invalid): how steep the surface really is, for judging the floor labeller.
+  std::vector<Eigen::Vector3f> normal;
+  // instance_class[id] = class name of instance id; [0] is "".
+  std::vector<std::string> instance_class;
+};
+
+// Pose of a scanner `height_m` above the floor at (x, y), facing `yaw`, tilted by
+// `pitch` (REP-103: positive pitch turns the x axis down) and `roll`.
+Pose ScannerPoseOnFloor(const SceneFloor& floor, const Eigen::Vector2d& xy, double height_m,
+                        Angle yaw, Angle pitch = Angle(), Angle roll = Angle());
+
+class SyntheticScanner {
+ public:
+  // How a grid cell maps to a ray in the scanner frame.
+  enum class Geometry {
+    // Column c at azimuth phi_c, row r at elevation e_r: columns are exactly the
+    // constant-azimuth sweeps the floor labeller works on (the paper's re-sorted grid).
+    kSweepGrid,
+    // The physical 3DLS: the line scanner's fan (angle beta_c in its own plane) tilted
+    // by e_r about the y axis; columns are cones, not planes, at large |beta|.
+    kNoddingLine,
+  };
+
+  struct Params {
+    // Points per 2D line over horizontal_fov: 181, 361 or 721 (sec. 1.2). Columns.
+    int points_per_line = 361;
+    // Tilt steps over the elevation range: 250 or 500 (sec. 1.2). Rows.
+    int lines = 500;
+    // Horizontal field of view centred on x (180 deg, sec. 1.2). Column 0 is the most
+    // negative azimuth (right, -y), azimuth rising with the column.
+    Angle horizontal_fov = Degrees(180);
+    // Elevation of row 0 and of the last row: 120 deg in total (sec. 1.2); the split
+    // about the horizon is the mount's choice.
+    Angle min_elevation = Degrees(-60);
+    Angle max_elevation = Degrees(60);
+    Geometry geometry = Geometry::kSweepGrid;
+    // Gaussian range noise, 1 sigma: about the centimetre accuracy of the SICK LMS 200
+    // the 3DLS is built on. 0 gives exact ranges.
+    double range_noise_sigma_m = 0.01;
+    // Returns beyond this are lost (LMS 200's long-range mode reaches about 80 m).
+    double max_range_m = 80.0;
+    // Probability that a return is lost at random (dark or specular surfaces).
+    double dropout_probability = 0.0;
+
+    // OK, or InvalidArgument naming the bad field.
+    Status Validate() const;
+  };
+
+  explicit SyntheticScanner(const Params& params);
+
+  // Ray-casts `scene` from `scanner_pose` (world_from_scanner). Points are in the scanner
+  // frame; scan.pose = scanner_pose. Same seed, same scan (std::mt19937_64).
+  // Returns InvalidArgument for bad params, a degenerate scene (non-positive sizes, a
+  // floor normal not facing up) or a scanner that is not above the floor.
+  Result<SyntheticScan> Capture(const SyntheticScene& scene, const Pose& scanner_pose,
+                                uint64_t seed) const;
+
+  // Unit ray direction of cell (row, col) in the scanner frame.
+  // REQUIRES: 0 <= row < lines, 0 <= col < points_per_line.
+  Eigen::Vector3d RayDirection(int row, int col) const;
+
+  const Params& params() const { return params_; }
+
+ private:
+  Params params_;
+  std::vector<double> col_cos_, col_sin_, row_cos_, row_sin_;
+};
+
+}  // namespace silhouette
