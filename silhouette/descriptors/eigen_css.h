@@ -9,6 +9,7 @@
 // Immutable after construction: Compute() is thread-safe.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -17,6 +18,10 @@
 #include "silhouette/descriptors/descriptor_kind.h"
 
 namespace silhouette {
+
+namespace internal {
+struct EigenCssTables;  // FFTW plans and kernel tables, built once (eigen_css.cc)
+}
 
 class EigenCssDescriptor {
  public:
@@ -38,7 +43,9 @@ class EigenCssDescriptor {
   explicit EigenCssDescriptor(const Params& params);
 
   // x = [r~; c] of size 2 * samples... precisely samples + levels.
-  // InvalidArgument for fewer than 3 points or a contour of zero length.
+  // InvalidArgument for fewer than 3 points, a non-finite coordinate, a contour of zero
+  // length, or one whose points all lie on a line (no curvature). A convex contour has
+  // an empty CSS image: x is all zero.
   Result<FeatureVector> Compute(const std::vector<cv::Point2f>& contour) const;
 
   // The unsmoothed CSS image (levels x samples, 1 at zero crossings) for tests/plots.
@@ -49,6 +56,8 @@ class EigenCssDescriptor {
 
  private:
   Params params_;
+  // Immutable after construction and shared by copies; null when params_ are invalid.
+  std::shared_ptr<const internal::EigenCssTables> tables_;
 };
 
 // Arc-length resampling of a closed contour to n points starting at contour[0].
