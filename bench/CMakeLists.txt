@@ -1,1 +1,25 @@
 # benchmarks
+
+add_executable(floor_bench floor_bench.cc)
+target_link_libraries(floor_bench PRIVATE silhouette_floor silhouette_synth benchmark::benchmark)
+
+if(SILHOUETTE_BUILD_SERVICE)
+  find_package(CLI11 CONFIG REQUIRED)
+  add_executable(silhouette-load load_client.cc)
+  target_include_directories(silhouette-load PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(silhouette-load PRIVATE silhouette_proto_convert silhouette_synth CLI11::CLI11)
+endif()
+
+add_executable(segmentation_bench segmentation_bench.cc)
+target_link_libraries(segmentation_bench PRIVATE silhouette_detect silhouette_synth benchmark::benchmark)
+
+# Eigen-CSS descriptor time per contour and SVM training time (descriptors/classify).
+set(EIGEN_CSS_BENCH_DATA "${PROJECT_SOURCE_DIR}/../shared/data")
+add_executable(eigen_css_bench eigen_css_bench.cc)
+target_link_libraries(eigen_css_bench PRIVATE silhouette_descriptors opencv_imgproc
+                      opencv_imgcodecs benchmark::benchmark)
+target_compile_definitions(eigen_css_bench PRIVATE
+                           SILHOUETTE_SHARED_DATA="${EIGEN_CSS_BENCH_DATA}")
+add_executable(svm_train_bench svm_train_bench.cc)
+target_link_libraries(svm_train_bench PRIVATE silhouette_classify opencv_imgproc
+                      benchmark::benchmark)

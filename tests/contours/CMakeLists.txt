@@ -1,1 +1,3 @@
-# tests for contours
+silhouette_test(contours_test
+  SOURCES binariser_test.cc contour_extractor_test.cc contour_test.cc
+  DEPS silhouette_contours opencv_imgproc)

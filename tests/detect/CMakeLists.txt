@@ -1,1 +1,3 @@
-# tests for detect
+silhouette_test(detect_test
+  SOURCES segmenter_test.cc example_labeller_test.cc ../testing/scan_fixtures.cc
+  DEPS silhouette_detect)

@@ -1,1 +1,3 @@
-# tests for range_image
+silhouette_test(range_image_test
+  SOURCES range_image_test.cc range_image_renderer_test.cc ../testing/scan_fixtures.cc
+  DEPS silhouette_range_image opencv_imgproc)

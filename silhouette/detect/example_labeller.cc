@@ -1,0 +1,168 @@
+#include "silhouette/detect/example_labeller.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "silhouette/range_image/range_image_renderer.h"
+
+namespace silhouette {
+namespace {
+
+std::string Num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+// Fraction of the contour's pixels with a scan point that map to a marked point; -1 when
+// no pixel has a point. Only the contour's bounding box is visited.
+double MarkedFraction(const Contour& contour, const RangeImage& image,
+                      const std::vector<uint8_t>& marked) {
+  const cv::Mat1b mask = ContourMask(contour, image.point_index.size());
+  const cv::Rect box = contour.bbox & cv::Rect(0, 0, mask.cols, mask.rows);
+  int64_t with_point = 0, on_marked = 0;
+  for (int r = box.y; r < box.y + box.height; ++r) {
+    const uint8_t* m = mask[r];
+    const int* idx = image.point_index[r];
+    for (int c = box.x; c < box.x + box.width; ++c) {
+      if (!m[c] || idx[c] < 0) continue;
+      ++with_point;
+      on_marked += marked[idx[c]] != 0;
+    }
+  }
+  return with_point == 0 ? -1.0 : static_cast<double>(on_marked) / static_cast<double>(with_point);
+}
+
+}  // namespace
+
+Status ExampleLabeller::Params::Validate() const {
+  Status s = segment.Validate();
+  if (!s.ok()) return Status(s.code(), "segment." + s.message());
+  if (views.empty()) return Status::InvalidArgument("views: at least one view is needed");
+  for (size_t i = 0; i < views.size(); ++i) {
+    if (!views[i].matrix().allFinite()) {
+      return Status::InvalidArgument("views[" + std::to_string(i) + "]: not finite");
+    }
+  }
+  if (!(positive_min_fraction > 0 && positive_min_fraction <= 1)) {
+    return Status::InvalidArgument("positive_min_fraction: must be in (0, 1], got " +
+                                   Num(positive_min_fraction));
+  }
+  if (!(negative_max_fraction >= 0 && negative_max_fraction < positive_min_fraction)) {
+    return Status::InvalidArgument(
+        "negative_max_fraction: must be in [0, positive_min_fraction = " +
+        Num(positive_min_fraction) + "), got " + Num(negative_max_fraction));
+  }
+  return Status::Ok();
+}
+
+ExampleLabeller::ExampleLabeller(const Params& params)
+    : params_(params), segmenter_(params.segment) {}
+
+Result<std::vector<LabelledContour>> ExampleLabeller::Label(
+    const Scan& scan, const std::vector<uint8_t>& marked) const {
+  SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
+  if (scan.width <= 0 || scan.height <= 0 ||
+      marked.size() != static_cast<size_t>(scan.width) * static_cast<size_t>(scan.height)) {
+    return Status::InvalidArgument("marked: expected one flag per scan cell (" +
+                                   std::to_string(std::max(0, scan.width)) + " x " +
+                                   std::to_string(std::max(0, scan.height)) + "), got " +
+                                   std::to_string(marked.size()));
+  }
+  if (std::none_of(marked.begin(), marked.end(), [](uint8_t m) { return m != 0; })) {
+    return Status::InvalidArgument("marked: no point is marked as the object");
+  }
+  SILHOUETTE_ASSIGN_OR_RETURN(const LabelGrid labels, segmenter_.Label(scan));
+  std::vector<LabelledContour> out;
+  for (size_t v = 0; v < params_.views.size(); ++v) {
+    Result<ViewSegmentation> seg = segmenter_.SegmentView(scan, labels, params_.views[v]);
+    if (!seg.ok()) return seg.status().WithPrefix("view " + std::to_string(v));
+    for (Contour& contour : seg->contours) {
+      const double fraction = MarkedFraction(contour, seg->image, marked);
+      if (fraction < 0) continue;
+      const bool positive = fraction >= params_.positive_min_fraction;
+      if (!positive && fraction > params_.negative_max_fraction) continue;  // ambiguous
+      LabelledContour lc;
+      lc.view_index = static_cast<int>(v);
+      lc.positive = positive;
+      lc.marked_fraction = fraction;
+      lc.contour = std::move(contour);
+      out.push_back(std::move(lc));
+    }
+  }
+  return out;
+}
+
+std::vector<uint8_t> MarkPointsInBox(const Scan& scan, const Eigen::Vector3d& min_m,
+                                     const Eigen::Vector3d& max_m) {
+  const size_t n = std::min(scan.points.size(), scan.valid.size());
+  std::vector<uint8_t> marked(
+      std::max(0, scan.width) * static_cast<size_t>(std::max(0, scan.height)), 0);
+  const Eigen::Vector3f lo = min_m.cast<float>(), hi = max_m.cast<float>();
+  for (size_t i = 0; i < n && i < marked.size(); ++i) {
+    if (!scan.valid[i]) continue;
+    const Eigen::Vector3f& p = scan.points[i];
+    // NaN fails every comparison, so a broken point is never marked.
+    marked[i] = (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
+  }
+  return marked;
+}
+
+Result<std::vector<uint8_t>> MarkPointIndices(const Scan& scan,
+                                              const std::vector<int64_t>& indices) {
+  const int64_t n = static_cast<int64_t>(std::max(0, scan.width)) * std::max(0, scan.height);
+  std::vector<uint8_t> marked(static_cast<size_t>(n), 0);
+  for (size_t k = 0; k < indices.size(); ++k) {
+    const int64_t i = indices[k];
+    if (i < 0 || i >= n) {
+      return Status::InvalidArgument("indices[" + std::to_string(k) + "]: point index " +
+                                     std::to_string(i) + " out of range [0, " + std::to_string(n) +
+                                     ")");
+    }
+    marked[static_cast<size_t>(i)] = 1;
+  }
+  return marked;
+}
+
+Result<std::vector<uint8_t>> MarkPointsUnderMask(const Scan& scan, const cv::Mat1b& mask,
+                                                 const Segmenter& segmenter) {
+  SILHOUETTE_ASSIGN_OR_RETURN(const LabelGrid labels, segmenter.Label(scan));
+  const RangeImageRenderer renderer(segmenter.params().render);
+  SILHOUETTE_ASSIGN_OR_RETURN(const RangeImage image, renderer.Render(scan, labels));
+  if (mask.size() != image.point_index.size()) {
+    return Status::InvalidArgument("mask: expected " + std::to_string(image.point_index.cols) +
+                                   " x " + std::to_string(image.point_index.rows) +
+                                   " (the scanner view's range image), got " +
+                                   std::to_string(mask.cols) + " x " + std::to_string(mask.rows));
+  }
+  std::vector<uint8_t> marked(static_cast<size_t>(scan.size()), 0);
+  // The point each mask pixel shows...
+  for (int r = 0; r < mask.rows; ++r) {
+    const uint8_t* m = mask[r];
+    const int* idx = image.point_index[r];
+    for (int c = 0; c < mask.cols; ++c) {
+      if (m[c] && idx[c] >= 0) marked[idx[c]] = 1;
+    }
+  }
+  // ... and every drawn point projecting into the mask on the visible surface: the image
+  // has about one pixel per point, so some points are nobody's nearest vertex.
+  const RangeImageRenderer::Params& rp = segmenter.params().render;
+  for (int i = 0; i < scan.size(); ++i) {
+    if (marked[i] || !scan.valid[i]) continue;
+    if ((rp.remove_floor && labels[i] == PointLabel::kFloor) ||
+        (rp.remove_ceiling && labels[i] == PointLabel::kCeiling)) {
+      continue;
+    }
+    const Eigen::Vector3d p = scan.points[i].cast<double>();
+    const Eigen::Vector2d px = image.projection.Project(p);
+    const int c = static_cast<int>(std::floor(px.x())), r = static_cast<int>(std::floor(px.y()));
+    if (c < 0 || r < 0 || c >= mask.cols || r >= mask.rows || !mask(r, c)) continue;
+    const float surface = image.range_m(r, c);
+    if (surface > 0 && p.norm() <= surface + rp.max_jump_m) marked[i] = 1;
+  }
+  return marked;
+}
+
+}  // namespace silhouette

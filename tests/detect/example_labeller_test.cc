@@ -1,0 +1,150 @@
+#include "silhouette/detect/example_labeller.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+#include "tests/testing/scan_fixtures.h"
+
+namespace silhouette {
+namespace {
+
+using testing::FixtureScan;
+using testing::MakeFixtureScan;
+
+constexpr int kBox = 2;  // surfaces of WallFloorTwoBoxesScene
+
+// Box 1 (x 3..3.4, y -0.4..0.4, z -1..0.2), a little above the floor plane.
+std::vector<uint8_t> MarkBox(const Scan& scan) {
+  return MarkPointsInBox(scan, Eigen::Vector3d(2.95, -0.45, -0.99),
+                         Eigen::Vector3d(3.45, 0.45, 0.25));
+}
+
+TEST(ExampleLabellerTest, OnePositivePerViewForTheMarkedObject) {
+  const FixtureScan f = MakeFixtureScan(testing::WallFloorTwoBoxesScene());
+  const ExampleLabeller::Params params;
+  ASSERT_EQ(params.views.size(), 3u);
+  Result<std::vector<LabelledContour>> examples =
+      ExampleLabeller(params).Label(f.scan, MarkBox(f.scan));
+  ASSERT_TRUE(examples.ok()) << examples.status().ToString();
+  std::map<int, int> positives, negatives;
+  for (const LabelledContour& e : *examples) {
+    ASSERT_GE(e.view_index, 0);
+    ASSERT_LT(e.view_index, 3);
+    if (e.positive) {
+      ++positives[e.view_index];
+      EXPECT_GT(e.marked_fraction, 0.9);
+    } else {
+      ++negatives[e.view_index];
+      EXPECT_LE(e.marked_fraction, params.negative_max_fraction);
+    }
+  }
+  for (int v = 0; v < 3; ++v) {
+    EXPECT_EQ(positives[v], 1) << "view " << v;
+    EXPECT_GE(negatives[v], 2) << "view " << v << ": the other box and the wall";
+  }
+}
+
+TEST(ExampleLabellerTest, RejectsBadInput) {
+  const FixtureScan f = MakeFixtureScan(testing::WallFloorBoxScene());
+  const ExampleLabeller labeller({});
+  Result<std::vector<LabelledContour>> r = labeller.Label(f.scan, std::vector<uint8_t>(5, 1));
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(r.status().message().find("marked"), std::string::npos);
+  r = labeller.Label(f.scan, std::vector<uint8_t>(f.scan.size(), 0));
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(r.status().message().find("no point"), std::string::npos);
+
+  const auto message = [](auto mutate) {
+    ExampleLabeller::Params p;
+    mutate(p);
+    const Status s = p.Validate();
+    EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+    return s.message();
+  };
+  using P = ExampleLabeller::Params;
+  EXPECT_EQ(message([](P& p) { p.positive_min_fraction = 1.5; }).rfind("positive_min_fraction", 0),
+            0u);
+  EXPECT_EQ(message([](P& p) { p.negative_max_fraction = 0.6; }).rfind("negative_max_fraction", 0),
+            0u);
+  EXPECT_EQ(message([](P& p) { p.views.clear(); }).rfind("views", 0), 0u);
+  EXPECT_EQ(message([](P& p) { p.views[1].translation().x() = NAN; }).rfind("views[1]", 0), 0u);
+  EXPECT_EQ(message([](P& p) {
+              p.segment.render.pixels_per_degree = 0;
+            }).rfind("segment.render.pixels_per_degree", 0),
+            0u);
+  P bad;
+  bad.positive_min_fraction = 0;
+  EXPECT_EQ(ExampleLabeller(bad).Label(f.scan, MarkBox(f.scan)).status().code(),
+            StatusCode::kInvalidArgument);
+}
+
+TEST(MarkTest, PointsInBoxAreTheObjectsPoints) {
+  const FixtureScan f = MakeFixtureScan(testing::WallFloorTwoBoxesScene());
+  const std::vector<uint8_t> marked = MarkBox(f.scan);
+  ASSERT_EQ(marked.size(), static_cast<size_t>(f.scan.size()));
+  int box_points = 0, hits = 0, wrong = 0;
+  for (int i = 0; i < f.scan.size(); ++i) {
+    box_points += f.surface[i] == kBox;
+    hits += marked[i] && f.surface[i] == kBox;
+    wrong += marked[i] && f.surface[i] != kBox;
+  }
+  ASSERT_GT(box_points, 500);
+  EXPECT_EQ(wrong, 0);
+  EXPECT_GT(hits, 0.95 * box_points);
+}
+
+TEST(MarkTest, PointIndices) {
+  const FixtureScan f = MakeFixtureScan(testing::WallFloorBoxScene());
+  Result<std::vector<uint8_t>> marked = MarkPointIndices(f.scan, {0, 17, 17, f.scan.size() - 1});
+  ASSERT_TRUE(marked.ok());
+  ASSERT_EQ(marked->size(), static_cast<size_t>(f.scan.size()));
+  int n = 0;
+  for (uint8_t m : *marked) n += m;
+  EXPECT_EQ(n, 3);
+  EXPECT_TRUE((*marked)[17]);
+  for (const int64_t bad : {int64_t{-1}, int64_t{f.scan.size()}}) {
+    Result<std::vector<uint8_t>> r = MarkPointIndices(f.scan, {3, bad});
+    EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_EQ(r.status().message().rfind("indices[1]", 0), 0u) << r.status().message();
+  }
+}
+
+TEST(MarkTest, PointsUnderAMaskOfTheScannersImage) {
+  const FixtureScan f = MakeFixtureScan(testing::WallFloorTwoBoxesScene());
+  const Segmenter segmenter({});
+  Result<LabelGrid> labels = segmenter.Label(f.scan);
+  ASSERT_TRUE(labels.ok());
+  Result<ViewSegmentation> seg =
+      segmenter.SegmentView(f.scan, *labels, Eigen::Isometry3d::Identity());
+  ASSERT_TRUE(seg.ok());
+  // The mask of the box's contour, as a client would paint it over the image.
+  const Contour* box = nullptr;
+  for (const Contour& c : seg->contours) {
+    const cv::Rect b = c.bbox;
+    const int i = seg->image.point_index(b.y + b.height / 2, b.x + b.width / 2);
+    if (i >= 0 && f.surface[i] == kBox) box = &c;
+  }
+  ASSERT_NE(box, nullptr);
+  const cv::Mat1b mask = ContourMask(*box, seg->image.gray.size());
+  Result<std::vector<uint8_t>> marked = MarkPointsUnderMask(f.scan, mask, segmenter);
+  ASSERT_TRUE(marked.ok()) << marked.status().ToString();
+  int box_points = 0, hits = 0, wrong = 0;
+  for (int i = 0; i < f.scan.size(); ++i) {
+    box_points += f.surface[i] == kBox;
+    hits += (*marked)[i] && f.surface[i] == kBox;
+    wrong += (*marked)[i] && f.surface[i] != kBox;
+  }
+  EXPECT_LT(wrong, hits / 50);
+  EXPECT_GT(hits, 0.9 * box_points);
+
+  Result<std::vector<uint8_t>> bad =
+      MarkPointsUnderMask(f.scan, cv::Mat1b::zeros(10, 10), segmenter);
+  EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument);
+  const std::string expected = std::to_string(mask.cols) + " x " + std::to_string(mask.rows);
+  EXPECT_NE(bad.status().message().find(expected), std::string::npos) << bad.status().message();
+}
+
+}  // namespace
+}  // namespace silhouette
