@@ -16,14 +16,22 @@ Status SeedDemoClassIfEmpty(ServiceCore& core, const DemoSeedParams& params) {
   SILHOUETTE_ASSIGN_OR_RETURN(
       ClassInfo info,
       core.CreateClass(kDemoClassName, "demo: a person standing, from generated scans"));
-  std::vector<ServiceCore::Example> examples;
+  // One call per scan: a scan where the person is not segmented as one contour gives
+  // no positive ("in case of correct segmentation", sec. 5) and is skipped.
+  ServiceCore::AddSummary total;
+  int used = 0;
   for (DemoTrainingScan& s : scans) {
     ServiceCore::Example ex;
     ex.scan = std::move(s.scan);
     ex.marked = std::move(s.marked);
-    examples.push_back(std::move(ex));
+    Result<ServiceCore::AddSummary> one = core.AddExamples(info.name, {ex});
+    if (!one.ok()) continue;
+    total.positives += one->positives;
+    total.negatives += one->negatives;
+    ++used;
   }
-  Result<ServiceCore::AddSummary> added = core.AddExamples(info.name, examples);
+  Result<ServiceCore::AddSummary> added = total;
+  if (used < 3) added = Status::FailedPrecondition("only " + std::to_string(used) + " usable scans");
   Result<ServiceCore::TrainSummary> trained =
       added.ok() ? core.Train(info.name, {}) : Result<ServiceCore::TrainSummary>(added.status());
   if (!trained.ok()) {
@@ -32,9 +40,9 @@ Status SeedDemoClassIfEmpty(ServiceCore& core, const DemoSeedParams& params) {
     return trained.status().WithPrefix("demo seed");
   }
   spdlog::info(
-      "\"event\":\"demo_seed_done\",\"class\":\"{}\",\"positives\":{},\"negatives\":{},"
+      "\"event\":\"demo_seed_done\",\"class\":\"{}\",\"scans_used\":{},\"positives\":{},\"negatives\":{},"
       "\"version\":{},\"cv_auc\":{:.4f},\"ms\":{:.0f}",
-      kDemoClassName, added->positives, added->negatives, trained->model.version,
+      kDemoClassName, used, added->positives, added->negatives, trained->model.version,
       trained->model.MeanCvAuc(), trained->duration_ms);
   return Status::Ok();
 }

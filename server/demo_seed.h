@@ -9,7 +9,7 @@ namespace silhouette {
 
 struct DemoSeedParams {
   // Training scans generated (each gives three views of the person + negatives).
-  int scans = 12;
+  int scans = 40;
   // Seeds the generated scenes; the shipped sample scan uses a seed outside the range
   // used here, so it is never a training scan.
   uint64_t seed = 1000;

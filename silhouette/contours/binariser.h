@@ -20,9 +20,13 @@ class Binariser {
     // than local mean - C). Positive C keeps homogeneous areas on, which the paper
     // gives as the reason for it; the value is ours (paper silent).
     double offset = 4.0;
-    // Side of the square structuring element of the opening; removes structures
-    // thinner than this and splits bridges a few pixels wide.
-    int opening_size_px = 3;
+    // Side of the square structuring element of the opening (sec. 2); removes
+    // structures thinner than this and splits bridges a few pixels wide. 1 = off.
+    // Default off, measured: on the demo scenes (person at 2-6 m, 4 px/deg) the hip and
+    // neck junctions are 1-2 px wide, and the person stays one contour holding >= 70 %
+    // of its pixels in 18/20 scenes with 1, 13/20 with 2 and 9/20 with 3 (the paper's
+    // step as usually read). Issue 4's evaluation is to pick it on the mesh scenes.
+    int opening_size_px = 1;
     Status Validate() const;
   };
 

@@ -16,10 +16,18 @@ std::string Num(double v) {
   return s.str();
 }
 
-// Fraction of the contour's pixels with a scan point that map to a marked point; -1 when
-// no pixel has a point. Only the contour's bounding box is visited.
-double MarkedFraction(const Contour& contour, const RangeImage& image,
-                      const std::vector<uint8_t>& marked) {
+struct MarkedCount {
+  int64_t with_point = 0;  // contour pixels with a scan point
+  int64_t on_marked = 0;   // ... of which the point is marked
+  // Fraction of the contour's pixels with a point that are marked; -1 when none has one.
+  double fraction() const {
+    return with_point == 0 ? -1.0 : static_cast<double>(on_marked) / static_cast<double>(with_point);
+  }
+};
+
+// Only the contour's bounding box is visited.
+MarkedCount CountMarked(const Contour& contour, const RangeImage& image,
+                        const std::vector<uint8_t>& marked) {
   const cv::Mat1b mask = ContourMask(contour, image.point_index.size());
   const cv::Rect box = contour.bbox & cv::Rect(0, 0, mask.cols, mask.rows);
   int64_t with_point = 0, on_marked = 0;
@@ -32,7 +40,17 @@ double MarkedFraction(const Contour& contour, const RangeImage& image,
       on_marked += marked[idx[c]] != 0;
     }
   }
-  return with_point == 0 ? -1.0 : static_cast<double>(on_marked) / static_cast<double>(with_point);
+  return {with_point, on_marked};
+}
+
+// Pixels of the whole image that show a marked point: the object as rendered.
+int64_t MarkedPixels(const RangeImage& image, const std::vector<uint8_t>& marked) {
+  int64_t n = 0;
+  for (int r = 0; r < image.point_index.rows; ++r) {
+    const int* idx = image.point_index[r];
+    for (int c = 0; c < image.point_index.cols; ++c) n += idx[c] >= 0 && marked[idx[c]] != 0;
+  }
+  return n;
 }
 
 }  // namespace
@@ -54,6 +72,10 @@ Status ExampleLabeller::Params::Validate() const {
     return Status::InvalidArgument(
         "negative_max_fraction: must be in [0, positive_min_fraction = " +
         Num(positive_min_fraction) + "), got " + Num(negative_max_fraction));
+  }
+  if (!(positive_min_coverage >= 0 && positive_min_coverage <= 1)) {
+    return Status::InvalidArgument("positive_min_coverage: must be in [0, 1], got " +
+                                   Num(positive_min_coverage));
   }
   return Status::Ok();
 }
@@ -79,10 +101,18 @@ Result<std::vector<LabelledContour>> ExampleLabeller::Label(
   for (size_t v = 0; v < params_.views.size(); ++v) {
     Result<ViewSegmentation> seg = segmenter_.SegmentView(scan, labels, params_.views[v]);
     if (!seg.ok()) return seg.status().WithPrefix("view " + std::to_string(v));
+    const int64_t object_pixels = MarkedPixels(seg->image, marked);
     for (Contour& contour : seg->contours) {
-      const double fraction = MarkedFraction(contour, seg->image, marked);
+      const MarkedCount count = CountMarked(contour, seg->image, marked);
+      const double fraction = count.fraction();
       if (fraction < 0) continue;
-      const bool positive = fraction >= params_.positive_min_fraction;
+      // "Stored as positive example in case of correct segmentation" (sec. 5): the
+      // contour must be mostly object AND hold most of the object; a fragment (one leg)
+      // is neither a positive nor a negative.
+      const bool mostly_object = fraction >= params_.positive_min_fraction;
+      const bool covers_object =
+          count.on_marked >= params_.positive_min_coverage * static_cast<double>(object_pixels);
+      const bool positive = mostly_object && covers_object;
       if (!positive && fraction > params_.negative_max_fraction) continue;  // ambiguous
       LabelledContour lc;
       lc.view_index = static_cast<int>(v);

@@ -1,5 +1,5 @@
 // Turns one training scan with its object marked into labelled contours (Stiene 2006
-// sec. 5): the scan is segmented under each training view; a contour is positive when
+// sec. 5): the scan is segmented under each training view; a contour is positive when it holds most of the object and
 // most of its pixels come from marked points, a negative ("the other contours") when
 // few do; contours in between are ambiguous and dropped.
 // Immutable: thread-safe.
@@ -32,6 +32,10 @@ class ExampleLabeller {
     std::vector<Eigen::Isometry3d> views = DefaultTrainingViews();
     // "Most of the pixels": positive at or above this marked fraction.
     double positive_min_fraction = 0.5;
+    // ... and only when it holds at least this fraction of the object's rendered pixels
+    // ("correct segmentation", sec. 5): fragments of a split object are dropped, not
+    // learnt as the object. Ours; 0 = the fraction test alone.
+    double positive_min_coverage = 0.7;
     // Negative at or below this fraction; in between is ambiguous.
     double negative_max_fraction = 0.1;
     Status Validate() const;

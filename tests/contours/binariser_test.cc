@@ -72,7 +72,9 @@ TEST(BinariserTest, OpeningSplitsAThinBridgeAndRemovesSpecks) {
   binary(5, 5) = 255;                          // specks
   binary(cv::Rect(100, 60, 2, 2)).setTo(255);
   ASSERT_EQ(CountRegions(binary), 3);
-  Result<cv::Mat1b> opened = Binariser({}).Open(binary);
+  Binariser::Params p;
+  p.opening_size_px = 3;  // the paper's opening (the default is off, see binariser.h)
+  Result<cv::Mat1b> opened = Binariser(p).Open(binary);
   ASSERT_TRUE(opened.ok()) << opened.status().ToString();
   EXPECT_EQ(CountRegions(*opened), 2);
   // The squares themselves survive whole.

@@ -119,6 +119,7 @@ TEST_F(ServerE2eTest, RegisterTrainRecogniseRestartRecognise) {
   const std::string store = TempStore("flow.db");
   TestScene scene = MakeTestScene(3);
   v1::RecognizeScanResponse before_restart;
+  int accepted = 0;
   {
     ServerProcess server(store, {"--no-seed-demo"});
     ASSERT_TRUE(server.ok()) << server.log();
@@ -140,27 +141,33 @@ TEST_F(ServerE2eTest, RegisterTrainRecogniseRestartRecognise) {
     ASSERT_TRUE(Call([&](grpc::ClientContext* ctx) { return models->CreateClass(ctx, create, &info); }).ok());
     EXPECT_EQ(info.active_version(), 0);
 
-    // Training scans with the person marked by point indices, two per call.
-    Result<std::vector<DemoTrainingScan>> scans = MakeDemoTrainingScans(10, /*seed=*/5);
+    // Training scans with the person marked by point indices, one per call. A scan in
+    // which the person is not segmented as one contour has no positive and is refused
+    // (INVALID_ARGUMENT naming examples[0]) without storing anything.
+    Result<std::vector<DemoTrainingScan>> scans = MakeDemoTrainingScans(30, /*seed=*/5);
     ASSERT_TRUE(scans.ok()) << scans.status().ToString();
     int positives = 0;
-    for (size_t i = 0; i < scans->size(); i += 2) {
+    for (size_t i = 0; i < scans->size(); ++i) {
       v1::AddExamplesRequest add;
       add.set_class_name("person");
-      for (size_t j = i; j < std::min(i + 2, scans->size()); ++j) {
-        v1::ScanExample* ex = add.add_examples()->mutable_scan();
-        ScanToProto((*scans)[j].scan, ex->mutable_scan());
-        for (int k = 0; k < (*scans)[j].scan.size(); ++k) {
-          if ((*scans)[j].marked[k]) ex->mutable_indices()->add_indices(k);
-        }
+      v1::ScanExample* ex = add.add_examples()->mutable_scan();
+      ScanToProto((*scans)[i].scan, ex->mutable_scan());
+      for (int k = 0; k < (*scans)[i].scan.size(); ++k) {
+        if ((*scans)[i].marked[k]) ex->mutable_indices()->add_indices(k);
       }
       v1::AddExamplesResponse added;
       grpc::Status s = Call([&](grpc::ClientContext* ctx) { return models->AddExamples(ctx, add, &added); });
-      ASSERT_TRUE(s.ok()) << s.error_message();
-      EXPECT_EQ(added.example_ids_size(), add.examples_size());
-      EXPECT_GE(added.positive_contours(), add.examples_size());  // >= 1 view each
+      if (!s.ok()) {
+        EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << s.error_message();
+        EXPECT_NE(s.error_message().find("examples[0]"), std::string::npos) << s.error_message();
+        continue;
+      }
+      EXPECT_EQ(added.example_ids_size(), 1);
+      EXPECT_GE(added.positive_contours(), 1);
       positives += added.positive_contours();
+      ++accepted;
     }
+    EXPECT_GE(accepted, 20) << "most demo scans segment the person as one contour";
 
     v1::TrainResult result;
     int progress = 0;
@@ -225,7 +232,7 @@ TEST_F(ServerE2eTest, RegisterTrainRecogniseRestartRecognise) {
     v1::ClassInfo info;
     ASSERT_TRUE(Call([&](grpc::ClientContext* ctx) { return models->GetClass(ctx, get, &info); }).ok());
     EXPECT_EQ(info.active_version(), 1);
-    EXPECT_EQ(info.num_examples(), 10);
+    EXPECT_EQ(info.num_examples(), accepted);
   }
 }
 
