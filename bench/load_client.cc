@@ -2,15 +2,15 @@
 // classes first (person, box, cylinder from generated scans), then sends the same
 // 361 x 500 scan from N concurrent clients for a bounded number of requests and reports
 // p50 / p99 latency and requests per second. Bounded in count and time; loopback only.
+#include <grpcpp/grpcpp.h>
+
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <thread>
 #include <vector>
-
-#include <CLI/CLI.hpp>
-#include <grpcpp/grpcpp.h>
 
 #include "proto/convert.h"
 #include "silhouette/synth/demo_scenes.h"
@@ -77,8 +77,12 @@ int main(int argc, char** argv) {
   bool setup = false;
   CLI::App app{"silhouette-load: RecognizeScan load client (loopback)"};
   app.add_option("--server", server)->capture_default_str();
-  app.add_option("--concurrency", concurrency, "Concurrent clients")->capture_default_str()->check(CLI::Range(1, 64));
-  app.add_option("--requests", requests, "Measured requests in total")->capture_default_str()->check(CLI::Range(1, 100000));
+  app.add_option("--concurrency", concurrency, "Concurrent clients")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  app.add_option("--requests", requests, "Measured requests in total")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
   app.add_option("--warmup", warmup, "Unmeasured requests first")->capture_default_str();
   app.add_flag("--setup", setup, "Create and train classes person, box, cylinder first");
   CLI11_PARSE(app, argc, argv);
@@ -111,7 +115,8 @@ int main(int argc, char** argv) {
       v1::RecognizeScanResponse resp;
       const auto t0 = std::chrono::steady_clock::now();
       grpc::Status s = stub->RecognizeScan(&ctx, req, &resp);
-      latencies[i] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      latencies[i] =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       if (!s.ok()) ++errors;
     }
   };
@@ -131,12 +136,15 @@ int main(int argc, char** argv) {
   std::vector<std::thread> threads;
   for (int t = 0; t < concurrency; ++t) threads.emplace_back(worker);
   for (auto& t : threads) t.join();
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::sort(latencies.begin(), latencies.end());
-  auto pct = [&](double p) { return latencies[std::min<size_t>(latencies.size() - 1, p * latencies.size())]; };
-  std::printf("requests %d  concurrency %d  errors %d  scan %dx%d (%zu bytes)\n", requests, concurrency,
-              errors.load(), scan->scan.width, scan->scan.height, req.ByteSizeLong());
-  std::printf("p50 %.2f ms  p90 %.2f ms  p99 %.2f ms  max %.2f ms  throughput %.1f scans/s\n", pct(0.5),
-              pct(0.9), pct(0.99), latencies.back(), requests / seconds);
+  auto pct = [&](double p) {
+    return latencies[std::min<size_t>(latencies.size() - 1, p * latencies.size())];
+  };
+  std::printf("requests %d  concurrency %d  errors %d  scan %dx%d (%zu bytes)\n", requests,
+              concurrency, errors.load(), scan->scan.width, scan->scan.height, req.ByteSizeLong());
+  std::printf("p50 %.2f ms  p90 %.2f ms  p99 %.2f ms  max %.2f ms  throughput %.1f scans/s\n",
+              pct(0.5), pct(0.9), pct(0.99), latencies.back(), requests / seconds);
   return errors.load() == 0 ? 0 : 1;
 }

@@ -1,7 +1,6 @@
 #include "client/annotate.h"
 
 #include <cstdio>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -25,8 +24,11 @@ Status WriteAnnotatedImage(const v1::RecognizeScanResponse& response, int view_i
   for (const auto& v : response.views()) {
     if (v.view_index() == view_index) view = &v;
   }
-  if (view == nullptr) return Status::InvalidArgument("response has no range image for view " + std::to_string(view_index));
-  SILHOUETTE_ASSIGN_OR_RETURN(cv::Mat1b gray, GrayImageFromProto(view->range_image(), "views.range_image"));
+  if (view == nullptr)
+    return Status::InvalidArgument("response has no range image for view " +
+                                   std::to_string(view_index));
+  SILHOUETTE_ASSIGN_OR_RETURN(cv::Mat1b gray,
+                              GrayImageFromProto(view->range_image(), "views.range_image"));
   cv::Mat colour;
   cv::cvtColor(gray, colour, cv::COLOR_GRAY2BGR);
   std::vector<std::vector<cv::Point>> all;
@@ -37,12 +39,14 @@ Status WriteAnnotatedImage(const v1::RecognizeScanResponse& response, int view_i
     std::vector<std::vector<cv::Point>> one{ToPoints(d.contour())};
     cv::drawContours(colour, one, -1, cv::Scalar(0, 220, 0), 2);
     char label[160];
-    std::snprintf(label, sizeof label, "%s %.2f", d.class_name().c_str(), d.score() - d.threshold());
+    std::snprintf(label, sizeof label, "%s %.2f", d.class_name().c_str(),
+                  d.score() - d.threshold());
     cv::putText(colour, label, cv::Point(d.bbox().x(), std::max(12, d.bbox().y() - 4)),
                 cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 255, 255), 1, cv::LINE_AA);
   }
   try {
-    if (!cv::imwrite(path, colour)) return Status::InvalidArgument(path + ": could not write image");
+    if (!cv::imwrite(path, colour))
+      return Status::InvalidArgument(path + ": could not write image");
   } catch (const cv::Exception& e) {
     return Status::InvalidArgument(path + ": " + e.what());
   }

@@ -1,13 +1,13 @@
 // silhouette: command-line client of the silhouette recognition service.
+#include <google/protobuf/util/json_util.h>
+#include <grpcpp/grpcpp.h>
+
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <sstream>
-
-#include <CLI/CLI.hpp>
-#include <google/protobuf/util/json_util.h>
-#include <grpcpp/grpcpp.h>
 
 #include "client/annotate.h"
 #include "grpc/health/v1/health.grpc.pb.h"
@@ -74,9 +74,11 @@ void PrintClass(const v1::ClassInfo& c) {
               c.num_positive_contours(), c.num_negative_contours(), c.cv_auc(),
               c.description().c_str());
   for (const auto& m : c.models()) {
-    std::printf("    %-12s kernel %-10s C %-7g gamma %-8.4g threshold %-8.4f cv_auc %.4f cv_acc %.4f (+%d/-%d, %d dims)\n",
-                m.descriptor_name().c_str(), m.kernel().c_str(), m.c(), m.gamma(), m.threshold(),
-                m.cv_auc(), m.cv_accuracy(), m.positives(), m.negatives(), m.eigenspace_dimensions());
+    std::printf(
+        "    %-12s kernel %-10s C %-7g gamma %-8.4g threshold %-8.4f cv_auc %.4f cv_acc %.4f "
+        "(+%d/-%d, %d dims)\n",
+        m.descriptor_name().c_str(), m.kernel().c_str(), m.c(), m.gamma(), m.threshold(),
+        m.cv_auc(), m.cv_accuracy(), m.positives(), m.negatives(), m.eigenspace_dimensions());
   }
 }
 
@@ -85,7 +87,8 @@ std::vector<double> ParseNumbers(const std::string& text, size_t n, const std::s
   std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) v.push_back(std::stod(item));
-  if (v.size() != n) throw CLI::ValidationError(flag, "expects " + std::to_string(n) + " comma-separated numbers");
+  if (v.size() != n)
+    throw CLI::ValidationError(flag, "expects " + std::to_string(n) + " comma-separated numbers");
   return v;
 }
 
@@ -95,18 +98,23 @@ int main(int argc, char** argv) {
   Global g;
   CLI::App app{"silhouette: client of the silhouette recognition service"};
   app.require_subcommand(1);
-  app.add_option("--server", g.server, "Server address (host:port, or dns:///name:port)")->capture_default_str();
+  app.add_option("--server", g.server, "Server address (host:port, or dns:///name:port)")
+      ->capture_default_str();
   app.add_flag("--json", g.json, "Print responses as JSON");
-  app.add_option("--timeout", g.timeout_s, "Deadline of each call in seconds")->capture_default_str()
+  app.add_option("--timeout", g.timeout_s, "Deadline of each call in seconds")
+      ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  app.add_option("--max-message-mb", g.max_message_mb, "Largest message in MiB; bigger scans are streamed")
-      ->capture_default_str()->check(CLI::Range(1, 2047));
+  app.add_option("--max-message-mb", g.max_message_mb,
+                 "Largest message in MiB; bigger scans are streamed")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 2047));
 
   // health
   auto* health = app.add_subcommand("health", "Ask the server whether it is serving");
 
   // recognize
-  auto* recognize = app.add_subcommand("recognize", "Recognise objects in a scan file (.3d .pcd .ply .bin)");
+  auto* recognize =
+      app.add_subcommand("recognize", "Recognise objects in a scan file (.3d .pcd .ply .bin)");
   std::string scan_file, annotate_path;
   std::vector<std::string> only_classes, descriptors;
   double min_margin = 0;
@@ -114,9 +122,12 @@ int main(int argc, char** argv) {
   recognize->add_option("FILE", scan_file, "Scan file")->required()->check(CLI::ExistingFile);
   recognize->add_option("--class", only_classes, "Only try these classes (repeatable)");
   recognize->add_option("--descriptor", descriptors, "Only use these descriptors (repeatable)");
-  recognize->add_option("--min-margin", min_margin, "Report when score - threshold >= this")->capture_default_str();
-  recognize->add_option("--annotate", annotate_path, "Write the range image with contours and detections (PNG)");
-  recognize->add_flag("--optical-frame", optical, "The file is in a camera optical frame (z forward, y down)");
+  recognize->add_option("--min-margin", min_margin, "Report when score - threshold >= this")
+      ->capture_default_str();
+  recognize->add_option("--annotate", annotate_path,
+                        "Write the range image with contours and detections (PNG)");
+  recognize->add_flag("--optical-frame", optical,
+                      "The file is in a camera optical frame (z forward, y down)");
   recognize->add_flag("--stream", force_stream, "Send the scan in chunks (RecognizeScanStream)");
 
   // class create|list|get|delete
@@ -135,16 +146,20 @@ int main(int argc, char** argv) {
   // examples add
   auto* examples = app.add_subcommand("examples", "Manage training examples");
   examples->require_subcommand(1);
-  auto* ex_add = examples->add_subcommand("add", "Upload labelled scans (or silhouette images) to a class");
+  auto* ex_add =
+      examples->add_subcommand("add", "Upload labelled scans (or silhouette images) to a class");
   std::vector<std::string> example_files;
   std::string box_text, indices_file, mask_file;
   bool silhouettes = false, ex_optical = false;
   ex_add->add_option("CLASS", class_name)->required();
-  ex_add->add_option("FILES", example_files, "Scan files, or PNG silhouettes with --silhouette")->required()
+  ex_add->add_option("FILES", example_files, "Scan files, or PNG silhouettes with --silhouette")
+      ->required()
       ->check(CLI::ExistingFile);
-  ex_add->add_option("--box", box_text, "Object box in the sensor frame: xmin,ymin,zmin,xmax,ymax,zmax (m)");
+  ex_add->add_option("--box", box_text,
+                     "Object box in the sensor frame: xmin,ymin,zmin,xmax,ymax,zmax (m)");
   ex_add->add_option("--indices", indices_file,
-                     "File of point indices marking the object (for one scan; or FILE.indices beside each scan when 'auto')");
+                     "File of point indices marking the object (for one scan; or FILE.indices "
+                     "beside each scan when 'auto')");
   ex_add->add_option("--mask", mask_file, "PNG mask over the scanner's own range image (one scan)");
   ex_add->add_flag("--silhouette", silhouettes, "FILES are binary silhouette images");
   ex_add->add_flag("--optical-frame", ex_optical, "Scans are in a camera optical frame");
@@ -171,7 +186,8 @@ int main(int argc, char** argv) {
     if (g.json) {
       PrintJson(resp);
     } else {
-      std::printf("%s\n", grpc::health::v1::HealthCheckResponse::ServingStatus_Name(resp.status()).c_str());
+      std::printf("%s\n",
+                  grpc::health::v1::HealthCheckResponse::ServingStatus_Name(resp.status()).c_str());
     }
     return resp.status() == grpc::health::v1::HealthCheckResponse::SERVING ? 0 : 1;
   }
@@ -189,7 +205,8 @@ int main(int argc, char** argv) {
     v1::RecognizeScanResponse resp;
     grpc::ClientContext ctx;
     SetDeadline(ctx, g);
-    const bool stream = force_stream || req.ByteSizeLong() + (1 << 16) > (static_cast<size_t>(g.max_message_mb) << 20);
+    const bool stream = force_stream || req.ByteSizeLong() + (1 << 16) >
+                                            (static_cast<size_t>(g.max_message_mb) << 20);
     grpc::Status s;
     if (stream) {
       auto writer = recog->RecognizeScanStream(&ctx, &resp);
@@ -227,10 +244,11 @@ int main(int argc, char** argv) {
                   "centroid [m]", "extent [m]", "bbox [px]");
     }
     for (const auto& d : resp.detections()) {
-      std::printf("%-16s %8.3f %8.3f %6d  (%5.2f,%5.2f,%5.2f)    (%4.2f,%4.2f,%4.2f)     %d,%d %dx%d\n",
-                  d.class_name().c_str(), d.score(), d.threshold(), d.view_index(), d.centroid().x(),
-                  d.centroid().y(), d.centroid().z(), d.extent().x(), d.extent().y(), d.extent().z(),
-                  d.bbox().x(), d.bbox().y(), d.bbox().width(), d.bbox().height());
+      std::printf(
+          "%-16s %8.3f %8.3f %6d  (%5.2f,%5.2f,%5.2f)    (%4.2f,%4.2f,%4.2f)     %d,%d %dx%d\n",
+          d.class_name().c_str(), d.score(), d.threshold(), d.view_index(), d.centroid().x(),
+          d.centroid().y(), d.centroid().z(), d.extent().x(), d.extent().y(), d.extent().z(),
+          d.bbox().x(), d.bbox().y(), d.bbox().width(), d.bbox().height());
     }
     std::printf("stages:");
     for (const auto& t : resp.timings()) std::printf(" %s %.2f ms", t.stage().c_str(), t.ms());
@@ -273,8 +291,10 @@ int main(int argc, char** argv) {
       v1::DeleteClassResponse resp;
       s = models->DeleteClass(&ctx, req, &resp);
       if (!s.ok()) return Fail(s);
-      if (!g.json) std::printf("deleted %s\n", class_name.c_str());
-      else PrintJson(resp);
+      if (!g.json)
+        std::printf("deleted %s\n", class_name.c_str());
+      else
+        PrintJson(resp);
     }
     return 0;
   }
@@ -285,8 +305,10 @@ int main(int argc, char** argv) {
       std::cerr << "error: scans need exactly one of --box, --indices or --mask\n";
       return 1;
     }
-    if ((!mask_file.empty() || (!indices_file.empty() && indices_file != "auto")) && example_files.size() != 1) {
-      std::cerr << "error: --mask and --indices FILE mark one scan; use --indices auto for several\n";
+    if ((!mask_file.empty() || (!indices_file.empty() && indices_file != "auto")) &&
+        example_files.size() != 1) {
+      std::cerr
+          << "error: --mask and --indices FILE mark one scan; use --indices auto for several\n";
       return 1;
     }
     int positives = 0, negatives = 0;
@@ -369,7 +391,9 @@ int main(int argc, char** argv) {
     auto reader = models->TrainClass(&ctx, req);
     v1::TrainProgress p, last;
     while (reader->Read(&p)) {
-      if (!g.json) std::fprintf(stderr, "\r%5.1f%% %-60s", 100 * p.fraction(), p.stage().substr(0, 60).c_str());
+      if (!g.json)
+        std::fprintf(stderr, "\r%5.1f%% %-60s", 100 * p.fraction(),
+                     p.stage().substr(0, 60).c_str());
       last = p;
     }
     grpc::Status s = reader->Finish();
@@ -383,9 +407,10 @@ int main(int argc, char** argv) {
     std::printf("trained %s: version %lld, cv_auc %.4f in %.0f ms\n", class_name.c_str(),
                 static_cast<long long>(r.model_version()), r.cv_auc(), r.duration_ms());
     for (const auto& m : r.models()) {
-      std::printf("    %-12s kernel %-10s C %-7g gamma %-8.4g threshold %-8.4f cv_auc %.4f cv_acc %.4f\n",
-                  m.descriptor_name().c_str(), m.kernel().c_str(), m.c(), m.gamma(), m.threshold(), m.cv_auc(),
-                  m.cv_accuracy());
+      std::printf(
+          "    %-12s kernel %-10s C %-7g gamma %-8.4g threshold %-8.4f cv_auc %.4f cv_acc %.4f\n",
+          m.descriptor_name().c_str(), m.kernel().c_str(), m.c(), m.gamma(), m.threshold(),
+          m.cv_auc(), m.cv_accuracy());
     }
     return 0;
   }

@@ -7,10 +7,9 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "silhouette/classify/class_model.h"
 #include "silhouette/core/result.h"
@@ -50,7 +49,8 @@ class ModelStore {
   virtual ~ModelStore() = default;
 
   // AlreadyExists when the name is taken; InvalidArgument for an empty/oversized name.
-  virtual Result<ClassInfo> CreateClass(const std::string& name, const std::string& description) = 0;
+  virtual Result<ClassInfo> CreateClass(const std::string& name,
+                                        const std::string& description) = 0;
   virtual Result<std::vector<ClassInfo>> ListClasses() = 0;
   // NotFound when absent.
   virtual Result<ClassInfo> GetClass(const std::string& name) = 0;

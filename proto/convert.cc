@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
-
 #include <opencv2/imgcodecs.hpp>
 
 #include "silhouette/descriptors/descriptor_kind.h"
@@ -21,14 +20,19 @@ Status Bad(const std::string& field, const std::string& what) {
 int DataTypeSize(PointField::DataType t) {
   switch (t) {
     case PointField::INT8:
-    case PointField::UINT8: return 1;
+    case PointField::UINT8:
+      return 1;
     case PointField::INT16:
-    case PointField::UINT16: return 2;
+    case PointField::UINT16:
+      return 2;
     case PointField::INT32:
     case PointField::UINT32:
-    case PointField::FLOAT32: return 4;
-    case PointField::FLOAT64: return 8;
-    default: return 0;
+    case PointField::FLOAT32:
+      return 4;
+    case PointField::FLOAT64:
+      return 8;
+    default:
+      return 0;
   }
 }
 
@@ -79,20 +83,22 @@ Result<ScanFromWire> ScanFromProto(const v1::PointCloud& cloud, const ConvertLim
       }
       const int size = DataTypeSize(f.datatype());
       if (static_cast<uint64_t>(f.offset()) + size > cloud.point_step()) {
-        return Bad(field + ".fields[" + std::to_string(i) + "].offset",
-                   "field '" + f.name() + "' ends past point_step " +
-                       std::to_string(cloud.point_step()));
+        return Bad(
+            field + ".fields[" + std::to_string(i) + "].offset",
+            "field '" + f.name() + "' ends past point_step " + std::to_string(cloud.point_step()));
       }
       axes[a] = {f.offset(), f.datatype() == PointField::FLOAT64, true};
     }
   }
   for (int a = 0; a < 3; ++a) {
-    if (!axes[a].found) return Bad(field + ".fields", std::string("no field named '") + names[a] + "'");
+    if (!axes[a].found)
+      return Bad(field + ".fields", std::string("no field named '") + names[a] + "'");
   }
   const uint64_t row_bytes = static_cast<uint64_t>(cloud.width()) * cloud.point_step();
   if (cloud.row_step() < row_bytes) {
-    return Bad(field + ".row_step", std::to_string(cloud.row_step()) + " is less than width*point_step = " +
-                                        std::to_string(row_bytes));
+    return Bad(field + ".row_step",
+               std::to_string(cloud.row_step()) +
+                   " is less than width*point_step = " + std::to_string(row_bytes));
   }
   const uint64_t expected = static_cast<uint64_t>(cloud.row_step()) * cloud.height();
   if (cloud.data().size() != expected) {
@@ -125,8 +131,8 @@ Result<ScanFromWire> ScanFromProto(const v1::PointCloud& cloud, const ConvertLim
       const double range = std::sqrt(x * x + y * y + z * z);
       if (range > limits.max_range_m) {
         return Bad(field + ".data", "point " + std::to_string(i) + " is " + std::to_string(range) +
-                                        " m away, beyond the " + std::to_string(limits.max_range_m) +
-                                        " m limit");
+                                        " m away, beyond the " +
+                                        std::to_string(limits.max_range_m) + " m limit");
       }
       scan.points[i] = Eigen::Vector3f(x, y, z);
       // (0,0,0) is how many drivers write "no return".
@@ -134,7 +140,8 @@ Result<ScanFromWire> ScanFromProto(const v1::PointCloud& cloud, const ConvertLim
     }
   }
   if (scan.CountValid() == 0) return Bad(field, "has no valid point (all NaN or zero)");
-  SILHOUETTE_ASSIGN_OR_RETURN(Eigen::Isometry3d pose, PoseFromProto(cloud.sensor_pose(), field + ".sensor_pose"));
+  SILHOUETTE_ASSIGN_OR_RETURN(Eigen::Isometry3d pose,
+                              PoseFromProto(cloud.sensor_pose(), field + ".sensor_pose"));
   scan.pose.position = pose.translation();
   scan.pose.orientation = Eigen::Quaterniond(pose.linear());
   out.rows_flipped = OrientRowsUpward(scan);
@@ -185,7 +192,8 @@ Result<Eigen::Isometry3d> PoseFromProto(const v1::Pose& pose, const std::string&
   if (quat.norm() == 0.0) {
     quat = Eigen::Quaterniond::Identity();  // unset message
   } else if (std::abs(quat.norm() - 1.0) > 1e-3) {
-    return Bad(field + ".orientation", "must be a unit quaternion (norm " + std::to_string(quat.norm()) + ")");
+    return Bad(field + ".orientation",
+               "must be a unit quaternion (norm " + std::to_string(quat.norm()) + ")");
   }
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.linear() = quat.normalized().toRotationMatrix();
@@ -224,14 +232,15 @@ Result<cv::Mat1b> GrayImageFromProto(const v1::GrayImage& image, const std::stri
                             std::to_string(image.width()) + "x" + std::to_string(image.height()));
     }
   } else if (image.has_raw()) {
-    if (image.width() == 0 || image.height() == 0) return Bad(field, "width and height must be positive");
+    if (image.width() == 0 || image.height() == 0)
+      return Bad(field, "width and height must be positive");
     if (static_cast<uint64_t>(image.width()) * image.height() > 64ull << 20) {
       return Bad(field, "image larger than 64 Mpixel");
     }
     if (image.raw().size() != static_cast<uint64_t>(image.width()) * image.height()) {
-      return Bad(field + ".raw", "has " + std::to_string(image.raw().size()) +
-                                     " bytes, expected width*height = " +
-                                     std::to_string(static_cast<uint64_t>(image.width()) * image.height()));
+      return Bad(field + ".raw",
+                 "has " + std::to_string(image.raw().size()) + " bytes, expected width*height = " +
+                     std::to_string(static_cast<uint64_t>(image.width()) * image.height()));
     }
     out = cv::Mat1b(static_cast<int>(image.height()), static_cast<int>(image.width()));
     std::memcpy(out.data, image.raw().data(), image.raw().size());
@@ -254,8 +263,9 @@ Status ApplyRecognizeOptions(const v1::RecognizeOptions& options, Detector::Para
   if (options.views_size() > 0) {
     params->views.clear();
     for (int i = 0; i < options.views_size(); ++i) {
-      SILHOUETTE_ASSIGN_OR_RETURN(Eigen::Isometry3d view,
-                                  PoseFromProto(options.views(i), "options.views[" + std::to_string(i) + "]"));
+      SILHOUETTE_ASSIGN_OR_RETURN(
+          Eigen::Isometry3d view,
+          PoseFromProto(options.views(i), "options.views[" + std::to_string(i) + "]"));
       params->views.push_back(view);
     }
   }

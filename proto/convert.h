@@ -3,11 +3,10 @@
 // InvalidArgument naming the request field ("scan.point_step: ...").
 #pragma once
 
-#include <string>
-#include <vector>
-
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
+#include <string>
+#include <vector>
 
 #include "silhouette/core/result.h"
 #include "silhouette/detect/detection.h"

@@ -31,7 +31,8 @@ Status SeedDemoClassIfEmpty(ServiceCore& core, const DemoSeedParams& params) {
     ++used;
   }
   Result<ServiceCore::AddSummary> added = total;
-  if (used < 3) added = Status::FailedPrecondition("only " + std::to_string(used) + " usable scans");
+  if (used < 3)
+    added = Status::FailedPrecondition("only " + std::to_string(used) + " usable scans");
   Result<ServiceCore::TrainSummary> trained =
       added.ok() ? core.Train(info.name, {}) : Result<ServiceCore::TrainSummary>(added.status());
   if (!trained.ok()) {
@@ -40,7 +41,8 @@ Status SeedDemoClassIfEmpty(ServiceCore& core, const DemoSeedParams& params) {
     return trained.status().WithPrefix("demo seed");
   }
   spdlog::info(
-      "\"event\":\"demo_seed_done\",\"class\":\"{}\",\"scans_used\":{},\"positives\":{},\"negatives\":{},"
+      "\"event\":\"demo_seed_done\",\"class\":\"{}\",\"scans_used\":{},\"positives\":{},"
+      "\"negatives\":{},"
       "\"version\":{},\"cv_auc\":{:.4f},\"ms\":{:.0f}",
       kDemoClassName, used, added->positives, added->negatives, trained->model.version,
       trained->model.MeanCvAuc(), trained->duration_ms);

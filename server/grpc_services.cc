@@ -56,14 +56,16 @@ grpc::Status RecognitionService::RecognizeScanStream(
   v1::RecognizeScanChunk chunk;
   int index = 1;
   while (reader->Read(&chunk)) {
-    if (chunk.scan().width() != 0 || chunk.scan().height() != 0 || chunk.scan().fields_size() != 0) {
+    if (chunk.scan().width() != 0 || chunk.scan().height() != 0 ||
+        chunk.scan().fields_size() != 0) {
       return Invalid("chunk[" + std::to_string(index) +
                      "].scan: only data may be set after the first chunk");
     }
-    if (static_cast<int64_t>(data->size() + chunk.scan().data().size()) > limits_.max_stream_bytes) {
-      return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                          "stream: more than " + std::to_string(limits_.max_stream_bytes) +
-                              " bytes of scan data");
+    if (static_cast<int64_t>(data->size() + chunk.scan().data().size()) >
+        limits_.max_stream_bytes) {
+      return grpc::Status(
+          grpc::StatusCode::RESOURCE_EXHAUSTED,
+          "stream: more than " + std::to_string(limits_.max_stream_bytes) + " bytes of scan data");
     }
     data->append(chunk.scan().data());
     ++index;
@@ -95,7 +97,8 @@ void ModelsService::FillClassInfo(const ClassInfo& info, v1::ClassInfo* out) con
   out->set_num_positive_contours(info.num_positive_contours);
   out->set_num_negative_contours(info.num_negative_contours);
   if (auto model = core_->ActiveModel(info.id)) {
-    for (const DescriptorModel& d : model->descriptors) DescriptorModelToProto(d, out->add_models());
+    for (const DescriptorModel& d : model->descriptors)
+      DescriptorModelToProto(d, out->add_models());
   }
 }
 
@@ -139,7 +142,8 @@ grpc::Status ModelsService::AddExamples(grpc::ServerContext* ctx, const v1::AddE
     ServiceCore::Example ex;
     if (in.has_silhouette()) {
       ex.is_silhouette = true;
-      Result<cv::Mat1b> image = GrayImageFromProto(in.silhouette().image(), field + ".silhouette.image");
+      Result<cv::Mat1b> image =
+          GrayImageFromProto(in.silhouette().image(), field + ".silhouette.image");
       if (!image.ok()) return ToGrpc(image.status());
       ex.silhouette = *image;
     } else if (in.has_scan()) {
@@ -176,7 +180,8 @@ grpc::Status ModelsService::AddExamples(grpc::ServerContext* ctx, const v1::AddE
       } else if (s.has_mask()) {
         Result<cv::Mat1b> mask = GrayImageFromProto(s.mask(), field + ".scan.mask");
         if (!mask.ok()) return ToGrpc(mask.status());
-        Result<std::vector<uint8_t>> marked = MarkPointsUnderMask(ex.scan, *mask, core_->segmenter());
+        Result<std::vector<uint8_t>> marked =
+            MarkPointsUnderMask(ex.scan, *mask, core_->segmenter());
         if (!marked.ok()) return ToGrpc(marked.status().WithPrefix(field + ".scan.mask"));
         ex.marked = std::move(marked).value();
       } else {

@@ -1,14 +1,14 @@
 // silhouette-server: the gRPC recognition service over an embedded SQLite model store.
-#include <csignal>
-#include <filesystem>
-#include <iostream>
-#include <thread>
-
-#include <CLI/CLI.hpp>
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
 #include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <filesystem>
+#include <iostream>
+#include <thread>
 
 #include "model_store/model_store.h"
 #include "server/demo_seed.h"
@@ -29,7 +29,8 @@ struct Flags {
 
 void ConfigureLogging(const std::string& level) {
   // One JSON object per line; messages below are written as JSON members.
-  spdlog::set_pattern(R"({"ts":"%Y-%m-%dT%H:%M:%S.%fZ","level":"%l",%v})", spdlog::pattern_time_type::utc);
+  spdlog::set_pattern(R"({"ts":"%Y-%m-%dT%H:%M:%S.%fZ","level":"%l",%v})",
+                      spdlog::pattern_time_type::utc);
   spdlog::set_level(spdlog::level::from_str(level));
 }
 
@@ -38,18 +39,23 @@ void ConfigureLogging(const std::string& level) {
 int main(int argc, char** argv) {
   Flags flags;
   CLI::App app{"silhouette-server: contour-based object recognition in range scans (gRPC)"};
-  app.add_option("--listen", flags.listen, "Address to serve on (host:port)")->capture_default_str();
+  app.add_option("--listen", flags.listen, "Address to serve on (host:port)")
+      ->capture_default_str();
   app.add_option("--store", flags.store, "SQLite model store file (created if missing)")
       ->capture_default_str();
-  app.add_option("--threads", flags.threads,
-                 "Request threads (0 = one per core)")->capture_default_str()->check(CLI::Range(0, 256));
+  app.add_option("--threads", flags.threads, "Request threads (0 = one per core)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 256));
   app.add_option("--max-message-mb", flags.max_message_mb,
                  "Largest request/response message in MiB (bigger scans: RecognizeScanStream)")
-      ->capture_default_str()->check(CLI::Range(1, 2047));
+      ->capture_default_str()
+      ->check(CLI::Range(1, 2047));
   app.add_option("--log-level", flags.log_level, "trace, debug, info, warn, error")
-      ->capture_default_str()->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+      ->capture_default_str()
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   app.add_flag("--seed-demo,!--no-seed-demo", flags.seed_demo,
-               "Seed the demo class 'person' when the store has no class")->capture_default_str();
+               "Seed the demo class 'person' when the store has no class")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   ConfigureLogging(flags.log_level);
 
@@ -68,7 +74,8 @@ int main(int argc, char** argv) {
   }
   Result<std::unique_ptr<ModelStore>> store = OpenSqliteStore(flags.store);
   if (!store.ok()) {
-    spdlog::critical("\"event\":\"store_open_failed\",\"error\":\"{}\"", JsonEscape(store.status().ToString()));
+    spdlog::critical("\"event\":\"store_open_failed\",\"error\":\"{}\"",
+                     JsonEscape(store.status().ToString()));
     return 1;
   }
   ServiceCore core(std::move(store).value(), ServiceCore::Params{});
@@ -94,8 +101,9 @@ int main(int argc, char** argv) {
   builder.RegisterService(&models);
   builder.SetMaxReceiveMessageSize(flags.max_message_mb << 20);
   builder.SetMaxSendMessageSize(flags.max_message_mb << 20);
-  const int threads = flags.threads > 0 ? flags.threads
-                                        : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = flags.threads > 0
+                          ? flags.threads
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   grpc::ResourceQuota quota("silhouette");
   quota.SetMaxThreads(threads + 2);  // + the polling threads gRPC keeps
   builder.SetResourceQuota(quota);
@@ -108,8 +116,9 @@ int main(int argc, char** argv) {
     spdlog::critical("\"event\":\"listen_failed\",\"address\":\"{}\"", JsonEscape(flags.listen));
     return 1;
   }
-  spdlog::info("\"event\":\"serving\",\"address\":\"{}\",\"port\":{},\"store\":\"{}\",\"threads\":{}",
-               JsonEscape(flags.listen), port, JsonEscape(flags.store), threads);
+  spdlog::info(
+      "\"event\":\"serving\",\"address\":\"{}\",\"port\":{},\"store\":\"{}\",\"threads\":{}",
+      JsonEscape(flags.listen), port, JsonEscape(flags.store), threads);
 
   std::thread waiter([&]() {
     int sig = 0;

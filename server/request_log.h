@@ -2,10 +2,10 @@
 // written by a gRPC server interceptor so that no handler has to remember it.
 #pragma once
 
+#include <grpcpp/support/server_interceptor.h>
+
 #include <memory>
 #include <string>
-
-#include <grpcpp/support/server_interceptor.h>
 
 namespace silhouette {
 

@@ -9,7 +9,8 @@ namespace silhouette {
 namespace {
 
 double MsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
 }
 
 }  // namespace
@@ -29,7 +30,8 @@ Status ServiceCore::LoadModels() {
   return Status::Ok();
 }
 
-Result<ClassInfo> ServiceCore::CreateClass(const std::string& name, const std::string& description) {
+Result<ClassInfo> ServiceCore::CreateClass(const std::string& name,
+                                           const std::string& description) {
   return store_->CreateClass(name, description);
 }
 
@@ -70,8 +72,9 @@ Result<std::vector<std::pair<StoredContour, bool>>> ServiceCore::ContoursOf(
   if (example.is_silhouette) {
     if (example.silhouette.empty()) return Status::InvalidArgument(field + ".image: empty");
     cv::Mat1b binary = example.silhouette > 0;
-    SILHOUETTE_ASSIGN_OR_RETURN(std::vector<Contour> contours,
-                                ContourExtractor(params_.detector.segment.contours).Extract(binary));
+    SILHOUETTE_ASSIGN_OR_RETURN(
+        std::vector<Contour> contours,
+        ContourExtractor(params_.detector.segment.contours).Extract(binary));
     if (contours.empty()) {
       return Status::InvalidArgument(field + ".image: no region large enough for a contour");
     }
@@ -92,8 +95,9 @@ Result<std::vector<std::pair<StoredContour, bool>>> ServiceCore::ContoursOf(
       std::any_of(out.begin(), out.end(), [](const auto& e) { return e.second; });
   if (!any_positive) {
     return Status::InvalidArgument(
-        field + ": no contour is mostly made of the marked object (is the marking right, and "
-                "does the object stand apart from its background?)");
+        field +
+        ": no contour is mostly made of the marked object (is the marking right, and "
+        "does the object stand apart from its background?)");
   }
   return out;
 }
@@ -147,7 +151,8 @@ Result<ServiceCore::TrainSummary> ServiceCore::Train(const std::string& class_na
     }
   } release{this, info.id};
 
-  const std::vector<DescriptorKind> kinds = requested.empty() ? params_.default_descriptors : requested;
+  const std::vector<DescriptorKind> kinds =
+      requested.empty() ? params_.default_descriptors : requested;
   report(0.0, "loading examples");
   SILHOUETTE_ASSIGN_OR_RETURN(std::vector<StoredContour> own, store_->LoadContours(info.id));
   std::vector<StoredContour> others;
@@ -155,7 +160,8 @@ Result<ServiceCore::TrainSummary> ServiceCore::Train(const std::string& class_na
     SILHOUETTE_ASSIGN_OR_RETURN(std::vector<ClassInfo> classes, store_->ListClasses());
     for (const ClassInfo& other : classes) {
       if (other.id == info.id) continue;
-      SILHOUETTE_ASSIGN_OR_RETURN(std::vector<StoredContour> theirs, store_->LoadContours(other.id));
+      SILHOUETTE_ASSIGN_OR_RETURN(std::vector<StoredContour> theirs,
+                                  store_->LoadContours(other.id));
       for (StoredContour& c : theirs) {
         if (c.positive) others.push_back(std::move(c));
       }

@@ -4,15 +4,14 @@
 // translate messages to these calls. Thread-safe.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <opencv2/core.hpp>
 #include <set>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
-#include <opencv2/core.hpp>
 
 #include "model_store/model_store.h"
 #include "server/model_registry.h"
@@ -42,9 +41,9 @@ class ServiceCore {
   struct Example {
     bool is_silhouette = false;
     Scan scan;
-    std::vector<uint8_t> marked;  // per scan cell
+    std::vector<uint8_t> marked;           // per scan cell
     std::vector<Eigen::Isometry3d> views;  // empty: params.labeller.views
-    cv::Mat1b silhouette;  // nonzero = object
+    cv::Mat1b silhouette;                  // nonzero = object
   };
 
   struct AddSummary {
@@ -75,7 +74,8 @@ class ServiceCore {
   // Labels every example's contours and stores them with their features, all or
   // nothing. InvalidArgument (naming "examples[i]") when an example yields no positive
   // contour; NotFound for an unknown class.
-  Result<AddSummary> AddExamples(const std::string& class_name, const std::vector<Example>& examples);
+  Result<AddSummary> AddExamples(const std::string& class_name,
+                                 const std::vector<Example>& examples);
 
   // Trains the class from its stored examples, saves the model as a new version and
   // swaps it in. The previous model stays active on any failure. FailedPrecondition
@@ -104,8 +104,8 @@ class ServiceCore {
   ExampleLabeller labeller_;
   ContourDescriptors descriptors_;
 
-  std::mutex training_mu_;               // guards training_
-  std::set<int64_t> training_;           // classes being trained now
+  std::mutex training_mu_;      // guards training_
+  std::set<int64_t> training_;  // classes being trained now
 };
 
 }  // namespace silhouette

@@ -32,7 +32,9 @@ class [[nodiscard]] Status {
   Status(StatusCode code, std::string message) : code_(code), message_(std::move(message)) {}
 
   static Status Ok() { return Status(); }
-  static Status InvalidArgument(std::string m) { return {StatusCode::kInvalidArgument, std::move(m)}; }
+  static Status InvalidArgument(std::string m) {
+    return {StatusCode::kInvalidArgument, std::move(m)};
+  }
   static Status NotFound(std::string m) { return {StatusCode::kNotFound, std::move(m)}; }
   static Status AlreadyExists(std::string m) { return {StatusCode::kAlreadyExists, std::move(m)}; }
   static Status FailedPrecondition(std::string m) {
@@ -70,8 +72,8 @@ const char* StatusCodeName(StatusCode code);
 }  // namespace silhouette
 
 // Returns early from the enclosing function if `expr` (a Status) is not OK.
-#define SILHOUETTE_RETURN_IF_ERROR(expr)        \
-  do {                                          \
-    ::silhouette::Status _st = (expr);          \
-    if (!_st.ok()) return _st;                  \
+#define SILHOUETTE_RETURN_IF_ERROR(expr) \
+  do {                                   \
+    ::silhouette::Status _st = (expr);   \
+    if (!_st.ok()) return _st;           \
   } while (0)

@@ -1,11 +1,10 @@
 // The answer of the range pipeline for one scan.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "silhouette/contours/contour.h"
 #include "silhouette/core/stage_timer.h"
@@ -21,9 +20,9 @@ struct Detection {
   // when score >= threshold + requested margin.
   double score = 0;
   double threshold = 0;
-  int view_index = 0;   // which requested view the contour was found in
+  int view_index = 0;     // which requested view the contour was found in
   int contour_index = 0;  // index into that view's contours
-  Contour contour;      // range-image pixels of that view
+  Contour contour;        // range-image pixels of that view
   // Of the scan points behind the contour (pixel -> point map), scanner frame, metres.
   Eigen::Vector3d centroid_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d extent_m = Eigen::Vector3d::Zero();  // axis-aligned size

@@ -3,11 +3,10 @@
 // Immutable: Run() is thread-safe (models are shared read-only).
 #pragma once
 
+#include <Eigen/Geometry>
 #include <functional>
 #include <memory>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "silhouette/classify/class_model.h"
 #include "silhouette/core/result.h"

@@ -21,7 +21,8 @@ struct MarkedCount {
   int64_t on_marked = 0;   // ... of which the point is marked
   // Fraction of the contour's pixels with a point that are marked; -1 when none has one.
   double fraction() const {
-    return with_point == 0 ? -1.0 : static_cast<double>(on_marked) / static_cast<double>(with_point);
+    return with_point == 0 ? -1.0
+                           : static_cast<double>(on_marked) / static_cast<double>(with_point);
   }
 };
 

@@ -1,15 +1,13 @@
 // Turns one training scan with its object marked into labelled contours (Stiene 2006
-// sec. 5): the scan is segmented under each training view; a contour is positive when it holds most of the object and
-// most of its pixels come from marked points, a negative ("the other contours") when
-// few do; contours in between are ambiguous and dropped.
-// Immutable: thread-safe.
+// sec. 5): the scan is segmented under each training view; a contour is positive when it holds most
+// of the object and most of its pixels come from marked points, a negative ("the other contours")
+// when few do; contours in between are ambiguous and dropped. Immutable: thread-safe.
 #pragma once
 
-#include <cstdint>
-#include <vector>
-
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "silhouette/contours/contour.h"
 #include "silhouette/core/result.h"
@@ -58,7 +56,8 @@ class ExampleLabeller {
 std::vector<uint8_t> MarkPointsInBox(const Scan& scan, const Eigen::Vector3d& min_m,
                                      const Eigen::Vector3d& max_m);
 // listed point indices (InvalidArgument naming the first out-of-range index);
-Result<std::vector<uint8_t>> MarkPointIndices(const Scan& scan, const std::vector<int64_t>& indices);
+Result<std::vector<uint8_t>> MarkPointIndices(const Scan& scan,
+                                              const std::vector<int64_t>& indices);
 // pixels of a mask over the scanner's own range image (view identity), which must have
 // that image's size (InvalidArgument giving the expected size otherwise).
 Result<std::vector<uint8_t>> MarkPointsUnderMask(const Scan& scan, const cv::Mat1b& mask,

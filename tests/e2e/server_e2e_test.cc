@@ -1,13 +1,12 @@
 // End to end through the real server binary on 127.0.0.1: register a class over RPC,
 // upload marked scans, train, recognise the object in a new scan, restart the server and
 // recognise it again from the stored model; and every bad input of issue 2.
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <limits>
-
-#include <gtest/gtest.h>
 
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "proto/convert.h"
@@ -22,8 +21,8 @@ namespace {
 using testing::ServerProcess;
 
 std::string TempStore(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("silhouette_e2e_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("silhouette_e2e_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const auto path = dir / name;
   std::filesystem::remove(path);
@@ -41,7 +40,8 @@ struct TestScene {
 
 TestScene MakeTestScene(int index) {
   const DemoScene scene = MakeDemoScene(index, /*seed=*/424242);
-  Result<SyntheticScan> s = SyntheticScanner({}).Capture(scene.scene, scene.scanner_pose, 99 + index);
+  Result<SyntheticScan> s =
+      SyntheticScanner({}).Capture(scene.scene, scene.scanner_pose, 99 + index);
   EXPECT_TRUE(s.ok()) << s.status().ToString();
   TestScene out;
   out.scan = s->scan;
@@ -71,8 +71,8 @@ class ServerE2eTest : public ::testing::Test {
     *recognition = v1::Recognition::NewStub(channel);
   }
 
-  static grpc::Status Train(v1::Models::Stub* models, const std::string& name, v1::TrainResult* result,
-                            int* progress_messages = nullptr) {
+  static grpc::Status Train(v1::Models::Stub* models, const std::string& name,
+                            v1::TrainResult* result, int* progress_messages = nullptr) {
     grpc::ClientContext ctx;
     ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(300));
     v1::TrainClassRequest req;
@@ -110,8 +110,8 @@ class ServerE2eTest : public ::testing::Test {
         EXPECT_GE(d.score(), d.threshold());
       }
     }
-    EXPECT_TRUE(found) << "no person detection near " << truth.person_centroid.transpose() << " among "
-                       << resp.detections_size() << " detections";
+    EXPECT_TRUE(found) << "no person detection near " << truth.person_centroid.transpose()
+                       << " among " << resp.detections_size() << " detections";
   }
 };
 
@@ -138,7 +138,9 @@ TEST_F(ServerE2eTest, RegisterTrainRecogniseRestartRecognise) {
     v1::CreateClassRequest create;
     create.set_name("person");
     v1::ClassInfo info;
-    ASSERT_TRUE(Call([&](grpc::ClientContext* ctx) { return models->CreateClass(ctx, create, &info); }).ok());
+    ASSERT_TRUE(Call([&](grpc::ClientContext* ctx) {
+                  return models->CreateClass(ctx, create, &info);
+                }).ok());
     EXPECT_EQ(info.active_version(), 0);
 
     // Training scans with the person marked by point indices, one per call. A scan in
@@ -156,7 +158,8 @@ TEST_F(ServerE2eTest, RegisterTrainRecogniseRestartRecognise) {
         if ((*scans)[i].marked[k]) ex->mutable_indices()->add_indices(k);
       }
       v1::AddExamplesResponse added;
-      grpc::Status s = Call([&](grpc::ClientContext* ctx) { return models->AddExamples(ctx, add, &added); });
+      grpc::Status s =
+          Call([&](grpc::ClientContext* ctx) { return models->AddExamples(ctx, add, &added); });
       if (!s.ok()) {
         EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << s.error_message();
         EXPECT_NE(s.error_message().find("examples[0]"), std::string::npos) << s.error_message();
@@ -185,8 +188,8 @@ TEST_F(ServerE2eTest, RegisterTrainRecogniseRestartRecognise) {
     // Every stage reports its time.
     std::set<std::string> stages;
     for (const auto& t : before_restart.timings()) stages.insert(t.stage());
-    for (const char* s : {"labelling", "rendering", "binarisation", "opening", "contours", "features",
-                          "classification"}) {
+    for (const char* s : {"labelling", "rendering", "binarisation", "opening", "contours",
+                          "features", "classification"}) {
       EXPECT_TRUE(stages.count(s)) << s;
     }
 
@@ -212,7 +215,7 @@ TEST_F(ServerE2eTest, RegisterTrainRecogniseRestartRecognise) {
     for (int i = 0; i < streamed.detections_size(); ++i) {
       EXPECT_DOUBLE_EQ(streamed.detections(i).score(), before_restart.detections(i).score());
     }
-    EXPECT_EQ(server.Stop() , 0) << "graceful shutdown on SIGTERM exits 0\n" << server.log();
+    EXPECT_EQ(server.Stop(), 0) << "graceful shutdown on SIGTERM exits 0\n" << server.log();
   }
   {
     ServerProcess server(store, {"--no-seed-demo"});
@@ -230,7 +233,8 @@ TEST_F(ServerE2eTest, RegisterTrainRecogniseRestartRecognise) {
     v1::GetClassRequest get;
     get.set_name("person");
     v1::ClassInfo info;
-    ASSERT_TRUE(Call([&](grpc::ClientContext* ctx) { return models->GetClass(ctx, get, &info); }).ok());
+    ASSERT_TRUE(
+        Call([&](grpc::ClientContext* ctx) { return models->GetClass(ctx, get, &info); }).ok());
     EXPECT_EQ(info.active_version(), 1);
     EXPECT_EQ(info.num_examples(), accepted);
   }
@@ -249,7 +253,8 @@ TEST_F(ServerE2eTest, BadInputsGetClearErrorsAndChangeNothing) {
   v1::CreateClassRequest create;
   create.set_name("thing");
   v1::ClassInfo info;
-  ASSERT_TRUE(Call([&](grpc::ClientContext* ctx) { return models->CreateClass(ctx, create, &info); }).ok());
+  ASSERT_TRUE(
+      Call([&](grpc::ClientContext* ctx) { return models->CreateClass(ctx, create, &info); }).ok());
 
   TestScene scene = MakeTestScene(1);
   v1::RecognizeScanRequest good;
@@ -264,28 +269,37 @@ TEST_F(ServerE2eTest, BadInputsGetClearErrorsAndChangeNothing) {
   const float inf = std::numeric_limits<float>::infinity();
   const float nan = std::numeric_limits<float>::quiet_NaN();
   std::vector<Case> cases = {
-      {"empty scan", [](auto& r) { r.mutable_scan()->Clear(); }, grpc::StatusCode::INVALID_ARGUMENT, "scan.width"},
-      {"all NaN", [&](auto& r) {
+      {"empty scan", [](auto& r) { r.mutable_scan()->Clear(); }, grpc::StatusCode::INVALID_ARGUMENT,
+       "scan.width"},
+      {"all NaN",
+       [&](auto& r) {
          std::string d = r.scan().data();
          for (size_t i = 0; i + 4 <= d.size(); i += 4) std::memcpy(&d[i], &nan, 4);
          r.mutable_scan()->set_data(d);
-       }, grpc::StatusCode::INVALID_ARGUMENT, "no valid point"},
-      {"infinite point", [&](auto& r) {
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "no valid point"},
+      {"infinite point",
+       [&](auto& r) {
          std::string d = r.scan().data();
          std::memcpy(&d[12 * 1000], &inf, 4);
          r.mutable_scan()->set_data(d);
-       }, grpc::StatusCode::INVALID_ARGUMENT, "infinite"},
-      {"absurd point", [&](auto& r) {
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "infinite"},
+      {"absurd point",
+       [&](auto& r) {
          std::string d = r.scan().data();
          const float far = 1e7f;
          std::memcpy(&d[12 * 1000], &far, 4);
          r.mutable_scan()->set_data(d);
-       }, grpc::StatusCode::INVALID_ARGUMENT, "scan.data"},
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "scan.data"},
       {"size mismatch", [](auto& r) { r.mutable_scan()->set_width(r.scan().width() + 1); },
        grpc::StatusCode::INVALID_ARGUMENT, "scan.row_step"},
-      {"truncated data", [](auto& r) {
+      {"truncated data",
+       [](auto& r) {
          r.mutable_scan()->set_data(r.scan().data().substr(0, r.scan().data().size() - 12));
-       }, grpc::StatusCode::INVALID_ARGUMENT, "scan.data"},
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "scan.data"},
       {"no z field", [](auto& r) { r.mutable_scan()->mutable_fields()->RemoveLast(); },
        grpc::StatusCode::INVALID_ARGUMENT, "scan.fields"},
       {"unknown class", [](auto& r) { r.mutable_options()->add_classes("unicorn"); },
@@ -294,21 +308,25 @@ TEST_F(ServerE2eTest, BadInputsGetClearErrorsAndChangeNothing) {
        grpc::StatusCode::FAILED_PRECONDITION, "options.classes[0]"},
       {"unknown descriptor", [](auto& r) { r.mutable_options()->add_descriptors("fourier"); },
        grpc::StatusCode::INVALID_ARGUMENT, "options.descriptors[0]"},
-      {"bad view", [](auto& r) { r.mutable_options()->add_views()->mutable_orientation()->set_x(3); },
+      {"bad view",
+       [](auto& r) { r.mutable_options()->add_views()->mutable_orientation()->set_x(3); },
        grpc::StatusCode::INVALID_ARGUMENT, "options.views[0]"},
   };
   for (const Case& c : cases) {
     v1::RecognizeScanRequest req = good;
     c.mutate(req);
     v1::RecognizeScanResponse resp;
-    grpc::Status s = Call([&](grpc::ClientContext* ctx) { return recognition->RecognizeScan(ctx, req, &resp); });
+    grpc::Status s =
+        Call([&](grpc::ClientContext* ctx) { return recognition->RecognizeScan(ctx, req, &resp); });
     EXPECT_EQ(s.error_code(), c.code) << c.name << ": " << s.error_message();
     EXPECT_NE(s.error_message().find(c.message_part), std::string::npos)
-        << c.name << ": message '" << s.error_message() << "' should mention '" << c.message_part << "'";
+        << c.name << ": message '" << s.error_message() << "' should mention '" << c.message_part
+        << "'";
   }
 
   // Class administration errors.
-  grpc::Status s = Call([&](grpc::ClientContext* ctx) { return models->CreateClass(ctx, create, &info); });
+  grpc::Status s =
+      Call([&](grpc::ClientContext* ctx) { return models->CreateClass(ctx, create, &info); });
   EXPECT_EQ(s.error_code(), grpc::StatusCode::ALREADY_EXISTS) << s.error_message();
   v1::CreateClassRequest empty_name;
   s = Call([&](grpc::ClientContext* ctx) { return models->CreateClass(ctx, empty_name, &info); });
@@ -346,7 +364,8 @@ TEST_F(ServerE2eTest, BadInputsGetClearErrorsAndChangeNothing) {
   add.mutable_examples(0)->mutable_scan()->mutable_indices()->add_indices(1 << 30);
   s = Call([&](grpc::ClientContext* ctx) { return models->AddExamples(ctx, add, &added); });
   EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_NE(s.error_message().find("examples[0].scan.indices"), std::string::npos) << s.error_message();
+  EXPECT_NE(s.error_message().find("examples[0].scan.indices"), std::string::npos)
+      << s.error_message();
   v1::Box3* box = add.mutable_examples(0)->mutable_scan()->mutable_box();
   box->mutable_min()->set_x(50);
   box->mutable_min()->set_y(50);
@@ -361,7 +380,8 @@ TEST_F(ServerE2eTest, BadInputsGetClearErrorsAndChangeNothing) {
   bad_png.add_examples()->mutable_silhouette()->mutable_image()->set_png("not a png");
   s = Call([&](grpc::ClientContext* ctx) { return models->AddExamples(ctx, bad_png, &added); });
   EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_NE(s.error_message().find("examples[0].silhouette.image.png"), std::string::npos) << s.error_message();
+  EXPECT_NE(s.error_message().find("examples[0].silhouette.image.png"), std::string::npos)
+      << s.error_message();
 
   // Nothing was stored by any of the refused calls, and the server still serves.
   v1::ListClassesResponse list;

@@ -13,13 +13,17 @@
 
 namespace silhouette::testing {
 
-ServerProcess::ServerProcess(const std::string& store_path, const std::vector<std::string>& extra_flags,
-                             double timeout_s) {
+ServerProcess::ServerProcess(const std::string& store_path,
+                             const std::vector<std::string>& extra_flags, double timeout_s) {
   log_path_ = store_path + ".log." + std::to_string(::getpid()) + "." +
               std::to_string(std::chrono::steady_clock::now().time_since_epoch().count());
   std::vector<std::string> args = {std::string(SILHOUETTE_BIN_DIR) + "/silhouette-server",
-                                   "--listen", "127.0.0.1:0", "--store", store_path,
-                                   "--threads", "4"};
+                                   "--listen",
+                                   "127.0.0.1:0",
+                                   "--store",
+                                   store_path,
+                                   "--threads",
+                                   "4"};
   args.insert(args.end(), extra_flags.begin(), extra_flags.end());
   pid_ = ::fork();
   if (pid_ == 0) {

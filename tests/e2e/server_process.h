@@ -2,13 +2,12 @@
 // given store, for end-to-end tests; stops it with SIGTERM.
 #pragma once
 
+#include <grpcpp/grpcpp.h>
 #include <sys/types.h>
 
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <grpcpp/grpcpp.h>
 
 namespace silhouette::testing {
 

@@ -1,10 +1,9 @@
 // silhouette-sim: writes generated laser scans (the analytic 3DLS model of
 // silhouette/synth) for demos, fixtures and evaluation.
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
-
-#include <CLI/CLI.hpp>
 
 #include "silhouette/scan/readers/scan_reader.h"
 #include "silhouette/synth/demo_scenes.h"
@@ -19,7 +18,8 @@ int main(int argc, char** argv) {
   double noise = 0.01;
   std::string out;
   bool write_indices = false;
-  demo->add_option("--index", index, "Scene index (with the seed, fixes the scene)")->capture_default_str();
+  demo->add_option("--index", index, "Scene index (with the seed, fixes the scene)")
+      ->capture_default_str();
   demo->add_option("--seed", seed, "Random seed")->capture_default_str();
   demo->add_option("--points-per-line", points_per_line, "181, 361 or 721")->capture_default_str();
   demo->add_option("--lines", lines, "250 or 500")->capture_default_str();
@@ -55,8 +55,9 @@ int main(int argc, char** argv) {
       }
     }
   }
-  std::printf("wrote %s: %dx%d, %d valid points%s\n", out.c_str(), scan->scan.width,
-              scan->scan.height, scan->scan.CountValid(),
-              write_indices ? (", " + std::to_string(marked) + " person points in .indices").c_str() : "");
+  std::printf(
+      "wrote %s: %dx%d, %d valid points%s\n", out.c_str(), scan->scan.width, scan->scan.height,
+      scan->scan.CountValid(),
+      write_indices ? (", " + std::to_string(marked) + " person points in .indices").c_str() : "");
   return 0;
 }
