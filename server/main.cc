@@ -5,6 +5,8 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <malloc.h>
+
 #include <csignal>
 #include <filesystem>
 #include <iostream>
@@ -58,6 +60,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   ConfigureLogging(flags.log_level);
+  // Each request allocates a few MB (the scan, range images). By default glibc serves
+  // such blocks with fresh mmaps and returns them on free, so every request pays page
+  // faults again (~12 us per page on these VMs, measured: rendering 11.8 ms instead of
+  // 3.7 ms). Keep freed memory for reuse instead.
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
 
   // Block the shutdown signals in every thread; one thread waits for them below.
   sigset_t signals;
@@ -104,8 +112,11 @@ int main(int argc, char** argv) {
   const int threads = flags.threads > 0
                           ? flags.threads
                           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  // gRPC's sync server runs each in-flight call on its own thread; beyond the quota a
+  // call is refused with RESOURCE_EXHAUSTED at once. Leave room for clients that
+  // pipeline a few calls each; the cores are shared by --threads pollers.
   grpc::ResourceQuota quota("silhouette");
-  quota.SetMaxThreads(threads + 2);  // + the polling threads gRPC keeps
+  quota.SetMaxThreads(std::max(16, 8 * threads));
   builder.SetResourceQuota(quota);
   builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS, threads);
   std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
