@@ -311,7 +311,7 @@ int main(int argc, char** argv) {
           << "error: --mask and --indices FILE mark one scan; use --indices auto for several\n";
       return 1;
     }
-    int positives = 0, negatives = 0;
+    int positives = 0, negatives = 0, refused = 0;
     for (size_t i = 0; i < example_files.size(); ++i) {
       const std::string& file = example_files[i];
       v1::AddExamplesRequest req;
@@ -359,7 +359,12 @@ int main(int argc, char** argv) {
       grpc::Status s = models->AddExamples(&ctx, req, &resp);
       if (!s.ok()) {
         std::cerr << "\n" << file << ": ";
-        return Fail(s);
+        // A scan whose object is not segmented as one contour is refused on its own;
+        // carry on with the others and report at the end. Anything else stops.
+        if (s.error_code() != grpc::StatusCode::INVALID_ARGUMENT) return Fail(s);
+        (void)Fail(s);
+        ++refused;
+        continue;
       }
       positives += resp.positive_contours();
       negatives += resp.negative_contours();
@@ -372,12 +377,18 @@ int main(int argc, char** argv) {
       }
     }
     if (g.json) {
-      std::printf("{\"examples\": %zu, \"positive_contours\": %d, \"negative_contours\": %d}\n",
-                  example_files.size(), positives, negatives);
+      std::printf(
+          "{\"examples\": %zu, \"refused\": %d, \"positive_contours\": %d, \"negative_contours\": "
+          "%d}\n",
+          example_files.size() - refused, refused, positives, negatives);
     } else {
       std::fprintf(stderr, "\n");
       std::printf("added %zu examples to %s: %d positive, %d negative contours\n",
-                  example_files.size(), class_name.c_str(), positives, negatives);
+                  example_files.size() - refused, class_name.c_str(), positives, negatives);
+    }
+    if (refused > 0) {
+      std::fprintf(stderr, "%d of %zu files refused (see above)\n", refused, example_files.size());
+      return 1;
     }
     return 0;
   }
