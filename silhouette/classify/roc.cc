@@ -15,21 +15,12 @@ Status CheckScores(const std::vector<double>& scores, const std::vector<int>& la
     return Status::InvalidArgument("scores/labels: sizes differ (" + std::to_string(scores.size()) +
                                    " vs " + std::to_string(labels.size()) + ")");
   }
-  *positives = 0;
-  *negatives = 0;
   for (size_t i = 0; i < scores.size(); ++i) {
     if (!std::isfinite(scores[i])) {
       return Status::InvalidArgument("scores[" + std::to_string(i) + "]: not finite");
     }
-    if (labels[i] == 1) {
-      ++*positives;
-    } else if (labels[i] == 0) {
-      ++*negatives;
-    } else {
-      return Status::InvalidArgument("labels[" + std::to_string(i) + "]: must be 0 or 1, got " +
-                                     std::to_string(labels[i]));
-    }
   }
+  SILHOUETTE_RETURN_IF_ERROR(CountBinaryLabels(labels, positives, negatives));
   if (*positives == 0 || *negatives == 0) {
     return Status::InvalidArgument("labels: need both classes, got " + std::to_string(*positives) +
                                    " positive and " + std::to_string(*negatives) + " negative");
@@ -58,6 +49,22 @@ std::vector<size_t> ByDescendingScore(const std::vector<double>& scores) {
 }
 
 }  // namespace
+
+Status CountBinaryLabels(const std::vector<int>& labels, int* positives, int* negatives) {
+  *positives = 0;
+  *negatives = 0;
+  for (size_t i = 0; i < labels.size(); ++i) {
+    if (labels[i] == 1) {
+      ++*positives;
+    } else if (labels[i] == 0) {
+      ++*negatives;
+    } else {
+      return Status::InvalidArgument("labels[" + std::to_string(i) + "]: must be 0 or 1, got " +
+                                     std::to_string(labels[i]));
+    }
+  }
+  return Status::Ok();
+}
 
 Result<RocCurve> ComputeRoc(const std::vector<double>& scores, const std::vector<int>& labels) {
   int p = 0, n = 0;

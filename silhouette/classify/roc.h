@@ -24,6 +24,10 @@ struct RocCurve {
 // finite, or either class is empty.
 Result<RocCurve> ComputeRoc(const std::vector<double>& scores, const std::vector<int>& labels);
 
+// Counts positives (1) and negatives (0). InvalidArgument naming labels[i] for any other
+// value. Shared by every caller that takes binary labels.
+Status CountBinaryLabels(const std::vector<int>& labels, int* positives, int* negatives);
+
 struct ThresholdChoice {
   double threshold;  // predict positive when score >= threshold
   double accuracy;   // (tp + tn) / n at that threshold

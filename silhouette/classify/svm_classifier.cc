@@ -202,8 +202,6 @@ Status CheckTrainingData(const std::vector<FeatureVector>& features, const std::
   if (features.empty()) return Status::InvalidArgument("features: empty");
   const Eigen::Index d = features[0].size();
   if (d == 0) return Status::InvalidArgument("features[0]: empty vector");
-  *positives = 0;
-  *negatives = 0;
   for (size_t i = 0; i < features.size(); ++i) {
     if (features[i].size() != d) {
       return Status::InvalidArgument("features[" + std::to_string(i) + "]: size " +
@@ -213,15 +211,8 @@ Status CheckTrainingData(const std::vector<FeatureVector>& features, const std::
     if (!features[i].allFinite()) {
       return Status::InvalidArgument("features[" + std::to_string(i) + "]: not finite");
     }
-    if (labels[i] == 1) {
-      ++*positives;
-    } else if (labels[i] == 0) {
-      ++*negatives;
-    } else {
-      return Status::InvalidArgument("labels[" + std::to_string(i) + "]: must be 0 or 1, got " +
-                                     std::to_string(labels[i]));
-    }
   }
+  SILHOUETTE_RETURN_IF_ERROR(CountBinaryLabels(labels, positives, negatives));
   if (*positives < 2 || *negatives < 2) {
     return Status::InvalidArgument("labels: need at least 2 examples of each class, got " +
                                    std::to_string(*positives) + " positive and " +
