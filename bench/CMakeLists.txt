@@ -2,6 +2,9 @@
 
 add_executable(floor_bench floor_bench.cc)
 target_link_libraries(floor_bench PRIVATE silhouette_floor silhouette_synth benchmark::benchmark)
+# The SemanticKITTI scan, read in place.
+target_compile_definitions(floor_bench PRIVATE
+                           SILHOUETTE_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 
 if(SILHOUETTE_BUILD_SERVICE)
   find_package(CLI11 CONFIG REQUIRED)

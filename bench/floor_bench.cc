@@ -1,12 +1,23 @@
 // Floor labelling (Stiene 2006 sec. 2) of synthetic AIS 3DLS scans: 361 x 500 (its
 // middle resolution, the figure to watch) and the other resolutions of sec. 1.2; then
 // Scan::Validate() alone (part of Label()'s contract) and the cost of making a scan.
+// Then the real SemanticKITTI scan (issue 4) from its raw points: the whole path
+// (CloudFloorLabeller: organizing, labelling, a label per point; the figure to watch,
+// target < 5 ms on one core) and its two stages apart, each with the paper's Params and
+// with FloorLabeller::Params::KittiHdl64().
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
+#include <cstring>
+#include <fstream>
 #include <iostream>
+#include <iterator>
+#include <string>
+#include <vector>
 
+#include "silhouette/floor/cloud_floor_labeller.h"
 #include "silhouette/floor/floor_labeller.h"
+#include "silhouette/scan/organizer.h"
 #include "silhouette/synth/demo_scenes.h"
 #include "silhouette/synth/synthetic_scanner.h"
 
@@ -61,6 +72,75 @@ void BM_SyntheticCapture361x500(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_SyntheticCapture361x500)->Unit(benchmark::kMillisecond);
+
+// The x, y, z of lidar_semantickitti_sample/000000.bin (float32 x, y, z, remission).
+const std::vector<Eigen::Vector3f>& KittiPoints() {
+  static const std::vector<Eigen::Vector3f> points = [] {
+    const std::string path =
+        std::string(SILHOUETTE_SHARED_DATA) + "/lidar_semantickitti_sample/000000.bin";
+    std::ifstream in(path, std::ios::binary);
+    const std::vector<char> bytes((std::istreambuf_iterator<char>(in)),
+                                  std::istreambuf_iterator<char>());
+    std::vector<float> xyzi(bytes.size() / sizeof(float));
+    std::memcpy(xyzi.data(), bytes.data(), xyzi.size() * sizeof(float));
+    std::vector<Eigen::Vector3f> p;
+    for (size_t i = 0; i + 3 < xyzi.size(); i += 4)
+      p.emplace_back(xyzi[i], xyzi[i + 1], xyzi[i + 2]);
+    if (p.empty()) {
+      std::cerr << "cannot read " << path << "\n";
+      std::abort();
+    }
+    return p;
+  }();
+  return points;
+}
+
+FloorLabeller::Params KittiLabellerParams(int64_t preset) {
+  return preset ? FloorLabeller::Params::KittiHdl64() : FloorLabeller::Params{};
+}
+
+// Raw points to one label per point. Arg: 0 the paper's Params, 1 KittiHdl64().
+void BM_KittiRawPointsToLabels(benchmark::State& state) {
+  const std::vector<Eigen::Vector3f>& points = KittiPoints();
+  CloudFloorLabeller::Params p;
+  p.labeller = KittiLabellerParams(state.range(0));
+  const CloudFloorLabeller labeller(p);
+  for (auto _ : state) {
+    Result<std::vector<PointLabel>> labels = labeller.Label(points);
+    benchmark::DoNotOptimize(labels);
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(points.size()));
+}
+BENCHMARK(BM_KittiRawPointsToLabels)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// The first stage alone: the ScanOrganizer's grid (2009 x 64).
+void BM_KittiOrganize(benchmark::State& state) {
+  const std::vector<Eigen::Vector3f>& points = KittiPoints();
+  const ScanOrganizer organizer(ScanOrganizer::Params{});
+  std::vector<int> cell_of_point;
+  for (auto _ : state) {
+    Result<Scan> scan = organizer.Organize(points, &cell_of_point);
+    benchmark::DoNotOptimize(scan);
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(points.size()));
+}
+BENCHMARK(BM_KittiOrganize)->Unit(benchmark::kMillisecond);
+
+// The second stage alone: FloorLabeller on that grid. Arg as above.
+void BM_KittiLabelGrid(benchmark::State& state) {
+  Result<Scan> scan = ScanOrganizer(ScanOrganizer::Params{}).Organize(KittiPoints());
+  if (!scan.ok()) {
+    std::cerr << scan.status().ToString() << "\n";
+    std::abort();
+  }
+  const FloorLabeller labeller(KittiLabellerParams(state.range(0)));
+  for (auto _ : state) {
+    Result<LabelGrid> labels = labeller.Label(*scan);
+    benchmark::DoNotOptimize(labels);
+  }
+  state.SetItemsProcessed(state.iterations() * scan->size());
+}
+BENCHMARK(BM_KittiLabelGrid)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace silhouette

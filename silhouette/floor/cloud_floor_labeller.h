@@ -24,10 +24,11 @@ class CloudFloorLabeller {
   struct Params {
     ScanOrganizer::Params organizer;
     FloorLabeller::Params labeller;
-    // Cells either side searched for a point the grid did not keep. Ours: on the
-    // SemanticKITTI scan 1 column recovers two thirds of what 4 do, 8 little more; 0
-    // gives it its cell's label (that of a nearer surface, when the two straddle an
-    // edge).
+    // Cells either side searched for a point the grid did not keep (ours). 0 gives it
+    // its cell's label, that of a nearer surface when the two straddle an edge. On the
+    // SemanticKITTI scan, where the grid keeps 89.5 % of the points (KittiHdl64()):
+    // floor F1 0.981 with 0, 0.984 with 1, 0.986 with 4, 0.987 with 8; each column
+    // either side costs ~0.05 ms there.
     int spare_columns = 4;
     // OK, or InvalidArgument naming the bad field (here or in the nested Params).
     Status Validate() const;

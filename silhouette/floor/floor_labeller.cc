@@ -9,10 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "silhouette/core/simd.h"
 #include "silhouette/floor/floor_refinement.h"
 #include "silhouette/floor/floor_sweep.h"
-
-#include "silhouette/floor/floor_simd.h"
 
 // The vector helpers are internal and always inlined; their ABI is irrelevant.
 #pragma GCC diagnostic ignored "-Wpsabi"
@@ -42,7 +41,7 @@ struct alignas(32) Block {
 };
 
 // SlopeLabel() (floor_sweep.h) over kLanes lanes.
-inline VecI SlopeLabels(VecF dr, VecF dz, float tan_tau) {
+SILHOUETTE_INLINE inline VecI SlopeLabels(VecF dr, VecF dz, float tan_tau) {
   const VecI up = dr >= 0.0f;
   const VecI floor = up & (dz < tan_tau * dr);
   const VecI ceiling = ~up & (dz < -tan_tau * dr);
@@ -184,7 +183,8 @@ bool LabelAll(const SweepSetup& s, LabelGrid& labels, std::vector<int>* feet) {
       }
       VecI label = (valid & ~pending) & SlopeLabels(b.r - nr, b.h - nh, s.tan_tau);
       if (feet) {
-        const VecI rise = (label == static_cast<int32_t>(PointLabel::kFloor)) & (b.h - nh > s.max_rise);
+        const VecI rise =
+            (label == static_cast<int32_t>(PointLabel::kFloor)) & (b.h - nh > s.max_rise);
         if (Any(rise)) {
           for (int l = 0; l < lanes; ++l) {
             if (rise[l]) feet->push_back(static_cast<int>(i0) + l);

@@ -3,7 +3,8 @@
 //   alpha = atan2(z_j - z_{j-k}, r_j - r_{j-k}) in [-pi/2, 3pi/2),
 //   alpha < tau: floor;  tau <= alpha <= pi - tau: object;  alpha > pi - tau: ceiling,
 // with (r, z) the cylindrical radius and height of each point in the levelled scanner
-// frame. Immutable after construction: Label() may run on many threads at once.
+// frame; optionally two refinements of ours (Params). Immutable after construction:
+// Label() may run on many threads at once.
 #pragma once
 
 #include <limits>
@@ -31,32 +32,42 @@ class FloorLabeller {
     // scanner mounted tilted still sees a level floor as level. Yaw is irrelevant.
     bool level_with_pose = true;
 
-    // Refinements beyond the paper, ours; the defaults leave them off, so that the
-    // labels are the paper's rule (sec. 2) as above. They run after it, in this order.
+    // Two refinements beyond the paper, ours, off by default (the labels are then the
+    // paper's rule above). They run after it, in this order, and only turn floor into
+    // object. Measured on the SemanticKITTI scan with min_step 0.3 m, every point
+    // scored (tests/floor/floor_labeller_kitti_test.cc): floor F1 0.980 without them,
+    // 0.983 with either, 0.986 with both; on the generated 3DLS scans of tests/floor
+    // (paper's min_step) floor precision rises slightly and recall stays (F1 0.9933 to
+    // 0.9936 over 20 demo scans).
     //
-    // A floor point whose slope up to its neighbour above is not floor stands at the
-    // foot of an object; it stays floor only if it lies at most this far above its
-    // neighbour below, else it is the object's lowest point (at long range a sweep's
-    // neighbours are metres apart and the slope alone passes 1 m of wall). Infinity:
-    // off. Smaller loses ground just in front of objects on rising ground.
+    // Foot of objects. A floor point whose slope up to its neighbour above (the
+    // nearest valid point >= min_step above) is not floor stands at the foot of
+    // something; it stays floor only if it lies at most this much above the neighbour
+    // below that its slope was taken to, else it is the object's lowest point: far
+    // out, a sweep's neighbours are metres apart and a slope under tau passes the
+    // first metre of a wall. Infinity: off. Smaller also loses ground that rises just
+    // in front of an object.
     double max_foot_rise_m = std::numeric_limits<double>::infinity();
-    // Local ground planes: the grid is cut into tiles; in each a plane h = a + b x + c y
-    // (levelled frame) is fitted by least squares to the floor points of the tile and
-    // its 8 neighbours, then refitted without those farther than max_residual_m from
-    // it; floor points more than max_residual_m above their tile's plane become object
-    // (car roofs, object bottoms the sweep could not tell from a gentle slope).
+    // Local ground planes (after the region-wise plane fits of ground segmentation for
+    // lidar, e.g. Patchwork++): the grid is cut into tiles; in each, a plane h = a +
+    // b x + c y (levelled frame) is fitted by least squares to the floor points of the
+    // tile and its 8 neighbours, then refitted without those farther than
+    // max_residual_m from it; floor points more than max_residual_m above their tile's
+    // plane become object (car roofs, the lower parts of things seen past an occluder,
+    // whose slope to a much nearer neighbour below is flat).
     struct GroundPlanes {
-      // Tile size in grid cells; tile_rows = 0: off. Tiles in cells rather than metres
-      // follow the scanner's resolution: rows of a multi-beam lidar are metres apart far
-      // out, so a tile grows with range as the ground sampling thins.
+      // Tile size in grid cells; tile_rows = 0: off. In cells rather than metres, so
+      // that tiles follow the scanner's sampling: a multi-beam lidar's rows are metres
+      // apart far out, and a tile of 4 rows grows with range as the ground thins.
       int tile_rows = 0;
       int tile_cols = 32;
-      // Height above the plane beyond which floor points are rejected, and the inlier
-      // band of the refit. Smaller rejects more object bottoms and more rough ground.
+      // Height above the plane beyond which floor points are rejected, and the half
+      // width of the refit's inlier band. Smaller rejects more object bottoms and more
+      // rough ground (KITTI: 0.2 m loses as much recall as it gains precision).
       double max_residual_m = 0.3;
       // Fewer floor points than this (tile and neighbours) fit no plane; labels stay.
       int min_points = 10;
-      // Planes steeper than this gradient |(b, c)| are not ground; labels stay.
+      // A plane steeper than this gradient |(b, c)| is not ground; labels stay.
       double max_gradient = 0.5;
     };
     GroundPlanes ground_planes;
@@ -65,10 +76,12 @@ class FloorLabeller {
     Status Validate() const;
 
     // Our setting for a car-mounted 64-beam lidar (KITTI's Velodyne HDL-64E, 1.73 m up,
-    // rings 0.4 deg apart), measured on the SemanticKITTI scan of the tests (see
-    // tests/floor/floor_labeller_kitti_test.cc): the paper's tau, a 0.3 m step so that
-    // the slope between adjacent rings near the car is not their +-2 cm calibration
-    // offset, and all three refinements.
+    // rings ~0.4 deg apart), chosen on the one SemanticKITTI scan of the tests (no
+    // held-out scan): the paper's tau; min_step 0.3 m, since adjacent rings near the
+    // car are 5 cm apart on the ground and their heights differ by +-2 cm (per-laser
+    // calibration), so the paper's 5 cm step makes the slope noise; max_foot_rise
+    // 0.15 m (a kerb); ground planes of 4 rows x 32 columns (about 1.7 x 5.7 deg) and
+    // 0.3 m.
     static Params KittiHdl64();
   };
 

@@ -39,9 +39,8 @@ Result<FloorScore> ScoreFloor(const std::vector<PointLabel>& labels,
                               const std::vector<uint32_t>& truth, const FloorProtocol& protocol) {
   SILHOUETTE_RETURN_IF_ERROR(protocol.Validate());
   if (labels.size() != truth.size()) {
-    return Status::InvalidArgument("ScoreFloor: " + std::to_string(labels.size()) +
-                                   " labels for " + std::to_string(truth.size()) +
-                                   " ground-truth labels");
+    return Status::InvalidArgument("ScoreFloor: " + std::to_string(labels.size()) + " labels for " +
+                                   std::to_string(truth.size()) + " ground-truth labels");
   }
   // Class lookups through a small table when the classes fit one (SemanticKITTI's do).
   constexpr uint32_t kTable = 1024;

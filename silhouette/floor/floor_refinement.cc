@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "silhouette/floor/floor_simd.h"
+#include "silhouette/core/simd.h"
 
 // The vector helpers are internal and always inlined; their ABI is irrelevant.
 #pragma GCC diagnostic ignored "-Wpsabi"
@@ -17,24 +17,10 @@ inline float Height(const SweepSetup& s, const Eigen::Vector3f& p) {
   return s.level[2][0] * p.x() + s.level[2][1] * p.y() + s.level[2][2] * p.z();
 }
 
-// Least-squares sums of a plane h = a + b x + c y over a set of points: in float over a
-// run of at most a tile's columns (registers), in double over tiles.
-template <typename T>
+// Least-squares sums of a plane h = a + b x + c y over a set of points.
 struct PlaneSums {
-  T n = 0, x = 0, y = 0, h = 0, xx = 0, xy = 0, yy = 0, xh = 0, yh = 0;
-  void Add(T px, T py, T ph) {
-    n += 1;
-    x += px;
-    y += py;
-    h += ph;
-    xx += px * px;
-    xy += px * py;
-    yy += py * py;
-    xh += px * ph;
-    yh += py * ph;
-  }
-  template <typename U>
-  void Add(const PlaneSums<U>& o) {
+  double n = 0, x = 0, y = 0, h = 0, xx = 0, xy = 0, yy = 0, xh = 0, yh = 0;
+  void Add(const PlaneSums& o) {
     n += o.n;
     x += o.x;
     y += o.y;
@@ -56,7 +42,7 @@ struct Plane {
 // The plane through the points' centroid whose gradient solves the centred normal
 // equations, with a small ridge that keeps the gradient level along directions the
 // points do not span (a single ring's arc: its radial slope is unknown).
-Plane Fit(const PlaneSums<double>& s, int min_points, double max_gradient) {
+Plane Fit(const PlaneSums& s, int min_points, double max_gradient) {
   Plane p;
   if (s.n < std::max(min_points, 3)) return p;
   const double mx = s.x / s.n, my = s.y / s.n, mh = s.h / s.n;
@@ -75,10 +61,10 @@ Plane Fit(const PlaneSums<double>& s, int min_points, double max_gradient) {
   return p;
 }
 
-// Per tile, lane-wise sums of its floor points (lanes are added up by Total()).
+// Per tile, lane-wise sums of its floor points (Total() adds the lanes up in double).
 struct alignas(32) LaneSums {
   VecF n, x, y, h, xx, xy, yy, xh, yh;
-  void Add(VecI mask, VecF px, VecF py, VecF ph) {
+  SILHOUETTE_INLINE void Add(VecI mask, VecF px, VecF py, VecF ph) {
     // Zero in the other lanes (their points may be NaN: invalid cells).
     px = Select(mask, px, VecF{});
     py = Select(mask, py, VecF{});
@@ -93,8 +79,8 @@ struct alignas(32) LaneSums {
     xh += px * ph;
     yh += py * ph;
   }
-  PlaneSums<double> Total() const {
-    PlaneSums<double> t;
+  PlaneSums Total() const {
+    PlaneSums t;
     for (int l = 0; l < kLanes; ++l) {
       t.n += n[l];
       t.x += x[l];
@@ -110,9 +96,12 @@ struct alignas(32) LaneSums {
   }
 };
 
-// The passes of RejectAboveGroundPlanes over the grid, kLanes cells of a row at a time:
-// visit(mask, tile, x, y, h, i0) for each tile a group of cells touches, with the lanes
-// of its floor points in mask and their levelled coordinates.
+// One pass of RejectAboveGroundPlanes over the grid, kLanes cells of a row at a time,
+// for each tile a group of cells touches (one, unless it straddles a tile boundary),
+// with the floor points' levelled coordinates: pass 0 adds them to acc (lane-wise
+// float sums: a lane of a tile sums a few tens of points); pass 1 those within the band
+// of their tile's plane (all, for a tile without one); pass 2 appends the cells of
+// those above the band to *rejected.
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
 __attribute__((target_clones("avx2", "default")))
 #endif
@@ -208,11 +197,11 @@ void RejectAboveGroundPlanes(const SweepSetup& s, const FloorLabeller::Params::G
   std::vector<Plane> planes(tiles);
   // Planes from the sums of each tile and its 8 neighbours.
   auto fit_all = [&] {
-    std::vector<PlaneSums<double>> sums(tiles);
+    std::vector<PlaneSums> sums(tiles);
     for (size_t t = 0; t < tiles; ++t) sums[t] = acc[t].Total();
     for (int a = 0; a < ty; ++a) {
       for (int b = 0; b < tx; ++b) {
-        PlaneSums<double> n;
+        PlaneSums n;
         for (int da = std::max(a - 1, 0); da <= std::min(a + 1, ty - 1); ++da) {
           for (int db = std::max(b - 1, 0); db <= std::min(b + 1, tx - 1); ++db) {
             n.Add(sums[static_cast<size_t>(da) * tx + db]);

@@ -2,8 +2,8 @@
 
 namespace silhouette::internal {
 
-int Search(const SweepSetup& s, const Eigen::Vector3f& p, int row, int col, int dir, bool* far_enough,
-           bool* cut_short) {
+int Search(const SweepSetup& s, const Eigen::Vector3f& p, int row, int col, int dir,
+           bool* far_enough, bool* cut_short) {
   const Scan& scan = *s.scan;
   int best = -1;
   float best_d2 = -1.0f;

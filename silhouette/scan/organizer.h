@@ -48,6 +48,11 @@ class ScanOrganizer {
   //  - rows 0 and >= 4 whole revolutions one way (spinning lidar, list ring by ring):
   //    one row per ring, ordered by the ring's median elevation, instead of elevation
   //    bins that the rings' parallax-smeared elevations would straddle.
+  // Angles are computed in float to 2e-7 rad; the medians above are taken over at most
+  // a few thousand values sampled at random gaps (fixed seed) from longer lists, so a
+  // size chosen from a long list may differ by a cell from the exact median's.
+  // cell_of_point, when not null, receives for each point of the list the cell it was
+  // binned into (the grid holds it there, or a nearer point), -1 for unusable points.
   // Pose is identity. Returns InvalidArgument when no point is usable or params are bad.
   Result<Scan> Organize(const std::vector<Eigen::Vector3f>& points,
                         std::vector<int>* cell_of_point = nullptr) const;

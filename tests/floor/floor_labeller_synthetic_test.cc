@@ -1,8 +1,10 @@
 // Floor labelling (Stiene 2006 sec. 2) against the synthetic scanner's ground truth:
 // flat, tilted and uneven floors with 1 cm range noise, people and boxes standing on
-// them, walls and a ceiling. Prints the measured figures; asserts F1 >= 0.98 on floor.
+// them, walls and a ceiling. Prints the measured figures; asserts F1 >= 0.98 on floor,
+// with the paper's Params and with our two refinements on (the labeller stays generic).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -16,6 +18,17 @@ namespace silhouette {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
+
+// The paper's Params with the refinements of FloorLabeller::Params on, at KittiHdl64()'s
+// values (its 0.3 m step is the HDL-64E's, not this scanner's).
+FloorLabeller::Params Refined() {
+  FloorLabeller::Params p;
+  p.max_foot_rise_m = 0.15;
+  p.ground_planes.tile_rows = 4;
+  p.ground_planes.tile_cols = 32;
+  p.ground_planes.max_residual_m = 0.3;
+  return p;
+}
 
 struct Scores {
   int tp = 0, fp = 0, fn = 0;
@@ -158,6 +171,12 @@ TEST_P(FloorOnSyntheticScansTest, FloorF1AtLeast098) {
   const Pose pose = ScannerPoseOnFloor(scene.floor, {0, 0}, 0.5, Degrees(0));
   Result<SyntheticScan> s = SyntheticScanner(sp).Capture(scene, pose, 17);
   ASSERT_TRUE(s.ok()) << s.status().ToString();
+  Result<LabelGrid> refined_labels = FloorLabeller(Refined()).Label(s->scan);
+  ASSERT_TRUE(refined_labels.ok());
+  const Scores refined = Score(*s, *refined_labels);
+  Print(c.name + " refined", refined);
+  EXPECT_GE(refined.F1(), 0.98);
+  EXPECT_LT(Ratio(refined.person_floor, refined.person), 0.05);
   Result<LabelGrid> labels = FloorLabeller(FloorLabeller::Params{}).Label(s->scan);
   ASSERT_TRUE(labels.ok());
   const Scores sc = Score(*s, *labels);
@@ -192,24 +211,27 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(FloorOnDemoScenesTest, FloorF1AtLeast098OverTwentyDemoScans) {
   SyntheticScanner::Params sp;
   const SyntheticScanner scanner(sp);
-  const FloorLabeller labeller{FloorLabeller::Params{}};
-  Scores all;
-  double worst_f1 = 1.0;
-  for (int k = 0; k < 20; ++k) {
-    const DemoScene demo = MakeDemoScene(k, 2006);
-    Result<SyntheticScan> s = scanner.Capture(demo.scene, demo.scanner_pose, 100 + k);
-    ASSERT_TRUE(s.ok());
-    const Scores sc = Score(*s, *labeller.Label(s->scan));
-    worst_f1 = std::min(worst_f1, sc.F1());
-    all.Add(sc);
+  for (const bool refined : {false, true}) {
+    const FloorLabeller labeller{refined ? Refined() : FloorLabeller::Params{}};
+    Scores all;
+    double worst_f1 = 1.0;
+    for (int k = 0; k < 20; ++k) {
+      const DemoScene demo = MakeDemoScene(k, 2006);
+      Result<SyntheticScan> s = scanner.Capture(demo.scene, demo.scanner_pose, 100 + k);
+      ASSERT_TRUE(s.ok());
+      const Scores sc = Score(*s, *labeller.Label(s->scan));
+      worst_f1 = std::min(worst_f1, sc.F1());
+      all.Add(sc);
+    }
+    const std::string name = refined ? "demo scenes 0-19, refined" : "demo scenes 0-19 (sum)";
+    Print(name, all);
+    std::printf("%s: worst single-scan floor F1 %.4f\n", name.c_str(), worst_f1);
+    EXPECT_GE(all.F1(), 0.98);
+    EXPECT_GE(worst_f1, 0.98);
+    EXPECT_GE(Ratio(all.ceiling_right, all.ceiling), 0.95);
+    EXPECT_GE(Ratio(all.wall_object, all.wall), 0.95);
+    EXPECT_GE(Ratio(all.steep_object, all.steep), 0.95);
   }
-  Print("demo scenes 0-19 (sum)", all);
-  std::printf("demo scenes: worst single-scan floor F1 %.4f\n", worst_f1);
-  EXPECT_GE(all.F1(), 0.98);
-  EXPECT_GE(worst_f1, 0.98);
-  EXPECT_GE(Ratio(all.ceiling_right, all.ceiling), 0.95);
-  EXPECT_GE(Ratio(all.wall_object, all.wall), 0.95);
-  EXPECT_GE(Ratio(all.steep_object, all.steep), 0.95);
 }
 
 }  // namespace

@@ -16,10 +16,11 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 
 // REFERENCE.md A.1 and the header transcribed as plainly as possible, in double with
-// atan2: the labeller's vectorised search must give the same labels. Points whose label
-// hangs on rounding (a candidate within 1e-5 relative of min_step, two equally far
-// fallback neighbours, alpha within 1e-4 rad of a sector boundary) are marked
-// `ambiguous` and not compared.
+// atan2, with the foot-of-objects refinement when Params ask for it (the ground planes
+// are tested apart): the labeller's vectorised search must give the same labels. Points
+// whose label hangs on rounding (a candidate within 1e-5 relative of min_step, two
+// equally far fallback neighbours, alpha within 1e-4 rad of a sector boundary, a rise
+// within 1e-5 m of max_foot_rise_m) are marked `ambiguous` and not compared.
 struct Reference {
   LabelGrid labels;
   std::vector<uint8_t> ambiguous;
@@ -92,16 +93,35 @@ Reference ReferenceLabels(const Scan& scan, const FloorLabeller::Params& p) {
         out.labels[i] = PointLabel::kObject;
         continue;
       }
-      const Eigen::Vector2d lower = cylindrical(direction < 0 ? neighbour : i);
-      const Eigen::Vector2d upper = cylindrical(direction < 0 ? i : neighbour);
-      const double dr = upper.x() - lower.x(), dz = upper.y() - lower.y();
-      double alpha = std::atan2(dz, dr);
-      if (alpha < -kPi / 2) alpha += 2 * kPi;  // into [-pi/2, 3pi/2)
-      if (std::abs(alpha - tau) < 1e-4 || std::abs(alpha - (kPi - tau)) < 1e-4) ambiguous = true;
-      if (dr == 0 && dz == 0) ambiguous = true;  // no slope at all
-      out.labels[i] = alpha < tau          ? PointLabel::kFloor
-                      : alpha <= kPi - tau ? PointLabel::kObject
-                                           : PointLabel::kCeiling;
+      // The sector of the slope from the lower of two points to the upper.
+      auto sector = [&](int lower_index, int upper_index) {
+        const Eigen::Vector2d lower = cylindrical(lower_index), upper = cylindrical(upper_index);
+        const double dr = upper.x() - lower.x(), dz = upper.y() - lower.y();
+        double alpha = std::atan2(dz, dr);
+        if (alpha < -kPi / 2) alpha += 2 * kPi;  // into [-pi/2, 3pi/2)
+        if (std::abs(alpha - tau) < 1e-4 || std::abs(alpha - (kPi - tau)) < 1e-4) {
+          ambiguous = true;
+        }
+        if (dr == 0 && dz == 0) ambiguous = true;  // no slope at all
+        return alpha < tau          ? PointLabel::kFloor
+               : alpha <= kPi - tau ? PointLabel::kObject
+                                    : PointLabel::kCeiling;
+      };
+      PointLabel label = direction < 0 ? sector(neighbour, i) : sector(i, neighbour);
+      // Foot of objects: floor from the nearest far-enough neighbour below, rising more
+      // than max_foot_rise_m above it, and not floor up to the neighbour above.
+      if (std::isfinite(p.max_foot_rise_m) && label == PointLabel::kFloor && direction < 0 &&
+          down.far_enough) {
+        const double rise = cylindrical(i).y() - cylindrical(neighbour).y();
+        if (std::abs(rise - p.max_foot_rise_m) < 1e-5) ambiguous = true;
+        if (rise > p.max_foot_rise_m) {
+          const Found up = search(+1);
+          if (up.index >= 0 && sector(i, up.index) != PointLabel::kFloor) {
+            label = PointLabel::kObject;
+          }
+        }
+      }
+      out.labels[i] = label;
       out.ambiguous[i] = ambiguous;
     }
   }
@@ -176,6 +196,39 @@ TEST(FloorLabellerParamsTest, DefaultsAreThePapersAndValidateNamesTheField) {
   bad.max_step_rows = 0;
   EXPECT_EQ(FloorLabeller(bad).Label(TwoPointColumn(0)).status().code(),
             StatusCode::kInvalidArgument);
+  // The refinements are off by default, and their fields are checked.
+  EXPECT_TRUE(std::isinf(p.max_foot_rise_m));
+  EXPECT_EQ(p.ground_planes.tile_rows, 0);
+  EXPECT_NE(message([](auto& q) { q.max_foot_rise_m = -0.1; }).find("max_foot_rise_m"),
+            std::string::npos);
+  EXPECT_NE(message([](auto& q) { q.max_foot_rise_m = std::nan(""); }).find("max_foot_rise_m"),
+            std::string::npos);
+  EXPECT_NE(message([](auto& q) { q.ground_planes.tile_rows = -1; }).find("tile_rows"),
+            std::string::npos);
+  auto planes = [&](auto mutate) {
+    return message([&](auto& q) {
+      q.ground_planes.tile_rows = 4;
+      mutate(q.ground_planes);
+    });
+  };
+  EXPECT_NE(planes([](auto& g) { g.tile_cols = 0; }).find("tile_cols"), std::string::npos);
+  EXPECT_NE(planes([](auto& g) { g.max_residual_m = 0; }).find("max_residual_m"),
+            std::string::npos);
+  EXPECT_NE(planes([](auto& g) { g.max_residual_m = std::nan(""); }).find("max_residual_m"),
+            std::string::npos);
+  EXPECT_NE(planes([](auto& g) { g.min_points = 2; }).find("min_points"), std::string::npos);
+  EXPECT_NE(planes([](auto& g) { g.max_gradient = -1; }).find("max_gradient"), std::string::npos);
+}
+
+TEST(FloorLabellerParamsTest, KittiPresetIsThePapersTauWithTheRefinements) {
+  const FloorLabeller::Params k = FloorLabeller::Params::KittiHdl64();
+  EXPECT_TRUE(k.Validate().ok());
+  EXPECT_DOUBLE_EQ(k.tau.degrees(), 20.0);
+  EXPECT_DOUBLE_EQ(k.min_step_m, 0.3);
+  EXPECT_DOUBLE_EQ(k.max_foot_rise_m, 0.15);
+  EXPECT_EQ(k.ground_planes.tile_rows, 4);
+  EXPECT_EQ(k.ground_planes.tile_cols, 32);
+  EXPECT_DOUBLE_EQ(k.ground_planes.max_residual_m, 0.3);
 }
 
 TEST(FloorLabellerTest, RejectsScansThatFailValidateWithItsMessage) {
@@ -270,6 +323,170 @@ TEST(FloorLabellerTest, MatchesTheTranscribedRuleOnSyntheticScans) {
   p.tau = Degrees(10);
   p.level_with_pose = false;
   ExpectMatchesReference(demo, p, "tau 10, unlevelled");
+}
+
+// Three sweeps, a metre apart across, each from the floor at 2 m up to a point at 3 m
+// whose slope from it is 11 deg (floor by the paper), then what lies above that point.
+Scan FootColumns() {
+  Scan s;
+  s.width = 3;
+  s.height = 3;
+  const float y[3] = {0.0f, 1.0f, 2.0f};
+  // Row 0: floor at r = 2. Row 1: 0.2 m higher at r = 3 (cols 0, 2) or 0.1 m (col 1).
+  // Row 2: a wall 0.3 m above row 1 (cols 0, 1), or more floor farther out (col 2).
+  const float rise[3] = {0.2f, 0.1f, 0.2f};
+  for (int row = 0; row < 3; ++row) {
+    for (int col = 0; col < 3; ++col) {
+      float x = 2.0f, z = -1.0f;
+      if (row >= 1) {
+        x = 3.0f;
+        z += rise[col];
+      }
+      if (row == 2 && col < 2) z += 0.3f;  // straight up
+      if (row == 2 && col == 2) {
+        x = 4.0f;
+        z += 0.1f;
+      }
+      s.points.emplace_back(x, y[col], z);
+      s.valid.push_back(1);
+    }
+  }
+  return s;
+}
+
+TEST(FloorLabellerTest, FootOfObjectsRisesAtMostMaxFootRise) {
+  const Scan s = FootColumns();
+  FloorLabeller::Params p;
+  const LabelGrid paper = *FloorLabeller(p).Label(s);
+  for (int col = 0; col < 3; ++col) EXPECT_EQ(paper[s.Index(1, col)], PointLabel::kFloor) << col;
+  p.max_foot_rise_m = 0.15;
+  const LabelGrid feet = *FloorLabeller(p).Label(s);
+  EXPECT_EQ(feet[s.Index(1, 0)], PointLabel::kObject);  // 0.2 m up, a wall above: a foot
+  EXPECT_EQ(feet[s.Index(1, 1)], PointLabel::kFloor);   // only 0.1 m up
+  EXPECT_EQ(feet[s.Index(1, 2)], PointLabel::kFloor);   // floor continues above
+  for (int i = 0; i < s.size(); ++i) {
+    if (i != s.Index(1, 0)) {
+      EXPECT_EQ(feet[i], paper[i]) << i;
+    }
+  }
+  p.max_foot_rise_m = 0.25;
+  EXPECT_EQ((*FloorLabeller(p).Label(s))[s.Index(1, 0)], PointLabel::kFloor);
+}
+
+TEST(FloorLabellerTest, FootRuleMatchesItsTranscription) {
+  FloorLabeller::Params p;
+  p.max_foot_rise_m = 0.05;
+  ExpectMatchesReference(DemoScan(0, 2006), p, "demo 0, foot 0.05");
+  ExpectMatchesReference(DemoScan(5, 9, 0.3), p, "demo 5, 30% dropout, foot 0.05");
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<float> u(-3.0f, 3.0f);
+  for (auto [width, height] : {std::pair{7, 60}, {9, 40}, {37, 60}, {16, 1}}) {
+    Scan s;
+    s.width = width;
+    s.height = height;
+    for (int i = 0; i < s.width * s.height; ++i) {
+      const bool valid = rng() % 4 != 0;
+      s.valid.push_back(valid);
+      s.points.push_back(valid ? Eigen::Vector3f(u(rng), u(rng), u(rng))
+                               : Eigen::Vector3f::Constant(std::nanf("")));
+    }
+    p.min_step_m = 1.0;
+    p.max_step_rows = 5;
+    p.max_foot_rise_m = 0.3;
+    ExpectMatchesReference(s, p, "random, foot 0.3, " + std::to_string(width));
+  }
+}
+
+// A scanner 3 m above flat ground, 40 rings from -45 to -10 deg over a quarter turn,
+// and a box 0.5 m high whose top spans 6..9 m in range over columns 20..30: the rings
+// that would meet the ground there meet the box's front face or its top instead.
+struct BoxScene {
+  Scan scan;
+  std::vector<uint8_t> top, ground;  // per cell
+};
+
+BoxScene MakeBoxScene() {
+  BoxScene b;
+  constexpr int kCols = 64, kRows = 40;
+  constexpr double kHeight = 3.0, kTop = 0.5, kNear = 6.0, kFar = 9.0;
+  b.scan.width = kCols;
+  b.scan.height = kRows;
+  for (int row = 0; row < kRows; ++row) {
+    const double t = std::tan((45.0 - 35.0 * row / (kRows - 1)) * kPi / 180);  // down slope
+    for (int col = 0; col < kCols; ++col) {
+      const double az = (-45.0 + 90.0 * col / (kCols - 1)) * kPi / 180;
+      double r = kHeight / t, z = -kHeight;  // on the ground
+      bool top = false;
+      if (col >= 20 && col <= 30 && r >= kNear) {
+        if (kNear * t <= kHeight - kTop) {
+          r = (kHeight - kTop) / t;  // passes over the front edge
+          if (r <= kFar) {
+            z = kTop - kHeight;
+            top = true;
+          } else {
+            r = kHeight / t;  // and over the box: the ground behind
+          }
+        } else {
+          r = kNear;  // the front face
+          z = -kNear * t;
+        }
+      }
+      b.scan.points.emplace_back(static_cast<float>(r * std::cos(az)),
+                                 static_cast<float>(r * std::sin(az)), static_cast<float>(z));
+      b.scan.valid.push_back(1);
+      b.top.push_back(top);
+      b.ground.push_back(z == -kHeight);
+    }
+  }
+  return b;
+}
+
+TEST(FloorLabellerTest, GroundPlanesRejectFloorHighAboveTheGround) {
+  const BoxScene b = MakeBoxScene();
+  auto fractions = [&](const FloorLabeller::Params& p) {
+    const LabelGrid labels = *FloorLabeller(p).Label(b.scan);
+    int top = 0, top_floor = 0, ground = 0, ground_floor = 0;
+    for (int i = 0; i < b.scan.size(); ++i) {
+      const bool floor = labels[i] == PointLabel::kFloor;
+      top += b.top[i], top_floor += b.top[i] && floor;
+      ground += b.ground[i], ground_floor += b.ground[i] && floor;
+    }
+    EXPECT_GT(top, 50);
+    return std::pair{static_cast<double>(top_floor) / top,
+                     static_cast<double>(ground_floor) / ground};
+  };
+  FloorLabeller::Params p;
+  const auto [paper_top, paper_ground] = fractions(p);
+  EXPECT_GT(paper_top, 0.8);  // level: the paper's rule calls the top floor
+  EXPECT_GT(paper_ground, 0.99);
+  p.ground_planes.tile_rows = 4;
+  p.ground_planes.tile_cols = 16;
+  const auto [planes_top, planes_ground] = fractions(p);
+  EXPECT_EQ(planes_top, 0.0);
+  EXPECT_GT(planes_ground, 0.99);
+  // A band wider than the box keeps it.
+  p.ground_planes.max_residual_m = 0.6;
+  EXPECT_GT(fractions(p).first, 0.8);
+}
+
+TEST(FloorLabellerTest, RefinementsOnlyTakeFloorAway) {
+  FloorLabeller::Params refined;
+  refined.max_foot_rise_m = 0.05;
+  refined.ground_planes.tile_rows = 8;
+  refined.ground_planes.tile_cols = 16;
+  refined.ground_planes.max_residual_m = 0.05;
+  for (const Scan& s : {DemoScan(0, 2006), DemoScan(3, 7, 0.2), MakeBoxScene().scan}) {
+    const LabelGrid paper = *FloorLabeller(FloorLabeller::Params{}).Label(s);
+    const LabelGrid labels = *FloorLabeller(refined).Label(s);
+    int changed = 0;
+    for (int i = 0; i < s.size(); ++i) {
+      if (labels[i] == paper[i]) continue;
+      ++changed;
+      ASSERT_EQ(paper[i], PointLabel::kFloor) << i;
+      ASSERT_EQ(labels[i], PointLabel::kObject) << i;
+    }
+    EXPECT_GT(changed, 0);
+  }
 }
 
 TEST(FloorLabellerTest, MatchesTheTranscribedRuleOnRandomGrids) {

@@ -245,5 +245,45 @@ TEST(ConvertOpticalToRep103Test, AxesAndWorldPointsAgree) {
   EXPECT_TRUE(RowsRise(rep));
 }
 
+// cell_of_point: -1 for unusable points; else a valid cell holding the point or a nearer
+// one binned there; every valid cell holds one of the points binned into it.
+void ExpectCellsOfPoints(const std::vector<Eigen::Vector3f>& pts, const std::string& what) {
+  std::vector<int> cell_of;
+  Result<Scan> s = ScanOrganizer({}).Organize(pts, &cell_of);
+  ASSERT_TRUE(s.ok()) << what;
+  ASSERT_EQ(cell_of.size(), pts.size()) << what;
+  std::vector<int> held(s->size(), 0);
+  for (size_t i = 0; i < pts.size(); ++i) {
+    if (!pts[i].allFinite() || pts[i].squaredNorm() == 0) {
+      EXPECT_EQ(cell_of[i], -1) << what << " " << i;
+      continue;
+    }
+    const int c = cell_of[i];
+    ASSERT_GE(c, 0) << what << " " << i;
+    ASSERT_LT(c, s->size()) << what;
+    ASSERT_TRUE(s->IsValid(c)) << what << " " << i;
+    EXPECT_LE(s->points[c].squaredNorm(), pts[i].squaredNorm()) << what << " " << i;
+    held[c] += s->points[c] == pts[i];
+  }
+  for (int c = 0; c < s->size(); ++c) {
+    if (s->IsValid(c)) {
+      EXPECT_GE(held[c], 1) << what << " cell " << c;
+    }
+  }
+}
+
+TEST(ScanOrganizerTest, ReportsEachPointsCell) {
+  testing_util::RingCloud rings = MakeRingCloud(64, 2000, 2.0, -24.8);
+  for (size_t i = 0; i < rings.points.size(); i += 7) rings.points[i].setConstant(kNaN);
+  ExpectCellsOfPoints(rings.points, "rings");
+  std::vector<Eigen::Vector3f> sweeps = MakePitchingScan(181, 40, 50.0, -40.0);  // flipped
+  for (size_t i = 3; i < sweeps.size(); i += 11) sweeps[i] = Eigen::Vector3f::Zero();
+  ExpectCellsOfPoints(sweeps, "sweeps");
+  testing_util::RingCloud shuffled = MakeRingCloud(16, 400, 10.0, -20.0);
+  std::mt19937 rng(5);
+  std::shuffle(shuffled.points.begin(), shuffled.points.end(), rng);
+  ExpectCellsOfPoints(shuffled.points, "shuffled");
+}
+
 }  // namespace
 }  // namespace silhouette

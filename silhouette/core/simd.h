@@ -1,6 +1,7 @@
-// Internal to silhouette_floor: lane vectors (GCC/Clang vector extensions: SSE2 on any
-// x86-64, AVX2 in the target_clones where the CPU has it, NEON on ARM) for the loops of
-// floor_labeller.cc and floor_refinement.cc. Not part of the library's contract.
+// Internal to the library: lane vectors (GCC/Clang vector extensions: SSE2 on any
+// x86-64, AVX2 in the target_clones where the CPU has it, NEON on ARM) for the hot loops
+// of scan/organizer.cc and floor/. Not part of the library's contract; include it from
+// .cc files only (it silences -Wpsabi for them: the helpers are always inlined).
 #pragma once
 
 #include <Eigen/Core>
@@ -12,9 +13,14 @@
 #include <emmintrin.h>
 #endif
 
-// The helpers are internal and always inlined; their ABI is irrelevant.
-#pragma GCC diagnostic push
+// The helpers are internal and always inlined; their ABI is irrelevant (for the files
+// that include this header, which use them alone).
 #pragma GCC diagnostic ignored "-Wpsabi"
+
+// Helpers and lambdas are inlined into each target_clones clone of their callers, at
+// every optimisation level: a clone compiled for AVX passes 32-byte vectors in
+// registers, a default-target function expects them in memory.
+#define SILHOUETTE_INLINE __attribute__((always_inline))
 
 namespace silhouette::internal {
 
@@ -28,13 +34,13 @@ typedef int32_t VecI __attribute__((vector_size(4 * kLanes), aligned(4 * kLanes)
 
 typedef uint8_t VecB __attribute__((vector_size(kLanes)));
 
-inline VecF Splat(float v) { return VecF{} + v; }
+SILHOUETTE_INLINE inline VecF Splat(float v) { return VecF{} + v; }
 template <typename V>
-inline V Select(VecI mask, V a, V b) {
+SILHOUETTE_INLINE inline V Select(VecI mask, V a, V b) {
   return mask < 0 ? a : b;  // masks are all ones or zero: the sign bit blends
 }
 template <typename V>
-inline bool Any(V mask) {
+SILHOUETTE_INLINE inline bool Any(V mask) {
   uint64_t words[sizeof(V) / 8];
   std::memcpy(words, &mask, sizeof(mask));
   uint64_t any = 0;
@@ -44,7 +50,7 @@ inline bool Any(V mask) {
 // Correctly rounded, as std::sqrt; written out because -fmath-errno keeps the compiler
 // from vectorising std::sqrt over lanes. Halves by shuffles, not through memory (a
 // store-forwarding stall).
-inline VecF Sqrt(VecF v) {
+SILHOUETTE_INLINE inline VecF Sqrt(VecF v) {
 #if defined(__SSE2__)
   typedef float Half __attribute__((vector_size(16)));
   const Half lo = __builtin_shufflevector(v, v, 0, 1, 2, 3);
@@ -59,7 +65,7 @@ inline VecF Sqrt(VecF v) {
 }
 
 // Loads kLanes consecutive points (x y z interleaved) as three lane vectors.
-inline void LoadPoints(const Eigen::Vector3f* p, VecF* x, VecF* y, VecF* z) {
+SILHOUETTE_INLINE inline void LoadPoints(const Eigen::Vector3f* p, VecF* x, VecF* y, VecF* z) {
   static_assert(kLanes == 8 && sizeof(Eigen::Vector3f) == 3 * sizeof(float));
   // Unaligned, aliasing loads straight into registers (a memcpy into a vector here
   // went through the stack and stalled on store forwarding).
@@ -76,9 +82,4 @@ inline void LoadPoints(const Eigen::Vector3f* p, VecF* x, VecF* y, VecF* z) {
   *z = __builtin_shufflevector(tz, v2, 0, 1, 2, 3, 4, 9, 12, 15);
 }
 
-// Lambdas are not cloned with the function that holds them: inline them into each clone.
-#define SILHOUETTE_INLINE __attribute__((always_inline))
-
 }  // namespace silhouette::internal
-
-#pragma GCC diagnostic pop
