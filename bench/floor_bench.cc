@@ -8,16 +8,14 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
-#include <cstring>
-#include <fstream>
 #include <iostream>
-#include <iterator>
 #include <string>
 #include <vector>
 
 #include "silhouette/floor/cloud_floor_labeller.h"
 #include "silhouette/floor/floor_labeller.h"
 #include "silhouette/scan/organizer.h"
+#include "silhouette/scan/readers/scan_reader.h"
 #include "silhouette/synth/demo_scenes.h"
 #include "silhouette/synth/synthetic_scanner.h"
 
@@ -78,19 +76,12 @@ const std::vector<Eigen::Vector3f>& KittiPoints() {
   static const std::vector<Eigen::Vector3f> points = [] {
     const std::string path =
         std::string(SILHOUETTE_SHARED_DATA) + "/lidar_semantickitti_sample/000000.bin";
-    std::ifstream in(path, std::ios::binary);
-    const std::vector<char> bytes((std::istreambuf_iterator<char>(in)),
-                                  std::istreambuf_iterator<char>());
-    std::vector<float> xyzi(bytes.size() / sizeof(float));
-    std::memcpy(xyzi.data(), bytes.data(), xyzi.size() * sizeof(float));
-    std::vector<Eigen::Vector3f> p;
-    for (size_t i = 0; i + 3 < xyzi.size(); i += 4)
-      p.emplace_back(xyzi[i], xyzi[i + 1], xyzi[i + 2]);
-    if (p.empty()) {
-      std::cerr << "cannot read " << path << "\n";
+    Result<std::vector<Eigen::Vector3f>> p = ReadKittiBinPoints(path);
+    if (!p.ok()) {
+      std::cerr << p.status().ToString() << "\n";
       std::abort();
     }
-    return p;
+    return std::move(p).value();
   }();
   return points;
 }

@@ -61,7 +61,9 @@ void PrintJson(const google::protobuf::Message& m) {
   std::cout << out;
 }
 
-// Reads a scan file; camera-style (optical frame) clouds are turned into x-forward.
+// Reads a scan file; camera-style (optical frame) clouds are turned into REP-103 (x
+// forward, z up). A file without a pose (identity) then has the camera taken as level,
+// and the server levels by the pose sent (ConvertOpticalToRep103, organizer.h).
 Result<Scan> LoadScan(const std::string& path, bool optical) {
   SILHOUETTE_ASSIGN_OR_RETURN(Scan scan, ReadScanFile(path));
   if (optical) scan = ConvertOpticalToRep103(std::move(scan));

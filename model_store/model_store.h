@@ -33,6 +33,8 @@ struct ClassInfo {
 // class can be retrained (and new descriptors added) without the scans.
 struct StoredContour {
   int64_t id = 0;  // set by LoadContours; AddExamples assigns it
+  // The example (scan) it belongs to; set by LoadContours. Its training views share it.
+  int64_t example_id = 0;
   int view_index = 0;
   bool positive = false;
   std::vector<cv::Point> points;

@@ -420,7 +420,8 @@ Result<std::vector<StoredContour>> SqliteStore::LoadContours(int64_t class_id) {
     SILHOUETTE_ASSIGN_OR_RETURN(
         Statement select_contours,
         Statement::Prepare(db_,
-                           "SELECT ec.id, ec.view_index, ec.positive, ec.points "
+                           "SELECT ec.id, ec.view_index, ec.positive, ec.points, "
+                           "ec.example_id "
                            "FROM example_contours ec JOIN examples e ON ec.example_id = e.id "
                            "WHERE e.class_id = ?1 ORDER BY ec.id"));
     SILHOUETTE_RETURN_IF_ERROR(select_contours.BindInt(1, class_id));
@@ -439,6 +440,7 @@ Result<std::vector<StoredContour>> SqliteStore::LoadContours(int64_t class_id) {
       contour.id = id;
       contour.view_index = static_cast<int>(view);
       contour.positive = select_contours.ColumnInt(2) != 0;
+      contour.example_id = select_contours.ColumnInt(4);
       SILHOUETTE_ASSIGN_OR_RETURN(contour.points,
                                   internal::DecodePoints(select_contours.ColumnBlob(3), where));
       index_of[id] = contours.size();

@@ -193,20 +193,26 @@ Result<ServiceCore::TrainSummary> ServiceCore::Train(const std::string& class_na
   for (size_t k = 0; k < kinds.size(); ++k) {
     const DescriptorKind kind = kinds[k];
     std::vector<FeatureVector> positives, negatives;
+    // Grouped by example: one scan's views never straddle a cross-validation fold.
+    ClassTrainer::Groups groups;
     for (const StoredContour& c : own) {
       auto it = c.features.find(kind);
-      if (it != c.features.end()) (c.positive ? positives : negatives).push_back(it->second);
+      if (it == c.features.end()) continue;
+      (c.positive ? positives : negatives).push_back(it->second);
+      (c.positive ? groups.positives : groups.negatives).push_back(c.example_id);
     }
     for (const StoredContour& c : others) {
       auto it = c.features.find(kind);
-      if (it != c.features.end()) negatives.push_back(it->second);
+      if (it == c.features.end()) continue;
+      negatives.push_back(it->second);
+      groups.negatives.push_back(c.example_id);
     }
     const double base = 0.05 + 0.9 * static_cast<double>(k) / kinds.size();
     const double span = 0.9 / kinds.size();
     const std::string name(DescriptorName(kind));
     SILHOUETTE_ASSIGN_OR_RETURN(
         DescriptorModel dm,
-        trainer.Train(kind, positives, negatives, [&](double f, const std::string& what) {
+        trainer.Train(kind, positives, negatives, groups, [&](double f, const std::string& what) {
           report(base + span * f, name + ": " + what);
         }));
     model.descriptors.push_back(std::move(dm));

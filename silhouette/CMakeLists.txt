@@ -33,7 +33,7 @@ silhouette_library(silhouette_descriptors
   DEPS silhouette_core opencv_core opencv_imgproc PkgConfig::FFTW3 opencv_shape)
 
 silhouette_library(silhouette_classify
-  SOURCES classify/roc.cc classify/svm_classifier.cc classify/class_model.cc
+  SOURCES classify/roc.cc classify/cv_folds.cc classify/svm_classifier.cc classify/class_model.cc
           classify/class_trainer.cc classify/combination.cc
   DEPS silhouette_descriptors opencv_core opencv_ml)
 
@@ -44,6 +44,10 @@ silhouette_library(silhouette_detect
 silhouette_library(silhouette_synth
   SOURCES synth/synthetic_scanner.cc synth/demo_scenes.cc
   DEPS silhouette_scan)
+
+# The stereo pipeline (Byeon 2010), one target per stage: stereo pair -> colour ->
+# curve features -> matching and 3D scale -> recognition.
+# (helpers append their silhouette_library blocks here)
 
 add_library(silhouette_lib INTERFACE)
 target_link_libraries(silhouette_lib INTERFACE silhouette_detect silhouette_synth)

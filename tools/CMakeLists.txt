@@ -20,7 +20,7 @@ find_package(GIF REQUIRED)
 silhouette_library(silhouette_eval
   SOURCES eval/gif_image.cc eval/mpeg7_dataset.cc eval/shape_retrieval.cc
           eval/svm_cross_validation.cc eval/shapes_evaluation.cc
-          eval/real_scan_segmentation.cc
+          eval/real_scan_segmentation.cc eval/report_output.cc
   DEPS silhouette_descriptors silhouette_contours silhouette_detect opencv_ml ${GIF_LIBRARIES})
 target_include_directories(silhouette_eval PRIVATE ${GIF_INCLUDE_DIRS})
 add_executable(silhouette-eval eval/eval_main.cc eval/shapes_command.cc eval/segment_command.cc)
@@ -31,6 +31,7 @@ target_link_libraries(silhouette-eval PRIVATE silhouette_eval CLI11::CLI11)
 silhouette_library(silhouette_eval_range
   SOURCES eval/range_dataset.cc eval/range_examples.cc eval/range_detection.cc
           eval/range_evaluation.cc eval/range_markdown.cc eval/roc_plot.cc
+          eval/floor_evaluation.cc
   DEPS silhouette_mesh_sim silhouette_detect opencv_imgproc opencv_imgcodecs)
 target_sources(silhouette-eval PRIVATE eval/range_command.cc)
 target_link_libraries(silhouette-eval PRIVATE silhouette_eval_range)

@@ -41,6 +41,7 @@ Status ClassTrainer::Params::Validate() const {
 Result<DescriptorModel> ClassTrainer::Train(DescriptorKind kind,
                                             const std::vector<FeatureVector>& positives,
                                             const std::vector<FeatureVector>& negatives,
+                                            const Groups& groups,
                                             const SvmClassifier::Progress& progress) const {
   SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
   const std::vector<DescriptorKind> known = AllDescriptors();
@@ -57,29 +58,52 @@ Result<DescriptorModel> ClassTrainer::Train(DescriptorKind kind,
                                       "), " + std::to_string(n) + " negative (need " +
                                       std::to_string(params_.min_negatives) + ")");
   }
+  const bool grouped = !groups.positives.empty() || !groups.negatives.empty();
+  if (grouped && (groups.positives.size() != positives.size() ||
+                  groups.negatives.size() != negatives.size())) {
+    return Status::InvalidArgument(what + ": groups: " + std::to_string(groups.positives.size()) +
+                                   " positive and " + std::to_string(groups.negatives.size()) +
+                                   " negative groups for " + std::to_string(p) + " and " +
+                                   std::to_string(n) + " examples");
+  }
   const Eigen::Index dim = positives[0].size();
   SILHOUETTE_RETURN_IF_ERROR(CheckFeatures(positives, "positives", dim).WithPrefix(what));
   SILHOUETTE_RETURN_IF_ERROR(CheckFeatures(negatives, "negatives", dim).WithPrefix(what));
 
-  std::optional<EigenCssSpace> space;
+  // Rows 0..p-1 are the positives, then the negatives.
   std::vector<FeatureVector> inputs;
   inputs.reserve(p + n);
-  if (kind == DescriptorKind::kEigenCss) {
-    // Sec. 3: the class's own eigenspace from its positives; negatives are projected
-    // into it as any contour is at detection.
-    Result<EigenCssSpace> fitted = EigenCssSpace::Fit(positives, params_.eigenspace);
-    if (!fitted.ok()) return fitted.status().WithPrefix(what + " eigenspace");
-    space = std::move(*fitted);
-    for (const FeatureVector& x : positives) inputs.push_back(space->Project(x));
-    for (const FeatureVector& x : negatives) inputs.push_back(space->Project(x));
-  } else {
-    inputs.insert(inputs.end(), positives.begin(), positives.end());
-    inputs.insert(inputs.end(), negatives.begin(), negatives.end());
-  }
+  inputs.insert(inputs.end(), positives.begin(), positives.end());
+  inputs.insert(inputs.end(), negatives.begin(), negatives.end());
   std::vector<int> labels(p + n, 0);
   std::fill(labels.begin(), labels.begin() + p, 1);
 
-  Result<SvmClassifier> svm = SvmClassifier::Train(inputs, labels, params_.svm, progress);
+  SvmClassifier::TrainOptions options;
+  options.progress = progress;
+  if (grouped) {
+    options.groups = groups.positives;
+    options.groups.insert(options.groups.end(), groups.negatives.begin(), groups.negatives.end());
+  }
+  std::optional<EigenCssSpace> space;  // the fit on all rows: the model's eigenspace
+  if (kind == DescriptorKind::kEigenCss) {
+    // Sec. 3: the class's own eigenspace from its positives; negatives are projected
+    // into it as any contour is at detection.
+    options.fitted_map = [&](const std::vector<int>& rows) -> Result<std::vector<FeatureVector>> {
+      std::vector<FeatureVector> fit_positives;
+      for (int r : rows) {
+        if (r < p) fit_positives.push_back(inputs[r]);
+      }
+      Result<EigenCssSpace> fitted = EigenCssSpace::Fit(fit_positives, params_.eigenspace);
+      if (!fitted.ok()) return fitted.status().WithPrefix(what + " eigenspace");
+      std::vector<FeatureVector> projected;
+      projected.reserve(inputs.size());
+      for (const FeatureVector& x : inputs) projected.push_back(fitted->Project(x));
+      if (rows.size() == inputs.size()) space = std::move(*fitted);
+      return projected;
+    };
+  }
+
+  Result<SvmClassifier> svm = SvmClassifier::Train(inputs, labels, params_.svm, options);
   if (!svm.ok()) return svm.status().WithPrefix(what + " svm");
   return DescriptorModel{kind, std::move(space), std::move(*svm), p, n};
 }

@@ -1,9 +1,12 @@
 // Trains one class's model for one descriptor from raw features of its positive and
-// negative contours (Stiene 2006 sec. 4-5): for Eigen-CSS the class eigenspace is
-// fitted on the positives first and every feature projected into it; then the SVM with
-// cross-validated kernel choice. Immutable: thread-safe.
+// negative contours (Stiene 2006 sec. 4-5): the SVM with cross-validated kernel choice;
+// for Eigen-CSS every feature is projected into the class eigenspace of the positives
+// (sec. 3), fitted anew inside each cross-validation fold on that fold's training
+// positives, so the CV figures are of contours the eigenspace never saw. Immutable:
+// thread-safe.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "silhouette/classify/class_model.h"
@@ -26,10 +29,20 @@ class ClassTrainer {
 
   explicit ClassTrainer(const Params& params) : params_(params) {}
 
+  // The group of each example (e.g. the id of the scan it came from), one per
+  // positive and one per negative; see SvmClassifier::TrainOptions::groups. Empty: no
+  // grouping.
+  struct Groups {
+    std::vector<int64_t> positives;
+    std::vector<int64_t> negatives;
+  };
+
   // FailedPrecondition when there are too few positives / negatives (message says how
-  // many there are and how many are needed); InvalidArgument for malformed features.
+  // many there are and how many are needed); InvalidArgument for malformed features or
+  // groups of the wrong size.
   Result<DescriptorModel> Train(DescriptorKind kind, const std::vector<FeatureVector>& positives,
                                 const std::vector<FeatureVector>& negatives,
+                                const Groups& groups = {},
                                 const SvmClassifier::Progress& progress = {}) const;
 
  private:

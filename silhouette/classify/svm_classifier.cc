@@ -10,6 +10,7 @@
 #include <string>
 #include <utility>
 
+#include "silhouette/classify/cv_folds.h"
 #include "silhouette/classify/roc.h"
 
 namespace silhouette {
@@ -160,24 +161,6 @@ double ScoreSign(const cv::ml::SVM& svm, const cv::Mat1f& samples) {
   return (raw.at<float>(best) > 0) == positive_label ? 1.0 : -1.0;
 }
 
-// Stratified folds: each class shuffled (seeded) and dealt round-robin to k folds, so
-// every fold holds floor or ceil of 1/k of each class.
-std::vector<int> StratifiedFolds(const std::vector<int>& labels, int k, uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::vector<int> fold(labels.size(), 0);
-  for (int cls = 0; cls <= 1; ++cls) {
-    std::vector<int> idx;
-    for (size_t i = 0; i < labels.size(); ++i) {
-      if (labels[i] == cls) idx.push_back(static_cast<int>(i));
-    }
-    // Fisher-Yates with the engine's raw output: std::uniform_int_distribution and
-    // std::shuffle differ between standard libraries, mt19937_64 does not.
-    for (size_t i = idx.size(); i > 1; --i) std::swap(idx[i - 1], idx[rng() % i]);
-    for (size_t i = 0; i < idx.size(); ++i) fold[idx[i]] = static_cast<int>(i % k);
-  }
-  return fold;
-}
-
 struct Fold {
   cv::Ptr<cv::ml::TrainData> train;
   cv::Mat1f train_samples;
@@ -219,6 +202,29 @@ Status CheckTrainingData(const std::vector<FeatureVector>& features, const std::
                                    std::to_string(*negatives) + " negative");
   }
   return Status::Ok();
+}
+
+// The features the SVM sees when fitted on `fit_rows`: `features` itself, or the
+// fitted map's output after checking it (one size, finite, one per example).
+Result<std::vector<FeatureVector>> MappedFeatures(const std::vector<FeatureVector>& features,
+                                                  const SvmClassifier::FittedMap& map,
+                                                  const std::vector<int>& fit_rows) {
+  if (!map) return features;
+  Result<std::vector<FeatureVector>> mapped = map(fit_rows);
+  if (!mapped.ok()) return mapped.status().WithPrefix("fitted map");
+  if (mapped->size() != features.size()) {
+    return Status::InvalidArgument("fitted map: " + std::to_string(mapped->size()) +
+                                   " features for " + std::to_string(features.size()) +
+                                   " examples");
+  }
+  const Eigen::Index d = (*mapped)[0].size();
+  for (size_t i = 0; i < mapped->size(); ++i) {
+    if (d == 0 || (*mapped)[i].size() != d || !(*mapped)[i].allFinite()) {
+      return Status::InvalidArgument("fitted map: feature " + std::to_string(i) +
+                                     " empty, of another size or not finite");
+    }
+  }
+  return mapped;
 }
 
 }  // namespace
@@ -279,28 +285,45 @@ Status SvmClassifier::Params::Validate() const {
 
 Result<SvmClassifier> SvmClassifier::Train(const std::vector<FeatureVector>& features,
                                            const std::vector<int>& labels, const Params& params,
-                                           const Progress& progress) {
+                                           const TrainOptions& options) {
   SILHOUETTE_RETURN_IF_ERROR(params.Validate());
   int positives = 0, negatives = 0;
   SILHOUETTE_RETURN_IF_ERROR(CheckTrainingData(features, labels, &positives, &negatives));
+  if (!options.groups.empty() && options.groups.size() != labels.size()) {
+    return Status::InvalidArgument("groups: " + std::to_string(options.groups.size()) +
+                                   " for " + std::to_string(labels.size()) + " examples");
+  }
+  const Progress& progress = options.progress;
   const int n = static_cast<int>(features.size());
-  const int dim = static_cast<int>(features[0].size());
+  std::vector<int> all(n);
+  for (int i = 0; i < n; ++i) all[i] = i;
+  // The final model's features first: their size sets the grid's gamma scale.
+  SILHOUETTE_ASSIGN_OR_RETURN(const std::vector<FeatureVector> final_features,
+                              MappedFeatures(features, options.fitted_map, all));
+  const int dim = static_cast<int>(final_features[0].size());
   const std::vector<Setting> grid = Grid(params, dim);
 
+  // Grouped folds when the groups allow two or more, else one group per example.
+  std::vector<int64_t> groups = options.groups;
+  if (!groups.empty() && UsableFolds(labels, groups, params.cv_folds) < 2) groups.clear();
+  const int k = UsableFolds(labels, groups, params.cv_folds);
+  const std::vector<int> fold_of = StratifiedGroupFolds(labels, groups, k, params.seed);
+
   try {
-    // Folds, each standardised on its own training part (no peeking at the held-out).
-    const int k = std::min({params.cv_folds, positives, negatives});
-    const std::vector<int> fold_of = StratifiedFolds(labels, k, params.seed);
+    // Folds, each mapped and standardised on its own training part (no peeking at the
+    // held-out).
     std::vector<Fold> folds(k);
     for (int f = 0; f < k; ++f) {
       std::vector<int> train_rows;
       for (int i = 0; i < n; ++i) {
         (fold_of[i] == f ? folds[f].test_rows : train_rows).push_back(i);
       }
+      SILHOUETTE_ASSIGN_OR_RETURN(const std::vector<FeatureVector> fold_features,
+                                  MappedFeatures(features, options.fitted_map, train_rows));
       Eigen::VectorXd mean, scale;
-      Standardiser(features, train_rows, &mean, &scale);
-      folds[f].train_samples = Standardised(features, train_rows, mean, scale);
-      folds[f].test_samples = Standardised(features, folds[f].test_rows, mean, scale);
+      Standardiser(fold_features, train_rows, &mean, &scale);
+      folds[f].train_samples = Standardised(fold_features, train_rows, mean, scale);
+      folds[f].test_samples = Standardised(fold_features, folds[f].test_rows, mean, scale);
       folds[f].train = MakeTrainData(folds[f].train_samples, labels, train_rows);
     }
 
@@ -337,11 +360,9 @@ Result<SvmClassifier> SvmClassifier::Train(const std::vector<FeatureVector>& fea
     }
 
     // The final model on all data.
-    std::vector<int> all(n);
-    for (int i = 0; i < n; ++i) all[i] = i;
     SvmClassifier out;
-    Standardiser(features, all, &out.mean_, &out.scale_);
-    const cv::Mat1f samples = Standardised(features, all, out.mean_, out.scale_);
+    Standardiser(final_features, all, &out.mean_, &out.scale_);
+    const cv::Mat1f samples = Standardised(final_features, all, out.mean_, out.scale_);
     cv::Ptr<cv::ml::SVM> svm = MakeSvm(grid[best], params);
     svm->train(MakeTrainData(samples, labels, all));
     out.sign_ = ScoreSign(*svm, samples);

@@ -1,7 +1,8 @@
 // A binary SVM on one descriptor's features for one class (Stiene 2006 sec. 4), using
 // OpenCV's ml::SVM (C-SVC; libsvm's solver). Features are standardised (per-dimension
 // mean and scale, kept with the model). At training, the kernel (linear, polynomial
-// d = 2, radial) and C / gamma are chosen by stratified k-fold cross-validated ROC AUC,
+// d = 2, radial) and C / gamma are chosen by stratified (optionally grouped: one scan's
+// contours in one fold) k-fold cross-validated ROC AUC,
 // as the paper picks the best kernel per descriptor by AUC; the final model is then
 // trained on all data, and its decision threshold is the best-accuracy threshold of the
 // cross-validated scores. Immutable after training: Score() is thread-safe.
@@ -65,12 +66,33 @@ class SvmClassifier {
 
   // Called after each (kernel, C, gamma) setting with the fraction done.
   using Progress = std::function<void(double fraction, const std::string& what)>;
+  // Fits a map on the examples `fit_rows` alone and returns every example's mapped
+  // feature (one size, finite), or an error.
+  using FittedMap =
+      std::function<Result<std::vector<FeatureVector>>(const std::vector<int>& fit_rows)>;
+
+  // What training may know beyond features and labels; every default is "nothing".
+  struct TrainOptions {
+    // The group of each example (the scan a contour came from: its training views are
+    // near copies), one per example. A group never spans two folds (cv_folds.h), so
+    // the CV AUC that picks the kernel and the CV scores that set the threshold are of
+    // unseen scans, as at detection. Empty, or fewer than 2 groups of each class: one
+    // group per example.
+    std::vector<int64_t> groups;
+    // A map fitted on training data only, such as the class eigenspace of Eigen-CSS
+    // (sec. 3): called with each fold's training rows and finally with all rows, so a
+    // held-out example is mapped by a fit that never saw it. The returned model scores
+    // features mapped by the all-rows fit. Empty: features used as given.
+    FittedMap fitted_map;
+    Progress progress;
+  };
 
   // labels: 1 positive, 0 negative; all vectors the same size, finite.
-  // InvalidArgument when a class has fewer than 2 examples or data is malformed.
+  // InvalidArgument when a class has fewer than 2 examples, data is malformed or
+  // `groups` has the wrong size; errors of `fitted_map` with a prefix.
   static Result<SvmClassifier> Train(const std::vector<FeatureVector>& features,
                                      const std::vector<int>& labels, const Params& params,
-                                     const Progress& progress = {});
+                                     const TrainOptions& options = {});
 
   // Signed decision value, larger = more like the class (sign fixed so that positives
   // score high whatever OpenCV's label order). Requires x.size() == dimension().

@@ -26,6 +26,9 @@ using internal::Median;
 using internal::Sampler;
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+// ConvertOpticalToRep103: orientations this close to identity count as "none known";
+// text poses written as "1 0 0 0" are exact, and any real mounting differs by far more.
+constexpr double kIdentityOrientationRad = 1e-9;
 
 // Largest side chosen automatically; KITTI needs ~2000 columns, 4x that is ample.
 constexpr int kMaxAutoSide = 8192;
@@ -368,7 +371,17 @@ Scan ConvertOpticalToRep103(Scan scan) {
   Eigen::Matrix3d rep103_from_optical;
   rep103_from_optical << 0, 0, 1, -1, 0, 0, 0, -1, 0;
   const Eigen::Quaterniond optical_from_rep103(rep103_from_optical.transpose());
-  scan.pose.orientation = (scan.pose.orientation.normalized() * optical_from_rep103).normalized();
+  // An identity orientation means none is known (PCD's default VIEWPOINT): the world
+  // would be the optical frame itself, z forward, and levelling by it would tilt the
+  // cloud by 90 deg. The REP-103 sensor frame is taken as level instead.
+  // A non-finite or zero quaternion is composed (and stays invalid for Scan::Validate)
+  // rather than taken as identity.
+  const Eigen::Quaterniond stored = scan.pose.orientation;
+  const bool none_known =
+      stored.norm() > 1e-6 &&
+      stored.angularDistance(Eigen::Quaterniond::Identity()) <= kIdentityOrientationRad;
+  scan.pose.orientation = none_known ? Eigen::Quaterniond::Identity()
+                                     : (stored.normalized() * optical_from_rep103).normalized();
   OrientRowsUpward(scan);
   return scan;
 }

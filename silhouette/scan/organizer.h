@@ -69,9 +69,16 @@ bool OrientRowsUpward(Scan& scan);
 
 // Re-expresses a camera-optical-frame scan (z forward, x right, y down: PCL's Kinect
 // clouds, e.g. template_alignment/person.pcd) in REP-103 (x forward, y left, z up):
-// p' = (z, -x, -y). The pose becomes world_from_rep103 = world_from_optical *
-// optical_from_rep103, so world points do not move; then OrientRowsUpward. The
-// readers keep coordinates as stored; clients expose this as an option ("--optical").
+// p' = (z, -x, -y); then OrientRowsUpward. The pose's orientation:
+//  - identity (within 1e-9 rad; PCD's default VIEWPOINT, i.e. no pose known) stays
+//    identity: the sensor's REP-103 frame is taken as level (z up), as the floor
+//    labeller's levelling assumes. World points then turn with the points (the old
+//    world was the optical frame itself, z forward, which nothing downstream can use);
+//  - any other (a real world_from_optical) becomes world_from_rep103 =
+//    world_from_optical * optical_from_rep103, so world points do not move. A
+//    non-finite or zero quaternion is composed too and stays invalid (Scan::Validate).
+// The position is kept in both cases. The readers keep coordinates as stored; clients
+// expose this as an option ("--optical-frame").
 Scan ConvertOpticalToRep103(Scan scan);
 
 }  // namespace silhouette

@@ -134,7 +134,9 @@ TEST(SvmClassifierTest, TrainingIsReproducibleAndReportsProgress) {
     fractions.push_back(f);
     EXPECT_FALSE(what.empty());
   };
-  Result<SvmClassifier> a = SvmClassifier::Train(train.x, train.y, {}, progress);
+  SvmClassifier::TrainOptions options;
+  options.progress = progress;
+  Result<SvmClassifier> a = SvmClassifier::Train(train.x, train.y, {}, options);
   ASSERT_TRUE(a.ok());
   // 4 C x (linear 1 + polynomial 1 + radial 3) settings, then the final model: in 2-D the
   // radial scales give gammas 0.125, 0.5, 2 and the absolute 0.5 is the same setting.
@@ -237,6 +239,88 @@ TEST(SvmClassifierTest, ScoreAndFromPartsNeverCrashOnBadInput) {
   auto bad_sel = sel;
   bad_sel.threshold = std::nan("");
   EXPECT_FALSE(SvmClassifier::FromParts(model, m, s, sign, bad_sel).ok());
+}
+
+// Scans of pure noise with a random label each, seen in three near-identical views:
+// cross-validation that splits a scan's views across folds recognises the copies and
+// reports a high AUC; grouped by scan it sees noise, as a new scan would be.
+TEST(SvmClassifierTest, GroupedFoldsKeepNearCopiesOutOfTheirOwnCrossValidation) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<FeatureVector> x;
+  std::vector<int> y;
+  std::vector<int64_t> groups;
+  for (int scan = 0; scan < 40; ++scan) {
+    const FeatureVector base = FeatureVector::NullaryExpr(8, [&](Eigen::Index) { return g(rng); });
+    const int label = scan % 2;
+    for (int view = 0; view < 3; ++view) {
+      x.push_back(base + 0.01 * FeatureVector::NullaryExpr(8, [&](Eigen::Index) { return g(rng); }));
+      y.push_back(label);
+      groups.push_back(scan);
+    }
+  }
+  SvmClassifier::Params p;
+  p.kernels = {Kernel::kRadial};
+  Result<SvmClassifier> mixed = SvmClassifier::Train(x, y, p);
+  ASSERT_TRUE(mixed.ok()) << mixed.status().ToString();
+  SvmClassifier::TrainOptions options;
+  options.groups = groups;
+  Result<SvmClassifier> grouped = SvmClassifier::Train(x, y, p, options);
+  ASSERT_TRUE(grouped.ok()) << grouped.status().ToString();
+  EXPECT_GT(mixed->selection().cv_auc, 0.95);
+  EXPECT_LT(grouped->selection().cv_auc, 0.8);
+
+  options.groups.pop_back();
+  EXPECT_EQ(SvmClassifier::Train(x, y, p, options).status().code(), StatusCode::kInvalidArgument);
+}
+
+// The fitted map is fitted once per fold on that fold's training rows, then on all
+// rows; the model scores the all-rows map's output.
+TEST(SvmClassifierTest, FittedMapSeesOnlyEachFoldsTrainingRows) {
+  const Data train = Blobs({{3, 3}}, {{-3, -3}}, 20, 1.0, 4);
+  const int n = static_cast<int>(train.x.size());
+  std::vector<std::vector<int>> calls;
+  SvmClassifier::TrainOptions options;
+  // A map that appends the mean of the fit rows' first coordinate: it depends on them.
+  options.fitted_map = [&](const std::vector<int>& rows) -> Result<std::vector<FeatureVector>> {
+    calls.push_back(rows);
+    double mean = 0;
+    for (int r : rows) mean += train.x[r](0);
+    mean /= rows.size();
+    std::vector<FeatureVector> out;
+    for (const FeatureVector& v : train.x) {
+      FeatureVector m(3);
+      m << v(0) - mean, v(1), 1.0;
+      out.push_back(m);
+    }
+    return out;
+  };
+  SvmClassifier::Params p;
+  p.cv_folds = 4;
+  Result<SvmClassifier> svm = SvmClassifier::Train(train.x, train.y, p, options);
+  ASSERT_TRUE(svm.ok()) << svm.status().ToString();
+  EXPECT_EQ(svm->dimension(), 3);
+  ASSERT_EQ(calls.size(), 5u);  // all rows, then one call per fold
+  EXPECT_EQ(static_cast<int>(calls[0].size()), n);
+  std::vector<int> held_out(n, 0);
+  for (size_t c = 1; c < calls.size(); ++c) {
+    std::vector<bool> in(n, false);
+    for (int r : calls[c]) in[r] = true;
+    for (int i = 0; i < n; ++i) held_out[i] += !in[i];
+  }
+  for (int i = 0; i < n; ++i) EXPECT_EQ(held_out[i], 1) << "row " << i;  // one fold each
+
+  // A failing or malformed map is an error, not a crash.
+  options.fitted_map = [](const std::vector<int>&) -> Result<std::vector<FeatureVector>> {
+    return Status::FailedPrecondition("no fit");
+  };
+  EXPECT_EQ(SvmClassifier::Train(train.x, train.y, p, options).status().code(),
+            StatusCode::kFailedPrecondition);
+  options.fitted_map = [&](const std::vector<int>&) -> Result<std::vector<FeatureVector>> {
+    return std::vector<FeatureVector>(n - 1, FeatureVector::Ones(2));
+  };
+  EXPECT_EQ(SvmClassifier::Train(train.x, train.y, p, options).status().code(),
+            StatusCode::kInvalidArgument);
 }
 
 }  // namespace

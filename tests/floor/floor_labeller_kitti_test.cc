@@ -9,8 +9,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <cstring>
-#include <fstream>
 #include <limits>
 #include <numbers>
 #include <string>
@@ -20,33 +18,25 @@
 #include "silhouette/floor/floor_labeller.h"
 #include "silhouette/floor/floor_metrics.h"
 #include "silhouette/scan/organizer.h"
+#include "silhouette/scan/readers/scan_reader.h"
 
 namespace silhouette {
 namespace {
 
 const std::string kDir = std::string(SILHOUETTE_SHARED_DATA) + "/lidar_semantickitti_sample/";
 
-template <typename T>
-std::vector<T> ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  std::vector<T> out(bytes.size() / sizeof(T));
-  std::memcpy(out.data(), bytes.data(), out.size() * sizeof(T));
-  return out;
-}
-
 struct Kitti {
   std::vector<Eigen::Vector3f> points;
   std::vector<uint32_t> labels;
 };
 
+// Empty vectors when a file is missing (the fixture's size check reports it).
 Kitti Load() {
   Kitti k;
-  const std::vector<float> xyzi = ReadAll<float>(kDir + "000000.bin");
-  k.labels = ReadAll<uint32_t>(kDir + "000000.label");
-  for (size_t i = 0; i + 3 < xyzi.size(); i += 4) {
-    k.points.emplace_back(xyzi[i], xyzi[i + 1], xyzi[i + 2]);
-  }
+  Result<std::vector<Eigen::Vector3f>> points = ReadKittiBinPoints(kDir + "000000.bin");
+  Result<std::vector<uint32_t>> labels = ReadSemanticKittiLabels(kDir + "000000.label");
+  if (points.ok()) k.points = std::move(points).value();
+  if (labels.ok()) k.labels = std::move(labels).value();
   return k;
 }
 

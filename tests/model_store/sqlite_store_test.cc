@@ -299,6 +299,9 @@ TEST_P(StoreTest, AddExamplesRoundTrip) {
   ASSERT_EQ(back->size(), 4u);
   for (int i = 0; i < 3; ++i) ExpectSameContour(examples[0].contours[i], (*back)[i]);
   ExpectSameContour(examples[1].contours[0], (*back)[3]);
+  // Each contour knows its example, so training can keep one scan's views together.
+  for (int i = 0; i < 3; ++i) EXPECT_EQ((*back)[i].example_id, (*ids)[0]);
+  EXPECT_EQ((*back)[3].example_id, (*ids)[1]);
 
   Result<ClassInfo> info = store_->GetClass("chair");
   ASSERT_TRUE(info.ok());

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -55,6 +56,39 @@ TEST(KittiReaderTest, SizeNotAMultipleOf16NamesOffset) {
       << r.status().message();
   WriteBytes(path, "");
   EXPECT_EQ(ReadKittiBin(path).status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(KittiReaderTest, PointsKeepTheFileOrder) {
+  TempDir dir;
+  const std::vector<Eigen::Vector3f> pts = {{1, 2, 3}, {-4, 5.5f, -6}, {0, 0, 0}};
+  WriteBytes(dir.File("p.bin"), KittiBytes(pts));
+  Result<std::vector<Eigen::Vector3f>> r = ReadKittiBinPoints(dir.File("p.bin"));
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_EQ(r->size(), pts.size());
+  for (size_t i = 0; i < pts.size(); ++i) EXPECT_EQ((*r)[i], pts[i]) << i;
+  EXPECT_EQ(ReadKittiBinPoints(dir.File("missing.bin")).status().code(), StatusCode::kNotFound);
+}
+
+TEST(KittiReaderTest, SemanticKittiLabelsAreUint32PerPoint) {
+  TempDir dir;
+  std::string data;
+  AppendRaw<uint32_t>(&data, 40);                // road
+  AppendRaw<uint32_t>(&data, (7u << 16) | 10u);  // car, instance 7
+  AppendRaw<uint32_t>(&data, 0xFFFFFFFFu);
+  WriteBytes(dir.File("l.label"), data);
+  Result<std::vector<uint32_t>> r = ReadSemanticKittiLabels(dir.File("l.label"));
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(*r, (std::vector<uint32_t>{40, (7u << 16) | 10u, 0xFFFFFFFFu}));
+  data.resize(data.size() - 1);  // 11 bytes: the third label is cut
+  const std::string path = dir.File("cut.label");
+  WriteBytes(path, data);
+  Result<std::vector<uint32_t>> cut = ReadSemanticKittiLabels(path);
+  ASSERT_FALSE(cut.ok());
+  EXPECT_EQ(cut.status().code(), StatusCode::kDataLoss);
+  EXPECT_NE(cut.status().message().find(path + ": byte 8: truncated label"), std::string::npos)
+      << cut.status().message();
+  EXPECT_EQ(ReadSemanticKittiLabels(dir.File("missing.label")).status().code(),
+            StatusCode::kNotFound);
 }
 
 TEST(KittiReaderTest, RealSemanticKittiScan) {

@@ -211,8 +211,8 @@ TEST(OrientRowsUpwardTest, FlipsTopFirstGridOnly) {
   EXPECT_FALSE(OrientRowsUpward(bad));
 }
 
-TEST(ConvertOpticalToRep103Test, AxesAndWorldPointsAgree) {
-  // A 4 x 3 camera-style grid: optical frame (z forward, x right, y down), row 0 on top.
+// A 4 x 3 camera-style grid: optical frame (z forward, x right, y down), row 0 on top.
+Scan OpticalGrid() {
   Scan s;
   s.width = 4;
   s.height = 3;
@@ -222,27 +222,85 @@ TEST(ConvertOpticalToRep103Test, AxesAndWorldPointsAgree) {
       s.valid.push_back(1);
     }
   }
+  return s;
+}
+
+// p' = (z, -x, -y) cell by cell; row 0 was the top (smallest y = highest), so it is
+// now the last row.
+void ExpectRep103Axes(const Scan& optical, const Scan& rep) {
+  ASSERT_EQ(rep.width, optical.width);
+  ASSERT_EQ(rep.height, optical.height);
+  for (int r = 0; r < rep.height; ++r) {
+    for (int c = 0; c < rep.width; ++c) {
+      const Eigen::Vector3f& o = optical.points[optical.Index(rep.height - 1 - r, c)];
+      const Eigen::Vector3f& p = rep.points[rep.Index(r, c)];
+      EXPECT_FLOAT_EQ(p.x(), o.z()) << r << "," << c;
+      EXPECT_FLOAT_EQ(p.y(), -o.x()) << r << "," << c;
+      EXPECT_FLOAT_EQ(p.z(), -o.y()) << r << "," << c;
+    }
+  }
+  EXPECT_TRUE(RowsRise(rep));
+}
+
+TEST(ConvertOpticalToRep103Test, IdentityPoseStaysIdentity) {
+  // No pose known (PCD's default VIEWPOINT): the REP-103 sensor frame is level, so the
+  // floor labeller's levelling leaves the points as they are; composing would give a
+  // 90 deg rotation and tilt the cloud.
+  const Scan optical = OpticalGrid();
+  const Scan rep = ConvertOpticalToRep103(optical);
+  ExpectRep103Axes(optical, rep);
+  EXPECT_LT(rep.pose.orientation.angularDistance(Eigen::Quaterniond::Identity()), 1e-12);
+  EXPECT_EQ(rep.pose.position, Eigen::Vector3d::Zero());
+  EXPECT_TRUE(rep.Validate().ok());
+
+  // w = -1 is the same rotation; a known position alone is kept.
+  Scan moved = OpticalGrid();
+  moved.pose.orientation = Eigen::Quaterniond(-1, 0, 0, 0);
+  moved.pose.position = Eigen::Vector3d(1, 2, 3);
+  const Scan rep_moved = ConvertOpticalToRep103(moved);
+  ExpectRep103Axes(moved, rep_moved);
+  EXPECT_LT(rep_moved.pose.orientation.angularDistance(Eigen::Quaterniond::Identity()), 1e-12);
+  EXPECT_EQ(rep_moved.pose.position, Eigen::Vector3d(1, 2, 3));
+  // World z is the sensor's up.
+  const Eigen::Vector3d up = rep_moved.pose.ToIsometry().linear() * Eigen::Vector3d::UnitZ();
+  EXPECT_LT((up - Eigen::Vector3d::UnitZ()).norm(), 1e-12);
+}
+
+TEST(ConvertOpticalToRep103Test, KnownPoseKeepsWorldPoints) {
+  Scan s = OpticalGrid();
   s.pose.position = Eigen::Vector3d(1, 2, 3);
   s.pose.orientation =
       Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 0.5).normalized()));
   const Scan optical = s;
   const Scan rep = ConvertOpticalToRep103(s);
-  ASSERT_EQ(rep.width, 4);
-  ASSERT_EQ(rep.height, 3);
-  // Row 0 was the top (smallest y = highest): it is now the last row.
+  ExpectRep103Axes(optical, rep);
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 4; ++c) {
       const Eigen::Vector3f& o = optical.points[optical.Index(2 - r, c)];
       const Eigen::Vector3f& p = rep.points[rep.Index(r, c)];
-      EXPECT_FLOAT_EQ(p.x(), o.z());
-      EXPECT_FLOAT_EQ(p.y(), -o.x());
-      EXPECT_FLOAT_EQ(p.z(), -o.y());
       const Eigen::Vector3d w_opt = optical.pose.ToIsometry() * o.cast<double>();
       const Eigen::Vector3d w_rep = rep.pose.ToIsometry() * p.cast<double>();
-      EXPECT_LT((w_opt - w_rep).norm(), 1e-6);
+      EXPECT_LT((w_opt - w_rep).norm(), 1e-6) << r << "," << c;
     }
   }
-  EXPECT_TRUE(RowsRise(rep));
+  EXPECT_EQ(rep.pose.position, optical.pose.position);
+
+  // A camera mounted in a REP-103 world, looking along world x with its top up
+  // (world_from_optical = the axis change itself): the converted scan is level.
+  Scan mounted = OpticalGrid();
+  Eigen::Matrix3d world_from_optical;
+  world_from_optical << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  mounted.pose.orientation = Eigen::Quaterniond(world_from_optical);
+  const Scan level = ConvertOpticalToRep103(mounted);
+  EXPECT_LT(level.pose.orientation.angularDistance(Eigen::Quaterniond::Identity()), 1e-9);
+}
+
+TEST(ConvertOpticalToRep103Test, InvalidOrientationStaysInvalid) {
+  Scan s = OpticalGrid();
+  s.pose.orientation = Eigen::Quaterniond(kNaN, 0, 0, 0);
+  EXPECT_FALSE(ConvertOpticalToRep103(s).Validate().ok());
+  s.pose.orientation = Eigen::Quaterniond(0, 0, 0, 0);
+  EXPECT_FALSE(ConvertOpticalToRep103(s).Validate().ok());
 }
 
 // cell_of_point: -1 for unusable points; else a valid cell holding the point or a nearer

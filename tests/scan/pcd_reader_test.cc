@@ -344,15 +344,31 @@ TEST(PcdReaderTest, RealOrganizedKinectPerson) {
   EXPECT_EQ(r->size(), d.points);
   EXPECT_EQ(r->CountValid(), d.finite);  // organized: every finite point has its cell
   ExpectInside(*r, d);
-  // Optical frame (z forward): after conversion x is forward, rows rise.
+  // VIEWPOINT 0 0 0 1 0 0 0: no pose known.
+  EXPECT_EQ(r->pose.position, Eigen::Vector3d::Zero());
+  EXPECT_LT(r->pose.orientation.angularDistance(Eigen::Quaterniond::Identity()), 1e-12);
+  // Optical frame (z forward, y down): after conversion x is forward, z up, rows rise,
+  // and the pose stays identity, so levelling by it leaves the sensor frame level.
   const Scan rep = ConvertOpticalToRep103(*r);
   EXPECT_EQ(rep.CountValid(), d.finite);
-  for (int i = 0; i < rep.size(); ++i) {
-    if (rep.IsValid(i)) {
+  EXPECT_TRUE(RowsRise(rep));
+  EXPECT_LT(rep.pose.orientation.angularDistance(Eigen::Quaterniond::Identity()), 1e-12);
+  EXPECT_EQ(rep.pose.position, Eigen::Vector3d::Zero());
+  ASSERT_EQ(rep.width, r->width);
+  ASSERT_EQ(rep.height, r->height);
+  for (int row = 0; row < rep.height; ++row) {
+    for (int col = 0; col < rep.width; ++col) {
+      const int i = rep.Index(row, col);
+      // This file stores the bottom row first (row 0 lies 0.6 m below the camera's
+      // axis, y down), so OrientRowsUpward keeps the order.
+      const int o = r->Index(row, col);
+      ASSERT_EQ(rep.IsValid(i), r->IsValid(o)) << row << "," << col;
+      if (!rep.IsValid(i)) continue;
+      const Eigen::Vector3f& q = r->points[o];
+      ASSERT_EQ(rep.points[i], Eigen::Vector3f(q.z(), -q.x(), -q.y())) << row << "," << col;
       ASSERT_GT(rep.points[i].x(), 0.0f);
     }
   }
-  EXPECT_TRUE(RowsRise(rep));
 }
 
 TEST(PcdReaderTest, RealOrganizedTableSceneWithRgb) {

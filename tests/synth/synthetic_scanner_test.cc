@@ -5,27 +5,15 @@
 #include <cmath>
 #include <numbers>
 
+#include "tests/testing/scanner_fixtures.h"
+
 namespace silhouette {
 namespace {
 
+using testing::ExactScannerParams;
+using testing::ExpectedRay;
+
 constexpr double kPi = std::numbers::pi;
-
-SyntheticScanner::Params Exact(int cols = 181, int rows = 250) {
-  SyntheticScanner::Params p;
-  p.points_per_line = cols;
-  p.lines = rows;
-  p.range_noise_sigma_m = 0.0;
-  return p;
-}
-
-// The ray of cell (row, col) as the header defines it, written out independently.
-Eigen::Vector3d ExpectedRay(const SyntheticScanner::Params& p, int row, int col) {
-  const double az = -0.5 * p.horizontal_fov.radians() +
-                    p.horizontal_fov.radians() * col / (p.points_per_line - 1);
-  const double el = p.min_elevation.radians() +
-                    (p.max_elevation.radians() - p.min_elevation.radians()) * row / (p.lines - 1);
-  return {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
-}
 
 Eigen::Vector3d World(const Scan& scan, int i) {
   return scan.pose.ToIsometry() * scan.points[i].cast<double>();
@@ -57,7 +45,7 @@ TEST(SyntheticScannerParamsTest, ValidateNamesTheBadField) {
 }
 
 TEST(SyntheticScannerTest, RaysFollowTheSweepGrid) {
-  const SyntheticScanner::Params p = Exact(361, 500);
+  const SyntheticScanner::Params p = ExactScannerParams(361, 500);
   const SyntheticScanner scanner(p);
   for (int row : {0, 1, 250, 499}) {
     for (int col : {0, 90, 180, 360}) {
@@ -73,12 +61,12 @@ TEST(SyntheticScannerTest, RaysFollowTheSweepGrid) {
 }
 
 TEST(SyntheticScannerTest, NoddingGeometryTiltsTheFan) {
-  SyntheticScanner::Params p = Exact(181, 250);
+  SyntheticScanner::Params p = ExactScannerParams(181, 250);
   p.geometry = SyntheticScanner::Geometry::kNoddingLine;
   const SyntheticScanner scanner(p);
   // The centre column is the same as in the sweep grid; elsewhere y = sin(beta) for every
   // tilt, i.e. the columns are cones about the tilt axis.
-  const SyntheticScanner grid(Exact(181, 250));
+  const SyntheticScanner grid(ExactScannerParams(181, 250));
   for (int row : {0, 100, 249}) {
     EXPECT_LT((scanner.RayDirection(row, 90) - grid.RayDirection(row, 90)).norm(), 1e-12);
     EXPECT_NEAR(scanner.RayDirection(row, 30).y(), std::sin(-kPi / 2 + kPi * 30 / 180), 1e-12);
@@ -90,7 +78,7 @@ TEST(SyntheticScannerTest, FlatFloorRangesAreAnalytic) {
   SyntheticScene scene;  // the floor z = 0 only
   const double h = 0.8;
   for (double pitch_deg : {0.0, 20.0}) {
-    const SyntheticScanner::Params p = Exact();
+    const SyntheticScanner::Params p = ExactScannerParams();
     const SyntheticScanner scanner(p);
     const Pose pose =
         ScannerPoseOnFloor(scene.floor, {1.0, 2.0}, h, Degrees(30), Degrees(pitch_deg));
@@ -125,7 +113,7 @@ TEST(SyntheticScannerTest, TiltedFloorRangesAreAnalytic) {
   const Eigen::Vector3d n = Eigen::Vector3d(std::sin(0.15), 0.05, 1.0).normalized();
   scene.floor.normal = n;
   scene.floor.point = Eigen::Vector3d(0.5, 0.0, -0.1);
-  const SyntheticScanner::Params p = Exact();
+  const SyntheticScanner::Params p = ExactScannerParams();
   const Pose pose = ScannerPoseOnFloor(scene.floor, {0.0, 0.0}, 0.6, Degrees(0));
   EXPECT_NEAR(pose.position.z(), scene.floor.HeightAt(0, 0) + 0.6, 1e-12);
   Result<SyntheticScan> s = SyntheticScanner(p).Capture(scene, pose, 1);
@@ -147,7 +135,7 @@ TEST(SyntheticScannerTest, BoxFaceRangesAreAnalytic) {
   SceneObject box{
       "box", {OrientedBox{{3.25, 0.0, 0.5}, {0.25, 1.0, 0.5}, Eigen::Quaterniond::Identity()}}};
   scene.objects.push_back(box);
-  const SyntheticScanner::Params p = Exact(361, 500);
+  const SyntheticScanner::Params p = ExactScannerParams(361, 500);
   const Pose pose = ScannerPoseOnFloor(scene.floor, {0.0, 0.0}, 0.6, Degrees(0));
   Result<SyntheticScan> s = SyntheticScanner(p).Capture(scene, pose, 1);
   ASSERT_TRUE(s.ok());
@@ -178,7 +166,7 @@ TEST(SyntheticScannerTest, UnevenFloorHitsAreTheFirstCrossingOfTheSurface) {
   SyntheticScene scene;
   scene.floor.undulations.push_back({{2 * kPi / 1.5, 0.7}, 0.03, 0.3});
   scene.floor.undulations.push_back({{-1.0, 2 * kPi / 0.8}, 0.01, 1.1});
-  const SyntheticScanner::Params p = Exact(181, 250);
+  const SyntheticScanner::Params p = ExactScannerParams(181, 250);
   const Pose pose = ScannerPoseOnFloor(scene.floor, {0.0, 0.0}, 0.5, Degrees(10));
   Result<SyntheticScan> s = SyntheticScanner(p).Capture(scene, pose, 1);
   ASSERT_TRUE(s.ok());
@@ -205,7 +193,7 @@ TEST(SyntheticScannerTest, CurvedPrimitivesPointsLieOnTheirSurfaces) {
   scene.objects.push_back({"ball", {Sphere{c, 0.4}}});
   scene.objects.push_back({"limb", {cap}});
   scene.objects.push_back({"post", {cyl}});
-  const SyntheticScanner::Params p = Exact(361, 500);
+  const SyntheticScanner::Params p = ExactScannerParams(361, 500);
   const Pose pose = ScannerPoseOnFloor(scene.floor, {0.0, 0.0}, 0.7, Degrees(0));
   Result<SyntheticScan> s = SyntheticScanner(p).Capture(scene, pose, 1);
   ASSERT_TRUE(s.ok());
@@ -251,7 +239,7 @@ TEST(SyntheticScannerTest, RoomGivesWallsAndCeiling) {
   SyntheticScene scene;
   scene.walls = SceneWalls{{2.0, 0.5}, {8.0, 6.0}, Degrees(10), 2.5};
   scene.ceiling = SceneCeiling{2.5, Eigen::Vector3d::UnitZ()};
-  const SyntheticScanner::Params p = Exact(181, 250);
+  const SyntheticScanner::Params p = ExactScannerParams(181, 250);
   const Pose pose = ScannerPoseOnFloor(scene.floor, {0.0, 0.0}, 0.5, Degrees(0));
   Result<SyntheticScan> s = SyntheticScanner(p).Capture(scene, pose, 1);
   ASSERT_TRUE(s.ok());
@@ -283,7 +271,7 @@ TEST(SyntheticScannerTest, RoomGivesWallsAndCeiling) {
 
 TEST(SyntheticScannerTest, SameSeedSameScanOtherSeedOtherNoise) {
   SyntheticScene scene;
-  SyntheticScanner::Params p = Exact(181, 250);
+  SyntheticScanner::Params p = ExactScannerParams(181, 250);
   p.range_noise_sigma_m = 0.01;
   p.dropout_probability = 0.1;
   const SyntheticScanner scanner(p);
@@ -304,7 +292,7 @@ TEST(SyntheticScannerTest, SameSeedSameScanOtherSeedOtherNoise) {
 
 TEST(SyntheticScannerTest, NoiseAndDropoutHaveTheirStatistics) {
   SyntheticScene scene;
-  SyntheticScanner::Params p = Exact(361, 500);
+  SyntheticScanner::Params p = ExactScannerParams(361, 500);
   p.range_noise_sigma_m = 0.01;
   p.dropout_probability = 0.25;
   const Pose pose = ScannerPoseOnFloor(scene.floor, {0.0, 0.0}, 0.5, Degrees(0));
@@ -332,7 +320,7 @@ TEST(SyntheticScannerTest, NoiseAndDropoutHaveTheirStatistics) {
 }
 
 TEST(SyntheticScannerTest, RejectsDegenerateScenesAndPoses) {
-  const SyntheticScanner scanner(Exact());
+  const SyntheticScanner scanner(ExactScannerParams());
   SyntheticScene scene;
   const Pose pose = ScannerPoseOnFloor(scene.floor, {0.0, 0.0}, 0.5, Degrees(0));
   {
@@ -359,7 +347,7 @@ TEST(SyntheticScannerTest, RejectsDegenerateScenesAndPoses) {
   Result<SyntheticScan> s = scanner.Capture(scene, under, 1);
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.status().message().find("scanner_pose"), std::string::npos);
-  SyntheticScanner::Params bad_params = Exact();
+  SyntheticScanner::Params bad_params = ExactScannerParams();
   bad_params.lines = 1;
   EXPECT_EQ(SyntheticScanner(bad_params).Capture(scene, pose, 1).status().code(),
             StatusCode::kInvalidArgument);
@@ -368,7 +356,7 @@ TEST(SyntheticScannerTest, RejectsDegenerateScenesAndPoses) {
 TEST(SyntheticScannerTest, RowsRiseInElevation) {
   SyntheticScene scene;
   scene.walls = SceneWalls{{3.0, 0.0}, {10.0, 10.0}, Degrees(0), 3.0};
-  const SyntheticScanner::Params p = Exact(181, 250);
+  const SyntheticScanner::Params p = ExactScannerParams(181, 250);
   const Pose pose = ScannerPoseOnFloor(scene.floor, {0.0, 0.0}, 0.5, Degrees(0));
   Result<SyntheticScan> s = SyntheticScanner(p).Capture(scene, pose, 1);
   ASSERT_TRUE(s.ok());

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "tools/eval/range_evaluation.h"
+#include "tools/eval/report_output.h"
 
 namespace silhouette::eval {
 namespace {
@@ -19,6 +20,7 @@ struct RangeFlags {
   bool no_detection = false;
   bool no_basis_sweep = false;
   bool no_occlusion = false;
+  bool no_floor = false;
   std::string output;
 };
 
@@ -70,6 +72,10 @@ CLI::App* AddRangeCommand(CLI::App& app) {
   cmd->add_flag("--no-detection", f.no_detection, "Skip Table 2");
   cmd->add_flag("--no-basis-sweep", f.no_basis_sweep, "Skip Fig. 8");
   cmd->add_flag("--no-occlusion", f.no_occlusion, "Skip Fig. 9");
+  cmd->add_flag("--no-floor", f.no_floor, "Skip the floor labelling section");
+  cmd->add_option("--floor-scans", o.floor_scans_per_shape,
+                  "Floor section: generated scans per floor shape (flat, tilted, uneven)")
+      ->capture_default_str();
   cmd->add_option("--points-per-line", o.scenes.points_per_line, "Scanner columns: 181, 361, 721")
       ->capture_default_str();
   cmd->add_option("--lines", o.scenes.lines, "Scanner rows: 250 or 500")->capture_default_str();
@@ -94,6 +100,7 @@ int RunRangeCommand() {
   o.run_detection = !f.no_detection;
   o.run_basis_sweep = !f.no_basis_sweep;
   o.run_occlusion = !f.no_occlusion;
+  o.run_floor = !f.no_floor;
   // --threads is the parallelism: OpenCV's own pool would oversubscribe the cores.
   cv::setNumThreads(1);
   Result<RangeReport> report = RunRangeEvaluation(o, &std::cerr);
@@ -102,16 +109,7 @@ int RunRangeCommand() {
     return 1;
   }
   const std::string markdown = FormatRangeMarkdown(*report, o);
-  std::cout << markdown;
-  if (!f.output.empty()) {
-    std::ofstream file(f.output);
-    file << markdown;
-    if (!file) {
-      std::cerr << "error: cannot write " << f.output << "\n";
-      return 1;
-    }
-  }
-  return 0;
+  return PrintReport(markdown, f.output) ? 0 : 1;
 }
 
 }  // namespace silhouette::eval

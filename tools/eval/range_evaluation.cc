@@ -8,7 +8,6 @@
 #include <limits>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <ostream>
 
@@ -20,6 +19,7 @@
 #include "silhouette/detect/example_labeller.h"
 #include "silhouette/detect/segmenter.h"
 #include "tools/eval/parallel.h"
+#include "tools/eval/progress.h"
 #include "tools/eval/range_detection.h"
 #include "tools/eval/range_examples.h"
 #include "tools/eval/roc_plot.h"
@@ -33,21 +33,6 @@ double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
 }
 
-// Serialises progress lines from worker threads.
-class Progress {
- public:
-  explicit Progress(std::ostream* out) : out_(out) {}
-  void Line(const std::string& text) {
-    if (out_ == nullptr) return;
-    std::lock_guard<std::mutex> lock(mutex_);
-    *out_ << text << std::endl;
-  }
-
- private:
-  std::ostream* out_;
-  std::mutex mutex_;  // guards *out_
-};
-
 // Offset of the detection scans in the test stream: apart from Table 1's test scans.
 constexpr int kDetectionScanOffset = 1000000;
 
@@ -58,12 +43,14 @@ Result<DescriptorModel> TrainOne(DescriptorKind kind, std::optional<Kernel> kern
   if (kernel) params.svm.kernels = {*kernel};
   params.eigenspace.max_basis_vectors = max_basis_vectors;
   std::vector<FeatureVector> pos, neg;
+  ClassTrainer::Groups groups;  // by scan, as the service groups by example
   for (const Example& e : train) {
     auto it = e.features.find(kind);
     if (it == e.features.end()) continue;
     (e.positive ? pos : neg).push_back(it->second);
+    (e.positive ? groups.positives : groups.negatives).push_back(e.scan);
   }
-  return ClassTrainer(params).Train(kind, pos, neg);
+  return ClassTrainer(params).Train(kind, pos, neg, groups);
 }
 
 // Test scores of one model; contours without the feature get the lowest score.
@@ -180,6 +167,7 @@ Status RangeOptions::Validate() const {
   SILHOUETTE_RETURN_IF_ERROR(positive(test_negatives, "test_negatives"));
   SILHOUETTE_RETURN_IF_ERROR(positive(max_scans, "max_scans"));
   SILHOUETTE_RETURN_IF_ERROR(positive(detection_scans, "detection_scans"));
+  SILHOUETTE_RETURN_IF_ERROR(positive(floor_scans_per_shape, "floor_scans_per_shape"));
   SILHOUETTE_RETURN_IF_ERROR(positive(threads, "threads"));
   for (size_t i = 0; i < basis_sizes.size(); ++i) {
     if (basis_sizes[i] < 1) {
@@ -349,6 +337,21 @@ Result<RangeReport> RunRangeEvaluation(const RangeOptions& options, std::ostream
     });
     for (const Status& s : failed) SILHOUETTE_RETURN_IF_ERROR(s);
     report.basis_auc = std::move(sweep);
+  }
+
+  // ---- Floor labelling against ground truth (issue 4) ----
+  if (options.run_floor) {
+    FloorEvalOptions floor;
+    floor.data_dir = options.data_dir;
+    floor.scans_per_shape = options.floor_scans_per_shape;
+    floor.points_per_line = options.scenes.points_per_line;
+    floor.lines = options.scenes.lines;
+    floor.objects = options.scenes.objects;
+    floor.threads = options.threads;
+    floor.seed = options.seed;
+    SILHOUETTE_ASSIGN_OR_RETURN(
+        report.floor,
+        RunFloorEvaluation(catalog, floor, [&](const std::string& s) { progress.Line(s); }));
   }
 
   report.notes.push_back("Feature times are thread CPU time per contour (mean over all " +

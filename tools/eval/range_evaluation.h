@@ -7,6 +7,7 @@
 //   Table 2: 30 test scans with one person: tp / fp per descriptor and c7, stage times;
 //   Fig. 8:  test AUC of Eigen-CSS against the number of basis vectors;
 //   Fig. 9:  recognition of the person with 0..90 % of it cut away from below / above;
+//   floor labelling against ground truth (floor_evaluation.h);
 // and ROC / Fig. 8 / Fig. 9 plots as PNG. Not thread-safe in itself; runs its own
 // worker threads.
 #pragma once
@@ -14,6 +15,7 @@
 #include <cstdint>
 #include <iosfwd>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,6 +23,7 @@
 #include "silhouette/core/result.h"
 #include "silhouette/core/stage_timer.h"
 #include "silhouette/descriptors/descriptor_kind.h"
+#include "tools/eval/floor_evaluation.h"
 #include "tools/eval/range_dataset.h"
 
 namespace silhouette::eval {
@@ -47,6 +50,10 @@ struct RangeOptions {
   bool run_detection = true;
   bool run_basis_sweep = true;
   bool run_occlusion = true;
+  bool run_floor = true;
+  // Floor section: generated scans per floor shape (flat, tilted, uneven), at the
+  // resolution and object count of `scenes`.
+  int floor_scans_per_shape = 20;
   // Folder for the PNG plots; empty = none.
   std::string plot_dir;
   int threads = 1;
@@ -113,6 +120,8 @@ struct RangeReport {
   std::vector<std::pair<int, double>> basis_auc;  // (requested basis size, test AUC)
   // Fig. 9.
   std::vector<OcclusionRow> occlusion;
+  // Floor labelling (run_floor).
+  std::optional<FloorReport> floor;
   std::vector<std::string> notes;
   double wall_seconds = 0;
 };
@@ -123,7 +132,7 @@ struct RangeReport {
 Result<RangeReport> RunRangeEvaluation(const RangeOptions& options, std::ostream* progress);
 
 // Markdown: the data summary, Tables 1 and 2 beside the paper's figures, Figs. 8 and 9
-// as tables, the notes.
+// as tables, the floor section (FormatFloorMarkdown), the notes.
 std::string FormatRangeMarkdown(const RangeReport& report, const RangeOptions& options);
 
 }  // namespace silhouette::eval

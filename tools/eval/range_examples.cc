@@ -172,6 +172,7 @@ Result<CollectedExamples> CollectExamples(const sim::MeshCatalog& catalog,
       ++out.scans;
       out.capture_ms += results[i].capture_ms;
       for (Example& e : results[i].examples) {
+        e.scan = next + i;
         if (e.positive ? out.positives >= params.positives : out.negatives >= params.negatives) {
           continue;
         }

@@ -26,6 +26,7 @@ namespace silhouette::eval {
 inline constexpr double kFragmentCoverage = 0.7;
 
 struct Example {
+  int scan = 0;  // index of its scan in the stream: its views are grouped in training
   bool positive = false;
   double coverage = 0;       // of the person's rendered pixels inside the contour
   ContourFeatures features;  // a descriptor is absent when the contour is degenerate for it

@@ -1,5 +1,7 @@
 // FormatRangeMarkdown of range_evaluation.h: our tables beside Stiene 2006's
-// (REFERENCE.md C; human standing frontal, Pentium IV 3 GHz).
+// (REFERENCE.md C; human standing frontal, Pentium IV 3 GHz); FormatFloorMarkdown of
+// floor_evaluation.h: our floor labelling beside issue 4's targets and the figures the
+// issue gives for ground segmentation on SemanticKITTI.
 #include <cstdio>
 #include <map>
 #include <sstream>
@@ -38,6 +40,19 @@ const std::map<DescriptorKind, PaperRow>& Paper() {
   return rows;
 }
 
+// Issue 4: measured on this machine with the protocol of floor_metrics.h, one core.
+struct Reference {
+  const char* name;
+  const char* precision;
+  const char* recall;
+  const char* f1;
+  const char* ms;
+};
+constexpr Reference kReferences[] = {
+    {"Patchwork++ (issue 4)", "0.991", "0.978", "0.984", "20.5"},
+    {"linefit ground segmentation (issue 4)", "-", "-", "0.852", "10.7"},
+};
+
 std::string RowName(const KernelRow& row) {
   return row.combination ? row.combination_name : std::string(DescriptorName(row.kind));
 }
@@ -65,22 +80,23 @@ std::string FormatRangeMarkdown(const RangeReport& r, const RangeOptions& o) {
     if (!row.cv_choice && !row.combination) continue;
     const auto it = Paper().find(row.kind);
     const bool paper = !row.combination && it != Paper().end();
+    // The paper's c7 figures belong to the full combination only, not to our variants.
     const bool paper_c7 = row.combination_name == "combined c7";
     md << "| " << RowName(row) << " | " << F(row.ms_per_contour, 2) << " ms | "
        << (row.combination ? "-" : KernelName(row.kernel)) << " | " << F(row.threshold, 3) << " | "
        << F(row.test_accuracy, 3) << " | " << F(row.test_auc, 4) << " | "
        << F(row.test_auc_whole, 4) << " | "
-       << (paper             ? it->second.time
-           : row.combination ? "sum"
-                             : "-")
+       << (paper      ? it->second.time
+           : paper_c7 ? "sum"
+                      : "-")
        << " | " << (paper ? it->second.kernel : "-") << " | "
-       << (paper             ? it->second.auc
-           : row.combination ? "0.999"
-                             : "-")
+       << (paper      ? it->second.auc
+           : paper_c7 ? "0.999"
+                      : "-")
        << " | "
-       << (paper             ? it->second.accuracy
-           : row.combination ? "0.996"
-                             : "-")
+       << (paper      ? it->second.accuracy
+           : paper_c7 ? "0.996"
+                      : "-")
        << " |\n";
   }
   md << "\nThreshold: best accuracy on the training cross-validation scores (c7: margin 0); "
@@ -170,8 +186,59 @@ std::string FormatRangeMarkdown(const RangeReport& r, const RangeOptions& o) {
           "recognised (0 when even the whole person is not), averaged. Paper: Eigen-CSS was "
           "the most robust.\n\n";
   }
+  if (r.floor) md << FormatFloorMarkdown(*r.floor);
   for (const std::string& note : r.notes) md << note << "\n";
   md << "Wall time: " << F(r.wall_seconds, 0) << " s with " << o.threads << " threads.\n";
+  return md.str();
+}
+
+std::string FormatFloorMarkdown(const FloorReport& r) {
+  const FloorEvalOptions& o = r.options;
+  std::ostringstream md;
+  md << "### Floor labelling against ground truth (issue 4)\n\n";
+  md << "| data | labeller | scans | points | TP | FP | FN | precision | recall | F1 | target F1 | "
+        "ms/scan |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const FloorCase& c : r.cases) {
+    const FloorScore& s = c.score;
+    md << "| " << c.name << " | " << c.labeller << " | " << c.scans << " | " << c.points << " | "
+       << s.true_positives << " | " << s.false_positives << " | " << s.false_negatives << " | "
+       << F(s.precision(), 4) << " | " << F(s.recall(), 4) << " | " << F(s.f1(), 4) << " | "
+       << (c.target_f1 < 0
+               ? std::string("-")
+               : ">= " + F(c.target_f1, 3) + (s.f1() >= c.target_f1 ? " met" : " missed"))
+       << " | " << F(c.ms_per_scan, 2) << " |\n";
+  }
+  if (r.kitti_missing.empty()) {
+    for (const Reference& ref : kReferences) {
+      md << "| SemanticKITTI, same protocol | " << ref.name << " | - | - | - | - | - | "
+         << ref.precision << " | " << ref.recall << " | " << ref.f1 << " | - | " << ref.ms
+         << " |\n";
+    }
+  }
+  md << "\n";
+  if (!r.kitti_missing.empty()) {
+    md << "SemanticKITTI rows left out: " << r.kitti_missing << ".\n\n";
+  }
+  md << "Generated: " << o.scans_per_shape << " seeded mesh rooms per floor shape ("
+     << o.points_per_line << " x " << o.lines << " scans, " << o.objects
+     << " objects each, 1 cm range noise; tilted: up to 3 deg; uneven: tilted plus two "
+        "undulations up to 1 cm), labelled by FloorLabeller with the paper's Params (tau "
+     << F(o.scanner_labeller.tau.degrees(), 0)
+     << " deg). Points: cells with a return; ground truth floor = the scanner's SurfaceKind "
+        "floor, everything else (ceiling, wall, object) not floor, nothing ignored. "
+        "SemanticKITTI: every point of "
+     << o.kitti_scan
+     << ".bin, labelled from its raw points by CloudFloorLabeller (organizing included); "
+        "ground truth ground = classes 40, 44, 48, 49, 60, 72 (label & 0xFFFF); precision "
+        "leaves out the points labelled floor of classes 0, 1 and 70 (Patchwork++'s protocol "
+        "without vegetation, floor_metrics.h). Counts summed over a row's scans, then P, R, "
+        "F1. ms/scan: thread CPU time of the labelling call (KITTI: mean of "
+     << o.kitti_repeats
+     << " runs); the reference rows are the issue's figures on one core. KittiHdl64() was "
+        "chosen on this same scan (no held-out scan). Section wall time "
+     << F(r.wall_seconds, 1) << " s with " << o.threads
+     << " threads (scan simulation included).\n\n";
   return md.str();
 }
 

@@ -1,12 +1,12 @@
 #include "tools/eval/segment_command.h"
 
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "tools/eval/real_scan_segmentation.h"
+#include "tools/eval/report_output.h"
 
 namespace silhouette::eval {
 namespace {
@@ -74,11 +74,7 @@ int RunSegmentCommand() {
     }
     rows.push_back(std::move(r).value());
   }
-  const std::string table = SegmentationTable(rows);
-  std::cout << table;
-  if (!f.output.empty()) {
-    std::ofstream(f.output) << table;
-  }
+  if (!PrintReport(SegmentationTable(rows), f.output)) ++failures;
   return failures == 0 ? 0 : 1;
 }
 

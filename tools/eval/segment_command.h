@@ -8,7 +8,8 @@ namespace silhouette::eval {
 
 // Registers the subcommand on `app`; RunSegmentCommand() runs it when it was parsed.
 CLI::App* AddSegmentCommand(CLI::App& app);
-// Exit code: 0 when every scan was segmented, 1 otherwise (messages on stderr).
+// Exit code: 0 when every scan was segmented, its picture and the --output table
+// written; 1 otherwise (messages on stderr).
 int RunSegmentCommand();
 
 }  // namespace silhouette::eval

@@ -1,10 +1,10 @@
 #include "tools/eval/shapes_command.h"
 
-#include <fstream>
 #include <iostream>
 #include <opencv2/core.hpp>
 #include <thread>
 
+#include "tools/eval/report_output.h"
 #include "tools/eval/shapes_evaluation.h"
 
 namespace silhouette::eval {
@@ -60,16 +60,7 @@ int RunShapesCommand() {
     return 1;
   }
   const std::string markdown = FormatShapesMarkdown(*report, f.options);
-  std::cout << markdown;
-  if (!f.output.empty()) {
-    std::ofstream file(f.output);
-    file << markdown;
-    if (!file) {
-      std::cerr << "error: cannot write " << f.output << "\n";
-      return 1;
-    }
-  }
-  return 0;
+  return PrintReport(markdown, f.output) ? 0 : 1;
 }
 
 }  // namespace silhouette::eval

@@ -17,6 +17,7 @@
 #include "silhouette/descriptors/shape_context.h"
 #include "tools/eval/mpeg7_dataset.h"
 #include "tools/eval/parallel.h"
+#include "tools/eval/progress.h"
 #include "tools/eval/shape_retrieval.h"
 #include "tools/eval/svm_cross_validation.h"
 
@@ -49,21 +50,6 @@ std::string Join(const std::vector<std::string>& parts, const std::string& separ
   for (const std::string& p : parts) out += (out.empty() ? "" : separator) + p;
   return out;
 }
-
-// Serialises progress lines from worker threads.
-class Progress {
- public:
-  explicit Progress(std::ostream* out) : out_(out) {}
-  void Line(const std::string& text) {
-    if (out_ == nullptr) return;
-    std::lock_guard<std::mutex> lock(mutex_);
-    *out_ << text << std::endl;
-  }
-
- private:
-  std::ostream* out_;
-  std::mutex mutex_;  // guards *out_
-};
 
 // Keeps the first error reported from any thread.
 class FirstError {

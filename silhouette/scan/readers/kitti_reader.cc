@@ -1,4 +1,5 @@
-// KITTI Velodyne ".bin": packed little-endian float32 x y z reflectance, metres, REP-103.
+// KITTI Velodyne ".bin": packed little-endian float32 x y z reflectance, metres, REP-103;
+// SemanticKITTI ".label": packed little-endian uint32, one per point of the .bin.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -9,7 +10,7 @@
 
 namespace silhouette {
 
-Result<Scan> ReadKittiBin(const std::string& path) {
+Result<std::vector<Eigen::Vector3f>> ReadKittiBinPoints(const std::string& path) {
   constexpr int64_t kRecordBytes = 16;  // x y z reflectance, float32 each
   SILHOUETTE_ASSIGN_OR_RETURN(std::string data, internal::ReadWholeFile(path));
   const int64_t size = static_cast<int64_t>(data.size());
@@ -26,9 +27,30 @@ Result<Scan> ReadKittiBin(const std::string& path) {
     points[i] = Eigen::Vector3f(internal::LoadLE<float>(rec), internal::LoadLE<float>(rec + 4),
                                 internal::LoadLE<float>(rec + 8));
   }
+  return points;
+}
+
+Result<Scan> ReadKittiBin(const std::string& path) {
+  SILHOUETTE_ASSIGN_OR_RETURN(const std::vector<Eigen::Vector3f> points, ReadKittiBinPoints(path));
   Result<Scan> organized = ScanOrganizer(ScanOrganizer::Params{}).Organize(points);
   if (!organized.ok()) return organized.status().WithPrefix(path);
   return std::move(organized).value();
+}
+
+Result<std::vector<uint32_t>> ReadSemanticKittiLabels(const std::string& path) {
+  constexpr int64_t kRecordBytes = 4;  // uint32: class in the low 16 bits, instance above
+  SILHOUETTE_ASSIGN_OR_RETURN(const std::string data, internal::ReadWholeFile(path));
+  const int64_t size = static_cast<int64_t>(data.size());
+  if (size % kRecordBytes != 0) {
+    return internal::ByteError(path, size - size % kRecordBytes,
+                               "truncated label: file size " + std::to_string(size) +
+                                   " is not a multiple of 4 bytes (uint32 per point)");
+  }
+  std::vector<uint32_t> labels(static_cast<size_t>(size / kRecordBytes));
+  for (size_t i = 0; i < labels.size(); ++i) {
+    labels[i] = internal::LoadLE<uint32_t>(data.data() + i * kRecordBytes);
+  }
+  return labels;
 }
 
 }  // namespace silhouette

@@ -1,11 +1,15 @@
-// Reads laser scans from the file formats robots produce. Every reader returns an
-// organized Scan (see scan.h) in metres in the REP-103 scanner frame; malformed input
+// Reads laser scans from the file formats robots produce. Every Read*() returning a Scan
+// gives it organized (see scan.h) in metres in the REP-103 scanner frame (the KITTI
+// points and SemanticKITTI labels readers keep the file's point order); malformed input
 // gives InvalidArgument/DataLoss naming the file and the line or byte offset (a
 // missing file: NotFound; over 1 GiB: ResourceExhausted). Sizes claimed by a header are
 // checked against the file's size before anything is allocated. Stateless: thread-safe.
 #pragma once
 
+#include <Eigen/Core>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "silhouette/core/result.h"
 #include "silhouette/scan/scan.h"
@@ -44,6 +48,17 @@ Result<Scan> ReadPly(const std::string& path);
 // KITTI Velodyne ".bin": float32 x y z intensity per point, organized by ScanOrganizer
 // (one row per laser ring). A size not a multiple of 16 is DataLoss at the cut record.
 Result<Scan> ReadKittiBin(const std::string& path);
+
+// The same file's points as stored, one per record in file order, not organized: for
+// per-point labels such as SemanticKITTI's, and for CloudFloorLabeller. Errors as
+// ReadKittiBin.
+Result<std::vector<Eigen::Vector3f>> ReadKittiBinPoints(const std::string& path);
+
+// SemanticKITTI ".label" beside a ".bin": one little-endian uint32 per point, in the
+// .bin's order; the semantic class is label & 0xFFFF, the instance id label >> 16.
+// NotFound when it cannot be opened; DataLoss at the cut record when the size is not a
+// multiple of 4. The caller checks that the count matches the points.
+Result<std::vector<uint32_t>> ReadSemanticKittiLabels(const std::string& path);
 
 // Picks the reader from the extension (.3d, .pcd, .ply, .bin; any case). Another
 // extension is InvalidArgument naming it.

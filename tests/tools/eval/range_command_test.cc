@@ -1,10 +1,8 @@
 // Runs the built `silhouette-eval range` on a handful of small scans with reduced
 // counts and reads its tables.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -13,39 +11,17 @@
 #include <string>
 #include <vector>
 
+#include "tests/testing/built_binary.h"
+#include "tests/testing/markdown_table.h"
+
 namespace {
 
-struct EvalRun {
-  int exit_code = -1;
-  std::string out;
-};
+using silhouette::testing::BinaryRun;
+using silhouette::testing::MarkdownCells;
+using silhouette::testing::RunBuiltBinary;
 
-EvalRun RunEval(const std::string& args) {
-  const std::string cmd =
-      std::string(SILHOUETTE_BIN_DIR) + "/silhouette-eval " + args + " 2>/dev/null";
-  EvalRun run;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return run;
-  char buf[4096];
-  size_t got;
-  while ((got = fread(buf, 1, sizeof(buf), pipe)) > 0) run.out.append(buf, got);
-  const int status = pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
-}
-
-std::vector<std::string> Cells(const std::string& line) {
-  std::vector<std::string> cells;
-  std::stringstream s(line);
-  std::string cell;
-  std::getline(s, cell, '|');
-  while (std::getline(s, cell, '|')) {
-    const size_t a = cell.find_first_not_of(' '), b = cell.find_last_not_of(' ');
-    cells.push_back(a == std::string::npos ? "" : cell.substr(a, b - a + 1));
-  }
-  if (!cells.empty() && cells.back().empty()) cells.pop_back();
-  return cells;
-}
+// The built silhouette-eval with `args`, stdout captured.
+BinaryRun RunEval(const std::string& args) { return RunBuiltBinary("silhouette-eval", args); }
 
 double Number(const std::string& cell) {
   char* end = nullptr;
@@ -67,7 +43,7 @@ std::vector<std::vector<std::string>> TableAfter(const std::string& text,
   while (std::getline(lines, line)) {
     if (line.rfind("|", 0) == 0) {
       in_table = true;
-      if (line.find("---") == std::string::npos) rows.push_back(Cells(line));
+      if (line.find("---") == std::string::npos) rows.push_back(MarkdownCells(line));
     } else if (in_table) {
       break;
     }
@@ -80,11 +56,11 @@ TEST(RangeCommandTest, SmallRunPrintsEveryTableWithNumbersInRange) {
   const std::string tmp =
       std::filesystem::temp_directory_path() / ("silhouette_range_" + std::to_string(getpid()));
   std::filesystem::create_directories(tmp);
-  const EvalRun run = RunEval(
+  const BinaryRun run = RunEval(
       "range --data " + std::string(SILHOUETTE_SHARED_DATA) +
       " --points-per-line 181 --lines 250 --objects 4 --train-positives 12 --train-negatives 30 "
       "--test-positives 4 --test-negatives 20 --detection-scans 2 --basis-sizes 1,4 "
-      "--cut-fractions 0,0.5 --threads 2 --output " +
+      "--cut-fractions 0,0.5 --floor-scans 1 --threads 2 --output " +
       tmp + "/out.md --plot-dir " + tmp);
   ASSERT_EQ(run.exit_code, 0) << run.out;
 
@@ -108,7 +84,9 @@ TEST(RangeCommandTest, SmallRunPrintsEveryTableWithNumbersInRange) {
   ASSERT_EQ(all.size(), 18u) << run.out;
   std::set<std::string> chosen;
   for (const auto& row : all) {
-    if (row[1].find('*') != std::string::npos) EXPECT_TRUE(chosen.insert(row[0]).second);
+    if (row[1].find('*') != std::string::npos) {
+      EXPECT_TRUE(chosen.insert(row[0]).second);
+    }
     EXPECT_GE(Number(row[2]), 0);
     EXPECT_LE(Number(row[2]), 1);
   }
@@ -149,6 +127,21 @@ TEST(RangeCommandTest, SmallRunPrintsEveryTableWithNumbersInRange) {
       }
     }
   }
+
+  // Floor section: three generated floor shapes, one scan each, and the SemanticKITTI
+  // scan with two labellers, then the two reference rows; P, R, F1 in [0, 1].
+  const auto floor = TableAfter(run.out, "### Floor labelling against ground truth");
+  ASSERT_EQ(floor.size(), 7u) << run.out;
+  for (size_t i = 0; i < 5; ++i) {
+    ASSERT_EQ(floor[i].size(), 12u);
+    EXPECT_EQ(Number(floor[i][2]), 1) << floor[i][0];  // scans
+    for (int c : {7, 8, 9}) {
+      EXPECT_GE(Number(floor[i][c]), 0) << floor[i][0];
+      EXPECT_LE(Number(floor[i][c]), 1) << floor[i][0];
+    }
+  }
+  EXPECT_EQ(floor[3][1], "KittiHdl64()");
+  EXPECT_EQ(floor[5][1], "Patchwork++ (issue 4)");
 
   std::ifstream written(tmp + "/out.md");
   std::stringstream file;

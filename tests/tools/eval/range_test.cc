@@ -88,7 +88,9 @@ TEST(CutAwayTest, RemovesTheMarkedPointsBelowOrAboveTheCut) {
       const bool cut = object && (below ? z < cut_z : z > cut_z);
       EXPECT_EQ(scan.valid[i] != 0, !cut) << i << " below " << below;
       EXPECT_EQ(marked[i] != 0, object && !cut) << i;
-      if (cut) EXPECT_TRUE(std::isnan(scan.points[i].x()));
+      if (cut) {
+        EXPECT_TRUE(std::isnan(scan.points[i].x()));
+      }
     }
   }
 }

@@ -1,9 +1,7 @@
 // Runs the built silhouette-eval binary on three MPEG-7 classes and reads its table.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -11,39 +9,17 @@
 #include <string>
 #include <vector>
 
+#include "tests/testing/built_binary.h"
+#include "tests/testing/markdown_table.h"
+
 namespace {
 
-struct EvalRun {
-  int exit_code = -1;
-  std::string out;
-};
+using silhouette::testing::BinaryRun;
+using silhouette::testing::MarkdownCells;
+using silhouette::testing::RunBuiltBinary;
 
-EvalRun RunEval(const std::string& args) {
-  const std::string cmd =
-      std::string(SILHOUETTE_BIN_DIR) + "/silhouette-eval " + args + " 2>/dev/null";
-  EvalRun run;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return run;
-  char buf[4096];
-  size_t got;
-  while ((got = fread(buf, 1, sizeof(buf), pipe)) > 0) run.out.append(buf, got);
-  const int status = pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
-}
-
-std::vector<std::string> Cells(const std::string& line) {
-  std::vector<std::string> cells;
-  std::stringstream s(line);
-  std::string cell;
-  std::getline(s, cell, '|');  // before the first bar
-  while (std::getline(s, cell, '|')) {
-    const size_t a = cell.find_first_not_of(' '), b = cell.find_last_not_of(' ');
-    cells.push_back(a == std::string::npos ? "" : cell.substr(a, b - a + 1));
-  }
-  if (!cells.empty() && cells.back().empty()) cells.pop_back();
-  return cells;
-}
+// The built silhouette-eval with `args`, stdout captured.
+BinaryRun RunEval(const std::string& args) { return RunBuiltBinary("silhouette-eval", args); }
 
 // The leading number of a cell ("93.25 (est., 3 queries)" -> 93.25); false if none.
 bool LeadingNumber(const std::string& cell, double* v) {
@@ -56,10 +32,10 @@ TEST(ShapesCommandTest, ThreeClassesGiveATableOfPercentages) {
   const std::string out_file = (std::filesystem::temp_directory_path() /
                                 ("silhouette_shapes_" + std::to_string(getpid()) + ".md"))
                                    .string();
-  const EvalRun run = RunEval("shapes --data " + std::string(SILHOUETTE_SHARED_DATA) +
-                              "/mpeg7_ce_shape1 --classes 3 --shape-context-queries-per-class 1 "
-                              "--threads 2 --output " +
-                              out_file);
+  const BinaryRun run = RunEval("shapes --data " + std::string(SILHOUETTE_SHARED_DATA) +
+                                "/mpeg7_ce_shape1 --classes 3 --shape-context-queries-per-class 1 "
+                                "--threads 2 --output " +
+                                out_file);
   ASSERT_EQ(run.exit_code, 0) << run.out;
   EXPECT_NE(run.out.find("60 shapes, 3 classes"), std::string::npos) << run.out;
 
@@ -71,13 +47,13 @@ TEST(ShapesCommandTest, ThreeClassesGiveATableOfPercentages) {
   while (std::getline(lines, line)) {
     if (line.rfind("| descriptor |", 0) == 0) {
       header = true;
-      EXPECT_EQ(Cells(line),
+      EXPECT_EQ(MarkdownCells(line),
                 (std::vector<std::string>{"descriptor", "dims", "bull's-eye %", "LOO 1-NN %",
                                           "10-fold SVM %", "us / contour"}));
       continue;
     }
     if (!header || line.rfind("| ", 0) != 0) continue;
-    const std::vector<std::string> cells = Cells(line);
+    const std::vector<std::string> cells = MarkdownCells(line);
     ASSERT_EQ(cells.size(), 6u) << line;
     if (cells[0].find("published") != std::string::npos) continue;
     if (cells[2].find("unavailable") != std::string::npos) {

@@ -2,10 +2,10 @@
 # catalogue (shared/data, read in place), the seeded mesh scenes and `silhouette-sim scene`.
 silhouette_test(mesh_sim_test
   SOURCES triangle_mesh_test.cc mesh_catalog_test.cc embree_scanner_test.cc
-          mesh_scenes_test.cc
+          mesh_scenes_test.cc ../../testing/scanner_fixtures.cc
   DEPS silhouette_mesh_sim)
 # Runs the built binary (SILHOUETTE_BIN_DIR) and reads its scan, labels and table back.
 silhouette_test(sim_scene_command_test
-  SOURCES scene_command_test.cc
+  SOURCES scene_command_test.cc ../../testing/built_binary.cc
   DEPS silhouette_mesh_sim)
 add_dependencies(sim_scene_command_test silhouette-sim)

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "silhouette/synth/synthetic_scanner.h"
+#include "tests/testing/scanner_fixtures.h"
 #include "tools/sim/embree_geometry.h"
 #include "tools/sim/mesh_scenes.h"
 #include "tools/sim/triangle_mesh.h"
@@ -15,24 +16,10 @@
 namespace silhouette::sim {
 namespace {
 
+using testing::ExactScannerParams;
+using testing::ExpectedRay;
+
 constexpr double kPi = std::numbers::pi;
-
-SyntheticScanner::Params Exact(int cols = 181, int rows = 250) {
-  SyntheticScanner::Params p;
-  p.points_per_line = cols;
-  p.lines = rows;
-  p.range_noise_sigma_m = 0.0;
-  return p;
-}
-
-// The ray of cell (row, col) as synthetic_scanner.h defines the sweep grid.
-Eigen::Vector3d ExpectedRay(const SyntheticScanner::Params& p, int row, int col) {
-  const double az = -0.5 * p.horizontal_fov.radians() +
-                    p.horizontal_fov.radians() * col / (p.points_per_line - 1);
-  const double el = p.min_elevation.radians() +
-                    (p.max_elevation.radians() - p.min_elevation.radians()) * row / (p.lines - 1);
-  return {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
-}
 
 // A square of side 2 * half in the plane through `center` spanned by unit u and v.
 TriangleMesh Square(const Eigen::Vector3d& center, const Eigen::Vector3d& u,
@@ -65,7 +52,7 @@ TEST(EmbreeScannerTest, PlaneAheadGivesRangeOverCosines) {
       base, {{Share(Square({d, 0, h}, Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(), half)),
               Eigen::Affine3d::Identity(), "wall_mesh"}});
   ASSERT_TRUE(scene.ok()) << scene.status().ToString();
-  const SyntheticScanner::Params p = Exact();
+  const SyntheticScanner::Params p = ExactScannerParams();
   Result<SyntheticScan> scan = SyntheticScanner(p).Capture(*scene, At({0, 0, h}), 1);
   ASSERT_TRUE(scan.ok()) << scan.status().ToString();
   ASSERT_EQ(scan->instance_class.size(), 2u);
@@ -109,7 +96,7 @@ TEST(EmbreeScannerTest, TiltedPlaneMatchesRayPlaneDistance) {
   Result<SyntheticScene> scene =
       WithMeshes(base, {{Share(Square(c, u, v, 1.0)), Eigen::Affine3d::Identity(), "p"}});
   ASSERT_TRUE(scene.ok());
-  const SyntheticScanner::Params p = Exact(361, 500);
+  const SyntheticScanner::Params p = ExactScannerParams(361, 500);
   Result<SyntheticScan> scan = SyntheticScanner(p).Capture(*scene, At(o), 1);
   ASSERT_TRUE(scan.ok()) << scan.status().ToString();
   int hits = 0;
@@ -151,7 +138,7 @@ TEST(EmbreeScannerTest, MeshBoxScansLikeTheAnalyticBox) {
   const Eigen::Quaterniond q(Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()) *
                              Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitX()));
   const BoxPair pair = MakeBoxPair({2.5, 0.4, 0.6}, {0.3, 0.5, 0.45}, q);
-  SyntheticScanner::Params p = Exact(361, 500);
+  SyntheticScanner::Params p = ExactScannerParams(361, 500);
   p.range_noise_sigma_m = 0.01;  // same seed: the same noise on both
   p.dropout_probability = 0.05;
   const SyntheticScanner scanner(p);
@@ -190,7 +177,7 @@ TEST(EmbreeScannerTest, NearestOfAnalyticAndMeshWinsAndIdsFollowTheObjects) {
       WithMeshes(base, {{box, Eigen::Affine3d(Eigen::Translation3d(4.0, 0.0, 0.5)), "back"},
                         {box, Eigen::Affine3d(Eigen::Translation3d(3.0, -3.0, 0.5)), "side"}});
   ASSERT_TRUE(scene.ok());
-  const SyntheticScanner::Params p = Exact(361, 250);
+  const SyntheticScanner::Params p = ExactScannerParams(361, 250);
   Result<SyntheticScan> scan = SyntheticScanner(p).Capture(*scene, At({0, 0, 0.5}), 1);
   ASSERT_TRUE(scan.ok());
   EXPECT_EQ(scan->instance_class, (std::vector<std::string>{"", "front", "back", "side"}));
@@ -227,7 +214,7 @@ TEST(EmbreeScannerTest, NearestOfAnalyticAndMeshWinsAndIdsFollowTheObjects) {
 TEST(EmbreeScannerTest, CaptureIsThreadSafeWithExternalGeometry) {
   const BoxPair pair =
       MakeBoxPair({3.0, -0.5, 0.5}, {0.4, 0.4, 0.5}, Eigen::Quaterniond::Identity());
-  const SyntheticScanner scanner(Exact(181, 250));
+  const SyntheticScanner scanner(ExactScannerParams(181, 250));
   const Pose pose = At({0, 0, 0.5});
   Result<SyntheticScan> reference = scanner.Capture(pair.mesh, pose, 3);
   ASSERT_TRUE(reference.ok());
@@ -271,7 +258,7 @@ class FakePlane final : public ExternalGeometry {
 TEST(ExternalGeometryTest, LibraryTakesTheExternalHitAndGuardsTheContract) {
   SyntheticScene scene;
   scene.external = std::make_shared<FakePlane>(0);
-  const SyntheticScanner::Params p = Exact();
+  const SyntheticScanner::Params p = ExactScannerParams();
   Result<SyntheticScan> scan = SyntheticScanner(p).Capture(scene, At({0, 0, 1}), 1);
   ASSERT_TRUE(scan.ok());
   const int centre = (p.lines / 2) * p.points_per_line + p.points_per_line / 2;

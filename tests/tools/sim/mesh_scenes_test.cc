@@ -12,21 +12,16 @@
 #include <numbers>
 #include <set>
 
+#include "tests/testing/scanner_fixtures.h"
 #include "tools/sim/scan_labels.h"
 
 namespace silhouette::sim {
 namespace {
 
+using testing::ExactScannerParams;
+
 constexpr double kPi = std::numbers::pi;
 const std::string kData = SILHOUETTE_SHARED_DATA;
-
-SyntheticScanner::Params Exact(int cols = 361, int rows = 500) {
-  SyntheticScanner::Params p;
-  p.points_per_line = cols;
-  p.lines = rows;
-  p.range_noise_sigma_m = 0.0;
-  return p;
-}
 
 // Distance from p to triangle abc (closest point by regions, Ericson, Real-Time
 // Collision Detection 5.1.5), written here independently of the scanner.
@@ -116,7 +111,7 @@ TEST_F(MeshScenesTest, SameSeedSameSceneAndScan) {
   MeshSceneParams params;
   params.floor = FloorShape::kUneven;
   params.required_classes = {"person"};
-  const SyntheticScanner scanner(Exact(181, 250));
+  const SyntheticScanner scanner(ExactScannerParams(181, 250));
   Result<MeshSceneSample> a = MakeMeshScene(params, *catalog_, 17);
   Result<MeshSceneSample> b = MakeMeshScene(params, *catalog_, 17);
   Result<MeshSceneSample> c = MakeMeshScene(params, *catalog_, 18);
@@ -146,7 +141,7 @@ TEST_F(MeshScenesTest, ObjectPointsLieOnTheirOwnMeshAndLabelsNameTheirClass) {
   params.num_objects = 6;
   params.required_classes = {"person", "chair"};
   params.floor = FloorShape::kTilted;
-  const SyntheticScanner scanner(Exact());
+  const SyntheticScanner scanner(ExactScannerParams(361, 500));
   for (uint64_t seed : {1u, 2u, 3u}) {
     Result<MeshSceneSample> sample = MakeMeshScene(params, *catalog_, seed);
     ASSERT_TRUE(sample.ok()) << sample.status().ToString();
@@ -267,7 +262,7 @@ TEST_F(MeshScenesTest, RequiredObjectCanBeKeptUnoccluded) {
   params.required_classes = {"person"};
   params.num_objects = 8;
   params.occlude_required = false;
-  const SyntheticScanner scanner(Exact(181, 250));
+  const SyntheticScanner scanner(ExactScannerParams(181, 250));
   for (uint64_t seed = 1; seed <= 6; ++seed) {
     Result<MeshSceneSample> sample = MakeMeshScene(params, *catalog_, seed);
     ASSERT_TRUE(sample.ok());
@@ -324,7 +319,7 @@ TEST_F(MeshScenesTest, RealPersonAtThreeMetresGivesAPlausiblePointCount) {
   // A catalogue person facing the scanner 3 m ahead, alone on a flat floor, 361 x 500.
   // Expected: fewer points than rays that enter its bounding box (computed here by a
   // slab test), but a large part of them: a standing person fills roughly half of it.
-  const SyntheticScanner::Params p = Exact();
+  const SyntheticScanner::Params p = ExactScannerParams(361, 500);
   const SyntheticScanner scanner(p);
   for (const std::string id : {"person/KatorLegaz__male-01-suit/male-01-suit.obj",
                                "person/Reallusion__female01/female01.obj"}) {

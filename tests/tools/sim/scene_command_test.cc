@@ -1,10 +1,8 @@
 // Runs the built `silhouette-sim scene` and reads back what it wrote: the scan through
 // the library's readers, the labels file, and the table of placed objects it prints.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -12,28 +10,16 @@
 #include <string>
 
 #include "silhouette/scan/readers/scan_reader.h"
+#include "tests/testing/built_binary.h"
 #include "tools/sim/scan_labels.h"
 
 namespace silhouette::sim {
 namespace {
 
-struct SimRun {
-  int exit_code = -1;
-  std::string out;
-};
-
-SimRun RunSim(const std::string& args) {
-  const std::string cmd = std::string(SILHOUETTE_BIN_DIR) + "/silhouette-sim scene --data " +
-                          SILHOUETTE_SHARED_DATA + " " + args + " 2>/dev/null";
-  SimRun run;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return run;
-  char buf[4096];
-  size_t got;
-  while ((got = fread(buf, 1, sizeof(buf), pipe)) > 0) run.out.append(buf, got);
-  const int status = pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
+// The built `silhouette-sim scene` on the shared data with `args`, stdout captured.
+testing::BinaryRun RunSim(const std::string& args) {
+  return testing::RunBuiltBinary(
+      "silhouette-sim", "scene --data " + std::string(SILHOUETTE_SHARED_DATA) + " " + args);
 }
 
 std::string ReadAll(const std::string& path) {
@@ -60,7 +46,7 @@ class SceneCommandTest : public ::testing::Test {
 };
 
 TEST_F(SceneCommandTest, WritesAScanWithMatchingLabels) {
-  const SimRun run = RunSim(
+  const testing::BinaryRun run = RunSim(
       "--seed 5 --objects 4 --require person --points-per-line 181 --lines 250 "
       "--floor tilted --out " +
       Path("a.pcd") + " --labels " + Path("a.labels"));
