@@ -34,3 +34,20 @@ if(SILHOUETTE_BUILD_TOOLS)
   target_compile_definitions(mesh_sim_bench PRIVATE
                              SILHOUETTE_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 endif()
+
+# Stereo colour stage at 640x480 (Byeon 2010 sec. 3.1): assignment, segmentation, training.
+add_executable(stereo_colour_bench stereo_colour_bench.cc)
+target_link_libraries(stereo_colour_bench PRIVATE silhouette_stereo_colour opencv_imgcodecs
+                      benchmark::benchmark)
+target_compile_definitions(stereo_colour_bench PRIVATE
+                           SILHOUETTE_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+
+# Stereo curve features per boundary of a 640x480 object (Byeon 2010 sec. 3.2).
+add_executable(stereo_curves_bench stereo_curves_bench.cc)
+target_link_libraries(stereo_curves_bench PRIVATE silhouette_stereo_curves opencv_imgproc
+                      benchmark::benchmark)
+
+# Stereo matching of curve features and the 3D scale (Byeon 2010 sec. 3.2.3, 3.3).
+add_executable(stereo_match_bench stereo_match_bench.cc)
+target_link_libraries(stereo_match_bench PRIVATE silhouette_stereo_match silhouette_stereo_scale
+                      benchmark::benchmark)

@@ -14,6 +14,7 @@
 #include "silhouette/classify/class_model.h"
 #include "silhouette/core/result.h"
 #include "silhouette/descriptors/descriptor_kind.h"
+#include "silhouette/stereo/stereo_types.h"
 
 namespace silhouette {
 
@@ -27,6 +28,7 @@ struct ClassInfo {
   int num_examples = 0;
   int num_positive_contours = 0;
   int num_negative_contours = 0;
+  int num_stereo_examples = 0;  // labelled stereo pairs (AddStereoExamples)
 };
 
 // One contour of a training example, with the raw features computed so far, so that a
@@ -84,6 +86,16 @@ class ModelStore {
   virtual Result<int64_t> SaveModel(const ClassModel& model) = 0;
   // The active model of every trained class.
   virtual Result<std::vector<ClassModel>> LoadActiveModels() = 0;
+
+  // Stereo pipeline (Byeon 2010): keeps what labelled stereo pairs gave a class, in one
+  // transaction; returns their ids. A class may hold range examples and stereo examples
+  // alike. NotFound for an unknown class; InvalidArgument naming the field for 0 or
+  // more than 2 colour regions, colours outside [0, 255], a scale that is not positive
+  // and finite, or a boundary of fewer than 3 points.
+  virtual Result<std::vector<int64_t>> AddStereoExamples(
+      int64_t class_id, const std::vector<StereoExample>& examples) = 0;
+  // Every class with at least one stereo example, by class id, examples oldest first.
+  virtual Result<std::vector<StereoSignature>> LoadStereoSignatures() = 0;
 };
 
 // Opens (creating if needed) a SQLite store at `path` (":memory:" for tests), applying

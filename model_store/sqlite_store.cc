@@ -1,4 +1,4 @@
-// SqliteStore. The schema (version 1, PRAGMA user_version = 1, application_id 'SILH'):
+// SqliteStore. The schema (version 2, PRAGMA user_version = 2, application_id 'SILH'):
 //
 //   classes(id INTEGER PRIMARY KEY, name TEXT UNIQUE, description TEXT,
 //           created_unix_ms INTEGER, active_version INTEGER  -- 0: never trained)
@@ -18,6 +18,9 @@
 //   eigenspaces(model_id INTEGER PRIMARY KEY -> models ON DELETE CASCADE,
 //               centring INTEGER, rows INTEGER, cols INTEGER, basis BLOB (rows x cols,
 //               column-major), class_mean BLOB (rows), singular_values BLOB (cols))
+//   stereo_examples(id INTEGER PRIMARY KEY, class_id -> classes ON DELETE CASCADE,
+//                   colours BLOB (per region R, G, B, area fraction, palette index),
+//                   scale_m REAL, matches INTEGER, boundary BLOB, created_unix_ms INTEGER)
 //
 // Tables are STRICT, every column NOT NULL. Enums are stored as the library's integers
 // (DescriptorKind, Kernel, EigenCssSpace::Centring: never renumbered). Blobs are
@@ -115,6 +118,19 @@ CREATE TABLE eigenspaces (
 ) STRICT;
 PRAGMA application_id = 1397312584;
 )sql",
+    // 1 -> 2: stereo examples (Byeon 2010), beside the range examples of a class.
+    R"sql(
+CREATE TABLE stereo_examples (
+  id INTEGER PRIMARY KEY,
+  class_id INTEGER NOT NULL REFERENCES classes (id) ON DELETE CASCADE,
+  colours BLOB NOT NULL,
+  scale_m REAL NOT NULL CHECK (scale_m > 0),
+  matches INTEGER NOT NULL CHECK (matches >= 0),
+  boundary BLOB NOT NULL,
+  created_unix_ms INTEGER NOT NULL
+) STRICT;
+CREATE INDEX stereo_examples_by_class ON stereo_examples (class_id);
+)sql",
 };
 constexpr int kNumMigrations = static_cast<int>(std::size(kMigrations));
 // "SILH": marks the file as ours, so another application's database is refused.
@@ -167,7 +183,8 @@ SELECT c.id, c.name, c.description, c.created_unix_ms, c.active_version,
   (SELECT COUNT(*) FROM example_contours ec JOIN examples e ON ec.example_id = e.id
      WHERE e.class_id = c.id AND ec.positive = 1),
   (SELECT COUNT(*) FROM example_contours ec JOIN examples e ON ec.example_id = e.id
-     WHERE e.class_id = c.id AND ec.positive = 0)
+     WHERE e.class_id = c.id AND ec.positive = 0),
+  (SELECT COUNT(*) FROM stereo_examples s WHERE s.class_id = c.id)
 FROM classes c)sql";
   static const std::string kAll = kSelect + " ORDER BY c.name";
   static const std::string kById = kSelect + " WHERE c.id = ?1";
@@ -192,6 +209,7 @@ FROM classes c)sql";
     info.num_examples = static_cast<int>(st.ColumnInt(6));
     info.num_positive_contours = static_cast<int>(st.ColumnInt(7));
     info.num_negative_contours = static_cast<int>(st.ColumnInt(8));
+    info.num_stereo_examples = static_cast<int>(st.ColumnInt(9));
     out.push_back(std::move(info));
   }
   return out;
@@ -622,6 +640,108 @@ Status SqliteStore::CheckIntegrity() {
   if (count == 0) return Status::Ok();
   return Status::DataLoss("model store '" + path_ + "': " + std::to_string(count) +
                           " problem(s): " + problems);
+}
+
+namespace {
+
+// Colour regions as float64 quintuples (R, G, B, area fraction, palette index).
+constexpr int kColourFields = 5;
+
+Eigen::VectorXd EncodeColours(const ColourDescriptor& colour) {
+  Eigen::VectorXd v(kColourFields * static_cast<Eigen::Index>(colour.regions.size()));
+  for (size_t r = 0; r < colour.regions.size(); ++r) {
+    const ColourDescriptor::Region& region = colour.regions[r];
+    v.segment<kColourFields>(kColourFields * r) << region.mean(0), region.mean(1),
+        region.mean(2), region.area_fraction, region.palette_index;
+  }
+  return v;
+}
+
+}  // namespace
+
+Result<std::vector<int64_t>> SqliteStore::AddStereoExamples(
+    int64_t class_id, const std::vector<StereoExample>& examples) {
+  SILHOUETTE_RETURN_IF_ERROR(internal::ValidateStereoExamples(examples));
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<int64_t> ids;
+  SILHOUETTE_RETURN_IF_ERROR(InTransaction(Transaction::kWrite, [&]() -> Status {
+    ids.clear();
+    SILHOUETTE_RETURN_IF_ERROR(ClassMustExist(db_, class_id));
+    SILHOUETTE_ASSIGN_OR_RETURN(
+        Statement add,
+        Statement::Prepare(db_,
+                           "INSERT INTO stereo_examples (class_id, colours, scale_m, matches, "
+                           "boundary, created_unix_ms) VALUES (?1, ?2, ?3, ?4, ?5, ?6)"));
+    const int64_t now = NowUnixMs();
+    for (const StereoExample& e : examples) {
+      SILHOUETTE_RETURN_IF_ERROR(add.BindInt(1, class_id));
+      SILHOUETTE_RETURN_IF_ERROR(add.BindBlob(2, internal::EncodeVector(EncodeColours(e.colour))));
+      SILHOUETTE_RETURN_IF_ERROR(add.BindDouble(3, e.scale_m));
+      SILHOUETTE_RETURN_IF_ERROR(add.BindInt(4, e.matches));
+      SILHOUETTE_RETURN_IF_ERROR(add.BindBlob(5, internal::EncodePoints(e.boundary)));
+      SILHOUETTE_RETURN_IF_ERROR(add.BindInt(6, now));
+      SILHOUETTE_RETURN_IF_ERROR(add.Run());
+      ids.push_back(sqlite3_last_insert_rowid(db_));
+    }
+    return Status::Ok();
+  }));
+  return ids;
+}
+
+Result<std::vector<StereoSignature>> SqliteStore::LoadStereoSignatures() {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<StereoSignature> out;
+  SILHOUETTE_RETURN_IF_ERROR(InTransaction(Transaction::kRead, [&]() -> Status {
+    out.clear();
+    SILHOUETTE_ASSIGN_OR_RETURN(
+        Statement select,
+        Statement::Prepare(db_,
+                           "SELECT s.id, s.class_id, c.name, s.colours, s.scale_m, s.matches, "
+                           "s.boundary FROM stereo_examples s JOIN classes c ON s.class_id = c.id "
+                           "ORDER BY s.class_id, s.id"));
+    while (true) {
+      SILHOUETTE_ASSIGN_OR_RETURN(const bool row, select.Step());
+      if (!row) break;
+      const int64_t id = select.ColumnInt(0);
+      const int64_t class_id = select.ColumnInt(1);
+      if (out.empty() || out.back().class_id != class_id) {
+        out.push_back(StereoSignature{class_id, select.ColumnText(2), {}});
+      }
+      const std::string row_name = "stereo_examples row " + std::to_string(id);
+      StereoExample e;
+      const std::span<const uint8_t> colours = select.ColumnBlob(3);
+      const int64_t values = static_cast<int64_t>(colours.size() / sizeof(double));
+      if (values != kColourFields && values != 2 * kColourFields) {
+        return Status::DataLoss(row_name + " column colours: " + std::to_string(colours.size()) +
+                                " bytes, not 1 or 2 regions");
+      }
+      SILHOUETTE_ASSIGN_OR_RETURN(
+          const Eigen::VectorXd v,
+          internal::DecodeVector(colours, values,
+                                 internal::BlobLocation{"stereo_examples", std::to_string(id),
+                                                        "colours"}));
+      for (int64_t r = 0; r < values / kColourFields; ++r) {
+        ColourDescriptor::Region region;
+        region.mean = v.segment<3>(kColourFields * r);
+        region.area_fraction = v(kColourFields * r + 3);
+        region.palette_index = static_cast<int>(v(kColourFields * r + 4));
+        e.colour.regions.push_back(region);
+      }
+      e.scale_m = select.ColumnDouble(4);
+      e.matches = static_cast<int>(select.ColumnInt(5));
+      SILHOUETTE_ASSIGN_OR_RETURN(
+          e.boundary,
+          internal::DecodePoints(select.ColumnBlob(6), internal::BlobLocation{
+                                                           "stereo_examples", std::to_string(id),
+                                                           "boundary"}));
+      // A stored row the store itself would not accept was not written by it.
+      const Status valid = internal::ValidateStereoExamples({e});
+      if (!valid.ok()) return Status::DataLoss(row_name + ": " + valid.message());
+      out.back().examples.push_back(std::move(e));
+    }
+    return Status::Ok();
+  }));
+  return out;
 }
 
 }  // namespace silhouette

@@ -62,6 +62,10 @@ class SqliteStore : public ModelStore {
   // By class id; each model's descriptors by DescriptorKind. DataLoss naming the table,
   // row and column for a stored row that does not decode.
   Result<std::vector<ClassModel>> LoadActiveModels() override;
+  Result<std::vector<int64_t>> AddStereoExamples(
+      int64_t class_id, const std::vector<StereoExample>& examples) override;
+  // DataLoss naming the row for a stored example that does not decode.
+  Result<std::vector<StereoSignature>> LoadStereoSignatures() override;
 
   // PRAGMA integrity_check and foreign_key_check; DataLoss listing the first problems.
   Status CheckIntegrity();

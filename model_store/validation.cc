@@ -175,4 +175,38 @@ Status ValidateModel(const ClassModel& model) {
   return Status::Ok();
 }
 
+Status ValidateStereoExamples(const std::vector<StereoExample>& examples) {
+  for (size_t i = 0; i < examples.size(); ++i) {
+    const StereoExample& e = examples[i];
+    const std::string field = "stereo_examples[" + std::to_string(i) + "]";
+    const size_t regions = e.colour.regions.size();
+    if (regions < 1 || regions > 2) {
+      return Status::InvalidArgument(field + ".colour.regions: " + std::to_string(regions) +
+                                     ", expected 1 or 2");
+    }
+    for (size_t r = 0; r < regions; ++r) {
+      const ColourDescriptor::Region& region = e.colour.regions[r];
+      const std::string at = field + ".colour.regions[" + std::to_string(r) + "]";
+      if (!region.mean.allFinite() || region.mean.minCoeff() < 0 || region.mean.maxCoeff() > 255) {
+        return Status::InvalidArgument(at + ".mean: each of R, G, B must be in [0, 255]");
+      }
+      if (!(region.area_fraction >= 0 && region.area_fraction <= 1)) {
+        return Status::InvalidArgument(at + ".area_fraction: must be in [0, 1]");
+      }
+      if (region.palette_index < -1) {
+        return Status::InvalidArgument(at + ".palette_index: must be >= -1");
+      }
+    }
+    if (!std::isfinite(e.scale_m) || e.scale_m <= 0) {
+      return Status::InvalidArgument(field + ".scale_m: must be positive and finite");
+    }
+    if (e.matches < 0) return Status::InvalidArgument(field + ".matches: negative");
+    if (e.boundary.size() < 3) {
+      return Status::InvalidArgument(field + ".boundary: " + std::to_string(e.boundary.size()) +
+                                     " points, at least 3 needed");
+    }
+  }
+  return Status::Ok();
+}
+
 }  // namespace silhouette::internal

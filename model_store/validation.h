@@ -26,6 +26,10 @@ Status ValidateContourFeatures(const std::vector<ContourFeature>& features);
 // (SVM input = eigenspace basis size when there is one).
 Status ValidateModel(const ClassModel& model);
 
+// 1 or 2 colour regions with colours in [0, 255] and area fractions in [0, 1], a
+// positive finite scale, matches >= 0, a boundary of 3 or more points.
+Status ValidateStereoExamples(const std::vector<StereoExample>& examples);
+
 // `value` is a DescriptorKind this library implements.
 bool KnownDescriptor(int64_t value);
 

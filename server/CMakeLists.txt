@@ -2,10 +2,10 @@
 find_package(spdlog REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 
-add_library(silhouette_service_core STATIC service_core.cc model_registry.cc demo_seed.cc)
+add_library(silhouette_service_core STATIC service_core.cc stereo_service.cc demo_seed.cc)
 target_include_directories(silhouette_service_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(silhouette_service_core PUBLIC silhouette_detect silhouette_synth
-  silhouette_model_store spdlog::spdlog)
+  silhouette_stereo_recognise silhouette_model_store spdlog::spdlog)
 
 add_library(silhouette_grpc_front STATIC grpc_services.cc status_mapping.cc request_log.cc)
 target_include_directories(silhouette_grpc_front PUBLIC ${PROJECT_SOURCE_DIR})

@@ -18,6 +18,7 @@ double MsSince(std::chrono::steady_clock::time_point start) {
 ServiceCore::ServiceCore(std::unique_ptr<ModelStore> store, Params params)
     : params_(std::move(params)),
       store_(std::move(store)),
+      stereo_(store_.get(), params_.stereo),
       segmenter_(params_.detector.segment),
       labeller_(params_.labeller),
       descriptors_(params_.detector.descriptors) {}
@@ -27,7 +28,7 @@ Status ServiceCore::LoadModels() {
   ModelSet set;
   for (ClassModel& m : models) set.push_back(std::make_shared<const ClassModel>(std::move(m)));
   registry_.ReplaceAll(std::move(set));
-  return Status::Ok();
+  return stereo_.Load();
 }
 
 Result<ClassInfo> ServiceCore::CreateClass(const std::string& name,
@@ -50,6 +51,7 @@ Status ServiceCore::DeleteClass(const std::string& name) {
   SILHOUETTE_ASSIGN_OR_RETURN(ClassInfo info, store_->GetClass(name));
   SILHOUETTE_RETURN_IF_ERROR(store_->DeleteClass(name));
   registry_.Remove(info.id);
+  stereo_.Forget(info.id);
   return Status::Ok();
 }
 

@@ -15,6 +15,7 @@
 
 #include "model_store/model_store.h"
 #include "server/model_registry.h"
+#include "server/stereo_service.h"
 #include "silhouette/classify/class_trainer.h"
 #include "silhouette/detect/detector.h"
 #include "silhouette/detect/example_labeller.h"
@@ -36,6 +37,8 @@ class ServiceCore {
     bool other_classes_as_negatives = true;
     // Largest number of examples in one AddExamples call.
     int max_examples_per_call = 256;
+    // The stereo pipeline (Byeon 2010).
+    StereoService::Params stereo;
   };
 
   // One example: a scan with the object's points marked, or a silhouette image.
@@ -62,7 +65,7 @@ class ServiceCore {
 
   ServiceCore(std::unique_ptr<ModelStore> store, Params params);
 
-  // Loads every active model from the store into the registry.
+  // Loads every active model and every stereo signature from the store.
   Status LoadModels();
 
   Result<ClassInfo> CreateClass(const std::string& name, const std::string& description);
@@ -93,6 +96,7 @@ class ServiceCore {
 
   const Params& params() const { return params_; }
   const Segmenter& segmenter() const { return segmenter_; }
+  StereoService& stereo() { return stereo_; }
 
  private:
   Result<std::vector<std::pair<StoredContour, bool>>> ContoursOf(const Example& example,
@@ -100,7 +104,8 @@ class ServiceCore {
 
   Params params_;
   std::unique_ptr<ModelStore> store_;
-  ModelRegistry registry_;
+  ModelRegistry<ClassModel> registry_;
+  StereoService stereo_;  // uses store_; declared after it
   Segmenter segmenter_;
   ExampleLabeller labeller_;
   ContourDescriptors descriptors_;

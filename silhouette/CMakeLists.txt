@@ -48,6 +48,30 @@ silhouette_library(silhouette_synth
 # The stereo pipeline (Byeon 2010), one target per stage: stereo pair -> colour ->
 # curve features -> matching and 3D scale -> recognition.
 # (helpers append their silhouette_library blocks here)
+silhouette_library(silhouette_stereo_colour
+  SOURCES stereo/colour/model_palette.cc stereo/colour/colour_image.cc
+          stereo/colour/colour_clusterer.cc stereo/colour/shaded_match.cc
+          stereo/colour/colour_segmenter.cc
+  DEPS silhouette_core Eigen3::Eigen opencv_core opencv_imgproc)
+silhouette_library(silhouette_stereo_calibration
+  SOURCES stereo/stereo_calibration.cc
+  DEPS silhouette_core Eigen3::Eigen opencv_core)
+silhouette_library(silhouette_stereo_match
+  SOURCES stereo/match/stereo_matcher.cc
+  DEPS silhouette_stereo_calibration)
+silhouette_library(silhouette_stereo_scale
+  SOURCES stereo/scale/object_scale.cc
+  DEPS silhouette_core Eigen3::Eigen opencv_core)
+silhouette_library(silhouette_stereo_curves
+  SOURCES stereo/curves/curve_feature_detector.cc
+  DEPS silhouette_core Eigen3::Eigen opencv_core opencv_imgproc)
+
+silhouette_library(silhouette_stereo_recognise
+  SOURCES stereo/recognise/stereo_measurer.cc stereo/recognise/stereo_example_maker.cc
+          stereo/recognise/stereo_recogniser.cc
+  DEPS silhouette_stereo_colour silhouette_stereo_curves silhouette_stereo_match
+       silhouette_stereo_scale silhouette_descriptors)
 
 add_library(silhouette_lib INTERFACE)
-target_link_libraries(silhouette_lib INTERFACE silhouette_detect silhouette_synth)
+target_link_libraries(silhouette_lib INTERFACE silhouette_detect silhouette_synth
+                      silhouette_stereo_recognise)

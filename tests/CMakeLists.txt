@@ -14,7 +14,7 @@ function(silhouette_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-foreach(dir core scan floor range_image contours descriptors classify detect synth)
+foreach(dir core scan floor range_image contours descriptors classify detect synth stereo)
   add_subdirectory(${dir})
 endforeach()
 if(SILHOUETTE_BUILD_TOOLS)

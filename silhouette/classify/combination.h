@@ -16,8 +16,6 @@
 
 namespace silhouette {
 
-using ContourFeatures = std::map<DescriptorKind, FeatureVector>;
-
 // The descriptors of `model` a request asks for: all it has when `wanted` is empty.
 std::vector<const DescriptorModel*> UsedDescriptors(const ClassModel& model,
                                                     const std::vector<DescriptorKind>& wanted);

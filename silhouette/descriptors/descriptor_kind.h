@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -20,6 +21,8 @@ enum class DescriptorKind : int {
 };
 
 using FeatureVector = Eigen::VectorXd;
+// One contour's features, a descriptor absent when the contour is degenerate for it.
+using ContourFeatures = std::map<DescriptorKind, FeatureVector>;
 
 // "geometric_hu", "zernike", "eigen_css", "border_signature", "art", "orthogonal_art"
 std::string_view DescriptorName(DescriptorKind kind);

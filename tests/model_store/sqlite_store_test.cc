@@ -560,6 +560,103 @@ TEST_P(StoreTest, ConcurrentReadersAndWriters) {
   EXPECT_TRUE(store_->CheckIntegrity().ok());
 }
 
+StereoExample MakeStereoExample(double scale, int regions) {
+  StereoExample e;
+  for (int r = 0; r < regions; ++r) {
+    ColourDescriptor::Region region;
+    region.mean = Rgb(200.5 - 50 * r, 30.25, 10 + r);
+    region.palette_index = 3 + r;
+    region.area_fraction = regions == 1 ? 1.0 : 0.5;
+    e.colour.regions.push_back(region);
+  }
+  e.scale_m = scale;
+  e.matches = 17;
+  e.boundary = {{10, 10}, {40, 12}, {35, 50}, {12, 44}};
+  return e;
+}
+
+TEST_P(StoreTest, StereoExamplesRoundTripBesideRangeExamples) {
+  const ClassInfo cup = MustCreate("cup");
+  const ClassInfo chair = MustCreate("chair");
+  MustCreate("lamp");  // no stereo examples: not a stereo signature
+  Result<std::vector<int64_t>> ids =
+      store_->AddStereoExamples(cup.id, {MakeStereoExample(0.12, 2), MakeStereoExample(0.125, 1)});
+  ASSERT_TRUE(ids.ok()) << ids.status().ToString();
+  EXPECT_EQ(ids->size(), 2u);
+  ASSERT_TRUE(store_->AddStereoExamples(chair.id, {MakeStereoExample(0.9, 1)}).ok());
+  std::vector<NewExample> range(1);
+  range[0].source = "scan";
+  range[0].contours = {Contour(0, true, 1)};
+  ASSERT_TRUE(store_->AddExamples(cup.id, range).ok());
+
+  Result<std::vector<StereoSignature>> sigs = store_->LoadStereoSignatures();
+  ASSERT_TRUE(sigs.ok()) << sigs.status().ToString();
+  ASSERT_EQ(sigs->size(), 2u);
+  const StereoSignature& c = (*sigs)[0];
+  EXPECT_EQ(c.class_id, cup.id);
+  EXPECT_EQ(c.class_name, "cup");
+  ASSERT_EQ(c.examples.size(), 2u);
+  const StereoExample want = MakeStereoExample(0.12, 2);
+  ASSERT_EQ(c.examples[0].colour.regions.size(), 2u);
+  for (int r = 0; r < 2; ++r) {
+    EXPECT_EQ(c.examples[0].colour.regions[r].mean, want.colour.regions[r].mean);
+    EXPECT_EQ(c.examples[0].colour.regions[r].palette_index, want.colour.regions[r].palette_index);
+    EXPECT_EQ(c.examples[0].colour.regions[r].area_fraction, want.colour.regions[r].area_fraction);
+  }
+  EXPECT_EQ(c.examples[0].scale_m, 0.12);
+  EXPECT_EQ(c.examples[0].matches, 17);
+  EXPECT_EQ(c.examples[0].boundary, want.boundary);
+  EXPECT_EQ(c.examples[1].colour.regions.size(), 1u);
+  EXPECT_EQ((*sigs)[1].class_name, "chair");
+
+  Result<ClassInfo> info = store_->GetClass("cup");
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(info->num_stereo_examples, 2);
+  EXPECT_EQ(info->num_examples, 1);  // the range example
+
+  ASSERT_TRUE(store_->DeleteClass("cup").ok());
+  sigs = store_->LoadStereoSignatures();
+  ASSERT_TRUE(sigs.ok());
+  ASSERT_EQ(sigs->size(), 1u);
+  EXPECT_EQ((*sigs)[0].class_name, "chair");
+}
+
+TEST_P(StoreTest, BadStereoExamplesAreRefusedAndNothingIsStored) {
+  const ClassInfo cup = MustCreate("cup");
+  ASSERT_TRUE(store_->AddStereoExamples(cup.id, {MakeStereoExample(0.1, 1)}).ok());
+  auto code_of = [&](StereoExample bad) {
+    return store_->AddStereoExamples(cup.id, {MakeStereoExample(0.2, 1), bad}).status();
+  };
+  StereoExample three = MakeStereoExample(0.1, 2);
+  three.colour.regions.push_back(three.colour.regions[0]);
+  StereoExample none = MakeStereoExample(0.1, 1);
+  none.colour.regions.clear();
+  StereoExample bright = MakeStereoExample(0.1, 1);
+  bright.colour.regions[0].mean(1) = 300;
+  StereoExample nan_scale = MakeStereoExample(std::nan(""), 1);
+  StereoExample zero_scale = MakeStereoExample(0, 1);
+  StereoExample short_boundary = MakeStereoExample(0.1, 1);
+  short_boundary.boundary.resize(2);
+  for (const auto& [bad, field] :
+       std::vector<std::pair<StereoExample, std::string>>{{three, "colour.regions"},
+                                                          {none, "colour.regions"},
+                                                          {bright, ".mean"},
+                                                          {nan_scale, "scale_m"},
+                                                          {zero_scale, "scale_m"},
+                                                          {short_boundary, "boundary"}}) {
+    const Status st = code_of(bad);
+    EXPECT_EQ(st.code(), StatusCode::kInvalidArgument) << field;
+    EXPECT_NE(st.message().find("stereo_examples[1]"), std::string::npos) << st.message();
+    EXPECT_NE(st.message().find(field), std::string::npos) << st.message();
+  }
+  EXPECT_EQ(store_->AddStereoExamples(cup.id + 100, {MakeStereoExample(0.1, 1)}).status().code(),
+            StatusCode::kNotFound);
+  Result<std::vector<StereoSignature>> sigs = store_->LoadStereoSignatures();
+  ASSERT_TRUE(sigs.ok());
+  ASSERT_EQ(sigs->size(), 1u);
+  EXPECT_EQ((*sigs)[0].examples.size(), 1u);  // only the first, good call's
+}
+
 INSTANTIATE_TEST_SUITE_P(Backends, StoreTest, ::testing::Values(Backend::kMemory, Backend::kFile),
                          [](const ::testing::TestParamInfo<Backend>& info) {
                            return info.param == Backend::kMemory ? "Memory" : "File";
@@ -619,6 +716,56 @@ TEST_F(FileStoreTest, MigratesAnEmptyDatabase) {
   auto store = MustOpen(path());
   ASSERT_NE(store, nullptr);
   EXPECT_TRUE(store->CreateClass("chair", "").ok());
+}
+
+// A store written before stereo examples existed (schema 1) opens, migrates, and keeps
+// its classes and examples.
+TEST_F(FileStoreTest, MigratesASchemaOneStoreKeepingItsData) {
+  int64_t chair_id = 0;
+  {
+    auto store = MustOpen(path());
+    ASSERT_NE(store, nullptr);
+    chair_id = store->CreateClass("chair", "old")->id;
+    std::vector<NewExample> examples(1);
+    examples[0].source = "scan";
+    examples[0].contours = {Contour(0, true, 1)};
+    ASSERT_TRUE(store->AddExamples(chair_id, examples).ok());
+  }
+  {
+    RawDb raw(path());
+    raw.Exec("DROP TABLE stereo_examples");
+    raw.Exec("PRAGMA user_version = 1");
+  }
+  auto store = MustOpen(path());
+  ASSERT_NE(store, nullptr);
+  Result<ClassInfo> chair = store->GetClass("chair");
+  ASSERT_TRUE(chair.ok()) << chair.status().ToString();
+  EXPECT_EQ(chair->id, chair_id);
+  EXPECT_EQ(chair->num_examples, 1);
+  EXPECT_EQ(chair->num_stereo_examples, 0);
+  EXPECT_TRUE(store->AddStereoExamples(chair_id, {MakeStereoExample(0.8, 1)}).ok());
+  RawDb raw(path());
+  EXPECT_EQ(raw.Int("PRAGMA user_version"), SqliteStore::kSchemaVersion);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM stereo_examples"), 1);
+}
+
+TEST_F(FileStoreTest, CorruptStereoRowIsDataLossNamingTheRow) {
+  {
+    auto store = MustOpen(path());
+    ASSERT_NE(store, nullptr);
+    const int64_t id = store->CreateClass("cup", "")->id;
+    ASSERT_TRUE(store->AddStereoExamples(id, {MakeStereoExample(0.1, 1)}).ok());
+  }
+  {
+    RawDb raw(path());
+    raw.Exec("UPDATE stereo_examples SET colours = x'0011'");
+  }
+  auto store = MustOpen(path());
+  ASSERT_NE(store, nullptr);
+  Result<std::vector<StereoSignature>> sigs = store->LoadStereoSignatures();
+  EXPECT_EQ(sigs.status().code(), StatusCode::kDataLoss);
+  EXPECT_NE(sigs.status().message().find("stereo_examples row 1"), std::string::npos)
+      << sigs.status().message();
 }
 
 TEST_F(FileStoreTest, FutureSchemaIsRefusedAndUntouched) {

@@ -1,0 +1,185 @@
+#include "silhouette/stereo/colour/colour_clusterer.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <exception>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
+
+#include "silhouette/stereo/colour/colour_image.h"
+
+namespace silhouette {
+namespace {
+
+constexpr uint8_t kNone = 255;  // "no kept colour" in the kept-colour image
+
+Status FieldError(const char* field, const std::string& rule, double got) {
+  return Status::InvalidArgument(std::string("colour_clusterer.") + field + ": " + rule + ", got " +
+                                 std::to_string(got));
+}
+
+// The pixels of one model colour that survive the size rule.
+struct ColourArea {
+  int palette_index = -1;
+  long long area = 0;
+  std::array<double, 3> bgr_sum = {0, 0, 0};
+};
+
+// The background rule of the header: 255 on every pixel whose model-colour region does
+// not touch the image border. (Labels only, and the border read for the labels that
+// touch it: ~6x faster than connectedComponentsWithStats's boxes.)
+cv::Mat AwayFromBorder(const cv::Mat& palette_index, int palette_size) {
+  std::vector<long long> count(palette_size, 0);
+  for (int y = 0; y < palette_index.rows; ++y) {
+    const uint8_t* idx = palette_index.ptr<uint8_t>(y);
+    for (int x = 0; x < palette_index.cols; ++x) ++count[idx[x]];
+  }
+  cv::Mat out = cv::Mat::zeros(palette_index.size(), CV_8UC1);
+  cv::Mat labels;
+  const int last_row = palette_index.rows - 1, last_col = palette_index.cols - 1;
+  for (int p = 0; p < palette_size; ++p) {
+    if (count[p] == 0) continue;
+    const int n = cv::connectedComponents(palette_index == p, labels, 8, CV_32S);
+    std::vector<uint8_t> inner(n, 1);
+    inner[0] = 0;
+    for (int x = 0; x <= last_col; ++x) {
+      inner[labels.at<int>(0, x)] = inner[labels.at<int>(last_row, x)] = 0;
+    }
+    for (int y = 0; y <= last_row; ++y) {
+      inner[labels.at<int>(y, 0)] = inner[labels.at<int>(y, last_col)] = 0;
+    }
+    for (int y = 0; y < labels.rows; ++y) {
+      const int* lab = labels.ptr<int>(y);
+      uint8_t* o = out.ptr<uint8_t>(y);
+      for (int x = 0; x < labels.cols; ++x) o[x] |= inner[lab[x]] ? 255 : 0;
+    }
+  }
+  return out;
+}
+
+// Cluster() after its checks (a given mask is CV_8UC1 of the image's size).
+Result<ColourClustering> ClusterChecked(const ColourClusterer::Params& params,
+                                        const ModelPalette& palette, const cv::Mat& bgr,
+                                        const cv::Mat& given_mask) {
+  ColourClustering out;
+  SILHOUETTE_ASSIGN_OR_RETURN(
+      out.palette_index, palette.AssignImage(internal::MedianSmoothed(bgr, params.median_blur_px)));
+  const cv::Mat object_mask =
+      given_mask.empty() ? AwayFromBorder(out.palette_index, palette.size()) : given_mask;
+  const long long object_pixels = cv::countNonZero(object_mask);
+  if (object_pixels == 0) {
+    return given_mask.empty() ? Status::NotFound(
+                                    "colour_clusterer: every colour region touches the image "
+                                    "border (background); give an object mask")
+                              : Status::InvalidArgument("colour_clusterer: object mask is empty");
+  }
+
+  // Work inside the object's bounding box; `inside` is 255 on object pixels there.
+  const cv::Rect roi = cv::boundingRect(object_mask);
+  const cv::Mat index = out.palette_index(roi);
+  const cv::Mat inside = object_mask(roi) != 0;
+  std::vector<long long> count(palette.size(), 0);
+  for (int y = 0; y < roi.height; ++y) {
+    const uint8_t* idx = index.ptr<uint8_t>(y);
+    const uint8_t* in = inside.ptr<uint8_t>(y);
+    for (int x = 0; x < roi.width; ++x) count[idx[x]] += in[x] != 0;
+  }
+
+  // Connected regions per model colour; survivors are written into `kept` (their colour).
+  const double min_area = std::max(1.0, params.min_region_fraction * object_pixels);
+  cv::Mat kept(roi.size(), CV_8UC1, cv::Scalar(kNone));
+  std::vector<ColourArea> areas;
+  cv::Mat colour_pixels, labels, stats, centroids;
+  for (int p = 0; p < palette.size(); ++p) {
+    if (count[p] < min_area) continue;  // no region of p can be large enough
+    cv::bitwise_and(index == p, inside, colour_pixels);
+    const int n =
+        cv::connectedComponentsWithStats(colour_pixels, labels, stats, centroids, 8, CV_32S);
+    std::vector<uint8_t> keep(n, 0);
+    bool any = false;
+    for (int l = 1; l < n; ++l) {
+      keep[l] = stats.at<int>(l, cv::CC_STAT_AREA) >= min_area;
+      any = any || keep[l];
+    }
+    if (!any) continue;
+    ColourArea a;
+    a.palette_index = p;
+    for (int y = 0; y < roi.height; ++y) {
+      const int* lab = labels.ptr<int>(y);
+      const uint8_t* src = bgr.ptr<uint8_t>(y + roi.y) + 3 * roi.x;
+      uint8_t* k = kept.ptr<uint8_t>(y);
+      for (int x = 0; x < roi.width; ++x) {
+        if (!keep[lab[x]]) continue;
+        k[x] = static_cast<uint8_t>(p);
+        ++a.area;
+        for (int c = 0; c < 3; ++c) a.bgr_sum[c] += src[3 * x + c];
+      }
+    }
+    areas.push_back(a);
+  }
+  if (areas.empty()) {
+    return Status::NotFound("colour_clusterer: no colour region of at least " +
+                            std::to_string(static_cast<long long>(std::ceil(min_area))) +
+                            " px (min_region_fraction of the object's " +
+                            std::to_string(object_pixels) + " px)");
+  }
+
+  // The one or two largest colours (sec. 3.1.2 step 4); ties to the lower index.
+  std::stable_sort(areas.begin(), areas.end(),
+                   [](const ColourArea& a, const ColourArea& b) { return a.area > b.area; });
+  if (areas.size() > 1 && areas[1].area < params.second_region_min_ratio * areas[0].area) {
+    areas.resize(1);
+  }
+  if (areas.size() > 2) areas.resize(2);
+  long long kept_area = 0;
+  for (const ColourArea& a : areas) kept_area += a.area;
+  out.mask = cv::Mat::zeros(bgr.size(), CV_8UC1);
+  cv::Mat mask_roi = out.mask(roi);
+  for (const ColourArea& a : areas) {
+    ColourDescriptor::Region r;
+    r.palette_index = a.palette_index;
+    r.mean = Rgb(a.bgr_sum[2], a.bgr_sum[1], a.bgr_sum[0]) / static_cast<double>(a.area);
+    r.area_fraction = static_cast<double>(a.area) / kept_area;
+    out.descriptor.regions.push_back(r);
+    mask_roi.setTo(255, kept == a.palette_index);
+  }
+  return out;
+}
+
+}  // namespace
+
+Status ColourClusterer::Params::Validate() const {
+  SILHOUETTE_RETURN_IF_ERROR(
+      internal::CheckMedianAperture(median_blur_px, "colour_clusterer.median_blur_px"));
+  if (!(min_region_fraction >= 0 && min_region_fraction < 1)) {
+    return FieldError("min_region_fraction", "must be in [0, 1)", min_region_fraction);
+  }
+  if (!(second_region_min_ratio >= 0 && second_region_min_ratio <= 1)) {
+    return FieldError("second_region_min_ratio", "must be in [0, 1]", second_region_min_ratio);
+  }
+  return Status::Ok();
+}
+
+Result<ColourClustering> ColourClusterer::Cluster(const cv::Mat& bgr,
+                                                  const cv::Mat& object_mask) const {
+  SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
+  SILHOUETTE_RETURN_IF_ERROR(internal::CheckBgrImage(bgr, "colour_clusterer"));
+  if (!object_mask.empty() && (object_mask.type() != CV_8UC1 || object_mask.size() != bgr.size())) {
+    return Status::InvalidArgument(
+        "colour_clusterer: object mask must be CV_8UC1 of the image's size " +
+        std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) + ", got " +
+        cv::typeToString(object_mask.type()) + " " + std::to_string(object_mask.cols) + "x" +
+        std::to_string(object_mask.rows));
+  }
+  try {
+    return ClusterChecked(params_, palette_, bgr, object_mask);
+  } catch (const cv::Exception& e) {
+    return Status::Internal(std::string("colour_clusterer: OpenCV: ") + e.what());
+  } catch (const std::exception& e) {
+    return Status::Internal(std::string("colour_clusterer: ") + e.what());
+  }
+}
+
+}  // namespace silhouette

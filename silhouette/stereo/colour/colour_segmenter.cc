@@ -1,0 +1,212 @@
+#include "silhouette/stereo/colour/colour_segmenter.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <exception>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
+
+#include "silhouette/stereo/colour/colour_image.h"
+#include "silhouette/stereo/colour/shaded_match.h"
+
+namespace silhouette {
+namespace {
+
+Status FieldError(const char* field, const std::string& rule, double got) {
+  return Status::InvalidArgument(std::string("colour_segmenter.") + field + ": " + rule + ", got " +
+                                 std::to_string(got));
+}
+
+double SegmentDistance(const Rgb& x, const Rgb& mean, const ColourSegmenter::Params& p) {
+  const internal::ShadedRegion m = internal::MakeShadedRegion(mean, p.gain_min, p.gain_max);
+  return std::sqrt(internal::SegmentDistance2(static_cast<float>(x.z()), static_cast<float>(x.y()),
+                                              static_cast<float>(x.x()), m));
+}
+
+Status CheckDescriptor(const ColourDescriptor& d, int palette_size) {
+  if (d.regions.empty() || d.regions.size() > 2) {
+    return Status::InvalidArgument("colour_segmenter: descriptor.regions: need 1 or 2, got " +
+                                   std::to_string(d.regions.size()));
+  }
+  for (size_t i = 0; i < d.regions.size(); ++i) {
+    const ColourDescriptor::Region& r = d.regions[i];
+    const std::string at = "colour_segmenter: descriptor.regions[" + std::to_string(i) + "].";
+    if (!r.mean.allFinite() || r.mean.minCoeff() < 0 || r.mean.maxCoeff() > 255) {
+      return Status::InvalidArgument(at + "mean: must be finite in [0, 255]");
+    }
+    if (r.palette_index < 0 || r.palette_index >= palette_size) {
+      return Status::InvalidArgument(at + "palette_index: must be in [0, " +
+                                     std::to_string(palette_size) + "), got " +
+                                     std::to_string(r.palette_index));
+    }
+    if (!(r.area_fraction >= 0 && r.area_fraction <= 1)) {
+      return Status::InvalidArgument(at + "area_fraction: must be in [0, 1], got " +
+                                     std::to_string(r.area_fraction));
+    }
+  }
+  return Status::Ok();
+}
+
+// 0 = no match, 1 + r = matches region r (the nearer when both do).
+cv::Mat MatchLabels(const cv::Mat& smoothed, const ColourDescriptor& d,
+                    const ColourSegmenter::Params& p, const ModelPalette& palette) {
+  if (p.rule == ColourSegmenter::MatchRule::kPaletteIndex) {
+    cv::Mat labels(smoothed.size(), CV_8UC1);
+    const cv::Mat index = *palette.AssignImage(smoothed);  // checked by the caller
+    const int i0 = d.regions[0].palette_index;
+    const int i1 = d.regions.size() > 1 ? d.regions[1].palette_index : -1;
+    for (int y = 0; y < index.rows; ++y) {
+      const uint8_t* idx = index.ptr<uint8_t>(y);
+      uint8_t* out = labels.ptr<uint8_t>(y);
+      for (int x = 0; x < index.cols; ++x) out[x] = idx[x] == i0 ? 1 : idx[x] == i1 ? 2 : 0;
+    }
+    return labels;
+  }
+  std::vector<internal::ShadedRegion> regions;
+  for (const ColourDescriptor::Region& r : d.regions) {
+    regions.push_back(internal::MakeShadedRegion(r.mean, p.gain_min, p.gain_max));
+  }
+  return internal::ShadedMatchLabels(smoothed, regions, p.colour_tolerance);
+}
+
+// Segment() after its checks.
+Result<ColourSegmentation> SegmentChecked(const ColourSegmenter& segmenter,
+                                          const ModelPalette& palette, const cv::Mat& bgr,
+                                          const ColourDescriptor& descriptor) {
+  const ColourSegmenter::Params& p = segmenter.params();
+  const cv::Mat labels =
+      MatchLabels(internal::MedianSmoothed(bgr, p.median_blur_px), descriptor, p, palette);
+
+  // Connected regions of matching pixels (either colour) with their areas and counts of
+  // first-colour pixels. (connectedComponents and one pass of ours: ~9x faster than
+  // connectedComponentsWithStats, whose centroids and boxes are not needed.)
+  cv::Mat components;
+  const int n = cv::connectedComponents(labels != 0, components, 8, CV_32S);
+  std::vector<long long> area(n, 0), first(n, 0);
+  for (int y = 0; y < labels.rows; ++y) {
+    const uint8_t* lab = labels.ptr<uint8_t>(y);
+    const int* comp = components.ptr<int>(y);
+    for (int x = 0; x < labels.cols; ++x) {
+      ++area[comp[x]];
+      first[comp[x]] += lab[x] == 1;
+    }
+  }
+  const double min_px = std::max(1.0, p.min_object_fraction * bgr.total());
+  int best = 0;
+  for (int c = 1; c < n; ++c) {
+    if (area[c] < min_px || first[c] < min_px) continue;
+    if (first[c] > first[best] || (first[c] == first[best] && area[c] > area[best])) best = c;
+  }
+  if (best == 0) {
+    long long largest = 0;
+    for (int c = 1; c < n; ++c) largest = std::max(largest, first[c]);
+    return Status::NotFound(
+        "colour_segmenter: no region of the descriptor's colours found: the largest connected "
+        "match of its first colour has " +
+        std::to_string(largest) + " px, need " +
+        std::to_string(static_cast<long long>(std::ceil(min_px))) +
+        " (min_object_fraction of the image)");
+  }
+
+  ColourSegmentation out;
+  out.mask = cv::Mat::zeros(bgr.size(), CV_8UC1);
+  std::array<long long, 2> count = {0, 0};
+  std::array<std::array<long long, 3>, 2> sum = {};  // B, G, R
+  for (int y = 0; y < bgr.rows; ++y) {
+    const int* comp = components.ptr<int>(y);
+    const uint8_t* lab = labels.ptr<uint8_t>(y);
+    const uint8_t* src = bgr.ptr<uint8_t>(y);
+    uint8_t* dst = out.mask.ptr<uint8_t>(y);
+    for (int x = 0; x < bgr.cols; ++x) {
+      if (comp[x] != best) continue;
+      dst[x] = 255;
+      const int r = lab[x] - 1;
+      ++count[r];
+      for (int c = 0; c < 3; ++c) sum[r][c] += src[3 * x + c];
+    }
+  }
+  out.box = cv::boundingRect(out.mask);
+  const long long best_area = area[best];
+  for (size_t r = 0; r < descriptor.regions.size(); ++r) {
+    ColourDescriptor::Region f;
+    if (count[r] > 0) {
+      f.mean = Rgb(sum[r][2], sum[r][1], sum[r][0]) / static_cast<double>(count[r]);
+      f.palette_index = palette.Assign(f.mean);
+      f.area_fraction = static_cast<double>(count[r]) / best_area;
+    } else {
+      f.mean = Rgb::Zero();
+    }
+    out.found.regions.push_back(f);
+  }
+  out.colour_similarity = segmenter.ColourSimilarity(descriptor, out.found);
+
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(out.mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  double best_contour_area = -1;
+  for (std::vector<cv::Point>& c : contours) {
+    const double a = cv::contourArea(c);
+    if (a > best_contour_area) {
+      best_contour_area = a;
+      out.boundary = std::move(c);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+Status ColourSegmenter::Params::Validate() const {
+  if (rule != MatchRule::kShadedMean && rule != MatchRule::kPaletteIndex) {
+    return FieldError("rule", "must be kShadedMean or kPaletteIndex", static_cast<int>(rule));
+  }
+  if (!(gain_min > 0 && gain_min <= 1))
+    return FieldError("gain_min", "must be in (0, 1]", gain_min);
+  if (!(gain_max >= 1 && std::isfinite(gain_max))) {
+    return FieldError("gain_max", "must be finite and >= 1", gain_max);
+  }
+  if (!(colour_tolerance > 0 && colour_tolerance <= 442)) {
+    return FieldError("colour_tolerance", "must be in (0, 442]", colour_tolerance);
+  }
+  SILHOUETTE_RETURN_IF_ERROR(
+      internal::CheckMedianAperture(median_blur_px, "colour_segmenter.median_blur_px"));
+  if (!(min_object_fraction >= 0 && min_object_fraction < 1)) {
+    return FieldError("min_object_fraction", "must be in [0, 1)", min_object_fraction);
+  }
+  if (!(similarity_sigma > 0 && std::isfinite(similarity_sigma))) {
+    return FieldError("similarity_sigma", "must be positive and finite", similarity_sigma);
+  }
+  return Status::Ok();
+}
+
+double ColourSegmenter::ColourSimilarity(const ColourDescriptor& stored,
+                                         const ColourDescriptor& found) const {
+  double total = 0;
+  for (const ColourDescriptor::Region& r : stored.regions) total += r.area_fraction;
+  double weighted = 0, weights = 0;
+  for (size_t r = 0; r < stored.regions.size(); ++r) {
+    const double f = total > 0 ? stored.regions[r].area_fraction : 1.0;  // else equal weights
+    weights += f;
+    if (r >= found.regions.size() || found.regions[r].palette_index < 0) continue;
+    const double d = SegmentDistance(found.regions[r].mean, stored.regions[r].mean, params_);
+    weighted += f * std::exp(-d * d / (2 * params_.similarity_sigma * params_.similarity_sigma));
+  }
+  return weights > 0 ? std::clamp(weighted / weights, 0.0, 1.0) : 0.0;
+}
+
+Result<ColourSegmentation> ColourSegmenter::Segment(const cv::Mat& bgr,
+                                                    const ColourDescriptor& descriptor) const {
+  SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
+  SILHOUETTE_RETURN_IF_ERROR(internal::CheckBgrImage(bgr, "colour_segmenter"));
+  SILHOUETTE_RETURN_IF_ERROR(CheckDescriptor(descriptor, palette_.size()));
+  try {
+    return SegmentChecked(*this, palette_, bgr, descriptor);
+  } catch (const cv::Exception& e) {
+    return Status::Internal(std::string("colour_segmenter: OpenCV: ") + e.what());
+  } catch (const std::exception& e) {
+    return Status::Internal(std::string("colour_segmenter: ") + e.what());
+  }
+}
+
+}  // namespace silhouette

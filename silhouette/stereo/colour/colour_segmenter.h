@@ -1,0 +1,104 @@
+// The test side of the thesis's colour feature (Byeon 2010 sec. 3.1, Fig. 4.4): a stored
+// ColourDescriptor separates its object from the background of a test image. Pixels
+// whose colour matches one of the descriptor's regions are kept, connected regions
+// below a size are removed, and the object is the connected region of matching pixels
+// (either colour, 8-connected, so a two-colour object's second colour comes with its
+// adjacent part) that holds the most pixels of the descriptor's first colour.
+//
+// The match rule (Params::rule):
+// - kShadedMean (default, ours): a pixel x matches region mean m when it lies within
+//   `colour_tolerance` of the segment { k m : gain_min <= k <= gain_max }, i.e.
+//   |x - k* m| <= tol with k* = clamp(x.m / m.m, gain_min, gain_max). A diffuse (non-
+//   textured, Lambertian) surface under brighter or dimmer light scales its colour by
+//   one factor, so the segment holds the object's colour under every illumination in
+//   the range and the tolerance takes noise, JPEG and clipped channels. For a black
+//   mean (|m| < 1) it is the ball of radius tol around m.
+// - kPaletteIndex (the thesis's literal reading): x matches when its nearest model
+//   colour is the region's palette_index. Kept to measure against: a 30 % dimmer red
+//   (200, 30, 30) -> (140, 21, 21) moves from red to maroon, and the object is lost.
+//
+// Colour similarity (for ranking, [0, 1], 1 = same colours): for every descriptor
+// region r with fraction f_r, the mean c_r of the found object's pixels matched to r
+// against the stored mean m_r, illumination factored out as in the match rule:
+// s_r = exp(-|c_r - k* m_r|^2 / (2 sigma^2)), k* from c_r; similarity = sum f_r s_r, a
+// region with no pixel in the object counting 0.
+// Cost at 640x480 on one core of a 2.1 GHz AMD EPYC (bench/stereo_colour_bench.cc):
+// 1.3 ms for a bottle in a drawn cluttered scene, 2.1 ms on a photograph where 85 % of
+// the image matches (drawn scene: matching ~40 %, OpenCV's median, labelling and
+// contour ~30 %, region statistics and mask the rest).
+// Immutable after construction: Segment() is thread-safe.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "silhouette/core/result.h"
+#include "silhouette/stereo/colour/model_palette.h"
+#include "silhouette/stereo/stereo_types.h"
+
+namespace silhouette {
+
+struct ColourSegmentation {
+  cv::Mat mask;                     // CV_8UC1, 255 on the object
+  cv::Rect box;                     // the mask's bounding box
+  std::vector<cv::Point> boundary;  // outer boundary, every pixel (findContours order)
+  double colour_similarity = 0;     // [0, 1], see above
+  // Per stored region, same order: the mean colour of the object's pixels matched to
+  // it, its share of the object's pixels, and the mean's nearest model colour (-1 and
+  // 0 when no pixel of the object matched it).
+  ColourDescriptor found;
+};
+
+class ColourSegmenter {
+ public:
+  enum class MatchRule { kShadedMean = 0, kPaletteIndex = 1 };
+
+  struct Params {
+    MatchRule rule = MatchRule::kShadedMean;
+    // The illumination range the kShadedMean segment spans, as factors of the trained
+    // colour. Ours: the thesis's illumination condition runs 100-300 lux (sec. 4.1), a
+    // training shot at ~200 lux gives 0.5x-1.5x; wider ends leave room for the shading
+    // across a curved face. Wider admits more dark or pale background.
+    double gain_min = 0.4;
+    double gain_max = 1.6;
+    // Distance (RGB units, 0-255 per channel) from the segment still matched. Ours:
+    // sensor noise of sigma 8 per channel stays within 30 in 99.7 % of pixels (before
+    // the median); larger admits background of a nearby hue.
+    double colour_tolerance = 30;
+    // Median aperture before matching, as ColourClusterer::Params::median_blur_px.
+    int median_blur_px = 3;
+    // Connected regions of matching pixels, and the object, below this share of the
+    // image are removed (sec. 3.1.2 step 4 applied to the test image). Ours: 0.1 %
+    // (307 px at 640x480) drops background speckle, keeps objects down to ~18x18 px.
+    double min_object_fraction = 0.001;
+    // Width (RGB units) of the colour similarity's Gaussian. Ours: a residual of 20
+    // (a clear hue shift at mid brightness) scores 0.61, of 40 0.14.
+    double similarity_sigma = 20;
+
+    // OK, or InvalidArgument naming the bad field.
+    Status Validate() const;
+  };
+
+  explicit ColourSegmenter(const Params& params,
+                           const ModelPalette& palette = ModelPalette::Default())
+      : params_(params), palette_(palette) {}
+
+  // The object of `descriptor` in `bgr` (CV_8UC3, BGR). InvalidArgument for bad Params,
+  // an empty or non-CV_8UC3 image, or a descriptor without 1 or 2 regions, with a
+  // non-finite or out-of-range mean or palette index; NotFound (saying how large the
+  // best match was) when no connected region of at least min_object_fraction of the
+  // image matches the descriptor's first colour.
+  Result<ColourSegmentation> Segment(const cv::Mat& bgr, const ColourDescriptor& descriptor) const;
+
+  // The similarity above of two descriptors' region means (regions paired in order;
+  // `found` regions with palette_index -1 count 0). REQUIRES: valid Params.
+  double ColourSimilarity(const ColourDescriptor& stored, const ColourDescriptor& found) const;
+
+  const Params& params() const { return params_; }
+
+ private:
+  Params params_;
+  ModelPalette palette_;
+};
+
+}  // namespace silhouette

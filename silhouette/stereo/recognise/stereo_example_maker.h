@@ -1,0 +1,42 @@
+// What a labelled training pair gives a class (Byeon 2010 sec. 3, training side): the
+// colour descriptor of the marked object (ColourClusterer over the mask in the left
+// image), then the pair measured with that descriptor as at recognition
+// (StereoMeasurer), so trainD comes from the same segmentation, features and matches a
+// test pair will get. Immutable after construction: Make() is thread-safe.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include "silhouette/core/result.h"
+#include "silhouette/stereo/colour/colour_clusterer.h"
+#include "silhouette/stereo/recognise/stereo_measurer.h"
+#include "silhouette/stereo/stereo_types.h"
+
+namespace silhouette {
+
+class StereoExampleMaker {
+ public:
+  struct Params {
+    ColourClusterer::Params clusterer;
+    StereoMeasurer::Params measurer;
+    Status Validate() const;
+  };
+
+  explicit StereoExampleMaker(const Params& params);
+
+  // `object_mask`: CV_8UC1 over the left image, nonzero on the object; empty = the
+  // clusterer's background rule (the object is what does not touch the border).
+  // Errors of the stages, prefixed ("colour clustering: ...", "3D scale: ...").
+  Result<StereoExample> Make(const StereoPair& pair, const cv::Mat& object_mask) const;
+
+  // The mask of a box (the client's other way of marking the object), for Make().
+  // InvalidArgument when the box is empty or leaves the image.
+  static Result<cv::Mat> MaskOfBox(const cv::Size& image_size, const cv::Rect& box);
+
+ private:
+  Params params_;
+  ColourClusterer clusterer_;
+  StereoMeasurer measurer_;
+};
+
+}  // namespace silhouette

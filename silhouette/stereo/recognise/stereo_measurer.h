@@ -1,0 +1,69 @@
+// The thesis's measurement of one object in a rectified stereo pair (Byeon 2010 sec.
+// 3.1-3.3), the part training and recognition share: the colour descriptor segments
+// the object in both images (ColourSegmenter), curve features are found on each
+// boundary (CurveFeatureDetector), matched along the rows (StereoMatcher) and
+// triangulated, and the object's 3D scale D is their largest pairwise distance
+// (ObjectScale). Immutable after construction: Measure() is thread-safe.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "silhouette/core/result.h"
+#include "silhouette/core/stage_timer.h"
+#include "silhouette/stereo/colour/colour_segmenter.h"
+#include "silhouette/stereo/curves/curve_feature_detector.h"
+#include "silhouette/stereo/match/stereo_matcher.h"
+#include "silhouette/stereo/scale/object_scale.h"
+#include "silhouette/stereo/stereo_calibration.h"
+
+namespace silhouette {
+
+// A rectified pair with its calibration: what a robot sends.
+struct StereoPair {
+  cv::Mat left, right;  // CV_8UC3 BGR, the same size
+  StereoCalibration calibration;
+};
+
+// InvalidArgument naming the image ("left: empty image", "right: 640x480, left is
+// 320x240") or the calibration field; also when the calibration is for another size.
+Status ValidateStereoPair(const StereoPair& pair);
+
+struct StereoMeasurement {
+  ColourSegmentation left, right;
+  std::vector<CurveFeature> left_features, right_features;
+  std::vector<StereoMatch> matches;
+  ObjectScaleMeasurement scale;
+};
+
+class StereoMeasurer {
+ public:
+  struct Params {
+    ColourSegmenter::Params segmenter;
+    CurveFeatureDetector::Params curves;
+    StereoMatcher::Params matcher;
+    ObjectScale::Params scale;
+    Status Validate() const;
+  };
+
+  explicit StereoMeasurer(const Params& params);
+
+  // The object of `colour` in `pair`. Errors (with the stage as prefix): InvalidArgument
+  // for a bad pair or Params; NotFound when the colours are not in the left or the right
+  // image; FailedPrecondition when the pair looks unrectified or has too few features
+  // or matches for a scale. Stage times go to `times` (may be null) under "colour",
+  // "curve_features", "matching" and "scale".
+  Result<StereoMeasurement> Measure(const StereoPair& pair, const ColourDescriptor& colour,
+                                    StageTimes* times = nullptr) const;
+
+  const Params& params() const { return params_; }
+
+ private:
+  Params params_;
+  ColourSegmenter segmenter_;
+  CurveFeatureDetector curves_;
+  StereoMatcher matcher_;
+  ObjectScale scale_;
+};
+
+}  // namespace silhouette

@@ -1,0 +1,183 @@
+#include "silhouette/stereo/recognise/stereo_recogniser.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+namespace silhouette {
+namespace {
+
+bool InUnitRange(double v) { return std::isfinite(v) && v >= 0 && v <= 1; }
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+const char* StereoRuleName(StereoRule rule) {
+  switch (rule) {
+    case StereoRule::kThesis:
+      return "thesis";
+    case StereoRule::kFused:
+      return "fused";
+  }
+  return "unknown";
+}
+
+Status StereoRecogniser::Params::Validate() const {
+  SILHOUETTE_RETURN_IF_ERROR(measurer.Validate());
+  SILHOUETTE_RETURN_IF_ERROR(descriptors.Validate());
+  if (rule != StereoRule::kThesis && rule != StereoRule::kFused) {
+    return Status::InvalidArgument("stereo.rule: unknown value " +
+                                   std::to_string(static_cast<int>(rule)));
+  }
+  if (!(max_error_p > 0 && max_error_p <= 100)) {
+    return Status::InvalidArgument("stereo.max_error_p: must be in (0, 100]");
+  }
+  if (!(error_p_scale > 0) || !std::isfinite(error_p_scale)) {
+    return Status::InvalidArgument("stereo.error_p_scale: must be positive");
+  }
+  if (!InUnitRange(weight_scale) || !InUnitRange(weight_colour) || !InUnitRange(weight_shape) ||
+      weight_scale + weight_colour + weight_shape <= 0) {
+    return Status::InvalidArgument("stereo.weight_*: each in [0, 1], not all 0");
+  }
+  if (!InUnitRange(min_score)) return Status::InvalidArgument("stereo.min_score: not in [0, 1]");
+  if (weight_shape > 0 && shape_descriptors.empty()) {
+    return Status::InvalidArgument("stereo.shape_descriptors: empty while weight_shape > 0");
+  }
+  const std::vector<DescriptorKind> known = AllDescriptors();
+  for (DescriptorKind k : shape_descriptors) {
+    if (std::find(known.begin(), known.end(), k) == known.end()) {
+      return Status::InvalidArgument("stereo.shape_descriptors: unknown descriptor " +
+                                     std::to_string(static_cast<int>(k)));
+    }
+  }
+  return Status::Ok();
+}
+
+StereoRecogniser::StereoRecogniser(const Params& params)
+    : params_(params), measurer_(params.measurer), descriptors_(params.descriptors) {}
+
+ContourFeatures StereoRecogniser::ShapeFeatures(const std::vector<cv::Point>& outline) const {
+  std::vector<cv::Point2f> points(outline.begin(), outline.end());
+  ContourFeatures out;
+  for (DescriptorKind kind : params_.shape_descriptors) {
+    Result<FeatureVector> f = descriptors_.Compute(kind, points);
+    if (f.ok()) out.emplace(kind, std::move(f).value());
+  }
+  return out;
+}
+
+double StereoRecogniser::ShapeSimilarity(const ContourFeatures& features,
+                                         const StereoClassModel& model) const {
+  double sum = 0;
+  for (DescriptorKind kind : params_.shape_descriptors) {
+    auto it = features.find(kind);
+    if (it == features.end()) continue;  // degenerate outline: this kind agrees 0
+    double best = 0;
+    for (const ContourFeatures& shape : model.shapes) {
+      auto other = shape.find(kind);
+      if (other == shape.end() || other->second.size() != it->second.size()) continue;
+      const double norms = it->second.norm() + other->second.norm();
+      if (!(norms > 0)) continue;
+      best = std::max(best, 1.0 - (it->second - other->second).norm() / norms);
+    }
+    sum += best;
+  }
+  return params_.shape_descriptors.empty() ? 0 : sum / params_.shape_descriptors.size();
+}
+
+Result<StereoClassModel> StereoRecogniser::Prepare(const StereoSignature& signature) const {
+  SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
+  if (signature.examples.empty()) {
+    return Status::InvalidArgument("class '" + signature.class_name + "': no stereo example");
+  }
+  StereoClassModel model;
+  model.class_id = signature.class_id;
+  model.class_name = signature.class_name;
+  model.colour = signature.examples.front().colour;
+  std::vector<double> scales;
+  for (size_t i = 0; i < signature.examples.size(); ++i) {
+    const StereoExample& e = signature.examples[i];
+    if (!(e.scale_m > 0) || !std::isfinite(e.scale_m)) {
+      return Status::InvalidArgument("class '" + signature.class_name + "' example " +
+                                     std::to_string(i) + ": scale_m must be positive");
+    }
+    scales.push_back(e.scale_m);
+    ContourFeatures shape = ShapeFeatures(e.boundary);
+    if (!shape.empty()) model.shapes.push_back(std::move(shape));
+  }
+  // The median: one badly matched training pair does not move trainD.
+  model.train_scale_m = Median(scales);
+  return model;
+}
+
+Result<StereoRecognition> StereoRecogniser::Recognise(
+    const StereoPair& pair, const std::vector<StereoClassModel>& models) const {
+  SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
+  SILHOUETTE_RETURN_IF_ERROR(ValidateStereoPair(pair));
+  if (models.empty()) return Status::InvalidArgument("models: none to recognise against");
+  StereoRecognition out;
+  std::vector<std::optional<StereoMeasurement>> measurements(models.size());
+  int colours_found = 0, unrectified = 0;
+  Status last_unrectified;
+  for (size_t i = 0; i < models.size(); ++i) {
+    StereoCandidate c;
+    c.model = static_cast<int>(i);
+    Result<StereoMeasurement> m = measurer_.Measure(pair, models[i].colour, &out.times);
+    if (!m.ok()) {
+      if (m.status().code() == StatusCode::kInvalidArgument) return m.status();
+      c.why_not = m.status().ToString();
+      if (m.status().code() != StatusCode::kNotFound) ++colours_found;
+      if (m.status().message().find("unrectified") != std::string::npos) {
+        ++unrectified;
+        last_unrectified = m.status();
+      }
+      out.candidates.push_back(std::move(c));
+      continue;
+    }
+    ++colours_found;
+    c.measured = true;
+    c.scale_m = m->scale.scale_m;
+    SILHOUETTE_ASSIGN_OR_RETURN(c.error_p, ErrorP(models[i].train_scale_m, c.scale_m));
+    c.colour_similarity = m->left.colour_similarity;
+    if (params_.rule == StereoRule::kThesis) {
+      c.score = -c.error_p;  // eq. 3.6: the smallest error names the object
+      c.accepted = c.error_p <= params_.max_error_p;
+    } else {
+      ScopedStageTimer timer(&out.times, "shape");
+      c.shape_similarity = params_.weight_shape > 0
+                               ? ShapeSimilarity(ShapeFeatures(m->left.boundary), models[i])
+                               : 0;
+      const double total = params_.weight_scale + params_.weight_colour + params_.weight_shape;
+      c.score = (params_.weight_scale * std::exp(-c.error_p / params_.error_p_scale) +
+                 params_.weight_colour * c.colour_similarity +
+                 params_.weight_shape * c.shape_similarity) /
+                total;
+      c.accepted = c.score >= params_.min_score;
+    }
+    measurements[i] = std::move(m).value();
+    out.candidates.push_back(std::move(c));
+  }
+  if (colours_found == 0) {
+    return Status::NotFound("no class's colours were found in the pair (tried " +
+                            std::to_string(models.size()) + " classes)");
+  }
+  if (unrectified == colours_found) return last_unrectified;
+
+  std::stable_sort(out.candidates.begin(), out.candidates.end(),
+                   [](const StereoCandidate& a, const StereoCandidate& b) {
+                     if (a.measured != b.measured) return a.measured;
+                     return a.score > b.score;
+                   });
+  if (!out.candidates.empty() && out.candidates.front().measured) {
+    if (out.candidates.front().accepted) out.answer = 0;
+    out.measurement = std::move(measurements[out.candidates.front().model]);
+  }
+  return out;
+}
+
+}  // namespace silhouette

@@ -1,0 +1,113 @@
+// Recognition of a non-textured object in a rectified stereo pair against stored
+// classes (Byeon 2010 sec. 3.3-4). For every class, its colour descriptor segments the
+// object in both views and the pair is measured (StereoMeasurer): the object's 3D scale
+// testD, compared with the class's trainD by errorP (eq. 3.6). Two decision rules:
+// - kThesis: the class of the smallest errorP wins, if it is at most max_error_p. Where
+//   two classes have similar sizes (the thesis's TV and bookcase) it cannot tell them
+//   apart: its own weakness (sec. 4.2).
+// - kFused (ours, issue 5): also compares the segmented silhouette with the class's
+//   training silhouettes by the range pipeline's contour descriptors (rotation-invariant
+//   ones: Zernike and ART magnitudes, so the thesis's roll condition does not change
+//   them), and ranks by a weighted sum of the scale agreement exp(-errorP / scale), the
+//   colour similarity and the shape similarity.
+// Immutable after construction: Recognise() is thread-safe.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "silhouette/core/result.h"
+#include "silhouette/core/stage_timer.h"
+#include "silhouette/descriptors/contour_descriptors.h"
+#include "silhouette/stereo/recognise/stereo_measurer.h"
+#include "silhouette/stereo/stereo_types.h"
+
+namespace silhouette {
+
+// One class as the recogniser uses it, prepared once from its stored signature.
+struct StereoClassModel {
+  int64_t class_id = 0;
+  std::string class_name;
+  ColourDescriptor colour;    // the first example's: what segments the object
+  double train_scale_m = 0;   // trainD: the median of the examples' D
+  std::vector<ContourFeatures> shapes;  // per example with usable features, its outline's
+};
+
+enum class StereoRule : int { kThesis = 1, kFused = 2 };
+const char* StereoRuleName(StereoRule rule);  // "thesis", "fused"
+
+struct StereoCandidate {
+  int model = -1;               // index into the models passed to Recognise()
+  bool measured = false;        // colours found and a 3D scale measured
+  std::string why_not;          // when not measured: the stage's message
+  double scale_m = 0;           // testD under this class's colours
+  double error_p = 100;         // eq. 3.6; 100 when not measured
+  double colour_similarity = 0;
+  double shape_similarity = 0;  // fused rule only
+  double score = 0;             // the rule's ranking value, higher = better
+  bool accepted = false;        // passes the rule's threshold
+};
+
+struct StereoRecognition {
+  std::vector<StereoCandidate> candidates;  // best first; measured before unmeasured
+  int answer = -1;                          // index into candidates; -1: none accepted
+  // The measurement of the best measured candidate (the answer when there is one).
+  std::optional<StereoMeasurement> measurement;
+  StageTimes times;
+};
+
+class StereoRecogniser {
+ public:
+  struct Params {
+    StereoMeasurer::Params measurer;
+    StereoRule rule = StereoRule::kFused;
+    // kThesis: the largest errorP (percent) still accepted. The thesis gives none; ours:
+    // 10 % is trainD and testD differing by a factor 1.22, beyond the 3 % measurement
+    // target and the scale jitter of matched corners.
+    double max_error_p = 10;
+    // kFused: scale agreement exp(-errorP / error_p_scale); 10 gives 0.37 at errorP 10.
+    double error_p_scale = 10;
+    // kFused weights of scale, colour and shape agreement (each in [0, 1]). Ours: scale
+    // first, as in the thesis; colour and shape split the rest.
+    double weight_scale = 0.4;
+    double weight_colour = 0.3;
+    double weight_shape = 0.3;
+    // kFused: the lowest score accepted.
+    double min_score = 0.5;
+    // The contour descriptors compared by kFused (rotation-invariant ones).
+    std::vector<DescriptorKind> shape_descriptors = {DescriptorKind::kZernike,
+                                                     DescriptorKind::kArt};
+    ContourDescriptors::Params descriptors;
+    Status Validate() const;
+  };
+
+  explicit StereoRecogniser(const Params& params);
+
+  // The class model of a stored signature. InvalidArgument when it has no example or an
+  // example with a non-positive scale.
+  Result<StereoClassModel> Prepare(const StereoSignature& signature) const;
+
+  // Errors: InvalidArgument for a bad pair, bad Params or no models; NotFound when no
+  // model's colours are in the images; FailedPrecondition when every model whose colours
+  // were found failed at matching because the pair looks unrectified. Otherwise OK, with
+  // every model as a candidate (unmeasured ones say why).
+  Result<StereoRecognition> Recognise(const StereoPair& pair,
+                                      const std::vector<StereoClassModel>& models) const;
+
+  const Params& params() const { return params_; }
+
+ private:
+  // The shape features of an outline; kinds that are degenerate for it are left out.
+  ContourFeatures ShapeFeatures(const std::vector<cv::Point>& outline) const;
+  // Mean over shape_descriptors of the best agreement with any of `model`'s shapes,
+  // 1 - |a - b| / (|a| + |b|), in [0, 1].
+  double ShapeSimilarity(const ContourFeatures& features, const StereoClassModel& model) const;
+
+  Params params_;
+  StereoMeasurer measurer_;
+  ContourDescriptors descriptors_;
+};
+
+}  // namespace silhouette
