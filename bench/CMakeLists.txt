@@ -28,6 +28,12 @@ target_link_libraries(svm_train_bench PRIVATE silhouette_classify opencv_imgproc
                       benchmark::benchmark)
 
 if(SILHOUETTE_BUILD_TOOLS)
+  # Needs the stereo renderer of tools/sim for its pairs.
+  add_executable(stereo_recognise_bench stereo_recognise_bench.cc)
+  target_link_libraries(stereo_recognise_bench PRIVATE silhouette_mesh_sim
+    silhouette_stereo_recognise benchmark::benchmark)
+  target_compile_definitions(stereo_recognise_bench PRIVATE
+      SILHOUETTE_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
   # The virtual scanner on CAD meshes (tools/sim): Embree build, scan time, points at 3 m.
   add_executable(mesh_sim_bench mesh_sim_bench.cc)
   target_link_libraries(mesh_sim_bench PRIVATE silhouette_mesh_sim benchmark::benchmark)

@@ -1,5 +1,4 @@
 // silhouette: command-line client of the silhouette recognition service.
-#include <google/protobuf/util/json_util.h>
 #include <grpcpp/grpcpp.h>
 
 #include <CLI/CLI.hpp>
@@ -10,6 +9,8 @@
 #include <sstream>
 
 #include "client/annotate.h"
+#include "client/client_common.h"
+#include "client/stereo_commands.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "proto/convert.h"
 #include "silhouette/scan/organizer.h"
@@ -19,47 +20,6 @@
 namespace {
 
 using namespace silhouette;
-
-struct Global {
-  std::string server = "127.0.0.1:50051";
-  bool json = false;
-  double timeout_s = 60;
-  int max_message_mb = 64;
-};
-
-std::shared_ptr<grpc::Channel> Connect(const Global& g) {
-  grpc::ChannelArguments args;
-  args.SetMaxReceiveMessageSize(g.max_message_mb << 20);
-  args.SetMaxSendMessageSize(g.max_message_mb << 20);
-  // dns:///host:port with several addresses: spread requests over the replicas.
-  args.SetLoadBalancingPolicyName("round_robin");
-  return grpc::CreateCustomChannel(g.server, grpc::InsecureChannelCredentials(), args);
-}
-
-void SetDeadline(grpc::ClientContext& ctx, const Global& g) {
-  ctx.set_deadline(std::chrono::system_clock::now() +
-                   std::chrono::milliseconds(static_cast<int64_t>(g.timeout_s * 1000)));
-}
-
-int Fail(const grpc::Status& s) {
-  std::cerr << "error: " << StatusCodeName(static_cast<StatusCode>(s.error_code())) << ": "
-            << s.error_message() << "\n";
-  return 2 + static_cast<int>(s.error_code());
-}
-
-int Fail(const Status& s) {
-  std::cerr << "error: " << s.ToString() << "\n";
-  return 1;
-}
-
-void PrintJson(const google::protobuf::Message& m) {
-  std::string out;
-  google::protobuf::util::JsonPrintOptions opts;
-  opts.add_whitespace = true;
-  opts.preserve_proto_field_names = true;
-  (void)google::protobuf::util::MessageToJsonString(m, &out, opts);
-  std::cout << out;
-}
 
 // Reads a scan file; camera-style (optical frame) clouds are turned into REP-103 (x
 // forward, z up). A file without a pose (identity) then has the camera taken as level,
@@ -75,6 +35,10 @@ void PrintClass(const v1::ClassInfo& c) {
               c.name().c_str(), static_cast<long long>(c.active_version()), c.num_examples(),
               c.num_positive_contours(), c.num_negative_contours(), c.cv_auc(),
               c.description().c_str());
+  if (c.num_stereo_examples() > 0) {
+    std::printf("    stereo: %d pairs, 3D scale (trainD) %.3f m\n", c.num_stereo_examples(),
+                c.stereo_scale_m());
+  }
   for (const auto& m : c.models()) {
     std::printf(
         "    %-12s kernel %-10s C %-7g gamma %-8.4g threshold %-8.4f cv_auc %.4f cv_acc %.4f "
@@ -97,7 +61,7 @@ std::vector<double> ParseNumbers(const std::string& text, size_t n, const std::s
 }  // namespace
 
 int main(int argc, char** argv) {
-  Global g;
+  GlobalFlags g;
   CLI::App app{"silhouette: client of the silhouette recognition service"};
   app.require_subcommand(1);
   app.add_option("--server", g.server, "Server address (host:port, or dns:///name:port)")
@@ -173,8 +137,12 @@ int main(int argc, char** argv) {
   train->add_option("--descriptor", train_descriptors,
                     "Descriptors to train (repeatable; default all six)");
 
+  // stereo add|recognize (client/stereo_commands.h)
+  StereoCommands stereo(app);
+
   CLI11_PARSE(app, argc, argv);
   auto channel = Connect(g);
+  if (stereo.chosen()) return stereo.Run(g, channel);
   auto recog = v1::Recognition::NewStub(channel);
   auto models = v1::Models::NewStub(channel);
 

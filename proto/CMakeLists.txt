@@ -25,7 +25,7 @@ target_link_libraries(silhouette_proto PUBLIC protobuf::libprotobuf gRPC::grpc++
 # Generated code is not ours to warn about.
 target_compile_options(silhouette_proto PRIVATE -w)
 
-add_library(silhouette_proto_convert STATIC convert.cc)
+add_library(silhouette_proto_convert STATIC convert.cc stereo_convert.cc)
 target_include_directories(silhouette_proto_convert PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(silhouette_proto_convert PUBLIC silhouette_proto silhouette_detect
-  opencv_imgcodecs)
+  silhouette_stereo_recognise opencv_imgcodecs opencv_imgproc)

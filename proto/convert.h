@@ -21,6 +21,12 @@ struct ConvertLimits {
   int64_t max_points = 4'000'000;
   // Coordinates farther than this are absurd for any laser scanner.
   double max_range_m = 1000.0;
+  // Largest colour image (stereo pairs, proto/stereo_convert.h), in pixels, checked
+  // before decoding: a PNG of a few KB can claim gigapixels. 4096 x 4096 (48 MiB as
+  // BGR) is well above the 640 x 480 the thesis used and any robot stereo head's.
+  int64_t max_image_pixels = 4096 * 4096;
+  // Longest calibration text (OpenCV YAML, ROS CameraInfo), bytes; real ones are ~2 KB.
+  int64_t max_calibration_bytes = 1 << 20;
 };
 
 struct ScanFromWire {

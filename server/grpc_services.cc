@@ -73,6 +73,21 @@ grpc::Status RecognitionService::RecognizeScanStream(
   return Recognize(ctx, cloud, first.options(), resp);
 }
 
+grpc::Status RecognitionService::RecognizeStereo(grpc::ServerContext*,
+                                                 const v1::RecognizeStereoRequest* req,
+                                                 v1::RecognizeStereoResponse* resp) {
+  if (!req->has_pair()) return Invalid("pair: missing");
+  Result<StereoPair> pair = StereoPairFromProto(req->pair(), limits_.scan, "pair");
+  if (!pair.ok()) return ToGrpc(pair.status());
+  Result<std::optional<StereoRule>> rule = StereoRuleFromProto(req->rule(), "rule");
+  if (!rule.ok()) return ToGrpc(rule.status());
+  std::vector<std::string> classes(req->classes().begin(), req->classes().end());
+  Result<StereoService::Recognition> out = core_->stereo().Recognize(*pair, classes, *rule);
+  if (!out.ok()) return ToGrpc(out.status());
+  StereoRecognitionToProto(out->result, out->models, req->return_mask(), resp);
+  return grpc::Status::OK;
+}
+
 void DescriptorModelToProto(const DescriptorModel& model, v1::DescriptorModelInfo* out) {
   const SvmClassifier::Selection& s = model.svm.selection();
   out->set_descriptor_name(std::string(DescriptorName(model.kind)));
@@ -100,6 +115,8 @@ void ModelsService::FillClassInfo(const ClassInfo& info, v1::ClassInfo* out) con
     for (const DescriptorModel& d : model->descriptors)
       DescriptorModelToProto(d, out->add_models());
   }
+  out->set_num_stereo_examples(info.num_stereo_examples);
+  if (auto stereo = core_->stereo().Model(info.id)) out->set_stereo_scale_m(stereo->train_scale_m);
 }
 
 grpc::Status ModelsService::CreateClass(grpc::ServerContext*, const v1::CreateClassRequest* req,
@@ -232,6 +249,37 @@ grpc::Status ModelsService::TrainClass(grpc::ServerContext* ctx, const v1::Train
     DescriptorModelToProto(d, result->add_models());
   }
   writer->Write(last);
+  return grpc::Status::OK;
+}
+
+grpc::Status ModelsService::AddStereoExamples(grpc::ServerContext* ctx,
+                                              const v1::AddStereoExamplesRequest* req,
+                                              v1::AddStereoExamplesResponse* resp) {
+  if (req->class_name().empty()) return Invalid("class_name: missing");
+  std::vector<StereoService::TrainingPair> pairs;
+  int64_t pixels = 0;
+  for (int i = 0; i < req->examples_size(); ++i) {
+    if (ctx->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
+    const std::string field = "examples[" + std::to_string(i) + "]";
+    Result<StereoExampleFromWire> in =
+        StereoExampleFromProto(req->examples(i), limits_.scan, field);
+    if (!in.ok()) return ToGrpc(in.status());
+    pixels += 2ll * in->pair.left.total();
+    if (pixels > limits_.max_stereo_request_pixels) {
+      return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                          field + ": the request's images exceed " +
+                              std::to_string(limits_.max_stereo_request_pixels) +
+                              " pixels in total; send fewer pairs per call");
+    }
+    pairs.push_back({std::move(in->pair), std::move(in->mask), in->box});
+  }
+  Result<StereoService::AddSummary> summary = core_->stereo().AddExamples(req->class_name(), pairs);
+  if (!summary.ok()) return ToGrpc(summary.status());
+  for (size_t i = 0; i < summary->example_ids.size(); ++i) {
+    MeasuredStereoExampleToProto(summary->example_ids[i], summary->examples[i],
+                                 resp->add_examples());
+  }
+  resp->set_class_scale_m(summary->class_scale_m);
   return grpc::Status::OK;
 }
 

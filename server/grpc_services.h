@@ -5,15 +5,22 @@
 #include <grpcpp/grpcpp.h>
 
 #include "proto/convert.h"
+#include "proto/stereo_convert.h"
 #include "server/service_core.h"
 #include "silhouette/v1/silhouette.grpc.pb.h"
 
 namespace silhouette {
 
 struct FrontEndLimits {
+  // Scans, and the images of stereo pairs (max_image_pixels).
   ConvertLimits scan;
   // Largest total of streamed scan bytes accepted by RecognizeScanStream.
   int64_t max_stream_bytes = 512ll << 20;
+  // Largest total of decoded pixels over the images of one AddStereoExamples call
+  // (RESOURCE_EXHAUSTED beyond): 64 Mi pixels (192 MiB as BGR) holds 100 VGA pairs, or
+  // two pairs at the per-image limit; a PNG-packed request of a few MiB cannot make the
+  // server allocate gigabytes.
+  int64_t max_stereo_request_pixels = 64ll << 20;
 };
 
 class RecognitionService final : public v1::Recognition::Service {
@@ -25,6 +32,8 @@ class RecognitionService final : public v1::Recognition::Service {
   grpc::Status RecognizeScanStream(grpc::ServerContext* ctx,
                                    grpc::ServerReader<v1::RecognizeScanChunk>* reader,
                                    v1::RecognizeScanResponse* resp) override;
+  grpc::Status RecognizeStereo(grpc::ServerContext* ctx, const v1::RecognizeStereoRequest* req,
+                               v1::RecognizeStereoResponse* resp) override;
 
  private:
   grpc::Status Recognize(grpc::ServerContext* ctx, const v1::PointCloud& cloud,
@@ -49,6 +58,9 @@ class ModelsService final : public v1::Models::Service {
                            v1::AddExamplesResponse* resp) override;
   grpc::Status TrainClass(grpc::ServerContext* ctx, const v1::TrainClassRequest* req,
                           grpc::ServerWriter<v1::TrainProgress>* writer) override;
+  // All pairs are measured before any is stored: one bad pair stores nothing.
+  grpc::Status AddStereoExamples(grpc::ServerContext* ctx, const v1::AddStereoExamplesRequest* req,
+                                 v1::AddStereoExamplesResponse* resp) override;
 
  private:
   void FillClassInfo(const ClassInfo& info, v1::ClassInfo* out) const;

@@ -6,11 +6,12 @@ find_package(embree 3 CONFIG REQUIRED)
 find_package(tinyobjloader CONFIG REQUIRED)
 silhouette_library(silhouette_mesh_sim
   SOURCES sim/triangle_mesh.cc sim/mesh_catalog.cc sim/embree_geometry.cc sim/mesh_scenes.cc
-          sim/scan_labels.cc
-  DEPS silhouette_synth embree tinyobjloader::tinyobjloader)
-add_executable(silhouette-sim sim/sim_main.cc sim/scene_command.cc)
+          sim/scan_labels.cc sim/mesh_extent.cc sim/stereo_renderer.cc sim/stereo_conditions.cc
+          sim/stereo_scenes.cc
+  DEPS silhouette_synth silhouette_stereo_calibration embree tinyobjloader::tinyobjloader)
+add_executable(silhouette-sim sim/sim_main.cc sim/scene_command.cc sim/stereo_command.cc)
 target_include_directories(silhouette-sim PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(silhouette-sim PRIVATE silhouette_mesh_sim CLI11::CLI11)
+target_link_libraries(silhouette-sim PRIVATE silhouette_mesh_sim CLI11::CLI11 opencv_imgcodecs)
 target_compile_definitions(silhouette-sim PRIVATE
     SILHOUETTE_DEFAULT_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 
@@ -37,3 +38,12 @@ target_sources(silhouette-eval PRIVATE eval/range_command.cc)
 target_link_libraries(silhouette-eval PRIVATE silhouette_eval_range)
 target_compile_definitions(silhouette-eval PRIVATE
     SILHOUETTE_DEFAULT_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+
+# silhouette-eval stereo: rendered stereo pairs (sim/) and the Middlebury pairs through
+# the library's stereo pipeline.
+silhouette_library(silhouette_eval_stereo
+  SOURCES eval/stereo_truth.cc eval/stereo_middlebury.cc eval/stereo_evaluation.cc
+  DEPS silhouette_eval_range silhouette_mesh_sim silhouette_stereo_recognise opencv_imgproc
+       opencv_imgcodecs)
+target_sources(silhouette-eval PRIVATE eval/stereo_command.cc)
+target_link_libraries(silhouette-eval PRIVATE silhouette_eval_stereo)

@@ -4,3 +4,10 @@ silhouette_test(server_e2e_test
 target_include_directories(server_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
 # The tests start these binaries.
 add_dependencies(server_e2e_test silhouette-server silhouette)
+
+silhouette_test(stereo_e2e_test
+  SOURCES stereo_e2e_test.cc server_process.cc ../testing/stereo_fixtures.cc
+          ../testing/built_binary.cc
+  DEPS silhouette_proto_convert opencv_imgproc opencv_imgcodecs)
+target_include_directories(stereo_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(stereo_e2e_test silhouette-server silhouette)

@@ -3,3 +3,7 @@ silhouette_test(service_core_test
   SOURCES service_core_test.cc
   DEPS silhouette_service_core opencv_imgproc)
 target_include_directories(service_core_test PRIVATE ${PROJECT_SOURCE_DIR})
+silhouette_test(stereo_service_test
+  SOURCES stereo_service_test.cc ../testing/stereo_fixtures.cc
+  DEPS silhouette_service_core opencv_imgproc)
+target_include_directories(stereo_service_test PRIVATE ${PROJECT_SOURCE_DIR})

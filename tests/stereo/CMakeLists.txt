@@ -15,5 +15,5 @@ silhouette_test(stereo_scale_test
   SOURCES object_scale_test.cc
   DEPS silhouette_stereo_scale)
 silhouette_test(stereo_recognise_test
-  SOURCES stereo_recogniser_test.cc
+  SOURCES stereo_recogniser_test.cc ../testing/stereo_fixtures.cc
   DEPS silhouette_stereo_recognise opencv_imgproc)

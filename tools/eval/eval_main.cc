@@ -1,11 +1,12 @@
 // silhouette-eval: evaluations on public data sets, one subcommand each (shapes: MPEG-7
-// CE-Shape-1; segment: real scans). This file only dispatches; each subcommand lives in its own
+// CE-Shape-1; range: generated mesh scans; segment: real scans; stereo: stereo pairs). This file only dispatches; each subcommand lives in its own
 // file.
 #include <CLI/CLI.hpp>
 
 #include "tools/eval/range_command.h"
 #include "tools/eval/segment_command.h"
 #include "tools/eval/shapes_command.h"
+#include "tools/eval/stereo_command.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"silhouette-eval: evaluations on public data sets"};
@@ -13,9 +14,11 @@ int main(int argc, char** argv) {
   CLI::App* shapes = silhouette::eval::AddShapesCommand(app);
   CLI::App* range = silhouette::eval::AddRangeCommand(app);
   CLI::App* segment = silhouette::eval::AddSegmentCommand(app);
+  CLI::App* stereo = silhouette::eval::AddStereoCommand(app);
   CLI11_PARSE(app, argc, argv);
   if (shapes->parsed()) return silhouette::eval::RunShapesCommand();
   if (range->parsed()) return silhouette::eval::RunRangeCommand();
   if (segment->parsed()) return silhouette::eval::RunSegmentCommand();
+  if (stereo->parsed()) return silhouette::eval::RunStereoCommand();
   return 1;
 }

@@ -8,29 +8,14 @@
 #include <random>
 #include <set>
 
+#include "tools/sim/random_streams.h"
+
 namespace silhouette::sim {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
 // No footprint comes nearer the scanner than this (the robot carrying it).
 constexpr double kScannerClearanceM = 0.5;
-
-uint64_t SplitMix64(uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-
-// Independent random streams per (seed, purpose): changing the object draws does not
-// move the room.
-std::mt19937_64 Stream(uint64_t seed, uint64_t purpose) {
-  return std::mt19937_64(SplitMix64(seed ^ SplitMix64(purpose)));
-}
-
-double Uniform(std::mt19937_64& rng, double lo, double hi) {
-  return lo == hi ? lo : std::uniform_real_distribution<double>(lo, hi)(rng);
-}
 
 // An oriented rectangle on the floor: centre, unit axes, half sizes.
 struct Footprint {

@@ -2,14 +2,13 @@
 
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
-#include <iostream>
 #include <map>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "silhouette/scan/readers/scan_reader.h"
+#include "tools/sim/command_support.h"
 #include "tools/sim/mesh_scenes.h"
 #include "tools/sim/scan_labels.h"
 
@@ -56,23 +55,11 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
          s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-std::string DefaultDataDir() {
-  if (const char* env = std::getenv("SILHOUETTE_SHARED_DATA"); env != nullptr && *env != '\0') {
-    return env;
-  }
-  return SILHOUETTE_DEFAULT_SHARED_DATA;
-}
-
-int Fail(const Status& status) {
-  std::cerr << "error: " << status.ToString() << "\n";
-  return 1;
-}
-
 }  // namespace
 
 CLI::App* AddSceneCommand(CLI::App& app) {
   Options& o = Opts();
-  o.data = DefaultDataDir();
+  o.data = DefaultSharedDataDir();
   CLI::App* cmd = app.add_subcommand(
       "scene", "Scan a seeded room furnished with real CAD meshes (Sweet Home 3D, robot)");
   cmd->add_option("--seed", o.seed, "Random seed (fixes the room, objects and noise)")
@@ -131,12 +118,12 @@ int RunSceneCommand() {
   scanner_params.range_noise_sigma_m = o.noise;
   scanner_params.max_range_m = o.max_range;
   scanner_params.dropout_probability = o.dropout;
-  if (Status st = scanner_params.Validate(); !st.ok()) return Fail(st);
+  if (Status st = scanner_params.Validate(); !st.ok()) return FailWith(st);
 
   Result<MeshCatalog> catalog = MeshCatalog::LoadSharedData(o.data);
-  if (!catalog.ok()) return Fail(catalog.status());
+  if (!catalog.ok()) return FailWith(catalog.status());
   Result<MeshSceneSample> sample = MakeMeshScene(params, *catalog, o.seed);
-  if (!sample.ok()) return Fail(sample.status());
+  if (!sample.ok()) return FailWith(sample.status());
 
   const SyntheticScanner scanner(scanner_params);
   const auto start = std::chrono::steady_clock::now();
@@ -145,13 +132,13 @@ int RunSceneCommand() {
       scanner.Capture(sample->scene, sample->scanner_pose, o.seed ^ 0x5CA9A11D5EEDull);
   const double scan_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (!scan.ok()) return Fail(scan.status());
+  if (!scan.ok()) return FailWith(scan.status());
 
   Status written =
       EndsWith(o.out, ".3d") ? Write3dtk(scan->scan, o.out) : WritePcdBinary(scan->scan, o.out);
-  if (!written.ok()) return Fail(written);
+  if (!written.ok()) return FailWith(written);
   if (!o.labels.empty()) {
-    if (Status st = WriteLabels(*scan, o.labels); !st.ok()) return Fail(st);
+    if (Status st = WriteLabels(*scan, o.labels); !st.ok()) return FailWith(st);
   }
 
   std::map<int32_t, int> points;

@@ -1,6 +1,7 @@
 // silhouette-sim: writes generated laser scans (the analytic 3DLS model of
 // silhouette/synth) for demos, fixtures and evaluation. `demo`: the analytic demo rooms;
-// `scene`: rooms of real CAD meshes (tools/sim/scene_command.h).
+// `scene`: rooms of real CAD meshes (tools/sim/scene_command.h); `stereo`: rendered
+// stereo pairs of flat-painted meshes (tools/sim/stereo_command.h).
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <fstream>
@@ -9,10 +10,11 @@
 #include "silhouette/scan/readers/scan_reader.h"
 #include "silhouette/synth/demo_scenes.h"
 #include "tools/sim/scene_command.h"
+#include "tools/sim/stereo_command.h"
 
 int main(int argc, char** argv) {
   using namespace silhouette;
-  CLI::App app{"silhouette-sim: generated 3D laser scans"};
+  CLI::App app{"silhouette-sim: generated 3D laser scans and stereo pairs"};
   app.require_subcommand(1);
   auto* demo = app.add_subcommand("demo", "Scan a demo room (a person and distractors)");
   int index = 0, points_per_line = 361, lines = 500;
@@ -29,8 +31,10 @@ int main(int argc, char** argv) {
   demo->add_option("--out", out, "Output .pcd or .3d file")->required();
   demo->add_flag("--indices", write_indices, "Also write OUT.indices: the person's point indices");
   CLI::App* scene_command = sim::AddSceneCommand(app);
+  CLI::App* stereo_command = sim::AddStereoCommand(app);
   CLI11_PARSE(app, argc, argv);
   if (scene_command->parsed()) return sim::RunSceneCommand();
+  if (stereo_command->parsed()) return sim::RunStereoCommand();
 
   SyntheticScanner::Params params;
   params.points_per_line = points_per_line;

@@ -95,6 +95,7 @@ class ColourSegmenter {
   double ColourSimilarity(const ColourDescriptor& stored, const ColourDescriptor& found) const;
 
   const Params& params() const { return params_; }
+  const ModelPalette& palette() const { return palette_; }
 
  private:
   Params params_;

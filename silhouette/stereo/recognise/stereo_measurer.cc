@@ -1,5 +1,7 @@
 #include "silhouette/stereo/recognise/stereo_measurer.h"
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <utility>
 
@@ -44,18 +46,46 @@ StereoMeasurer::StereoMeasurer(const Params& params)
       matcher_(params.matcher),
       scale_(params.scale) {}
 
+Result<ColourSegmentation> StereoMeasurer::SegmentIn(const cv::Mat& image,
+                                                     std::optional<cv::Rect> region,
+                                                     const ColourDescriptor& colour) const {
+  const cv::Rect whole(0, 0, image.cols, image.rows);
+  const cv::Rect r = region ? (*region & whole) : whole;
+  if (r == whole) return segmenter_.Segment(image, colour);
+  if (r.area() == 0) return Status::NotFound("the region to search is outside the image");
+  ColourSegmenter::Params p = params_.segmenter;
+  // The same smallest object, in pixels, as on the whole image.
+  p.min_object_fraction =
+      std::min(0.999, p.min_object_fraction * static_cast<double>(image.total()) / r.area());
+  Result<ColourSegmentation> s = ColourSegmenter(p, segmenter_.palette()).Segment(image(r).clone(), colour);
+  if (!s.ok()) return s;
+  // Back to whole-image coordinates.
+  cv::Mat mask = cv::Mat::zeros(image.size(), CV_8UC1);
+  s->mask.copyTo(mask(r));
+  s->mask = mask;
+  s->box += r.tl();
+  for (cv::Point& q : s->boundary) q += r.tl();
+  return s;
+}
+
 Result<StereoMeasurement> StereoMeasurer::Measure(const StereoPair& pair,
                                                   const ColourDescriptor& colour,
-                                                  StageTimes* times) const {
+                                                  StageTimes* times,
+                                                  std::optional<cv::Rect> left_region) const {
   SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
   SILHOUETTE_RETURN_IF_ERROR(ValidateStereoPair(pair));
   StereoMeasurement m;
   {
     // Sec. 3.1: the stored colours separate the object from the background, in each view.
     ScopedStageTimer timer(times, "colour");
-    Result<ColourSegmentation> left = segmenter_.Segment(pair.left, colour);
+    Result<ColourSegmentation> left = SegmentIn(pair.left, left_region, colour);
     if (!left.ok()) return left.status().WithPrefix("left image");
-    Result<ColourSegmentation> right = segmenter_.Segment(pair.right, colour);
+    // Rectified: the object lies on the same rows, at most max_disparity_px to the left.
+    const int margin = static_cast<int>(std::ceil(params_.matcher.row_tolerance_px)) + 8;
+    const cv::Rect& b = left->box;
+    const int x0 = b.x - static_cast<int>(std::ceil(params_.matcher.max_disparity_px)) - margin;
+    const cv::Rect band(x0, b.y - margin, b.x + b.width + margin - x0, b.height + 2 * margin);
+    Result<ColourSegmentation> right = SegmentIn(pair.right, band, colour);
     if (!right.ok()) return right.status().WithPrefix("right image");
     m.left = std::move(*left);
     m.right = std::move(*right);

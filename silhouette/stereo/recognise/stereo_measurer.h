@@ -3,10 +3,14 @@
 // the object in both images (ColourSegmenter), curve features are found on each
 // boundary (CurveFeatureDetector), matched along the rows (StereoMatcher) and
 // triangulated, and the object's 3D scale D is their largest pairwise distance
-// (ObjectScale). Immutable after construction: Measure() is thread-safe.
+// (ObjectScale). The right image is segmented only in the band the object can occupy
+// on a rectified pair: the left box's rows (plus the matcher's row tolerance) and its
+// columns shifted by up to the largest disparity; the smallest-object rule still counts
+// the whole image. Immutable after construction: Measure() is thread-safe.
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <optional>
 #include <vector>
 
 #include "silhouette/core/result.h"
@@ -52,13 +56,20 @@ class StereoMeasurer {
   // for a bad pair or Params; NotFound when the colours are not in the left or the right
   // image; FailedPrecondition when the pair looks unrectified or has too few features
   // or matches for a scale. Stage times go to `times` (may be null) under "colour",
-  // "curve_features", "matching" and "scale".
+  // "curve_features", "matching" and "scale". `left_region`: where in the left image
+  // the object is known to lie (a coarse search's box, with room); nullopt: anywhere.
   Result<StereoMeasurement> Measure(const StereoPair& pair, const ColourDescriptor& colour,
-                                    StageTimes* times = nullptr) const;
+                                    StageTimes* times = nullptr,
+                                    std::optional<cv::Rect> left_region = std::nullopt) const;
 
   const Params& params() const { return params_; }
 
  private:
+  // The segmentation of `colour` within `region` of `image` (clipped; nullopt: all of
+  // it), in whole-image coordinates, with the whole image's smallest-object size.
+  Result<ColourSegmentation> SegmentIn(const cv::Mat& image, std::optional<cv::Rect> region,
+                                       const ColourDescriptor& colour) const;
+
   Params params_;
   ColourSegmenter segmenter_;
   CurveFeatureDetector curves_;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 #include <utility>
 
 namespace silhouette {
@@ -45,6 +46,9 @@ Status StereoRecogniser::Params::Validate() const {
     return Status::InvalidArgument("stereo.weight_*: each in [0, 1], not all 0");
   }
   if (!InUnitRange(min_score)) return Status::InvalidArgument("stereo.min_score: not in [0, 1]");
+  if (prefilter_shrink < 1 || prefilter_shrink > 16) {
+    return Status::InvalidArgument("stereo.prefilter_shrink: must be in [1, 16]");
+  }
   if (weight_shape > 0 && shape_descriptors.empty()) {
     return Status::InvalidArgument("stereo.shape_descriptors: empty while weight_shape > 0");
   }
@@ -59,7 +63,10 @@ Status StereoRecogniser::Params::Validate() const {
 }
 
 StereoRecogniser::StereoRecogniser(const Params& params)
-    : params_(params), measurer_(params.measurer), descriptors_(params.descriptors) {}
+    : params_(params),
+      measurer_(params.measurer),
+      prefilter_(params.measurer.segmenter),
+      descriptors_(params.descriptors) {}
 
 ContourFeatures StereoRecogniser::ShapeFeatures(const std::vector<cv::Point>& outline) const {
   std::vector<cv::Point2f> points(outline.begin(), outline.end());
@@ -121,13 +128,37 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
   SILHOUETTE_RETURN_IF_ERROR(ValidateStereoPair(pair));
   if (models.empty()) return Status::InvalidArgument("models: none to recognise against");
   StereoRecognition out;
+  cv::Mat shrunk;
+  if (params_.prefilter_shrink > 1) {
+    ScopedStageTimer timer(&out.times, "prefilter");
+    cv::resize(pair.left, shrunk,
+               cv::Size(std::max(1, pair.left.cols / params_.prefilter_shrink),
+                        std::max(1, pair.left.rows / params_.prefilter_shrink)),
+               0, 0, cv::INTER_AREA);
+  }
   std::vector<std::optional<StereoMeasurement>> measurements(models.size());
   int colours_found = 0, unrectified = 0;
   Status last_unrectified;
   for (size_t i = 0; i < models.size(); ++i) {
     StereoCandidate c;
     c.model = static_cast<int>(i);
-    Result<StereoMeasurement> m = measurer_.Measure(pair, models[i].colour, &out.times);
+    std::optional<cv::Rect> region;
+    if (!shrunk.empty()) {
+      ScopedStageTimer timer(&out.times, "prefilter");
+      Result<ColourSegmentation> found = prefilter_.Segment(shrunk, models[i].colour);
+      if (found.status().code() == StatusCode::kNotFound) {
+        c.why_not = "colours not in the image (pre-filter): " + found.status().message();
+        out.candidates.push_back(std::move(c));
+        continue;
+      }
+      if (found.ok()) {
+        // The coarse box at full size, with two coarse pixels of room on every side.
+        const int k = params_.prefilter_shrink;
+        const cv::Rect& b = found->box;
+        region = cv::Rect((b.x - 2) * k, (b.y - 2) * k, (b.width + 4) * k, (b.height + 4) * k);
+      }
+    }
+    Result<StereoMeasurement> m = measurer_.Measure(pair, models[i].colour, &out.times, region);
     if (!m.ok()) {
       if (m.status().code() == StatusCode::kInvalidArgument) return m.status();
       c.why_not = m.status().ToString();

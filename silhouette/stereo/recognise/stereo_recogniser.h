@@ -76,6 +76,12 @@ class StereoRecogniser {
     double weight_shape = 0.3;
     // kFused: the lowest score accepted.
     double min_score = 0.5;
+    // Pre-filter (ours, for the 20 ms budget): the left image shrunk by this factor
+    // (area averaging) is segmented first with every class's colours, and the full
+    // measurement runs only for the classes found there; most classes' colours are
+    // absent from a scene, and a shrunk image costs 1/factor^2. 1: off. At 4 an object
+    // at the segmenter's smallest size (0.1 % of the image) still keeps ~19 pixels.
+    int prefilter_shrink = 4;
     // The contour descriptors compared by kFused (rotation-invariant ones).
     std::vector<DescriptorKind> shape_descriptors = {DescriptorKind::kZernike,
                                                      DescriptorKind::kArt};
@@ -107,6 +113,7 @@ class StereoRecogniser {
 
   Params params_;
   StereoMeasurer measurer_;
+  ColourSegmenter prefilter_;
   ContourDescriptors descriptors_;
 };
 

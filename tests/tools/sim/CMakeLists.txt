@@ -9,3 +9,12 @@ silhouette_test(sim_scene_command_test
   SOURCES scene_command_test.cc ../../testing/built_binary.cc
   DEPS silhouette_mesh_sim)
 add_dependencies(sim_scene_command_test silhouette-sim)
+# The stereo renderer on generated boxes, the evaluation's scenes on the shared catalogue
+# (skipped without it), and `silhouette-sim stereo` run as built.
+silhouette_test(stereo_sim_test
+  SOURCES stereo_renderer_test.cc stereo_scenes_test.cc
+  DEPS silhouette_mesh_sim opencv_imgproc)
+silhouette_test(sim_stereo_command_test
+  SOURCES stereo_command_test.cc ../../testing/built_binary.cc
+  DEPS silhouette_stereo_calibration opencv_imgcodecs)
+add_dependencies(sim_stereo_command_test silhouette-sim)

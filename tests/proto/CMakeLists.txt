@@ -1,0 +1,5 @@
+# tests for the translation between wire messages and library types
+silhouette_test(proto_stereo_convert_test
+  SOURCES stereo_convert_test.cc ../testing/stereo_fixtures.cc
+  DEPS silhouette_proto_convert opencv_imgproc opencv_imgcodecs)
+target_include_directories(proto_stereo_convert_test PRIVATE ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,384 @@
+#include "tools/eval/stereo_evaluation.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <ostream>
+#include <sstream>
+
+#include "silhouette/descriptors/shape_context.h"
+#include "silhouette/stereo/recognise/stereo_example_maker.h"
+#include "silhouette/stereo/recognise/stereo_recogniser.h"
+#include "tools/eval/parallel.h"
+#include "tools/eval/progress.h"
+#include "tools/eval/range_examples.h"
+#include "tools/eval/stereo_truth.h"
+#include "tools/sim/stereo_scenes.h"
+
+namespace silhouette::eval {
+namespace {
+
+// Seeds of the training rooms and of the test rooms never meet.
+constexpr uint64_t kTrainSeedOffset = 0;
+constexpr uint64_t kTestSeedOffset = 50000;
+
+enum Answerer { kThesisRule = 0, kFusedRule = 1, kShapeContext = 2, kAnswerers = 3 };
+const char* const kAnswererNames[kAnswerers] = {"thesis", "fused", "shape context"};
+
+struct TestJob {
+  int object = 0;
+  sim::StereoConditions conditions;
+  int pair = 0;
+};
+
+struct TestResult {
+  Status status;
+  int answer[kAnswerers] = {-1, -1, -1};  // object index answered, -1 none
+  double ms[kAnswerers] = {0, 0, 0};
+  double render_ms = 0;
+  bool scale_measured = false;
+  double d = 0, truth_d = 0, distance_m = 0, extent_m = 0;
+};
+
+
+std::vector<cv::Point2f> ToFloat(const std::vector<cv::Point>& points) {
+  return std::vector<cv::Point2f>(points.begin(), points.end());
+}
+
+StereoPair PairOf(const sim::StereoSample& s) {
+  return StereoPair{s.frame.left, s.frame.right, s.frame.calibration};
+}
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t i = std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5));
+  return v[i];
+}
+
+ScaleError Summarise(const std::string& name, const std::vector<const TestResult*>& results) {
+  ScaleError e;
+  e.object = name;
+  std::vector<double> errors;
+  for (const TestResult* r : results) {
+    if (!r->scale_measured || r->truth_d <= 0 || r->distance_m > 2.0) continue;
+    errors.push_back(100 * std::abs(r->d - r->truth_d) / r->truth_d);
+    e.mean_distance_m += r->distance_m;
+    e.mean_d_m += r->d;
+    e.mean_truth_d_m += r->truth_d;
+    e.true_extent_m += r->extent_m;
+  }
+  e.pairs = static_cast<int>(errors.size());
+  if (e.pairs == 0) return e;
+  e.mean_distance_m /= e.pairs;
+  e.mean_d_m /= e.pairs;
+  e.mean_truth_d_m /= e.pairs;
+  e.true_extent_m /= e.pairs;
+  e.median_percent = Percentile(errors, 0.5);
+  e.p90_percent = Percentile(errors, 0.9);
+  e.within_3_percent =
+      std::count_if(errors.begin(), errors.end(), [](double x) { return x <= 3.0; }) /
+      static_cast<double>(e.pairs);
+  return e;
+}
+
+}  // namespace
+
+Status StereoEvalOptions::Validate() const {
+  if (data_dir.empty()) return Status::InvalidArgument("data_dir: empty");
+  if (train_pairs < 1) return Status::InvalidArgument("train_pairs: must be >= 1");
+  if (pairs_per_step < 1) return Status::InvalidArgument("pairs_per_step: must be >= 1");
+  if (steps < 1 || steps > sim::kStereoConditionSteps) {
+    return Status::InvalidArgument("steps: must be in [1, 10]");
+  }
+  if (shape_context_samples < 10) {
+    return Status::InvalidArgument("shape_context_samples: must be >= 10");
+  }
+  if (threads < 1) return Status::InvalidArgument("threads: must be >= 1");
+  return Status::Ok();
+}
+
+Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
+                                             std::ostream* progress_out) {
+  SILHOUETTE_RETURN_IF_ERROR(options.Validate());
+  const auto start = std::chrono::steady_clock::now();
+  Progress progress(progress_out);
+  SILHOUETTE_ASSIGN_OR_RETURN(const sim::MeshCatalog catalog,
+                              sim::MeshCatalog::LoadSharedData(options.data_dir));
+  std::vector<const sim::StereoObject*> objects;
+  if (options.objects.empty()) {
+    for (const sim::StereoObject& o : sim::StereoObjects()) objects.push_back(&o);
+  } else {
+    for (const std::string& name : options.objects) {
+      const sim::StereoObject* o = sim::FindStereoObject(name);
+      if (o == nullptr) return Status::InvalidArgument("objects: unknown object '" + name + "'");
+      objects.push_back(o);
+    }
+  }
+  std::vector<sim::StereoCondition> conditions;
+  if (options.conditions.empty()) {
+    conditions = sim::ThesisStereoConditions();
+  } else {
+    for (const std::string& name : options.conditions) {
+      Result<sim::StereoCondition> c = sim::ParseStereoCondition(name);
+      if (!c.ok()) return c.status().WithPrefix("conditions");
+      conditions.push_back(*c);
+    }
+  }
+  StereoEvalReport report;
+  for (const auto* o : objects) report.objects.push_back(o->name);
+  for (sim::StereoCondition c : conditions) report.conditions.push_back(sim::StereoConditionName(c));
+
+  const sim::StereoRenderer renderer((sim::StereoRenderer::Params()));
+  const StereoExampleMaker maker((StereoExampleMaker::Params()));
+  SILHOUETTE_ASSIGN_OR_RETURN(const sim::StereoConditions base,
+                              sim::StereoConditions::Step(sim::StereoCondition::kBase, 0));
+
+  // Training: labelled pairs at the base condition, in their own rooms.
+  const int n_train = static_cast<int>(objects.size()) * options.train_pairs;
+  std::vector<Result<StereoExample>> trained(n_train, Status::Internal("not run"));
+  ParallelFor(n_train, options.threads, [&](int i) {
+    const int o = i / options.train_pairs, k = i % options.train_pairs;
+    Result<sim::StereoSample> s = sim::MakeStereoSample(
+        *objects[o], base, catalog, renderer, options.seed * 100000 + kTrainSeedOffset + k);
+    trained[i] = s.ok() ? maker.Make(PairOf(*s), s->frame.left_mask)
+                        : Result<StereoExample>(s.status());
+  });
+  std::vector<StereoSignature> signatures(objects.size());
+  for (size_t o = 0; o < objects.size(); ++o) {
+    signatures[o].class_id = static_cast<int64_t>(o) + 1;
+    signatures[o].class_name = objects[o]->name;
+    for (int k = 0; k < options.train_pairs; ++k) {
+      Result<StereoExample>& e = trained[o * options.train_pairs + k];
+      if (e.ok()) {
+        signatures[o].examples.push_back(std::move(e).value());
+      } else {
+        report.training_failures.push_back(objects[o]->name + " pair " + std::to_string(k) +
+                                           ": " + e.status().ToString());
+      }
+    }
+    report.training_examples[objects[o]->name] = static_cast<int>(signatures[o].examples.size());
+  }
+  StereoRecogniser::Params thesis_params, fused_params;
+  thesis_params.rule = StereoRule::kThesis;
+  fused_params.rule = StereoRule::kFused;
+  const StereoRecogniser thesis(thesis_params), fused(fused_params);
+  std::vector<StereoClassModel> models;
+  std::vector<int> object_of_model;
+  for (size_t o = 0; o < objects.size(); ++o) {
+    if (signatures[o].examples.empty()) continue;
+    SILHOUETTE_ASSIGN_OR_RETURN(StereoClassModel m, fused.Prepare(signatures[o]));
+    models.push_back(std::move(m));
+    object_of_model.push_back(static_cast<int>(o));
+  }
+  if (models.empty()) return Status::FailedPrecondition("no object gave a training example");
+  progress.Line("trained " + std::to_string(models.size()) + " of " +
+                std::to_string(objects.size()) + " objects");
+
+  // Tests: every condition's chosen steps, pairs_per_step rooms each.
+  std::vector<TestJob> jobs;
+  for (size_t o = 0; o < objects.size(); ++o) {
+    for (sim::StereoCondition c : conditions) {
+      const std::vector<sim::StereoConditions> steps = sim::StereoConditions::Steps(c);
+      for (int s = 0; s < options.steps; ++s) {
+        const int step = options.steps == 1
+                             ? 0
+                             : s * (static_cast<int>(steps.size()) - 1) / (options.steps - 1);
+        for (int j = 0; j < options.pairs_per_step; ++j) {
+          jobs.push_back(TestJob{static_cast<int>(o), steps[step], j});
+        }
+      }
+    }
+  }
+  const ShapeContextMatcher::Params sc_params{.samples = options.shape_context_samples};
+  const ShapeContextMatcher shape_context(sc_params);
+  const ColourSegmenter segmenter((ColourSegmenter::Params()));
+  const StereoMeasurer measurer((StereoMeasurer::Params()));
+  std::vector<TestResult> results(jobs.size());
+  std::mutex done_mu;
+  int done = 0;
+  ParallelFor(static_cast<int>(jobs.size()), options.threads, [&](int i) {
+    const TestJob& job = jobs[i];
+    TestResult& r = results[i];
+    const double t0 = ThreadCpuMs();
+    Result<sim::StereoSample> s =
+        sim::MakeStereoSample(*objects[job.object], job.conditions, catalog, renderer,
+                              options.seed * 100000 + kTestSeedOffset + job.pair);
+    r.render_ms = ThreadCpuMs() - t0;
+    if (!s.ok()) {
+      r.status = s.status();
+      return;
+    }
+    const StereoPair pair = PairOf(*s);
+    const StereoRecogniser* rules[2] = {&thesis, &fused};
+    for (int a = 0; a < 2; ++a) {
+      const double t = ThreadCpuMs();
+      Result<StereoRecognition> rec = rules[a]->Recognise(pair, models);
+      r.ms[a] = ThreadCpuMs() - t;
+      if (rec.ok() && rec->answer >= 0) {
+        r.answer[a] = object_of_model[rec->candidates[rec->answer].model];
+      }
+    }
+    {
+      // Shape context: the nearest training outline among the classes whose colours
+      // segment an object.
+      const double t = ThreadCpuMs();
+      double best = 0;
+      for (size_t m = 0; m < models.size(); ++m) {
+        Result<ColourSegmentation> seg = segmenter.Segment(pair.left, models[m].colour);
+        if (!seg.ok()) continue;
+        for (const StereoExample& e : signatures[object_of_model[m]].examples) {
+          Result<double> d = shape_context.Distance(ToFloat(seg->boundary), ToFloat(e.boundary));
+          if (d.ok() && (r.answer[kShapeContext] < 0 || *d < best)) {
+            best = *d;
+            r.answer[kShapeContext] = object_of_model[m];
+          }
+        }
+      }
+      r.ms[kShapeContext] = ThreadCpuMs() - t;
+    }
+    // The 3D scale under the true class's colours, against the true disparities.
+    for (size_t m = 0; m < models.size(); ++m) {
+      if (object_of_model[m] != job.object) continue;
+      Result<StereoMeasurement> mm = measurer.Measure(pair, models[m].colour);
+      if (!mm.ok()) break;
+      r.scale_measured = true;
+      r.d = mm->scale.scale_m;
+      r.truth_d = TruthScaleOfMatches(mm->matches, mm->left_features,
+                                      cv::Mat1f(s->frame.left_disparity), pair.calibration);
+      r.distance_m = s->distance_m;
+      r.extent_m = s->true_scale_m;
+    }
+    std::lock_guard<std::mutex> lock(done_mu);
+    if (++done % 100 == 0) {
+      progress.Line(std::to_string(done) + "/" + std::to_string(jobs.size()) + " test pairs");
+    }
+  });
+
+  report.tables.resize(kAnswerers);
+  for (int a = 0; a < kAnswerers; ++a) report.tables[a].rule = kAnswererNames[a];
+  std::map<std::string, std::vector<const TestResult*>> by_object;
+  double render = 0, ms[kAnswerers] = {0, 0, 0};
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    const TestResult& r = results[i];
+    if (!r.status.ok()) return r.status.WithPrefix("test pair " + std::to_string(i));
+    const std::string& object = objects[jobs[i].object]->name;
+    const std::string condition = sim::StereoConditionName(jobs[i].conditions.condition);
+    for (int a = 0; a < kAnswerers; ++a) {
+      Outcome o;
+      if (r.answer[a] < 0) {
+        o.false_negative = 1;
+      } else if (r.answer[a] == jobs[i].object) {
+        o.correct = 1;
+      } else {
+        o.false_positive = 1;
+      }
+      report.tables[a].cells[object][condition].Add(o);
+      report.tables[a].overall.Add(o);
+      ms[a] += r.ms[a];
+    }
+    render += r.render_ms;
+    by_object[object].push_back(&r);
+  }
+  report.test_pairs = static_cast<int>(jobs.size());
+  const double n = std::max<double>(1, jobs.size());
+  report.render_ms = render / n;
+  report.recognise_ms_thesis = ms[kThesisRule] / n;
+  report.recognise_ms_fused = ms[kFusedRule] / n;
+  report.shape_context_ms = ms[kShapeContext] / n;
+  std::vector<const TestResult*> all;
+  for (const std::string& name : report.objects) {
+    report.scale_errors.push_back(Summarise(name, by_object[name]));
+    all.insert(all.end(), by_object[name].begin(), by_object[name].end());
+  }
+  report.scale_overall = Summarise("all", all);
+  report.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return report;
+}
+
+std::string FormatStereoMarkdown(const StereoEvalReport& r, const StereoEvalOptions& options) {
+  std::ostringstream md;
+  char buf[256];
+  auto pct = [&](int part, int total) {
+    std::snprintf(buf, sizeof(buf), "%.1f", total > 0 ? 100.0 * part / total : 0.0);
+    return std::string(buf);
+  };
+  md << "### Table 4.1 on rendered pairs\n\n";
+  md << r.test_pairs << " test pairs: " << r.objects.size() << " objects x "
+     << r.conditions.size() << " conditions x " << options.steps << " steps x "
+     << options.pairs_per_step << " rooms; training " << options.train_pairs
+     << " labelled pairs per object at the base condition, in other rooms.\n\n";
+  for (const RuleTable& t : r.tables) {
+    md << "#### " << t.rule << "\n\n| object |";
+    for (const std::string& c : r.conditions) md << " " << c << " correct / fp / fn (%) |";
+    md << " all correct (%) |\n|---|";
+    for (size_t i = 0; i <= r.conditions.size(); ++i) md << "---|";
+    md << "\n";
+    for (const std::string& o : r.objects) {
+      md << "| " << o << " |";
+      Outcome sum;
+      for (const std::string& c : r.conditions) {
+        auto it = t.cells.find(o);
+        const Outcome cell = it == t.cells.end() ? Outcome{} : it->second.count(c) ? it->second.at(c) : Outcome{};
+        md << " " << pct(cell.correct, cell.total()) << " / " << pct(cell.false_positive, cell.total())
+           << " / " << pct(cell.false_negative, cell.total()) << " |";
+        sum.Add(cell);
+      }
+      md << " " << pct(sum.correct, sum.total()) << " |\n";
+    }
+    md << "| **overall** |";
+    for (const std::string& c : r.conditions) {
+      Outcome cond;
+      for (const auto& [o, row] : t.cells) {
+        if (row.count(c)) cond.Add(row.at(c));
+      }
+      md << " " << pct(cond.correct, cond.total()) << " / " << pct(cond.false_positive, cond.total())
+         << " / " << pct(cond.false_negative, cond.total()) << " |";
+    }
+    md << " **" << pct(t.overall.correct, t.overall.total()) << "** |\n\n";
+  }
+  md << "| recogniser | overall correct | false positive | false negative | CPU ms per pair |\n";
+  md << "|---|---|---|---|---|\n";
+  const double ms[3] = {r.recognise_ms_thesis, r.recognise_ms_fused, r.shape_context_ms};
+  for (size_t a = 0; a < r.tables.size(); ++a) {
+    const Outcome& o = r.tables[a].overall;
+    std::snprintf(buf, sizeof(buf), "| %s | %s %% | %s %% | %s %% | %.1f |\n",
+                  r.tables[a].rule.c_str(), pct(o.correct, o.total()).c_str(),
+                  pct(o.false_positive, o.total()).c_str(),
+                  pct(o.false_negative, o.total()).c_str(), ms[a]);
+    md << buf;
+  }
+  md << "\nThesis (its own photographs, its rule): about 93.6 % overall; target for the fused "
+        "rule: 97 %; shape context clearly below.\n\n";
+  md << "### 3D scale within 2 m (12 cm baseline)\n\n";
+  md << "D of the true class's measurement against the same matched features at the "
+        "renderer's true disparity.\n\n";
+  md << "| object | pairs | mean distance | median error | 90th percentile | within 3 % | mean D "
+        "| mean true D | mesh extent |\n|---|---|---|---|---|---|---|---|---|\n";
+  std::vector<ScaleError> rows = r.scale_errors;
+  rows.push_back(r.scale_overall);
+  for (const ScaleError& e : rows) {
+    std::snprintf(buf, sizeof(buf),
+                  "| %s | %d | %.2f m | %.2f %% | %.2f %% | %.0f %% | %.3f m | %.3f m | %.3f m |\n",
+                  e.object.c_str(), e.pairs, e.mean_distance_m, e.median_percent, e.p90_percent,
+                  100 * e.within_3_percent, e.mean_d_m, e.mean_truth_d_m, e.true_extent_m);
+    md << buf;
+  }
+  md << "\nTraining examples per object:";
+  for (const auto& [o, n] : r.training_examples) md << " " << o << " " << n << ";";
+  md << "\n";
+  if (!r.training_failures.empty()) {
+    md << "\nTraining pairs that gave no example:\n\n";
+    for (const std::string& f : r.training_failures) md << "- " << f << "\n";
+  }
+  std::snprintf(buf, sizeof(buf),
+                "\nRendering %.1f ms CPU per pair; wall time %.0f s with %d threads.\n",
+                r.render_ms, r.wall_seconds, options.threads);
+  md << buf;
+  return md.str();
+}
+
+}  // namespace silhouette::eval

@@ -1,0 +1,32 @@
+// Ground truth for the stereo pipeline's 3D scale (Byeon 2010 sec. 3.3): what D would
+// be if every matched feature had its true disparity. Shared by the Middlebury check and
+// the rendered-pair evaluation. Pure functions: thread-safe.
+#pragma once
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "silhouette/stereo/stereo_calibration.h"
+#include "silhouette/stereo/stereo_types.h"
+
+namespace silhouette::eval {
+
+// The largest true disparity within `radius` px of p (0 when none): a feature sits on
+// the object's outline, and the pixel may fall just outside it, on the background or
+// where the truth is unknown (0).
+double TruthDisparityNear(const cv::Mat1f& disparity, const cv::Point2d& p, int radius = 2);
+
+// The rectified model's 3D point of left pixel (u, v) at disparity d > 0.
+Eigen::Vector3d TriangulateDisparity(const StereoCalibration& c, double u, double v, double d);
+
+// The largest distance between two of `points` (0 for fewer than two).
+double LargestDistance(const std::vector<Eigen::Vector3d>& points);
+
+// D of the matched features with true disparities: the left feature of each match
+// triangulated at TruthDisparityNear. Matches without a truth are skipped.
+double TruthScaleOfMatches(const std::vector<StereoMatch>& matches,
+                           const std::vector<CurveFeature>& left_features,
+                           const cv::Mat1f& disparity, const StereoCalibration& calibration);
+
+}  // namespace silhouette::eval

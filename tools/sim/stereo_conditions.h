@@ -1,0 +1,60 @@
+// The test conditions of the stereo evaluation (Byeon 2010 sec. 4.1, REFERENCE.md D.5):
+// illumination 100-300 lux, occlusion up to 20 %, scale 0.5x-2x, roll -180..180 deg and
+// yaw -30..30 deg, each in 10 steps. One condition varies at a time; the others stay at
+// the base values (factor 1, no occluder, scale 1, roll 0, yaw 0).
+//
+// Steps (ours: the thesis gives the ranges, not the steps), k = 0..9:
+//   illumination  lux = 100 + 200 k / 9, light factor lux / 300 (the 300 lux base is
+//                 the brightest: darker rooms scale the whole light, ambient included)
+//   occlusion     fraction of the object's left-image pixels hidden = 0.02 (k + 1)
+//   scale         0.5 * 4^(k / 9) (geometric: equal ratios between steps), the rig at
+//                 base distance / scale
+//   roll          -180 + 36 k deg (the full turn in equal steps; +180 would repeat -180)
+//   yaw           -30 + 60 k / 9 deg
+// Values; thread-safe.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "silhouette/core/angle.h"
+#include "silhouette/core/result.h"
+
+namespace silhouette::sim {
+
+enum class StereoCondition { kBase, kIllumination, kOcclusion, kScale, kRoll, kYaw };
+
+inline constexpr int kStereoConditionSteps = 10;
+
+struct StereoConditions {
+  StereoCondition condition = StereoCondition::kBase;
+  int step = 0;
+  // Scales the light (ambient and directional): 1 = 300 lux.
+  double light_factor = 1.0;
+  // Share of the object's left-image pixels an occluder in front hides (0: none).
+  double occlusion_fraction = 0.0;
+  // Apparent size: the rig stands at base distance / scale.
+  double scale = 1.0;
+  // The rig turned about its forward (viewing) axis; positive turns the camera
+  // clockwise as seen from behind it, so the image content turns counter-clockwise.
+  Angle roll;
+  // The object turned about the vertical axis through its base centre; positive turns
+  // its front to the camera's left.
+  Angle yaw;
+
+  // Step `step` (0..9) of `condition` (kBase: the base values, step 0 only).
+  // InvalidArgument for a step out of range.
+  static Result<StereoConditions> Step(StereoCondition condition, int step);
+  // The 10 steps of `condition` in order (the single base step for kBase).
+  static std::vector<StereoConditions> Steps(StereoCondition condition);
+};
+
+// The five conditions of the thesis in the order it lists them (sec. 4.1; REFERENCE.md
+// D.5 names them A-E in this order).
+std::vector<StereoCondition> ThesisStereoConditions();
+// "base", "illumination", "occlusion", "scale", "roll", "yaw".
+std::string StereoConditionName(StereoCondition condition);
+// The inverse; InvalidArgument naming the known names.
+Result<StereoCondition> ParseStereoCondition(const std::string& name);
+
+}  // namespace silhouette::sim
