@@ -88,6 +88,12 @@ TEST(StereoRecogniserTest, ScaleSeparatesSameShapeAndColourAndIlluminationDoesNo
     ASSERT_TRUE(r->measurement.has_value());
     EXPECT_NEAR(r->measurement->scale.scale_m, test.true_scale, 0.03 * test.true_scale);
     EXPECT_GT(r->times.Get("colour"), 0);
+    // With only the small class of the same colour and shape, the fused rule's errorP
+    // bound refuses it: colour and shape alone do not name an object of another size.
+    Result<StereoRecognition> only_small = recogniser.Recognise(test.pair, {models[0]});
+    ASSERT_TRUE(only_small.ok()) << only_small.status().ToString();
+    EXPECT_EQ(only_small->answer, -1) << "gain " << gain;
+    EXPECT_GT(only_small->candidates[0].error_p, recogniser.params().max_error_p_fused);
   }
 }
 

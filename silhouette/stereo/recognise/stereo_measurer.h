@@ -46,7 +46,12 @@ class StereoMeasurer {
     ColourSegmenter::Params segmenter;
     CurveFeatureDetector::Params curves;
     StereoMatcher::Params matcher;
-    ObjectScale::Params scale;
+    // Ours: matches more than 0.75 m in depth from their median are dropped before D.
+    // On rendered pairs a single wrong match made the lamp's D 34.7 m instead of ~1 m;
+    // 0.75 m keeps the depth extent of the catalogue's largest objects (a table seen
+    // obliquely: ~1.2 m front to back, +-0.6 m about the median). The thesis keeps
+    // every match (0).
+    ObjectScale::Params scale = {.max_depth_from_median_m = 0.75};
     Status Validate() const;
   };
 

@@ -38,6 +38,9 @@ Status StereoRecogniser::Params::Validate() const {
   if (!(max_error_p > 0 && max_error_p <= 100)) {
     return Status::InvalidArgument("stereo.max_error_p: must be in (0, 100]");
   }
+  if (!(max_error_p_fused > 0 && max_error_p_fused <= 100)) {
+    return Status::InvalidArgument("stereo.max_error_p_fused: must be in (0, 100]");
+  }
   if (!(error_p_scale > 0) || !std::isfinite(error_p_scale)) {
     return Status::InvalidArgument("stereo.error_p_scale: must be positive");
   }
@@ -188,7 +191,7 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
                  params_.weight_colour * c.colour_similarity +
                  params_.weight_shape * c.shape_similarity) /
                 total;
-      c.accepted = c.score >= params_.min_score;
+      c.accepted = c.score >= params_.min_score && c.error_p <= params_.max_error_p_fused;
     }
     measurements[i] = std::move(m).value();
     out.candidates.push_back(std::move(c));

@@ -76,6 +76,10 @@ class StereoRecogniser {
     double weight_shape = 0.3;
     // kFused: the lowest score accepted.
     double min_score = 0.5;
+    // kFused: the largest errorP accepted whatever the score, so that a class of the
+    // right colour and shape but the wrong size is not taken (colour and shape alone
+    // reach ~0.6). Ours: three times the thesis's bound, as colour and shape confirm.
+    double max_error_p_fused = 30;
     // Pre-filter (ours, for the 20 ms budget): the left image shrunk by this factor
     // (area averaging) is segmented first with every class's colours, and the full
     // measurement runs only for the classes found there; most classes' colours are
