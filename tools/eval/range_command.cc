@@ -1,7 +1,6 @@
 #include "tools/eval/range_command.h"
 
 #include <algorithm>
-#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <opencv2/core.hpp>
@@ -9,6 +8,7 @@
 
 #include "tools/eval/range_evaluation.h"
 #include "tools/eval/report_output.h"
+#include "tools/sim/command_support.h"
 
 namespace silhouette::eval {
 namespace {
@@ -29,20 +29,13 @@ RangeFlags& Flags() {
   return flags;
 }
 
-std::string DefaultDataDir() {
-  if (const char* env = std::getenv("SILHOUETTE_SHARED_DATA"); env != nullptr && *env != '\0') {
-    return env;
-  }
-  return SILHOUETTE_DEFAULT_SHARED_DATA;
-}
-
 }  // namespace
 
 CLI::App* AddRangeCommand(CLI::App& app) {
   RangeFlags& f = Flags();
   RangeOptions& o = f.options;
   o.threads = std::max(1u, std::thread::hardware_concurrency());
-  o.data_dir = DefaultDataDir();
+  o.data_dir = sim::DefaultSharedDataDir();
   CLI::App* cmd = app.add_subcommand(
       "range", "Generated mesh scans, class person: Tables 1 and 2, Figs. 8 and 9 (Stiene 2006)");
   cmd->add_option("--data", o.data_dir,

@@ -1,13 +1,13 @@
 #include "tools/eval/stereo_command.h"
 
 #include <algorithm>
-#include <cstdlib>
 #include <iostream>
 #include <sstream>
 #include <string>
 #include <thread>
 
 #include "tools/eval/report_output.h"
+#include "tools/sim/command_support.h"
 #include "tools/eval/stereo_evaluation.h"
 #include "tools/eval/stereo_middlebury.h"
 
@@ -28,19 +28,12 @@ StereoFlags& Flags() {
   return flags;
 }
 
-std::string DefaultDataDir() {
-  if (const char* env = std::getenv("SILHOUETTE_SHARED_DATA"); env != nullptr && *env != '\0') {
-    return env;
-  }
-  return SILHOUETTE_DEFAULT_SHARED_DATA;
-}
-
 }  // namespace
 
 CLI::App* AddStereoCommand(CLI::App& app) {
   StereoFlags& f = Flags();
   StereoEvalOptions& o = f.rendered;
-  o.data_dir = DefaultDataDir();
+  o.data_dir = sim::DefaultSharedDataDir();
   o.threads = std::max(1u, std::thread::hardware_concurrency());
   CLI::App* cmd = app.add_subcommand(
       "stereo",

@@ -1,6 +1,6 @@
-// What the silhouette-sim subcommands share: where the shared data is by default, and
-// how an error ends a command. Header-only; compiled into silhouette-sim, whose target
-// defines SILHOUETTE_DEFAULT_SHARED_DATA.
+// What the silhouette-sim and silhouette-eval subcommands share: where the shared data
+// is by default, and how an error ends a command. Header-only; compiled into both
+// executables, whose targets define SILHOUETTE_DEFAULT_SHARED_DATA.
 #pragma once
 
 #include <cstdlib>
