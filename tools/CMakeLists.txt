@@ -8,7 +8,8 @@ silhouette_library(silhouette_mesh_sim
   SOURCES sim/triangle_mesh.cc sim/mesh_catalog.cc sim/embree_geometry.cc sim/mesh_scenes.cc
           sim/scan_labels.cc sim/mesh_extent.cc sim/stereo_renderer.cc sim/stereo_conditions.cc
           sim/stereo_scenes.cc
-  DEPS silhouette_synth silhouette_stereo_calibration embree tinyobjloader::tinyobjloader)
+  DEPS silhouette_synth silhouette_stereo_calibration silhouette_stereo_colour embree
+       tinyobjloader::tinyobjloader)
 add_executable(silhouette-sim sim/sim_main.cc sim/scene_command.cc sim/stereo_command.cc)
 target_include_directories(silhouette-sim PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(silhouette-sim PRIVATE silhouette_mesh_sim CLI11::CLI11 opencv_imgcodecs)

@@ -60,8 +60,12 @@ struct StereoMatch {
 // store, so a class can be re-measured without the images.
 struct StereoExample {
   ColourDescriptor colour;
-  double scale_m = 0;                // D: max pairwise distance of matched features, m
+  // D: max pairwise distance of matched features, m; 0 when the thesis's chain found
+  // too few features or matches on this pair (a smooth object).
+  double scale_m = 0;
   int matches = 0;                   // stereo matches D was measured from
+  // The silhouette scale (SilhouetteScale, ours), m; 0 in examples stored before it.
+  double silhouette_scale_m = 0;
   std::vector<cv::Point> boundary;   // outer contour of the object, left image
 };
 

@@ -58,6 +58,8 @@ CLI::App* AddStereoCommand(CLI::App& app) {
   cmd->add_flag("--no-rendered", f.no_rendered, "Skip the rendered pairs (Table 4.1)");
   cmd->add_flag("--no-middlebury", f.no_middlebury, "Skip the Middlebury 3D-scale check");
   cmd->add_option("--output", f.output, "Also write the markdown to this file");
+  cmd->add_option("--candidates-csv", o.candidates_csv,
+                  "Write the fused rule's candidates of every test pair to this CSV file");
   return cmd;
 }
 

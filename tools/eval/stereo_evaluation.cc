@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <mutex>
 #include <ostream>
 #include <sstream>
@@ -40,6 +41,10 @@ struct TestResult {
   double render_ms = 0;
   bool scale_measured = false;
   double d = 0, truth_d = 0, distance_m = 0, extent_m = 0;
+  bool silhouette_measured = false;
+  double silhouette = 0, truth_silhouette = 0;
+  std::string fused_status;                   // Recognise()'s error, if any
+  std::vector<StereoCandidate> fused_candidates;
 };
 
 
@@ -58,16 +63,21 @@ double Percentile(std::vector<double> v, double q) {
   return v[i];
 }
 
-ScaleError Summarise(const std::string& name, const std::vector<const TestResult*>& results) {
+// `silhouette`: the silhouette scale against its truth, else the thesis's D.
+ScaleError Summarise(const std::string& name, const std::vector<const TestResult*>& results,
+                     bool silhouette) {
   ScaleError e;
   e.object = name;
   std::vector<double> errors;
   for (const TestResult* r : results) {
-    if (!r->scale_measured || r->truth_d <= 0 || r->distance_m > 2.0) continue;
-    errors.push_back(100 * std::abs(r->d - r->truth_d) / r->truth_d);
+    const bool measured = silhouette ? r->silhouette_measured : r->scale_measured;
+    const double d = silhouette ? r->silhouette : r->d;
+    const double truth = silhouette ? r->truth_silhouette : r->truth_d;
+    if (!measured || truth <= 0 || r->distance_m > 2.0) continue;
+    errors.push_back(100 * std::abs(d - truth) / truth);
     e.mean_distance_m += r->distance_m;
-    e.mean_d_m += r->d;
-    e.mean_truth_d_m += r->truth_d;
+    e.mean_d_m += d;
+    e.mean_truth_d_m += truth;
     e.true_extent_m += r->extent_m;
   }
   e.pairs = static_cast<int>(errors.size());
@@ -82,6 +92,49 @@ ScaleError Summarise(const std::string& name, const std::vector<const TestResult
       std::count_if(errors.begin(), errors.end(), [](double x) { return x <= 3.0; }) /
       static_cast<double>(e.pairs);
   return e;
+}
+
+// Commas and newlines would break a CSV field.
+std::string CsvText(std::string s) {
+  for (char& c : s) {
+    if (c == ',' || c == '\n' || c == '"') c = ';';
+  }
+  return s;
+}
+
+Status WriteCandidatesCsv(const std::string& path, const std::vector<TestJob>& jobs,
+                          const std::vector<TestResult>& results,
+                          const std::vector<const sim::StereoObject*>& objects,
+                          const std::vector<StereoClassModel>& models,
+                          const std::vector<int>& object_of_model) {
+  std::ofstream out(path);
+  if (!out) return Status::InvalidArgument("candidates_csv: cannot write '" + path + "'");
+  out << "pair,object,condition,step,room,answer,class,measured,scale_m,train_scale_m,error_p,"
+         "silhouette_scale_m,train_silhouette_scale_m,silhouette_error_p,"
+         "colour_similarity,shape_similarity,score,accepted,why_not\n";
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    const TestResult& r = results[i];
+    const std::string head = std::to_string(i) + "," + objects[jobs[i].object]->name + "," +
+                             sim::StereoConditionName(jobs[i].conditions.condition) + "," +
+                             std::to_string(jobs[i].conditions.step) + "," +
+                             std::to_string(jobs[i].pair) + "," +
+                             (r.answer[kFusedRule] < 0 ? std::string("none")
+                                                       : objects[r.answer[kFusedRule]]->name);
+    if (!r.fused_status.empty()) {
+      out << head << ",,0,0,0,100,0,0,100,0,0,0,0," << CsvText(r.fused_status) << "\n";
+    }
+    for (const StereoCandidate& c : r.fused_candidates) {
+      const StereoClassModel& m = models[c.model];
+      out << head << "," << objects[object_of_model[c.model]]->name << "," << c.measured << ","
+          << c.scale_m << "," << m.train_scale_m << "," << c.error_p << ","
+          << c.silhouette_scale_m << "," << m.train_silhouette_scale_m << ","
+          << c.silhouette_error_p << "," << c.colour_similarity
+          << "," << c.shape_similarity << "," << c.score << "," << c.accepted << ","
+          << CsvText(c.why_not) << "\n";
+    }
+  }
+  return out.good() ? Status::Ok()
+                    : Status::Internal("candidates_csv: write to '" + path + "' failed");
 }
 
 }  // namespace
@@ -139,12 +192,14 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
   // Training: labelled pairs at the base condition, in their own rooms.
   const int n_train = static_cast<int>(objects.size()) * options.train_pairs;
   std::vector<Result<StereoExample>> trained(n_train, Status::Internal("not run"));
+  std::vector<double> extent(objects.size(), 0);
   ParallelFor(n_train, options.threads, [&](int i) {
     const int o = i / options.train_pairs, k = i % options.train_pairs;
     Result<sim::StereoSample> s = sim::MakeStereoSample(
         *objects[o], base, catalog, renderer, options.seed * 100000 + kTrainSeedOffset + k);
     trained[i] = s.ok() ? maker.Make(PairOf(*s), s->frame.left_mask)
                         : Result<StereoExample>(s.status());
+    if (s.ok() && k == 0) extent[o] = s->true_scale_m;
   });
   std::vector<StereoSignature> signatures(objects.size());
   for (size_t o = 0; o < objects.size(); ++o) {
@@ -153,6 +208,7 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
     for (int k = 0; k < options.train_pairs; ++k) {
       Result<StereoExample>& e = trained[o * options.train_pairs + k];
       if (e.ok()) {
+        report.training_scales[objects[o]->name].emplace_back(e->scale_m, e->silhouette_scale_m);
         signatures[o].examples.push_back(std::move(e).value());
       } else {
         report.training_failures.push_back(objects[o]->name + " pair " + std::to_string(k) +
@@ -160,6 +216,7 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
       }
     }
     report.training_examples[objects[o]->name] = static_cast<int>(signatures[o].examples.size());
+    report.training_extent_m[objects[o]->name] = extent[o];
   }
   StereoRecogniser::Params thesis_params, fused_params;
   thesis_params.rule = StereoRule::kThesis;
@@ -220,6 +277,13 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
       if (rec.ok() && rec->answer >= 0) {
         r.answer[a] = object_of_model[rec->candidates[rec->answer].model];
       }
+      if (a == kFusedRule) {
+        if (rec.ok()) {
+          r.fused_candidates = rec->candidates;
+        } else {
+          r.fused_status = rec.status().ToString();
+        }
+      }
     }
     {
       // Shape context: the nearest training outline among the classes whose colours
@@ -244,12 +308,18 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
       if (object_of_model[m] != job.object) continue;
       Result<StereoMeasurement> mm = measurer.Measure(pair, models[m].colour);
       if (!mm.ok()) break;
-      r.scale_measured = true;
-      r.d = mm->scale.scale_m;
-      r.truth_d = TruthScaleOfMatches(mm->matches, mm->left_features,
-                                      cv::Mat1f(s->frame.left_disparity), pair.calibration);
+      const cv::Mat1f truth_disparity(s->frame.left_disparity);
       r.distance_m = s->distance_m;
       r.extent_m = s->true_scale_m;
+      r.silhouette_measured = true;
+      r.silhouette = mm->silhouette.scale_m;
+      r.truth_silhouette = TruthSilhouetteScale(mm->left.mask, s->frame.left_mask, truth_disparity,
+                                                pair.calibration);
+      if (!mm->thesis_status.ok()) break;
+      r.scale_measured = true;
+      r.d = mm->scale.scale_m;
+      r.truth_d = TruthScaleOfMatches(mm->matches, mm->left_features, truth_disparity,
+                                      pair.calibration);
     }
     std::lock_guard<std::mutex> lock(done_mu);
     if (++done % 100 == 0) {
@@ -290,10 +360,16 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
   report.shape_context_ms = ms[kShapeContext] / n;
   std::vector<const TestResult*> all;
   for (const std::string& name : report.objects) {
-    report.scale_errors.push_back(Summarise(name, by_object[name]));
+    report.scale_errors.push_back(Summarise(name, by_object[name], false));
+    report.silhouette_scale_errors.push_back(Summarise(name, by_object[name], true));
     all.insert(all.end(), by_object[name].begin(), by_object[name].end());
   }
-  report.scale_overall = Summarise("all", all);
+  report.scale_overall = Summarise("all", all, false);
+  report.silhouette_scale_overall = Summarise("all", all, true);
+  if (!options.candidates_csv.empty()) {
+    SILHOUETTE_RETURN_IF_ERROR(
+        WriteCandidatesCsv(options.candidates_csv, jobs, results, objects, models, object_of_model));
+  }
   report.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
@@ -353,23 +429,46 @@ std::string FormatStereoMarkdown(const StereoEvalReport& r, const StereoEvalOpti
   }
   md << "\nThesis (its own photographs, its rule): about 93.6 % overall; target for the fused "
         "rule: 97 %; shape context clearly below.\n\n";
+  auto scale_table = [&](const std::vector<ScaleError>& per_object, const ScaleError& overall) {
+    md << "| object | pairs | mean distance | median error | 90th percentile | within 3 % | mean "
+          "measured | mean truth | mesh extent |\n|---|---|---|---|---|---|---|---|---|\n";
+    std::vector<ScaleError> rows = per_object;
+    rows.push_back(overall);
+    for (const ScaleError& e : rows) {
+      std::snprintf(buf, sizeof(buf),
+                    "| %s | %d | %.2f m | %.2f %% | %.2f %% | %.0f %% | %.3f m | %.3f m | %.3f m |\n",
+                    e.object.c_str(), e.pairs, e.mean_distance_m, e.median_percent, e.p90_percent,
+                    100 * e.within_3_percent, e.mean_d_m, e.mean_truth_d_m, e.true_extent_m);
+      md << buf;
+    }
+  };
   md << "### 3D scale within 2 m (12 cm baseline)\n\n";
-  md << "D of the true class's measurement against the same matched features at the "
-        "renderer's true disparity.\n\n";
-  md << "| object | pairs | mean distance | median error | 90th percentile | within 3 % | mean D "
-        "| mean true D | mesh extent |\n|---|---|---|---|---|---|---|---|---|\n";
-  std::vector<ScaleError> rows = r.scale_errors;
-  rows.push_back(r.scale_overall);
-  for (const ScaleError& e : rows) {
-    std::snprintf(buf, sizeof(buf),
-                  "| %s | %d | %.2f m | %.2f %% | %.2f %% | %.0f %% | %.3f m | %.3f m | %.3f m |\n",
-                  e.object.c_str(), e.pairs, e.mean_distance_m, e.median_percent, e.p90_percent,
-                  100 * e.within_3_percent, e.mean_d_m, e.mean_truth_d_m, e.true_extent_m);
+  md << "The thesis's D of the true class's measurement against the same matched features at "
+        "the renderer's true disparity:\n\n";
+  scale_table(r.scale_errors, r.scale_overall);
+  md << "\nThe silhouette scale (ours, used by the fused rule) against the same silhouette "
+        "edges at the renderer's true disparity:\n\n";
+  scale_table(r.silhouette_scale_errors, r.silhouette_scale_overall);
+  md << "\n### Training examples\n\nD and silhouette scale of each labelled training pair, "
+        "against the mesh's extent (largest vertex distance).\n\n"
+        "| object | examples | D per pair (m) | silhouette scale per pair (m) | mesh extent |\n"
+        "|---|---|---|---|---|\n";
+  for (const std::string& o : r.objects) {
+    auto it = r.training_scales.find(o);
+    std::string d, sil;
+    if (it != r.training_scales.end()) {
+      for (const auto& [dv, sv] : it->second) {
+        std::snprintf(buf, sizeof(buf), "%s%.3f", d.empty() ? "" : " / ", dv);
+        d += buf;
+        std::snprintf(buf, sizeof(buf), "%s%.3f", sil.empty() ? "" : " / ", sv);
+        sil += buf;
+      }
+    }
+    std::snprintf(buf, sizeof(buf), "| %s | %d | %s | %s | %.3f m |\n", o.c_str(),
+                  r.training_examples.count(o) ? r.training_examples.at(o) : 0, d.c_str(),
+                  sil.c_str(), r.training_extent_m.count(o) ? r.training_extent_m.at(o) : 0.0);
     md << buf;
   }
-  md << "\nTraining examples per object:";
-  for (const auto& [o, n] : r.training_examples) md << " " << o << " " << n << ";";
-  md << "\n";
   if (!r.training_failures.empty()) {
     md << "\nTraining pairs that gave no example:\n\n";
     for (const std::string& f : r.training_failures) md << "- " << f << "\n";

@@ -40,6 +40,9 @@ struct StereoEvalOptions {
   int shape_context_samples = 50;
   int threads = 1;
   uint64_t seed = 1;
+  // When set, one CSV row per (test pair, class) of the fused rule's candidates is
+  // written here: for finding out why a pair was missed.
+  std::string candidates_csv;
   Status Validate() const;
 };
 
@@ -73,10 +76,16 @@ struct ScaleError {
 struct StereoEvalReport {
   std::vector<std::string> objects, conditions;
   std::map<std::string, int> training_examples;  // per object, pairs that gave an example
+  // Per object, each example's D and silhouette scale (m), and the mesh's extent.
+  std::map<std::string, std::vector<std::pair<double, double>>> training_scales;
+  std::map<std::string, double> training_extent_m;
   std::vector<std::string> training_failures;
   std::vector<RuleTable> tables;                 // thesis, fused, shape context
   std::vector<ScaleError> scale_errors;          // per object, pairs within 2 m
   ScaleError scale_overall;
+  // The same for the silhouette scale against its truth (TruthSilhouetteScale).
+  std::vector<ScaleError> silhouette_scale_errors;
+  ScaleError silhouette_scale_overall;
   int test_pairs = 0;
   double render_ms = 0;                          // mean per pair
   double recognise_ms_thesis = 0, recognise_ms_fused = 0, shape_context_ms = 0;  // mean per pair

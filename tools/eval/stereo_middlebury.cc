@@ -168,7 +168,7 @@ Result<std::vector<MiddleburyObject>> RunMiddleburyScale(const MiddleburyOptions
           if (d > 0) outline_points.push_back(TriangulateDisparity(c, p.x, p.y, d));
         }
       }
-      o.extent_m = LargestDistance(outline_points);
+      o.extent_m = FarthestPair(outline_points).distance;
       {
         // Ground-truth masks in both views: features, matching and D alone.
         const StereoMeasurer::Params p;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "silhouette/stereo/scale/object_scale.h"
+
 namespace silhouette::eval {
 
 double TruthDisparityNear(const cv::Mat1f& disparity, const cv::Point2d& p, int radius) {
@@ -21,16 +23,6 @@ Eigen::Vector3d TriangulateDisparity(const StereoCalibration& c, double u, doubl
   return {(u - c.cx) * z / c.fx, (v - c.cy) * z / c.fy, z};
 }
 
-double LargestDistance(const std::vector<Eigen::Vector3d>& points) {
-  double best = 0;
-  for (size_t i = 0; i < points.size(); ++i) {
-    for (size_t j = i + 1; j < points.size(); ++j) {
-      best = std::max(best, (points[i] - points[j]).norm());
-    }
-  }
-  return best;
-}
-
 double TruthScaleOfMatches(const std::vector<StereoMatch>& matches,
                            const std::vector<CurveFeature>& left_features,
                            const cv::Mat1f& disparity, const StereoCalibration& calibration) {
@@ -40,7 +32,38 @@ double TruthScaleOfMatches(const std::vector<StereoMatch>& matches,
     const double d = TruthDisparityNear(disparity, p);
     if (d > 0) truth.push_back(TriangulateDisparity(calibration, p.x, p.y, d));
   }
-  return LargestDistance(truth);
+  return FarthestPair(truth).distance;
+}
+
+double TruthSilhouetteScale(const cv::Mat& left_mask, const cv::Mat& truth_mask,
+                            const cv::Mat1f& disparity, const StereoCalibration& calibration) {
+  constexpr int kRadius = 2;
+  std::vector<Eigen::Vector3d> truth;
+  for (int y = 0; y < left_mask.rows; ++y) {
+    const uint8_t* row = left_mask.ptr<uint8_t>(y);
+    int first = -1, last = -1;
+    for (int x = 0; x < left_mask.cols; ++x) {
+      if (row[x] == 0) continue;
+      if (first < 0) first = x;
+      last = x;
+    }
+    if (first < 0) continue;
+    for (int x : {first, last}) {
+      double d = 0;
+      int best = kRadius * kRadius * 2 + 1;
+      for (int dy = -kRadius; dy <= kRadius; ++dy) {
+        for (int dx = -kRadius; dx <= kRadius; ++dx) {
+          const int u = x + dx, v = y + dy;
+          if (u < 0 || v < 0 || u >= truth_mask.cols || v >= truth_mask.rows) continue;
+          if (truth_mask.at<uint8_t>(v, u) == 0 || dx * dx + dy * dy >= best) continue;
+          best = dx * dx + dy * dy;
+          d = disparity(v, u);
+        }
+      }
+      if (d > 0) truth.push_back(TriangulateDisparity(calibration, x, y, d));
+    }
+  }
+  return FarthestPair(truth).distance;
 }
 
 }  // namespace silhouette::eval

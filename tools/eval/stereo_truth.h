@@ -20,13 +20,19 @@ double TruthDisparityNear(const cv::Mat1f& disparity, const cv::Point2d& p, int 
 // The rectified model's 3D point of left pixel (u, v) at disparity d > 0.
 Eigen::Vector3d TriangulateDisparity(const StereoCalibration& c, double u, double v, double d);
 
-// The largest distance between two of `points` (0 for fewer than two).
-double LargestDistance(const std::vector<Eigen::Vector3d>& points);
-
 // D of the matched features with true disparities: the left feature of each match
 // triangulated at TruthDisparityNear. Matches without a truth are skipped.
 double TruthScaleOfMatches(const std::vector<StereoMatch>& matches,
                            const std::vector<CurveFeature>& left_features,
                            const cv::Mat1f& disparity, const StereoCalibration& calibration);
+
+// The silhouette scale (SilhouetteScale) with true disparities: each row's leftmost and
+// rightmost pixel of `left_mask` triangulated at the true disparity of the nearest
+// pixel of the object's true mask `truth_mask` within 2 px (the segmented edge may lie
+// a pixel outside the object, and a plain neighbourhood search would take an
+// occluder's disparity), the largest distance between two of them. Rows whose edge has
+// no object pixel near are skipped.
+double TruthSilhouetteScale(const cv::Mat& left_mask, const cv::Mat& truth_mask,
+                            const cv::Mat1f& disparity, const StereoCalibration& calibration);
 
 }  // namespace silhouette::eval

@@ -7,6 +7,7 @@
 #include <numbers>
 #include <random>
 
+#include "silhouette/stereo/colour/shaded_match.h"
 #include "tools/sim/mesh_extent.h"
 #include "tools/sim/random_streams.h"
 #include "tools/sim/triangle_mesh.h"
@@ -227,6 +228,9 @@ Status StereoSceneParams::Validate() const {
   if (!(min_background_colour_distance >= 0)) {
     return bad("min_background_colour_distance", "must be >= 0");
   }
+  if (!(shade_min > 0 && shade_max >= shade_min)) {
+    return bad("shade_min/shade_max", "need 0 < min <= max");
+  }
   if (!(occluder_depth_fraction > 0 && occluder_depth_fraction < 1)) {
     return bad("occluder_depth_fraction", "must be in (0, 1)");
   }
@@ -318,7 +322,12 @@ Result<StereoSample> MakeStereoSample(const StereoObject& object,
   std::vector<Rgb> allowed, neutral;
   for (const BackgroundColour& c : BackgroundColours()) {
     double nearest = INFINITY;
-    for (const Rgb& o : object.colours) nearest = std::min(nearest, (c.rgb - o).norm());
+    for (const Rgb& o : object.colours) {
+      const internal::ShadedRegion shades =
+          internal::MakeShadedRegion(o, params.shade_min, params.shade_max);
+      nearest = std::min(nearest, std::sqrt(static_cast<double>(internal::SegmentDistance2(
+                                      c.rgb.z(), c.rgb.y(), c.rgb.x(), shades))));
+    }
     if (nearest < params.min_background_colour_distance) continue;
     allowed.push_back(c.rgb);
     if (c.neutral) neutral.push_back(c.rgb);

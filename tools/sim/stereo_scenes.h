@@ -21,9 +21,11 @@
 // rectangles and distractor meshes from the catalogue of comparable size (other
 // classes, on the floor beside or behind the object, never in front of it). Every
 // background colour (wall, floor, rectangles, distractors, occluder) is drawn from a
-// fixed set of 18 after dropping those within min_background_colour_distance of one of
-// the object's colours: the clutter is busy but never wears the object's own colours
-// (our choice: the thesis segments by the stored colours, and a look-alike region would
+// fixed set of 18 after dropping those within min_background_colour_distance of any
+// shade of one of the object's colours (the segment { k o : k in [shade_min,
+// shade_max] }, the distance ColourSegmenter's shading-tolerant match uses): the
+// clutter is busy but never wears the object's own colours under any light (our
+// choice: the thesis segments by the stored colours, and a look-alike region would
 // test the segmentation, not the 3D scale). It may wear another evaluation object's.
 // The occluder (occlusion condition) is a long plank in front of the object, its
 // straight inner edge leaning occluder_lean from the vertical, slid in from one side
@@ -104,9 +106,17 @@ struct StereoSceneParams {
   double distractor_max_size_ratio = 2.0;
   // Up to this many flat coloured rectangles on the back wall (posters, frames).
   int max_wall_rectangles = 4;
-  // Background colours this near (Euclidean RGB albedo) to an object colour are not
-  // used. 100 keeps red from maroon and orange, but lets pink be.
-  double min_background_colour_distance = 100.0;
+  // Background colours this near (RGB albedo units) to a shade k o of an object colour
+  // o, k in [shade_min, shade_max], are not used. A surface and the object differ in
+  // light by their orientation as well as by the segmenter's gain range (0.4-1.6): a
+  // floor under grazing light renders at ~0.43 of its albedo where the object's front
+  // renders at ~0.8, so an off-white floor looked like a 1.55x shade of a dark grey
+  // robot (albedo ratio ~2.8); hence 0.25-4. 45 is the segmenter's tolerance (30) with
+  // room for noise. Plain RGB distance let a tan wall pass as a shade of a cream
+  // lampshade, and a grey one as a shade of a light grey bookshelf.
+  double min_background_colour_distance = 45.0;
+  double shade_min = 0.25;
+  double shade_max = 4.0;
 
   // ---- Occluder ----
   // Its front face stands this fraction of the way from the rig to the object's near

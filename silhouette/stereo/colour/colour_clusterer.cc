@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "silhouette/stereo/colour/colour_image.h"
+#include "silhouette/stereo/colour/shaded_match.h"
 
 namespace silhouette {
 namespace {
@@ -25,7 +26,40 @@ struct ColourArea {
   int palette_index = -1;
   long long area = 0;
   std::array<double, 3> bgr_sum = {0, 0, 0};
+  std::vector<int> folded;  // model colours merged into this one (MergeShades)
 };
+
+// Folds every colour whose mean is a shade of a larger colour's (within `tolerance`
+// of { k m : k in [1/3, 3] }, the tolerance scaled with k as ColourSegmenter does) into
+// that colour; 0: none. `areas` is sorted by area, largest first, and stays so.
+void MergeShades(double tolerance, std::vector<ColourArea>* areas) {
+  if (tolerance <= 0) return;
+  std::vector<ColourArea> merged;
+  for (const ColourArea& a : *areas) {
+    const double n = static_cast<double>(a.area);
+    bool folded = false;
+    for (ColourArea& into : merged) {
+      const double m = static_cast<double>(into.area);
+      const internal::ShadedRegion shades = internal::MakeShadedRegion(
+          Rgb(into.bgr_sum[2], into.bgr_sum[1], into.bgr_sum[0]) / m, 1.0 / 3, 3.0, 1.0 / 3);
+      const float d2 = internal::SegmentDistance2(
+          static_cast<float>(a.bgr_sum[0] / n), static_cast<float>(a.bgr_sum[1] / n),
+          static_cast<float>(a.bgr_sum[2] / n), shades);
+      if (d2 <= tolerance * tolerance) {
+        into.area += a.area;
+        for (int c = 0; c < 3; ++c) into.bgr_sum[c] += a.bgr_sum[c];
+        into.folded.push_back(a.palette_index);
+        into.folded.insert(into.folded.end(), a.folded.begin(), a.folded.end());
+        folded = true;
+        break;
+      }
+    }
+    if (!folded) merged.push_back(a);
+  }
+  std::stable_sort(merged.begin(), merged.end(),
+                   [](const ColourArea& a, const ColourArea& b) { return a.area > b.area; });
+  areas->swap(merged);
+}
 
 // The background rule of the header: 255 on every pixel whose model-colour region does
 // not touch the image border. (Labels only, and the border read for the labels that
@@ -129,6 +163,7 @@ Result<ColourClustering> ClusterChecked(const ColourClusterer::Params& params,
   // The one or two largest colours (sec. 3.1.2 step 4); ties to the lower index.
   std::stable_sort(areas.begin(), areas.end(),
                    [](const ColourArea& a, const ColourArea& b) { return a.area > b.area; });
+  MergeShades(params.shade_merge_tolerance, &areas);
   if (areas.size() > 1 && areas[1].area < params.second_region_min_ratio * areas[0].area) {
     areas.resize(1);
   }
@@ -144,6 +179,7 @@ Result<ColourClustering> ClusterChecked(const ColourClusterer::Params& params,
     r.area_fraction = static_cast<double>(a.area) / kept_area;
     out.descriptor.regions.push_back(r);
     mask_roi.setTo(255, kept == a.palette_index);
+    for (int f : a.folded) mask_roi.setTo(255, kept == f);
   }
   return out;
 }
@@ -155,6 +191,10 @@ Status ColourClusterer::Params::Validate() const {
       internal::CheckMedianAperture(median_blur_px, "colour_clusterer.median_blur_px"));
   if (!(min_region_fraction >= 0 && min_region_fraction < 1)) {
     return FieldError("min_region_fraction", "must be in [0, 1)", min_region_fraction);
+  }
+  if (!(shade_merge_tolerance >= 0 && std::isfinite(shade_merge_tolerance))) {
+    return FieldError("shade_merge_tolerance", "must be finite and >= 0 (0: off)",
+                      shade_merge_tolerance);
   }
   if (!(second_region_min_ratio >= 0 && second_region_min_ratio <= 1)) {
     return FieldError("second_region_min_ratio", "must be in [0, 1]", second_region_min_ratio);

@@ -47,6 +47,13 @@ class ColourClusterer {
     // Ours: 5 % keeps the thesis's example, the blue cap of a green bottle (~7 % of it
     // in the tests), and drops highlights, seams and labels smaller than that.
     double second_region_min_ratio = 0.05;
+    // Ours: a colour whose mean lies within this distance (RGB units at full light) of a
+    // shade k m (1/3 <= k <= 3) of a larger colour's mean m is folded into it before the
+    // two are chosen: a wooden table's lit top and shaded legs fall into two model
+    // colours, and the segmenter's shading-tolerant match labels each pixel with the
+    // nearer shade, so under dimmer light the whole table took the second colour and
+    // was lost. 20 is below the segmenter's tolerance (30); 0: the thesis's regions.
+    double shade_merge_tolerance = 20;
 
     // OK, or InvalidArgument naming the bad field.
     Status Validate() const;

@@ -20,7 +20,7 @@ Status FieldError(const char* field, const std::string& rule, double got) {
 }
 
 double SegmentDistance(const Rgb& x, const Rgb& mean, const ColourSegmenter::Params& p) {
-  const internal::ShadedRegion m = internal::MakeShadedRegion(mean, p.gain_min, p.gain_max);
+  const internal::ShadedRegion m = internal::MakeShadedRegion(mean, p.gain_min, p.gain_max, p.tolerance_floor);
   return std::sqrt(internal::SegmentDistance2(static_cast<float>(x.z()), static_cast<float>(x.y()),
                                               static_cast<float>(x.x()), m));
 }
@@ -66,7 +66,7 @@ cv::Mat MatchLabels(const cv::Mat& smoothed, const ColourDescriptor& d,
   }
   std::vector<internal::ShadedRegion> regions;
   for (const ColourDescriptor::Region& r : d.regions) {
-    regions.push_back(internal::MakeShadedRegion(r.mean, p.gain_min, p.gain_max));
+    regions.push_back(internal::MakeShadedRegion(r.mean, p.gain_min, p.gain_max, p.tolerance_floor));
   }
   return internal::ShadedMatchLabels(smoothed, regions, p.colour_tolerance);
 }
@@ -165,6 +165,9 @@ Status ColourSegmenter::Params::Validate() const {
     return FieldError("gain_min", "must be in (0, 1]", gain_min);
   if (!(gain_max >= 1 && std::isfinite(gain_max))) {
     return FieldError("gain_max", "must be finite and >= 1", gain_max);
+  }
+  if (!(tolerance_floor > 0 && tolerance_floor <= 1)) {
+    return FieldError("tolerance_floor", "must be in (0, 1]", tolerance_floor);
   }
   if (!(colour_tolerance > 0 && colour_tolerance <= 442)) {
     return FieldError("colour_tolerance", "must be in (0, 442]", colour_tolerance);

@@ -8,7 +8,8 @@
 // The match rule (Params::rule):
 // - kShadedMean (default, ours): a pixel x matches region mean m when it lies within
 //   `colour_tolerance` of the segment { k m : gain_min <= k <= gain_max }, i.e.
-//   |x - k* m| <= tol with k* = clamp(x.m / m.m, gain_min, gain_max). A diffuse (non-
+//   |x - k* m| <= tol s with k* = clamp(x.m / m.m, gain_min, gain_max) and s =
+//   clamp(k*, tolerance_floor, 1). A diffuse (non-
 //   textured, Lambertian) surface under brighter or dimmer light scales its colour by
 //   one factor, so the segment holds the object's colour under every illumination in
 //   the range and the tolerance takes noise, JPEG and clipped channels. For a black
@@ -56,15 +57,22 @@ class ColourSegmenter {
   struct Params {
     MatchRule rule = MatchRule::kShadedMean;
     // The illumination range the kShadedMean segment spans, as factors of the trained
-    // colour. Ours: the thesis's illumination condition runs 100-300 lux (sec. 4.1), a
-    // training shot at ~200 lux gives 0.5x-1.5x; wider ends leave room for the shading
-    // across a curved face. Wider admits more dark or pale background.
-    double gain_min = 0.4;
+    // colour. Ours: the thesis's illumination condition runs 100-300 lux (sec. 4.1), so
+    // a class trained at 300 lux is seen at down to 1/3 of its colour (0.3 leaves room
+    // for the shading across a curved face), and one trained at 100 lux at up to 3x;
+    // 1.6 covers training at ~200 lux and brighter faces. Wider admits more dark or
+    // pale background.
+    double gain_min = 0.3;
     double gain_max = 1.6;
-    // Distance (RGB units, 0-255 per channel) from the segment still matched. Ours:
-    // sensor noise of sigma 8 per channel stays within 30 in 99.7 % of pixels (before
-    // the median); larger admits background of a nearby hue.
+    // Distance (RGB units, 0-255 per channel) from the segment still matched at full
+    // gain. Ours: sensor noise of sigma 8 per channel stays within 30 in 99.7 % of
+    // pixels (before the median); larger admits background of a nearby hue.
     double colour_tolerance = 30;
+    // The tolerance scales with the gain k* below 1, down to this fraction: a surface
+    // in a third of the light has a third of the colour differences, and a fixed 30
+    // there let a maroon wall pass for a dim red cup. Ours: 1/3 keeps 10 at 100 lux
+    // against 300, still ~5 sigma of a good sensor's noise. 1: a fixed tolerance.
+    double tolerance_floor = 1.0 / 3;
     // Median aperture before matching, as ColourClusterer::Params::median_blur_px.
     int median_blur_px = 3;
     // Connected regions of matching pixels, and the object, below this share of the

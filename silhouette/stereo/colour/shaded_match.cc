@@ -14,7 +14,9 @@ SILHOUETTE_INLINE inline VecF SegmentDistance2(VecF b, VecF g, VecF r, const Sha
   k = Select(k < m.gain_min, Splat(m.gain_min), k);
   k = Select(k > m.gain_max, Splat(m.gain_max), k);
   const VecF db = b - k * m.b, dg = g - k * m.g, dr = r - k * m.r;
-  return db * db + dg * dg + dr * dr;
+  VecF s = Select(k < m.tolerance_floor, Splat(m.tolerance_floor), k);
+  s = Select(s > 1.0f, Splat(1.0f), s);
+  return (db * db + dg * dg + dr * dr) / (s * s);
 }
 
 // The label rule of the header for one pixel; `d1` is above tol2 when there is no
@@ -67,8 +69,10 @@ void LabelImage(const cv::Mat& bgr, const ShadedRegion r0, const ShadedRegion r1
 
 }  // namespace
 
-ShadedRegion MakeShadedRegion(const Rgb& mean, double gain_min, double gain_max) {
+ShadedRegion MakeShadedRegion(const Rgb& mean, double gain_min, double gain_max,
+                              double tolerance_floor) {
   ShadedRegion s;
+  s.tolerance_floor = static_cast<float>(tolerance_floor);
   s.r = static_cast<float>(mean.x());
   s.g = static_cast<float>(mean.y());
   s.b = static_cast<float>(mean.z());

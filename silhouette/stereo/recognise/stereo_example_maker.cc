@@ -37,8 +37,9 @@ Result<StereoExample> StereoExampleMaker::Make(const StereoPair& pair,
   if (!m.ok()) return m.status();
   StereoExample example;
   example.colour = std::move(clustering->descriptor);
-  example.scale_m = m->scale.scale_m;
-  example.matches = static_cast<int>(m->matches.size());
+  example.scale_m = m->thesis_status.ok() ? m->scale.scale_m : 0;
+  example.matches = m->thesis_status.ok() ? static_cast<int>(m->matches.size()) : 0;
+  example.silhouette_scale_m = m->silhouette.scale_m;
   example.boundary = std::move(m->left.boundary);
   return example;
 }

@@ -26,7 +26,9 @@ class StereoExampleMaker {
 
   // `object_mask`: CV_8UC1 over the left image, nonzero on the object; empty = the
   // clusterer's background rule (the object is what does not touch the border).
-  // Errors of the stages, prefixed ("colour clustering: ...", "3D scale: ...").
+  // Errors of the stages, prefixed ("colour clustering: ...", "silhouette scale: ...").
+  // A pair on which the thesis's chain finds no D still gives an example, with
+  // scale_m 0 and its silhouette scale.
   Result<StereoExample> Make(const StereoPair& pair, const cv::Mat& object_mask) const;
 
   // The mask of a box (the client's other way of marking the object), for Make().

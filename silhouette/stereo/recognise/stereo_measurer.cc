@@ -12,6 +12,14 @@ std::string SizeText(const cv::Mat& m) {
   return std::to_string(m.cols) + "x" + std::to_string(m.rows);
 }
 
+// Whether `box` reaches a side of `region` that is not also a side of the image.
+bool TouchesInnerEdge(const cv::Rect& box, const cv::Rect& region, const cv::Size& image) {
+  const cv::Rect r = region & cv::Rect(0, 0, image.width, image.height);
+  return (box.x <= r.x && r.x > 0) || (box.y <= r.y && r.y > 0) ||
+         (box.x + box.width >= r.x + r.width && r.x + r.width < image.width) ||
+         (box.y + box.height >= r.y + r.height && r.y + r.height < image.height);
+}
+
 }  // namespace
 
 Status ValidateStereoPair(const StereoPair& pair) {
@@ -36,6 +44,7 @@ Status StereoMeasurer::Params::Validate() const {
   SILHOUETTE_RETURN_IF_ERROR(segmenter.Validate());
   SILHOUETTE_RETURN_IF_ERROR(curves.Validate());
   SILHOUETTE_RETURN_IF_ERROR(matcher.Validate());
+  SILHOUETTE_RETURN_IF_ERROR(silhouette.Validate());
   return scale.Validate();
 }
 
@@ -44,7 +53,8 @@ StereoMeasurer::StereoMeasurer(const Params& params)
       segmenter_(params.segmenter),
       curves_(params.curves),
       matcher_(params.matcher),
-      scale_(params.scale) {}
+      scale_(params.scale),
+      silhouette_(params.silhouette) {}
 
 Result<ColourSegmentation> StereoMeasurer::SegmentIn(const cv::Mat& image,
                                                      std::optional<cv::Rect> region,
@@ -68,6 +78,31 @@ Result<ColourSegmentation> StereoMeasurer::SegmentIn(const cv::Mat& image,
   return s;
 }
 
+Status StereoMeasurer::MeasureThesisScale(const StereoCalibration& calibration,
+                                          StereoMeasurement* m, StageTimes* times) const {
+  {
+    ScopedStageTimer timer(times, "curve_features");  // sec. 3.2
+    Result<std::vector<CurveFeature>> left = curves_.Detect(m->left.boundary);
+    if (!left.ok()) return left.status().WithPrefix("left curve features");
+    Result<std::vector<CurveFeature>> right = curves_.Detect(m->right.boundary);
+    if (!right.ok()) return right.status().WithPrefix("right curve features");
+    m->left_features = std::move(*left);
+    m->right_features = std::move(*right);
+  }
+  {
+    ScopedStageTimer timer(times, "matching");  // sec. 3.2.3
+    Result<std::vector<StereoMatch>> matches =
+        matcher_.Match(m->left_features, m->right_features, calibration);
+    if (!matches.ok()) return matches.status().WithPrefix("stereo matching");
+    m->matches = std::move(*matches);
+  }
+  ScopedStageTimer timer(times, "scale");  // sec. 3.3
+  Result<ObjectScaleMeasurement> scale = scale_.Measure(m->matches);
+  if (!scale.ok()) return scale.status().WithPrefix("3D scale");
+  m->scale = *scale;
+  return Status::Ok();
+}
+
 Result<StereoMeasurement> StereoMeasurer::Measure(const StereoPair& pair,
                                                   const ColourDescriptor& colour,
                                                   StageTimes* times,
@@ -79,6 +114,11 @@ Result<StereoMeasurement> StereoMeasurer::Measure(const StereoPair& pair,
     // Sec. 3.1: the stored colours separate the object from the background, in each view.
     ScopedStageTimer timer(times, "colour");
     Result<ColourSegmentation> left = SegmentIn(pair.left, left_region, colour);
+    if (left.ok() && left_region && TouchesInnerEdge(left->box, *left_region, pair.left.size())) {
+      // The coarse box cut the object (its coarse view missed a thin or dim part):
+      // the whole image decides.
+      left = SegmentIn(pair.left, std::nullopt, colour);
+    }
     if (!left.ok()) return left.status().WithPrefix("left image");
     // Rectified: the object lies on the same rows, at most max_disparity_px to the left.
     const int margin = static_cast<int>(std::ceil(params_.matcher.row_tolerance_px)) + 8;
@@ -91,27 +131,13 @@ Result<StereoMeasurement> StereoMeasurer::Measure(const StereoPair& pair,
     m.right = std::move(*right);
   }
   {
-    ScopedStageTimer timer(times, "curve_features");  // sec. 3.2
-    Result<std::vector<CurveFeature>> left = curves_.Detect(m.left.boundary);
-    if (!left.ok()) return left.status().WithPrefix("left curve features");
-    Result<std::vector<CurveFeature>> right = curves_.Detect(m.right.boundary);
-    if (!right.ok()) return right.status().WithPrefix("right curve features");
-    m.left_features = std::move(*left);
-    m.right_features = std::move(*right);
+    ScopedStageTimer timer(times, "silhouette_scale");  // ours
+    Result<SilhouetteScaleMeasurement> silhouette =
+        silhouette_.Measure(m.left.mask, m.right.mask, pair.calibration);
+    if (!silhouette.ok()) return silhouette.status().WithPrefix("silhouette scale");
+    m.silhouette = *silhouette;
   }
-  {
-    ScopedStageTimer timer(times, "matching");  // sec. 3.2.3
-    Result<std::vector<StereoMatch>> matches =
-        matcher_.Match(m.left_features, m.right_features, pair.calibration);
-    if (!matches.ok()) return matches.status().WithPrefix("stereo matching");
-    m.matches = std::move(*matches);
-  }
-  {
-    ScopedStageTimer timer(times, "scale");  // sec. 3.3
-    Result<ObjectScaleMeasurement> scale = scale_.Measure(m.matches);
-    if (!scale.ok()) return scale.status().WithPrefix("3D scale");
-    m.scale = *scale;
-  }
+  m.thesis_status = MeasureThesisScale(pair.calibration, &m, times);
   return m;
 }
 

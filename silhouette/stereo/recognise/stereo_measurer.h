@@ -3,7 +3,9 @@
 // the object in both images (ColourSegmenter), curve features are found on each
 // boundary (CurveFeatureDetector), matched along the rows (StereoMatcher) and
 // triangulated, and the object's 3D scale D is their largest pairwise distance
-// (ObjectScale). The right image is segmented only in the band the object can occupy
+// (ObjectScale). Beside the thesis's D, the silhouette scale (SilhouetteScale, ours) is
+// measured from the two masks; it also decides whether the pair is rectified. The right
+// image is segmented only in the band the object can occupy
 // on a rectified pair: the left box's rows (plus the matcher's row tolerance) and its
 // columns shifted by up to the largest disparity; the smallest-object rule still counts
 // the whole image. Immutable after construction: Measure() is thread-safe.
@@ -19,6 +21,7 @@
 #include "silhouette/stereo/curves/curve_feature_detector.h"
 #include "silhouette/stereo/match/stereo_matcher.h"
 #include "silhouette/stereo/scale/object_scale.h"
+#include "silhouette/stereo/scale/silhouette_scale.h"
 #include "silhouette/stereo/stereo_calibration.h"
 
 namespace silhouette {
@@ -35,9 +38,14 @@ Status ValidateStereoPair(const StereoPair& pair);
 
 struct StereoMeasurement {
   ColourSegmentation left, right;
+  SilhouetteScaleMeasurement silhouette;  // always measured
+  // The thesis's chain (curve features, matches, D). When a stage of it failed (too few
+  // features on a smooth object, no match), thesis_status says which and why, and the
+  // stages after it are empty: the silhouette scale still stands.
+  Status thesis_status;
   std::vector<CurveFeature> left_features, right_features;
   std::vector<StereoMatch> matches;
-  ObjectScaleMeasurement scale;
+  ObjectScaleMeasurement scale;  // D; meaningful when thesis_status is OK
 };
 
 class StereoMeasurer {
@@ -52,6 +60,7 @@ class StereoMeasurer {
     // obliquely: ~1.2 m front to back, +-0.6 m about the median). The thesis keeps
     // every match (0).
     ObjectScale::Params scale = {.max_depth_from_median_m = 0.75};
+    SilhouetteScale::Params silhouette;
     Status Validate() const;
   };
 
@@ -59,8 +68,10 @@ class StereoMeasurer {
 
   // The object of `colour` in `pair`. Errors (with the stage as prefix): InvalidArgument
   // for a bad pair or Params; NotFound when the colours are not in the left or the right
-  // image; FailedPrecondition when the pair looks unrectified or has too few features
-  // or matches for a scale. Stage times go to `times` (may be null) under "colour",
+  // image; FailedPrecondition when the silhouettes say the pair is unrectified or give
+  // no scale. A failure of the thesis's chain is not an error: see thesis_status. Stage
+  // times go to `times` (may be null) under "colour", "silhouette_scale",
+  // "curve_features", "matching" and "scale".
   // "curve_features", "matching" and "scale". `left_region`: where in the left image
   // the object is known to lie (a coarse search's box, with room); nullopt: anywhere.
   Result<StereoMeasurement> Measure(const StereoPair& pair, const ColourDescriptor& colour,
@@ -74,12 +85,16 @@ class StereoMeasurer {
   // it), in whole-image coordinates, with the whole image's smallest-object size.
   Result<ColourSegmentation> SegmentIn(const cv::Mat& image, std::optional<cv::Rect> region,
                                        const ColourDescriptor& colour) const;
+  // The thesis's curve features, matches and D into `m` (segmented already).
+  Status MeasureThesisScale(const StereoCalibration& calibration, StereoMeasurement* m,
+                            StageTimes* times) const;
 
   Params params_;
   ColourSegmenter segmenter_;
   CurveFeatureDetector curves_;
   StereoMatcher matcher_;
   ObjectScale scale_;
+  SilhouetteScale silhouette_;
 };
 
 }  // namespace silhouette

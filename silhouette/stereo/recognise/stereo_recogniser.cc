@@ -5,16 +5,13 @@
 #include <opencv2/imgproc.hpp>
 #include <utility>
 
+#include "silhouette/core/statistics.h"
+
 namespace silhouette {
 namespace {
 
 bool InUnitRange(double v) { return std::isfinite(v) && v >= 0 && v <= 1; }
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 }  // namespace
 
@@ -109,19 +106,27 @@ Result<StereoClassModel> StereoRecogniser::Prepare(const StereoSignature& signat
   model.class_id = signature.class_id;
   model.class_name = signature.class_name;
   model.colour = signature.examples.front().colour;
-  std::vector<double> scales;
+  std::vector<double> scales, silhouette_scales;
   for (size_t i = 0; i < signature.examples.size(); ++i) {
     const StereoExample& e = signature.examples[i];
-    if (!(e.scale_m > 0) || !std::isfinite(e.scale_m)) {
-      return Status::InvalidArgument("class '" + signature.class_name + "' example " +
-                                     std::to_string(i) + ": scale_m must be positive");
+    const std::string field =
+        "class '" + signature.class_name + "' example " + std::to_string(i) + ": ";
+    for (double v : {e.scale_m, e.silhouette_scale_m}) {
+      if (!(v >= 0) || !std::isfinite(v)) {
+        return Status::InvalidArgument(field + "scales must be finite and >= 0");
+      }
     }
-    scales.push_back(e.scale_m);
+    if (e.scale_m == 0 && e.silhouette_scale_m == 0) {
+      return Status::InvalidArgument(field + "neither scale_m nor silhouette_scale_m is set");
+    }
+    if (e.scale_m > 0) scales.push_back(e.scale_m);
+    if (e.silhouette_scale_m > 0) silhouette_scales.push_back(e.silhouette_scale_m);
     ContourFeatures shape = ShapeFeatures(e.boundary);
     if (!shape.empty()) model.shapes.push_back(std::move(shape));
   }
   // The median: one badly matched training pair does not move trainD.
   model.train_scale_m = Median(scales);
+  model.train_silhouette_scale_m = Median(silhouette_scales);
   return model;
 }
 
@@ -174,25 +179,43 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
       continue;
     }
     ++colours_found;
-    c.measured = true;
-    c.scale_m = m->scale.scale_m;
-    SILHOUETTE_ASSIGN_OR_RETURN(c.error_p, ErrorP(models[i].train_scale_m, c.scale_m));
+    const StereoClassModel& model = models[i];
+    c.silhouette_scale_m = m->silhouette.scale_m;
+    if (model.train_silhouette_scale_m > 0) {
+      SILHOUETTE_ASSIGN_OR_RETURN(c.silhouette_error_p,
+                                  ErrorP(model.train_silhouette_scale_m, c.silhouette_scale_m));
+    }
+    if (m->thesis_status.ok()) {
+      c.scale_m = m->scale.scale_m;
+      if (model.train_scale_m > 0) {
+        SILHOUETTE_ASSIGN_OR_RETURN(c.error_p, ErrorP(model.train_scale_m, c.scale_m));
+      }
+    }
     c.colour_similarity = m->left.colour_similarity;
     if (params_.rule == StereoRule::kThesis) {
+      if (!m->thesis_status.ok() || model.train_scale_m == 0) {
+        c.why_not = !m->thesis_status.ok() ? m->thesis_status.ToString()
+                                            : "the class has no D stored (thesis rule)";
+        out.candidates.push_back(std::move(c));
+        continue;
+      }
       c.score = -c.error_p;  // eq. 3.6: the smallest error names the object
       c.accepted = c.error_p <= params_.max_error_p;
     } else {
+      // The silhouette scale where the class has one; D for classes stored before it.
+      const double error_p = model.train_silhouette_scale_m > 0 ? c.silhouette_error_p : c.error_p;
       ScopedStageTimer timer(&out.times, "shape");
       c.shape_similarity = params_.weight_shape > 0
-                               ? ShapeSimilarity(ShapeFeatures(m->left.boundary), models[i])
+                               ? ShapeSimilarity(ShapeFeatures(m->left.boundary), model)
                                : 0;
       const double total = params_.weight_scale + params_.weight_colour + params_.weight_shape;
-      c.score = (params_.weight_scale * std::exp(-c.error_p / params_.error_p_scale) +
+      c.score = (params_.weight_scale * std::exp(-error_p / params_.error_p_scale) +
                  params_.weight_colour * c.colour_similarity +
                  params_.weight_shape * c.shape_similarity) /
                 total;
-      c.accepted = c.score >= params_.min_score && c.error_p <= params_.max_error_p_fused;
+      c.accepted = c.score >= params_.min_score && error_p <= params_.max_error_p_fused;
     }
+    c.measured = true;
     measurements[i] = std::move(m).value();
     out.candidates.push_back(std::move(c));
   }

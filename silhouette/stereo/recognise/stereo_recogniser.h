@@ -5,7 +5,8 @@
 // - kThesis: the class of the smallest errorP wins, if it is at most max_error_p. Where
 //   two classes have similar sizes (the thesis's TV and bookcase) it cannot tell them
 //   apart: its own weakness (sec. 4.2).
-// - kFused (ours, issue 5): also compares the segmented silhouette with the class's
+// - kFused (ours, issue 5): compares 3D scales by the silhouette scale (SilhouetteScale,
+//   far steadier than D; D where a class has no silhouette scale stored), also compares the segmented silhouette with the class's
 //   training silhouettes by the range pipeline's contour descriptors (rotation-invariant
 //   ones: Zernike and ART magnitudes, so the thesis's roll condition does not change
 //   them), and ranks by a weighted sum of the scale agreement exp(-errorP / scale), the
@@ -31,7 +32,9 @@ struct StereoClassModel {
   int64_t class_id = 0;
   std::string class_name;
   ColourDescriptor colour;    // the first example's: what segments the object
-  double train_scale_m = 0;   // trainD: the median of the examples' D
+  double train_scale_m = 0;   // trainD: the median of the examples' D (0: none has one)
+  // The median of the examples' silhouette scales (0: none has one, older examples).
+  double train_silhouette_scale_m = 0;
   std::vector<ContourFeatures> shapes;  // per example with usable features, its outline's
 };
 
@@ -42,8 +45,10 @@ struct StereoCandidate {
   int model = -1;               // index into the models passed to Recognise()
   bool measured = false;        // colours found and a 3D scale measured
   std::string why_not;          // when not measured: the stage's message
-  double scale_m = 0;           // testD under this class's colours
-  double error_p = 100;         // eq. 3.6; 100 when not measured
+  double scale_m = 0;           // testD under this class's colours (0: no D measured)
+  double error_p = 100;         // eq. 3.6 on D; 100 when not measured
+  double silhouette_scale_m = 0;   // the silhouette scale under this class's colours
+  double silhouette_error_p = 100; // eq. 3.6 on the silhouette scales; 100 when either is 0
   double colour_similarity = 0;
   double shape_similarity = 0;  // fused rule only
   double score = 0;             // the rule's ranking value, higher = better
@@ -95,8 +100,8 @@ class StereoRecogniser {
 
   explicit StereoRecogniser(const Params& params);
 
-  // The class model of a stored signature. InvalidArgument when it has no example or an
-  // example with a non-positive scale.
+  // The class model of a stored signature. InvalidArgument when it has no example, or
+  // an example with a negative or non-finite scale, or with neither scale.
   Result<StereoClassModel> Prepare(const StereoSignature& signature) const;
 
   // Errors: InvalidArgument for a bad pair, bad Params or no models; NotFound when no

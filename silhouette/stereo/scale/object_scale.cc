@@ -5,6 +5,8 @@
 #include <sstream>
 #include <string>
 
+#include "silhouette/core/statistics.h"
+
 namespace silhouette {
 namespace {
 
@@ -12,13 +14,6 @@ Status FieldError(const char* field, const std::string& rule, double got) {
   std::ostringstream s;
   s << "object_scale." << field << ": " << rule << ", got " << got;
   return Status::InvalidArgument(s.str());
-}
-
-double Median(std::vector<double> v) {
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + mid, v.end());
-  if (v.size() % 2 == 1) return v[mid];
-  return 0.5 * (v[mid] + *std::max_element(v.begin(), v.begin() + mid));
 }
 
 }  // namespace
@@ -65,18 +60,30 @@ Result<ObjectScaleMeasurement> ObjectScale::Measure(const std::vector<StereoMatc
   if (static_cast<int>(kept.size()) < params_.min_matches) return too_few(kept.size());
   out.points_used = static_cast<int>(kept.size());
 
+  std::vector<Eigen::Vector3d> points;
+  points.reserve(kept.size());
+  for (int i : kept) points.push_back(matches[i].point);
+  const FarthestPairResult far = FarthestPair(points);
+  out.first = kept[far.first];
+  out.second = kept[far.second];
+  out.scale_m = far.distance;
+  return out;
+}
+
+FarthestPairResult FarthestPair(const std::vector<Eigen::Vector3d>& points) {
+  FarthestPairResult out;
   double best_sq = -1;
-  for (size_t a = 0; a < kept.size(); ++a) {
-    for (size_t b = a + 1; b < kept.size(); ++b) {
-      const double d_sq = (matches[kept[a]].point - matches[kept[b]].point).squaredNorm();
+  for (size_t a = 0; a < points.size(); ++a) {
+    for (size_t b = a + 1; b < points.size(); ++b) {
+      const double d_sq = (points[a] - points[b]).squaredNorm();
       if (d_sq > best_sq) {
         best_sq = d_sq;
-        out.first = kept[a];
-        out.second = kept[b];
+        out.first = static_cast<int>(a);
+        out.second = static_cast<int>(b);
       }
     }
   }
-  out.scale_m = std::sqrt(best_sq);
+  out.distance = best_sq < 0 ? 0 : std::sqrt(best_sq);
   return out;
 }
 

@@ -52,6 +52,14 @@ class ObjectScale {
   Params params_;
 };
 
+// The two of `points` farthest apart (eq. 3.5's maximum; first < second), and their
+// distance. first = second = -1 and distance 0 for fewer than two points.
+struct FarthestPairResult {
+  int first = -1, second = -1;
+  double distance = 0;
+};
+FarthestPairResult FarthestPair(const std::vector<Eigen::Vector3d>& points);
+
 // errorP = |train_d - test_d| / (train_d + test_d) * 100 (eq. 3.6): 0 for equal scales,
 // 100 when one is 0; symmetric. InvalidArgument when either is negative or not finite,
 // or both are 0.
