@@ -36,8 +36,8 @@ void PrintClass(const v1::ClassInfo& c) {
               c.num_positive_contours(), c.num_negative_contours(), c.cv_auc(),
               c.description().c_str());
   if (c.num_stereo_examples() > 0) {
-    std::printf("    stereo: %d pairs, 3D scale (trainD) %.3f m\n", c.num_stereo_examples(),
-                c.stereo_scale_m());
+    std::printf("    stereo: %d pairs, silhouette scale %.3f m, trainD %.3f m\n",
+                c.num_stereo_examples(), c.stereo_silhouette_scale_m(), c.stereo_scale_m());
   }
   for (const auto& m : c.models()) {
     std::printf(

@@ -52,11 +52,13 @@ Status WriteStereoAnnotation(const cv::Mat& left, const cv::Mat& right,
   }
   char label[200];
   if (response.class_name().empty()) {
-    std::snprintf(label, sizeof label, "no class accepted; 3D scale %.3f m, %d matches",
-                  response.scale_m(), response.matches_size());
+    std::snprintf(label, sizeof label,
+                  "no class accepted; silhouette scale %.3f m, D %.3f m, %d matches",
+                  response.silhouette_scale_m(), response.scale_m(), response.matches_size());
   } else {
-    std::snprintf(label, sizeof label, "%s: 3D scale %.3f m, %d matches",
-                  response.class_name().c_str(), response.scale_m(), response.matches_size());
+    std::snprintf(label, sizeof label, "%s: silhouette scale %.3f m, D %.3f m, %d matches",
+                  response.class_name().c_str(), response.silhouette_scale_m(), response.scale_m(),
+                  response.matches_size());
   }
   cv::rectangle(canvas, cv::Rect(0, 0, canvas.cols, 22), cv::Scalar(0, 0, 0), cv::FILLED);
   cv::putText(canvas, label, cv::Point(6, 16), cv::FONT_HERSHEY_SIMPLEX, 0.5,

@@ -86,21 +86,24 @@ void PrintCandidates(const v1::RecognizeStereoResponse& r) {
   if (r.class_name().empty()) {
     std::printf("answer: none accepted\n");
   } else {
-    std::printf("answer: %s, 3D scale %.3f m from %d matches, bbox %d,%d %dx%d\n",
-                r.class_name().c_str(), r.scale_m(), r.matches_size(), r.bbox().x(), r.bbox().y(),
-                r.bbox().width(), r.bbox().height());
+    std::printf("answer: %s, silhouette scale %.3f m, D %.3f m from %d matches, bbox %d,%d %dx%d\n",
+                r.class_name().c_str(), r.silhouette_scale_m(), r.scale_m(), r.matches_size(),
+                r.bbox().x(), r.bbox().y(), r.bbox().width(), r.bbox().height());
   }
-  std::printf("%-20s %7s %7s %7s %7s %9s %9s %s\n", "class", "score", "errorP", "colour", "shape",
-              "scale[m]", "train[m]", "accepted");
+  std::printf("%-20s %7s %7s %7s %7s %7s %9s %9s %9s %9s %s\n", "class", "score", "silErrP",
+              "errorP", "colour", "shape", "sil[m]", "trainS[m]", "D[m]", "trainD[m]", "accepted");
   for (const v1::StereoCandidate& c : r.candidates()) {
     if (!c.measured()) {
-      std::printf("%-20s %7s %7s %7s %7s %9s %9.3f %-3s  (%s)\n", c.class_name().c_str(), "-", "-",
-                  "-", "-", "-", c.train_scale_m(), "no", c.why_not().c_str());
+      std::printf("%-20s %7s %7s %7s %7s %7s %9s %9.3f %9s %9.3f %-3s  (%s)\n",
+                  c.class_name().c_str(), "-", "-", "-", "-", "-", "-",
+                  c.train_silhouette_scale_m(), "-", c.train_scale_m(), "no", c.why_not().c_str());
       continue;
     }
-    std::printf("%-20s %7.3f %7.2f %7.3f %7.3f %9.3f %9.3f %s\n", c.class_name().c_str(), c.score(),
-                c.error_p(), c.colour_similarity(), c.shape_similarity(), c.scale_m(),
-                c.train_scale_m(), c.accepted() ? "yes" : "no");
+    std::printf("%-20s %7.3f %7.2f %7.2f %7.3f %7.3f %9.3f %9.3f %9.3f %9.3f %s\n",
+                c.class_name().c_str(), c.score(), c.silhouette_error_p(), c.error_p(),
+                c.colour_similarity(), c.shape_similarity(), c.silhouette_scale_m(),
+                c.train_silhouette_scale_m(), c.scale_m(), c.train_scale_m(),
+                c.accepted() ? "yes" : "no");
   }
   std::printf("stages:");
   for (const auto& t : r.timings()) std::printf(" %s %.2f ms", t.stage().c_str(), t.ms());
@@ -198,12 +201,15 @@ int StereoCommands::Add(const GlobalFlags& g, const std::shared_ptr<grpc::Channe
     PrintJson(resp);
     return 0;
   }
-  std::printf("added %d stereo pairs to %s; its 3D scale (trainD) is now %.3f m\n",
-              resp.examples_size(), class_name_.c_str(), resp.class_scale_m());
+  std::printf(
+      "added %d stereo pairs to %s; its silhouette scale is now %.3f m, its trainD %.3f m\n",
+      resp.examples_size(), class_name_.c_str(), resp.class_silhouette_scale_m(),
+      resp.class_scale_m());
   for (int i = 0; i < resp.examples_size(); ++i) {
     const v1::MeasuredStereoExample& e = resp.examples(i);
-    std::printf("  %s: id %lld, D %.3f m from %d matches, colours", add_left_[i].c_str(),
-                static_cast<long long>(e.example_id()), e.scale_m(), e.matches());
+    std::printf("  %s: id %lld, silhouette scale %.3f m, D %.3f m from %d matches, colours",
+                add_left_[i].c_str(), static_cast<long long>(e.example_id()),
+                e.silhouette_scale_m(), e.scale_m(), e.matches());
     for (const v1::Rgb& c : e.colours()) {
       std::printf(" (%.0f,%.0f,%.0f) %.0f%%", c.r(), c.g(), c.b(), 100 * c.area_fraction());
     }

@@ -20,7 +20,9 @@
 //               column-major), class_mean BLOB (rows), singular_values BLOB (cols))
 //   stereo_examples(id INTEGER PRIMARY KEY, class_id -> classes ON DELETE CASCADE,
 //                   colours BLOB (per region R, G, B, area fraction, palette index),
-//                   scale_m REAL, matches INTEGER, boundary BLOB, created_unix_ms INTEGER)
+//                   scale_m REAL (D, >= 0), matches INTEGER, boundary BLOB,
+//                   created_unix_ms INTEGER, silhouette_scale_m REAL (>= 0);
+//                   one of the two scales > 0)
 //
 // Tables are STRICT, every column NOT NULL. Enums are stored as the library's integers
 // (DescriptorKind, Kernel, EigenCssSpace::Centring: never renumbered). Blobs are
@@ -129,6 +131,28 @@ CREATE TABLE stereo_examples (
   boundary BLOB NOT NULL,
   created_unix_ms INTEGER NOT NULL
 ) STRICT;
+CREATE INDEX stereo_examples_by_class ON stereo_examples (class_id);
+)sql",
+    // 2 -> 3: the silhouette scale beside D; D may be 0 (a smooth object's pair without
+    // curve-feature matches) as long as one of the two scales is set. SQLite cannot
+    // change a CHECK in place: the table is rebuilt, rows and ids kept, old rows with
+    // silhouette_scale_m 0 (the recogniser falls back to D for them).
+    R"sql(
+CREATE TABLE stereo_examples_v3 (
+  id INTEGER PRIMARY KEY,
+  class_id INTEGER NOT NULL REFERENCES classes (id) ON DELETE CASCADE,
+  colours BLOB NOT NULL,
+  scale_m REAL NOT NULL CHECK (scale_m >= 0),
+  matches INTEGER NOT NULL CHECK (matches >= 0),
+  boundary BLOB NOT NULL,
+  created_unix_ms INTEGER NOT NULL,
+  silhouette_scale_m REAL NOT NULL DEFAULT 0 CHECK (silhouette_scale_m >= 0),
+  CHECK (scale_m > 0 OR silhouette_scale_m > 0)
+) STRICT;
+INSERT INTO stereo_examples_v3 (id, class_id, colours, scale_m, matches, boundary, created_unix_ms)
+  SELECT id, class_id, colours, scale_m, matches, boundary, created_unix_ms FROM stereo_examples;
+DROP TABLE stereo_examples;
+ALTER TABLE stereo_examples_v3 RENAME TO stereo_examples;
 CREATE INDEX stereo_examples_by_class ON stereo_examples (class_id);
 )sql",
 };
@@ -671,7 +695,8 @@ Result<std::vector<int64_t>> SqliteStore::AddStereoExamples(
         Statement add,
         Statement::Prepare(db_,
                            "INSERT INTO stereo_examples (class_id, colours, scale_m, matches, "
-                           "boundary, created_unix_ms) VALUES (?1, ?2, ?3, ?4, ?5, ?6)"));
+                           "boundary, created_unix_ms, silhouette_scale_m) "
+                           "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)"));
     const int64_t now = NowUnixMs();
     for (const StereoExample& e : examples) {
       SILHOUETTE_RETURN_IF_ERROR(add.BindInt(1, class_id));
@@ -680,6 +705,7 @@ Result<std::vector<int64_t>> SqliteStore::AddStereoExamples(
       SILHOUETTE_RETURN_IF_ERROR(add.BindInt(4, e.matches));
       SILHOUETTE_RETURN_IF_ERROR(add.BindBlob(5, internal::EncodePoints(e.boundary)));
       SILHOUETTE_RETURN_IF_ERROR(add.BindInt(6, now));
+      SILHOUETTE_RETURN_IF_ERROR(add.BindDouble(7, e.silhouette_scale_m));
       SILHOUETTE_RETURN_IF_ERROR(add.Run());
       ids.push_back(sqlite3_last_insert_rowid(db_));
     }
@@ -697,8 +723,8 @@ Result<std::vector<StereoSignature>> SqliteStore::LoadStereoSignatures() {
         Statement select,
         Statement::Prepare(db_,
                            "SELECT s.id, s.class_id, c.name, s.colours, s.scale_m, s.matches, "
-                           "s.boundary FROM stereo_examples s JOIN classes c ON s.class_id = c.id "
-                           "ORDER BY s.class_id, s.id"));
+                           "s.boundary, s.silhouette_scale_m FROM stereo_examples s "
+                           "JOIN classes c ON s.class_id = c.id ORDER BY s.class_id, s.id"));
     while (true) {
       SILHOUETTE_ASSIGN_OR_RETURN(const bool row, select.Step());
       if (!row) break;
@@ -729,6 +755,7 @@ Result<std::vector<StereoSignature>> SqliteStore::LoadStereoSignatures() {
       }
       e.scale_m = select.ColumnDouble(4);
       e.matches = static_cast<int>(select.ColumnInt(5));
+      e.silhouette_scale_m = select.ColumnDouble(7);
       SILHOUETTE_ASSIGN_OR_RETURN(
           e.boundary,
           internal::DecodePoints(select.ColumnBlob(6), internal::BlobLocation{

@@ -197,8 +197,14 @@ Status ValidateStereoExamples(const std::vector<StereoExample>& examples) {
         return Status::InvalidArgument(at + ".palette_index: must be >= -1");
       }
     }
-    if (!std::isfinite(e.scale_m) || e.scale_m <= 0) {
-      return Status::InvalidArgument(field + ".scale_m: must be positive and finite");
+    if (!std::isfinite(e.scale_m) || e.scale_m < 0) {
+      return Status::InvalidArgument(field + ".scale_m: must be finite and >= 0");
+    }
+    if (!std::isfinite(e.silhouette_scale_m) || e.silhouette_scale_m < 0) {
+      return Status::InvalidArgument(field + ".silhouette_scale_m: must be finite and >= 0");
+    }
+    if (e.scale_m == 0 && e.silhouette_scale_m == 0) {
+      return Status::InvalidArgument(field + ": neither scale_m nor silhouette_scale_m is set");
     }
     if (e.matches < 0) return Status::InvalidArgument(field + ".matches: negative");
     if (e.boundary.size() < 3) {

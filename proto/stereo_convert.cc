@@ -317,7 +317,10 @@ void StereoRecognitionToProto(const StereoRecognition& recognition,
     if (const StereoClassModel* m = model_of(c)) {
       p->set_class_name(m->class_name);
       p->set_train_scale_m(m->train_scale_m);
+      p->set_train_silhouette_scale_m(m->train_silhouette_scale_m);
     }
+    p->set_silhouette_scale_m(c.silhouette_scale_m);
+    p->set_silhouette_error_p(c.silhouette_error_p);
     p->set_score(c.score);
     p->set_error_p(c.error_p);
     p->set_colour_similarity(c.colour_similarity);
@@ -335,7 +338,8 @@ void StereoRecognitionToProto(const StereoRecognition& recognition,
   }
   if (recognition.measurement) {
     const StereoMeasurement& m = *recognition.measurement;
-    out->set_scale_m(m.scale.scale_m);
+    out->set_scale_m(m.thesis_status.ok() ? m.scale.scale_m : 0);
+    out->set_silhouette_scale_m(m.silhouette.scale_m);
     for (const StereoMatch& match : m.matches) {
       v1::CurveFeatureMatch* p = out->add_matches();
       const cv::Point2d& l = m.left_features[match.left].point;
@@ -367,6 +371,7 @@ void MeasuredStereoExampleToProto(int64_t example_id, const StereoExample& examp
   out->set_example_id(example_id);
   out->set_scale_m(example.scale_m);
   out->set_matches(example.matches);
+  out->set_silhouette_scale_m(example.silhouette_scale_m);
   for (const ColourDescriptor::Region& r : example.colour.regions) {
     v1::Rgb* c = out->add_colours();
     c->set_r(r.mean(0));

@@ -116,7 +116,10 @@ void ModelsService::FillClassInfo(const ClassInfo& info, v1::ClassInfo* out) con
       DescriptorModelToProto(d, out->add_models());
   }
   out->set_num_stereo_examples(info.num_stereo_examples);
-  if (auto stereo = core_->stereo().Model(info.id)) out->set_stereo_scale_m(stereo->train_scale_m);
+  if (auto stereo = core_->stereo().Model(info.id)) {
+    out->set_stereo_scale_m(stereo->train_scale_m);
+    out->set_stereo_silhouette_scale_m(stereo->train_silhouette_scale_m);
+  }
 }
 
 grpc::Status ModelsService::CreateClass(grpc::ServerContext*, const v1::CreateClassRequest* req,
@@ -280,6 +283,7 @@ grpc::Status ModelsService::AddStereoExamples(grpc::ServerContext* ctx,
                                  resp->add_examples());
   }
   resp->set_class_scale_m(summary->class_scale_m);
+  resp->set_class_silhouette_scale_m(summary->class_silhouette_scale_m);
   return grpc::Status::OK;
 }
 

@@ -84,6 +84,7 @@ Result<StereoService::AddSummary> StereoService::AddExamples(
                               store_->AddStereoExamples(info.id, summary.examples));
   SILHOUETTE_ASSIGN_OR_RETURN(std::shared_ptr<const StereoClassModel> model, Reload(info.id));
   summary.class_scale_m = model->train_scale_m;
+  summary.class_silhouette_scale_m = model->train_silhouette_scale_m;
   return summary;
 }
 

@@ -42,7 +42,8 @@ class StereoService {
   struct AddSummary {
     std::vector<int64_t> example_ids;
     std::vector<StereoExample> examples;  // as measured and stored
-    double class_scale_m = 0;             // the class's trainD afterwards
+    double class_scale_m = 0;             // the class's trainD afterwards (0: none)
+    double class_silhouette_scale_m = 0;  // its median silhouette scale afterwards
   };
 
   struct Recognition {

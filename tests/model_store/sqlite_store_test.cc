@@ -570,6 +570,7 @@ StereoExample MakeStereoExample(double scale, int regions) {
     e.colour.regions.push_back(region);
   }
   e.scale_m = scale;
+  e.silhouette_scale_m = 1.25 * scale;
   e.matches = 17;
   e.boundary = {{10, 10}, {40, 12}, {35, 50}, {12, 44}};
   return e;
@@ -604,6 +605,7 @@ TEST_P(StoreTest, StereoExamplesRoundTripBesideRangeExamples) {
     EXPECT_EQ(c.examples[0].colour.regions[r].area_fraction, want.colour.regions[r].area_fraction);
   }
   EXPECT_EQ(c.examples[0].scale_m, 0.12);
+  EXPECT_EQ(c.examples[0].silhouette_scale_m, 1.25 * 0.12);
   EXPECT_EQ(c.examples[0].matches, 17);
   EXPECT_EQ(c.examples[0].boundary, want.boundary);
   EXPECT_EQ(c.examples[1].colour.regions.size(), 1u);
@@ -637,13 +639,16 @@ TEST_P(StoreTest, BadStereoExamplesAreRefusedAndNothingIsStored) {
   StereoExample zero_scale = MakeStereoExample(0, 1);
   StereoExample short_boundary = MakeStereoExample(0.1, 1);
   short_boundary.boundary.resize(2);
-  for (const auto& [bad, field] :
-       std::vector<std::pair<StereoExample, std::string>>{{three, "colour.regions"},
-                                                          {none, "colour.regions"},
-                                                          {bright, ".mean"},
-                                                          {nan_scale, "scale_m"},
-                                                          {zero_scale, "scale_m"},
-                                                          {short_boundary, "boundary"}}) {
+  StereoExample negative_silhouette = MakeStereoExample(0.1, 1);
+  negative_silhouette.silhouette_scale_m = -0.2;
+  for (const auto& [bad, field] : std::vector<std::pair<StereoExample, std::string>>{
+           {three, "colour.regions"},
+           {none, "colour.regions"},
+           {bright, ".mean"},
+           {nan_scale, "scale_m"},
+           {zero_scale, "neither scale_m nor silhouette_scale_m"},
+           {negative_silhouette, "silhouette_scale_m"},
+           {short_boundary, "boundary"}}) {
     const Status st = code_of(bad);
     EXPECT_EQ(st.code(), StatusCode::kInvalidArgument) << field;
     EXPECT_NE(st.message().find("stereo_examples[1]"), std::string::npos) << st.message();
@@ -747,6 +752,67 @@ TEST_F(FileStoreTest, MigratesASchemaOneStoreKeepingItsData) {
   RawDb raw(path());
   EXPECT_EQ(raw.Int("PRAGMA user_version"), SqliteStore::kSchemaVersion);
   EXPECT_EQ(raw.Int("SELECT count(*) FROM stereo_examples"), 1);
+}
+
+// A smooth object's pair gives no D (too few curve features) but a silhouette scale: it
+// is stored, and comes back with D 0.
+TEST_P(StoreTest, StereoExampleWithOnlyASilhouetteScaleIsStored) {
+  const ClassInfo bottle = MustCreate("bottle");
+  StereoExample e = MakeStereoExample(0, 1);
+  e.silhouette_scale_m = 0.3;
+  e.matches = 0;
+  ASSERT_TRUE(store_->AddStereoExamples(bottle.id, {e}).ok());
+  Result<std::vector<StereoSignature>> sigs = store_->LoadStereoSignatures();
+  ASSERT_TRUE(sigs.ok()) << sigs.status().ToString();
+  ASSERT_EQ(sigs->size(), 1u);
+  ASSERT_EQ((*sigs)[0].examples.size(), 1u);
+  EXPECT_EQ((*sigs)[0].examples[0].scale_m, 0);
+  EXPECT_EQ((*sigs)[0].examples[0].silhouette_scale_m, 0.3);
+}
+
+// A store written before the silhouette scale (schema 2) migrates: its stereo rows keep
+// their ids and D, with silhouette scale 0, and D-less rows are accepted afterwards.
+TEST_F(FileStoreTest, MigratesASchemaTwoStoreKeepingItsStereoRows) {
+  int64_t cup_id = 0, row_id = 0;
+  {
+    auto store = MustOpen(path());
+    ASSERT_NE(store, nullptr);
+    cup_id = store->CreateClass("cup", "")->id;
+    row_id = store->AddStereoExamples(cup_id, {MakeStereoExample(0.12, 1)})->front();
+  }
+  {
+    // Back to the schema-2 table, as version 2 wrote it.
+    RawDb raw(path());
+    raw.Exec("ALTER TABLE stereo_examples RENAME TO new_rows");
+    raw.Exec(
+        "CREATE TABLE stereo_examples (id INTEGER PRIMARY KEY, class_id INTEGER NOT NULL "
+        "REFERENCES classes (id) ON DELETE CASCADE, colours BLOB NOT NULL, scale_m REAL NOT NULL "
+        "CHECK (scale_m > 0), matches INTEGER NOT NULL CHECK (matches >= 0), boundary BLOB NOT "
+        "NULL, created_unix_ms INTEGER NOT NULL) STRICT");
+    raw.Exec(
+        "INSERT INTO stereo_examples SELECT id, class_id, colours, scale_m, matches, boundary, "
+        "created_unix_ms FROM new_rows");
+    raw.Exec("DROP TABLE new_rows");
+    raw.Exec("PRAGMA user_version = 2");
+  }
+  auto store = MustOpen(path());
+  ASSERT_NE(store, nullptr);
+  Result<std::vector<StereoSignature>> sigs = store->LoadStereoSignatures();
+  ASSERT_TRUE(sigs.ok()) << sigs.status().ToString();
+  ASSERT_EQ(sigs->size(), 1u);
+  ASSERT_EQ((*sigs)[0].examples.size(), 1u);
+  EXPECT_EQ((*sigs)[0].examples[0].scale_m, 0.12);
+  EXPECT_EQ((*sigs)[0].examples[0].silhouette_scale_m, 0);
+  StereoExample smooth = MakeStereoExample(0, 1);
+  smooth.silhouette_scale_m = 0.3;
+  Result<std::vector<int64_t>> ids = store->AddStereoExamples(cup_id, {smooth});
+  ASSERT_TRUE(ids.ok()) << ids.status().ToString();
+  EXPECT_GT(ids->front(), row_id);
+  EXPECT_TRUE(store->CheckIntegrity().ok());
+  RawDb raw(path());
+  EXPECT_EQ(raw.Int("PRAGMA user_version"), SqliteStore::kSchemaVersion);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM stereo_examples WHERE id = " + std::to_string(row_id)),
+            1);
 }
 
 TEST_F(FileStoreTest, CorruptStereoRowIsDataLossNamingTheRow) {

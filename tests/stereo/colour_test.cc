@@ -4,6 +4,8 @@
 // the clutter, the illumination (the whole image scaled by a gain) and occludes it.
 #include <gtest/gtest.h>
 
+#include "silhouette/stereo/colour/shaded_match.h"
+
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <string>
@@ -157,6 +159,34 @@ TEST(ColourClustererTest, KeepsOneColourWhenTheSecondIsSmall) {
   EXPECT_GT(IoU(c->mask, scene.body), 0.97);
 }
 
+// A one-colour object whose top is lit and whose side is in shade falls into two model
+// colours; they are shades of one colour, so the descriptor holds one region (without
+// folding, a dimmer test light would label the whole object with the darker shade).
+TEST(ColourClustererTest, FoldsTwoShadesOfOneColourIntoOne) {
+  cv::Mat img(240, 320, CV_8UC3, Bgr(kBackdrop));
+  const cv::Rect top(100, 60, 120, 60), side(100, 120, 120, 60);
+  const Rgb lit(160, 105, 55), shaded = 0.5 * lit;
+  img(top).setTo(Bgr(lit));
+  img(side).setTo(Bgr(shaded));
+  cv::Mat mask = cv::Mat::zeros(img.size(), CV_8UC1);
+  mask(top | side).setTo(255);
+  ColourClusterer::Params thesis;
+  thesis.shade_merge_tolerance = 0;
+  const Result<ColourClustering> two = ColourClusterer(thesis).Cluster(img, mask);
+  ASSERT_TRUE(two.ok()) << two.status().ToString();
+  ASSERT_EQ(two->descriptor.regions.size(), 2u);  // the palette splits the shades
+  const Result<ColourClustering> one = ColourClusterer({}).Cluster(img, mask);
+  ASSERT_TRUE(one.ok()) << one.status().ToString();
+  ASSERT_EQ(one->descriptor.regions.size(), 1u);
+  EXPECT_LT((one->descriptor.regions[0].mean - 0.75 * lit).norm(), 2.0);
+  EXPECT_GT(IoU(one->mask, mask), 0.97);  // both shades' pixels stay in the mask
+  // Two different hues are not folded.
+  img(side).setTo(Bgr(Rgb(40, 60, 170)));
+  const Result<ColourClustering> hues = ColourClusterer({}).Cluster(img, mask);
+  ASSERT_TRUE(hues.ok());
+  EXPECT_EQ(hues->descriptor.regions.size(), 2u);
+}
+
 TEST(ColourClustererTest, BadInputsAreInvalidArgument) {
   const Scene scene = MakeScene({});
   const ColourClusterer clusterer({});
@@ -249,6 +279,30 @@ TEST(ColourSegmenterTest, SurvivesThirtyPercentBrighterAndDimmerLight) {
     ASSERT_EQ(f.fractions.size(), 2u);
     EXPECT_GT(f.fractions[1], 0.05) << "the cap, gain " << gain;
   }
+}
+
+// The thesis's darkest condition: 100 lux against training at 300 (a third of the
+// colour) is still the object, while a dim colour of another hue close in absolute RGB
+// is not taken for it: the tolerance shrinks with the light.
+TEST(ColourSegmenterTest, FindsTheObjectAtAThirdOfTheLight) {
+  const ColourDescriptor d = TrainedDescriptor();
+  SceneSpec spec = TestSpec();
+  spec.gain = 0.34;
+  const Found f = SegmentTestScene(d, spec);
+  ASSERT_TRUE(f.status.ok()) << f.status.ToString();
+  EXPECT_GT(f.iou, 0.85);
+  ColourSegmenter::Params fixed;
+  fixed.tolerance_floor = 1;
+  // A dim pixel 18 off the body's shade at a third of the light: within a fixed 30, not
+  // within the scaled 10.
+  const internal::ShadedRegion scaled =
+      internal::MakeShadedRegion(kBody, 0.3, 1.6, ColourSegmenter::Params().tolerance_floor);
+  const internal::ShadedRegion absolute = internal::MakeShadedRegion(kBody, 0.3, 1.6, 1);
+  const Rgb dim = kBody / 3 + Rgb(18, 0, 0);  // off the (green) hue
+  const float d_scaled = internal::SegmentDistance2(dim.z(), dim.y(), dim.x(), scaled);
+  const float d_abs = internal::SegmentDistance2(dim.z(), dim.y(), dim.x(), absolute);
+  EXPECT_LT(d_abs, 30 * 30);
+  EXPECT_GT(d_scaled, 30 * 30);
 }
 
 TEST(ColourSegmenterTest, ThePaletteIndexRuleLosesColoursUnderOtherLight) {

@@ -32,7 +32,7 @@ bool RowExtent(const uint8_t* row, int n, int* first, int* last) {
 
 // One edge of the silhouette on one row: its left-image column and its disparity.
 struct RowEdge {
-  int row = 0;
+  double row = 0;
   double column = 0;
   double disparity = 0;
 };
@@ -151,8 +151,11 @@ Result<SilhouetteScaleMeasurement> SilhouetteScale::Measure(
     auto in_range = [&](double d) {
       return d >= params_.min_disparity_px && d <= params_.max_disparity_px;
     };
-    if (in_range(l0 - r0)) left_edges.push_back({y, static_cast<double>(l0), double(l0 - r0)});
-    if (in_range(l1 - r1)) right_edges.push_back({y, static_cast<double>(l1), double(l1 - r1)});
+    // The outline runs along the pixels' outer sides: half a pixel beyond the first and
+    // last pixel centres (else every object comes out one pixel small each way).
+    const double v = y == rows.front() ? y - 0.5 : y == rows.back() ? y + 0.5 : y;
+    if (in_range(l0 - r0)) left_edges.push_back({v, l0 - 0.5, double(l0 - r0)});
+    if (in_range(l1 - r1)) right_edges.push_back({v, l1 + 0.5, double(l1 - r1)});
   }
   out.rows = static_cast<int>(rows.size());
   const int edge_rows = static_cast<int>(std::max(left_edges.size(), right_edges.size()));
@@ -171,7 +174,7 @@ Result<SilhouetteScaleMeasurement> SilhouetteScale::Measure(
     for (const RowEdge& e : *edges) {
       SILHOUETTE_ASSIGN_OR_RETURN(
           const Eigen::Vector3d p,
-          calibration.Triangulate({e.column, double(e.row)}, {e.column - e.disparity, double(e.row)}));
+          calibration.Triangulate({e.column, e.row}, {e.column - e.disparity, e.row}));
       points.push_back(p);
       depths.push_back(p.z());
     }
