@@ -204,6 +204,19 @@ Result<std::vector<MiddleburyObject>> RunMiddleburyScale(const MiddleburyOptions
         out.push_back(std::move(o));
         continue;
       }
+      o.silhouette_measured = true;
+      o.silhouette_scale_m = m->silhouette.scale_m;
+      o.truth_silhouette_scale_m = TruthSilhouetteScale(m->left.mask, masks[k], disparity, c);
+      o.silhouette_error_percent =
+          o.truth_silhouette_scale_m > 0
+              ? 100 * std::abs(o.silhouette_scale_m - o.truth_silhouette_scale_m) /
+                    o.truth_silhouette_scale_m
+              : 0;
+      if (!m->thesis_status.ok()) {
+        o.why_not = m->thesis_status.ToString();
+        out.push_back(std::move(o));
+        continue;
+      }
       o.measured = true;
       o.matches = static_cast<int>(m->matches.size());
       o.scale_m = m->scale.scale_m;
@@ -225,8 +238,9 @@ std::string FormatMiddleburyMarkdown(const std::vector<MiddleburyObject>& object
      << " px, baseline " << options.baseline_m
      << " m (the scenes ship none; the relative error does not depend on it).\n\n";
   md << "| scene | object | pixels | mean disparity | GT masks: matches | D | D truth | error "
-        "| colour segmentation: matches | D | D truth | error | GT outline extent |\n";
-  md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "| colour segmentation: matches | D | D truth | error | silhouette scale | its truth | "
+        "error | GT outline extent |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   auto cells = [&](bool measured, int matches, double d, double truth, double error) {
     if (!measured) return std::string("| failed | - | - | - ");
     std::snprintf(buf, sizeof(buf), "| %d | %.3f m | %.3f m | %.1f %% ", matches, d, truth, error);
@@ -240,6 +254,13 @@ std::string FormatMiddleburyMarkdown(const std::vector<MiddleburyObject>& object
        << cells(o.mask_measured, o.mask_matches, o.mask_scale_m, o.mask_truth_scale_m,
                 o.mask_error_percent)
        << cells(o.measured, o.matches, o.scale_m, o.truth_scale_m, o.error_percent);
+    if (o.silhouette_measured) {
+      std::snprintf(buf, sizeof(buf), "| %.3f m | %.3f m | %.1f %% ", o.silhouette_scale_m,
+                    o.truth_silhouette_scale_m, o.silhouette_error_percent);
+      md << buf;
+    } else {
+      md << "| failed | - | - ";
+    }
     std::snprintf(buf, sizeof(buf), "| %.3f m |\n", o.extent_m);
     md << buf;
     const std::string id = o.scene + " " + std::to_string(o.index);

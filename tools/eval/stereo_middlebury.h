@@ -55,6 +55,10 @@ struct MiddleburyObject {
   std::string mask_why_not;
   int mask_matches = 0;
   double mask_scale_m = 0, mask_truth_scale_m = 0, mask_error_percent = 0;
+  // The silhouette scale (SilhouetteScale) of the colour segmentation, against the same
+  // silhouette edges at the ground-truth disparity (TruthSilhouetteScale).
+  bool silhouette_measured = false;
+  double silhouette_scale_m = 0, truth_silhouette_scale_m = 0, silhouette_error_percent = 0;
 };
 
 // NotFound when the folder is missing; errors of reading the images.

@@ -228,6 +228,9 @@ Status StereoSceneParams::Validate() const {
   if (!(min_background_colour_distance >= 0)) {
     return bad("min_background_colour_distance", "must be >= 0");
   }
+  if (!(min_background_colour_angle_deg >= 0 && min_background_colour_angle_deg < 90)) {
+    return bad("min_background_colour_angle_deg", "must be in [0, 90)");
+  }
   if (!(shade_min > 0 && shade_max >= shade_min)) {
     return bad("shade_min/shade_max", "need 0 < min <= max");
   }
@@ -327,6 +330,11 @@ Result<StereoSample> MakeStereoSample(const StereoObject& object,
           internal::MakeShadedRegion(o, params.shade_min, params.shade_max);
       nearest = std::min(nearest, std::sqrt(static_cast<double>(internal::SegmentDistance2(
                                       c.rgb.z(), c.rgb.y(), c.rgb.x(), shades))));
+      const double cosine = c.rgb.dot(o) / std::max(1e-9, c.rgb.norm() * o.norm());
+      if (std::acos(std::clamp(cosine, -1.0, 1.0)) <
+          params.min_background_colour_angle_deg * kPi / 180) {
+        nearest = 0;
+      }
     }
     if (nearest < params.min_background_colour_distance) continue;
     allowed.push_back(c.rgb);

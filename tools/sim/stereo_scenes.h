@@ -117,6 +117,13 @@ struct StereoSceneParams {
   double min_background_colour_distance = 45.0;
   double shade_min = 0.25;
   double shade_max = 4.0;
+  // Also not used: background colours within this angle (degrees, RGB vectors) of an
+  // object colour, whatever their brightness. A dim surface's small absolute
+  // differences fall inside the segmenter's tolerance: a tan floor under grazing light
+  // rendered as the dark grey of the robot's head. 15 degrees is about the segmenter's
+  // tolerance (30) seen from a mid-grey (|m| ~ 110). An object whose colours leave no
+  // neutral wall or floor colour gets chromatic ones.
+  double min_background_colour_angle_deg = 15.0;
 
   // ---- Occluder ----
   // Its front face stands this fraction of the way from the rig to the object's near

@@ -94,10 +94,22 @@ Result<ColourSegmentation> SegmentChecked(const ColourSegmenter& segmenter,
     }
   }
   const double min_px = std::max(1.0, p.min_object_fraction * bgr.total());
+  // The object: the most pixels, weighted by how well the region's share of each colour
+  // agrees with the descriptor's (the intersection sum_r min(share_r, f_r), 1 for a
+  // one-colour descriptor). Ours: the first colour's count alone took a grey floor
+  // or distractor for a robot whose head is that grey.
+  const double f0 = descriptor.regions.size() > 1 ? descriptor.regions[0].area_fraction : 1.0;
   int best = 0;
+  double best_score = 0;
   for (int c = 1; c < n; ++c) {
     if (area[c] < min_px || first[c] < min_px) continue;
-    if (first[c] > first[best] || (first[c] == first[best] && area[c] > area[best])) best = c;
+    const double share = static_cast<double>(first[c]) / area[c];
+    const double agreement = std::min(share, f0) + std::min(1 - share, 1 - f0);
+    const double score = agreement * static_cast<double>(area[c]);
+    if (score > best_score) {
+      best = c;
+      best_score = score;
+    }
   }
   if (best == 0) {
     long long largest = 0;

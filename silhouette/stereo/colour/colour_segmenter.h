@@ -3,7 +3,8 @@
 // whose colour matches one of the descriptor's regions are kept, connected regions
 // below a size are removed, and the object is the connected region of matching pixels
 // (either colour, 8-connected, so a two-colour object's second colour comes with its
-// adjacent part) that holds the most pixels of the descriptor's first colour.
+// adjacent part) with the most pixels, weighted by how well its shares of the two
+// colours agree with the descriptor's area fractions (ours).
 //
 // The match rule (Params::rule):
 // - kShadedMean (default, ours): a pixel x matches region mean m when it lies within
