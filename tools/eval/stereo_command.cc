@@ -58,6 +58,9 @@ CLI::App* AddStereoCommand(CLI::App& app) {
   cmd->add_flag("--no-rendered", f.no_rendered, "Skip the rendered pairs (Table 4.1)");
   cmd->add_flag("--no-middlebury", f.no_middlebury, "Skip the Middlebury 3D-scale check");
   cmd->add_option("--output", f.output, "Also write the markdown to this file");
+  cmd->add_option("--fit-rooms", o.fit_rooms,
+                  "Also fit the fused rule's weights on this many validation rooms per test step")
+      ->capture_default_str();
   cmd->add_option("--candidates-csv", o.candidates_csv,
                   "Write the fused rule's candidates of every test pair to this CSV file");
   return cmd;

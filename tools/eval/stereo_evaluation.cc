@@ -24,6 +24,7 @@ namespace {
 // Seeds of the training rooms and of the test rooms never meet.
 constexpr uint64_t kTrainSeedOffset = 0;
 constexpr uint64_t kTestSeedOffset = 50000;
+constexpr uint64_t kValidationSeedOffset = 80000;
 
 enum Answerer { kThesisRule = 0, kFusedRule = 1, kShapeContext = 2, kAnswerers = 3 };
 const char* const kAnswererNames[kAnswerers] = {"thesis", "fused", "shape context"};
@@ -150,6 +151,8 @@ Status StereoEvalOptions::Validate() const {
     return Status::InvalidArgument("shape_context_samples: must be >= 10");
   }
   if (threads < 1) return Status::InvalidArgument("threads: must be >= 1");
+  if (fit_rooms < 0 || fit_rooms > 20) return Status::InvalidArgument("fit_rooms: must be in [0, 20]");
+  if (pairs_per_step > 20) return Status::InvalidArgument("pairs_per_step: must be <= 20");
   return Status::Ok();
 }
 
@@ -248,6 +251,38 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
         }
       }
     }
+  }
+  if (options.fit_rooms > 0) {
+    // Validation pairs: the test steps in rooms of their own (seed offset), recognised
+    // by the fused rule once; the weights are fitted on their candidates.
+    std::vector<TestJob> fit_jobs;
+    for (const TestJob& job : jobs) {
+      if (job.pair != 0) continue;
+      for (int j = 0; j < options.fit_rooms; ++j) fit_jobs.push_back(TestJob{job.object, job.conditions, j});
+    }
+    std::vector<FitPair> fit_pairs(fit_jobs.size());
+    std::vector<Status> fit_status(fit_jobs.size());
+    ParallelFor(static_cast<int>(fit_jobs.size()), options.threads, [&](int i) {
+      Result<sim::StereoSample> s = sim::MakeStereoSample(
+          *objects[fit_jobs[i].object], fit_jobs[i].conditions, catalog, renderer,
+          options.seed * 100000 + kValidationSeedOffset + fit_jobs[i].pair);
+      if (!s.ok()) {
+        fit_status[i] = s.status();
+        return;
+      }
+      for (size_t m = 0; m < models.size(); ++m) {
+        if (object_of_model[m] == fit_jobs[i].object) fit_pairs[i].true_model = static_cast<int>(m);
+      }
+      Result<StereoRecognition> rec = fused.Recognise(PairOf(*s), models);
+      if (rec.ok()) fit_pairs[i].candidates = std::move(rec->candidates);
+    });
+    for (const Status& st : fit_status) {
+      if (!st.ok()) return st.WithPrefix("validation pair");
+    }
+    report.fused_fit = FitFusedWeights(fit_pairs, fused_params);
+    report.fitted = true;
+    progress.Line("fitted the fused rule on " + std::to_string(fit_pairs.size()) +
+                  " validation pairs");
   }
   const ShapeContextMatcher::Params sc_params{.samples = options.shape_context_samples};
   const ShapeContextMatcher shape_context(sc_params);
@@ -429,6 +464,23 @@ std::string FormatStereoMarkdown(const StereoEvalReport& r, const StereoEvalOpti
   }
   md << "\nThesis (its own photographs, its rule): about 93.6 % overall; target for the fused "
         "rule: 97 %; shape context clearly below.\n\n";
+  if (r.fitted) {
+    const FusedFit& f = r.fused_fit;
+    const StereoRecogniser::Params d;
+    md << "### Fused-rule weights fitted on validation rooms\n\n";
+    md << f.pairs << " validation pairs (the test steps in rooms that are neither training nor "
+                     "test rooms), grid search:\n\n";
+    md << "| | weight scale | weight colour | weight shape | errorP scale | min score | "
+          "validation correct |\n|---|---|---|---|---|---|---|\n";
+    std::snprintf(buf, sizeof(buf), "| defaults | %.1f | %.1f | %.1f | %.0f | %.2f | %s %% |\n",
+                  d.weight_scale, d.weight_colour, d.weight_shape, d.error_p_scale, d.min_score,
+                  pct(f.base_correct, f.pairs).c_str());
+    md << buf;
+    std::snprintf(buf, sizeof(buf), "| fitted | %.1f | %.1f | %.1f | %.0f | %.2f | %s %% |\n\n",
+                  f.params.weight_scale, f.params.weight_colour, f.params.weight_shape,
+                  f.params.error_p_scale, f.params.min_score, pct(f.correct, f.pairs).c_str());
+    md << buf;
+  }
   auto scale_table = [&](const std::vector<ScaleError>& per_object, const ScaleError& overall) {
     md << "| object | pairs | mean distance | median error | 90th percentile | within 3 % | mean "
           "measured | mean truth | mesh extent |\n|---|---|---|---|---|---|---|---|---|\n";

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "silhouette/core/result.h"
+#include "tools/eval/stereo_fused_fit.h"
 
 namespace silhouette::eval {
 
@@ -43,6 +44,10 @@ struct StereoEvalOptions {
   // When set, one CSV row per (test pair, class) of the fused rule's candidates is
   // written here: for finding out why a pair was missed.
   std::string candidates_csv;
+  // When > 0, the fused rule's weights are also fitted (FitFusedWeights) on validation
+  // pairs: every test step's condition in this many rooms of their own (neither
+  // training nor test rooms). Reported beside the tables, which keep the defaults.
+  int fit_rooms = 0;
   Status Validate() const;
 };
 
@@ -86,6 +91,8 @@ struct StereoEvalReport {
   // The same for the silhouette scale against its truth (TruthSilhouetteScale).
   std::vector<ScaleError> silhouette_scale_errors;
   ScaleError silhouette_scale_overall;
+  bool fitted = false;
+  FusedFit fused_fit;                            // when fit_rooms > 0
   int test_pairs = 0;
   double render_ms = 0;                          // mean per pair
   double recognise_ms_thesis = 0, recognise_ms_fused = 0, shape_context_ms = 0;  // mean per pair

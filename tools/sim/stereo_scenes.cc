@@ -322,21 +322,25 @@ Result<StereoSample> MakeStereoSample(const StereoObject& object,
   const uint64_t room_seed = SplitMix64(seed) ^ NameHash(object.name);
 
   // ---- Colours: the set minus the object's ----
-  std::vector<Rgb> allowed, neutral;
-  for (const BackgroundColour& c : BackgroundColours()) {
-    double nearest = INFINITY;
-    for (const Rgb& o : object.colours) {
+  // Whether `c` is a shade of one of `colours` (the header's two criteria).
+  auto shade_of = [&params](const Rgb& c, const std::vector<Rgb>& colours) {
+    for (const Rgb& o : colours) {
       const internal::ShadedRegion shades =
           internal::MakeShadedRegion(o, params.shade_min, params.shade_max);
-      nearest = std::min(nearest, std::sqrt(static_cast<double>(internal::SegmentDistance2(
-                                      c.rgb.z(), c.rgb.y(), c.rgb.x(), shades))));
-      const double cosine = c.rgb.dot(o) / std::max(1e-9, c.rgb.norm() * o.norm());
-      if (std::acos(std::clamp(cosine, -1.0, 1.0)) <
-          params.min_background_colour_angle_deg * kPi / 180) {
-        nearest = 0;
+      const double distance = std::sqrt(static_cast<double>(
+          internal::SegmentDistance2(c.z(), c.y(), c.x(), shades)));
+      const double cosine = c.dot(o) / std::max(1e-9, c.norm() * o.norm());
+      if (distance < params.min_background_colour_distance ||
+          std::acos(std::clamp(cosine, -1.0, 1.0)) <
+              params.min_background_colour_angle_deg * kPi / 180) {
+        return true;
       }
     }
-    if (nearest < params.min_background_colour_distance) continue;
+    return false;
+  };
+  std::vector<Rgb> allowed, neutral;
+  for (const BackgroundColour& c : BackgroundColours()) {
+    if (shade_of(c.rgb, object.colours)) continue;
     allowed.push_back(c.rgb);
     if (c.neutral) neutral.push_back(c.rgb);
   }
@@ -415,7 +419,21 @@ Result<StereoSample> MakeStereoSample(const StereoObject& object,
     const Eigen::Vector3d dsize = dmesh->Bounds().sizes();
     const double r = 0.5 * std::hypot(dsize.x(), dsize.y());
     const double heading = Uniform(distractor_rng, -kPi, kPi);
-    const Rgb colour = Pick(distractor_rng, allowed);
+    // Not in the colours of the evaluation object of its own class: a distractor chair
+    // in the chair's blue would be a second evaluation object in the room, which the
+    // recogniser may rightly name.
+    std::vector<Rgb> distractor_colours;
+    for (const Rgb& c : allowed) {
+      bool look_alike = false;
+      for (const StereoObject& o : StereoObjects()) {
+        const MeshModel* om = catalog.Find(o.model_id);
+        if (om != nullptr && om->class_name == m->class_name && shade_of(c, o.colours)) {
+          look_alike = true;
+        }
+      }
+      if (!look_alike) distractor_colours.push_back(c);
+    }
+    const Rgb colour = Pick(distractor_rng, distractor_colours.empty() ? allowed : distractor_colours);
     for (int attempt = 0; attempt < 50; ++attempt) {
       const double x_lo = -radius + r, x_hi = wall_x - r - 0.01;
       if (x_hi < x_lo) break;

@@ -26,7 +26,9 @@
 // shade_max] }, the distance ColourSegmenter's shading-tolerant match uses): the
 // clutter is busy but never wears the object's own colours under any light (our
 // choice: the thesis segments by the stored colours, and a look-alike region would
-// test the segmentation, not the 3D scale). It may wear another evaluation object's.
+// test the segmentation, not the 3D scale). It may wear another evaluation object's,
+// except that a distractor never wears the colours of the evaluation object of its own
+// class (that would put a second evaluation object in the room).
 // The occluder (occlusion condition) is a long plank in front of the object, its
 // straight inner edge leaning occluder_lean from the vertical, slid in from one side
 // (seeded) until the wanted share of the object's left-image pixels is hidden (to the

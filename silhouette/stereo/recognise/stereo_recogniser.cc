@@ -97,6 +97,18 @@ double StereoRecogniser::ShapeSimilarity(const ContourFeatures& features,
   return params_.shape_descriptors.empty() ? 0 : sum / params_.shape_descriptors.size();
 }
 
+double StereoRecogniser::FusedScore(const Params& p, double error_p, double colour_similarity,
+                                    double shape_similarity) {
+  const double total = p.weight_scale + p.weight_colour + p.weight_shape;
+  return (p.weight_scale * std::exp(-error_p / p.error_p_scale) +
+          p.weight_colour * colour_similarity + p.weight_shape * shape_similarity) /
+         total;
+}
+
+bool StereoRecogniser::FusedAccepted(const Params& p, double score, double error_p) {
+  return score >= p.min_score && error_p <= p.max_error_p_fused;
+}
+
 Result<StereoClassModel> StereoRecogniser::Prepare(const StereoSignature& signature) const {
   SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
   if (signature.examples.empty()) {
@@ -199,21 +211,19 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
         out.candidates.push_back(std::move(c));
         continue;
       }
+      c.rule_error_p = c.error_p;
       c.score = -c.error_p;  // eq. 3.6: the smallest error names the object
       c.accepted = c.error_p <= params_.max_error_p;
     } else {
       // The silhouette scale where the class has one; D for classes stored before it.
       const double error_p = model.train_silhouette_scale_m > 0 ? c.silhouette_error_p : c.error_p;
+      c.rule_error_p = error_p;
       ScopedStageTimer timer(&out.times, "shape");
       c.shape_similarity = params_.weight_shape > 0
                                ? ShapeSimilarity(ShapeFeatures(m->left.boundary), model)
                                : 0;
-      const double total = params_.weight_scale + params_.weight_colour + params_.weight_shape;
-      c.score = (params_.weight_scale * std::exp(-error_p / params_.error_p_scale) +
-                 params_.weight_colour * c.colour_similarity +
-                 params_.weight_shape * c.shape_similarity) /
-                total;
-      c.accepted = c.score >= params_.min_score && error_p <= params_.max_error_p_fused;
+      c.score = FusedScore(params_, error_p, c.colour_similarity, c.shape_similarity);
+      c.accepted = FusedAccepted(params_, c.score, error_p);
     }
     c.measured = true;
     measurements[i] = std::move(m).value();

@@ -49,6 +49,9 @@ struct StereoCandidate {
   double error_p = 100;         // eq. 3.6 on D; 100 when not measured
   double silhouette_scale_m = 0;   // the silhouette scale under this class's colours
   double silhouette_error_p = 100; // eq. 3.6 on the silhouette scales; 100 when either is 0
+  // The errorP the rule compared: error_p (kThesis); silhouette_error_p, or error_p for
+  // a class without a silhouette scale (kFused).
+  double rule_error_p = 100;
   double colour_similarity = 0;
   double shape_similarity = 0;  // fused rule only
   double score = 0;             // the rule's ranking value, higher = better
@@ -112,6 +115,13 @@ class StereoRecogniser {
                                       const std::vector<StereoClassModel>& models) const;
 
   const Params& params() const { return params_; }
+
+  // The kFused rule's score of a candidate from its three agreements (errorP of the
+  // scales, colour and shape similarity), and whether it is accepted: what Recognise()
+  // ranks by, for tools that refit the weights offline.
+  static double FusedScore(const Params& params, double error_p, double colour_similarity,
+                           double shape_similarity);
+  static bool FusedAccepted(const Params& params, double score, double error_p);
 
  private:
   // The shape features of an outline; kinds that are degenerate for it are left out.

@@ -1,0 +1,36 @@
+// Fits the fused rule's weights (StereoRecogniser::Params: weight_scale, weight_colour,
+// weight_shape, error_p_scale, min_score) to recognitions of validation pairs: rendered
+// rooms that are neither training nor test rooms, so the test table is not tuned on
+// itself. A grid search over the weights (steps of 0.1 on the simplex), four errorP
+// scales and the acceptance threshold, maximising the pairs answered correctly. Pure
+// function: thread-safe.
+#pragma once
+
+#include <vector>
+
+#include "silhouette/stereo/recognise/stereo_recogniser.h"
+
+namespace silhouette::eval {
+
+// One validation pair: the fused rule's candidates and the index (into the models) of
+// the true class.
+struct FitPair {
+  int true_model = -1;
+  std::vector<StereoCandidate> candidates;
+};
+
+struct FusedFit {
+  StereoRecogniser::Params params;  // `base` with the fitted fields
+  int correct = 0, pairs = 0;       // of the fitted params on the validation pairs
+  int base_correct = 0;             // of `base` itself
+};
+
+// REQUIRES: base.rule == StereoRule::kFused. Ties go to the first combination in grid
+// order (weights, then errorP scale, then threshold, each ascending).
+FusedFit FitFusedWeights(const std::vector<FitPair>& pairs, const StereoRecogniser::Params& base);
+
+// How many of `pairs` `params` answers correctly (the best-scoring measured candidate,
+// accepted, is the true class).
+int CorrectAnswers(const std::vector<FitPair>& pairs, const StereoRecogniser::Params& params);
+
+}  // namespace silhouette::eval
