@@ -6,20 +6,14 @@
 #include <opencv2/imgproc.hpp>
 
 #include "silhouette/stereo/scale/object_scale.h"
+#include "tests/testing/stereo_fixtures.h"
 
 namespace silhouette {
 namespace {
 
-constexpr double kFx = 525, kBaseline = 0.12;
+constexpr double kFx = testing::kRigFx, kBaseline = testing::kRigBaselineM;
 
-StereoCalibration Rig() {
-  StereoCalibration c;
-  c.fx = c.fy = kFx;
-  c.cx = 320;
-  c.cy = 240;
-  c.baseline_m = kBaseline;
-  return c;
-}
+StereoCalibration Rig() { return testing::DrawnRig(); }
 
 // A fronto-parallel rectangle of w x h metres centred on the optical axis at depth z,
 // drawn in both views (the right one shifted left by the disparity and down by
@@ -61,7 +55,8 @@ TEST(SilhouetteScaleTest, SingleRowSpikeIsFilteredOut) {
   row.setTo(0);
   row.colRange(100, 330).setTo(255);  // this row's left edge 50 px off
   Result<SilhouetteScaleMeasurement> s = SilhouetteScale({}).Measure(m.left, m.right, Rig());
-  Result<SilhouetteScaleMeasurement> c = SilhouetteScale({}).Measure(clean.left, clean.right, Rig());
+  Result<SilhouetteScaleMeasurement> c =
+      SilhouetteScale({}).Measure(clean.left, clean.right, Rig());
   ASSERT_TRUE(s.ok() && c.ok());
   EXPECT_NEAR(s->scale_m, c->scale_m, 1e-9);
   SilhouetteScale::Params raw;

@@ -10,8 +10,8 @@ int CorrectAnswers(const std::vector<FitPair>& pairs, const StereoRecogniser::Pa
     double best_score = 0;
     for (const StereoCandidate& c : p.candidates) {
       if (!c.measured) continue;
-      const double score = StereoRecogniser::FusedScore(params, c.rule_error_p,
-                                                        c.colour_similarity, c.shape_similarity);
+      const double score = StereoRecogniser::FusedScore(params, c.rule_error_p, c.colour_similarity,
+                                                        c.shape_similarity);
       if (best == nullptr || score > best_score) {
         best = &c;
         best_score = score;

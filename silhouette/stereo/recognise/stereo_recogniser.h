@@ -75,15 +75,19 @@ class StereoRecogniser {
     // 10 % is trainD and testD differing by a factor 1.22, beyond the 3 % measurement
     // target and the scale jitter of matched corners.
     double max_error_p = 10;
-    // kFused: scale agreement exp(-errorP / error_p_scale); 10 gives 0.37 at errorP 10.
-    double error_p_scale = 10;
-    // kFused weights of scale, colour and shape agreement (each in [0, 1]). Ours: scale
-    // first, as in the thesis; colour and shape split the rest.
-    double weight_scale = 0.4;
-    double weight_colour = 0.3;
-    double weight_shape = 0.3;
-    // kFused: the lowest score accepted.
-    double min_score = 0.5;
+    // kFused: scale agreement exp(-errorP / error_p_scale); 20 gives 0.61 at errorP 10.
+    // The kFused weights of scale, colour and shape agreement (each in [0, 1]) and the
+    // lowest score accepted. Ours: fitted by `silhouette-eval stereo --fit-rooms 1` (a
+    // grid search on 550 rendered validation pairs in rooms that are neither training
+    // nor test rooms: 95.1 % correct there, against 92.7 % for the hand-set 0.4 / 0.3 /
+    // 0.3, scale 10, threshold 0.5). Colour separates the classes best (the true
+    // class's similarity is ~1.0, others' median 0.6); errorP still vetoes a wrong size
+    // through max_error_p_fused.
+    double error_p_scale = 20;
+    double weight_scale = 0.1;
+    double weight_colour = 0.7;
+    double weight_shape = 0.2;
+    double min_score = 0.3;
     // kFused: the largest errorP accepted whatever the score, so that a class of the
     // right colour and shape but the wrong size is not taken (colour and shape alone
     // reach ~0.6). Ours: three times the thesis's bound, as colour and shape confirm.

@@ -103,7 +103,8 @@ Status SilhouetteScale::Params::Validate() const {
   if (row_offset_search_px < 0) {
     return FieldError("row_offset_search_px", "must be >= 0", row_offset_search_px);
   }
-  if (max_row_offset_px < 0) return FieldError("max_row_offset_px", "must be >= 0", max_row_offset_px);
+  if (max_row_offset_px < 0)
+    return FieldError("max_row_offset_px", "must be >= 0", max_row_offset_px);
   return Status::Ok();
 }
 
@@ -119,7 +120,8 @@ Result<SilhouetteScaleMeasurement> SilhouetteScale::Measure(
     return Status::InvalidArgument("right_mask: must be a CV_8UC1 mask of the left's size");
   }
   SilhouetteScaleMeasurement out;
-  const std::vector<int> left_profile = RowProfile(left_mask), right_profile = RowProfile(right_mask);
+  const std::vector<int> left_profile = RowProfile(left_mask),
+                         right_profile = RowProfile(right_mask);
   out.row_offset_px = BestRowOffset(left_profile, right_profile, params_.row_offset_search_px);
   if (std::abs(out.row_offset_px) > params_.max_row_offset_px) {
     return Status::FailedPrecondition(

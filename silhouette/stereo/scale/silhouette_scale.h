@@ -26,12 +26,12 @@
 namespace silhouette {
 
 struct SilhouetteScaleMeasurement {
-  double scale_m = 0;                 // the largest distance between two edge points, m
-  Eigen::Vector3d first, second;      // the two points spanning it (left camera frame)
-  int rows = 0;                       // rows the object spans in both masks
-  int edges_used = 0;                 // edge points triangulated (after outlier removal)
-  double median_depth_m = 0;          // of all edge points before outlier removal
-  int row_offset_px = 0;              // right profile's best shift against the left's
+  double scale_m = 0;             // the largest distance between two edge points, m
+  Eigen::Vector3d first, second;  // the two points spanning it (left camera frame)
+  int rows = 0;                   // rows the object spans in both masks
+  int edges_used = 0;             // edge points triangulated (after outlier removal)
+  double median_depth_m = 0;      // of all edge points before outlier removal
+  int row_offset_px = 0;          // right profile's best shift against the left's
 };
 
 class SilhouetteScale {
