@@ -3,22 +3,50 @@
 #include <google/protobuf/util/json_util.h>
 
 #include <chrono>
+#include <fstream>
+#include <sstream>
 #include <iostream>
 
 namespace silhouette {
 
-std::shared_ptr<grpc::Channel> Connect(const GlobalFlags& g) {
+namespace {
+
+Result<std::string> ReadPem(const std::string& path, const char* flag) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status::InvalidArgument(std::string(flag) + ": cannot read '" + path + "'");
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+}  // namespace
+
+Result<std::shared_ptr<grpc::Channel>> Connect(const GlobalFlags& g) {
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(g.max_message_mb << 20);
   args.SetMaxSendMessageSize(g.max_message_mb << 20);
   // dns:///host:port with several addresses: spread requests over the replicas.
   args.SetLoadBalancingPolicyName("round_robin");
-  return grpc::CreateCustomChannel(g.server, grpc::InsecureChannelCredentials(), args);
+  if (g.tls_cert.empty() != g.tls_key.empty()) {
+    return Status::InvalidArgument("--tls-cert and --tls-key: give both or neither");
+  }
+  if (g.tls_ca.empty()) {
+    if (!g.tls_cert.empty()) return Status::InvalidArgument("--tls-cert: needs --tls-ca");
+    return grpc::CreateCustomChannel(g.server, grpc::InsecureChannelCredentials(), args);
+  }
+  grpc::SslCredentialsOptions ssl;
+  SILHOUETTE_ASSIGN_OR_RETURN(ssl.pem_root_certs, ReadPem(g.tls_ca, "--tls-ca"));
+  if (!g.tls_cert.empty()) {
+    SILHOUETTE_ASSIGN_OR_RETURN(ssl.pem_cert_chain, ReadPem(g.tls_cert, "--tls-cert"));
+    SILHOUETTE_ASSIGN_OR_RETURN(ssl.pem_private_key, ReadPem(g.tls_key, "--tls-key"));
+  }
+  return grpc::CreateCustomChannel(g.server, grpc::SslCredentials(ssl), args);
 }
 
-void SetDeadline(grpc::ClientContext& ctx, const GlobalFlags& g) {
+void PrepareCall(grpc::ClientContext& ctx, const GlobalFlags& g) {
   ctx.set_deadline(std::chrono::system_clock::now() +
                    std::chrono::milliseconds(static_cast<int64_t>(g.timeout_s * 1000)));
+  if (!g.token.empty()) ctx.AddMetadata("authorization", "Bearer " + g.token);
 }
 
 int Fail(const grpc::Status& s) {

@@ -8,7 +8,7 @@
 #include <memory>
 #include <string>
 
-#include "silhouette/core/status.h"
+#include "silhouette/core/result.h"
 
 namespace silhouette {
 
@@ -17,12 +17,19 @@ struct GlobalFlags {
   bool json = false;
   double timeout_s = 60;
   int max_message_mb = 64;
+  // TLS: the CA that signed the server's certificate (TLS on when set), and the
+  // client's own certificate and key for a server that requires them (mutual TLS).
+  std::string tls_ca, tls_cert, tls_key;
+  // Bearer token sent with every call (--token, else $SILHOUETTE_TOKEN).
+  std::string token;
 };
 
-std::shared_ptr<grpc::Channel> Connect(const GlobalFlags& g);
+// Errors: InvalidArgument when a TLS file cannot be read or only one of cert and key
+// is given.
+Result<std::shared_ptr<grpc::Channel>> Connect(const GlobalFlags& g);
 
-// The call's deadline: now + g.timeout_s.
-void SetDeadline(grpc::ClientContext& ctx, const GlobalFlags& g);
+// Readies a call's context: deadline now + g.timeout_s, and the bearer token.
+void PrepareCall(grpc::ClientContext& ctx, const GlobalFlags& g);
 
 // Prints "error: CODE: message" to stderr. Exit codes: 2 + the gRPC code for a failed
 // call, 1 for a local error (a file, an argument).

@@ -140,8 +140,19 @@ int main(int argc, char** argv) {
   // stereo add|recognize (client/stereo_commands.h)
   StereoCommands stereo(app);
 
+  app.add_option("--tls-ca", g.tls_ca, "PEM CA of the server's certificate: connect with TLS")
+      ->check(CLI::ExistingFile);
+  app.add_option("--tls-cert", g.tls_cert, "PEM client certificate (mutual TLS; with --tls-key)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--tls-key", g.tls_key, "PEM private key of --tls-cert")
+      ->check(CLI::ExistingFile);
+  app.add_option("--token", g.token, "Bearer token for a server with --tokens-file")
+      ->envname("SILHOUETTE_TOKEN");
+
   CLI11_PARSE(app, argc, argv);
-  auto channel = Connect(g);
+  Result<std::shared_ptr<grpc::Channel>> connected = Connect(g);
+  if (!connected.ok()) return Fail(connected.status());
+  const std::shared_ptr<grpc::Channel> channel = *connected;
   if (stereo.chosen()) return stereo.Run(g, channel);
   auto recog = v1::Recognition::NewStub(channel);
   auto models = v1::Models::NewStub(channel);
@@ -149,7 +160,7 @@ int main(int argc, char** argv) {
   if (*health) {
     auto stub = grpc::health::v1::Health::NewStub(channel);
     grpc::ClientContext ctx;
-    SetDeadline(ctx, g);
+    PrepareCall(ctx, g);
     grpc::health::v1::HealthCheckRequest req;
     grpc::health::v1::HealthCheckResponse resp;
     grpc::Status s = stub->Check(&ctx, req, &resp);
@@ -175,7 +186,7 @@ int main(int argc, char** argv) {
     opts->set_return_range_image(!annotate_path.empty());
     v1::RecognizeScanResponse resp;
     grpc::ClientContext ctx;
-    SetDeadline(ctx, g);
+    PrepareCall(ctx, g);
     const bool stream = force_stream || req.ByteSizeLong() + (1 << 16) >
                                             (static_cast<size_t>(g.max_message_mb) << 20);
     grpc::Status s;
@@ -229,7 +240,7 @@ int main(int argc, char** argv) {
 
   if (*cls) {
     grpc::ClientContext ctx;
-    SetDeadline(ctx, g);
+    PrepareCall(ctx, g);
     grpc::Status s;
     if (*cls_create) {
       v1::CreateClassRequest req;
@@ -325,7 +336,7 @@ int main(int argc, char** argv) {
         }
       }
       grpc::ClientContext ctx;
-      SetDeadline(ctx, g);
+      PrepareCall(ctx, g);
       v1::AddExamplesResponse resp;
       grpc::Status s = models->AddExamples(&ctx, req, &resp);
       if (!s.ok()) {
@@ -366,7 +377,7 @@ int main(int argc, char** argv) {
 
   if (*train) {
     grpc::ClientContext ctx;
-    SetDeadline(ctx, g);
+    PrepareCall(ctx, g);
     v1::TrainClassRequest req;
     req.set_class_name(class_name);
     for (const auto& d : train_descriptors) req.add_descriptors(d);

@@ -193,7 +193,7 @@ int StereoCommands::Add(const GlobalFlags& g, const std::shared_ptr<grpc::Channe
     }
   }
   grpc::ClientContext ctx;
-  SetDeadline(ctx, g);
+  PrepareCall(ctx, g);
   v1::AddStereoExamplesResponse resp;
   grpc::Status s = v1::Models::NewStub(channel)->AddStereoExamples(&ctx, req, &resp);
   if (!s.ok()) return Fail(s);
@@ -234,7 +234,7 @@ int StereoCommands::Recognize(const GlobalFlags& g,
   if (rule_ == "fused") req.set_rule(v1::STEREO_RULE_FUSED);
   req.set_return_mask(!annotate_path_.empty());
   grpc::ClientContext ctx;
-  SetDeadline(ctx, g);
+  PrepareCall(ctx, g);
   v1::RecognizeStereoResponse resp;
   grpc::Status s = v1::Recognition::NewStub(channel)->RecognizeStereo(&ctx, req, &resp);
   if (!s.ok()) return Fail(s);

@@ -214,13 +214,20 @@ end
 
 # ---- 4. run, health, recognition -------------------------------------------------------
 # start NAME: runs the image detached on $volume with a free loopback port; sets $port.
+# The server admits remote calls only with bearer tokens (without --tokens-file it would
+# listen on the container's loopback alone): one admin token, mounted read-only.
+token="container-check-$(date +%s%N)"
+printf '%s admin\n' "$token" >"$work/tokens"
+chmod 0644 "$work/tokens"
 start() {
   local name=$1
   containers+=("$name")
   # Without systemd podman cannot schedule the HEALTHCHECK (it says so on stderr, and
   # `podman healthcheck run` below still works): keep that noise in a file.
   podman run -d --init --name "$name" -v "$volume:/var/lib/silhouette" \
-    -p 127.0.0.1::50051 "$image" >/dev/null 2>"$work/$name.run.err" \
+    -v "$work/tokens:/run/secrets/silhouette-tokens:ro" \
+    -p 127.0.0.1::50051 "$image" --tokens-file /run/secrets/silhouette-tokens \
+    >/dev/null 2>"$work/$name.run.err" \
     || { cat "$work/$name.run.err"; return 1; }
   port=$(podman port "$name" 50051/tcp | head -1 | sed 's/.*://')
   [[ -n "$port" ]]
@@ -293,8 +300,8 @@ fi
 end
 
 begin "recognise samples/demo_scene.pcd from the host"
-if "$client" --server "127.0.0.1:$port" --json --timeout 60 recognize "$sample" >"$work/recognize.json" \
-  2>"$work/recognize.err"; then
+if "$client" --server "127.0.0.1:$port" --token "$token" --json --timeout 60 recognize "$sample" \
+  >"$work/recognize.json" 2>"$work/recognize.err"; then
   if grep -Eq '"class_name": *"person"' "$work/recognize.json"; then
     pass "recognition found class person ($(grep -Ec '"class_name": *"person"' "$work/recognize.json") detection(s))"
   else
@@ -304,6 +311,14 @@ if "$client" --server "127.0.0.1:$port" --json --timeout 60 recognize "$sample" 
 else
   cat "$work/recognize.err"
   fail "silhouette recognize $sample"
+fi
+code=0
+"$client" --server "127.0.0.1:$port" --timeout 10 class list >"$work/anonymous.out" 2>&1 || code=$?
+if [[ "$code" == 18 ]] && grep -q UNAUTHENTICATED "$work/anonymous.out"; then
+  pass "a call without the bearer token is refused (UNAUTHENTICATED)"
+else
+  cat "$work/anonymous.out"
+  fail "a call without a token got exit code $code, expected 18 (UNAUTHENTICATED)"
 fi
 end
 
@@ -316,7 +331,7 @@ end
 begin "second start on the same volume"
 start "$run_id-2" || die "podman run $image (second start)"
 wait_healthy "$run_id-2" || die "health of $run_id-2 on 127.0.0.1:$port"
-if "$client" --server "127.0.0.1:$port" --json class list >"$work/classes.json" 2>&1 \
+if "$client" --server "127.0.0.1:$port" --token "$token" --json class list >"$work/classes.json" 2>&1 \
   && grep -q '"person"' "$work/classes.json"; then
   pass "class person persisted on volume $volume"
 else

@@ -9,7 +9,7 @@ packages=(
   libcli11-dev libspdlog-dev libembree-dev libtinyobjloader-dev
 )
 if [[ "${1:-}" == "--test" ]]; then
-  packages+=(libgtest-dev libgmock-dev libbenchmark-dev sqlite3)
+  packages+=(libgtest-dev libgmock-dev libbenchmark-dev sqlite3 openssl)
 fi
 SUDO=""
 if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi

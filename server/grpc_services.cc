@@ -11,6 +11,15 @@ grpc::Status Invalid(const std::string& message) {
   return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, message);
 }
 
+// RESOURCE_EXHAUSTED when a call carries more examples than the limit.
+grpc::Status CheckExampleCount(int count, const FrontEndLimits& limits) {
+  if (count <= limits.max_examples_per_request) return grpc::Status::OK;
+  return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                      "examples: " + std::to_string(count) + " in one call, at most " +
+                          std::to_string(limits.max_examples_per_request) +
+                          " (--max-examples-per-upload); send them in several calls");
+}
+
 // Stops a pipeline run when the client gave up or its deadline passed.
 Detector::CancelCheck CancelCheckFor(grpc::ServerContext* ctx) {
   return [ctx]() {
@@ -42,6 +51,8 @@ grpc::Status RecognitionService::Recognize(grpc::ServerContext* ctx, const v1::P
 grpc::Status RecognitionService::RecognizeScan(grpc::ServerContext* ctx,
                                                const v1::RecognizeScanRequest* req,
                                                v1::RecognizeScanResponse* resp) {
+  const CallGate::Ticket ticket = gate_->Admit(ctx, Scope::kRecognize, "Recognition.RecognizeScan");
+  if (!ticket.ok()) return ticket.status();
   if (!req->has_scan()) return Invalid("scan: missing");
   return Recognize(ctx, req->scan(), req->options(), resp);
 }
@@ -49,6 +60,8 @@ grpc::Status RecognitionService::RecognizeScan(grpc::ServerContext* ctx,
 grpc::Status RecognitionService::RecognizeScanStream(
     grpc::ServerContext* ctx, grpc::ServerReader<v1::RecognizeScanChunk>* reader,
     v1::RecognizeScanResponse* resp) {
+  const CallGate::Ticket ticket = gate_->Admit(ctx, Scope::kRecognize, "Recognition.RecognizeScanStream");
+  if (!ticket.ok()) return ticket.status();
   v1::RecognizeScanChunk first;
   if (!reader->Read(&first)) return Invalid("stream: no chunk received");
   v1::PointCloud cloud = first.scan();
@@ -73,9 +86,11 @@ grpc::Status RecognitionService::RecognizeScanStream(
   return Recognize(ctx, cloud, first.options(), resp);
 }
 
-grpc::Status RecognitionService::RecognizeStereo(grpc::ServerContext*,
+grpc::Status RecognitionService::RecognizeStereo(grpc::ServerContext* ctx,
                                                  const v1::RecognizeStereoRequest* req,
                                                  v1::RecognizeStereoResponse* resp) {
+  const CallGate::Ticket ticket = gate_->Admit(ctx, Scope::kRecognize, "Recognition.RecognizeStereo");
+  if (!ticket.ok()) return ticket.status();
   if (!req->has_pair()) return Invalid("pair: missing");
   Result<StereoPair> pair = StereoPairFromProto(req->pair(), limits_.scan, "pair");
   if (!pair.ok()) return ToGrpc(pair.status());
@@ -122,38 +137,49 @@ void ModelsService::FillClassInfo(const ClassInfo& info, v1::ClassInfo* out) con
   }
 }
 
-grpc::Status ModelsService::CreateClass(grpc::ServerContext*, const v1::CreateClassRequest* req,
+grpc::Status ModelsService::CreateClass(grpc::ServerContext* ctx, const v1::CreateClassRequest* req,
                                         v1::ClassInfo* resp) {
+  const CallGate::Ticket ticket = gate_->Admit(ctx, Scope::kAdmin, "Models.CreateClass");
+  if (!ticket.ok()) return ticket.status();
   Result<ClassInfo> info = core_->CreateClass(req->name(), req->description());
   if (!info.ok()) return ToGrpc(info.status());
   FillClassInfo(*info, resp);
   return grpc::Status::OK;
 }
 
-grpc::Status ModelsService::ListClasses(grpc::ServerContext*, const v1::ListClassesRequest*,
+grpc::Status ModelsService::ListClasses(grpc::ServerContext* ctx, const v1::ListClassesRequest*,
                                         v1::ListClassesResponse* resp) {
+  const CallGate::Ticket ticket = gate_->Admit(ctx, Scope::kRecognize, "Models.ListClasses");
+  if (!ticket.ok()) return ticket.status();
   Result<std::vector<ClassInfo>> classes = core_->ListClasses();
   if (!classes.ok()) return ToGrpc(classes.status());
   for (const ClassInfo& c : *classes) FillClassInfo(c, resp->add_classes());
   return grpc::Status::OK;
 }
 
-grpc::Status ModelsService::GetClass(grpc::ServerContext*, const v1::GetClassRequest* req,
+grpc::Status ModelsService::GetClass(grpc::ServerContext* ctx, const v1::GetClassRequest* req,
                                      v1::ClassInfo* resp) {
+  const CallGate::Ticket ticket = gate_->Admit(ctx, Scope::kRecognize, "Models.GetClass");
+  if (!ticket.ok()) return ticket.status();
   Result<ClassInfo> info = core_->GetClass(req->name());
   if (!info.ok()) return ToGrpc(info.status());
   FillClassInfo(*info, resp);
   return grpc::Status::OK;
 }
 
-grpc::Status ModelsService::DeleteClass(grpc::ServerContext*, const v1::DeleteClassRequest* req,
+grpc::Status ModelsService::DeleteClass(grpc::ServerContext* ctx, const v1::DeleteClassRequest* req,
                                         v1::DeleteClassResponse*) {
+  const CallGate::Ticket ticket = gate_->Admit(ctx, Scope::kAdmin, "Models.DeleteClass");
+  if (!ticket.ok()) return ticket.status();
   return ToGrpc(core_->DeleteClass(req->name()));
 }
 
 grpc::Status ModelsService::AddExamples(grpc::ServerContext* ctx, const v1::AddExamplesRequest* req,
                                         v1::AddExamplesResponse* resp) {
+  const CallGate::Ticket ticket = gate_->Admit(ctx, Scope::kAdmin, "Models.AddExamples");
+  if (!ticket.ok()) return ticket.status();
   if (req->class_name().empty()) return Invalid("class_name: missing");
+  if (grpc::Status st = CheckExampleCount(req->examples_size(), limits_); !st.ok()) return st;
   std::vector<ServiceCore::Example> examples;
   for (int i = 0; i < req->examples_size(); ++i) {
     if (ctx->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
@@ -222,6 +248,8 @@ grpc::Status ModelsService::AddExamples(grpc::ServerContext* ctx, const v1::AddE
 
 grpc::Status ModelsService::TrainClass(grpc::ServerContext* ctx, const v1::TrainClassRequest* req,
                                        grpc::ServerWriter<v1::TrainProgress>* writer) {
+  const CallGate::Ticket ticket = gate_->Admit(ctx, Scope::kAdmin, "Models.TrainClass");
+  if (!ticket.ok()) return ticket.status();
   if (req->class_name().empty()) return Invalid("class_name: missing");
   std::vector<DescriptorKind> kinds;
   for (int i = 0; i < req->descriptors_size(); ++i) {
@@ -258,7 +286,10 @@ grpc::Status ModelsService::TrainClass(grpc::ServerContext* ctx, const v1::Train
 grpc::Status ModelsService::AddStereoExamples(grpc::ServerContext* ctx,
                                               const v1::AddStereoExamplesRequest* req,
                                               v1::AddStereoExamplesResponse* resp) {
+  const CallGate::Ticket ticket = gate_->Admit(ctx, Scope::kAdmin, "Models.AddStereoExamples");
+  if (!ticket.ok()) return ticket.status();
   if (req->class_name().empty()) return Invalid("class_name: missing");
+  if (grpc::Status st = CheckExampleCount(req->examples_size(), limits_); !st.ok()) return st;
   std::vector<StereoService::TrainingPair> pairs;
   int64_t pixels = 0;
   for (int i = 0; i < req->examples_size(); ++i) {

@@ -6,6 +6,7 @@
 
 #include "proto/convert.h"
 #include "proto/stereo_convert.h"
+#include "server/call_gate.h"
 #include "server/service_core.h"
 #include "silhouette/v1/silhouette.grpc.pb.h"
 
@@ -21,11 +22,17 @@ struct FrontEndLimits {
   // two pairs at the per-image limit; a PNG-packed request of a few MiB cannot make the
   // server allocate gigabytes.
   int64_t max_stereo_request_pixels = 64ll << 20;
+  // Most examples in one AddExamples or AddStereoExamples call (RESOURCE_EXHAUSTED
+  // beyond, before any is read): each is measured and stored in one transaction, and
+  // 1000 (~minutes of work) bounds what one call holds.
+  int max_examples_per_request = 1000;
 };
 
 class RecognitionService final : public v1::Recognition::Service {
  public:
-  RecognitionService(ServiceCore* core, FrontEndLimits limits) : core_(core), limits_(limits) {}
+  // `gate` admits every call (CallGate); it must outlive the service.
+  RecognitionService(ServiceCore* core, FrontEndLimits limits, CallGate* gate)
+      : core_(core), limits_(limits), gate_(gate) {}
 
   grpc::Status RecognizeScan(grpc::ServerContext* ctx, const v1::RecognizeScanRequest* req,
                              v1::RecognizeScanResponse* resp) override;
@@ -40,11 +47,13 @@ class RecognitionService final : public v1::Recognition::Service {
                          const v1::RecognizeOptions& options, v1::RecognizeScanResponse* resp);
   ServiceCore* core_;
   FrontEndLimits limits_;
+  CallGate* gate_;
 };
 
 class ModelsService final : public v1::Models::Service {
  public:
-  ModelsService(ServiceCore* core, FrontEndLimits limits) : core_(core), limits_(limits) {}
+  ModelsService(ServiceCore* core, FrontEndLimits limits, CallGate* gate)
+      : core_(core), limits_(limits), gate_(gate) {}
 
   grpc::Status CreateClass(grpc::ServerContext*, const v1::CreateClassRequest* req,
                            v1::ClassInfo* resp) override;
@@ -66,6 +75,7 @@ class ModelsService final : public v1::Models::Service {
   void FillClassInfo(const ClassInfo& info, v1::ClassInfo* out) const;
   ServiceCore* core_;
   FrontEndLimits limits_;
+  CallGate* gate_;
 };
 
 // Fills the wire form of one trained descriptor model.

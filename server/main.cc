@@ -16,6 +16,7 @@
 #include "server/demo_seed.h"
 #include "server/grpc_services.h"
 #include "server/request_log.h"
+#include "server/server_security.h"
 #include "server/service_core.h"
 
 namespace {
@@ -27,6 +28,13 @@ struct Flags {
   int max_message_mb = 64;
   std::string log_level = "info";
   bool seed_demo = true;
+  silhouette::TlsFiles tls;
+  std::string tokens_file;
+  int max_concurrent = silhouette::CallGate::Params().max_in_flight;
+  double default_deadline_s = silhouette::CallGate::Params().default_deadline_s;
+  int64_t max_scan_points = silhouette::ConvertLimits().max_points;
+  int64_t max_image_pixels = silhouette::ConvertLimits().max_image_pixels;
+  int max_examples = silhouette::FrontEndLimits().max_examples_per_request;
 };
 
 void ConfigureLogging(const std::string& level) {
@@ -58,6 +66,36 @@ int main(int argc, char** argv) {
   app.add_flag("--seed-demo,!--no-seed-demo", flags.seed_demo,
                "Seed the demo class 'person' when the store has no class")
       ->capture_default_str();
+  app.add_option("--tls-cert", flags.tls.cert, "PEM certificate chain: serve TLS (with --tls-key)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--tls-key", flags.tls.key, "PEM private key of --tls-cert")
+      ->check(CLI::ExistingFile);
+  app.add_option("--tls-client-ca", flags.tls.client_ca,
+                 "PEM CA: require client certificates it signed (mutual TLS)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--tokens-file", flags.tokens_file,
+                 "Bearer tokens, one '<token> <scope>[,<scope>]' per line (scopes: recognize, "
+                 "admin); without it the server listens on loopback only")
+      ->check(CLI::ExistingFile);
+  app.add_option("--max-concurrent-requests", flags.max_concurrent,
+                 "Calls served at once; one more gets RESOURCE_EXHAUSTED")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 4096));
+  app.add_option("--default-deadline-s", flags.default_deadline_s,
+                 "Seconds a call without a client deadline may run (0: no limit)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 86400.0));
+  app.add_option("--max-scan-points", flags.max_scan_points, "Largest scan accepted, points")
+      ->capture_default_str()
+      ->check(CLI::Range(int64_t{1}, int64_t{1} << 32));
+  app.add_option("--max-image-pixels", flags.max_image_pixels,
+                 "Largest stereo image accepted, pixels")
+      ->capture_default_str()
+      ->check(CLI::Range(int64_t{1}, int64_t{1} << 30));
+  app.add_option("--max-examples-per-upload", flags.max_examples,
+                 "Most examples in one AddExamples / AddStereoExamples call")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
   CLI11_PARSE(app, argc, argv);
   ConfigureLogging(flags.log_level);
   // Each request allocates a few MB (the scan, range images). By default glibc serves
@@ -97,14 +135,52 @@ int main(int argc, char** argv) {
     }
   }
 
+  // Exposure: TLS from the flags; without tokens, loopback only (issue 6).
+  Result<std::shared_ptr<grpc::ServerCredentials>> credentials = MakeServerCredentials(flags.tls);
+  if (!credentials.ok()) {
+    spdlog::critical("\"event\":\"tls_failed\",\"error\":\"{}\"",
+                     JsonEscape(credentials.status().ToString()));
+    return 1;
+  }
+  std::shared_ptr<const TokenTable> tokens;
+  if (!flags.tokens_file.empty()) {
+    Result<TokenTable> table = TokenTable::Load(flags.tokens_file);
+    if (!table.ok()) {
+      spdlog::critical("\"event\":\"tokens_failed\",\"error\":\"{}\"",
+                       JsonEscape(table.status().ToString()));
+      return 1;
+    }
+    tokens = std::make_shared<const TokenTable>(std::move(table).value());
+  } else {
+    bool changed = false;
+    Result<std::string> loopback = LoopbackOnly(flags.listen, &changed);
+    if (!loopback.ok()) {
+      spdlog::critical("\"event\":\"listen_failed\",\"error\":\"{}\"",
+                       JsonEscape(loopback.status().ToString()));
+      return 1;
+    }
+    spdlog::warn(
+        "\"event\":\"no_authentication\",\"message\":\"no --tokens-file: every call is "
+        "admitted, so the server listens on loopback only\",\"requested\":\"{}\","
+        "\"address\":\"{}\"",
+        JsonEscape(flags.listen), JsonEscape(*loopback));
+    flags.listen = *loopback;
+  }
+  CallGate gate(CallGate::Params{.max_in_flight = flags.max_concurrent,
+                                 .default_deadline_s = flags.default_deadline_s},
+                tokens);
+
   FrontEndLimits limits;
-  RecognitionService recognition(&core, limits);
-  ModelsService models(&core, limits);
+  limits.scan.max_points = flags.max_scan_points;
+  limits.scan.max_image_pixels = flags.max_image_pixels;
+  limits.max_examples_per_request = flags.max_examples;
+  RecognitionService recognition(&core, limits, &gate);
+  ModelsService models(&core, limits, &gate);
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(flags.listen, grpc::InsecureServerCredentials(), &port);
+  builder.AddListeningPort(flags.listen, *credentials, &port);
   builder.RegisterService(&recognition);
   builder.RegisterService(&models);
   builder.SetMaxReceiveMessageSize(flags.max_message_mb << 20);
@@ -115,8 +191,10 @@ int main(int argc, char** argv) {
   // gRPC's sync server runs each in-flight call on its own thread; beyond the quota a
   // call is refused with RESOURCE_EXHAUSTED at once. Leave room for clients that
   // pipeline a few calls each; the cores are shared by --threads pollers.
+  // Above the gate's limit, so that the gate refuses first with its own message; gRPC
+  // refuses beyond the quota in any case (health checks also take threads).
   grpc::ResourceQuota quota("silhouette");
-  quota.SetMaxThreads(std::max(16, 8 * threads));
+  quota.SetMaxThreads(std::max(16, flags.max_concurrent + 2 * threads + 8));
   builder.SetResourceQuota(quota);
   builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS, threads);
   std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
@@ -128,8 +206,11 @@ int main(int argc, char** argv) {
     return 1;
   }
   spdlog::info(
-      "\"event\":\"serving\",\"address\":\"{}\",\"port\":{},\"store\":\"{}\",\"threads\":{}",
-      JsonEscape(flags.listen), port, JsonEscape(flags.store), threads);
+      "\"event\":\"serving\",\"address\":\"{}\",\"port\":{},\"store\":\"{}\",\"threads\":{},"
+      "\"tls\":\"{}\",\"tokens\":{},\"max_concurrent_requests\":{}",
+      JsonEscape(flags.listen), port, JsonEscape(flags.store), threads,
+      flags.tls.cert.empty() ? "off" : flags.tls.client_ca.empty() ? "tls" : "mutual",
+      tokens ? tokens->size() : 0, flags.max_concurrent);
 
   std::thread waiter([&]() {
     int sig = 0;

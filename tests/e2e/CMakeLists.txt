@@ -11,3 +11,9 @@ silhouette_test(stereo_e2e_test
   DEPS silhouette_proto_convert opencv_imgproc opencv_imgcodecs)
 target_include_directories(stereo_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(stereo_e2e_test silhouette-server silhouette)
+
+silhouette_test(security_e2e_test
+  SOURCES security_e2e_test.cc server_process.cc ../testing/built_binary.cc
+  DEPS silhouette_proto_convert)
+target_include_directories(security_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(security_e2e_test silhouette-server silhouette)
