@@ -6,7 +6,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libeigen3-dev libopencv-dev libsqlite3-dev liblzf-dev libfftw3-dev libgif-dev
-  libcli11-dev libspdlog-dev libembree-dev libtinyobjloader-dev
+  libcli11-dev libspdlog-dev libembree-dev libtinyobjloader-dev prometheus-cpp-dev
 )
 if [[ "${1:-}" == "--test" ]]; then
   packages+=(libgtest-dev libgmock-dev libbenchmark-dev sqlite3 openssl)

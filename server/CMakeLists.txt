@@ -1,6 +1,8 @@
 # The service core (no gRPC) and the gRPC front end over it.
 find_package(spdlog REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
+# Debian's prometheus-cpp-dev: the metrics registry and the pull (HTTP) exposer.
+find_package(prometheus-cpp CONFIG REQUIRED)
 
 add_library(silhouette_service_core STATIC service_core.cc stereo_service.cc demo_seed.cc)
 target_include_directories(silhouette_service_core PUBLIC ${PROJECT_SOURCE_DIR})
@@ -8,10 +10,10 @@ target_link_libraries(silhouette_service_core PUBLIC silhouette_detect silhouett
   silhouette_stereo_recognise silhouette_model_store spdlog::spdlog)
 
 add_library(silhouette_grpc_front STATIC grpc_services.cc status_mapping.cc request_log.cc
-            call_gate.cc token_table.cc server_security.cc)
+            call_gate.cc token_table.cc server_security.cc service_metrics.cc)
 target_include_directories(silhouette_grpc_front PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(silhouette_grpc_front PUBLIC silhouette_service_core silhouette_proto_convert
-  gRPC::grpc++ spdlog::spdlog)
+  gRPC::grpc++ spdlog::spdlog prometheus-cpp::pull)
 
 add_executable(silhouette-server main.cc)
 target_link_libraries(silhouette-server PRIVATE silhouette_grpc_front gRPC::grpc++_reflection

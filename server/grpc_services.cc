@@ -44,6 +44,10 @@ grpc::Status RecognitionService::Recognize(grpc::ServerContext* ctx, const v1::P
   std::vector<std::string> classes(options.classes().begin(), options.classes().end());
   Result<Recognition> out = core_->Recognize(scan->scan, params, classes, CancelCheckFor(ctx));
   if (!out.ok()) return ToGrpc(out.status());
+  if (metrics_ != nullptr) {
+    metrics_->ObserveStages(out->times);
+    for (const Detection& d : out->detections) metrics_->CountDetection(d.class_name);
+  }
   RecognitionToProto(*out, options.return_range_image(), scan->scan.CountValid(), resp);
   return grpc::Status::OK;
 }
@@ -100,6 +104,10 @@ grpc::Status RecognitionService::RecognizeStereo(grpc::ServerContext* ctx,
   Result<StereoService::Recognition> out = core_->stereo().Recognize(*pair, classes, *rule);
   if (!out.ok()) return ToGrpc(out.status());
   StereoRecognitionToProto(out->result, out->models, req->return_mask(), resp);
+  if (metrics_ != nullptr) {
+    metrics_->ObserveStages(out->result.times);
+    if (!resp->class_name().empty()) metrics_->CountDetection(resp->class_name());
+  }
   return grpc::Status::OK;
 }
 
@@ -260,6 +268,7 @@ grpc::Status ModelsService::TrainClass(grpc::ServerContext* ctx, const v1::Train
     }
     kinds.push_back(*kind);
   }
+  const auto started = std::chrono::steady_clock::now();
   Result<ServiceCore::TrainSummary> summary =
       core_->Train(req->class_name(), kinds, [&](double fraction, const std::string& stage) {
         if (ctx->IsCancelled()) return;  // training finishes; the client just stops listening
@@ -268,6 +277,11 @@ grpc::Status ModelsService::TrainClass(grpc::ServerContext* ctx, const v1::Train
         p.set_stage(stage);
         writer->Write(p);
       });
+  if (metrics_ != nullptr) {
+    metrics_->ObserveTraining(
+        req->class_name(), summary.ok(),
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+  }
   if (!summary.ok()) return ToGrpc(summary.status());
   v1::TrainProgress last;
   last.set_fraction(1.0);

@@ -7,6 +7,7 @@
 #include "proto/convert.h"
 #include "proto/stereo_convert.h"
 #include "server/call_gate.h"
+#include "server/service_metrics.h"
 #include "server/service_core.h"
 #include "silhouette/v1/silhouette.grpc.pb.h"
 
@@ -30,9 +31,11 @@ struct FrontEndLimits {
 
 class RecognitionService final : public v1::Recognition::Service {
  public:
-  // `gate` admits every call (CallGate); it must outlive the service.
-  RecognitionService(ServiceCore* core, FrontEndLimits limits, CallGate* gate)
-      : core_(core), limits_(limits), gate_(gate) {}
+  // `gate` admits every call (CallGate); `metrics` (may be null) counts stages and
+  // detections. Both must outlive the service.
+  RecognitionService(ServiceCore* core, FrontEndLimits limits, CallGate* gate,
+                     ServiceMetrics* metrics = nullptr)
+      : core_(core), limits_(limits), gate_(gate), metrics_(metrics) {}
 
   grpc::Status RecognizeScan(grpc::ServerContext* ctx, const v1::RecognizeScanRequest* req,
                              v1::RecognizeScanResponse* resp) override;
@@ -48,12 +51,14 @@ class RecognitionService final : public v1::Recognition::Service {
   ServiceCore* core_;
   FrontEndLimits limits_;
   CallGate* gate_;
+  ServiceMetrics* metrics_;
 };
 
 class ModelsService final : public v1::Models::Service {
  public:
-  ModelsService(ServiceCore* core, FrontEndLimits limits, CallGate* gate)
-      : core_(core), limits_(limits), gate_(gate) {}
+  ModelsService(ServiceCore* core, FrontEndLimits limits, CallGate* gate,
+                ServiceMetrics* metrics = nullptr)
+      : core_(core), limits_(limits), gate_(gate), metrics_(metrics) {}
 
   grpc::Status CreateClass(grpc::ServerContext*, const v1::CreateClassRequest* req,
                            v1::ClassInfo* resp) override;
@@ -76,6 +81,7 @@ class ModelsService final : public v1::Models::Service {
   ServiceCore* core_;
   FrontEndLimits limits_;
   CallGate* gate_;
+  ServiceMetrics* metrics_;
 };
 
 // Fills the wire form of one trained descriptor model.

@@ -35,6 +35,7 @@ struct Flags {
   int64_t max_scan_points = silhouette::ConvertLimits().max_points;
   int64_t max_image_pixels = silhouette::ConvertLimits().max_image_pixels;
   int max_examples = silhouette::FrontEndLimits().max_examples_per_request;
+  std::string metrics_listen;
 };
 
 void ConfigureLogging(const std::string& level) {
@@ -92,6 +93,8 @@ int main(int argc, char** argv) {
                  "Largest stereo image accepted, pixels")
       ->capture_default_str()
       ->check(CLI::Range(int64_t{1}, int64_t{1} << 30));
+  app.add_option("--metrics-listen", flags.metrics_listen,
+                 "Serve Prometheus metrics on this address (host:port, port 0: any); off when empty");
   app.add_option("--max-examples-per-upload", flags.max_examples,
                  "Most examples in one AddExamples / AddStereoExamples call")
       ->capture_default_str()
@@ -174,8 +177,19 @@ int main(int argc, char** argv) {
   limits.scan.max_points = flags.max_scan_points;
   limits.scan.max_image_pixels = flags.max_image_pixels;
   limits.max_examples_per_request = flags.max_examples;
-  RecognitionService recognition(&core, limits, &gate);
-  ModelsService models(&core, limits, &gate);
+  ServiceMetrics metrics(&core, flags.store);
+  int metrics_port = 0;
+  if (!flags.metrics_listen.empty()) {
+    Result<int> served = metrics.Serve(flags.metrics_listen);
+    if (!served.ok()) {
+      spdlog::critical("\"event\":\"metrics_failed\",\"error\":\"{}\"",
+                       JsonEscape(served.status().ToString()));
+      return 1;
+    }
+    metrics_port = *served;
+  }
+  RecognitionService recognition(&core, limits, &gate, &metrics);
+  ModelsService models(&core, limits, &gate, &metrics);
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
@@ -198,7 +212,7 @@ int main(int argc, char** argv) {
   builder.SetResourceQuota(quota);
   builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS, threads);
   std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
-  interceptors.push_back(MakeRequestLogInterceptor());
+  interceptors.push_back(MakeRequestLogInterceptor(&metrics));
   builder.experimental().SetInterceptorCreators(std::move(interceptors));
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {
@@ -207,10 +221,10 @@ int main(int argc, char** argv) {
   }
   spdlog::info(
       "\"event\":\"serving\",\"address\":\"{}\",\"port\":{},\"store\":\"{}\",\"threads\":{},"
-      "\"tls\":\"{}\",\"tokens\":{},\"max_concurrent_requests\":{}",
+      "\"tls\":\"{}\",\"tokens\":{},\"max_concurrent_requests\":{},\"metrics_port\":{}",
       JsonEscape(flags.listen), port, JsonEscape(flags.store), threads,
       flags.tls.cert.empty() ? "off" : flags.tls.client_ca.empty() ? "tls" : "mutual",
-      tokens ? tokens->size() : 0, flags.max_concurrent);
+      tokens ? tokens->size() : 0, flags.max_concurrent, metrics_port);
 
   std::thread waiter([&]() {
     int sig = 0;

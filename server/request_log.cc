@@ -7,6 +7,8 @@
 #include <chrono>
 #include <cstdio>
 
+#include "server/service_metrics.h"
+
 namespace silhouette {
 namespace {
 
@@ -14,8 +16,11 @@ std::atomic<uint64_t> next_request_id{1};
 
 class RequestLogInterceptor final : public grpc::experimental::Interceptor {
  public:
-  explicit RequestLogInterceptor(grpc::experimental::ServerRpcInfo* info)
-      : info_(info), id_(next_request_id++), start_(std::chrono::steady_clock::now()) {}
+  RequestLogInterceptor(grpc::experimental::ServerRpcInfo* info, ServiceMetrics* metrics)
+      : info_(info),
+        metrics_(metrics),
+        id_(next_request_id++),
+        start_(std::chrono::steady_clock::now()) {}
 
   void Intercept(grpc::experimental::InterceptorBatchMethods* methods) override {
     using grpc::experimental::InterceptionHookPoints;
@@ -31,28 +36,37 @@ class RequestLogInterceptor final : public grpc::experimental::Interceptor {
                   "\"code\":{},\"ms\":{:.3f},\"error\":\"{}\"",
                   id_, JsonEscape(info_->method()), JsonEscape(peer),
                   static_cast<int>(status.error_code()), ms, JsonEscape(status.error_message()));
+      if (metrics_ != nullptr) {
+        metrics_->ObserveRpc(info_->method(), static_cast<int>(status.error_code()), ms / 1000);
+      }
     }
     methods->Proceed();
   }
 
  private:
   grpc::experimental::ServerRpcInfo* info_;
+  ServiceMetrics* metrics_;
   uint64_t id_;
   std::chrono::steady_clock::time_point start_;
 };
 
 class RequestLogFactory final : public grpc::experimental::ServerInterceptorFactoryInterface {
  public:
+  explicit RequestLogFactory(ServiceMetrics* metrics) : metrics_(metrics) {}
   grpc::experimental::Interceptor* CreateServerInterceptor(
       grpc::experimental::ServerRpcInfo* info) override {
-    return new RequestLogInterceptor(info);
+    return new RequestLogInterceptor(info, metrics_);
   }
+
+ private:
+  ServiceMetrics* metrics_;
 };
 
 }  // namespace
 
-std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface> MakeRequestLogInterceptor() {
-  return std::make_unique<RequestLogFactory>();
+std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface> MakeRequestLogInterceptor(
+    ServiceMetrics* metrics) {
+  return std::make_unique<RequestLogFactory>(metrics);
 }
 
 std::string JsonEscape(const std::string& s) {

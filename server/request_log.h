@@ -9,7 +9,12 @@
 
 namespace silhouette {
 
-std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface> MakeRequestLogInterceptor();
+class ServiceMetrics;
+
+// `metrics` (may be null; must outlive the server) also counts each RPC by method and
+// status code, with its latency.
+std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface> MakeRequestLogInterceptor(
+    ServiceMetrics* metrics = nullptr);
 
 // JSON string escaping for log values.
 std::string JsonEscape(const std::string& s);

@@ -17,3 +17,9 @@ silhouette_test(security_e2e_test
   DEPS silhouette_proto_convert)
 target_include_directories(security_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(security_e2e_test silhouette-server silhouette)
+
+silhouette_test(observability_e2e_test
+  SOURCES observability_e2e_test.cc server_process.cc ../testing/built_binary.cc
+  DEPS silhouette_proto_convert)
+target_include_directories(observability_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(observability_e2e_test silhouette-server silhouette)

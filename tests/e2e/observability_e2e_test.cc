@@ -1,0 +1,116 @@
+// The server's Prometheus endpoint (issue 6) end to end: scraped before and after
+// requests, its counters move (requests by method and code, detections by class,
+// training runs) and the scrape-time gauges (models loaded, store size) are there.
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <regex>
+#include <string>
+
+#include "tests/e2e/server_process.h"
+#include "tests/testing/built_binary.h"
+
+namespace silhouette {
+namespace {
+
+namespace fs = std::filesystem;
+
+// GET /metrics from 127.0.0.1:port; the response body, or "" on failure.
+std::string Scrape(int port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return "";
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  std::string out;
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0) {
+    const std::string request = "GET /metrics HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n";
+    if (::send(fd, request.data(), request.size(), 0) == static_cast<ssize_t>(request.size())) {
+      char buf[4096];
+      ssize_t n;
+      while ((n = ::recv(fd, buf, sizeof buf, 0)) > 0) out.append(buf, static_cast<size_t>(n));
+    }
+  }
+  ::close(fd);
+  const size_t body = out.find("\r\n\r\n");
+  return body == std::string::npos ? "" : out.substr(body + 4);
+}
+
+// The value of the sample whose line starts with `series` (name{labels}), or -1.
+double Sample(const std::string& metrics, const std::string& series) {
+  size_t at = 0;
+  while ((at = metrics.find(series, at)) != std::string::npos) {
+    if (at == 0 || metrics[at - 1] == '\n') {
+      const size_t space = metrics.find(' ', at + series.size());
+      if (space == at + series.size()) return std::stod(metrics.substr(space + 1));
+    }
+    at += series.size();
+  }
+  return -1;
+}
+
+TEST(ObservabilityE2eTest, MetricsEndpointCountsRequestsDetectionsAndTraining) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("silhouette_metrics_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  testing::ServerProcess server((dir / "store.db").string(), {"--metrics-listen", "127.0.0.1:0"});
+  ASSERT_TRUE(server.ok()) << server.log();
+  std::smatch m;
+  const std::string log = server.log();
+  ASSERT_TRUE(std::regex_search(log, m, std::regex(R"("metrics_port":([0-9]+))"))) << log;
+  const int port = std::stoi(m[1]);
+  ASSERT_GT(port, 0);
+
+  const std::string before = Scrape(port);
+  ASSERT_FALSE(before.empty());
+  // The demo class was seeded and trained at the first start: its model is loaded.
+  EXPECT_EQ(Sample(before, R"(silhouette_model_loaded{class="person",version="1"})"), 1) << before;
+  EXPECT_GT(Sample(before, "silhouette_store_bytes"), 0) << before;
+  const std::string list_ok =
+      R"(silhouette_requests_total{code="0",method="/silhouette.v1.Models/ListClasses"})";
+  EXPECT_EQ(Sample(before, list_ok), -1);  // not asked yet
+
+  const std::string server_flag = "--server " + server.address() + " ";
+  ASSERT_EQ(testing::RunBuiltBinary("silhouette", server_flag + "class list").exit_code, 0);
+  ASSERT_EQ(testing::RunBuiltBinary("silhouette", server_flag + "class list").exit_code, 0);
+  EXPECT_NE(
+      testing::RunBuiltBinary("silhouette", server_flag + "class get no-such-class").exit_code, 0);
+  const std::string sample = std::string(SILHOUETTE_SOURCE_DIR) + "/samples/demo_scene.pcd";
+  testing::BinaryRun recognised =
+      testing::RunBuiltBinary("silhouette", server_flag + "recognize '" + sample + "'", true);
+  ASSERT_EQ(recognised.exit_code, 0) << recognised.out;
+  testing::BinaryRun trained = testing::RunBuiltBinary(
+      "silhouette", server_flag + "--timeout 300 train person --descriptor geometric_hu", true);
+  ASSERT_EQ(trained.exit_code, 0) << trained.out;
+
+  const std::string after = Scrape(port);
+  EXPECT_EQ(Sample(after, list_ok), 2) << after;
+  EXPECT_EQ(
+      Sample(after,
+             R"(silhouette_requests_total{code="5",method="/silhouette.v1.Models/GetClass"})"),
+      1)
+      << after;
+  EXPECT_GE(Sample(after, R"(silhouette_detections_total{class="person"})"), 1) << after;
+  EXPECT_EQ(Sample(after, R"(silhouette_training_runs_total{class="person",outcome="ok"})"), 1)
+      << after;
+  EXPECT_EQ(
+      Sample(
+          after,
+          R"(silhouette_request_duration_seconds_count{method="/silhouette.v1.Recognition/RecognizeScan"})"),
+      1)
+      << after;
+  EXPECT_GE(Sample(after, R"(silhouette_stage_duration_seconds_count{stage="contours"})"), 1)
+      << after;
+  // Training made version 2 the active one.
+  EXPECT_EQ(Sample(after, R"(silhouette_model_loaded{class="person",version="2"})"), 1) << after;
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace silhouette
