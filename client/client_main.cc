@@ -2,8 +2,10 @@
 #include <grpcpp/grpcpp.h>
 
 #include <CLI/CLI.hpp>
+
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -108,6 +110,19 @@ int main(int argc, char** argv) {
   cls_get->add_option("NAME", class_name)->required();
   auto* cls_delete = cls->add_subcommand("delete", "Delete a class with its examples and models");
   cls_delete->add_option("NAME", class_name)->required();
+
+  // store backup|restore (online, admin scope)
+  auto* store = app.add_subcommand("store", "Back up or restore the server's model store");
+  store->require_subcommand(1);
+  std::string store_file;
+  auto* store_backup =
+      store->add_subcommand("backup", "Copy the whole store, while it serves, into a new file");
+  store_backup->add_option("FILE", store_file, "Backup file to write (must not exist)")
+      ->required();
+  auto* store_restore = store->add_subcommand(
+      "restore", "Replace the server's store by a backup file (checked before anything changes)");
+  store_restore->add_option("FILE", store_file, "Backup file")->required()->check(
+      CLI::ExistingFile);
 
   // examples add
   auto* examples = app.add_subcommand("examples", "Manage training examples");
@@ -235,6 +250,58 @@ int main(int argc, char** argv) {
     std::printf("stages:");
     for (const auto& t : resp.timings()) std::printf(" %s %.2f ms", t.stage().c_str(), t.ms());
     std::printf("\n");
+    return 0;
+  }
+
+  if (*store) {
+    grpc::ClientContext ctx;
+    PrepareCall(ctx, g);
+    if (*store_backup) {
+      if (std::filesystem::exists(store_file)) {
+        return Fail(Status::InvalidArgument(store_file + ": exists (not overwritten)"));
+      }
+      const std::string partial = store_file + ".partial";
+      std::ofstream out(partial, std::ios::binary | std::ios::trunc);
+      if (!out) return Fail(Status::InvalidArgument(partial + ": cannot write"));
+      auto reader = models->BackupStore(&ctx, v1::BackupStoreRequest());
+      v1::StoreFileChunk chunk;
+      int64_t bytes = 0;
+      while (reader->Read(&chunk)) {
+        out.write(chunk.data().data(), static_cast<std::streamsize>(chunk.data().size()));
+        bytes += static_cast<int64_t>(chunk.data().size());
+      }
+      const grpc::Status s = reader->Finish();
+      out.close();
+      if (!s.ok() || !out.good() || bytes == 0) {
+        std::filesystem::remove(partial);
+        return s.ok() ? Fail(Status::Internal("backup: nothing written")) : Fail(s);
+      }
+      std::filesystem::rename(partial, store_file);
+      std::printf("backed up the store to %s (%lld bytes)\n", store_file.c_str(),
+                  static_cast<long long>(bytes));
+      return 0;
+    }
+    std::ifstream in(store_file, std::ios::binary);
+    if (!in) return Fail(Status::InvalidArgument(store_file + ": cannot read"));
+    v1::RestoreStoreResponse resp;
+    auto writer = models->RestoreStore(&ctx, &resp);
+    std::string buffer(1 << 20, '\0');
+    while (in) {
+      in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+      if (in.gcount() <= 0) break;
+      v1::StoreFileChunk chunk;
+      chunk.set_data(buffer.data(), static_cast<size_t>(in.gcount()));
+      if (!writer->Write(chunk)) break;
+    }
+    writer->WritesDone();
+    const grpc::Status s = writer->Finish();
+    if (!s.ok()) return Fail(s);
+    if (g.json) {
+      PrintJson(resp);
+    } else {
+      std::printf("restored the store from %s: %d classes, %d trained\n", store_file.c_str(),
+                  resp.classes(), resp.trained_classes());
+    }
     return 0;
   }
 

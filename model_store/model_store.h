@@ -96,6 +96,16 @@ class ModelStore {
       int64_t class_id, const std::vector<StereoExample>& examples) = 0;
   // Every class with at least one stereo example, by class id, examples oldest first.
   virtual Result<std::vector<StereoSignature>> LoadStereoSignatures() = 0;
+
+  // Online backup (issue 6): a consistent copy of the whole store in a new file at
+  // `path`, taken while the store serves (SQLite's backup API). InvalidArgument when
+  // `path` exists or cannot be written (no partial file is left).
+  virtual Status BackupTo(const std::string& path) = 0;
+  // Replaces the whole store by the backup at `path`, online, in one step. The file is
+  // checked first (a silhouette store, not newer than this program's schema,
+  // integrity_check and foreign_key_check clean); otherwise InvalidArgument and nothing
+  // changes. An older schema is migrated after the copy.
+  virtual Status RestoreFrom(const std::string& path) = 0;
 };
 
 // Opens (creating if needed) a SQLite store at `path` (":memory:" for tests), applying

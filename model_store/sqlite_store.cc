@@ -38,7 +38,9 @@
 #include <sqlite3.h>
 
 #include <chrono>
+#include <filesystem>
 #include <limits>
+#include <memory>
 #include <unordered_map>
 #include <utility>
 
@@ -638,15 +640,18 @@ Result<std::vector<ClassModel>> SqliteStore::LoadActiveModels() {
   return models;
 }
 
-Status SqliteStore::CheckIntegrity() {
-  std::lock_guard<std::mutex> lock(mu_);
+namespace {
+
+// Problems PRAGMA integrity_check and foreign_key_check report on `db` (at most 5,
+// "; "-separated), and their count.
+Result<std::pair<int, std::string>> IntegrityProblems(sqlite3* db) {
   std::string problems;
   int count = 0;
   const auto note = [&](const std::string& what) {
     if (++count <= 5) problems += (problems.empty() ? "" : "; ") + what;
   };
   {
-    SILHOUETTE_ASSIGN_OR_RETURN(Statement check, Statement::Prepare(db_, "PRAGMA integrity_check"));
+    SILHOUETTE_ASSIGN_OR_RETURN(Statement check, Statement::Prepare(db, "PRAGMA integrity_check"));
     while (true) {
       SILHOUETTE_ASSIGN_OR_RETURN(const bool row, check.Step());
       if (!row) break;
@@ -654,16 +659,90 @@ Status SqliteStore::CheckIntegrity() {
       if (line != "ok") note(line);
     }
   }
-  SILHOUETTE_ASSIGN_OR_RETURN(Statement fk, Statement::Prepare(db_, "PRAGMA foreign_key_check"));
+  SILHOUETTE_ASSIGN_OR_RETURN(Statement fk, Statement::Prepare(db, "PRAGMA foreign_key_check"));
   while (true) {
     SILHOUETTE_ASSIGN_OR_RETURN(const bool row, fk.Step());
     if (!row) break;
     note(fk.ColumnText(0) + " row " + fk.ColumnText(1) + " references a missing " +
          fk.ColumnText(2) + " row");
   }
-  if (count == 0) return Status::Ok();
-  return Status::DataLoss("model store '" + path_ + "': " + std::to_string(count) +
-                          " problem(s): " + problems);
+  return std::make_pair(count, problems);
+}
+
+// Copies every page of `from` into `to` in one step (sqlite3_backup).
+Status CopyDatabase(sqlite3* from, sqlite3* to, const std::string& what) {
+  sqlite3_backup* backup = sqlite3_backup_init(to, "main", from, "main");
+  if (backup == nullptr) return SqliteError(to, sqlite3_errcode(to), what);
+  const int step = sqlite3_backup_step(backup, -1);
+  const int finish = sqlite3_backup_finish(backup);
+  if (step != SQLITE_DONE) return SqliteError(to, step, what);
+  if (finish != SQLITE_OK) return SqliteError(to, finish, what);
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status SqliteStore::BackupTo(const std::string& path) {
+  if (path.empty() || path == ":memory:") {
+    return Status::InvalidArgument("backup path: must name a new file");
+  }
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec)) {
+    return Status::InvalidArgument("backup path '" + path + "': exists (not overwritten)");
+  }
+  sqlite3* dest = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &dest, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) !=
+      SQLITE_OK) {
+    const std::string why = dest != nullptr ? sqlite3_errmsg(dest) : "out of memory";
+    sqlite3_close_v2(dest);
+    std::filesystem::remove(path, ec);
+    return Status::InvalidArgument("backup path '" + path + "': cannot create: " + why);
+  }
+  Status copied;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    copied = CopyDatabase(db_, dest, "backup to '" + path + "'");
+  }
+  sqlite3_close_v2(dest);
+  if (!copied.ok()) {
+    std::filesystem::remove(path, ec);
+    return Status::InvalidArgument(copied.message());
+  }
+  return Status::Ok();
+}
+
+Status SqliteStore::RestoreFrom(const std::string& path) {
+  const std::string where = "restore from '" + path + "'";
+  sqlite3* src = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &src, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    const std::string why = src != nullptr ? sqlite3_errmsg(src) : "out of memory";
+    sqlite3_close_v2(src);
+    return Status::InvalidArgument(where + ": cannot open: " + why);
+  }
+  std::unique_ptr<sqlite3, int (*)(sqlite3*)> closer(src, sqlite3_close_v2);
+  int64_t version = 0;
+  Status header = CheckHeader(src, &version);
+  if (!header.ok()) return Status::InvalidArgument(where + ": " + header.message());
+  if (version == 0) return Status::InvalidArgument(where + ": an empty database, not a store");
+  Result<std::pair<int, std::string>> problems = IntegrityProblems(src);
+  if (!problems.ok()) return Status::InvalidArgument(where + ": " + problems.status().message());
+  if (problems->first > 0) {
+    return Status::InvalidArgument(where + ": " + std::to_string(problems->first) +
+                                   " problem(s): " + problems->second);
+  }
+  std::lock_guard<std::mutex> lock(mu_);
+  Status copied = CopyDatabase(src, db_, where);
+  if (!copied.ok()) return Status::InvalidArgument(copied.message());
+  if (version < kNumMigrations) return Migrate();
+  return Status::Ok();
+}
+
+Status SqliteStore::CheckIntegrity() {
+  std::lock_guard<std::mutex> lock(mu_);
+  SILHOUETTE_ASSIGN_OR_RETURN(const auto problems, IntegrityProblems(db_));
+  if (problems.first == 0) return Status::Ok();
+  return Status::DataLoss("model store '" + path_ + "': " + std::to_string(problems.first) +
+                          " problem(s): " + problems.second);
 }
 
 namespace {

@@ -67,6 +67,9 @@ class SqliteStore : public ModelStore {
   // DataLoss naming the row for a stored example that does not decode.
   Result<std::vector<StereoSignature>> LoadStereoSignatures() override;
 
+  Status BackupTo(const std::string& path) override;
+  Status RestoreFrom(const std::string& path) override;
+
   // PRAGMA integrity_check and foreign_key_check; DataLoss listing the first problems.
   Status CheckIntegrity();
 

@@ -1,6 +1,11 @@
 #include "server/grpc_services.h"
 
+#include <atomic>
 #include <chrono>
+#include <filesystem>
+#include <fstream>
+
+#include <unistd.h>
 
 #include "server/status_mapping.h"
 
@@ -329,6 +334,91 @@ grpc::Status ModelsService::AddStereoExamples(grpc::ServerContext* ctx,
   }
   resp->set_class_scale_m(summary->class_scale_m);
   resp->set_class_silhouette_scale_m(summary->class_silhouette_scale_m);
+  return grpc::Status::OK;
+}
+
+}  // namespace silhouette
+
+namespace silhouette {
+namespace {
+
+// A file name in `dir` (empty: the temp folder) no other call uses; removed on scope exit.
+class ScratchFile {
+ public:
+  ScratchFile(const std::string& dir, const char* what) {
+    static std::atomic<uint64_t> counter{0};
+    const std::filesystem::path base =
+        dir.empty() ? std::filesystem::temp_directory_path() : std::filesystem::path(dir);
+    path_ = (base / ("silhouette-" + std::string(what) + "-" + std::to_string(::getpid()) + "-" +
+                     std::to_string(counter++) + ".db"))
+                .string();
+  }
+  ~ScratchFile() {
+    std::error_code ec;
+    for (const char* suffix : {"", "-wal", "-shm", "-journal"}) {
+      std::filesystem::remove(path_ + suffix, ec);
+    }
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+}  // namespace
+
+grpc::Status ModelsService::BackupStore(grpc::ServerContext* ctx, const v1::BackupStoreRequest*,
+                                        grpc::ServerWriter<v1::StoreFileChunk>* writer) {
+  const CallGate::Ticket ticket = gate_->Admit(ctx, Scope::kAdmin, "Models.BackupStore");
+  if (!ticket.ok()) return ticket.status();
+  const ScratchFile file(limits_.scratch_dir, "backup");
+  if (Status s = core_->BackupStore(file.path()); !s.ok()) {
+    return grpc::Status(grpc::StatusCode::INTERNAL, "backup: " + s.message());
+  }
+  std::ifstream in(file.path(), std::ios::binary);
+  std::string buffer(1 << 20, '\0');
+  while (in) {
+    if (ctx->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
+    in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+    const std::streamsize n = in.gcount();
+    if (n <= 0) break;
+    v1::StoreFileChunk chunk;
+    chunk.set_data(buffer.data(), static_cast<size_t>(n));
+    if (!writer->Write(chunk)) return grpc::Status(grpc::StatusCode::CANCELLED, "client went away");
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status ModelsService::RestoreStore(grpc::ServerContext* ctx,
+                                         grpc::ServerReader<v1::StoreFileChunk>* reader,
+                                         v1::RestoreStoreResponse* resp) {
+  const CallGate::Ticket ticket = gate_->Admit(ctx, Scope::kAdmin, "Models.RestoreStore");
+  if (!ticket.ok()) return ticket.status();
+  const ScratchFile file(limits_.scratch_dir, "restore");
+  {
+    std::ofstream out(file.path(), std::ios::binary);
+    if (!out) return grpc::Status(grpc::StatusCode::INTERNAL, "restore: no scratch file");
+    v1::StoreFileChunk chunk;
+    int64_t bytes = 0;
+    while (reader->Read(&chunk)) {
+      bytes += static_cast<int64_t>(chunk.data().size());
+      if (bytes > limits_.max_stream_bytes) {
+        return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                            "restore: more than " + std::to_string(limits_.max_stream_bytes) +
+                                " bytes");
+      }
+      out.write(chunk.data().data(), static_cast<std::streamsize>(chunk.data().size()));
+    }
+    if (bytes == 0) return Invalid("restore: no data received");
+    if (!out.good()) return grpc::Status(grpc::StatusCode::INTERNAL, "restore: write failed");
+  }
+  if (Status s = core_->RestoreStore(file.path()); !s.ok()) return ToGrpc(s);
+  Result<std::vector<ClassInfo>> classes = core_->ListClasses();
+  if (!classes.ok()) return ToGrpc(classes.status());
+  resp->set_classes(static_cast<int>(classes->size()));
+  int trained = 0;
+  for (const ClassInfo& c : *classes) trained += c.active_version > 0;
+  resp->set_trained_classes(trained);
   return grpc::Status::OK;
 }
 

@@ -27,6 +27,9 @@ struct FrontEndLimits {
   // beyond, before any is read): each is measured and stored in one transaction, and
   // 1000 (~minutes of work) bounds what one call holds.
   int max_examples_per_request = 1000;
+  // Folder for the temporary files of BackupStore / RestoreStore (empty: the system's
+  // temp folder); RestoreStore accepts at most max_stream_bytes.
+  std::string scratch_dir;
 };
 
 class RecognitionService final : public v1::Recognition::Service {
@@ -75,6 +78,12 @@ class ModelsService final : public v1::Models::Service {
   // All pairs are measured before any is stored: one bad pair stores nothing.
   grpc::Status AddStereoExamples(grpc::ServerContext* ctx, const v1::AddStereoExamplesRequest* req,
                                  v1::AddStereoExamplesResponse* resp) override;
+  // Through a temporary file beside the store (or in the system's temp folder for an
+  // in-memory store), removed afterwards.
+  grpc::Status BackupStore(grpc::ServerContext* ctx, const v1::BackupStoreRequest* req,
+                           grpc::ServerWriter<v1::StoreFileChunk>* writer) override;
+  grpc::Status RestoreStore(grpc::ServerContext* ctx, grpc::ServerReader<v1::StoreFileChunk>* reader,
+                            v1::RestoreStoreResponse* resp) override;
 
  private:
   void FillClassInfo(const ClassInfo& info, v1::ClassInfo* out) const;

@@ -177,6 +177,8 @@ int main(int argc, char** argv) {
   limits.scan.max_points = flags.max_scan_points;
   limits.scan.max_image_pixels = flags.max_image_pixels;
   limits.max_examples_per_request = flags.max_examples;
+  // Backups and restores are staged beside the store (same file system, same space).
+  if (flags.store != ":memory:") limits.scratch_dir = store_path.parent_path().string();
   ServiceMetrics metrics(&core, flags.store);
   int metrics_port = 0;
   if (!flags.metrics_listen.empty()) {

@@ -31,6 +31,13 @@ Status ServiceCore::LoadModels() {
   return stereo_.Load();
 }
 
+Status ServiceCore::BackupStore(const std::string& path) { return store_->BackupTo(path); }
+
+Status ServiceCore::RestoreStore(const std::string& path) {
+  SILHOUETTE_RETURN_IF_ERROR(store_->RestoreFrom(path));
+  return LoadModels();
+}
+
 Result<ClassInfo> ServiceCore::CreateClass(const std::string& name,
                                            const std::string& description) {
   return store_->CreateClass(name, description);

@@ -94,6 +94,12 @@ class ServiceCore {
                                 const std::vector<std::string>& class_names,
                                 const Detector::CancelCheck& cancel = {});
 
+  // Online backup of the whole store into a new file (ModelStore::BackupTo).
+  Status BackupStore(const std::string& path);
+  // Replaces the store by a backup (ModelStore::RestoreFrom), then serves its models:
+  // requests keep their snapshot of the old ones until they finish.
+  Status RestoreStore(const std::string& path);
+
   const Params& params() const { return params_; }
   const Segmenter& segmenter() const { return segmenter_; }
   StereoService& stereo() { return stereo_; }

@@ -23,3 +23,9 @@ silhouette_test(observability_e2e_test
   DEPS silhouette_proto_convert)
 target_include_directories(observability_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(observability_e2e_test silhouette-server silhouette)
+
+silhouette_test(backup_e2e_test
+  SOURCES backup_e2e_test.cc server_process.cc ../testing/built_binary.cc
+  DEPS silhouette_proto_convert)
+target_include_directories(backup_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(backup_e2e_test silhouette-server silhouette)

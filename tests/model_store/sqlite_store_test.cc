@@ -1025,3 +1025,74 @@ TEST_F(FileStoreTest, CorruptRowsAreDataLoss) {
 
 }  // namespace
 }  // namespace silhouette
+
+namespace silhouette {
+namespace {
+
+// Online backup and restore (issue 6): the backup is a store of its own; a restore
+// replaces everything, and a bad file changes nothing.
+TEST_F(FileStoreTest, BackupWhileOpenAndRestoreReplaceTheWholeStore) {
+  auto store = MustOpen(path());
+  ASSERT_NE(store, nullptr);
+  const int64_t cup = store->CreateClass("cup", "kept")->id;
+  ASSERT_TRUE(store->AddStereoExamples(cup, {MakeStereoExample(0.12, 1)}).ok());
+  const std::string backup = path() + ".backup";
+  RemoveStoreFiles(backup);
+  ASSERT_TRUE(store->BackupTo(backup).ok());
+  EXPECT_EQ(store->BackupTo(backup).code(), StatusCode::kInvalidArgument);  // never overwritten
+  {
+    auto copy = MustOpen(backup);
+    ASSERT_NE(copy, nullptr);
+    Result<ClassInfo> c = copy->GetClass("cup");
+    ASSERT_TRUE(c.ok()) << c.status().ToString();
+    EXPECT_EQ(c->num_stereo_examples, 1);
+    EXPECT_TRUE(copy->CheckIntegrity().ok());
+  }
+
+  ASSERT_TRUE(store->CreateClass("chair", "after the backup").ok());
+  ASSERT_TRUE(store->DeleteClass("cup").ok());
+  ASSERT_TRUE(store->RestoreFrom(backup).ok());
+  Result<std::vector<ClassInfo>> classes = store->ListClasses();
+  ASSERT_TRUE(classes.ok());
+  ASSERT_EQ(classes->size(), 1u);
+  EXPECT_EQ((*classes)[0].name, "cup");
+  EXPECT_EQ((*classes)[0].num_stereo_examples, 1);
+  EXPECT_TRUE(store->CheckIntegrity().ok());
+  // The store keeps working after the restore, and a reopen sees the same.
+  ASSERT_TRUE(store->CreateClass("lamp", "").ok());
+  store.reset();
+  auto reopened = MustOpen(path());
+  ASSERT_NE(reopened, nullptr);
+  EXPECT_EQ(reopened->ListClasses()->size(), 2u);
+  RemoveStoreFiles(backup);
+}
+
+TEST_F(FileStoreTest, RestoreRefusesAFileThatIsNotAStoreAndChangesNothing) {
+  auto store = MustOpen(path());
+  ASSERT_NE(store, nullptr);
+  ASSERT_TRUE(store->CreateClass("cup", "").ok());
+  const std::string garbage = path() + ".garbage";
+  std::ofstream(garbage) << "not a database at all, just text\n";
+  Status s = store->RestoreFrom(garbage);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << s.ToString();
+  std::filesystem::remove(garbage);
+  const std::string foreign = path() + ".foreign";
+  RemoveStoreFiles(foreign);
+  {
+    RawDb raw(foreign);
+    raw.Exec("CREATE TABLE other (x INTEGER)");
+  }
+  s = store->RestoreFrom(foreign);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << s.ToString();
+  EXPECT_NE(s.message().find("silhouette store"), std::string::npos) << s.message();
+  EXPECT_EQ(store->RestoreFrom(path() + ".missing").code(), StatusCode::kInvalidArgument);
+  Result<std::vector<ClassInfo>> classes = store->ListClasses();
+  ASSERT_TRUE(classes.ok());
+  ASSERT_EQ(classes->size(), 1u);
+  EXPECT_EQ((*classes)[0].name, "cup");
+  EXPECT_TRUE(store->CheckIntegrity().ok());
+  RemoveStoreFiles(foreign);
+}
+
+}  // namespace
+}  // namespace silhouette
