@@ -13,6 +13,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "silhouette/v1/silhouette.grpc.pb.h"
@@ -69,6 +70,17 @@ class SecurityE2eTest : public ::testing::Test {
   }
 
   std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+
+  // Makes the certificates, and the server flags for tokens with TLS (mutual: client
+  // certificates from the test CA required).
+  std::vector<std::string> TlsServerFlags(bool mutual) {
+    MakeCertificates();
+    std::vector<std::string> flags = {"--no-seed-demo",  "--tokens-file",    Path("tokens.txt"),
+                                      "--tls-cert",      Path("server.pem"), "--tls-key",
+                                      Path("server.key")};
+    if (mutual) flags.insert(flags.end(), {"--tls-client-ca", Path("ca.pem")});
+    return flags;
+  }
 
   std::shared_ptr<grpc::Channel> TlsChannel(const ServerProcess& server, bool client_cert) {
     grpc::SslCredentialsOptions ssl;
@@ -160,10 +172,7 @@ TEST_F(SecurityE2eTest, WithoutTokensTheServerSaysItListensOnLoopbackOnly) {
 }
 
 TEST_F(SecurityE2eTest, TlsServesTlsClientsAndRefusesPlaintext) {
-  MakeCertificates();
-  ServerProcess server((dir_ / "store.db").string(),
-                       {"--no-seed-demo", "--tokens-file", Path("tokens.txt"), "--tls-cert",
-                        Path("server.pem"), "--tls-key", Path("server.key")});
+  ServerProcess server((dir_ / "store.db").string(), TlsServerFlags(/*mutual=*/false));
   ASSERT_TRUE(server.ok()) << server.log();
   EXPECT_NE(server.log().find("\"tls\":\"tls\""), std::string::npos) << server.log();
   v1::ListClassesResponse list;
@@ -176,11 +185,7 @@ TEST_F(SecurityE2eTest, TlsServesTlsClientsAndRefusesPlaintext) {
 }
 
 TEST_F(SecurityE2eTest, MutualTlsRequiresAClientCertificateFromTheCa) {
-  MakeCertificates();
-  ServerProcess server(
-      (dir_ / "store.db").string(),
-      {"--no-seed-demo", "--tokens-file", Path("tokens.txt"), "--tls-cert", Path("server.pem"),
-       "--tls-key", Path("server.key"), "--tls-client-ca", Path("ca.pem")});
+  ServerProcess server((dir_ / "store.db").string(), TlsServerFlags(/*mutual=*/true));
   ASSERT_TRUE(server.ok()) << server.log();
   EXPECT_NE(server.log().find("\"tls\":\"mutual\""), std::string::npos) << server.log();
   v1::ListClassesResponse list;
@@ -195,11 +200,7 @@ TEST_F(SecurityE2eTest, MutualTlsRequiresAClientCertificateFromTheCa) {
 // The CLI's matching flags: --tls-ca, --tls-cert / --tls-key and --token (or
 // $SILHOUETTE_TOKEN); exit code 2 + the gRPC code on a refusal.
 TEST_F(SecurityE2eTest, CliConnectsWithTlsClientCertificateAndToken) {
-  MakeCertificates();
-  ServerProcess server(
-      (dir_ / "store.db").string(),
-      {"--no-seed-demo", "--tokens-file", Path("tokens.txt"), "--tls-cert", Path("server.pem"),
-       "--tls-key", Path("server.key"), "--tls-client-ca", Path("ca.pem")});
+  ServerProcess server((dir_ / "store.db").string(), TlsServerFlags(/*mutual=*/true));
   ASSERT_TRUE(server.ok()) << server.log();
   const std::string tls = "--server localhost:" + std::to_string(server.port()) + " --tls-ca '" +
                           Path("ca.pem") + "' --tls-cert '" + Path("client.pem") + "' --tls-key '" +
