@@ -106,6 +106,22 @@ class ModelStore {
   // integrity_check and foreign_key_check clean); otherwise InvalidArgument and nothing
   // changes. An older schema is migrated after the copy.
   virtual Status RestoreFrom(const std::string& path) = 0;
+
+  // Scale-out (issue 6): a number that changes whenever a change to classes, examples,
+  // models or stereo examples is committed, by this store or by another process or
+  // replica sharing the database, so a server can poll it and reload what it serves.
+  // Only comparable with earlier values of the same database; leases do not change it.
+  virtual Result<int64_t> ChangeGeneration() = 0;
+
+  // Training lease (issue 6): at most one holder (a replica, named by `owner`) trains a
+  // class at a time. Takes the lease of `class_id` for `ttl_ms` when it is free, expired
+  // or already `owner`'s (then it is renewed); FailedPrecondition naming the holder when
+  // another owner holds it; NotFound for an unknown class. The lease of a replica that
+  // died expires; deleting the class drops it.
+  virtual Status AcquireTrainingLease(int64_t class_id, const std::string& owner,
+                                      int64_t ttl_ms) = 0;
+  // Gives the lease up; does nothing when `owner` does not hold it.
+  virtual Status ReleaseTrainingLease(int64_t class_id, const std::string& owner) = 0;
 };
 
 // Opens (creating if needed) a SQLite store at `path` (":memory:" for tests), applying

@@ -1,4 +1,4 @@
-// SqliteStore. The schema (version 2, PRAGMA user_version = 2, application_id 'SILH'):
+// SqliteStore. The schema (version 4, PRAGMA user_version = 4, application_id 'SILH'):
 //
 //   classes(id INTEGER PRIMARY KEY, name TEXT UNIQUE, description TEXT,
 //           created_unix_ms INTEGER, active_version INTEGER  -- 0: never trained)
@@ -23,6 +23,10 @@
 //                   scale_m REAL (D, >= 0), matches INTEGER, boundary BLOB,
 //                   created_unix_ms INTEGER, silhouette_scale_m REAL (>= 0);
 //                   one of the two scales > 0)
+//   store_generation(id INTEGER PRIMARY KEY (= 1), value INTEGER): bumped by every
+//                    content write (ChangeGeneration), not by leases
+//   training_leases(class_id INTEGER PRIMARY KEY -> classes ON DELETE CASCADE,
+//                   owner TEXT, expires_unix_ms INTEGER)
 //
 // Tables are STRICT, every column NOT NULL. Enums are stored as the library's integers
 // (DescriptorKind, Kernel, EigenCssSpace::Centring: never renumbered). Blobs are
@@ -156,6 +160,21 @@ INSERT INTO stereo_examples_v3 (id, class_id, colours, scale_m, matches, boundar
 DROP TABLE stereo_examples;
 ALTER TABLE stereo_examples_v3 RENAME TO stereo_examples;
 CREATE INDEX stereo_examples_by_class ON stereo_examples (class_id);
+)sql",
+    // 3 -> 4 (issue 6, scale-out): a change counter that every content write bumps, so
+    // servers sharing the file can poll for changes, and training leases, so two of
+    // them never train one class at once.
+    R"sql(
+CREATE TABLE store_generation (
+  id INTEGER PRIMARY KEY CHECK (id = 1),
+  value INTEGER NOT NULL
+) STRICT;
+INSERT INTO store_generation (id, value) VALUES (1, 0);
+CREATE TABLE training_leases (
+  class_id INTEGER PRIMARY KEY REFERENCES classes (id) ON DELETE CASCADE,
+  owner TEXT NOT NULL,
+  expires_unix_ms INTEGER NOT NULL
+) STRICT;
 )sql",
 };
 constexpr int kNumMigrations = static_cast<int>(std::size(kMigrations));
@@ -337,8 +356,11 @@ Status SqliteStore::Migrate() {
 
 Status SqliteStore::InTransaction(Transaction kind, const std::function<Status()>& body) {
   SILHOUETTE_RETURN_IF_ERROR(
-      ExecConstant(db_, kind == Transaction::kWrite ? "BEGIN IMMEDIATE" : "BEGIN"));
+      ExecConstant(db_, kind == Transaction::kRead ? "BEGIN" : "BEGIN IMMEDIATE"));
   Status status = body();
+  if (status.ok() && kind == Transaction::kWrite) {
+    status = ExecConstant(db_, "UPDATE store_generation SET value = value + 1");
+  }
   if (status.ok()) status = ExecConstant(db_, "COMMIT");
   // After some failures SQLite has already rolled back; only roll back what is still
   // open. ROLLBACK's own error would hide the one that matters.
@@ -731,10 +753,72 @@ Status SqliteStore::RestoreFrom(const std::string& path) {
                                    " problem(s): " + problems->second);
   }
   std::lock_guard<std::mutex> lock(mu_);
+  SILHOUETTE_ASSIGN_OR_RETURN(const int64_t generation,
+                              QueryInt(db_, "SELECT value FROM store_generation"));
   Status copied = CopyDatabase(src, db_, where);
   if (!copied.ok()) return Status::InvalidArgument(copied.message());
-  if (version < kNumMigrations) return Migrate();
-  return Status::Ok();
+  if (version < kNumMigrations) SILHOUETTE_RETURN_IF_ERROR(Migrate());
+  // The backup's counter may be behind this store's: move past both, so that servers
+  // polling ChangeGeneration see the restore as a change.
+  return InTransaction(Transaction::kLease, [&]() -> Status {
+    SILHOUETTE_ASSIGN_OR_RETURN(
+        Statement bump,
+        Statement::Prepare(db_, "UPDATE store_generation SET value = max(value, ?1) + 1"));
+    SILHOUETTE_RETURN_IF_ERROR(bump.BindInt(1, generation));
+    return bump.Run();
+  });
+}
+
+Result<int64_t> SqliteStore::ChangeGeneration() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return QueryInt(db_, "SELECT value FROM store_generation");
+}
+
+Status SqliteStore::AcquireTrainingLease(int64_t class_id, const std::string& owner,
+                                         int64_t ttl_ms) {
+  SILHOUETTE_RETURN_IF_ERROR(internal::ValidateName("lease.owner", owner));
+  if (ttl_ms <= 0) return Status::InvalidArgument("lease.ttl_ms: must be positive");
+  std::lock_guard<std::mutex> lock(mu_);
+  return InTransaction(Transaction::kLease, [&]() -> Status {
+    SILHOUETTE_RETURN_IF_ERROR(ClassMustExist(db_, class_id));
+    const int64_t now = NowUnixMs();
+    // Takes a free or expired lease, or renews one's own, in one statement; a lease held
+    // by another owner stays as it is and the statement changes nothing.
+    SILHOUETTE_ASSIGN_OR_RETURN(
+        Statement take,
+        Statement::Prepare(db_,
+                           "INSERT INTO training_leases (class_id, owner, expires_unix_ms) "
+                           "VALUES (?1, ?2, ?3) ON CONFLICT (class_id) DO UPDATE SET "
+                           "owner = excluded.owner, expires_unix_ms = excluded.expires_unix_ms "
+                           "WHERE training_leases.owner = excluded.owner "
+                           "OR training_leases.expires_unix_ms < ?4"));
+    SILHOUETTE_RETURN_IF_ERROR(take.BindInt(1, class_id));
+    SILHOUETTE_RETURN_IF_ERROR(take.BindText(2, owner));
+    SILHOUETTE_RETURN_IF_ERROR(take.BindInt(3, now + ttl_ms));
+    SILHOUETTE_RETURN_IF_ERROR(take.BindInt(4, now));
+    SILHOUETTE_RETURN_IF_ERROR(take.Run());
+    if (sqlite3_changes(db_) > 0) return Status::Ok();
+    SILHOUETTE_ASSIGN_OR_RETURN(
+        Statement holder,
+        Statement::Prepare(db_, "SELECT owner FROM training_leases WHERE class_id = ?1"));
+    SILHOUETTE_RETURN_IF_ERROR(holder.BindInt(1, class_id));
+    SILHOUETTE_ASSIGN_OR_RETURN(const bool row, holder.Step());
+    return Status::FailedPrecondition("class id " + std::to_string(class_id) +
+                                      " is being trained by " +
+                                      (row ? "'" + holder.ColumnText(0) + "'" : "another server"));
+  });
+}
+
+Status SqliteStore::ReleaseTrainingLease(int64_t class_id, const std::string& owner) {
+  std::lock_guard<std::mutex> lock(mu_);
+  return InTransaction(Transaction::kLease, [&]() -> Status {
+    SILHOUETTE_ASSIGN_OR_RETURN(
+        Statement release,
+        Statement::Prepare(db_, "DELETE FROM training_leases WHERE class_id = ?1 AND owner = ?2"));
+    SILHOUETTE_RETURN_IF_ERROR(release.BindInt(1, class_id));
+    SILHOUETTE_RETURN_IF_ERROR(release.BindText(2, owner));
+    return release.Run();
+  });
 }
 
 Status SqliteStore::CheckIntegrity() {
@@ -754,8 +838,8 @@ Eigen::VectorXd EncodeColours(const ColourDescriptor& colour) {
   Eigen::VectorXd v(kColourFields * static_cast<Eigen::Index>(colour.regions.size()));
   for (size_t r = 0; r < colour.regions.size(); ++r) {
     const ColourDescriptor::Region& region = colour.regions[r];
-    v.segment<kColourFields>(kColourFields * r) << region.mean(0), region.mean(1),
-        region.mean(2), region.area_fraction, region.palette_index;
+    v.segment<kColourFields>(kColourFields * r) << region.mean(0), region.mean(1), region.mean(2),
+        region.area_fraction, region.palette_index;
   }
   return v;
 }
@@ -822,9 +906,9 @@ Result<std::vector<StereoSignature>> SqliteStore::LoadStereoSignatures() {
       }
       SILHOUETTE_ASSIGN_OR_RETURN(
           const Eigen::VectorXd v,
-          internal::DecodeVector(colours, values,
-                                 internal::BlobLocation{"stereo_examples", std::to_string(id),
-                                                        "colours"}));
+          internal::DecodeVector(
+              colours, values,
+              internal::BlobLocation{"stereo_examples", std::to_string(id), "colours"}));
       for (int64_t r = 0; r < values / kColourFields; ++r) {
         ColourDescriptor::Region region;
         region.mean = v.segment<3>(kColourFields * r);
@@ -837,9 +921,9 @@ Result<std::vector<StereoSignature>> SqliteStore::LoadStereoSignatures() {
       e.silhouette_scale_m = select.ColumnDouble(7);
       SILHOUETTE_ASSIGN_OR_RETURN(
           e.boundary,
-          internal::DecodePoints(select.ColumnBlob(6), internal::BlobLocation{
-                                                           "stereo_examples", std::to_string(id),
-                                                           "boundary"}));
+          internal::DecodePoints(
+              select.ColumnBlob(6),
+              internal::BlobLocation{"stereo_examples", std::to_string(id), "boundary"}));
       // A stored row the store itself would not accept was not written by it.
       const Status valid = internal::ValidateStereoExamples({e});
       if (!valid.ok()) return Status::DataLoss(row_name + ": " + valid.message());

@@ -68,20 +68,25 @@ class SqliteStore : public ModelStore {
   Result<std::vector<StereoSignature>> LoadStereoSignatures() override;
 
   Status BackupTo(const std::string& path) override;
-  Status RestoreFrom(const std::string& path) override;
+  Status RestoreFrom(const std::string& path) override;  // moves ChangeGeneration on
+  // Shared by every process that opens the file; leases expire by this machine's clock.
+  Result<int64_t> ChangeGeneration() override;
+  Status AcquireTrainingLease(int64_t class_id, const std::string& owner, int64_t ttl_ms) override;
+  Status ReleaseTrainingLease(int64_t class_id, const std::string& owner) override;
 
   // PRAGMA integrity_check and foreign_key_check; DataLoss listing the first problems.
   Status CheckIntegrity();
 
  private:
-  enum class Transaction { kRead, kWrite };
+  // kWrite changes content and bumps store_generation; kLease writes without bumping.
+  enum class Transaction { kRead, kWrite, kLease };
 
   SqliteStore(sqlite3* db, std::string path);
   // Connection settings, header checks, WAL, migrations (Open's work after opening).
   Status Setup(const Params& params);
   Status Migrate();  // REQUIRES: mu_ held
 
-  // Runs `body` inside BEGIN IMMEDIATE ... COMMIT (kWrite: takes the write lock up front,
+  // Runs `body` inside BEGIN IMMEDIATE ... COMMIT (kWrite, kLease: takes the write lock up front,
   // so two writers never deadlock upgrading) or BEGIN ... COMMIT (kRead: one snapshot for
   // a read of several statements). Rolls back when `body` or COMMIT fails.
   // REQUIRES: mu_ held.

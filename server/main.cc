@@ -2,14 +2,15 @@
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
+#include <malloc.h>
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
-#include <malloc.h>
-
 #include <csignal>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <thread>
 
 #include "model_store/model_store.h"
@@ -18,6 +19,7 @@
 #include "server/request_log.h"
 #include "server/server_security.h"
 #include "server/service_core.h"
+#include "server/store_watcher.h"
 
 namespace {
 
@@ -36,6 +38,8 @@ struct Flags {
   int64_t max_image_pixels = silhouette::ConvertLimits().max_image_pixels;
   int max_examples = silhouette::FrontEndLimits().max_examples_per_request;
   std::string metrics_listen;
+  std::string replica_id;  // empty: host name and process id
+  int store_poll_ms = 250;
 };
 
 void ConfigureLogging(const std::string& level) {
@@ -43,6 +47,13 @@ void ConfigureLogging(const std::string& level) {
   spdlog::set_pattern(R"({"ts":"%Y-%m-%dT%H:%M:%S.%fZ","level":"%l",%v})",
                       spdlog::pattern_time_type::utc);
   spdlog::set_level(spdlog::level::from_str(level));
+}
+
+// Host name and process id: unique among replicas, and names the holder in messages.
+std::string DefaultReplicaId() {
+  char host[256] = {};
+  if (gethostname(host, sizeof(host) - 1) != 0) host[0] = '\0';
+  return std::string(host[0] != '\0' ? host : "silhouette") + ":" + std::to_string(getpid());
 }
 
 }  // namespace
@@ -93,12 +104,20 @@ int main(int argc, char** argv) {
                  "Largest stereo image accepted, pixels")
       ->capture_default_str()
       ->check(CLI::Range(int64_t{1}, int64_t{1} << 30));
-  app.add_option("--metrics-listen", flags.metrics_listen,
-                 "Serve Prometheus metrics on this address (host:port, port 0: any); off when empty");
+  app.add_option(
+      "--metrics-listen", flags.metrics_listen,
+      "Serve Prometheus metrics on this address (host:port, port 0: any); off when empty");
   app.add_option("--max-examples-per-upload", flags.max_examples,
                  "Most examples in one AddExamples / AddStereoExamples call")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000000));
+  app.add_option("--replica-id", flags.replica_id,
+                 "Name this server holds training leases under among replicas sharing a store "
+                 "(default: host name and process id)");
+  app.add_option("--store-poll-ms", flags.store_poll_ms,
+                 "Check the store for changes made by other replicas this often, ms (0: never)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 3600000));
   CLI11_PARSE(app, argc, argv);
   ConfigureLogging(flags.log_level);
   // Each request allocates a few MB (the scan, range images). By default glibc serves
@@ -127,7 +146,9 @@ int main(int argc, char** argv) {
                      JsonEscape(store.status().ToString()));
     return 1;
   }
-  ServiceCore core(std::move(store).value(), ServiceCore::Params{});
+  ServiceCore::Params core_params;
+  core_params.replica_id = flags.replica_id.empty() ? DefaultReplicaId() : flags.replica_id;
+  ServiceCore core(std::move(store).value(), core_params);
   if (Status s = core.LoadModels(); !s.ok()) {
     spdlog::critical("\"event\":\"model_load_failed\",\"error\":\"{}\"", JsonEscape(s.ToString()));
     return 1;
@@ -225,8 +246,15 @@ int main(int argc, char** argv) {
       "\"event\":\"serving\",\"address\":\"{}\",\"port\":{},\"store\":\"{}\",\"threads\":{},"
       "\"tls\":\"{}\",\"tokens\":{},\"max_concurrent_requests\":{},\"metrics_port\":{}",
       JsonEscape(flags.listen), port, JsonEscape(flags.store), threads,
-      flags.tls.cert.empty() ? "off" : flags.tls.client_ca.empty() ? "tls" : "mutual",
+      flags.tls.cert.empty()        ? "off"
+      : flags.tls.client_ca.empty() ? "tls"
+                                    : "mutual",
       tokens ? tokens->size() : 0, flags.max_concurrent, metrics_port);
+
+  // Other replicas (or processes) sharing the store: serve what they train (issue 6).
+  std::optional<StoreWatcher> watcher;
+  if (flags.store_poll_ms > 0)
+    watcher.emplace(&core, std::chrono::milliseconds(flags.store_poll_ms));
 
   std::thread waiter([&]() {
     int sig = 0;

@@ -24,18 +24,36 @@ ServiceCore::ServiceCore(std::unique_ptr<ModelStore> store, Params params)
       descriptors_(params_.detector.descriptors) {}
 
 Status ServiceCore::LoadModels() {
+  std::lock_guard<std::mutex> lock(swap_mu_);
+  return LoadModelsLocked();
+}
+
+Status ServiceCore::LoadModelsLocked() {
+  // The generation first: a change committed during the load moves it past this value,
+  // so the next refresh loads again.
+  SILHOUETTE_ASSIGN_OR_RETURN(const int64_t generation, store_->ChangeGeneration());
   SILHOUETTE_ASSIGN_OR_RETURN(std::vector<ClassModel> models, store_->LoadActiveModels());
+  SILHOUETTE_RETURN_IF_ERROR(stereo_.Load());
   ModelSet set;
   for (ClassModel& m : models) set.push_back(std::make_shared<const ClassModel>(std::move(m)));
   registry_.ReplaceAll(std::move(set));
-  return stereo_.Load();
+  loaded_generation_ = generation;
+  return Status::Ok();
+}
+
+Status ServiceCore::RefreshIfChanged() {
+  std::lock_guard<std::mutex> lock(swap_mu_);
+  SILHOUETTE_ASSIGN_OR_RETURN(const int64_t generation, store_->ChangeGeneration());
+  if (generation == loaded_generation_) return Status::Ok();
+  return LoadModelsLocked();
 }
 
 Status ServiceCore::BackupStore(const std::string& path) { return store_->BackupTo(path); }
 
 Status ServiceCore::RestoreStore(const std::string& path) {
+  std::lock_guard<std::mutex> lock(swap_mu_);
   SILHOUETTE_RETURN_IF_ERROR(store_->RestoreFrom(path));
-  return LoadModels();
+  return LoadModelsLocked();
 }
 
 Result<ClassInfo> ServiceCore::CreateClass(const std::string& name,
@@ -56,6 +74,7 @@ std::shared_ptr<const ClassModel> ServiceCore::ActiveModel(int64_t class_id) con
 
 Status ServiceCore::DeleteClass(const std::string& name) {
   SILHOUETTE_ASSIGN_OR_RETURN(ClassInfo info, store_->GetClass(name));
+  std::lock_guard<std::mutex> lock(swap_mu_);
   SILHOUETTE_RETURN_IF_ERROR(store_->DeleteClass(name));
   registry_.Remove(info.id);
   stereo_.Forget(info.id);
@@ -154,11 +173,23 @@ Result<ServiceCore::TrainSummary> ServiceCore::Train(const std::string& class_na
   struct Release {
     ServiceCore* core;
     int64_t id;
+    bool leased = false;
     ~Release() {
+      // A release that fails leaves the lease to expire (training_lease_ms).
+      if (leased) (void)core->store_->ReleaseTrainingLease(id, core->params_.replica_id);
       std::lock_guard<std::mutex> lock(core->training_mu_);
       core->training_.erase(id);
     }
   } release{this, info.id};
+  // The store's lease keeps other replicas off this class while it trains.
+  if (Status lease =
+          store_->AcquireTrainingLease(info.id, params_.replica_id, params_.training_lease_ms);
+      !lease.ok()) {
+    if (lease.code() != StatusCode::kFailedPrecondition) return lease;
+    return Status::FailedPrecondition("class '" + class_name +
+                                      "' is already being trained: " + lease.message());
+  }
+  release.leased = true;
 
   const std::vector<DescriptorKind> kinds =
       requested.empty() ? params_.default_descriptors : requested;
@@ -227,8 +258,11 @@ Result<ServiceCore::TrainSummary> ServiceCore::Train(const std::string& class_na
     model.descriptors.push_back(std::move(dm));
   }
   report(0.96, "saving model");
-  SILHOUETTE_ASSIGN_OR_RETURN(model.version, store_->SaveModel(model));
-  registry_.Put(std::make_shared<const ClassModel>(model));
+  {
+    std::lock_guard<std::mutex> lock(swap_mu_);
+    SILHOUETTE_ASSIGN_OR_RETURN(model.version, store_->SaveModel(model));
+    registry_.Put(std::make_shared<const ClassModel>(model));
+  }
   report(1.0, "done");
   return TrainSummary{std::move(model), MsSince(start)};
 }

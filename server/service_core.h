@@ -39,6 +39,13 @@ class ServiceCore {
     int max_examples_per_call = 256;
     // The stereo pipeline (Byeon 2010).
     StereoService::Params stereo;
+    // Scale-out (issue 6): the name this server holds training leases under, unique
+    // among the replicas sharing a store (main: host name and process id).
+    std::string replica_id = "silhouette";
+    // How long a training lease lasts. Longer than any training we measured (the
+    // largest class trains in about a minute), so a live replica never loses its
+    // lease; a crashed replica's class is free again after it.
+    int64_t training_lease_ms = 30 * 60 * 1000;
   };
 
   // One example: a scan with the object's points marked, or a silhouette image.
@@ -67,6 +74,10 @@ class ServiceCore {
 
   // Loads every active model and every stereo signature from the store.
   Status LoadModels();
+  // Reloads them when the store's change generation moved since the last load: a model
+  // trained, a class deleted or stereo examples added by another replica sharing the
+  // store (issue 6). Called by the server's poller; cheap when nothing changed.
+  Status RefreshIfChanged();
 
   Result<ClassInfo> CreateClass(const std::string& name, const std::string& description);
   Result<std::vector<ClassInfo>> ListClasses();
@@ -83,7 +94,8 @@ class ServiceCore {
 
   // Trains the class from its stored examples, saves the model as a new version and
   // swaps it in. The previous model stays active on any failure. FailedPrecondition
-  // when there are too few examples or the class is already being trained.
+  // when there are too few examples or the class is already being trained, here or by
+  // another replica (the store's training lease).
   Result<TrainSummary> Train(const std::string& class_name,
                              const std::vector<DescriptorKind>& descriptors,
                              const Progress& progress = {});
@@ -105,6 +117,7 @@ class ServiceCore {
   StereoService& stereo() { return stereo_; }
 
  private:
+  Status LoadModelsLocked();  // REQUIRES: swap_mu_ held
   Result<std::vector<std::pair<StoredContour, bool>>> ContoursOf(const Example& example,
                                                                  const std::string& field) const;
 
@@ -118,6 +131,12 @@ class ServiceCore {
 
   std::mutex training_mu_;      // guards training_
   std::set<int64_t> training_;  // classes being trained now
+
+  // Held while a store write that changes what is served and the registry swap after it
+  // happen, and over a whole reload, so a reload that read the store before a training
+  // saved its model never swaps the older models back in after it.
+  std::mutex swap_mu_;
+  int64_t loaded_generation_ = -1;  // GUARDED_BY(swap_mu_); the store's at the last load
 };
 
 }  // namespace silhouette

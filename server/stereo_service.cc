@@ -21,6 +21,8 @@ StereoService::StereoService(ModelStore* store, const Params& params)
       fused_(WithRule(params.recogniser, StereoRule::kFused)) {}
 
 Status StereoService::Load() {
+  // Not while an AddExamples stores and swaps: its model would be replaced by an older one.
+  std::lock_guard<std::mutex> lock(add_mu_);
   SILHOUETTE_ASSIGN_OR_RETURN(std::vector<StereoSignature> signatures,
                               store_->LoadStereoSignatures());
   ModelRegistry<StereoClassModel>::Set set;
@@ -50,7 +52,8 @@ Result<std::shared_ptr<const StereoClassModel>> StereoService::Reload(int64_t cl
     registry_.Put(shared);
     return shared;
   }
-  return Status::Internal("stereo class " + std::to_string(class_id) + ": stored examples vanished");
+  return Status::Internal("stereo class " + std::to_string(class_id) +
+                          ": stored examples vanished");
 }
 
 Result<StereoService::AddSummary> StereoService::AddExamples(

@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cctype>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -724,6 +725,12 @@ TEST_F(FileStoreTest, MigratesAnEmptyDatabase) {
 }
 
 // A store written before stereo examples existed (schema 1) opens, migrates, and keeps
+// Takes a current store back to schema 3 (before the change counter and the leases).
+void DropSchemaFourTables(RawDb* raw) {
+  raw->Exec("DROP TABLE store_generation");
+  raw->Exec("DROP TABLE training_leases");
+}
+
 // its classes and examples.
 TEST_F(FileStoreTest, MigratesASchemaOneStoreKeepingItsData) {
   int64_t chair_id = 0;
@@ -738,6 +745,7 @@ TEST_F(FileStoreTest, MigratesASchemaOneStoreKeepingItsData) {
   }
   {
     RawDb raw(path());
+    DropSchemaFourTables(&raw);
     raw.Exec("DROP TABLE stereo_examples");
     raw.Exec("PRAGMA user_version = 1");
   }
@@ -793,6 +801,7 @@ TEST_F(FileStoreTest, MigratesASchemaTwoStoreKeepingItsStereoRows) {
         "INSERT INTO stereo_examples SELECT id, class_id, colours, scale_m, matches, boundary, "
         "created_unix_ms FROM new_rows");
     raw.Exec("DROP TABLE new_rows");
+    DropSchemaFourTables(&raw);
     raw.Exec("PRAGMA user_version = 2");
   }
   auto store = MustOpen(path());
@@ -1092,6 +1101,123 @@ TEST_F(FileStoreTest, RestoreRefusesAFileThatIsNotAStoreAndChangesNothing) {
   EXPECT_EQ((*classes)[0].name, "cup");
   EXPECT_TRUE(store->CheckIntegrity().ok());
   RemoveStoreFiles(foreign);
+}
+
+// ---- scale-out: change generation and training leases (issue 6) -----------------------
+
+TEST_F(FileStoreTest, MigratesASchemaThreeStoreToLeasesAndAGeneration) {
+  int64_t cup_id = 0;
+  {
+    auto store = MustOpen(path());
+    ASSERT_NE(store, nullptr);
+    cup_id = store->CreateClass("cup", "")->id;
+    ASSERT_TRUE(store->SaveModel(ModelFor(*store->GetClass("cup"))).ok());
+  }
+  {
+    RawDb raw(path());
+    DropSchemaFourTables(&raw);
+    raw.Exec("PRAGMA user_version = 3");
+  }
+  auto store = MustOpen(path());
+  ASSERT_NE(store, nullptr);
+  EXPECT_EQ(store->LoadActiveModels()->size(), 1u);
+  const int64_t generation = *store->ChangeGeneration();
+  EXPECT_TRUE(store->AcquireTrainingLease(cup_id, "me", 1000).ok());
+  ASSERT_TRUE(store->CreateClass("lamp", "").ok());
+  EXPECT_GT(*store->ChangeGeneration(), generation);
+  RawDb raw(path());
+  EXPECT_EQ(raw.Int("PRAGMA user_version"), SqliteStore::kSchemaVersion);
+}
+
+TEST_F(FileStoreTest, ChangeGenerationMovesOnEveryContentWriteSeenByOtherConnections) {
+  auto a = MustOpen(path());
+  auto b = MustOpen(path());
+  ASSERT_NE(a, nullptr);
+  ASSERT_NE(b, nullptr);
+  int64_t last = *b->ChangeGeneration();
+  // Each write through `a` must show in `b`'s generation (another process or replica).
+  const auto expect_moved = [&](const char* what) {
+    Result<int64_t> now = b->ChangeGeneration();
+    ASSERT_TRUE(now.ok()) << now.status().ToString();
+    EXPECT_GT(*now, last) << what;
+    last = *now;
+  };
+  const ClassInfo cup = *a->CreateClass("cup", "");
+  expect_moved("CreateClass");
+  NewExample example;
+  example.source = "scan";
+  example.contours = {Contour(0, true, 2), Contour(0, false, 3)};
+  ASSERT_TRUE(a->AddExamples(cup.id, {example}).ok());
+  expect_moved("AddExamples");
+  const int64_t contour_id = a->LoadContours(cup.id)->front().id;
+  ContourFeature feature{contour_id, DescriptorKind::kZernike, FeatureVector::Ones(4)};
+  ASSERT_TRUE(a->AddFeatures({feature}).ok());
+  expect_moved("AddFeatures");
+  ASSERT_TRUE(a->SaveModel(ModelFor(cup)).ok());
+  expect_moved("SaveModel");
+  ASSERT_TRUE(a->AddStereoExamples(cup.id, {MakeStereoExample(0.1, 1)}).ok());
+  expect_moved("AddStereoExamples");
+
+  // Neither leases, nor reads, nor refused writes change it.
+  ASSERT_TRUE(a->AcquireTrainingLease(cup.id, "replica-a", 60000).ok());
+  ASSERT_TRUE(a->ReleaseTrainingLease(cup.id, "replica-a").ok());
+  ASSERT_TRUE(a->ListClasses().ok());
+  EXPECT_FALSE(a->CreateClass("cup", "again").ok());
+  EXPECT_EQ(*b->ChangeGeneration(), last);
+
+  ASSERT_TRUE(a->DeleteClass("cup").ok());
+  expect_moved("DeleteClass");
+}
+
+TEST_F(FileStoreTest, RestoreMovesTheChangeGenerationPastBothStores) {
+  auto store = MustOpen(path());
+  ASSERT_NE(store, nullptr);
+  ASSERT_TRUE(store->CreateClass("cup", "").ok());
+  const std::string backup = path() + ".backup";
+  RemoveStoreFiles(backup);
+  ASSERT_TRUE(store->BackupTo(backup).ok());
+  for (const char* name : {"a", "b", "c"}) ASSERT_TRUE(store->CreateClass(name, "").ok());
+  const int64_t before = *store->ChangeGeneration();
+  ASSERT_TRUE(store->RestoreFrom(backup).ok());
+  // The backup's own counter is behind; a poller must still see a change.
+  EXPECT_GT(*store->ChangeGeneration(), before);
+  RemoveStoreFiles(backup);
+}
+
+TEST_F(FileStoreTest, TrainingLeaseIsExclusiveRenewableAndExpires) {
+  auto a = MustOpen(path());
+  auto b = MustOpen(path());
+  ASSERT_NE(a, nullptr);
+  ASSERT_NE(b, nullptr);
+  const int64_t cup = a->CreateClass("cup", "")->id;
+  const int64_t lamp = a->CreateClass("lamp", "")->id;
+
+  ASSERT_TRUE(a->AcquireTrainingLease(cup, "replica-a", 60000).ok());
+  Status held = b->AcquireTrainingLease(cup, "replica-b", 60000);
+  EXPECT_EQ(held.code(), StatusCode::kFailedPrecondition) << held.ToString();
+  EXPECT_NE(held.message().find("replica-a"), std::string::npos) << held.message();
+  // Another class is free; the holder renews its own lease.
+  EXPECT_TRUE(b->AcquireTrainingLease(lamp, "replica-b", 60000).ok());
+  EXPECT_TRUE(a->AcquireTrainingLease(cup, "replica-a", 60000).ok());
+  // Someone else's release leaves the lease in place; the holder's frees it.
+  ASSERT_TRUE(b->ReleaseTrainingLease(cup, "replica-b").ok());
+  EXPECT_EQ(b->AcquireTrainingLease(cup, "replica-b", 60000).code(),
+            StatusCode::kFailedPrecondition);
+  ASSERT_TRUE(a->ReleaseTrainingLease(cup, "replica-a").ok());
+  EXPECT_TRUE(b->AcquireTrainingLease(cup, "replica-b", 50).ok());
+
+  // The lease of a replica that died (never released) expires.
+  std::this_thread::sleep_for(std::chrono::milliseconds(120));
+  EXPECT_TRUE(a->AcquireTrainingLease(cup, "replica-a", 60000).ok());
+
+  // Deleting the class drops its lease; unknown classes and bad arguments are refused.
+  ASSERT_TRUE(a->DeleteClass("cup").ok());
+  RawDb raw(path());
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM training_leases WHERE class_id = " + std::to_string(cup)),
+            0);
+  EXPECT_EQ(a->AcquireTrainingLease(cup, "replica-a", 60000).code(), StatusCode::kNotFound);
+  EXPECT_EQ(a->AcquireTrainingLease(lamp, "", 60000).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(a->AcquireTrainingLease(lamp, "replica-a", 0).code(), StatusCode::kInvalidArgument);
 }
 
 }  // namespace

@@ -1,7 +1,9 @@
 #include "server/service_core.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <filesystem>
 #include <random>
 
 #include "model_store/sqlite_store.h"
@@ -25,8 +27,8 @@ std::vector<cv::Point> Shape(bool ellipse, std::mt19937_64& rng) {
 }
 
 // A store as an older build left it: contours with their Eigen-CSS feature only.
-std::unique_ptr<SqliteStore> OldStore(int64_t* class_id) {
-  auto store = SqliteStore::Open(":memory:");
+std::unique_ptr<SqliteStore> OldStore(int64_t* class_id, const std::string& path = ":memory:") {
+  auto store = SqliteStore::Open(path);
   EXPECT_TRUE(store.ok());
   Result<ClassInfo> info = (*store)->CreateClass("ellipse", "");
   EXPECT_TRUE(info.ok());
@@ -80,6 +82,83 @@ TEST(ServiceCoreTest, NewDescriptorTrainsFromKeptContoursAndIsStored) {
   ASSERT_TRUE(trained.ok()) << trained.status().ToString();
   EXPECT_EQ(trained->model.descriptors.size(), AllDescriptors().size());
   EXPECT_EQ(trained->model.version, 2);
+}
+
+// ---- replicas sharing one store (issue 6) -----------------------------------------
+
+// A store file under the temp directory, removed with its WAL files.
+class SharedStoreFile {
+ public:
+  SharedStoreFile()
+      : path_((std::filesystem::temp_directory_path() /
+               ("silhouette_core_" + std::to_string(getpid()) + ".db"))
+                  .string()) {
+    Remove();
+  }
+  ~SharedStoreFile() { Remove(); }
+  const std::string& path() const { return path_; }
+
+ private:
+  void Remove() {
+    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path_ + suffix);
+  }
+  std::string path_;
+};
+
+ServiceCore::Params Replica(const std::string& id) {
+  ServiceCore::Params params;
+  params.replica_id = id;
+  return params;
+}
+
+TEST(ServiceCoreTest, ReplicaSharingTheStoreServesWhatAnotherTrainedAfterRefresh) {
+  SharedStoreFile file;
+  int64_t class_id = 0;
+  std::unique_ptr<SqliteStore> first = OldStore(&class_id, file.path());
+  Result<std::unique_ptr<SqliteStore>> second = SqliteStore::Open(file.path());
+  ASSERT_TRUE(second.ok());
+  ServiceCore a(std::move(first), Replica("a"));
+  ServiceCore b(std::move(second).value(), Replica("b"));
+  ASSERT_TRUE(a.LoadModels().ok());
+  ASSERT_TRUE(b.LoadModels().ok());
+  ASSERT_TRUE(b.RefreshIfChanged().ok());
+  EXPECT_EQ(b.ActiveModel(class_id), nullptr);
+
+  Result<ServiceCore::TrainSummary> trained = a.Train("ellipse", {DescriptorKind::kGeometricHu});
+  ASSERT_TRUE(trained.ok()) << trained.status().ToString();
+  EXPECT_EQ(b.ActiveModel(class_id), nullptr);  // not before b looks at the store
+  ASSERT_TRUE(b.RefreshIfChanged().ok());
+  std::shared_ptr<const ClassModel> served = b.ActiveModel(class_id);
+  ASSERT_NE(served, nullptr);
+  EXPECT_EQ(served->version, trained->model.version);
+  EXPECT_EQ(served->descriptors.size(), 1u);
+
+  ASSERT_TRUE(a.DeleteClass("ellipse").ok());
+  ASSERT_TRUE(b.RefreshIfChanged().ok());
+  EXPECT_EQ(b.ActiveModel(class_id), nullptr);
+}
+
+TEST(ServiceCoreTest, TrainingLeaseHeldByAnotherReplicaRefusesTraining) {
+  SharedStoreFile file;
+  int64_t class_id = 0;
+  std::unique_ptr<SqliteStore> owned = OldStore(&class_id, file.path());
+  Result<std::unique_ptr<SqliteStore>> other = SqliteStore::Open(file.path());
+  ASSERT_TRUE(other.ok());
+  ServiceCore core(std::move(owned), Replica("replica-b"));
+
+  ASSERT_TRUE((*other)->AcquireTrainingLease(class_id, "replica-c", 60000).ok());
+  Result<ServiceCore::TrainSummary> refused = core.Train("ellipse", {DescriptorKind::kGeometricHu});
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(refused.status().message().find("replica-c"), std::string::npos)
+      << refused.status().message();
+  EXPECT_EQ(core.ActiveModel(class_id), nullptr);
+
+  ASSERT_TRUE((*other)->ReleaseTrainingLease(class_id, "replica-c").ok());
+  Result<ServiceCore::TrainSummary> trained = core.Train("ellipse", {DescriptorKind::kGeometricHu});
+  ASSERT_TRUE(trained.ok()) << trained.status().ToString();
+  // The lease was given back at the end, so the other replica may train now.
+  EXPECT_TRUE((*other)->AcquireTrainingLease(class_id, "replica-c", 60000).ok());
 }
 
 }  // namespace
