@@ -2,7 +2,6 @@
 #include <grpcpp/grpcpp.h>
 
 #include <CLI/CLI.hpp>
-
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -12,6 +11,7 @@
 
 #include "client/annotate.h"
 #include "client/client_common.h"
+#include "client/file_transfer.h"
 #include "client/stereo_commands.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "proto/convert.h"
@@ -110,6 +110,15 @@ int main(int argc, char** argv) {
   cls_get->add_option("NAME", class_name)->required();
   auto* cls_delete = cls->add_subcommand("delete", "Delete a class with its examples and models");
   cls_delete->add_option("NAME", class_name)->required();
+  std::string class_file;
+  auto* cls_export = cls->add_subcommand(
+      "export", "Write one class (examples, stereo examples, active model) to a file");
+  cls_export->add_option("NAME", class_name)->required();
+  cls_export->add_option("FILE", class_file, "Class file to write (must not exist)")->required();
+  auto* cls_import =
+      cls->add_subcommand("import", "Add a class from a file `class export` wrote, model included");
+  cls_import->add_option("FILE", class_file, "Class file")->required()->check(CLI::ExistingFile);
+  cls_import->add_option("--as", class_name, "Store it under this name (default: its own)");
 
   // store backup|restore (online, admin scope)
   auto* store = app.add_subcommand("store", "Back up or restore the server's model store");
@@ -117,12 +126,12 @@ int main(int argc, char** argv) {
   std::string store_file;
   auto* store_backup =
       store->add_subcommand("backup", "Copy the whole store, while it serves, into a new file");
-  store_backup->add_option("FILE", store_file, "Backup file to write (must not exist)")
-      ->required();
+  store_backup->add_option("FILE", store_file, "Backup file to write (must not exist)")->required();
   auto* store_restore = store->add_subcommand(
       "restore", "Replace the server's store by a backup file (checked before anything changes)");
-  store_restore->add_option("FILE", store_file, "Backup file")->required()->check(
-      CLI::ExistingFile);
+  store_restore->add_option("FILE", store_file, "Backup file")
+      ->required()
+      ->check(CLI::ExistingFile);
 
   // examples add
   auto* examples = app.add_subcommand("examples", "Manage training examples");
@@ -159,8 +168,7 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_option("--tls-cert", g.tls_cert, "PEM client certificate (mutual TLS; with --tls-key)")
       ->check(CLI::ExistingFile);
-  app.add_option("--tls-key", g.tls_key, "PEM private key of --tls-cert")
-      ->check(CLI::ExistingFile);
+  app.add_option("--tls-key", g.tls_key, "PEM private key of --tls-cert")->check(CLI::ExistingFile);
   app.add_option("--token", g.token, "Bearer token for a server with --tokens-file")
       ->envname("SILHOUETTE_TOKEN");
 
@@ -260,41 +268,17 @@ int main(int argc, char** argv) {
       if (std::filesystem::exists(store_file)) {
         return Fail(Status::InvalidArgument(store_file + ": exists (not overwritten)"));
       }
-      const std::string partial = store_file + ".partial";
-      std::ofstream out(partial, std::ios::binary | std::ios::trunc);
-      if (!out) return Fail(Status::InvalidArgument(partial + ": cannot write"));
-      auto reader = models->BackupStore(&ctx, v1::BackupStoreRequest());
-      v1::StoreFileChunk chunk;
       int64_t bytes = 0;
-      while (reader->Read(&chunk)) {
-        out.write(chunk.data().data(), static_cast<std::streamsize>(chunk.data().size()));
-        bytes += static_cast<int64_t>(chunk.data().size());
-      }
-      const grpc::Status s = reader->Finish();
-      out.close();
-      if (!s.ok() || !out.good() || bytes == 0) {
-        std::filesystem::remove(partial);
-        return s.ok() ? Fail(Status::Internal("backup: nothing written")) : Fail(s);
-      }
-      std::filesystem::rename(partial, store_file);
+      const grpc::Status s =
+          DownloadFile(store_file, models->BackupStore(&ctx, v1::BackupStoreRequest()), &bytes);
+      if (!s.ok()) return Fail(s);
       std::printf("backed up the store to %s (%lld bytes)\n", store_file.c_str(),
                   static_cast<long long>(bytes));
       return 0;
     }
-    std::ifstream in(store_file, std::ios::binary);
-    if (!in) return Fail(Status::InvalidArgument(store_file + ": cannot read"));
     v1::RestoreStoreResponse resp;
     auto writer = models->RestoreStore(&ctx, &resp);
-    std::string buffer(1 << 20, '\0');
-    while (in) {
-      in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
-      if (in.gcount() <= 0) break;
-      v1::StoreFileChunk chunk;
-      chunk.set_data(buffer.data(), static_cast<size_t>(in.gcount()));
-      if (!writer->Write(chunk)) break;
-    }
-    writer->WritesDone();
-    const grpc::Status s = writer->Finish();
+    const grpc::Status s = UploadFile(store_file, v1::StoreFileChunk(), writer.get());
     if (!s.ok()) return Fail(s);
     if (g.json) {
       PrintJson(resp);
@@ -302,6 +286,34 @@ int main(int argc, char** argv) {
       std::printf("restored the store from %s: %d classes, %d trained\n", store_file.c_str(),
                   resp.classes(), resp.trained_classes());
     }
+    return 0;
+  }
+
+  if (*cls_export) {
+    if (std::filesystem::exists(class_file)) {
+      return Fail(Status::InvalidArgument(class_file + ": exists (not overwritten)"));
+    }
+    grpc::ClientContext ctx;
+    PrepareCall(ctx, g);
+    v1::ExportClassRequest req;
+    req.set_name(class_name);
+    int64_t bytes = 0;
+    const grpc::Status s = DownloadFile(class_file, models->ExportClass(&ctx, req), &bytes);
+    if (!s.ok()) return Fail(s);
+    std::printf("exported class %s to %s (%lld bytes)\n", class_name.c_str(), class_file.c_str(),
+                static_cast<long long>(bytes));
+    return 0;
+  }
+  if (*cls_import) {
+    grpc::ClientContext ctx;
+    PrepareCall(ctx, g);
+    v1::ClassInfo resp;
+    auto writer = models->ImportClass(&ctx, &resp);
+    v1::ImportClassChunk first;
+    first.set_name(class_name);
+    const grpc::Status s = UploadFile(class_file, first, writer.get());
+    if (!s.ok()) return Fail(s);
+    g.json ? PrintJson(resp) : PrintClass(resp);
     return 0;
   }
 

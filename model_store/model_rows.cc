@@ -200,4 +200,18 @@ Result<DescriptorModel> DecodeModelRow(const Statement& row) {
                          .negatives = negatives};
 }
 
+// The validated model's SVMs as OpenCV ml YAML, one per descriptor.
+Result<std::vector<std::string>> SerializeSvms(const ClassModel& model) {
+  SILHOUETTE_RETURN_IF_ERROR(internal::ValidateModel(model));
+  std::vector<std::string> svm_yaml;
+  for (size_t i = 0; i < model.descriptors.size(); ++i) {
+    svm_yaml.push_back(model.descriptors[i].svm.SerializeModel());
+    if (svm_yaml.back().empty()) {
+      return Status::InvalidArgument("model.descriptors[" + std::to_string(i) +
+                                     "].svm: not trained (nothing to serialise)");
+    }
+  }
+  return svm_yaml;
+}
+
 }  // namespace silhouette::internal

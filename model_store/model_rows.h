@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "model_store/sqlite_statement.h"
 #include "silhouette/classify/class_model.h"
@@ -34,5 +35,10 @@ struct ActiveModelRow {
 };
 ActiveModelRow ReadActiveModelRow(const Statement& row);
 Result<DescriptorModel> DecodeModelRow(const Statement& row);
+
+// Checks the model (validation.h's ValidateModel) and gives its SVMs as OpenCV ml YAML,
+// one per descriptor, for BindModel. InvalidArgument naming the descriptor when an SVM
+// is not trained. Slow (OpenCV's writer): call it before taking the store's lock.
+Result<std::vector<std::string>> SerializeSvms(const ClassModel& model);
 
 }  // namespace silhouette::internal

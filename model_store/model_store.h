@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,18 @@ struct NewExample {
   // "scan" or "silhouette" (a free-form tag shown to users).
   std::string source;
   std::vector<StoredContour> contours;
+};
+
+// Everything a store holds of one class, to move it to another store (issue 6: export /
+// import of a class's model as a file). Contours keep their features; ids are the
+// exporting store's and are not kept by an import.
+struct ClassBundle {
+  std::string name;
+  std::string description;
+  std::vector<NewExample> examples;            // oldest first, their contours in order
+  std::vector<StereoExample> stereo_examples;  // oldest first
+  std::optional<ClassModel> model;             // the active model; none: never trained
+  int64_t exported_version = 0;                // its version in the exporting store
 };
 
 class ModelStore {
@@ -107,6 +120,14 @@ class ModelStore {
   // changes. An older schema is migrated after the copy.
   virtual Status RestoreFrom(const std::string& path) = 0;
 
+  // Everything of the class `name`, read in one snapshot. NotFound when absent.
+  virtual Result<ClassBundle> ExportClass(const std::string& name) = 0;
+  // Creates the class `bundle.name` with the bundle's examples, stereo examples and
+  // model (which becomes its version 1 and active), in one transaction: all of it or
+  // nothing. AlreadyExists when the name is taken; InvalidArgument naming the field as
+  // the single calls would (the name, "examples[i]...", "model...").
+  virtual Result<ClassInfo> ImportClass(const ClassBundle& bundle) = 0;
+
   // Scale-out (issue 6): a number that changes whenever a change to classes, examples,
   // models or stereo examples is committed, by this store or by another process or
   // replica sharing the database, so a server can poll it and reload what it serves.
@@ -127,5 +148,10 @@ class ModelStore {
 // Opens (creating if needed) a SQLite store at `path` (":memory:" for tests), applying
 // schema migrations. InvalidArgument / DataLoss naming the path when it cannot.
 Result<std::unique_ptr<ModelStore>> OpenSqliteStore(const std::string& path);
+
+// Opens the store at `location`: a PostgreSQL store (postgres_store.h, default Params)
+// when it is a libpq URI starting with "postgresql://" or "postgres://", else the SQLite
+// store at that path (OpenSqliteStore). Errors as those two factories'.
+Result<std::unique_ptr<ModelStore>> OpenModelStore(const std::string& location);
 
 }  // namespace silhouette

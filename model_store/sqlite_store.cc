@@ -375,26 +375,31 @@ Result<ClassInfo> SqliteStore::CreateClass(const std::string& name,
   std::lock_guard<std::mutex> lock(mu_);
   std::vector<ClassInfo> created;
   SILHOUETTE_RETURN_IF_ERROR(InTransaction(Transaction::kWrite, [&]() -> Status {
-    SILHOUETTE_ASSIGN_OR_RETURN(
-        Statement insert,
-        Statement::Prepare(db_,
-                           "INSERT INTO classes (name, description, created_unix_ms, "
-                           "active_version) VALUES (?1, ?2, ?3, 0)"));
-    SILHOUETTE_RETURN_IF_ERROR(insert.BindText(1, name));
-    SILHOUETTE_RETURN_IF_ERROR(insert.BindText(2, description));
-    SILHOUETTE_RETURN_IF_ERROR(insert.BindInt(3, NowUnixMs()));
-    // The UNIQUE constraint decides, so two processes cannot both create the name.
-    const Status run = insert.Run();
-    if (run.code() == StatusCode::kAlreadyExists) {
-      return Status::AlreadyExists("class.name: '" + name + "' already exists");
-    }
-    SILHOUETTE_RETURN_IF_ERROR(run);
-    SILHOUETTE_ASSIGN_OR_RETURN(
-        created, QueryClasses(db_, ClassFilter::kById, sqlite3_last_insert_rowid(db_), ""));
+    SILHOUETTE_ASSIGN_OR_RETURN(const int64_t id, CreateClassIn(name, description));
+    SILHOUETTE_ASSIGN_OR_RETURN(created, QueryClasses(db_, ClassFilter::kById, id, ""));
     return Status::Ok();
   }));
   if (created.size() != 1) return Status::Internal("class '" + name + "' vanished on creation");
   return created.front();
+}
+
+Result<int64_t> SqliteStore::CreateClassIn(const std::string& name,
+                                           const std::string& description) {
+  SILHOUETTE_ASSIGN_OR_RETURN(
+      Statement insert,
+      Statement::Prepare(db_,
+                         "INSERT INTO classes (name, description, created_unix_ms, "
+                         "active_version) VALUES (?1, ?2, ?3, 0)"));
+  SILHOUETTE_RETURN_IF_ERROR(insert.BindText(1, name));
+  SILHOUETTE_RETURN_IF_ERROR(insert.BindText(2, description));
+  SILHOUETTE_RETURN_IF_ERROR(insert.BindInt(3, NowUnixMs()));
+  // The UNIQUE constraint decides, so two processes cannot both create the name.
+  const Status run = insert.Run();
+  if (run.code() == StatusCode::kAlreadyExists) {
+    return Status::AlreadyExists("class.name: '" + name + "' already exists");
+  }
+  SILHOUETTE_RETURN_IF_ERROR(run);
+  return sqlite3_last_insert_rowid(db_);
 }
 
 Result<std::vector<ClassInfo>> SqliteStore::ListClasses() {
@@ -430,120 +435,128 @@ Result<std::vector<int64_t>> SqliteStore::AddExamples(int64_t class_id,
   SILHOUETTE_RETURN_IF_ERROR(internal::ValidateExamples(examples));
   std::lock_guard<std::mutex> lock(mu_);
   std::vector<int64_t> ids;
-  SILHOUETTE_RETURN_IF_ERROR(InTransaction(Transaction::kWrite, [&]() -> Status {
-    ids.clear();
-    SILHOUETTE_RETURN_IF_ERROR(ClassMustExist(db_, class_id));
-    SILHOUETTE_ASSIGN_OR_RETURN(
-        Statement add_example,
-        Statement::Prepare(db_,
-                           "INSERT INTO examples (class_id, source, created_unix_ms) "
-                           "VALUES (?1, ?2, ?3)"));
-    SILHOUETTE_ASSIGN_OR_RETURN(
-        Statement add_contour,
-        Statement::Prepare(db_,
-                           "INSERT INTO example_contours (example_id, view_index, positive, "
-                           "points) VALUES (?1, ?2, ?3, ?4)"));
-    SILHOUETTE_ASSIGN_OR_RETURN(
-        Statement add_feature,
-        Statement::Prepare(db_,
-                           "INSERT INTO contour_features (contour_id, descriptor, dims, vector) "
-                           "VALUES (?1, ?2, ?3, ?4)"));
-    const int64_t now = NowUnixMs();
-    for (const NewExample& example : examples) {
-      SILHOUETTE_RETURN_IF_ERROR(add_example.BindInt(1, class_id));
-      SILHOUETTE_RETURN_IF_ERROR(add_example.BindText(2, example.source));
-      SILHOUETTE_RETURN_IF_ERROR(add_example.BindInt(3, now));
-      SILHOUETTE_RETURN_IF_ERROR(add_example.Run());
-      const int64_t example_id = sqlite3_last_insert_rowid(db_);
-      ids.push_back(example_id);
-      for (const StoredContour& contour : example.contours) {
-        SILHOUETTE_RETURN_IF_ERROR(add_contour.BindInt(1, example_id));
-        SILHOUETTE_RETURN_IF_ERROR(add_contour.BindInt(2, contour.view_index));
-        SILHOUETTE_RETURN_IF_ERROR(add_contour.BindInt(3, contour.positive ? 1 : 0));
-        SILHOUETTE_RETURN_IF_ERROR(add_contour.BindBlob(4, internal::EncodePoints(contour.points)));
-        SILHOUETTE_RETURN_IF_ERROR(add_contour.Run());
-        const int64_t contour_id = sqlite3_last_insert_rowid(db_);
-        for (const auto& [kind, vector] : contour.features) {
-          SILHOUETTE_RETURN_IF_ERROR(add_feature.BindInt(1, contour_id));
-          SILHOUETTE_RETURN_IF_ERROR(add_feature.BindInt(2, static_cast<int64_t>(kind)));
-          SILHOUETTE_RETURN_IF_ERROR(add_feature.BindInt(3, vector.size()));
-          SILHOUETTE_RETURN_IF_ERROR(add_feature.BindBlob(4, internal::EncodeVector(vector)));
-          SILHOUETTE_RETURN_IF_ERROR(add_feature.Run());
-        }
+  SILHOUETTE_RETURN_IF_ERROR(InTransaction(
+      Transaction::kWrite, [&]() -> Status { return AddExamplesIn(class_id, examples, &ids); }));
+  return ids;
+}
+
+Status SqliteStore::AddExamplesIn(int64_t class_id, const std::vector<NewExample>& examples,
+                                  std::vector<int64_t>* ids) {
+  ids->clear();
+  SILHOUETTE_RETURN_IF_ERROR(ClassMustExist(db_, class_id));
+  SILHOUETTE_ASSIGN_OR_RETURN(
+      Statement add_example,
+      Statement::Prepare(db_,
+                         "INSERT INTO examples (class_id, source, created_unix_ms) "
+                         "VALUES (?1, ?2, ?3)"));
+  SILHOUETTE_ASSIGN_OR_RETURN(
+      Statement add_contour,
+      Statement::Prepare(db_,
+                         "INSERT INTO example_contours (example_id, view_index, positive, "
+                         "points) VALUES (?1, ?2, ?3, ?4)"));
+  SILHOUETTE_ASSIGN_OR_RETURN(
+      Statement add_feature,
+      Statement::Prepare(db_,
+                         "INSERT INTO contour_features (contour_id, descriptor, dims, vector) "
+                         "VALUES (?1, ?2, ?3, ?4)"));
+  const int64_t now = NowUnixMs();
+  for (const NewExample& example : examples) {
+    SILHOUETTE_RETURN_IF_ERROR(add_example.BindInt(1, class_id));
+    SILHOUETTE_RETURN_IF_ERROR(add_example.BindText(2, example.source));
+    SILHOUETTE_RETURN_IF_ERROR(add_example.BindInt(3, now));
+    SILHOUETTE_RETURN_IF_ERROR(add_example.Run());
+    const int64_t example_id = sqlite3_last_insert_rowid(db_);
+    ids->push_back(example_id);
+    for (const StoredContour& contour : example.contours) {
+      SILHOUETTE_RETURN_IF_ERROR(add_contour.BindInt(1, example_id));
+      SILHOUETTE_RETURN_IF_ERROR(add_contour.BindInt(2, contour.view_index));
+      SILHOUETTE_RETURN_IF_ERROR(add_contour.BindInt(3, contour.positive ? 1 : 0));
+      SILHOUETTE_RETURN_IF_ERROR(add_contour.BindBlob(4, internal::EncodePoints(contour.points)));
+      SILHOUETTE_RETURN_IF_ERROR(add_contour.Run());
+      const int64_t contour_id = sqlite3_last_insert_rowid(db_);
+      for (const auto& [kind, vector] : contour.features) {
+        SILHOUETTE_RETURN_IF_ERROR(add_feature.BindInt(1, contour_id));
+        SILHOUETTE_RETURN_IF_ERROR(add_feature.BindInt(2, static_cast<int64_t>(kind)));
+        SILHOUETTE_RETURN_IF_ERROR(add_feature.BindInt(3, vector.size()));
+        SILHOUETTE_RETURN_IF_ERROR(add_feature.BindBlob(4, internal::EncodeVector(vector)));
+        SILHOUETTE_RETURN_IF_ERROR(add_feature.Run());
       }
     }
-    return Status::Ok();
-  }));
-  return ids;
+  }
+  return Status::Ok();
 }
 
 Result<std::vector<StoredContour>> SqliteStore::LoadContours(int64_t class_id) {
   std::lock_guard<std::mutex> lock(mu_);
   std::vector<StoredContour> contours;
   SILHOUETTE_RETURN_IF_ERROR(InTransaction(Transaction::kRead, [&]() -> Status {
-    contours.clear();
-    SILHOUETTE_RETURN_IF_ERROR(ClassMustExist(db_, class_id));
-    SILHOUETTE_ASSIGN_OR_RETURN(
-        Statement select_contours,
-        Statement::Prepare(db_,
-                           "SELECT ec.id, ec.view_index, ec.positive, ec.points, "
-                           "ec.example_id "
-                           "FROM example_contours ec JOIN examples e ON ec.example_id = e.id "
-                           "WHERE e.class_id = ?1 ORDER BY ec.id"));
-    SILHOUETTE_RETURN_IF_ERROR(select_contours.BindInt(1, class_id));
-    std::unordered_map<int64_t, size_t> index_of;
-    while (true) {
-      SILHOUETTE_ASSIGN_OR_RETURN(const bool row, select_contours.Step());
-      if (!row) break;
-      const int64_t id = select_contours.ColumnInt(0);
-      const int64_t view = select_contours.ColumnInt(1);
-      const BlobLocation where{"example_contours", std::to_string(id), "points"};
-      if (view < 0 || view > std::numeric_limits<int>::max()) {
-        return Status::DataLoss("example_contours row " + std::to_string(id) +
-                                " column view_index: out of range");
-      }
-      StoredContour contour;
-      contour.id = id;
-      contour.view_index = static_cast<int>(view);
-      contour.positive = select_contours.ColumnInt(2) != 0;
-      contour.example_id = select_contours.ColumnInt(4);
-      SILHOUETTE_ASSIGN_OR_RETURN(contour.points,
-                                  internal::DecodePoints(select_contours.ColumnBlob(3), where));
-      index_of[id] = contours.size();
-      contours.push_back(std::move(contour));
-    }
-    SILHOUETTE_ASSIGN_OR_RETURN(
-        Statement select_features,
-        Statement::Prepare(db_,
-                           "SELECT cf.contour_id, cf.descriptor, cf.dims, cf.vector "
-                           "FROM contour_features cf "
-                           "JOIN example_contours ec ON cf.contour_id = ec.id "
-                           "JOIN examples e ON ec.example_id = e.id "
-                           "WHERE e.class_id = ?1 ORDER BY cf.contour_id, cf.descriptor"));
-    SILHOUETTE_RETURN_IF_ERROR(select_features.BindInt(1, class_id));
-    while (true) {
-      SILHOUETTE_ASSIGN_OR_RETURN(const bool row, select_features.Step());
-      if (!row) break;
-      const int64_t contour_id = select_features.ColumnInt(0);
-      const int64_t descriptor = select_features.ColumnInt(1);
-      const int64_t dims = select_features.ColumnInt(2);
-      const std::string key = "(contour " + std::to_string(contour_id) + ", descriptor " +
-                              std::to_string(descriptor) + ")";
-      if (!internal::KnownDescriptor(descriptor)) {
-        return Status::DataLoss("contour_features row " + key + " column descriptor: unknown");
-      }
-      if (dims < 0)
-        return Status::DataLoss("contour_features row " + key + " column dims: negative");
-      const auto at = index_of.find(contour_id);
-      if (at == index_of.end()) continue;  // not reachable: the join picked the same contours
-      SILHOUETTE_ASSIGN_OR_RETURN(
-          FeatureVector vector,
-          internal::DecodeVector(select_features.ColumnBlob(3), dims,
-                                 BlobLocation{"contour_features", key, "vector"}));
-      contours[at->second].features[static_cast<DescriptorKind>(descriptor)] = std::move(vector);
-    }
+    SILHOUETTE_ASSIGN_OR_RETURN(contours, LoadContoursIn(class_id));
     return Status::Ok();
   }));
+  return contours;
+}
+
+Result<std::vector<StoredContour>> SqliteStore::LoadContoursIn(int64_t class_id) {
+  std::vector<StoredContour> contours;
+  SILHOUETTE_RETURN_IF_ERROR(ClassMustExist(db_, class_id));
+  SILHOUETTE_ASSIGN_OR_RETURN(
+      Statement select_contours,
+      Statement::Prepare(db_,
+                         "SELECT ec.id, ec.view_index, ec.positive, ec.points, "
+                         "ec.example_id "
+                         "FROM example_contours ec JOIN examples e ON ec.example_id = e.id "
+                         "WHERE e.class_id = ?1 ORDER BY ec.id"));
+  SILHOUETTE_RETURN_IF_ERROR(select_contours.BindInt(1, class_id));
+  std::unordered_map<int64_t, size_t> index_of;
+  while (true) {
+    SILHOUETTE_ASSIGN_OR_RETURN(const bool row, select_contours.Step());
+    if (!row) break;
+    const int64_t id = select_contours.ColumnInt(0);
+    const int64_t view = select_contours.ColumnInt(1);
+    const BlobLocation where{"example_contours", std::to_string(id), "points"};
+    if (view < 0 || view > std::numeric_limits<int>::max()) {
+      return Status::DataLoss("example_contours row " + std::to_string(id) +
+                              " column view_index: out of range");
+    }
+    StoredContour contour;
+    contour.id = id;
+    contour.view_index = static_cast<int>(view);
+    contour.positive = select_contours.ColumnInt(2) != 0;
+    contour.example_id = select_contours.ColumnInt(4);
+    SILHOUETTE_ASSIGN_OR_RETURN(contour.points,
+                                internal::DecodePoints(select_contours.ColumnBlob(3), where));
+    index_of[id] = contours.size();
+    contours.push_back(std::move(contour));
+  }
+  SILHOUETTE_ASSIGN_OR_RETURN(
+      Statement select_features,
+      Statement::Prepare(db_,
+                         "SELECT cf.contour_id, cf.descriptor, cf.dims, cf.vector "
+                         "FROM contour_features cf "
+                         "JOIN example_contours ec ON cf.contour_id = ec.id "
+                         "JOIN examples e ON ec.example_id = e.id "
+                         "WHERE e.class_id = ?1 ORDER BY cf.contour_id, cf.descriptor"));
+  SILHOUETTE_RETURN_IF_ERROR(select_features.BindInt(1, class_id));
+  while (true) {
+    SILHOUETTE_ASSIGN_OR_RETURN(const bool row, select_features.Step());
+    if (!row) break;
+    const int64_t contour_id = select_features.ColumnInt(0);
+    const int64_t descriptor = select_features.ColumnInt(1);
+    const int64_t dims = select_features.ColumnInt(2);
+    const std::string key = "(contour " + std::to_string(contour_id) + ", descriptor " +
+                            std::to_string(descriptor) + ")";
+    if (!internal::KnownDescriptor(descriptor)) {
+      return Status::DataLoss("contour_features row " + key + " column descriptor: unknown");
+    }
+    if (dims < 0) return Status::DataLoss("contour_features row " + key + " column dims: negative");
+    const auto at = index_of.find(contour_id);
+    if (at == index_of.end()) continue;  // not reachable: the join picked the same contours
+    SILHOUETTE_ASSIGN_OR_RETURN(
+        FeatureVector vector,
+        internal::DecodeVector(select_features.ColumnBlob(3), dims,
+                               BlobLocation{"contour_features", key, "vector"}));
+    contours[at->second].features[static_cast<DescriptorKind>(descriptor)] = std::move(vector);
+  }
   return contours;
 }
 
@@ -580,68 +593,72 @@ Status SqliteStore::AddFeatures(const std::vector<ContourFeature>& features) {
 }
 
 Result<int64_t> SqliteStore::SaveModel(const ClassModel& model) {
-  SILHOUETTE_RETURN_IF_ERROR(internal::ValidateModel(model));
   // Serialised before taking the lock: OpenCV's writer is the slow part.
-  std::vector<std::string> svm_yaml;
-  for (size_t i = 0; i < model.descriptors.size(); ++i) {
-    svm_yaml.push_back(model.descriptors[i].svm.SerializeModel());
-    if (svm_yaml.back().empty()) {
-      return Status::InvalidArgument("model.descriptors[" + std::to_string(i) +
-                                     "].svm: not trained (nothing to serialise)");
-    }
-  }
+  SILHOUETTE_ASSIGN_OR_RETURN(const std::vector<std::string> svm_yaml,
+                              internal::SerializeSvms(model));
   std::lock_guard<std::mutex> lock(mu_);
   int64_t version = 0;
   // One transaction: the new rows and the switch of active_version land together, so a
   // failed or interrupted save leaves the previous model active.
   SILHOUETTE_RETURN_IF_ERROR(InTransaction(Transaction::kWrite, [&]() -> Status {
-    const std::string class_key = "class id " + std::to_string(model.class_id);
-    SILHOUETTE_ASSIGN_OR_RETURN(Statement select_class,
-                                Statement::Prepare(db_, "SELECT name FROM classes WHERE id = ?1"));
-    SILHOUETTE_RETURN_IF_ERROR(select_class.BindInt(1, model.class_id));
-    SILHOUETTE_ASSIGN_OR_RETURN(const bool found, select_class.Step());
-    if (!found) return Status::NotFound(class_key + ": not found");
-    const std::string name = select_class.ColumnText(0);
-    if (!model.class_name.empty() && model.class_name != name) {
-      return Status::InvalidArgument("model.class_name: '" + model.class_name +
-                                     "' is not the name of " + class_key + " ('" + name + "')");
-    }
-    SILHOUETTE_ASSIGN_OR_RETURN(
-        Statement next_version,
-        Statement::Prepare(db_,
-                           "SELECT COALESCE(MAX(version), 0) + 1 FROM models WHERE class_id = ?1"));
-    SILHOUETTE_RETURN_IF_ERROR(next_version.BindInt(1, model.class_id));
-    SILHOUETTE_ASSIGN_OR_RETURN(const bool row, next_version.Step());
-    if (!row) return Status::Internal("no next version for " + class_key);
-    version = next_version.ColumnInt(0);
-
-    SILHOUETTE_ASSIGN_OR_RETURN(Statement insert_model,
-                                Statement::Prepare(db_, internal::kInsertModelSql));
-    SILHOUETTE_ASSIGN_OR_RETURN(Statement insert_space,
-                                Statement::Prepare(db_, internal::kInsertEigenspaceSql));
-    const int64_t now = NowUnixMs();
-    for (size_t i = 0; i < model.descriptors.size(); ++i) {
-      const DescriptorModel& d = model.descriptors[i];
-      SILHOUETTE_RETURN_IF_ERROR(
-          internal::BindModel(model.class_id, version, d, svm_yaml[i], now, &insert_model));
-      SILHOUETTE_RETURN_IF_ERROR(insert_model.Run());
-      if (!d.eigenspace) continue;
-      SILHOUETTE_RETURN_IF_ERROR(
-          internal::BindEigenspace(sqlite3_last_insert_rowid(db_), *d.eigenspace, &insert_space));
-      SILHOUETTE_RETURN_IF_ERROR(insert_space.Run());
-    }
-    SILHOUETTE_ASSIGN_OR_RETURN(
-        Statement activate,
-        Statement::Prepare(db_, "UPDATE classes SET active_version = ?1 WHERE id = ?2"));
-    SILHOUETTE_RETURN_IF_ERROR(activate.BindInt(1, version));
-    SILHOUETTE_RETURN_IF_ERROR(activate.BindInt(2, model.class_id));
-    return activate.Run();
+    SILHOUETTE_ASSIGN_OR_RETURN(version, SaveModelIn(model, svm_yaml));
+    return Status::Ok();
   }));
+  return version;
+}
+
+Result<int64_t> SqliteStore::SaveModelIn(const ClassModel& model,
+                                         const std::vector<std::string>& svm_yaml) {
+  const std::string class_key = "class id " + std::to_string(model.class_id);
+  SILHOUETTE_ASSIGN_OR_RETURN(Statement select_class,
+                              Statement::Prepare(db_, "SELECT name FROM classes WHERE id = ?1"));
+  SILHOUETTE_RETURN_IF_ERROR(select_class.BindInt(1, model.class_id));
+  SILHOUETTE_ASSIGN_OR_RETURN(const bool found, select_class.Step());
+  if (!found) return Status::NotFound(class_key + ": not found");
+  const std::string name = select_class.ColumnText(0);
+  if (!model.class_name.empty() && model.class_name != name) {
+    return Status::InvalidArgument("model.class_name: '" + model.class_name +
+                                   "' is not the name of " + class_key + " ('" + name + "')");
+  }
+  SILHOUETTE_ASSIGN_OR_RETURN(
+      Statement next_version,
+      Statement::Prepare(db_,
+                         "SELECT COALESCE(MAX(version), 0) + 1 FROM models WHERE class_id = ?1"));
+  SILHOUETTE_RETURN_IF_ERROR(next_version.BindInt(1, model.class_id));
+  SILHOUETTE_ASSIGN_OR_RETURN(const bool row, next_version.Step());
+  if (!row) return Status::Internal("no next version for " + class_key);
+  const int64_t version = next_version.ColumnInt(0);
+
+  SILHOUETTE_ASSIGN_OR_RETURN(Statement insert_model,
+                              Statement::Prepare(db_, internal::kInsertModelSql));
+  SILHOUETTE_ASSIGN_OR_RETURN(Statement insert_space,
+                              Statement::Prepare(db_, internal::kInsertEigenspaceSql));
+  const int64_t now = NowUnixMs();
+  for (size_t i = 0; i < model.descriptors.size(); ++i) {
+    const DescriptorModel& d = model.descriptors[i];
+    SILHOUETTE_RETURN_IF_ERROR(
+        internal::BindModel(model.class_id, version, d, svm_yaml[i], now, &insert_model));
+    SILHOUETTE_RETURN_IF_ERROR(insert_model.Run());
+    if (!d.eigenspace) continue;
+    SILHOUETTE_RETURN_IF_ERROR(
+        internal::BindEigenspace(sqlite3_last_insert_rowid(db_), *d.eigenspace, &insert_space));
+    SILHOUETTE_RETURN_IF_ERROR(insert_space.Run());
+  }
+  SILHOUETTE_ASSIGN_OR_RETURN(
+      Statement activate,
+      Statement::Prepare(db_, "UPDATE classes SET active_version = ?1 WHERE id = ?2"));
+  SILHOUETTE_RETURN_IF_ERROR(activate.BindInt(1, version));
+  SILHOUETTE_RETURN_IF_ERROR(activate.BindInt(2, model.class_id));
+  SILHOUETTE_RETURN_IF_ERROR(activate.Run());
   return version;
 }
 
 Result<std::vector<ClassModel>> SqliteStore::LoadActiveModels() {
   std::lock_guard<std::mutex> lock(mu_);
+  return LoadActiveModelsIn();
+}
+
+Result<std::vector<ClassModel>> SqliteStore::LoadActiveModelsIn() {
   // One statement, so one consistent snapshot without an explicit transaction.
   SILHOUETTE_ASSIGN_OR_RETURN(Statement select,
                               Statement::Prepare(db_, internal::kSelectActiveModelsSql));
@@ -660,6 +677,89 @@ Result<std::vector<ClassModel>> SqliteStore::LoadActiveModels() {
     models.back().descriptors.push_back(std::move(descriptor));
   }
   return models;
+}
+
+Result<ClassBundle> SqliteStore::ExportClass(const std::string& name) {
+  SILHOUETTE_RETURN_IF_ERROR(internal::ValidateName("class.name", name));
+  std::lock_guard<std::mutex> lock(mu_);
+  ClassBundle bundle;
+  SILHOUETTE_RETURN_IF_ERROR(InTransaction(Transaction::kRead, [&]() -> Status {
+    bundle = ClassBundle{};
+    SILHOUETTE_ASSIGN_OR_RETURN(std::vector<ClassInfo> found,
+                                QueryClasses(db_, ClassFilter::kByName, 0, name));
+    if (found.empty()) return Status::NotFound("class '" + name + "': not found");
+    const ClassInfo& info = found.front();
+    bundle.name = info.name;
+    bundle.description = info.description;
+    // Examples oldest first, each with its contours in stored order.
+    SILHOUETTE_ASSIGN_OR_RETURN(
+        Statement sources,
+        Statement::Prepare(db_, "SELECT id, source FROM examples WHERE class_id = ?1 ORDER BY id"));
+    SILHOUETTE_RETURN_IF_ERROR(sources.BindInt(1, info.id));
+    std::unordered_map<int64_t, size_t> example_at;
+    while (true) {
+      SILHOUETTE_ASSIGN_OR_RETURN(const bool row, sources.Step());
+      if (!row) break;
+      example_at[sources.ColumnInt(0)] = bundle.examples.size();
+      bundle.examples.push_back(NewExample{.source = sources.ColumnText(1), .contours = {}});
+    }
+    SILHOUETTE_ASSIGN_OR_RETURN(std::vector<StoredContour> contours, LoadContoursIn(info.id));
+    for (StoredContour& c : contours) {
+      const auto at = example_at.find(c.example_id);
+      if (at == example_at.end()) continue;  // not reachable: same snapshot, same class
+      bundle.examples[at->second].contours.push_back(std::move(c));
+    }
+    // An example whose contours all went (never written so) would not import.
+    std::erase_if(bundle.examples, [](const NewExample& e) { return e.contours.empty(); });
+    SILHOUETTE_ASSIGN_OR_RETURN(std::vector<StereoSignature> stereo, LoadStereoSignaturesIn());
+    for (StereoSignature& sig : stereo) {
+      if (sig.class_id == info.id) bundle.stereo_examples = std::move(sig.examples);
+    }
+    SILHOUETTE_ASSIGN_OR_RETURN(std::vector<ClassModel> models, LoadActiveModelsIn());
+    for (ClassModel& m : models) {
+      if (m.class_id != info.id) continue;
+      bundle.exported_version = m.version;
+      bundle.model = std::move(m);
+    }
+    return Status::Ok();
+  }));
+  return bundle;
+}
+
+Result<ClassInfo> SqliteStore::ImportClass(const ClassBundle& bundle) {
+  SILHOUETTE_RETURN_IF_ERROR(internal::ValidateName("class.name", bundle.name));
+  SILHOUETTE_RETURN_IF_ERROR(internal::ValidateDescription(bundle.description));
+  SILHOUETTE_RETURN_IF_ERROR(internal::ValidateExamples(bundle.examples));
+  SILHOUETTE_RETURN_IF_ERROR(internal::ValidateStereoExamples(bundle.stereo_examples));
+  std::vector<std::string> svm_yaml;
+  if (bundle.model) {
+    ClassModel unnamed = *bundle.model;
+    unnamed.class_name.clear();  // the class is the bundle's, whatever the model says
+    SILHOUETTE_ASSIGN_OR_RETURN(svm_yaml, internal::SerializeSvms(unnamed));
+  }
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<ClassInfo> created;
+  SILHOUETTE_RETURN_IF_ERROR(InTransaction(Transaction::kWrite, [&]() -> Status {
+    SILHOUETTE_ASSIGN_OR_RETURN(const int64_t id, CreateClassIn(bundle.name, bundle.description));
+    std::vector<int64_t> ids;
+    if (!bundle.examples.empty()) {
+      SILHOUETTE_RETURN_IF_ERROR(AddExamplesIn(id, bundle.examples, &ids));
+    }
+    if (!bundle.stereo_examples.empty()) {
+      SILHOUETTE_RETURN_IF_ERROR(AddStereoExamplesIn(id, bundle.stereo_examples, &ids));
+    }
+    if (bundle.model) {
+      ClassModel model = *bundle.model;
+      model.class_id = id;
+      model.class_name = bundle.name;
+      SILHOUETTE_RETURN_IF_ERROR(SaveModelIn(model, svm_yaml).status());
+    }
+    SILHOUETTE_ASSIGN_OR_RETURN(created, QueryClasses(db_, ClassFilter::kById, id, ""));
+    return Status::Ok();
+  }));
+  if (created.size() != 1)
+    return Status::Internal("class '" + bundle.name + "' vanished on import");
+  return created.front();
 }
 
 namespace {
@@ -852,85 +952,95 @@ Result<std::vector<int64_t>> SqliteStore::AddStereoExamples(
   std::lock_guard<std::mutex> lock(mu_);
   std::vector<int64_t> ids;
   SILHOUETTE_RETURN_IF_ERROR(InTransaction(Transaction::kWrite, [&]() -> Status {
-    ids.clear();
-    SILHOUETTE_RETURN_IF_ERROR(ClassMustExist(db_, class_id));
-    SILHOUETTE_ASSIGN_OR_RETURN(
-        Statement add,
-        Statement::Prepare(db_,
-                           "INSERT INTO stereo_examples (class_id, colours, scale_m, matches, "
-                           "boundary, created_unix_ms, silhouette_scale_m) "
-                           "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)"));
-    const int64_t now = NowUnixMs();
-    for (const StereoExample& e : examples) {
-      SILHOUETTE_RETURN_IF_ERROR(add.BindInt(1, class_id));
-      SILHOUETTE_RETURN_IF_ERROR(add.BindBlob(2, internal::EncodeVector(EncodeColours(e.colour))));
-      SILHOUETTE_RETURN_IF_ERROR(add.BindDouble(3, e.scale_m));
-      SILHOUETTE_RETURN_IF_ERROR(add.BindInt(4, e.matches));
-      SILHOUETTE_RETURN_IF_ERROR(add.BindBlob(5, internal::EncodePoints(e.boundary)));
-      SILHOUETTE_RETURN_IF_ERROR(add.BindInt(6, now));
-      SILHOUETTE_RETURN_IF_ERROR(add.BindDouble(7, e.silhouette_scale_m));
-      SILHOUETTE_RETURN_IF_ERROR(add.Run());
-      ids.push_back(sqlite3_last_insert_rowid(db_));
-    }
-    return Status::Ok();
+    return AddStereoExamplesIn(class_id, examples, &ids);
   }));
   return ids;
+}
+
+Status SqliteStore::AddStereoExamplesIn(int64_t class_id,
+                                        const std::vector<StereoExample>& examples,
+                                        std::vector<int64_t>* ids) {
+  ids->clear();
+  SILHOUETTE_RETURN_IF_ERROR(ClassMustExist(db_, class_id));
+  SILHOUETTE_ASSIGN_OR_RETURN(
+      Statement add,
+      Statement::Prepare(db_,
+                         "INSERT INTO stereo_examples (class_id, colours, scale_m, matches, "
+                         "boundary, created_unix_ms, silhouette_scale_m) "
+                         "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)"));
+  const int64_t now = NowUnixMs();
+  for (const StereoExample& e : examples) {
+    SILHOUETTE_RETURN_IF_ERROR(add.BindInt(1, class_id));
+    SILHOUETTE_RETURN_IF_ERROR(add.BindBlob(2, internal::EncodeVector(EncodeColours(e.colour))));
+    SILHOUETTE_RETURN_IF_ERROR(add.BindDouble(3, e.scale_m));
+    SILHOUETTE_RETURN_IF_ERROR(add.BindInt(4, e.matches));
+    SILHOUETTE_RETURN_IF_ERROR(add.BindBlob(5, internal::EncodePoints(e.boundary)));
+    SILHOUETTE_RETURN_IF_ERROR(add.BindInt(6, now));
+    SILHOUETTE_RETURN_IF_ERROR(add.BindDouble(7, e.silhouette_scale_m));
+    SILHOUETTE_RETURN_IF_ERROR(add.Run());
+    ids->push_back(sqlite3_last_insert_rowid(db_));
+  }
+  return Status::Ok();
 }
 
 Result<std::vector<StereoSignature>> SqliteStore::LoadStereoSignatures() {
   std::lock_guard<std::mutex> lock(mu_);
   std::vector<StereoSignature> out;
   SILHOUETTE_RETURN_IF_ERROR(InTransaction(Transaction::kRead, [&]() -> Status {
-    out.clear();
-    SILHOUETTE_ASSIGN_OR_RETURN(
-        Statement select,
-        Statement::Prepare(db_,
-                           "SELECT s.id, s.class_id, c.name, s.colours, s.scale_m, s.matches, "
-                           "s.boundary, s.silhouette_scale_m FROM stereo_examples s "
-                           "JOIN classes c ON s.class_id = c.id ORDER BY s.class_id, s.id"));
-    while (true) {
-      SILHOUETTE_ASSIGN_OR_RETURN(const bool row, select.Step());
-      if (!row) break;
-      const int64_t id = select.ColumnInt(0);
-      const int64_t class_id = select.ColumnInt(1);
-      if (out.empty() || out.back().class_id != class_id) {
-        out.push_back(StereoSignature{class_id, select.ColumnText(2), {}});
-      }
-      const std::string row_name = "stereo_examples row " + std::to_string(id);
-      StereoExample e;
-      const std::span<const uint8_t> colours = select.ColumnBlob(3);
-      const int64_t values = static_cast<int64_t>(colours.size() / sizeof(double));
-      if (values != kColourFields && values != 2 * kColourFields) {
-        return Status::DataLoss(row_name + " column colours: " + std::to_string(colours.size()) +
-                                " bytes, not 1 or 2 regions");
-      }
-      SILHOUETTE_ASSIGN_OR_RETURN(
-          const Eigen::VectorXd v,
-          internal::DecodeVector(
-              colours, values,
-              internal::BlobLocation{"stereo_examples", std::to_string(id), "colours"}));
-      for (int64_t r = 0; r < values / kColourFields; ++r) {
-        ColourDescriptor::Region region;
-        region.mean = v.segment<3>(kColourFields * r);
-        region.area_fraction = v(kColourFields * r + 3);
-        region.palette_index = static_cast<int>(v(kColourFields * r + 4));
-        e.colour.regions.push_back(region);
-      }
-      e.scale_m = select.ColumnDouble(4);
-      e.matches = static_cast<int>(select.ColumnInt(5));
-      e.silhouette_scale_m = select.ColumnDouble(7);
-      SILHOUETTE_ASSIGN_OR_RETURN(
-          e.boundary,
-          internal::DecodePoints(
-              select.ColumnBlob(6),
-              internal::BlobLocation{"stereo_examples", std::to_string(id), "boundary"}));
-      // A stored row the store itself would not accept was not written by it.
-      const Status valid = internal::ValidateStereoExamples({e});
-      if (!valid.ok()) return Status::DataLoss(row_name + ": " + valid.message());
-      out.back().examples.push_back(std::move(e));
-    }
+    SILHOUETTE_ASSIGN_OR_RETURN(out, LoadStereoSignaturesIn());
     return Status::Ok();
   }));
+  return out;
+}
+
+Result<std::vector<StereoSignature>> SqliteStore::LoadStereoSignaturesIn() {
+  std::vector<StereoSignature> out;
+  SILHOUETTE_ASSIGN_OR_RETURN(
+      Statement select,
+      Statement::Prepare(db_,
+                         "SELECT s.id, s.class_id, c.name, s.colours, s.scale_m, s.matches, "
+                         "s.boundary, s.silhouette_scale_m FROM stereo_examples s "
+                         "JOIN classes c ON s.class_id = c.id ORDER BY s.class_id, s.id"));
+  while (true) {
+    SILHOUETTE_ASSIGN_OR_RETURN(const bool row, select.Step());
+    if (!row) break;
+    const int64_t id = select.ColumnInt(0);
+    const int64_t class_id = select.ColumnInt(1);
+    if (out.empty() || out.back().class_id != class_id) {
+      out.push_back(StereoSignature{class_id, select.ColumnText(2), {}});
+    }
+    const std::string row_name = "stereo_examples row " + std::to_string(id);
+    StereoExample e;
+    const std::span<const uint8_t> colours = select.ColumnBlob(3);
+    const int64_t values = static_cast<int64_t>(colours.size() / sizeof(double));
+    if (values != kColourFields && values != 2 * kColourFields) {
+      return Status::DataLoss(row_name + " column colours: " + std::to_string(colours.size()) +
+                              " bytes, not 1 or 2 regions");
+    }
+    SILHOUETTE_ASSIGN_OR_RETURN(
+        const Eigen::VectorXd v,
+        internal::DecodeVector(
+            colours, values,
+            internal::BlobLocation{"stereo_examples", std::to_string(id), "colours"}));
+    for (int64_t r = 0; r < values / kColourFields; ++r) {
+      ColourDescriptor::Region region;
+      region.mean = v.segment<3>(kColourFields * r);
+      region.area_fraction = v(kColourFields * r + 3);
+      region.palette_index = static_cast<int>(v(kColourFields * r + 4));
+      e.colour.regions.push_back(region);
+    }
+    e.scale_m = select.ColumnDouble(4);
+    e.matches = static_cast<int>(select.ColumnInt(5));
+    e.silhouette_scale_m = select.ColumnDouble(7);
+    SILHOUETTE_ASSIGN_OR_RETURN(
+        e.boundary, internal::DecodePoints(
+                        select.ColumnBlob(6),
+                        internal::BlobLocation{"stereo_examples", std::to_string(id), "boundary"}));
+    // A stored row the store itself would not accept was not written by it.
+    const Status valid = internal::ValidateStereoExamples({e});
+    if (!valid.ok()) return Status::DataLoss(row_name + ": " + valid.message());
+    out.back().examples.push_back(std::move(e));
+  }
   return out;
 }
 

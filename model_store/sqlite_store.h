@@ -67,6 +67,10 @@ class SqliteStore : public ModelStore {
   // DataLoss naming the row for a stored example that does not decode.
   Result<std::vector<StereoSignature>> LoadStereoSignatures() override;
 
+  // Example sources come back as stored; contour ids are this store's.
+  Result<ClassBundle> ExportClass(const std::string& name) override;
+  Result<ClassInfo> ImportClass(const ClassBundle& bundle) override;
+
   Status BackupTo(const std::string& path) override;
   Status RestoreFrom(const std::string& path) override;  // moves ChangeGeneration on
   // Shared by every process that opens the file; leases expire by this machine's clock.
@@ -91,6 +95,20 @@ class SqliteStore : public ModelStore {
   // a read of several statements). Rolls back when `body` or COMMIT fails.
   // REQUIRES: mu_ held.
   Status InTransaction(Transaction kind, const std::function<Status()>& body);
+
+  // The bodies of the calls above, run inside a transaction InTransaction opened, so
+  // that ExportClass reads and ImportClass writes in one. REQUIRES: mu_ held, inside a
+  // transaction; arguments validated.
+  Result<int64_t> CreateClassIn(const std::string& name, const std::string& description);
+  Status AddExamplesIn(int64_t class_id, const std::vector<NewExample>& examples,
+                       std::vector<int64_t>* ids);
+  Status AddStereoExamplesIn(int64_t class_id, const std::vector<StereoExample>& examples,
+                             std::vector<int64_t>* ids);
+  // `svm_yaml`: internal::SerializeSvms(model).
+  Result<int64_t> SaveModelIn(const ClassModel& model, const std::vector<std::string>& svm_yaml);
+  Result<std::vector<StoredContour>> LoadContoursIn(int64_t class_id);
+  Result<std::vector<StereoSignature>> LoadStereoSignaturesIn();
+  Result<std::vector<ClassModel>> LoadActiveModelsIn();
 
   const std::string path_;
   // Guards db_ and everything done through it (statements live only inside a call).

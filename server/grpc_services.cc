@@ -1,11 +1,11 @@
 #include "server/grpc_services.h"
 
+#include <unistd.h>
+
 #include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
-
-#include <unistd.h>
 
 #include "server/status_mapping.h"
 
@@ -69,7 +69,8 @@ grpc::Status RecognitionService::RecognizeScan(grpc::ServerContext* ctx,
 grpc::Status RecognitionService::RecognizeScanStream(
     grpc::ServerContext* ctx, grpc::ServerReader<v1::RecognizeScanChunk>* reader,
     v1::RecognizeScanResponse* resp) {
-  const CallGate::Ticket ticket = gate_->Admit(ctx, Scope::kRecognize, "Recognition.RecognizeScanStream");
+  const CallGate::Ticket ticket =
+      gate_->Admit(ctx, Scope::kRecognize, "Recognition.RecognizeScanStream");
   if (!ticket.ok()) return ticket.status();
   v1::RecognizeScanChunk first;
   if (!reader->Read(&first)) return Invalid("stream: no chunk received");
@@ -98,7 +99,8 @@ grpc::Status RecognitionService::RecognizeScanStream(
 grpc::Status RecognitionService::RecognizeStereo(grpc::ServerContext* ctx,
                                                  const v1::RecognizeStereoRequest* req,
                                                  v1::RecognizeStereoResponse* resp) {
-  const CallGate::Ticket ticket = gate_->Admit(ctx, Scope::kRecognize, "Recognition.RecognizeStereo");
+  const CallGate::Ticket ticket =
+      gate_->Admit(ctx, Scope::kRecognize, "Recognition.RecognizeStereo");
   if (!ticket.ok()) return ticket.status();
   if (!req->has_pair()) return Invalid("pair: missing");
   Result<StereoPair> pair = StereoPairFromProto(req->pair(), limits_.scan, "pair");
@@ -365,17 +367,11 @@ class ScratchFile {
   std::string path_;
 };
 
-}  // namespace
-
-grpc::Status ModelsService::BackupStore(grpc::ServerContext* ctx, const v1::BackupStoreRequest*,
-                                        grpc::ServerWriter<v1::StoreFileChunk>* writer) {
-  const CallGate::Ticket ticket = gate_->Admit(ctx, Scope::kAdmin, "Models.BackupStore");
-  if (!ticket.ok()) return ticket.status();
-  const ScratchFile file(limits_.scratch_dir, "backup");
-  if (Status s = core_->BackupStore(file.path()); !s.ok()) {
-    return grpc::Status(grpc::StatusCode::INTERNAL, "backup: " + s.message());
-  }
-  std::ifstream in(file.path(), std::ios::binary);
+// Streams the file at `path` to the client in 1 MiB chunks.
+grpc::Status SendFile(grpc::ServerContext* ctx, const std::string& path,
+                      grpc::ServerWriter<v1::StoreFileChunk>* writer) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return grpc::Status(grpc::StatusCode::INTERNAL, "cannot read " + path);
   std::string buffer(1 << 20, '\0');
   while (in) {
     if (ctx->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
@@ -389,29 +385,55 @@ grpc::Status ModelsService::BackupStore(grpc::ServerContext* ctx, const v1::Back
   return grpc::Status::OK;
 }
 
+// Writes the client's chunks into `path`, at most `max_bytes`; `first` gets the first
+// chunk (for the fields besides its data). `what` names the call in errors.
+template <typename Chunk>
+grpc::Status ReceiveFile(grpc::ServerReader<Chunk>* reader, const std::string& path,
+                         int64_t max_bytes, const std::string& what, Chunk* first) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) return grpc::Status(grpc::StatusCode::INTERNAL, what + ": no scratch file");
+  Chunk chunk;
+  int64_t bytes = 0;
+  bool any = false;
+  while (reader->Read(&chunk)) {
+    if (!any) *first = chunk;
+    any = true;
+    bytes += static_cast<int64_t>(chunk.data().size());
+    if (bytes > max_bytes) {
+      return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                          what + ": more than " + std::to_string(max_bytes) + " bytes");
+    }
+    out.write(chunk.data().data(), static_cast<std::streamsize>(chunk.data().size()));
+  }
+  if (bytes == 0) return Invalid(what + ": no data received");
+  out.close();
+  if (!out.good()) return grpc::Status(grpc::StatusCode::INTERNAL, what + ": write failed");
+  return grpc::Status::OK;
+}
+
+}  // namespace
+
+grpc::Status ModelsService::BackupStore(grpc::ServerContext* ctx, const v1::BackupStoreRequest*,
+                                        grpc::ServerWriter<v1::StoreFileChunk>* writer) {
+  const CallGate::Ticket ticket = gate_->Admit(ctx, Scope::kAdmin, "Models.BackupStore");
+  if (!ticket.ok()) return ticket.status();
+  const ScratchFile file(limits_.scratch_dir, "backup");
+  if (Status s = core_->BackupStore(file.path()); !s.ok()) {
+    return grpc::Status(grpc::StatusCode::INTERNAL, "backup: " + s.message());
+  }
+  return SendFile(ctx, file.path(), writer);
+}
+
 grpc::Status ModelsService::RestoreStore(grpc::ServerContext* ctx,
                                          grpc::ServerReader<v1::StoreFileChunk>* reader,
                                          v1::RestoreStoreResponse* resp) {
   const CallGate::Ticket ticket = gate_->Admit(ctx, Scope::kAdmin, "Models.RestoreStore");
   if (!ticket.ok()) return ticket.status();
   const ScratchFile file(limits_.scratch_dir, "restore");
-  {
-    std::ofstream out(file.path(), std::ios::binary);
-    if (!out) return grpc::Status(grpc::StatusCode::INTERNAL, "restore: no scratch file");
-    v1::StoreFileChunk chunk;
-    int64_t bytes = 0;
-    while (reader->Read(&chunk)) {
-      bytes += static_cast<int64_t>(chunk.data().size());
-      if (bytes > limits_.max_stream_bytes) {
-        return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                            "restore: more than " + std::to_string(limits_.max_stream_bytes) +
-                                " bytes");
-      }
-      out.write(chunk.data().data(), static_cast<std::streamsize>(chunk.data().size()));
-    }
-    if (bytes == 0) return Invalid("restore: no data received");
-    if (!out.good()) return grpc::Status(grpc::StatusCode::INTERNAL, "restore: write failed");
-  }
+  v1::StoreFileChunk first;
+  const grpc::Status received =
+      ReceiveFile(reader, file.path(), limits_.max_stream_bytes, "restore", &first);
+  if (!received.ok()) return received;
   if (Status s = core_->RestoreStore(file.path()); !s.ok()) return ToGrpc(s);
   Result<std::vector<ClassInfo>> classes = core_->ListClasses();
   if (!classes.ok()) return ToGrpc(classes.status());
@@ -419,6 +441,31 @@ grpc::Status ModelsService::RestoreStore(grpc::ServerContext* ctx,
   int trained = 0;
   for (const ClassInfo& c : *classes) trained += c.active_version > 0;
   resp->set_trained_classes(trained);
+  return grpc::Status::OK;
+}
+
+grpc::Status ModelsService::ExportClass(grpc::ServerContext* ctx, const v1::ExportClassRequest* req,
+                                        grpc::ServerWriter<v1::StoreFileChunk>* writer) {
+  const CallGate::Ticket ticket = gate_->Admit(ctx, Scope::kAdmin, "Models.ExportClass");
+  if (!ticket.ok()) return ticket.status();
+  const ScratchFile file(limits_.scratch_dir, "export");
+  if (Status s = core_->ExportClass(req->name(), file.path()); !s.ok()) return ToGrpc(s);
+  return SendFile(ctx, file.path(), writer);
+}
+
+grpc::Status ModelsService::ImportClass(grpc::ServerContext* ctx,
+                                        grpc::ServerReader<v1::ImportClassChunk>* reader,
+                                        v1::ClassInfo* resp) {
+  const CallGate::Ticket ticket = gate_->Admit(ctx, Scope::kAdmin, "Models.ImportClass");
+  if (!ticket.ok()) return ticket.status();
+  const ScratchFile file(limits_.scratch_dir, "import");
+  v1::ImportClassChunk first;
+  const grpc::Status received =
+      ReceiveFile(reader, file.path(), limits_.max_stream_bytes, "import", &first);
+  if (!received.ok()) return received;
+  Result<ClassInfo> info = core_->ImportClass(file.path(), first.name());
+  if (!info.ok()) return ToGrpc(info.status());
+  FillClassInfo(*info, resp);
   return grpc::Status::OK;
 }
 

@@ -7,8 +7,8 @@
 #include "proto/convert.h"
 #include "proto/stereo_convert.h"
 #include "server/call_gate.h"
-#include "server/service_metrics.h"
 #include "server/service_core.h"
+#include "server/service_metrics.h"
 #include "silhouette/v1/silhouette.grpc.pb.h"
 
 namespace silhouette {
@@ -82,8 +82,15 @@ class ModelsService final : public v1::Models::Service {
   // in-memory store), removed afterwards.
   grpc::Status BackupStore(grpc::ServerContext* ctx, const v1::BackupStoreRequest* req,
                            grpc::ServerWriter<v1::StoreFileChunk>* writer) override;
-  grpc::Status RestoreStore(grpc::ServerContext* ctx, grpc::ServerReader<v1::StoreFileChunk>* reader,
+  grpc::Status RestoreStore(grpc::ServerContext* ctx,
+                            grpc::ServerReader<v1::StoreFileChunk>* reader,
                             v1::RestoreStoreResponse* resp) override;
+  // One class as a file, through a temporary file like BackupStore / RestoreStore.
+  grpc::Status ExportClass(grpc::ServerContext* ctx, const v1::ExportClassRequest* req,
+                           grpc::ServerWriter<v1::StoreFileChunk>* writer) override;
+  grpc::Status ImportClass(grpc::ServerContext* ctx,
+                           grpc::ServerReader<v1::ImportClassChunk>* reader,
+                           v1::ClassInfo* resp) override;
 
  private:
   void FillClassInfo(const ClassInfo& info, v1::ClassInfo* out) const;

@@ -38,7 +38,7 @@ struct Flags {
   int64_t max_image_pixels = silhouette::ConvertLimits().max_image_pixels;
   int max_examples = silhouette::FrontEndLimits().max_examples_per_request;
   std::string metrics_listen;
-  std::string replica_id;  // empty: host name and process id
+  std::string replica_id;  // empty: the host name
   int store_poll_ms = 250;
 };
 
@@ -49,11 +49,12 @@ void ConfigureLogging(const std::string& level) {
   spdlog::set_level(spdlog::level::from_str(level));
 }
 
-// Host name and process id: unique among replicas, and names the holder in messages.
+// The host name: unique among replicas in their own pods or machines, and the same
+// after a restart (ServiceCore::Params::replica_id).
 std::string DefaultReplicaId() {
   char host[256] = {};
-  if (gethostname(host, sizeof(host) - 1) != 0) host[0] = '\0';
-  return std::string(host[0] != '\0' ? host : "silhouette") + ":" + std::to_string(getpid());
+  if (gethostname(host, sizeof(host) - 1) != 0 || host[0] == '\0') return "silhouette";
+  return host;
 }
 
 }  // namespace
@@ -112,8 +113,8 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1, 1000000));
   app.add_option("--replica-id", flags.replica_id,
-                 "Name this server holds training leases under among replicas sharing a store "
-                 "(default: host name and process id)");
+                 "Name this server holds training leases under among replicas sharing a store; "
+                 "give each of several servers on one host its own (default: the host name)");
   app.add_option("--store-poll-ms", flags.store_poll_ms,
                  "Check the store for changes made by other replicas this often, ms (0: never)")
       ->capture_default_str()
@@ -244,12 +245,14 @@ int main(int argc, char** argv) {
   }
   spdlog::info(
       "\"event\":\"serving\",\"address\":\"{}\",\"port\":{},\"store\":\"{}\",\"threads\":{},"
-      "\"tls\":\"{}\",\"tokens\":{},\"max_concurrent_requests\":{},\"metrics_port\":{}",
+      "\"tls\":\"{}\",\"tokens\":{},\"max_concurrent_requests\":{},\"metrics_port\":{},"
+      "\"replica_id\":\"{}\"",
       JsonEscape(flags.listen), port, JsonEscape(flags.store), threads,
       flags.tls.cert.empty()        ? "off"
       : flags.tls.client_ca.empty() ? "tls"
                                     : "mutual",
-      tokens ? tokens->size() : 0, flags.max_concurrent, metrics_port);
+      tokens ? tokens->size() : 0, flags.max_concurrent, metrics_port,
+      JsonEscape(core_params.replica_id));
 
   // Other replicas (or processes) sharing the store: serve what they train (issue 6).
   std::optional<StoreWatcher> watcher;

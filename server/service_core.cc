@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 
 #include "silhouette/contours/contour_extractor.h"
 
@@ -54,6 +55,48 @@ Status ServiceCore::RestoreStore(const std::string& path) {
   std::lock_guard<std::mutex> lock(swap_mu_);
   SILHOUETTE_RETURN_IF_ERROR(store_->RestoreFrom(path));
   return LoadModelsLocked();
+}
+
+Status ServiceCore::ExportClass(const std::string& name, const std::string& path) {
+  std::error_code ec;
+  if (path.empty() || std::filesystem::exists(path, ec)) {
+    return Status::InvalidArgument("class file '" + path + "': exists (not overwritten)");
+  }
+  SILHOUETTE_ASSIGN_OR_RETURN(ClassBundle bundle, store_->ExportClass(name));
+  Status written = [&]() -> Status {
+    SILHOUETTE_ASSIGN_OR_RETURN(std::unique_ptr<ModelStore> file, OpenSqliteStore(path));
+    return file->ImportClass(bundle).status();
+  }();
+  if (!written.ok()) {
+    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path + suffix, ec);
+    return Status::Internal("export of class '" + name + "': " + written.message());
+  }
+  return Status::Ok();
+}
+
+Result<ClassInfo> ServiceCore::ImportClass(const std::string& path, const std::string& rename) {
+  const std::string where = "class file";
+  std::error_code ec;
+  // Opening creates a missing file; a missing file is the caller's mistake.
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    return Status::InvalidArgument(where + ": not found");
+  }
+  Result<std::unique_ptr<ModelStore>> file = OpenSqliteStore(path);
+  if (!file.ok()) return Status::InvalidArgument(where + ": " + file.status().message());
+  Result<std::vector<ClassInfo>> classes = (*file)->ListClasses();
+  if (!classes.ok()) return Status::InvalidArgument(where + ": " + classes.status().message());
+  if (classes->size() != 1) {
+    return Status::InvalidArgument(where + ": holds " + std::to_string(classes->size()) +
+                                   " classes, not one (is it a store backup?)");
+  }
+  Result<ClassBundle> bundle = (*file)->ExportClass(classes->front().name);
+  if (!bundle.ok()) return Status::InvalidArgument(where + ": " + bundle.status().message());
+  if (!rename.empty()) bundle->name = rename;
+  std::lock_guard<std::mutex> lock(swap_mu_);
+  SILHOUETTE_ASSIGN_OR_RETURN(ClassInfo info, store_->ImportClass(*bundle));
+  // Serves the imported model and stereo examples (a full reload: imports are rare).
+  SILHOUETTE_RETURN_IF_ERROR(LoadModelsLocked());
+  return info;
 }
 
 Result<ClassInfo> ServiceCore::CreateClass(const std::string& name,
@@ -160,10 +203,18 @@ Result<ServiceCore::TrainSummary> ServiceCore::Train(const std::string& class_na
                                                      const std::vector<DescriptorKind>& requested,
                                                      const Progress& progress) {
   const auto start = std::chrono::steady_clock::now();
+  SILHOUETTE_ASSIGN_OR_RETURN(ClassInfo info, store_->GetClass(class_name));
+  auto renewed = start;
   auto report = [&](double f, const std::string& stage) {
+    // Keeps the lease while training runs; a failed renewal only risks another
+    // replica training the class too (both models are stored, the later one wins).
+    if (std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - renewed)
+            .count() > params_.training_lease_ms / 3.0) {
+      (void)store_->AcquireTrainingLease(info.id, params_.replica_id, params_.training_lease_ms);
+      renewed = std::chrono::steady_clock::now();
+    }
     if (progress) progress(f, stage);
   };
-  SILHOUETTE_ASSIGN_OR_RETURN(ClassInfo info, store_->GetClass(class_name));
   {
     std::lock_guard<std::mutex> lock(training_mu_);
     if (!training_.insert(info.id).second) {

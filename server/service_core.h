@@ -40,12 +40,14 @@ class ServiceCore {
     // The stereo pipeline (Byeon 2010).
     StereoService::Params stereo;
     // Scale-out (issue 6): the name this server holds training leases under, unique
-    // among the replicas sharing a store (main: host name and process id).
+    // among the replicas sharing a store and kept across restarts (main: the host
+    // name, a pod's name in Kubernetes), so a server restarted after a crash takes
+    // back the lease it held instead of waiting for it to expire.
     std::string replica_id = "silhouette";
-    // How long a training lease lasts. Longer than any training we measured (the
-    // largest class trains in about a minute), so a live replica never loses its
-    // lease; a crashed replica's class is free again after it.
-    int64_t training_lease_ms = 30 * 60 * 1000;
+    // How long a training lease lasts unless renewed; a training renews it from its
+    // progress reports every third of this. A replica that died mid-training frees its
+    // classes after this long.
+    int64_t training_lease_ms = 60 * 1000;
   };
 
   // One example: a scan with the object's points marked, or a silhouette image.
@@ -111,6 +113,17 @@ class ServiceCore {
   // Replaces the store by a backup (ModelStore::RestoreFrom), then serves its models:
   // requests keep their snapshot of the old ones until they finish.
   Status RestoreStore(const std::string& path);
+
+  // Export / import of one class as a file (issue 6): the file is a silhouette SQLite
+  // store holding that class alone (examples with their features, stereo examples, the
+  // active model), whatever kind of store the server runs on. InvalidArgument when
+  // `path` exists; NotFound for an unknown class.
+  Status ExportClass(const std::string& name, const std::string& path);
+  // Adds the only class of the file at `path` (one ExportClass wrote) under `rename`
+  // (empty: its name in the file), all or nothing, and serves its model at once.
+  // InvalidArgument naming the file when it is not a store or holds not exactly one
+  // class; AlreadyExists when the name is taken.
+  Result<ClassInfo> ImportClass(const std::string& path, const std::string& rename);
 
   const Params& params() const { return params_; }
   const Segmenter& segmenter() const { return segmenter_; }

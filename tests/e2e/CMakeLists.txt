@@ -29,3 +29,10 @@ silhouette_test(backup_e2e_test
   DEPS silhouette_proto_convert)
 target_include_directories(backup_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(backup_e2e_test silhouette-server silhouette)
+
+find_package(SQLite3 REQUIRED)
+silhouette_test(fault_tolerance_e2e_test
+  SOURCES fault_tolerance_e2e_test.cc server_process.cc
+  DEPS silhouette_proto_convert silhouette_synth SQLite::SQLite3)
+target_include_directories(fault_tolerance_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(fault_tolerance_e2e_test silhouette-server)

@@ -17,14 +17,17 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST(BackupE2eTest, BackupWhileServingThenRestoreBringsBackTheClassesAndTheirModels) {
-  const fs::path dir = fs::temp_directory_path() / ("silhouette_backup_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("silhouette_backup_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   // The first start seeds and trains the demo class 'person'.
   testing::ServerProcess server((dir / "store.db").string(), {});
   ASSERT_TRUE(server.ok()) << server.log();
   const std::string cli = "--server " + server.address() + " ";
-  auto run = [&](const std::string& args) { return testing::RunBuiltBinary("silhouette", cli + args, true); };
+  auto run = [&](const std::string& args) {
+    return testing::RunBuiltBinary("silhouette", cli + args, true);
+  };
   const std::string backup = (dir / "backup.db").string();
 
   testing::BinaryRun r = run("store backup '" + backup + "'");
@@ -59,6 +62,64 @@ TEST(BackupE2eTest, BackupWhileServingThenRestoreBringsBackTheClassesAndTheirMod
   EXPECT_EQ(r.exit_code, 2 + 3) << r.out;
   r = run("class list");
   EXPECT_NE(r.out.find("person"), std::string::npos) << r.out;
+  fs::remove_all(dir);
+}
+
+// The "person" line of `silhouette recognize`'s table, with the class name cut off.
+std::string DetectionLine(const std::string& out, const std::string& cls) {
+  const size_t at = out.find("\n" + cls + " ");
+  if (at == std::string::npos) return "";
+  const size_t end = out.find('\n', at + 1);
+  return out.substr(at + 1 + cls.size(), end - at - 1 - cls.size());
+}
+
+TEST(BackupE2eTest, ExportedClassImportsIntoAnotherServerAndRecognisesTheSame) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("silhouette_export_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  testing::ServerProcess a((dir / "a.db").string(), {});  // seeds and trains 'person'
+  ASSERT_TRUE(a.ok()) << a.log();
+  testing::ServerProcess b((dir / "b.db").string(), {"--no-seed-demo"});
+  ASSERT_TRUE(b.ok()) << b.log();
+  auto on = [&](const testing::ServerProcess& s, const std::string& args) {
+    return testing::RunBuiltBinary("silhouette", "--server " + s.address() + " " + args, true);
+  };
+  const std::string file = (dir / "person.class").string();
+  const std::string sample = std::string(SILHOUETTE_SOURCE_DIR) + "/samples/demo_scene.pcd";
+
+  testing::BinaryRun r = on(a, "class export person '" + file + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_EQ(on(a, "class export person '" + file + "'").exit_code, 1);  // never overwritten
+  EXPECT_EQ(on(a, "class export nobody '" + (dir / "x").string() + "'").exit_code, 2 + 5);
+  EXPECT_FALSE(fs::exists(dir / "x"));
+
+  r = on(b, "class import '" + file + "' --as walker");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("walker"), std::string::npos) << r.out;
+  // The same model gives the same detection, at once (no training on b).
+  const testing::BinaryRun ra = on(a, "recognize '" + sample + "'");
+  const testing::BinaryRun rb = on(b, "recognize '" + sample + "'");
+  ASSERT_EQ(ra.exit_code, 0) << ra.out;
+  ASSERT_EQ(rb.exit_code, 0) << rb.out;
+  const std::string line_a = DetectionLine(ra.out, "person");
+  ASSERT_FALSE(line_a.empty()) << ra.out;
+  EXPECT_EQ(DetectionLine(rb.out, "walker"), line_a) << rb.out;
+  // Its examples came along: b can retrain the class.
+  r = on(b, "train walker");
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+
+  // A name taken, and a file that is not a class file, are refused; b keeps its class.
+  EXPECT_EQ(on(b, "class import '" + file + "' --as walker").exit_code, 2 + 6);
+  ASSERT_EQ(on(a, "class create chair").exit_code, 0);
+  ASSERT_EQ(on(a, "store backup '" + (dir / "more.db").string() + "'").exit_code, 0);
+  r = on(b, "class import '" + (dir / "more.db").string() + "'");
+  EXPECT_EQ(r.exit_code, 2 + 3) << r.out;  // two classes: a backup, not a class file
+  std::ofstream((dir / "garbage").string()) << "not a store\n";
+  EXPECT_EQ(on(b, "class import '" + (dir / "garbage").string() + "'").exit_code, 2 + 3);
+  r = on(b, "class list");
+  EXPECT_NE(("\n" + r.out).find("\nwalker "), std::string::npos) << r.out;
+  EXPECT_EQ(("\n" + r.out).find("\nperson "), std::string::npos) << r.out;
   fs::remove_all(dir);
 }
 

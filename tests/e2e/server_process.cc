@@ -69,9 +69,13 @@ std::shared_ptr<grpc::Channel> ServerProcess::Channel() const {
   return grpc::CreateCustomChannel(address(), grpc::InsecureChannelCredentials(), args);
 }
 
-int ServerProcess::Stop() {
+int ServerProcess::Stop() { return Signal(SIGTERM); }
+
+int ServerProcess::Kill() { return Signal(SIGKILL); }
+
+int ServerProcess::Signal(int sig) {
   if (pid_ <= 0) return -1;
-  ::kill(pid_, SIGTERM);
+  ::kill(pid_, sig);
   int status = 0;
   ::waitpid(pid_, &status, 0);
   pid_ = -1;

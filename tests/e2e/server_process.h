@@ -25,9 +25,13 @@ class ServerProcess {
   std::shared_ptr<grpc::Channel> Channel() const;
   // Sends SIGTERM and waits; returns the exit status (as from waitpid) or -1.
   int Stop();
+  // SIGKILL (a crash: no shutdown, no flush) and waits; returns the exit status or -1.
+  int Kill();
   std::string log() const;
 
  private:
+  int Signal(int sig);
+
   pid_t pid_ = -1;
   int port_ = 0;
   std::string log_path_;

@@ -1220,5 +1220,85 @@ TEST_F(FileStoreTest, TrainingLeaseIsExclusiveRenewableAndExpires) {
   EXPECT_EQ(a->AcquireTrainingLease(lamp, "replica-a", 0).code(), StatusCode::kInvalidArgument);
 }
 
+// ---- export / import of one class (issue 6) -------------------------------------------
+
+TEST_P(StoreTest, ExportedClassImportsWholeIntoAnotherStore) {
+  const ClassInfo cup = MustCreate("cup");
+  NewExample first{.source = "scan", .contours = {Contour(0, true, 2), Contour(1, false, 3)}};
+  NewExample second{.source = "silhouette", .contours = {Contour(0, true, 4)}};
+  ASSERT_TRUE(store_->AddExamples(cup.id, {first, second}).ok());
+  ASSERT_TRUE(store_->AddStereoExamples(cup.id, {MakeStereoExample(0.12, 2)}).ok());
+  ASSERT_TRUE(store_->SaveModel(ModelFor(cup)).ok());
+  ASSERT_TRUE(store_->SaveModel(ModelFor(cup)).ok());
+  MustCreate("lamp");  // another class stays behind
+
+  Result<ClassBundle> bundle = store_->ExportClass("cup");
+  ASSERT_TRUE(bundle.ok()) << bundle.status().ToString();
+  EXPECT_EQ(bundle->description, "a cup");
+  ASSERT_EQ(bundle->examples.size(), 2u);
+  EXPECT_EQ(bundle->examples[1].source, "silhouette");
+  ASSERT_EQ(bundle->examples[0].contours.size(), 2u);
+  ExpectSameContour(bundle->examples[0].contours[1], first.contours[1]);
+  ASSERT_EQ(bundle->stereo_examples.size(), 1u);
+  ASSERT_TRUE(bundle->model.has_value());
+  EXPECT_EQ(bundle->exported_version, 2);
+
+  auto other = MustOpen(":memory:");
+  ASSERT_NE(other, nullptr);
+  MustCreate("unrelated");
+  ASSERT_TRUE(other->CreateClass("first", "").ok());  // ids differ between the stores
+  bundle->name = "mug";
+  Result<ClassInfo> imported = other->ImportClass(*bundle);
+  ASSERT_TRUE(imported.ok()) << imported.status().ToString();
+  EXPECT_EQ(imported->name, "mug");
+  EXPECT_EQ(imported->num_examples, 2);
+  EXPECT_EQ(imported->num_positive_contours, 2);
+  EXPECT_EQ(imported->num_negative_contours, 1);
+  EXPECT_EQ(imported->num_stereo_examples, 1);
+  EXPECT_EQ(imported->active_version, 1);
+  Result<std::vector<ClassModel>> models = other->LoadActiveModels();
+  ASSERT_TRUE(models.ok());
+  ASSERT_EQ(models->size(), 1u);
+  EXPECT_EQ((*models)[0].class_name, "mug");
+  for (const FeatureVector& probe : TrainedModel().probes) {
+    EXPECT_DOUBLE_EQ((*models)[0].descriptors[0].Score(probe), TrainedModel().model.Score(probe));
+  }
+  // Imported twice under one name: AlreadyExists, nothing added.
+  EXPECT_EQ(other->ImportClass(*bundle).status().code(), StatusCode::kAlreadyExists);
+  EXPECT_EQ(other->ListClasses()->size(), 2u);
+  EXPECT_EQ(store_->ExportClass("nobody").status().code(), StatusCode::kNotFound);
+}
+
+TEST_P(StoreTest, ImportWithABadPartStoresNothing) {
+  const ClassInfo cup = MustCreate("cup");
+  ASSERT_TRUE(
+      store_->AddExamples(cup.id, {NewExample{.source = "scan", .contours = {Contour(0, true, 2)}}})
+          .ok());
+  ASSERT_TRUE(store_->SaveModel(ModelFor(cup)).ok());
+  Result<ClassBundle> bundle = store_->ExportClass("cup");
+  ASSERT_TRUE(bundle.ok());
+  const int64_t generation = *store_->ChangeGeneration();
+
+  ClassBundle bad_stereo = *bundle;
+  bad_stereo.name = "mug";
+  bad_stereo.stereo_examples = {MakeStereoExample(-1, 1)};
+  Status s = store_->ImportClass(bad_stereo).status();
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << s.ToString();
+  EXPECT_NE(s.message().find("stereo_examples[0]"), std::string::npos) << s.message();
+
+  ClassBundle bad_model = *bundle;
+  bad_model.name = "mug";
+  bad_model.model->descriptors.clear();
+  EXPECT_EQ(store_->ImportClass(bad_model).status().code(), StatusCode::kInvalidArgument);
+
+  ClassBundle bad_name = *bundle;
+  bad_name.name = "";
+  EXPECT_EQ(store_->ImportClass(bad_name).status().code(), StatusCode::kInvalidArgument);
+
+  EXPECT_EQ(store_->GetClass("mug").status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(store_->ListClasses()->size(), 1u);
+  EXPECT_EQ(*store_->ChangeGeneration(), generation);
+}
+
 }  // namespace
 }  // namespace silhouette

@@ -1,0 +1,288 @@
+// Fault tolerance of the real server binary (issue 6):
+//  - crash safety: the server is killed with SIGKILL at random moments while a client
+//    uploads examples and trains, 50 times; after each kill the store file passes
+//    PRAGMA integrity_check, the restarted server serves a model at least as new as
+//    the last one a training acknowledged, and no acknowledged example is lost;
+//  - retraining while serving: concurrent clients recognise while the class is retrained
+//    and swapped in twice; no request fails and every answer comes from one model
+//    version that existed, never a mix.
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <mutex>
+#include <random>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "proto/convert.h"
+#include "silhouette/synth/demo_scenes.h"
+#include "silhouette/v1/silhouette.grpc.pb.h"
+#include "tests/e2e/server_process.h"
+
+namespace silhouette {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::ServerProcess;
+
+class TempDir {
+ public:
+  explicit TempDir(const std::string& name)
+      : path_(fs::temp_directory_path() / (name + "_" + std::to_string(::getpid()))) {
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  std::string File(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  fs::path path_;
+};
+
+// One AddExamples request per demo training scan, the person marked by its indices.
+std::vector<v1::AddExamplesRequest> PersonExamples(int count, uint64_t seed) {
+  Result<std::vector<DemoTrainingScan>> scans = MakeDemoTrainingScans(count, seed);
+  EXPECT_TRUE(scans.ok()) << scans.status().ToString();
+  std::vector<v1::AddExamplesRequest> out;
+  if (!scans.ok()) return out;
+  for (const DemoTrainingScan& scan : *scans) {
+    v1::AddExamplesRequest req;
+    req.set_class_name("person");
+    v1::ScanExample* ex = req.add_examples()->mutable_scan();
+    ScanToProto(scan.scan, ex->mutable_scan());
+    for (int k = 0; k < scan.scan.size(); ++k) {
+      if (scan.marked[k]) ex->mutable_indices()->add_indices(k);
+    }
+    out.push_back(std::move(req));
+  }
+  return out;
+}
+
+std::chrono::system_clock::time_point In(int seconds) {
+  return std::chrono::system_clock::now() + std::chrono::seconds(seconds);
+}
+
+// Trains with one fast descriptor; returns the new version, or 0 when the call failed.
+int64_t Train(v1::Models::Stub* models) {
+  grpc::ClientContext ctx;
+  ctx.set_deadline(In(120));
+  v1::TrainClassRequest req;
+  req.set_class_name("person");
+  req.add_descriptors("geometric_hu");
+  auto reader = models->TrainClass(&ctx, req);
+  v1::TrainProgress progress;
+  int64_t version = 0;
+  while (reader->Read(&progress)) {
+    if (progress.has_result()) version = progress.result().model_version();
+  }
+  return reader->Finish().ok() ? version : 0;
+}
+
+bool AddExample(v1::Models::Stub* models, const v1::AddExamplesRequest& req) {
+  grpc::ClientContext ctx;
+  ctx.set_deadline(In(60));
+  v1::AddExamplesResponse resp;
+  return models->AddExamples(&ctx, req, &resp).ok();
+}
+
+Result<v1::ClassInfo> GetPerson(v1::Models::Stub* models) {
+  grpc::ClientContext ctx;
+  ctx.set_deadline(In(30));
+  v1::GetClassRequest req;
+  req.set_name("person");
+  v1::ClassInfo info;
+  const grpc::Status s = models->GetClass(&ctx, req, &info);
+  if (!s.ok()) return Status::Internal(s.error_message());
+  return info;
+}
+
+// PRAGMA integrity_check of a store file no process has open.
+std::string IntegrityCheck(const std::string& path) {
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK) {
+    sqlite3_close(db);
+    return "cannot open";
+  }
+  std::string result;
+  sqlite3_stmt* st = nullptr;
+  sqlite3_prepare_v2(db, "PRAGMA integrity_check", -1, &st, nullptr);
+  while (st != nullptr && sqlite3_step(st) == SQLITE_ROW) {
+    result += reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
+  }
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  return result;
+}
+
+TEST(FaultToleranceE2eTest, SigkillDuringUploadAndTrainingLosesNothingAcknowledged) {
+  TempDir dir("silhouette_crash");
+  const std::string store = dir.File("store.db");
+  const std::vector<v1::AddExamplesRequest> examples = PersonExamples(14, /*seed=*/5);
+  ASSERT_FALSE(examples.empty());
+
+  // Acknowledged so far: examples the server stored (it answered OK), and the newest
+  // version a training answered with.
+  int acked_examples = 0;
+  int64_t acked_version = 0;
+  {
+    ServerProcess server(store, {"--no-seed-demo"});
+    ASSERT_TRUE(server.ok()) << server.log();
+    auto models = v1::Models::NewStub(server.Channel());
+    grpc::ClientContext ctx;
+    v1::CreateClassRequest create;
+    create.set_name("person");
+    v1::ClassInfo info;
+    ASSERT_TRUE(models->CreateClass(&ctx, create, &info).ok());
+    for (int i = 0; i < 8; ++i) acked_examples += AddExample(models.get(), examples[i]);
+    acked_version = Train(models.get());
+    ASSERT_GT(acked_version, 0);
+    server.Kill();
+  }
+
+  std::mt19937 rng(20261213);
+  std::uniform_int_distribution<int> delay_ms(0, 1200);
+  const Result<std::vector<DemoTrainingScan>> probe = MakeDemoTrainingScans(1, /*seed=*/77);
+  ASSERT_TRUE(probe.ok());
+  v1::RecognizeScanRequest recognize;
+  ScanToProto((*probe)[0].scan, recognize.mutable_scan());
+  int kills_during_training = 0;
+  constexpr int kKills = 50;
+  for (int round = 0; round < kKills; ++round) {
+    SCOPED_TRACE("round " + std::to_string(round));
+    ASSERT_EQ(IntegrityCheck(store), "ok");
+    ServerProcess server(store, {"--no-seed-demo"});
+    ASSERT_TRUE(server.ok()) << server.log();
+    auto models = v1::Models::NewStub(server.Channel());
+    auto recognition = v1::Recognition::NewStub(server.Channel());
+
+    // What was acknowledged before the last kill is all there, and served.
+    Result<v1::ClassInfo> info = GetPerson(models.get());
+    ASSERT_TRUE(info.ok()) << info.status().ToString();
+    EXPECT_GE(info->num_examples(), acked_examples);
+    EXPECT_GE(info->active_version(), acked_version);
+    {
+      grpc::ClientContext ctx;
+      ctx.set_deadline(In(60));
+      v1::RecognizeScanResponse resp;
+      ASSERT_TRUE(recognition->RecognizeScan(&ctx, recognize, &resp).ok());
+      for (const auto& d : resp.detections()) EXPECT_EQ(d.model_version(), info->active_version());
+    }
+    acked_version = std::max(acked_version, info->active_version());
+    acked_examples = std::max(acked_examples, info->num_examples());
+
+    // Upload and train until the kill; only answers that arrived count as acknowledged.
+    std::atomic<int> acked_now{0};
+    std::atomic<int64_t> version_now{0};
+    std::atomic<bool> training{false};
+    std::atomic<bool> stop{false};
+    std::thread client([&, round] {
+      for (int step = 0; !stop; ++step) {
+        if (step % 2 == 0) {
+          if (AddExample(models.get(), examples[(round + step) % examples.size()])) ++acked_now;
+        } else {
+          training = true;
+          const int64_t v = Train(models.get());
+          training = false;
+          if (v > 0) version_now = v;
+        }
+      }
+    });
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
+    kills_during_training += training.load();
+    server.Kill();
+    stop = true;
+    client.join();
+    acked_examples += acked_now;
+    acked_version = std::max(acked_version, version_now.load());
+  }
+  EXPECT_EQ(IntegrityCheck(store), "ok");
+  // The kills must have hit trainings and uploads both.
+  EXPECT_GT(kills_during_training, 5);
+  EXPECT_LT(kills_during_training, kKills);
+  std::printf("%d kills, %d during a training; %d examples and version %lld acknowledged\n", kKills,
+              kills_during_training, acked_examples, static_cast<long long>(acked_version));
+}
+
+TEST(FaultToleranceE2eTest, RecognitionKeepsSucceedingWhileTheClassIsRetrained) {
+  TempDir dir("silhouette_retrain");
+  const std::vector<v1::AddExamplesRequest> examples = PersonExamples(12, /*seed=*/5);
+  ASSERT_FALSE(examples.empty());
+  ServerProcess server(dir.File("store.db"), {"--no-seed-demo"});
+  ASSERT_TRUE(server.ok()) << server.log();
+  auto models = v1::Models::NewStub(server.Channel());
+  {
+    grpc::ClientContext ctx;
+    v1::CreateClassRequest create;
+    create.set_name("person");
+    v1::ClassInfo info;
+    ASSERT_TRUE(models->CreateClass(&ctx, create, &info).ok());
+  }
+  for (int i = 0; i < 8; ++i) AddExample(models.get(), examples[i]);
+  const int64_t first = Train(models.get());
+  ASSERT_GT(first, 0);
+
+  // A scan in which the person model finds the person: every answer has a detection
+  // whose version tells which model answered.
+  const Result<std::vector<DemoTrainingScan>> probe = MakeDemoTrainingScans(1, /*seed=*/5);
+  ASSERT_TRUE(probe.ok());
+  v1::RecognizeScanRequest recognize;
+  ScanToProto((*probe)[0].scan, recognize.mutable_scan());
+
+  std::mutex mu;
+  std::vector<std::string> failures;
+  std::set<int64_t> versions_seen;
+  std::atomic<bool> stop{false};
+  std::atomic<int> answers{0};
+  std::vector<std::thread> clients;
+  for (int c = 0; c < 3; ++c) {
+    clients.emplace_back([&] {
+      auto recognition = v1::Recognition::NewStub(server.Channel());
+      while (!stop) {
+        grpc::ClientContext ctx;
+        ctx.set_deadline(In(60));
+        v1::RecognizeScanResponse resp;
+        const grpc::Status s = recognition->RecognizeScan(&ctx, recognize, &resp);
+        std::lock_guard<std::mutex> lock(mu);
+        if (!s.ok()) {
+          failures.push_back(s.error_message());
+          continue;
+        }
+        ++answers;
+        std::set<int64_t> in_answer;
+        for (const auto& d : resp.detections()) in_answer.insert(d.model_version());
+        if (in_answer.size() > 1) failures.push_back("an answer from two model versions");
+        versions_seen.insert(in_answer.begin(), in_answer.end());
+      }
+    });
+  }
+  // Two retrainings, each with one more example, swapped in while the clients run.
+  std::vector<int64_t> versions = {first};
+  for (int i = 0; i < 2; ++i) {
+    AddExample(models.get(), examples[8 + i]);
+    const int64_t v = Train(models.get());
+    EXPECT_GT(v, versions.back());
+    versions.push_back(v);
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // answers from the new one
+  }
+  stop = true;
+  for (std::thread& t : clients) t.join();
+
+  EXPECT_TRUE(failures.empty()) << failures.size() << " failures, first: " << failures.front();
+  EXPECT_GT(answers.load(), 10);
+  for (int64_t v : versions_seen) {
+    EXPECT_TRUE(std::find(versions.begin(), versions.end(), v) != versions.end())
+        << "version " << v << " was never trained";
+  }
+  // The swapped-in model answered too, not only the first.
+  EXPECT_TRUE(versions_seen.count(versions.back()) == 1) << "the last model never answered";
+}
+
+}  // namespace
+}  // namespace silhouette
