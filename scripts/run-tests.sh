@@ -7,6 +7,8 @@ cd "$(dirname "$0")/.."
 scripts/install-deps.sh --test
 scripts/build.sh
 ctest --test-dir build --output-on-failure -j"$(nproc)"
+# Kubernetes manifests (deploy/k8s/): offline schema and consistency checks, seconds.
+deploy/k8s/check.sh
 if [[ "${SILHOUETTE_SKIP_CONTAINER:-0}" != "1" ]]; then
   deploy/container-check.sh
 fi
