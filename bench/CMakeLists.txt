@@ -8,9 +8,19 @@ target_compile_definitions(floor_bench PRIVATE
 
 if(SILHOUETTE_BUILD_SERVICE)
   find_package(CLI11 CONFIG REQUIRED)
+  # The classes both load programs set up from generated scans.
+  add_library(silhouette_load_setup STATIC load_setup.cc)
+  target_include_directories(silhouette_load_setup PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(silhouette_load_setup PUBLIC silhouette_proto_convert silhouette_synth)
   add_executable(silhouette-load load_client.cc)
   target_include_directories(silhouette-load PRIVATE ${PROJECT_SOURCE_DIR})
-  target_link_libraries(silhouette-load PRIVATE silhouette_proto_convert silhouette_synth CLI11::CLI11)
+  target_link_libraries(silhouette-load PRIVATE silhouette_load_setup CLI11::CLI11)
+  # The soak benchmark (issue 6; not in CI): starts silhouette-server itself, mixed load
+  # for 10 minutes. Its stereo pairs are the tests' drawn ones.
+  add_executable(silhouette-soak soak.cc ${PROJECT_SOURCE_DIR}/tests/testing/stereo_fixtures.cc)
+  target_include_directories(silhouette-soak PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(silhouette-soak PRIVATE silhouette_load_setup CLI11::CLI11)
+  add_dependencies(silhouette-soak silhouette-server)
 endif()
 
 add_executable(segmentation_bench segmentation_bench.cc)

@@ -12,64 +12,12 @@
 #include <thread>
 #include <vector>
 
+#include "bench/load_setup.h"
 #include "proto/convert.h"
 #include "silhouette/synth/demo_scenes.h"
 #include "silhouette/v1/silhouette.grpc.pb.h"
 
-namespace {
-
 using namespace silhouette;
-
-// Scans of the demo rooms with every object of `class_name` marked.
-bool AddClass(v1::Models::Stub* models, const std::string& class_name, int scans, uint64_t seed) {
-  grpc::ClientContext c0;
-  v1::CreateClassRequest create;
-  create.set_name(class_name);
-  v1::ClassInfo info;
-  grpc::Status s = models->CreateClass(&c0, create, &info);
-  if (!s.ok() && s.error_code() != grpc::StatusCode::ALREADY_EXISTS) {
-    std::fprintf(stderr, "create %s: %s\n", class_name.c_str(), s.error_message().c_str());
-    return false;
-  }
-  const SyntheticScanner scanner({});
-  int added = 0;
-  for (int i = 0; i < 4 * scans && added < scans; ++i) {
-    const DemoScene scene = MakeDemoScene(i, seed);
-    Result<SyntheticScan> scan = scanner.Capture(scene.scene, scene.scanner_pose, seed + i);
-    if (!scan.ok()) continue;
-    v1::AddExamplesRequest req;
-    req.set_class_name(class_name);
-    v1::ScanExample* ex = req.add_examples()->mutable_scan();
-    ScanToProto(scan->scan, ex->mutable_scan());
-    // One instance of the class per example (the largest), so other instances of it
-    // do not become negatives.
-    std::vector<int> count(scan->instance_class.size(), 0);
-    for (int k = 0; k < scan->scan.size(); ++k) {
-      const int id = scan->instance[k];
-      if (id > 0 && scan->instance_class[id] == class_name) ++count[id];
-    }
-    const int best = static_cast<int>(std::max_element(count.begin(), count.end()) - count.begin());
-    if (count[best] < 200) continue;
-    for (int k = 0; k < scan->scan.size(); ++k) {
-      if (scan->instance[k] == best) ex->mutable_indices()->add_indices(k);
-    }
-    grpc::ClientContext ctx;
-    v1::AddExamplesResponse resp;
-    if (models->AddExamples(&ctx, req, &resp).ok()) ++added;
-  }
-  grpc::ClientContext ctx;
-  v1::TrainClassRequest train;
-  train.set_class_name(class_name);
-  auto reader = models->TrainClass(&ctx, train);
-  v1::TrainProgress p, last;
-  while (reader->Read(&p)) last = p;
-  s = reader->Finish();
-  std::printf("class %-9s %2d examples  %s  cv_auc %.4f\n", class_name.c_str(), added,
-              s.ok() ? "trained" : s.error_message().c_str(), last.result().cv_auc());
-  return s.ok();
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   std::string server = "127.0.0.1:50051";
@@ -94,7 +42,7 @@ int main(int argc, char** argv) {
   auto models = v1::Models::NewStub(channel);
   if (setup) {
     for (const char* c : {"person", "box", "cylinder"}) {
-      if (!AddClass(models.get(), c, 12, 5000)) return 1;
+      if (!bench::AddClass(models.get(), c, 12, 5000)) return 1;
     }
   }
 
