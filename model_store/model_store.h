@@ -153,5 +153,9 @@ Result<std::unique_ptr<ModelStore>> OpenSqliteStore(const std::string& path);
 // when it is a libpq URI starting with "postgresql://" or "postgres://", else the SQLite
 // store at that path (OpenSqliteStore). Errors as those two factories'.
 Result<std::unique_ptr<ModelStore>> OpenModelStore(const std::string& location);
+// Whether OpenModelStore takes `location` for a PostgreSQL URI.
+bool IsPostgresLocation(const std::string& location);
+// `location` fit for logs: a URI's password replaced by "***".
+std::string LocationForLogs(const std::string& location);
 
 }  // namespace silhouette

@@ -6,10 +6,11 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libeigen3-dev libopencv-dev libsqlite3-dev liblzf-dev libfftw3-dev libgif-dev
-  libcli11-dev libspdlog-dev libembree-dev libtinyobjloader-dev prometheus-cpp-dev
+  libcli11-dev libspdlog-dev libembree-dev libtinyobjloader-dev prometheus-cpp-dev libpq-dev
 )
 if [[ "${1:-}" == "--test" ]]; then
-  packages+=(libgtest-dev libgmock-dev libbenchmark-dev sqlite3 openssl)
+  # postgresql: the server postgres_store_test starts (initdb, postgres) for each test.
+  packages+=(libgtest-dev libgmock-dev libbenchmark-dev sqlite3 openssl clang libclang-rt-14-dev postgresql)
 fi
 SUDO=""
 if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi

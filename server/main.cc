@@ -64,7 +64,9 @@ int main(int argc, char** argv) {
   CLI::App app{"silhouette-server: contour-based object recognition in range scans (gRPC)"};
   app.add_option("--listen", flags.listen, "Address to serve on (host:port)")
       ->capture_default_str();
-  app.add_option("--store", flags.store, "SQLite model store file (created if missing)")
+  app.add_option("--store", flags.store,
+                 "Model store: a SQLite file (created if missing), or a PostgreSQL URI "
+                 "postgresql://user:password@host:port/db shared by replicas")
       ->capture_default_str();
   app.add_option("--threads", flags.threads, "Request threads (0 = one per core)")
       ->capture_default_str()
@@ -136,12 +138,15 @@ int main(int argc, char** argv) {
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   using namespace silhouette;
-  const std::filesystem::path store_path(flags.store);
-  if (flags.store != ":memory:" && store_path.has_parent_path()) {
+  // A SQLite file, or a PostgreSQL URI shared by replicas (issue 6).
+  const bool postgres = IsPostgresLocation(flags.store);
+  const std::string store_for_logs = LocationForLogs(flags.store);
+  const std::filesystem::path store_path(postgres ? "" : flags.store);
+  if (!postgres && flags.store != ":memory:" && store_path.has_parent_path()) {
     std::error_code ec;
     std::filesystem::create_directories(store_path.parent_path(), ec);
   }
-  Result<std::unique_ptr<ModelStore>> store = OpenSqliteStore(flags.store);
+  Result<std::unique_ptr<ModelStore>> store = OpenModelStore(flags.store);
   if (!store.ok()) {
     spdlog::critical("\"event\":\"store_open_failed\",\"error\":\"{}\"",
                      JsonEscape(store.status().ToString()));
@@ -200,8 +205,11 @@ int main(int argc, char** argv) {
   limits.scan.max_image_pixels = flags.max_image_pixels;
   limits.max_examples_per_request = flags.max_examples;
   // Backups and restores are staged beside the store (same file system, same space).
-  if (flags.store != ":memory:") limits.scratch_dir = store_path.parent_path().string();
-  ServiceMetrics metrics(&core, flags.store);
+  // (PostgreSQL: the system's temp folder; its stores have no backup RPC.)
+  if (!postgres && flags.store != ":memory:") {
+    limits.scratch_dir = store_path.parent_path().string();
+  }
+  ServiceMetrics metrics(&core, postgres ? "" : flags.store);
   int metrics_port = 0;
   if (!flags.metrics_listen.empty()) {
     Result<int> served = metrics.Serve(flags.metrics_listen);
@@ -247,7 +255,7 @@ int main(int argc, char** argv) {
       "\"event\":\"serving\",\"address\":\"{}\",\"port\":{},\"store\":\"{}\",\"threads\":{},"
       "\"tls\":\"{}\",\"tokens\":{},\"max_concurrent_requests\":{},\"metrics_port\":{},"
       "\"replica_id\":\"{}\"",
-      JsonEscape(flags.listen), port, JsonEscape(flags.store), threads,
+      JsonEscape(flags.listen), port, JsonEscape(store_for_logs), threads,
       flags.tls.cert.empty()        ? "off"
       : flags.tls.client_ca.empty() ? "tls"
                                     : "mutual",

@@ -36,3 +36,11 @@ silhouette_test(fault_tolerance_e2e_test
   DEPS silhouette_proto_convert silhouette_synth SQLite::SQLite3)
 target_include_directories(fault_tolerance_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(fault_tolerance_e2e_test silhouette-server)
+
+find_package(PostgreSQL REQUIRED)
+# Three servers on one throw-away PostgreSQL server (tests/testing/postgres_server.h).
+silhouette_test(replicas_e2e_test
+  SOURCES replicas_e2e_test.cc server_process.cc ../testing/postgres_server.cc
+  DEPS silhouette_proto_convert silhouette_synth PostgreSQL::PostgreSQL)
+target_include_directories(replicas_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(replicas_e2e_test silhouette-server)

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -15,8 +16,12 @@ namespace silhouette::testing {
 
 ServerProcess::ServerProcess(const std::string& store_path,
                              const std::vector<std::string>& extra_flags, double timeout_s) {
-  log_path_ = store_path + ".log." + std::to_string(::getpid()) + "." +
-              std::to_string(std::chrono::steady_clock::now().time_since_epoch().count());
+  // In the temp folder, not beside the store: the store may be a PostgreSQL URI.
+  log_path_ = (std::filesystem::temp_directory_path() /
+               ("silhouette-server-" + std::to_string(::getpid()) + "-" +
+                std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()) +
+                ".log"))
+                  .string();
   std::vector<std::string> args = {std::string(SILHOUETTE_BIN_DIR) + "/silhouette-server",
                                    "--listen",
                                    "127.0.0.1:0",

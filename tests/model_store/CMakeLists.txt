@@ -4,3 +4,12 @@ find_package(SQLite3 REQUIRED)
 silhouette_test(model_store_test
   SOURCES sqlite_store_test.cc blob_codec_test.cc validation_test.cc
   DEPS silhouette_model_store SQLite::SQLite3)
+
+# PostgresStore against a real, throw-away PostgreSQL server (tests/testing/postgres_server.h;
+# the Debian package postgresql, which scripts/install-deps.sh --test installs). Tests
+# look at and damage the database through a plain libpq connection.
+find_package(PostgreSQL REQUIRED)
+silhouette_test(postgres_store_test
+  SOURCES postgres_store_test.cc postgres_replicas_test.cc postgres_test_support.cc
+          store_test_data.cc ../testing/postgres_server.cc
+  DEPS silhouette_model_store PostgreSQL::PostgreSQL)

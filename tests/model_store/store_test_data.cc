@@ -1,0 +1,142 @@
+#include "tests/model_store/store_test_data.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <utility>
+
+namespace silhouette::testing {
+namespace {
+
+FeatureVector Noisy(const std::vector<double>& base, double sigma, std::mt19937* rng) {
+  std::normal_distribution<double> noise(0.0, sigma);
+  FeatureVector v(static_cast<int>(base.size()));
+  for (size_t i = 0; i < base.size(); ++i) v(static_cast<int>(i)) = base[i] + noise(*rng);
+  return v;
+}
+
+}  // namespace
+
+const TrainedStoreModel& TrainedModel() {
+  static const TrainedStoreModel* trained = [] {
+    constexpr int kDims = 12;
+    std::vector<double> pos_base(kDims), neg_base(kDims);
+    for (int i = 0; i < kDims; ++i) {
+      pos_base[i] = std::sin(0.5 * i);
+      neg_base[i] = std::cos(0.9 * i) * 0.8;
+    }
+    std::mt19937 rng(7);
+    std::vector<FeatureVector> positives, negatives;
+    for (int i = 0; i < 15; ++i) positives.push_back(Noisy(pos_base, 0.15, &rng));
+    for (int i = 0; i < 15; ++i) negatives.push_back(Noisy(neg_base, 0.15, &rng));
+
+    Result<EigenCssSpace> space = EigenCssSpace::Fit(positives, EigenCssSpace::Params());
+    EXPECT_TRUE(space.ok()) << space.status().ToString();
+    std::vector<FeatureVector> inputs;
+    std::vector<int> labels;
+    for (const FeatureVector& p : positives)
+      inputs.push_back(space->Project(p)), labels.push_back(1);
+    for (const FeatureVector& n : negatives)
+      inputs.push_back(space->Project(n)), labels.push_back(0);
+    SvmClassifier::Params params;
+    params.kernels = {Kernel::kLinear, Kernel::kRadial};
+    params.c_values = {1.0, 10.0};
+    params.radial_gamma_scales = {1.0};
+    params.radial_gamma_absolute = {};
+    params.cv_folds = 3;
+    Result<SvmClassifier> svm = SvmClassifier::Train(inputs, labels, params);
+    EXPECT_TRUE(svm.ok()) << svm.status().ToString();
+
+    std::vector<FeatureVector> probes;
+    for (int i = 0; i < 6; ++i) probes.push_back(Noisy(pos_base, 0.3, &rng));
+    for (int i = 0; i < 6; ++i) probes.push_back(Noisy(neg_base, 0.3, &rng));
+    return new TrainedStoreModel{DescriptorModel{.kind = DescriptorKind::kEigenCss,
+                                                 .eigenspace = std::move(space).value(),
+                                                 .svm = std::move(svm).value(),
+                                                 .positives = 15,
+                                                 .negatives = 15},
+                                 std::move(probes)};
+  }();
+  return *trained;
+}
+
+ClassModel ModelFor(const ClassInfo& info) {
+  ClassModel model;
+  model.class_id = info.id;
+  model.class_name = info.name;
+  model.descriptors.push_back(TrainedModel().model);
+  return model;
+}
+
+StoredContour MakeContour(int view, bool positive, int seed) {
+  StoredContour c;
+  c.view_index = view;
+  c.positive = positive;
+  for (int i = 0; i < 5 + seed; ++i) c.points.emplace_back(i * seed - 3, -i * 1000 + seed);
+  FeatureVector f(7);
+  for (int i = 0; i < f.size(); ++i) f(i) = 0.125 * i * seed - 1e-300;
+  c.features[DescriptorKind::kEigenCss] = f;
+  return c;
+}
+
+StereoExample MakeStereoExample(double scale, int regions) {
+  StereoExample e;
+  for (int r = 0; r < regions; ++r) {
+    ColourDescriptor::Region region;
+    region.mean = Rgb(200.5 - 50 * r, 30.25, 10 + r);
+    region.palette_index = 3 + r;
+    region.area_fraction = regions == 1 ? 1.0 : 0.5;
+    e.colour.regions.push_back(region);
+  }
+  e.scale_m = scale;
+  e.silhouette_scale_m = 1.25 * scale;
+  e.matches = 17;
+  e.boundary = {{10, 10}, {40, 12}, {35, 50}, {12, 44}};
+  return e;
+}
+
+void ExpectSameContour(const StoredContour& want, const StoredContour& got) {
+  EXPECT_EQ(want.view_index, got.view_index);
+  EXPECT_EQ(want.positive, got.positive);
+  EXPECT_EQ(want.points, got.points);
+  ASSERT_EQ(want.features.size(), got.features.size());
+  for (const auto& [kind, v] : want.features) {
+    ASSERT_TRUE(got.features.count(kind));
+    ASSERT_EQ(v.size(), got.features.at(kind).size());
+    EXPECT_TRUE(v == got.features.at(kind));
+  }
+}
+
+void ExpectSameModel(const DescriptorModel& want, const DescriptorModel& got) {
+  EXPECT_EQ(got.kind, want.kind);
+  EXPECT_EQ(got.positives, want.positives);
+  EXPECT_EQ(got.negatives, want.negatives);
+  ASSERT_EQ(got.eigenspace.has_value(), want.eigenspace.has_value());
+  if (want.eigenspace) {
+    EXPECT_EQ(got.eigenspace->centring(), want.eigenspace->centring());
+    ASSERT_EQ(got.eigenspace->basis().rows(), want.eigenspace->basis().rows());
+    ASSERT_EQ(got.eigenspace->basis().cols(), want.eigenspace->basis().cols());
+    EXPECT_TRUE(got.eigenspace->basis() == want.eigenspace->basis());
+    EXPECT_TRUE(got.eigenspace->singular_values() == want.eigenspace->singular_values());
+    EXPECT_TRUE(got.eigenspace->class_mean() == want.eigenspace->class_mean());
+  }
+  const SvmClassifier::Selection& a = got.svm.selection();
+  const SvmClassifier::Selection& b = want.svm.selection();
+  EXPECT_EQ(a.kernel, b.kernel);
+  EXPECT_EQ(a.c, b.c);
+  EXPECT_EQ(a.gamma, b.gamma);
+  EXPECT_EQ(a.degree, b.degree);
+  EXPECT_EQ(a.coef0, b.coef0);
+  EXPECT_EQ(a.threshold, b.threshold);
+  EXPECT_EQ(a.cv_auc, b.cv_auc);
+  EXPECT_EQ(a.cv_accuracy, b.cv_accuracy);
+  EXPECT_EQ(got.svm.score_sign(), want.svm.score_sign());
+  EXPECT_TRUE(got.svm.feature_mean() == want.svm.feature_mean());
+  EXPECT_TRUE(got.svm.feature_scale() == want.svm.feature_scale());
+  for (const FeatureVector& probe : TrainedModel().probes) {
+    EXPECT_EQ(got.Score(probe), want.Score(probe));
+  }
+}
+
+}  // namespace silhouette::testing

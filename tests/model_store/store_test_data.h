@@ -1,0 +1,38 @@
+// What the model store tests store: a real trained model, contours with features,
+// stereo examples, and the comparison of contours read back. Independent of the back
+// end, so each store's tests (postgres_store_test.cc; sqlite_store_test.cc keeps its own
+// copies for now) check the same data.
+#pragma once
+
+#include <vector>
+
+#include "model_store/model_store.h"
+
+namespace silhouette::testing {
+
+// A real model, trained once with the library: an Eigen-CSS eigenspace on the positives
+// and an SVM on the projections, on two well-separated synthetic feature clouds.
+struct TrainedStoreModel {
+  DescriptorModel model;
+  std::vector<FeatureVector> probes;  // raw features to score, half from each cloud
+};
+const TrainedStoreModel& TrainedModel();
+
+// A one-descriptor model (TrainedModel's) for the class `info`.
+ClassModel ModelFor(const ClassInfo& info);
+
+// A contour of 5 + seed points with a 7-D Eigen-CSS feature, both depending on `seed`
+// (values far from round, one near the smallest doubles, to catch lossy storage).
+StoredContour MakeContour(int view, bool positive, int seed);
+
+// One stored stereo pair: `regions` (1 or 2) colour regions, D = `scale`, silhouette
+// scale 1.25 * scale, 17 matches, a 4-point boundary.
+StereoExample MakeStereoExample(double scale, int regions);
+
+// gtest expectations: same view, sign, points and features, bit for bit.
+void ExpectSameContour(const StoredContour& want, const StoredContour& got);
+// Same kind, sizes, eigenspace, SVM selection and standardisation, bit for bit, and
+// the same score on every probe.
+void ExpectSameModel(const DescriptorModel& want, const DescriptorModel& got);
+
+}  // namespace silhouette::testing
