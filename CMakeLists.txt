@@ -19,6 +19,24 @@ option(SILHOUETTE_BUILD_TOOLS "Build silhouette-sim and silhouette-eval" ON)
 
 add_compile_options(-Wall -Wextra)
 
+# Sanitizers for the whole tree (issue 6; scripts/run-sanitizers.sh): e.g.
+# -DSILHOUETTE_SANITIZE=address,undefined. Undefined behaviour aborts (no recovery), so
+# a test that triggers it fails.
+set(SILHOUETTE_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list (empty: none)")
+# libFuzzer targets in fuzz/ (clang only); the tree is built for coverage feedback.
+option(SILHOUETTE_BUILD_FUZZERS "Build the libFuzzer targets (clang)" OFF)
+if(SILHOUETTE_SANITIZE)
+  add_compile_options(-fsanitize=${SILHOUETTE_SANITIZE} -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${SILHOUETTE_SANITIZE})
+endif()
+if(SILHOUETTE_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SILHOUETTE_BUILD_FUZZERS needs clang (CXX=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc ml imgcodecs shape)
 find_package(PkgConfig REQUIRED)
@@ -52,6 +70,9 @@ if(SILHOUETTE_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+if(SILHOUETTE_BUILD_SERVICE)
+  add_subdirectory(fuzz)
 endif()
 if(SILHOUETTE_BUILD_BENCH)
   find_package(benchmark REQUIRED)

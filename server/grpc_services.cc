@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "server/request_convert.h"
 #include "server/status_mapping.h"
 
 namespace silhouette {
@@ -195,65 +196,11 @@ grpc::Status ModelsService::AddExamples(grpc::ServerContext* ctx, const v1::AddE
   if (!ticket.ok()) return ticket.status();
   if (req->class_name().empty()) return Invalid("class_name: missing");
   if (grpc::Status st = CheckExampleCount(req->examples_size(), limits_); !st.ok()) return st;
-  std::vector<ServiceCore::Example> examples;
-  for (int i = 0; i < req->examples_size(); ++i) {
-    if (ctx->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
-    const std::string field = "examples[" + std::to_string(i) + "]";
-    const v1::TrainingExample& in = req->examples(i);
-    ServiceCore::Example ex;
-    if (in.has_silhouette()) {
-      ex.is_silhouette = true;
-      Result<cv::Mat1b> image =
-          GrayImageFromProto(in.silhouette().image(), field + ".silhouette.image");
-      if (!image.ok()) return ToGrpc(image.status());
-      ex.silhouette = *image;
-    } else if (in.has_scan()) {
-      const v1::ScanExample& s = in.scan();
-      Result<ScanFromWire> scan = ScanFromProto(s.scan(), limits_.scan, field + ".scan.scan");
-      if (!scan.ok()) return ToGrpc(scan.status());
-      ex.scan = scan->scan;
-      for (int v = 0; v < s.views_size(); ++v) {
-        Result<Eigen::Isometry3d> view =
-            PoseFromProto(s.views(v), field + ".scan.views[" + std::to_string(v) + "]");
-        if (!view.ok()) return ToGrpc(view.status());
-        ex.views.push_back(*view);
-      }
-      if (s.has_box()) {
-        const auto& lo = s.box().min();
-        const auto& hi = s.box().max();
-        if (!(lo.x() < hi.x() && lo.y() < hi.y() && lo.z() < hi.z())) {
-          return Invalid(field + ".scan.box: min must be below max on every axis");
-        }
-        ex.marked = MarkPointsInBox(ex.scan, {lo.x(), lo.y(), lo.z()}, {hi.x(), hi.y(), hi.z()});
-      } else if (s.has_indices()) {
-        std::vector<int64_t> indices;
-        indices.reserve(s.indices().indices_size());
-        for (int64_t wire : s.indices().indices()) {
-          if (wire < 0 || wire >= ex.scan.size()) {
-            return Invalid(field + ".scan.indices: index " + std::to_string(wire) +
-                           " outside the scan's " + std::to_string(ex.scan.size()) + " points");
-          }
-          indices.push_back(scan->WireToScanIndex(wire));
-        }
-        Result<std::vector<uint8_t>> marked = MarkPointIndices(ex.scan, indices);
-        if (!marked.ok()) return ToGrpc(marked.status().WithPrefix(field + ".scan.indices"));
-        ex.marked = std::move(marked).value();
-      } else if (s.has_mask()) {
-        Result<cv::Mat1b> mask = GrayImageFromProto(s.mask(), field + ".scan.mask");
-        if (!mask.ok()) return ToGrpc(mask.status());
-        Result<std::vector<uint8_t>> marked =
-            MarkPointsUnderMask(ex.scan, *mask, core_->segmenter());
-        if (!marked.ok()) return ToGrpc(marked.status().WithPrefix(field + ".scan.mask"));
-        ex.marked = std::move(marked).value();
-      } else {
-        return Invalid(field + ".scan: one of mask, box or indices must mark the object");
-      }
-    } else {
-      return Invalid(field + ": neither scan nor silhouette is set");
-    }
-    examples.push_back(std::move(ex));
-  }
-  Result<ServiceCore::AddSummary> summary = core_->AddExamples(req->class_name(), examples);
+  Result<std::vector<ServiceCore::Example>> examples =
+      ExamplesFromProto(*req, limits_.scan, core_->segmenter());
+  if (!examples.ok()) return ToGrpc(examples.status());
+  if (ctx->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
+  Result<ServiceCore::AddSummary> summary = core_->AddExamples(req->class_name(), *examples);
   if (!summary.ok()) return ToGrpc(summary.status());
   for (int64_t id : summary->example_ids) resp->add_example_ids(id);
   resp->set_positive_contours(summary->positives);

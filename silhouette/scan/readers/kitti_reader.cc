@@ -11,8 +11,13 @@
 namespace silhouette {
 
 Result<std::vector<Eigen::Vector3f>> ReadKittiBinPoints(const std::string& path) {
+  SILHOUETTE_ASSIGN_OR_RETURN(const std::string data, internal::ReadWholeFile(path));
+  return ParseKittiBinPoints(data, path);
+}
+
+Result<std::vector<Eigen::Vector3f>> ParseKittiBinPoints(std::string_view data,
+                                                         const std::string& path) {
   constexpr int64_t kRecordBytes = 16;  // x y z reflectance, float32 each
-  SILHOUETTE_ASSIGN_OR_RETURN(std::string data, internal::ReadWholeFile(path));
   const int64_t size = static_cast<int64_t>(data.size());
   if (size % kRecordBytes != 0) {
     return internal::ByteError(path, size - size % kRecordBytes,
@@ -31,7 +36,13 @@ Result<std::vector<Eigen::Vector3f>> ReadKittiBinPoints(const std::string& path)
 }
 
 Result<Scan> ReadKittiBin(const std::string& path) {
-  SILHOUETTE_ASSIGN_OR_RETURN(const std::vector<Eigen::Vector3f> points, ReadKittiBinPoints(path));
+  SILHOUETTE_ASSIGN_OR_RETURN(const std::string data, internal::ReadWholeFile(path));
+  return ParseKittiBin(data, path);
+}
+
+Result<Scan> ParseKittiBin(std::string_view data, const std::string& path) {
+  SILHOUETTE_ASSIGN_OR_RETURN(const std::vector<Eigen::Vector3f> points,
+                              ParseKittiBinPoints(data, path));
   Result<Scan> organized = ScanOrganizer(ScanOrganizer::Params{}).Organize(points);
   if (!organized.ok()) return organized.status().WithPrefix(path);
   return std::move(organized).value();

@@ -346,7 +346,11 @@ Status ReadCompressed(const std::string& path, std::string_view data, const PcdH
 }  // namespace
 
 Result<Scan> ReadPcd(const std::string& path) {
-  SILHOUETTE_ASSIGN_OR_RETURN(std::string data, internal::ReadWholeFile(path));
+  SILHOUETTE_ASSIGN_OR_RETURN(const std::string data, internal::ReadWholeFile(path));
+  return ParsePcd(data, path);
+}
+
+Result<Scan> ParsePcd(std::string_view data, const std::string& path) {
   SILHOUETTE_ASSIGN_OR_RETURN(PcdHeader h, ParseHeader(path, data));
   std::vector<Eigen::Vector3f> points;
   switch (h.data) {

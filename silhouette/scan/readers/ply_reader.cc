@@ -307,7 +307,11 @@ Status ReadBinary(const std::string& path, std::string_view data, const PlyHeade
 }  // namespace
 
 Result<Scan> ReadPly(const std::string& path) {
-  SILHOUETTE_ASSIGN_OR_RETURN(std::string data, internal::ReadWholeFile(path));
+  SILHOUETTE_ASSIGN_OR_RETURN(const std::string data, internal::ReadWholeFile(path));
+  return ParsePly(data, path);
+}
+
+Result<Scan> ParsePly(std::string_view data, const std::string& path) {
   SILHOUETTE_ASSIGN_OR_RETURN(PlyHeader h, ParseHeader(path, data));
   std::vector<Eigen::Vector3f> points;
   if (h.ascii) {

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "silhouette/core/result.h"
@@ -26,6 +27,16 @@ namespace silhouette {
 // REP-103 metres: position p = (z, -x, y) / 100, rotation C * Rx(rx) Ry(ry) Rz(rz) * C^T
 // with C the same axis map (3DTK's EulerToMatrix4 convention, world_from_scanner).
 Result<Scan> Read3dtk(const std::string& path);
+
+// The readers' parsers on bytes in memory (the readers read the whole file, then parse;
+// the fuzz targets call these): `name` stands for the file in error messages. Parse3dtk
+// reads no .pose file. Thread-safe; any input gives a Scan or an error, never a crash.
+Result<Scan> Parse3dtk(std::string_view text, const std::string& name);
+Result<Scan> ParsePcd(std::string_view data, const std::string& name);
+Result<Scan> ParsePly(std::string_view data, const std::string& name);
+Result<Scan> ParseKittiBin(std::string_view data, const std::string& name);
+Result<std::vector<Eigen::Vector3f>> ParseKittiBinPoints(std::string_view data,
+                                                         const std::string& name);
 
 // The SICK scanners of the 3DTK example scans report "no return" as 3275-3276 cm; the
 // farthest real return there is 3238 cm. Readings from this range on are invalid.

@@ -113,7 +113,18 @@ bool ParseGridHeader(const std::string_view* tok, int nt, int64_t* w, int64_t* h
 }  // namespace
 
 Result<Scan> Read3dtk(const std::string& path) {
-  SILHOUETTE_ASSIGN_OR_RETURN(std::string text, internal::ReadWholeFile(path));
+  SILHOUETTE_ASSIGN_OR_RETURN(const std::string text, internal::ReadWholeFile(path));
+  SILHOUETTE_ASSIGN_OR_RETURN(Scan scan, Parse3dtk(text, path));
+  std::filesystem::path pose_path(path);
+  pose_path.replace_extension(".pose");
+  std::error_code ec;
+  if (std::filesystem::exists(pose_path, ec)) {
+    SILHOUETTE_ASSIGN_OR_RETURN(scan.pose, ReadPoseFile(pose_path.string()));
+  }
+  return scan;
+}
+
+Result<Scan> Parse3dtk(std::string_view text, const std::string& path) {
   LineCursor cursor(text);
   std::string_view line;
   std::string_view tok[3];
@@ -188,13 +199,6 @@ Result<Scan> Read3dtk(const std::string& path) {
     Result<Scan> organized = ScanOrganizer(ScanOrganizer::Params{}).Organize(points);
     if (!organized.ok()) return organized.status().WithPrefix(path);
     scan = std::move(organized).value();
-  }
-
-  std::filesystem::path pose_path(path);
-  pose_path.replace_extension(".pose");
-  std::error_code ec;
-  if (std::filesystem::exists(pose_path, ec)) {
-    SILHOUETTE_ASSIGN_OR_RETURN(scan.pose, ReadPoseFile(pose_path.string()));
   }
   return scan;
 }

@@ -1,0 +1,53 @@
+// libFuzzer target: the conversion of every request message that carries data into
+// library types (issue 6). The first byte picks the message, the rest is its wire
+// form: RecognizeScanRequest (scan, options), AddExamplesRequest (scans with their
+// markings, silhouettes, views), RecognizeStereoRequest (pair, calibration, rule),
+// AddStereoExamplesRequest (pairs with masks or boxes).
+#include <cstddef>
+#include <cstdint>
+
+#include "fuzz/fuzz_limits.h"
+#include "proto/convert.h"
+#include "proto/stereo_convert.h"
+#include "server/request_convert.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  using namespace silhouette;
+  if (size < 1) return 0;
+  static const Segmenter segmenter{Segmenter::Params{}};
+  const uint8_t which = data[0] % 4;
+  const void* wire = data + 1;
+  const int n = static_cast<int>(size - 1);
+  switch (which) {
+    case 0: {
+      v1::RecognizeScanRequest req;
+      if (!req.ParseFromArray(wire, n)) return 0;
+      (void)ScanFromProto(req.scan(), kFuzzLimits, "scan");
+      Detector::Params params;
+      (void)ApplyRecognizeOptions(req.options(), &params);
+      break;
+    }
+    case 1: {
+      v1::AddExamplesRequest req;
+      if (!req.ParseFromArray(wire, n)) return 0;
+      (void)ExamplesFromProto(req, kFuzzLimits, segmenter);
+      break;
+    }
+    case 2: {
+      v1::RecognizeStereoRequest req;
+      if (!req.ParseFromArray(wire, n)) return 0;
+      (void)StereoPairFromProto(req.pair(), kFuzzLimits, "pair");
+      (void)StereoRuleFromProto(req.rule(), "rule");
+      break;
+    }
+    case 3: {
+      v1::AddStereoExamplesRequest req;
+      if (!req.ParseFromArray(wire, n)) return 0;
+      for (int i = 0; i < req.examples_size(); ++i) {
+        (void)StereoExampleFromProto(req.examples(i), kFuzzLimits, "examples");
+      }
+      break;
+    }
+  }
+  return 0;
+}
