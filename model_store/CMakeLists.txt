@@ -6,6 +6,7 @@ find_package(PostgreSQL REQUIRED)
 
 add_library(silhouette_model_store STATIC
   blob_codec.cc
+  class_bundle.cc
   model_rows.cc
   open_model_store.cc
   pg_class_rows.cc

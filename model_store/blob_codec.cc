@@ -127,4 +127,36 @@ Result<std::vector<cv::Point>> DecodePoints(std::span<const uint8_t> bytes,
   return points;
 }
 
+namespace {
+constexpr int kColourFields = 5;  // R, G, B, area fraction, palette index
+}  // namespace
+
+std::vector<uint8_t> EncodeColours(const ColourDescriptor& colour) {
+  Eigen::VectorXd v(kColourFields * static_cast<Eigen::Index>(colour.regions.size()));
+  for (size_t r = 0; r < colour.regions.size(); ++r) {
+    const ColourDescriptor::Region& region = colour.regions[r];
+    v.segment<kColourFields>(kColourFields * r) << region.mean(0), region.mean(1), region.mean(2),
+        region.area_fraction, region.palette_index;
+  }
+  return EncodeVector(v);
+}
+
+Result<ColourDescriptor> DecodeColours(std::span<const uint8_t> bytes, const BlobLocation& where) {
+  const int64_t values = static_cast<int64_t>(bytes.size() / sizeof(double));
+  if (values != kColourFields && values != 2 * kColourFields) {
+    return Status::DataLoss(where.ToString() + ": " + std::to_string(bytes.size()) +
+                            " bytes, not 1 or 2 regions");
+  }
+  SILHOUETTE_ASSIGN_OR_RETURN(const Eigen::VectorXd v, DecodeVector(bytes, values, where));
+  ColourDescriptor colour;
+  for (int64_t r = 0; r < values / kColourFields; ++r) {
+    ColourDescriptor::Region region;
+    region.mean = v.segment<3>(kColourFields * r);
+    region.area_fraction = v(kColourFields * r + 3);
+    region.palette_index = static_cast<int>(v(kColourFields * r + 4));
+    colour.regions.push_back(region);
+  }
+  return colour;
+}
+
 }  // namespace silhouette::internal

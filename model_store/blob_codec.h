@@ -15,6 +15,7 @@
 #include <opencv2/core/types.hpp>
 
 #include "silhouette/core/result.h"
+#include "silhouette/stereo/stereo_types.h"
 
 namespace silhouette::internal {
 
@@ -38,5 +39,11 @@ Result<Eigen::MatrixXd> DecodeMatrix(std::span<const uint8_t> bytes, int64_t row
                                      const BlobLocation& where);
 Result<std::vector<cv::Point>> DecodePoints(std::span<const uint8_t> bytes,
                                             const BlobLocation& where);
+
+// A stereo example's colour regions: per region R, G, B, area fraction and palette index
+// as float64 (both stores' stereo_examples.colours). DataLoss unless the blob holds one
+// or two regions.
+std::vector<uint8_t> EncodeColours(const ColourDescriptor& colour);
+Result<ColourDescriptor> DecodeColours(std::span<const uint8_t> bytes, const BlobLocation& where);
 
 }  // namespace silhouette::internal

@@ -6,6 +6,7 @@
 
 #include <utility>
 
+#include "model_store/class_bundle.h"
 #include "model_store/model_rows.h"
 #include "model_store/pg_class_rows.h"
 #include "model_store/pg_connection.h"
@@ -402,31 +403,16 @@ Result<ClassBundle> PostgresStore::ExportClass(const std::string& name) {
     bundle.description = info.description;
     SILHOUETTE_ASSIGN_OR_RETURN(bundle.examples, internal::SelectExamples(*conn_, info.id));
     SILHOUETTE_ASSIGN_OR_RETURN(std::vector<StereoSignature> stereo, LoadStereoSignaturesIn());
-    for (StereoSignature& sig : stereo) {
-      if (sig.class_id == info.id) bundle.stereo_examples = std::move(sig.examples);
-    }
     SILHOUETTE_ASSIGN_OR_RETURN(std::vector<ClassModel> models, LoadActiveModelsIn());
-    for (ClassModel& m : models) {
-      if (m.class_id != info.id) continue;
-      bundle.exported_version = m.version;
-      bundle.model = std::move(m);
-    }
+    internal::TakeClassParts(info.id, std::move(stereo), std::move(models), &bundle);
     return Status::Ok();
   }));
   return bundle;
 }
 
 Result<ClassInfo> PostgresStore::ImportClass(const ClassBundle& bundle) {
-  SILHOUETTE_RETURN_IF_ERROR(internal::ValidateName("class.name", bundle.name));
-  SILHOUETTE_RETURN_IF_ERROR(internal::ValidateDescription(bundle.description));
-  SILHOUETTE_RETURN_IF_ERROR(internal::ValidateExamples(bundle.examples));
-  SILHOUETTE_RETURN_IF_ERROR(internal::ValidateStereoExamples(bundle.stereo_examples));
-  std::vector<std::string> svm_yaml;
-  if (bundle.model) {
-    ClassModel unnamed = *bundle.model;
-    unnamed.class_name.clear();  // the class is the bundle's, whatever the model says
-    SILHOUETTE_ASSIGN_OR_RETURN(svm_yaml, internal::SerializeSvms(unnamed));
-  }
+  SILHOUETTE_ASSIGN_OR_RETURN(const std::vector<std::string> svm_yaml,
+                              internal::PrepareImport(bundle));
   std::lock_guard<std::mutex> lock(mu_);
   std::vector<ClassInfo> created;
   SILHOUETTE_RETURN_IF_ERROR(InTransaction(Transaction::kWrite, [&]() -> Status {

@@ -49,6 +49,7 @@
 #include <utility>
 
 #include "model_store/blob_codec.h"
+#include "model_store/class_bundle.h"
 #include "model_store/model_rows.h"
 #include "model_store/sqlite_statement.h"
 #include "model_store/validation.h"
@@ -712,31 +713,16 @@ Result<ClassBundle> SqliteStore::ExportClass(const std::string& name) {
     // An example whose contours all went (never written so) would not import.
     std::erase_if(bundle.examples, [](const NewExample& e) { return e.contours.empty(); });
     SILHOUETTE_ASSIGN_OR_RETURN(std::vector<StereoSignature> stereo, LoadStereoSignaturesIn());
-    for (StereoSignature& sig : stereo) {
-      if (sig.class_id == info.id) bundle.stereo_examples = std::move(sig.examples);
-    }
     SILHOUETTE_ASSIGN_OR_RETURN(std::vector<ClassModel> models, LoadActiveModelsIn());
-    for (ClassModel& m : models) {
-      if (m.class_id != info.id) continue;
-      bundle.exported_version = m.version;
-      bundle.model = std::move(m);
-    }
+    internal::TakeClassParts(info.id, std::move(stereo), std::move(models), &bundle);
     return Status::Ok();
   }));
   return bundle;
 }
 
 Result<ClassInfo> SqliteStore::ImportClass(const ClassBundle& bundle) {
-  SILHOUETTE_RETURN_IF_ERROR(internal::ValidateName("class.name", bundle.name));
-  SILHOUETTE_RETURN_IF_ERROR(internal::ValidateDescription(bundle.description));
-  SILHOUETTE_RETURN_IF_ERROR(internal::ValidateExamples(bundle.examples));
-  SILHOUETTE_RETURN_IF_ERROR(internal::ValidateStereoExamples(bundle.stereo_examples));
-  std::vector<std::string> svm_yaml;
-  if (bundle.model) {
-    ClassModel unnamed = *bundle.model;
-    unnamed.class_name.clear();  // the class is the bundle's, whatever the model says
-    SILHOUETTE_ASSIGN_OR_RETURN(svm_yaml, internal::SerializeSvms(unnamed));
-  }
+  SILHOUETTE_ASSIGN_OR_RETURN(const std::vector<std::string> svm_yaml,
+                              internal::PrepareImport(bundle));
   std::lock_guard<std::mutex> lock(mu_);
   std::vector<ClassInfo> created;
   SILHOUETTE_RETURN_IF_ERROR(InTransaction(Transaction::kWrite, [&]() -> Status {
@@ -929,23 +915,6 @@ Status SqliteStore::CheckIntegrity() {
                           " problem(s): " + problems.second);
 }
 
-namespace {
-
-// Colour regions as float64 quintuples (R, G, B, area fraction, palette index).
-constexpr int kColourFields = 5;
-
-Eigen::VectorXd EncodeColours(const ColourDescriptor& colour) {
-  Eigen::VectorXd v(kColourFields * static_cast<Eigen::Index>(colour.regions.size()));
-  for (size_t r = 0; r < colour.regions.size(); ++r) {
-    const ColourDescriptor::Region& region = colour.regions[r];
-    v.segment<kColourFields>(kColourFields * r) << region.mean(0), region.mean(1), region.mean(2),
-        region.area_fraction, region.palette_index;
-  }
-  return v;
-}
-
-}  // namespace
-
 Result<std::vector<int64_t>> SqliteStore::AddStereoExamples(
     int64_t class_id, const std::vector<StereoExample>& examples) {
   SILHOUETTE_RETURN_IF_ERROR(internal::ValidateStereoExamples(examples));
@@ -971,7 +940,7 @@ Status SqliteStore::AddStereoExamplesIn(int64_t class_id,
   const int64_t now = NowUnixMs();
   for (const StereoExample& e : examples) {
     SILHOUETTE_RETURN_IF_ERROR(add.BindInt(1, class_id));
-    SILHOUETTE_RETURN_IF_ERROR(add.BindBlob(2, internal::EncodeVector(EncodeColours(e.colour))));
+    SILHOUETTE_RETURN_IF_ERROR(add.BindBlob(2, internal::EncodeColours(e.colour)));
     SILHOUETTE_RETURN_IF_ERROR(add.BindDouble(3, e.scale_m));
     SILHOUETTE_RETURN_IF_ERROR(add.BindInt(4, e.matches));
     SILHOUETTE_RETURN_IF_ERROR(add.BindBlob(5, internal::EncodePoints(e.boundary)));
@@ -1011,24 +980,10 @@ Result<std::vector<StereoSignature>> SqliteStore::LoadStereoSignaturesIn() {
     }
     const std::string row_name = "stereo_examples row " + std::to_string(id);
     StereoExample e;
-    const std::span<const uint8_t> colours = select.ColumnBlob(3);
-    const int64_t values = static_cast<int64_t>(colours.size() / sizeof(double));
-    if (values != kColourFields && values != 2 * kColourFields) {
-      return Status::DataLoss(row_name + " column colours: " + std::to_string(colours.size()) +
-                              " bytes, not 1 or 2 regions");
-    }
     SILHOUETTE_ASSIGN_OR_RETURN(
-        const Eigen::VectorXd v,
-        internal::DecodeVector(
-            colours, values,
-            internal::BlobLocation{"stereo_examples", std::to_string(id), "colours"}));
-    for (int64_t r = 0; r < values / kColourFields; ++r) {
-      ColourDescriptor::Region region;
-      region.mean = v.segment<3>(kColourFields * r);
-      region.area_fraction = v(kColourFields * r + 3);
-      region.palette_index = static_cast<int>(v(kColourFields * r + 4));
-      e.colour.regions.push_back(region);
-    }
+        e.colour, internal::DecodeColours(
+                      select.ColumnBlob(3),
+                      internal::BlobLocation{"stereo_examples", std::to_string(id), "colours"}));
     e.scale_m = select.ColumnDouble(4);
     e.matches = static_cast<int>(select.ColumnInt(5));
     e.silhouette_scale_m = select.ColumnDouble(7);

@@ -17,6 +17,8 @@
 #include <thread>
 #include <vector>
 
+#include "tests/model_store/store_test_data.h"
+
 namespace silhouette {
 namespace {
 
@@ -105,92 +107,13 @@ std::unique_ptr<SqliteStore> MustOpen(const std::string& path,
   return store.ok() ? std::move(store).value() : nullptr;
 }
 
-FeatureVector Noisy(const std::vector<double>& base, double sigma, std::mt19937* rng) {
-  std::normal_distribution<double> noise(0.0, sigma);
-  FeatureVector v(static_cast<int>(base.size()));
-  for (size_t i = 0; i < base.size(); ++i) v(static_cast<int>(i)) = base[i] + noise(*rng);
-  return v;
-}
-
-// A real model, trained once with the library: an Eigen-CSS eigenspace on the positives
-// and an SVM on the projections, on two well-separated synthetic feature clouds.
-struct Trained {
-  DescriptorModel model;
-  std::vector<FeatureVector> probes;  // raw features to score
-};
-
-const Trained& TrainedModel() {
-  static const Trained* trained = [] {
-    constexpr int kDims = 12;
-    std::vector<double> pos_base(kDims), neg_base(kDims);
-    for (int i = 0; i < kDims; ++i) {
-      pos_base[i] = std::sin(0.5 * i);
-      neg_base[i] = std::cos(0.9 * i) * 0.8;
-    }
-    std::mt19937 rng(7);
-    std::vector<FeatureVector> positives, negatives;
-    for (int i = 0; i < 15; ++i) positives.push_back(Noisy(pos_base, 0.15, &rng));
-    for (int i = 0; i < 15; ++i) negatives.push_back(Noisy(neg_base, 0.15, &rng));
-
-    Result<EigenCssSpace> space = EigenCssSpace::Fit(positives, EigenCssSpace::Params());
-    EXPECT_TRUE(space.ok()) << space.status().ToString();
-    std::vector<FeatureVector> inputs;
-    std::vector<int> labels;
-    for (const FeatureVector& p : positives)
-      inputs.push_back(space->Project(p)), labels.push_back(1);
-    for (const FeatureVector& n : negatives)
-      inputs.push_back(space->Project(n)), labels.push_back(0);
-    SvmClassifier::Params params;
-    params.kernels = {Kernel::kLinear, Kernel::kRadial};
-    params.c_values = {1.0, 10.0};
-    params.radial_gamma_scales = {1.0};
-    params.radial_gamma_absolute = {};
-    params.cv_folds = 3;
-    Result<SvmClassifier> svm = SvmClassifier::Train(inputs, labels, params);
-    EXPECT_TRUE(svm.ok()) << svm.status().ToString();
-
-    std::vector<FeatureVector> probes;
-    for (int i = 0; i < 6; ++i) probes.push_back(Noisy(pos_base, 0.3, &rng));
-    for (int i = 0; i < 6; ++i) probes.push_back(Noisy(neg_base, 0.3, &rng));
-    return new Trained{DescriptorModel{.kind = DescriptorKind::kEigenCss,
-                                       .eigenspace = std::move(space).value(),
-                                       .svm = std::move(svm).value(),
-                                       .positives = 15,
-                                       .negatives = 15},
-                       std::move(probes)};
-  }();
-  return *trained;
-}
-
-ClassModel ModelFor(const ClassInfo& info) {
-  ClassModel model;
-  model.class_id = info.id;
-  model.class_name = info.name;
-  model.descriptors.push_back(TrainedModel().model);
-  return model;
-}
-
+// The data every store's tests store (store_test_data.h).
+using testing::ExpectSameContour;
+using testing::MakeStereoExample;
+using testing::ModelFor;
+using testing::TrainedModel;
 StoredContour Contour(int view, bool positive, int seed) {
-  StoredContour c;
-  c.view_index = view;
-  c.positive = positive;
-  for (int i = 0; i < 5 + seed; ++i) c.points.emplace_back(i * seed - 3, -i * 1000 + seed);
-  FeatureVector f(7);
-  for (int i = 0; i < f.size(); ++i) f(i) = 0.125 * i * seed - 1e-300;
-  c.features[DescriptorKind::kEigenCss] = f;
-  return c;
-}
-
-void ExpectSameContour(const StoredContour& a, const StoredContour& b) {
-  EXPECT_EQ(a.view_index, b.view_index);
-  EXPECT_EQ(a.positive, b.positive);
-  EXPECT_EQ(a.points, b.points);
-  ASSERT_EQ(a.features.size(), b.features.size());
-  for (const auto& [kind, v] : a.features) {
-    ASSERT_TRUE(b.features.count(kind));
-    ASSERT_EQ(v.size(), b.features.at(kind).size());
-    EXPECT_TRUE(v == b.features.at(kind));
-  }
+  return testing::MakeContour(view, positive, seed);
 }
 
 // ---- tests on both back ends -----------------------------------------------------------
@@ -559,22 +482,6 @@ TEST_P(StoreTest, ConcurrentReadersAndWriters) {
   ASSERT_TRUE(models.ok());
   EXPECT_EQ(models->size(), static_cast<size_t>(kWriters * kClassesPerWriter));
   EXPECT_TRUE(store_->CheckIntegrity().ok());
-}
-
-StereoExample MakeStereoExample(double scale, int regions) {
-  StereoExample e;
-  for (int r = 0; r < regions; ++r) {
-    ColourDescriptor::Region region;
-    region.mean = Rgb(200.5 - 50 * r, 30.25, 10 + r);
-    region.palette_index = 3 + r;
-    region.area_fraction = regions == 1 ? 1.0 : 0.5;
-    e.colour.regions.push_back(region);
-  }
-  e.scale_m = scale;
-  e.silhouette_scale_m = 1.25 * scale;
-  e.matches = 17;
-  e.boundary = {{10, 10}, {40, 12}, {35, 50}, {12, 44}};
-  return e;
 }
 
 TEST_P(StoreTest, StereoExamplesRoundTripBesideRangeExamples) {

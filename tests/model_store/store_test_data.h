@@ -1,7 +1,7 @@
 // What the model store tests store: a real trained model, contours with features,
 // stereo examples, and the comparison of contours read back. Independent of the back
-// end, so each store's tests (postgres_store_test.cc; sqlite_store_test.cc keeps its own
-// copies for now) check the same data.
+// end, so each store's tests (sqlite_store_test.cc, postgres_store_test.cc) check the
+// same data.
 #pragma once
 
 #include <vector>
