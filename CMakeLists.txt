@@ -23,18 +23,15 @@ add_compile_options(-Wall -Wextra)
 # -DSILHOUETTE_SANITIZE=address,undefined. Undefined behaviour aborts (no recovery), so
 # a test that triggers it fails.
 set(SILHOUETTE_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list (empty: none)")
-# libFuzzer targets in fuzz/ (clang only); the tree is built for coverage feedback.
+# libFuzzer targets in fuzz/ (clang only).
 option(SILHOUETTE_BUILD_FUZZERS "Build the libFuzzer targets (clang)" OFF)
 if(SILHOUETTE_SANITIZE)
   add_compile_options(-fsanitize=${SILHOUETTE_SANITIZE} -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${SILHOUETTE_SANITIZE})
 endif()
-if(SILHOUETTE_BUILD_FUZZERS)
-  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-    message(FATAL_ERROR "SILHOUETTE_BUILD_FUZZERS needs clang (CXX=clang++)")
-  endif()
-  add_compile_options(-fsanitize=fuzzer-no-link)
+if(SILHOUETTE_BUILD_FUZZERS AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "SILHOUETTE_BUILD_FUZZERS needs clang (CXX=clang++)")
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -24,7 +24,8 @@ int main(int argc, char** argv) {
   int concurrency = 4, requests = 400, warmup = 10;
   bool setup = false;
   CLI::App app{"silhouette-load: RecognizeScan load client (loopback)"};
-  app.add_option("--server", server)->capture_default_str();
+  app.add_option("--server", server, "host:port, or ipv4:A:P,A:P,... for several replicas")
+      ->capture_default_str();
   app.add_option("--concurrency", concurrency, "Concurrent clients")
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
@@ -38,6 +39,9 @@ int main(int argc, char** argv) {
   grpc::ChannelArguments args;
   args.SetMaxSendMessageSize(64 << 20);
   args.SetMaxReceiveMessageSize(64 << 20);
+  // Several servers ("ipv4:127.0.0.1:P1,127.0.0.1:P2", or a DNS name with several
+  // addresses): each call goes to the next one.
+  args.SetLoadBalancingPolicyName("round_robin");
   auto channel = grpc::CreateCustomChannel(server, grpc::InsecureChannelCredentials(), args);
   auto models = v1::Models::NewStub(channel);
   if (setup) {

@@ -14,7 +14,8 @@
 # rebuilds what changed. Run as root (podman rootful); needs build/bin/silhouette (the
 # client, from scripts/build.sh). Prints PASS/FAIL per check and exits non-zero on failure.
 #
-# Environment: SILHOUETTE_IMAGE (default localhost/silhouette:latest),
+# Environment: SILHOUETTE_CLIENT (the host's client, default build/bin/silhouette),
+# SILHOUETTE_IMAGE (default localhost/silhouette:latest),
 # SILHOUETTE_BASE_IMAGE (default localhost/silhouette-base:bookworm; pass e.g.
 # debian:12-slim where a registry is reachable), SILHOUETTE_BUILD_NETWORK (force a
 # podman build --network value; by default "host" is used only if the default fails),
@@ -27,7 +28,7 @@ image=${SILHOUETTE_IMAGE:-localhost/silhouette:latest}
 base_image=${SILHOUETTE_BASE_IMAGE:-localhost/silhouette-base:bookworm}
 builder_image=${image%:*}-builder:latest
 health_timeout=${SILHOUETTE_HEALTH_TIMEOUT:-180}
-client="$repo/build/bin/silhouette"
+client=${SILHOUETTE_CLIENT:-$repo/build/bin/silhouette}
 sample="$repo/samples/demo_scene.pcd"
 run_id="silhouette-check-$$"
 volume="$run_id-data"

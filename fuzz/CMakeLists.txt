@@ -19,6 +19,14 @@ add_executable(silhouette-fuzz-corpus make_corpus.cc)
 target_include_directories(silhouette-fuzz-corpus PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(silhouette-fuzz-corpus PRIVATE silhouette_proto_convert silhouette_scan)
 
+# Coverage feedback from the code the targets parse with (fuzz_decode_image's decoders
+# are OpenCV's, not instrumented); the rest of the tree is built as usual.
+if(SILHOUETTE_BUILD_FUZZERS)
+  foreach(lib silhouette_scan silhouette_proto_convert silhouette_grpc_front)
+    target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link)
+  endforeach()
+endif()
+
 foreach(name ${targets})
   string(REPLACE "fuzz_" "replay_" replay ${name})
   add_executable(${replay} ${name}.cc replay_main.cc)

@@ -2,7 +2,8 @@
 # The test suite again under AddressSanitizer and UndefinedBehaviorSanitizer, then every
 # libFuzzer target for a bounded time from its committed corpus (issue 6). Builds with
 # clang into build-sanitize/ (-O1, line tables only: fast enough to run the e2e tests,
-# and reports name file and line). Called by scripts/run-tests.sh; idempotent.
+# and reports name file and line; the benchmarks are built too, not run). Called by
+# scripts/run-tests.sh; idempotent.
 # Environment: SILHOUETTE_FUZZ_SECONDS (per target, default 30). Fuzz statistics go to
 # build-sanitize/fuzz/summary.txt; a crash's input is kept in build-sanitize/fuzz/<target>/
 # and fails the run (add it to fuzz/regressions/<target>/ once fixed).
@@ -11,8 +12,7 @@ cd "$(dirname "$0")/.."
 scripts/install-deps.sh --test
 CC=clang CXX=clang++ cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=None \
   -DCMAKE_C_FLAGS="-O1 -gline-tables-only" -DCMAKE_CXX_FLAGS="-O1 -gline-tables-only" \
-  -DSILHOUETTE_SANITIZE=address,undefined -DSILHOUETTE_BUILD_FUZZERS=ON \
-  -DSILHOUETTE_BUILD_BENCH=OFF >/dev/null
+  -DSILHOUETTE_SANITIZE=address,undefined -DSILHOUETTE_BUILD_FUZZERS=ON >/dev/null
 ninja -C build-sanitize -j"$(nproc)"
 
 # Leaks: off. gRPC, protobuf and OpenCV keep process-lifetime singletons that LSan

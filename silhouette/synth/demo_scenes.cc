@@ -151,8 +151,15 @@ DemoScene MakeDemoScene(int index, uint64_t seed) {
   // The room holds every placement below with at least 0.3 m to spare.
   const double room_top = Uniform(rng, 2.6, 3.2);
   SceneWalls walls;
-  walls.center = Eigen::Vector2d(Uniform(rng, 2.5, 3.5), Uniform(rng, -0.4, 0.4));
-  walls.size_m = Eigen::Vector2d(Uniform(rng, 10.0, 11.0), Uniform(rng, 9.0, 10.0));
+  // One draw per statement: the order of a call's arguments is unspecified (gcc and
+  // clang differ), and a seed must give the same room with every compiler. The draws
+  // keep the order gcc gave them, so the scenes stay what every figure was measured on.
+  const double center_y = Uniform(rng, -0.4, 0.4);
+  const double center_x = Uniform(rng, 2.5, 3.5);
+  walls.center = Eigen::Vector2d(center_x, center_y);
+  const double size_y = Uniform(rng, 9.0, 10.0);
+  const double size_x = Uniform(rng, 10.0, 11.0);
+  walls.size_m = Eigen::Vector2d(size_x, size_y);
   walls.top_m = room_top;
   scene.walls = walls;
   scene.ceiling = SceneCeiling{room_top, Eigen::Vector3d::UnitZ()};
@@ -163,8 +170,9 @@ DemoScene MakeDemoScene(int index, uint64_t seed) {
   const double person_azimuth = Uniform(rng, -35.0, 35.0) * kPi / 180.0;
   const Eigen::Vector2d person_xy =
       person_range * Eigen::Vector2d(std::cos(person_azimuth), std::sin(person_azimuth));
-  demo.person_instance =
-      AddPerson(scene, person_xy, Radians(Uniform(rng, 0.0, 2.0 * kPi)), Uniform(rng, 1.6, 1.9));
+  const double person_height = Uniform(rng, 1.6, 1.9);
+  const double person_heading = Uniform(rng, 0.0, 2.0 * kPi);
+  demo.person_instance = AddPerson(scene, person_xy, Radians(person_heading), person_height);
 
   const int distractors = std::uniform_int_distribution<int>(1, 3)(rng);
   std::vector<Eigen::Vector2d> taken = {person_xy};
@@ -184,8 +192,10 @@ DemoScene MakeDemoScene(int index, uint64_t seed) {
       if (range < person_range && std::abs(azimuth - person_azimuth) < half_width) clear = false;
       if (!clear) continue;
       if (is_box) {
-        const Eigen::Vector3d size(Uniform(rng, 0.3, 0.7), Uniform(rng, 0.3, 0.7),
-                                   Uniform(rng, 0.3, 0.7));
+        const double size_z = Uniform(rng, 0.3, 0.7);
+        const double size_y = Uniform(rng, 0.3, 0.7);
+        const double size_x = Uniform(rng, 0.3, 0.7);
+        const Eigen::Vector3d size(size_x, size_y, size_z);
         AddBox(scene, size, xy, Radians(Uniform(rng, 0.0, kPi)));
       } else {
         AddCylinder(scene, radius, Uniform(rng, 0.4, 1.2), xy);

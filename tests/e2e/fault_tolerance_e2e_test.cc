@@ -262,26 +262,36 @@ TEST(FaultToleranceE2eTest, RecognitionKeepsSucceedingWhileTheClassIsRetrained) 
       }
     });
   }
-  // Two retrainings, each with one more example, swapped in while the clients run.
+  // Two retrainings, each with one more example, swapped in while the clients run; after
+  // each, the clients go on until an answer came from the new model (bounded, generously:
+  // under the sanitizers one recognition takes seconds).
   std::vector<int64_t> versions = {first};
   for (int i = 0; i < 2; ++i) {
     AddExample(models.get(), examples[8 + i]);
     const int64_t v = Train(models.get());
     EXPECT_GT(v, versions.back());
     versions.push_back(v);
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // answers from the new one
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(300);
+    while (std::chrono::steady_clock::now() < give_up) {
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        if (versions_seen.count(v) != 0) break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
   }
   stop = true;
   for (std::thread& t : clients) t.join();
 
   EXPECT_TRUE(failures.empty()) << failures.size() << " failures, first: " << failures.front();
-  EXPECT_GT(answers.load(), 10);
+  EXPECT_GT(answers.load(), 2);
   for (int64_t v : versions_seen) {
     EXPECT_TRUE(std::find(versions.begin(), versions.end(), v) != versions.end())
         << "version " << v << " was never trained";
   }
-  // The swapped-in model answered too, not only the first.
-  EXPECT_TRUE(versions_seen.count(versions.back()) == 1) << "the last model never answered";
+  // Each swapped-in model answered too, not only the first.
+  for (int64_t v : versions)
+    EXPECT_EQ(versions_seen.count(v), 1u) << "version " << v << " never answered";
 }
 
 }  // namespace

@@ -94,9 +94,8 @@ TEST(ReplicasE2eTest, ThreeReplicasOnOnePostgresServeWhatAnyOfThemTrains) {
   for (int i = 0; i < 3; ++i) {
     starting.push_back(std::async(std::launch::async, [&, i] {
       return std::make_unique<ServerProcess>(
-          *uri,
-          std::vector<std::string>{"--no-seed-demo", "--replica-id", "replica-" + std::to_string(i),
-                                   "--store-poll-ms", "100"});
+          *uri, std::vector<std::string>{"--no-seed-demo", "--replica-id",
+                                         "replica-" + std::to_string(i)});
     }));
   }
   std::vector<Replica> replicas;
@@ -165,8 +164,10 @@ TEST(ReplicasE2eTest, ThreeReplicasOnOnePostgresServeWhatAnyOfThemTrains) {
   EXPECT_GT(v2_version, v1_version);
   const double second = SecondsUntilServed(replicas, 1, v2_version, probe);
   EXPECT_GE(second, 0) << "replicas 0 and 2 never served version " << v2_version;
-  std::printf("served by the other replicas %.3f s and %.3f s after the training answered\n", first,
-              second);
+  std::printf(
+      "served by the other replicas %.3f s and %.3f s after the training answered "
+      "(--store-poll-ms at its default)\n",
+      first, second);
 
   // The same class trained through two replicas at once: the lease lets one train.
   int64_t va = 0, vb = 0;

@@ -13,10 +13,12 @@ namespace silhouette::testing {
 
 class ServerProcess {
  public:
-  // Waits (up to `timeout_s`) until the server logs that it is serving.
+  // Waits (up to `timeout_s`) until the server logs that it is serving. Generous: a
+  // first start seeds and trains the demo class, and under the sanitizers (CI) on a
+  // busy machine that takes minutes.
   // On failure, ok() is false and log() tells why.
   ServerProcess(const std::string& store_path, const std::vector<std::string>& extra_flags,
-                double timeout_s = 120);
+                double timeout_s = 600);
   ~ServerProcess();
 
   bool ok() const { return port_ > 0; }
