@@ -4,7 +4,8 @@
 # clang into build-sanitize/ (-O1, line tables only: fast enough to run the e2e tests,
 # and reports name file and line; the benchmarks are built too, not run). Called by
 # scripts/run-tests.sh; idempotent.
-# Environment: SILHOUETTE_FUZZ_SECONDS (per target, default 30). Fuzz statistics go to
+# `--fuzz-only` skips the test suite. Environment: SILHOUETTE_FUZZ_SECONDS (per target,
+# default 30). Fuzz statistics go to
 # build-sanitize/fuzz/summary.txt; a crash's input is kept in build-sanitize/fuzz/<target>/
 # and fails the run (add it to fuzz/regressions/<target>/ once fixed).
 set -euo pipefail
@@ -19,7 +20,9 @@ ninja -C build-sanitize -j"$(nproc)"
 # reports; every other ASan error and any undefined behaviour aborts the test.
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:detect_stack_use_after_return=0
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-ctest --test-dir build-sanitize --output-on-failure -j"$(nproc)"
+if [[ "${1:-}" != "--fuzz-only" ]]; then
+  ctest --test-dir build-sanitize --output-on-failure -j"$(nproc)"
+fi
 
 seconds=${SILHOUETTE_FUZZ_SECONDS:-30}
 out=build-sanitize/fuzz
@@ -31,15 +34,17 @@ for target in fuzz_read_3dtk fuzz_read_pcd fuzz_read_ply fuzz_read_kitti fuzz_de
   work="$out/$target"
   rm -rf "$work"
   mkdir -p "$work/corpus"
-  # New inputs go to the work copy; the committed corpus is only read.
+  # New inputs go to the work copy; the committed corpus is only read. A fixed seed: a
+  # run explores the same inputs first wherever it runs.
   if ! "build-sanitize/bin/$target" "$work/corpus" "fuzz/corpus/$target" \
-    -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+    -seed=1 -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$work/" >"$work/log.txt" 2>&1; then
     failed=1
     echo "FAIL: $target found a crash; input and log in $work/" >&2
     tail -40 "$work/log.txt" >&2
   fi
-  execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$work/log.txt" | grep -o '[0-9]*$' || echo 0)
+  execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$work/log.txt" | tail -1 |
+    grep -o '[0-9]*$' || echo 0)
   crashes=$(find "$work" -maxdepth 1 -name 'crash-*' -o -maxdepth 1 -name 'oom-*' \
     -o -maxdepth 1 -name 'timeout-*' | wc -l)
   corpus=$(find "$work/corpus" -type f | wc -l)

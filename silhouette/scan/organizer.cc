@@ -41,7 +41,10 @@ constexpr size_t kRingSamples = 4096;
 
 int ClampSide(double v) {
   if (!(v >= 1.0)) return 1;  // also NaN
-  return static_cast<int>(std::min<double>(std::lround(v), kMaxAutoSide));
+  // Clamped before rounding: lround of a huge value (or inf) is undefined (found by
+  // fuzz_read_kitti; fuzz/regressions/).
+  if (v >= kMaxAutoSide) return kMaxAutoSide;
+  return static_cast<int>(std::lround(v));
 }
 
 Scan EmptyGrid(int width, int height) {
@@ -311,13 +314,17 @@ Result<Scan> ScanOrganizer::Organize(const std::vector<Eigen::Vector3f>& points,
     BlockF offset = Eigen::Map<const Eigen::ArrayXf>(a.az.data() + k0, m) - start;
     offset = (offset < 0.0f).select(offset + turn, offset);
     offset = (offset >= turn).select(offset - turn, offset);
-    col = (offset * col_scale + 0.5f).cast<int>().min(cols - 1);
+    // Clamped before the cast: an offset that float rounding wrapped to ~2 pi over a
+    // near-zero extent scales past INT_MAX, and the cast of that is undefined (it gave a
+    // negative cell; found by fuzz_read_ply).
+    col = (offset * col_scale + 0.5f).min(static_cast<float>(cols - 1)).max(0.0f).cast<int>();
     for (int j = 0; j < m; ++j) {
       const size_t k = k0 + j;
       const Eigen::Vector3f& p = in[usable[k]];
-      const int row =
-          ring ? row_of_ring[ring[k]]
-               : std::min(static_cast<int>((Elevation(p) - a.el_min) * row_scale + 0.5), rows - 1);
+      const int row = ring
+                          ? row_of_ring[ring[k]]
+                          : static_cast<int>(std::clamp((Elevation(p) - a.el_min) * row_scale + 0.5,
+                                                        0.0, static_cast<double>(rows - 1)));
       const int cell = row * cols + col[j];
       if (cell_out) cell_out[usable[k]] = cell;
       if (!valid[cell] || p.squaredNorm() < grid[cell].squaredNorm()) {
