@@ -23,8 +23,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       v1::RecognizeScanRequest req;
       if (!req.ParseFromArray(wire, n)) return 0;
       (void)ScanFromProto(req.scan(), kFuzzLimits, "scan");
-      Detector::Params params;
-      (void)ApplyRecognizeOptions(req.options(), &params);
+      Detector::Options options;
+      (void)ApplyRecognizeOptions(req.options(), &options);
       break;
     }
     case 1: {

@@ -258,7 +258,7 @@ void GrayImageToProto(const cv::Mat1b& image, v1::GrayImage* out) {
   out->set_png(std::string(png.begin(), png.end()));
 }
 
-Status ApplyRecognizeOptions(const v1::RecognizeOptions& options, Detector::Params* params) {
+Status ApplyRecognizeOptions(const v1::RecognizeOptions& options, Detector::Options* params) {
   if (options.views_size() > 16) return Bad("options.views", "at most 16 views per request");
   if (options.views_size() > 0) {
     params->views.clear();

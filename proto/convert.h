@@ -54,7 +54,7 @@ void GrayImageToProto(const cv::Mat1b& image, v1::GrayImage* out);  // as PNG
 
 // Options onto detector params (views; descriptor names; margin). InvalidArgument for
 // unknown descriptors or bad poses.
-Status ApplyRecognizeOptions(const v1::RecognizeOptions& options, Detector::Params* params);
+Status ApplyRecognizeOptions(const v1::RecognizeOptions& options, Detector::Options* params);
 
 void RecognitionToProto(const Recognition& recognition, bool include_views, int valid_points,
                         v1::RecognizeScanResponse* out);

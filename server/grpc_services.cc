@@ -44,7 +44,7 @@ grpc::Status RecognitionService::Recognize(grpc::ServerContext* ctx, const v1::P
                                            v1::RecognizeScanResponse* resp) {
   Result<ScanFromWire> scan = ScanFromProto(cloud, limits_.scan, "scan");
   if (!scan.ok()) return ToGrpc(scan.status());
-  Detector::Params params = core_->params().detector;
+  Detector::Options params;
   Status applied = ApplyRecognizeOptions(options, &params);
   if (!applied.ok()) return ToGrpc(applied);
   std::vector<std::string> classes(options.classes().begin(), options.classes().end());

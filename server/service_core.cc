@@ -20,9 +20,8 @@ ServiceCore::ServiceCore(std::unique_ptr<ModelStore> store, Params params)
     : params_(std::move(params)),
       store_(std::move(store)),
       stereo_(store_.get(), params_.stereo),
-      segmenter_(params_.detector.segment),
-      labeller_(params_.labeller),
-      descriptors_(params_.detector.descriptors) {}
+      detector_(params_.detector),
+      labeller_(params_.labeller) {}
 
 Status ServiceCore::LoadModels() {
   std::lock_guard<std::mutex> lock(swap_mu_);
@@ -134,7 +133,7 @@ Result<std::vector<std::pair<StoredContour, bool>>> ServiceCore::ContoursOf(
     stored.points = contour.points;
     const std::vector<cv::Point2f> points = ToFloatPoints(contour);
     for (DescriptorKind kind : AllDescriptors()) {
-      Result<FeatureVector> f = descriptors_.Compute(kind, points);
+      Result<FeatureVector> f = detector_.descriptors().Compute(kind, points);
       if (f.ok()) stored.features.emplace(kind, std::move(f).value());
     }
     // A contour without any feature is useless for training.
@@ -268,7 +267,7 @@ Result<ServiceCore::TrainSummary> ServiceCore::Train(const std::string& class_na
       for (DescriptorKind kind : kinds) {
         if (c.features.count(kind) != 0) continue;
         const std::vector<cv::Point2f> pts(c.points.begin(), c.points.end());
-        Result<FeatureVector> f = descriptors_.Compute(kind, pts);
+        Result<FeatureVector> f = detector_.descriptors().Compute(kind, pts);
         if (!f.ok()) continue;  // degenerate for this descriptor: not a training example
         computed.push_back(ContourFeature{c.id, kind, *f});
         c.features.emplace(kind, std::move(f).value());
@@ -318,7 +317,7 @@ Result<ServiceCore::TrainSummary> ServiceCore::Train(const std::string& class_na
   return TrainSummary{std::move(model), MsSince(start)};
 }
 
-Result<Recognition> ServiceCore::Recognize(const Scan& scan, const Detector::Params& params,
+Result<Recognition> ServiceCore::Recognize(const Scan& scan, const Detector::Options& options,
                                            const std::vector<std::string>& class_names,
                                            const Detector::CancelCheck& cancel) {
   std::shared_ptr<const ModelSet> snapshot = registry_.Snapshot();
@@ -340,7 +339,7 @@ Result<Recognition> ServiceCore::Recognize(const Scan& scan, const Detector::Par
                                         "' has no trained model yet (call TrainClass)");
     }
   }
-  return Detector::Run(scan, selected, params, cancel);
+  return detector_.Run(scan, selected, options, cancel);
 }
 
 }  // namespace silhouette

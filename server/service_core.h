@@ -104,7 +104,7 @@ class ServiceCore {
 
   // Recognises with the active models of `class_names` (empty = all trained classes).
   // NotFound for an unknown class, FailedPrecondition for an untrained one.
-  Result<Recognition> Recognize(const Scan& scan, const Detector::Params& params,
+  Result<Recognition> Recognize(const Scan& scan, const Detector::Options& options,
                                 const std::vector<std::string>& class_names,
                                 const Detector::CancelCheck& cancel = {});
 
@@ -126,7 +126,7 @@ class ServiceCore {
   Result<ClassInfo> ImportClass(const std::string& path, const std::string& rename);
 
   const Params& params() const { return params_; }
-  const Segmenter& segmenter() const { return segmenter_; }
+  const Segmenter& segmenter() const { return detector_.segmenter(); }
   StereoService& stereo() { return stereo_; }
 
  private:
@@ -138,9 +138,8 @@ class ServiceCore {
   std::unique_ptr<ModelStore> store_;
   ModelRegistry<ClassModel> registry_;
   StereoService stereo_;  // uses store_; declared after it
-  Segmenter segmenter_;
+  Detector detector_;     // also the segmenter and descriptors of training examples
   ExampleLabeller labeller_;
-  ContourDescriptors descriptors_;
 
   std::mutex training_mu_;      // guards training_
   std::set<int64_t> training_;  // classes being trained now

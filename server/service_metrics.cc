@@ -48,7 +48,7 @@ class ServiceMetrics::ModelsCollector : public prometheus::Collectable {
                                    prometheus::MetricType::Gauge,
                                    {}};
     double bytes = 0;
-    for (const std::string& suffix : {"", "-wal"}) {
+    for (const char* suffix : {"", "-wal"}) {
       std::error_code ec;
       const auto size = std::filesystem::file_size(store_path_ + suffix, ec);
       if (!ec) bytes += static_cast<double>(size);

@@ -11,7 +11,10 @@ namespace silhouette {
 
 Status Detector::Params::Validate() const {
   SILHOUETTE_RETURN_IF_ERROR(segment.Validate());
-  SILHOUETTE_RETURN_IF_ERROR(descriptors.Validate());
+  return descriptors.Validate();
+}
+
+Status Detector::Options::Validate() const {
   if (views.empty()) return Status::InvalidArgument("views: at least one view is needed");
   for (size_t i = 0; i < views.size(); ++i) {
     if (!views[i].matrix().allFinite()) {
@@ -22,28 +25,33 @@ Status Detector::Params::Validate() const {
   return Status::Ok();
 }
 
+Detector::Detector(const Params& params)
+    : params_(params),
+      valid_(params.Validate()),
+      segmenter_(params.segment),
+      descriptors_(params.descriptors) {}
+
 Result<Recognition> Detector::Run(const Scan& scan,
                                   const std::vector<std::shared_ptr<const ClassModel>>& models,
-                                  const Params& params, const CancelCheck& cancel) {
-  SILHOUETTE_RETURN_IF_ERROR(params.Validate());
-  const Segmenter segmenter(params.segment);
-  const ContourDescriptors descriptors(params.descriptors);
+                                  const Options& options, const CancelCheck& cancel) const {
+  SILHOUETTE_RETURN_IF_ERROR(valid_);
+  SILHOUETTE_RETURN_IF_ERROR(options.Validate());
   auto check = [&]() { return cancel ? cancel() : Status::Ok(); };
 
   // Which raw features are needed at all: computed once per contour, shared by classes.
   std::set<DescriptorKind> needed;
   for (const auto& model : models) {
-    for (const DescriptorModel* d : UsedDescriptors(*model, params.descriptors_to_use)) {
+    for (const DescriptorModel* d : UsedDescriptors(*model, options.descriptors_to_use)) {
       needed.insert(d->kind);
     }
   }
 
   Recognition out;
-  SILHOUETTE_ASSIGN_OR_RETURN(LabelGrid labels, segmenter.Label(scan, &out.times));
-  for (size_t v = 0; v < params.views.size(); ++v) {
+  SILHOUETTE_ASSIGN_OR_RETURN(LabelGrid labels, segmenter_.Label(scan, &out.times));
+  for (size_t v = 0; v < options.views.size(); ++v) {
     SILHOUETTE_RETURN_IF_ERROR(check());
     SILHOUETTE_ASSIGN_OR_RETURN(ViewSegmentation view,
-                                segmenter.SegmentView(scan, labels, params.views[v], &out.times));
+                                segmenter_.SegmentView(scan, labels, options.views[v], &out.times));
     SILHOUETTE_RETURN_IF_ERROR(check());
     out.contours_considered += static_cast<int>(view.contours.size());
     for (size_t c = 0; c < view.contours.size() && !needed.empty(); ++c) {
@@ -53,14 +61,14 @@ Result<Recognition> Detector::Run(const Scan& scan,
         ScopedStageTimer timer(&out.times, kStageFeatures);
         const std::vector<cv::Point2f> points = ToFloatPoints(contour);
         for (DescriptorKind kind : needed) {
-          Result<FeatureVector> f = descriptors.Compute(kind, points);
+          Result<FeatureVector> f = descriptors_.Compute(kind, points);
           // A degenerate contour has no feature: it cannot be any class.
           if (f.ok()) raw.emplace(kind, std::move(f).value());
         }
       }
       ScopedStageTimer timer(&out.times, kStageClassification);
       const std::optional<ClassDecision> decision =
-          BestClass(models, params.descriptors_to_use, raw, params.min_margin);
+          BestClass(models, options.descriptors_to_use, raw, options.min_margin);
       if (!decision) continue;
       const ClassModel* best = decision->model;
       Detection d;

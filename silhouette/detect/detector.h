@@ -18,9 +18,15 @@ namespace silhouette {
 
 class Detector {
  public:
+  // The server's configuration: fixed for the detector's life.
   struct Params {
     Segmenter::Params segment;
     ContourDescriptors::Params descriptors;
+    Status Validate() const;
+  };
+
+  // What one recognition asks for (the server fills it from each request's options).
+  struct Options {
     // Views to render (paper: testing uses one, the scanner's own).
     std::vector<Eigen::Isometry3d> views = {Eigen::Isometry3d::Identity()};
     // Reported when score - threshold >= min_margin.
@@ -34,11 +40,27 @@ class Detector {
   // stops the run with that status.
   using CancelCheck = std::function<Status()>;
 
-  // InvalidArgument for a bad scan or params; FailedPrecondition when no point is left
-  // after floor removal. An empty `models` list gives contours but no detections.
-  static Result<Recognition> Run(const Scan& scan,
-                                 const std::vector<std::shared_ptr<const ClassModel>>& models,
-                                 const Params& params, const CancelCheck& cancel = {});
+  // Builds the stages once: the Zernike and ART basis tables alone take ~25 ms, several
+  // times the rest of a scan's work, so a detector is made once and shared, not per
+  // scan. Invalid params are reported by every Run().
+  explicit Detector(const Params& params);
+
+  // InvalidArgument for a bad scan, params or options; FailedPrecondition when no point
+  // is left after floor removal. An empty `models` list gives contours but no
+  // detections.
+  Result<Recognition> Run(const Scan& scan,
+                          const std::vector<std::shared_ptr<const ClassModel>>& models,
+                          const Options& options, const CancelCheck& cancel = {}) const;
+
+  const Params& params() const { return params_; }
+  const Segmenter& segmenter() const { return segmenter_; }
+  const ContourDescriptors& descriptors() const { return descriptors_; }
+
+ private:
+  Params params_;
+  Status valid_;
+  Segmenter segmenter_;
+  ContourDescriptors descriptors_;
 };
 
 // Centroid, extent and count of the valid scan points behind `contour` in `image`.

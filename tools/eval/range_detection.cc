@@ -78,7 +78,7 @@ std::vector<bool> RecogniseCut(const Scan& scan, const std::vector<uint8_t>& mar
 }
 
 ScanOutcome RunScan(const sim::MeshCatalog& catalog, const ContourDescriptors& descriptors,
-                    const DetectionSetup& setup, int s) {
+                    const Detector& detector, const DetectionSetup& setup, int s) {
   const ClassModel& model = *setup.model;
   const size_t d = model.descriptors.size();  // index of c7; d + 1: c7 without Eigen-CSS
   const size_t n = d + 2;
@@ -94,8 +94,7 @@ ScanOutcome RunScan(const sim::MeshCatalog& catalog, const ContourDescriptors& d
   }
   out.capture_ms = scan->capture_ms;
   // The library's pipeline as the service runs it: one view, c7 over all descriptors.
-  Detector::Params params;
-  Result<Recognition> rec = Detector::Run(scan->scan.scan, {setup.model}, params);
+  Result<Recognition> rec = detector.Run(scan->scan.scan, {setup.model}, Detector::Options{});
   if (!rec.ok()) {
     out.status = rec.status().WithPrefix("detection scan " + std::to_string(s));
     return out;
@@ -162,14 +161,14 @@ ScanOutcome RunScan(const sim::MeshCatalog& catalog, const ContourDescriptors& d
   }
   // Fig. 9: cut from below and from above.
   out.recognised.assign(n, {});
-  const Segmenter segmenter(params.segment);
   for (int dir = 0; dir < 2; ++dir) {
     for (double fraction : setup.cut_fractions) {
       Scan cut = scan->scan.scan;
       std::vector<uint8_t> marked = scan->marked;
       CutAway(cut, marked, fraction, dir == 0);
       Status status;
-      const std::vector<bool> r = RecogniseCut(cut, marked, model, descriptors, segmenter, &status);
+      const std::vector<bool> r =
+          RecogniseCut(cut, marked, model, descriptors, detector.segmenter(), &status);
       if (!status.ok()) {
         out.status = status.WithPrefix("occlusion of scan " + std::to_string(s));
         return out;
@@ -217,8 +216,9 @@ Status RunDetectionScans(const sim::MeshCatalog& catalog, const ContourDescripto
   const size_t d = model.descriptors.size();
   const size_t n = d + 2;
   std::vector<ScanOutcome> outcomes(setup.scans);
+  const Detector detector(Detector::Params{});  // the service's defaults
   ParallelFor(setup.scans, setup.threads, [&](int s) {
-    outcomes[s] = RunScan(catalog, descriptors, setup, s);
+    outcomes[s] = RunScan(catalog, descriptors, detector, setup, s);
     if (log) {
       log("  detection scan " + std::to_string(s) +
           (outcomes[s].status.ok() ? (outcomes[s].tp[d] ? ": c7 tp" : ": c7 missed") +
