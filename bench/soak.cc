@@ -23,13 +23,13 @@
 //
 // Every --report-every-s it prints one line per window: elapsed time, calls by method,
 // errors by status code, p50 / p99 of the successful RecognizeScan calls of the window,
-// the server's VmRSS at the window's end (and the largest of its once-a-second samples)
-// and its thread count; --csv FILE writes the same rows. At the end: totals, overall p50
-// / p99, RSS of the first, second and last window and the maximum, and a verdict:
-// PASS when no call failed and the RSS of the last window is at most --rss-bound-pct
-// (10 %) above that of the second. The first window is left out of the memory
-// comparison: it holds the warm-up (allocator arenas of each gRPC thread, the server
-// keeps freed memory for reuse: mallopt in server/main.cc).
+// the server's VmRSS at the window's end (with the mean and the largest of its
+// once-a-second samples, and RssAnon / RssFile at the end) and its thread count; --csv
+// FILE writes the same rows. At the end: totals, overall p50 / p99, the mean RSS of the
+// first, second and last window and the maximum, and a verdict: PASS when no call
+// failed and the mean RSS of the last window is at most --rss-bound-pct (10 %) above
+// that of the second. The first window is left out of the memory comparison: it holds the warm-up
+// (the allocator's arenas and caches of each gRPC thread fill up; server/allocator.h).
 //
 // Exit status: 0 PASS; 1 when any call failed, setup failed or the server died or did
 // not stop cleanly; 2 when only the memory bound was exceeded.
@@ -205,7 +205,9 @@ double Percentile(const std::vector<double>& sorted, double p) {
 // The server process
 
 struct ProcStatus {
-  int64_t rss_kb = -1;  // VmRSS; -1 when unreadable
+  int64_t rss_kb = -1;   // VmRSS; -1 when unreadable
+  int64_t anon_kb = -1;  // RssAnon: the heap, stacks (what a leak grows)
+  int64_t file_kb = -1;  // RssFile: mapped files (libraries, the store if mmapped)
   int threads = -1;
 };
 
@@ -216,6 +218,8 @@ ProcStatus ReadProcStatus(pid_t pid) {
   std::string line;
   while (std::getline(in, line)) {
     if (line.rfind("VmRSS:", 0) == 0) st.rss_kb = std::stoll(line.substr(6));
+    if (line.rfind("RssAnon:", 0) == 0) st.anon_kb = std::stoll(line.substr(8));
+    if (line.rfind("RssFile:", 0) == 0) st.file_kb = std::stoll(line.substr(8));
     if (line.rfind("Threads:", 0) == 0) st.threads = std::stoi(line.substr(8));
   }
   return st;
@@ -583,6 +587,7 @@ struct Row {
   double p50 = 0, p99 = 0;
   ProcStatus end;
   int64_t rss_max_kb = -1;
+  int64_t rss_mean_kb = -1;  // of the once-a-second samples and the end
 };
 
 std::string Mb(int64_t kb) {
@@ -610,27 +615,32 @@ void PrintRow(const Row& r) {
              std::to_string(r.w.calls[m]);
   }
   std::printf(
-      "[%6.1f s] calls %6lld (%s)  errors %s  scan p50 %.1f p99 %.1f ms  rss %s MB (max %s)  "
-      "threads %d  trained %lld\n",
+      "[%6.1f s] calls %6lld (%s)  errors %s  scan p50 %.1f p99 %.1f ms  rss %s MB (mean %s, "
+      "max %s; anon %s, file %s)  threads %d  trained %lld\n",
       r.elapsed_s, static_cast<long long>(r.w.TotalCalls()), calls.c_str(),
       ErrorsText(r.w.errors).c_str(), r.p50, r.p99, Mb(r.end.rss_kb).c_str(),
-      Mb(r.rss_max_kb).c_str(), r.end.threads, static_cast<long long>(r.w.models_trained));
+      Mb(r.rss_mean_kb).c_str(), Mb(r.rss_max_kb).c_str(), Mb(r.end.anon_kb).c_str(),
+      Mb(r.end.file_kb).c_str(), r.end.threads, static_cast<long long>(r.w.models_trained));
   std::fflush(stdout);
 }
 
 void CsvHeader(std::FILE* f) {
   std::fprintf(f, "window,elapsed_s,span_s,calls");
   for (const char* m : kMethodNames) std::fprintf(f, ",%s", m);
-  std::fprintf(f, ",errors,scan_p50_ms,scan_p99_ms,rss_kb,rss_max_kb,threads,trained\n");
+  std::fprintf(f,
+               ",errors,scan_p50_ms,scan_p99_ms,rss_kb,rss_max_kb,rss_mean_kb,rss_anon_kb,"
+               "rss_file_kb,threads,trained\n");
 }
 
 void CsvRow(std::FILE* f, const Row& r) {
   std::fprintf(f, "%d,%.1f,%.1f,%lld", r.index, r.elapsed_s, r.span_s,
                static_cast<long long>(r.w.TotalCalls()));
   for (int64_t c : r.w.calls) std::fprintf(f, ",%lld", static_cast<long long>(c));
-  std::fprintf(f, ",%lld,%.2f,%.2f,%lld,%lld,%d,%lld\n", static_cast<long long>(r.w.TotalErrors()),
-               r.p50, r.p99, static_cast<long long>(r.end.rss_kb),
-               static_cast<long long>(r.rss_max_kb), r.end.threads,
+  std::fprintf(f, ",%lld,%.2f,%.2f,%lld,%lld,%lld,%lld,%lld,%d,%lld\n",
+               static_cast<long long>(r.w.TotalErrors()), r.p50, r.p99,
+               static_cast<long long>(r.end.rss_kb), static_cast<long long>(r.rss_max_kb),
+               static_cast<long long>(r.rss_mean_kb), static_cast<long long>(r.end.anon_kb),
+               static_cast<long long>(r.end.file_kb), r.end.threads,
                static_cast<long long>(r.w.models_trained));
   std::fflush(f);
 }
@@ -771,6 +781,7 @@ int main(int argc, char** argv) {
   std::vector<double> all_scan_ms;
   Window total;
   int64_t window_rss_max = -1;
+  int64_t window_rss_sum = 0, window_rss_samples = 0;
   double window_start_s = 0;
   bool server_lost = false;
   auto close_window = [&]() {
@@ -785,7 +796,10 @@ int main(int argc, char** argv) {
     r.p99 = Percentile(r.w.scan_ms, 0.99);
     r.end = ReadProcStatus(pid);
     r.rss_max_kb = std::max(window_rss_max, r.end.rss_kb);
+    if (r.end.rss_kb > 0) window_rss_sum += r.end.rss_kb, ++window_rss_samples;
+    if (window_rss_samples > 0) r.rss_mean_kb = window_rss_sum / window_rss_samples;
     window_rss_max = -1;
+    window_rss_sum = window_rss_samples = 0;
     for (int m = 0; m < kNumMethods; ++m) total.calls[m] += r.w.calls[m];
     for (const auto& [code, n] : r.w.errors) total.errors[code] += n;
     total.models_trained += r.w.models_trained;
@@ -810,7 +824,9 @@ int main(int argc, char** argv) {
       break;
     }
     if (now >= next_sample) {
-      window_rss_max = std::max(window_rss_max, ReadProcStatus(pid).rss_kb);
+      const int64_t rss = ReadProcStatus(pid).rss_kb;
+      window_rss_max = std::max(window_rss_max, rss);
+      if (rss > 0) window_rss_sum += rss, ++window_rss_samples;
       next_sample += std::chrono::seconds(1);
     }
     if (now >= next_report) {
@@ -846,13 +862,17 @@ int main(int argc, char** argv) {
   const Row& first = rows.front();
   const Row& second = rows.size() > 1 ? rows[1] : rows.front();
   const Row& last = rows.back();
-  const bool rss_known = second.end.rss_kb > 0 && last.end.rss_kb > 0;
+  // Window means, not end readings: with jemalloc the RSS swings by some 10 % within a
+  // window as it purges (docs/BENCHMARKS.md, "Soak"), and single readings compared
+  // that noise rather than the trend.
+  const bool rss_known = second.rss_mean_kb > 0 && last.rss_mean_kb > 0;
   const double growth_pct =
-      rss_known ? 100.0 * (last.end.rss_kb - second.end.rss_kb) / second.end.rss_kb : 0;
+      rss_known ? 100.0 * (last.rss_mean_kb - second.rss_mean_kb) / second.rss_mean_kb : 0;
   std::printf(
-      "server RSS: after setup %s MB, window 1 %s MB, window 2 %s MB, last %s MB, max %s MB",
-      Mb(after_setup.rss_kb).c_str(), Mb(first.end.rss_kb).c_str(), Mb(second.end.rss_kb).c_str(),
-      Mb(last.end.rss_kb).c_str(), Mb(rss_max).c_str());
+      "server RSS (window means): after setup %s MB, window 1 %s MB, window 2 %s MB, last %s "
+      "MB; max %s MB",
+      Mb(after_setup.rss_kb).c_str(), Mb(first.rss_mean_kb).c_str(), Mb(second.rss_mean_kb).c_str(),
+      Mb(last.rss_mean_kb).c_str(), Mb(rss_max).c_str());
   if (rss_known) std::printf("; window 2 -> last %+.1f %%", growth_pct);
   std::printf("\nserver threads: window 1 %d, last %d\n", first.end.threads, last.end.threads);
 
@@ -861,8 +881,8 @@ int main(int argc, char** argv) {
   std::string why = std::to_string(errors) + " errors";
   if (rss_known) {
     char buf[96];
-    std::snprintf(buf, sizeof buf, ", RSS window 2 -> last %+.1f %% (bound %.0f %%)", growth_pct,
-                  rss_bound_pct);
+    std::snprintf(buf, sizeof buf, ", mean RSS window 2 -> last %+.1f %% (bound %.0f %%)",
+                  growth_pct, rss_bound_pct);
     why += buf;
   } else {
     why += ", RSS not measured";

@@ -16,6 +16,12 @@ target_include_directories(silhouette_grpc_front PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(silhouette_grpc_front PUBLIC silhouette_service_core silhouette_proto_convert
   gRPC::grpc++ spdlog::spdlog prometheus-cpp::pull)
 
-add_executable(silhouette-server main.cc)
+add_executable(silhouette-server main.cc allocator.cc)
 target_link_libraries(silhouette-server PRIVATE silhouette_grpc_front gRPC::grpc++_reflection
   CLI11::CLI11)
+# jemalloc (server/allocator.h says why); not under sanitizers, which replace malloc.
+if(NOT SILHOUETTE_SANITIZE)
+  pkg_check_modules(JEMALLOC REQUIRED IMPORTED_TARGET jemalloc)
+  target_link_libraries(silhouette-server PRIVATE PkgConfig::JEMALLOC)
+  target_compile_definitions(silhouette-server PRIVATE SILHOUETTE_WITH_JEMALLOC)
+endif()

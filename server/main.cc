@@ -2,7 +2,6 @@
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
-#include <malloc.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -14,6 +13,7 @@
 #include <thread>
 
 #include "model_store/model_store.h"
+#include "server/allocator.h"
 #include "server/demo_seed.h"
 #include "server/grpc_services.h"
 #include "server/request_log.h"
@@ -123,12 +123,6 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 3600000));
   CLI11_PARSE(app, argc, argv);
   ConfigureLogging(flags.log_level);
-  // Each request allocates a few MB (the scan, range images). By default glibc serves
-  // such blocks with fresh mmaps and returns them on free, so every request pays page
-  // faults again (~12 us per page on these VMs, measured: rendering 11.8 ms instead of
-  // 3.7 ms). Keep freed memory for reuse instead.
-  mallopt(M_MMAP_THRESHOLD, 64 << 20);
-  mallopt(M_TRIM_THRESHOLD, 256 << 20);
 
   // Block the shutdown signals in every thread; one thread waits for them below.
   sigset_t signals;
@@ -254,13 +248,13 @@ int main(int argc, char** argv) {
   spdlog::info(
       "\"event\":\"serving\",\"address\":\"{}\",\"port\":{},\"store\":\"{}\",\"threads\":{},"
       "\"tls\":\"{}\",\"tokens\":{},\"max_concurrent_requests\":{},\"metrics_port\":{},"
-      "\"replica_id\":\"{}\"",
+      "\"replica_id\":\"{}\",\"allocator\":\"{}\"",
       JsonEscape(flags.listen), port, JsonEscape(store_for_logs), threads,
       flags.tls.cert.empty()        ? "off"
       : flags.tls.client_ca.empty() ? "tls"
                                     : "mutual",
       tokens ? tokens->size() : 0, flags.max_concurrent, metrics_port,
-      JsonEscape(core_params.replica_id));
+      JsonEscape(core_params.replica_id), JsonEscape(AllocatorName()));
 
   // Other replicas (or processes) sharing the store: serve what they train (issue 6).
   std::optional<StoreWatcher> watcher;
