@@ -143,16 +143,16 @@ spec:
           resources:
             # CPU, from docs/BENCHMARKS.md "RecognizeScan over loopback" (silhouette-load
             # against silhouette-server --threads 2 on the 2-vCPU machine):
-            # - request 1 core: one client's back-to-back requests (p50 12.5 ms, 77 scans/s)
+            # - request 1 core: one client's back-to-back requests (p50 12.6 ms, 77 scans/s)
             #   keep about one of the two cores busy;
-            # - limit 2 cores: 2 concurrent clients reach 118 scans/s and 4 only 126 scans/s,
+            # - limit 2 cores: 2 concurrent clients reach 120 scans/s and 4 only 132 scans/s,
             #   so a replica with --threads 2 is saturated at 2 cores.
-            # Memory: docs/BENCHMARKS.md has no memory figure. Measured on the same machine
-            # with the same silhouette-load run (2.17 MB scans, three trained classes),
-            # 2026-12-13, the server's peak RSS (VmHWM): 152 MiB with 1 concurrent client,
-            # 187 MiB with 2, 412 MiB with 8, 513 MiB with 16, 799 MiB with 32 (about
-            # 20 MiB per call in flight); 189 MiB after seeding the demo class. Hence
-            # - request 512Mi: 16 calls in flight (--max-concurrent-requests above);
+            # Memory: measured on the same machine with the same silhouette-load run (2.17
+            # MB scans, three trained classes), 2026-12-22, server on jemalloc, its peak
+            # RSS (VmHWM): 140 MiB with 1 concurrent client, 163 MiB with 2, 322 MiB with
+            # 8, 379 MiB with 16, 420 MiB with 32; the 10-minute soak of
+            # docs/BENCHMARKS.md (4 clients, trainings alongside) peaked at 282 MiB. Hence
+            # - request 512Mi: above the peak at 16 and 32 calls in flight;
             # - limit 1Gi: twice that, for larger scans (memory grows with the scan) and
             #   training alongside.
             requests:

@@ -113,9 +113,10 @@ spec:
             failureThreshold: 3
           # The same sizing as deploy/k8s/replicated/deployment.yaml, where each figure's
           # source is given: CPU from docs/BENCHMARKS.md "RecognizeScan over loopback"
-          # (1 client 77 scans/s: request 1 core; 2 clients 118 and 4 clients 126 scans/s
+          # (1 client 77 scans/s: request 1 core; 2 clients 120 and 4 clients 132 scans/s
           # with --threads 2 on 2 vCPUs: limit 2 cores), memory from the peak RSS measured
-          # with the same load (513 MiB with 16 calls in flight: request 512Mi, limit 1Gi).
+          # with the same load (379 MiB with 16 calls in flight, 420 MiB with 32: request
+          # 512Mi, limit 1Gi).
           resources:
             requests:
               cpu: "1"
