@@ -17,7 +17,8 @@ if(SILHOUETTE_BUILD_SERVICE)
   target_link_libraries(silhouette-load PRIVATE silhouette_load_setup CLI11::CLI11)
   # The soak benchmark (issue 6; not in CI): starts silhouette-server itself, mixed load
   # for 10 minutes. Its stereo pairs are the tests' drawn ones.
-  add_executable(silhouette-soak soak.cc ${PROJECT_SOURCE_DIR}/tests/testing/stereo_fixtures.cc)
+  add_executable(silhouette-soak soak.cc ${PROJECT_SOURCE_DIR}/tests/testing/stereo_fixtures.cc
+               ${PROJECT_SOURCE_DIR}/tests/testing/child_process.cc)
   target_include_directories(silhouette-soak PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(silhouette-soak PRIVATE silhouette_load_setup CLI11::CLI11)
   add_dependencies(silhouette-soak silhouette-server)

@@ -17,9 +17,9 @@ if [[ $(id -u) -eq 0 ]]; then
   chown postgres "$work"
   run_pg=(runuser -u postgres --)
 fi
-pids=()
 cleanup() {
-  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+  # start_replica runs in a command substitution (a subshell): its pids are in files.
+  for f in "$work"/server*.pid; do [[ -e $f ]] && kill "$(cat "$f")" 2>/dev/null || true; done
   wait 2>/dev/null || true
   "${run_pg[@]}" "$pgbin/pg_ctl" -D "$work/data" -m fast stop >/dev/null 2>&1 || true
   rm -rf "$work"
@@ -37,7 +37,7 @@ start_replica() {  # $1: index; prints the port
   local log="$work/server$1.log"
   "$bin/silhouette-server" --listen 127.0.0.1:0 --store "$uri" --no-seed-demo \
     --replica-id "replica-$1" --threads 2 >"$log" 2>&1 &
-  pids+=($!)
+  echo $! >"$work/server$1.pid"
   for _ in $(seq 1 600); do
     if grep -q '"event":"serving"' "$log"; then
       grep -o '"port":[0-9]*' "$log" | head -1 | cut -d: -f2

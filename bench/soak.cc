@@ -66,6 +66,7 @@
 #include "proto/stereo_convert.h"
 #include "silhouette/synth/demo_scenes.h"
 #include "silhouette/v1/silhouette.grpc.pb.h"
+#include "tests/testing/child_process.h"
 #include "tests/testing/stereo_fixtures.h"
 
 namespace {
@@ -242,21 +243,8 @@ class ServerChild {
     log_path_ = log_path;
     std::vector<std::string> args = {binary};
     args.insert(args.end(), flags.begin(), flags.end());
-    pid_ = ::fork();
+    pid_ = testing::SpawnChild(args, log_path, {.own_process_group = true});
     if (pid_ < 0) return false;
-    if (pid_ == 0) {
-      ::setpgid(0, 0);
-      FILE* log = std::fopen(log_path.c_str(), "w");
-      if (log != nullptr) {
-        ::dup2(::fileno(log), 1);
-        ::dup2(::fileno(log), 2);
-      }
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      ::execv(argv[0], argv.data());
-      std::_Exit(127);
-    }
     const std::regex serving(R"("event":"serving".*"port":([0-9]+))");
     const auto deadline = Clock::now() + std::chrono::milliseconds(int64_t(timeout_s * 1000));
     while (Clock::now() < deadline) {

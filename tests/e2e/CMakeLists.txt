@@ -1,38 +1,38 @@
 silhouette_test(server_e2e_test
-  SOURCES server_e2e_test.cc server_process.cc
+  SOURCES server_e2e_test.cc server_process.cc ../testing/child_process.cc
   DEPS silhouette_proto_convert silhouette_synth silhouette_scan)
 target_include_directories(server_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
 # The tests start these binaries.
 add_dependencies(server_e2e_test silhouette-server silhouette)
 
 silhouette_test(stereo_e2e_test
-  SOURCES stereo_e2e_test.cc server_process.cc ../testing/stereo_fixtures.cc
+  SOURCES stereo_e2e_test.cc server_process.cc ../testing/child_process.cc ../testing/stereo_fixtures.cc
           ../testing/built_binary.cc
   DEPS silhouette_proto_convert opencv_imgproc opencv_imgcodecs)
 target_include_directories(stereo_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(stereo_e2e_test silhouette-server silhouette)
 
 silhouette_test(security_e2e_test
-  SOURCES security_e2e_test.cc server_process.cc ../testing/built_binary.cc
+  SOURCES security_e2e_test.cc server_process.cc ../testing/child_process.cc ../testing/built_binary.cc
   DEPS silhouette_proto_convert)
 target_include_directories(security_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(security_e2e_test silhouette-server silhouette)
 
 silhouette_test(observability_e2e_test
-  SOURCES observability_e2e_test.cc server_process.cc ../testing/built_binary.cc
+  SOURCES observability_e2e_test.cc server_process.cc ../testing/child_process.cc ../testing/built_binary.cc
   DEPS silhouette_proto_convert)
 target_include_directories(observability_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(observability_e2e_test silhouette-server silhouette)
 
 silhouette_test(backup_e2e_test
-  SOURCES backup_e2e_test.cc server_process.cc ../testing/built_binary.cc
+  SOURCES backup_e2e_test.cc server_process.cc ../testing/child_process.cc ../testing/built_binary.cc
   DEPS silhouette_proto_convert)
 target_include_directories(backup_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(backup_e2e_test silhouette-server silhouette)
 
 find_package(SQLite3 REQUIRED)
 silhouette_test(fault_tolerance_e2e_test
-  SOURCES fault_tolerance_e2e_test.cc server_process.cc
+  SOURCES fault_tolerance_e2e_test.cc server_process.cc ../testing/child_process.cc
   DEPS silhouette_proto_convert silhouette_synth SQLite::SQLite3)
 target_include_directories(fault_tolerance_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(fault_tolerance_e2e_test silhouette-server)
@@ -40,7 +40,7 @@ add_dependencies(fault_tolerance_e2e_test silhouette-server)
 find_package(PostgreSQL REQUIRED)
 # Three servers on one throw-away PostgreSQL server (tests/testing/postgres_server.h).
 silhouette_test(replicas_e2e_test
-  SOURCES replicas_e2e_test.cc server_process.cc ../testing/postgres_server.cc
+  SOURCES replicas_e2e_test.cc server_process.cc ../testing/child_process.cc ../testing/postgres_server.cc
   DEPS silhouette_proto_convert silhouette_synth PostgreSQL::PostgreSQL)
 target_include_directories(replicas_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(replicas_e2e_test silhouette-server)

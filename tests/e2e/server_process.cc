@@ -12,16 +12,18 @@
 #include <sstream>
 #include <thread>
 
+#include "tests/testing/child_process.h"
+
 namespace silhouette::testing {
 
 ServerProcess::ServerProcess(const std::string& store_path,
                              const std::vector<std::string>& extra_flags, double timeout_s) {
   // In the temp folder, not beside the store: the store may be a PostgreSQL URI.
-  log_path_ = (std::filesystem::temp_directory_path() /
-               ("silhouette-server-" + std::to_string(::getpid()) + "-" +
-                std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()) +
-                ".log"))
-                  .string();
+  log_path_ =
+      (std::filesystem::temp_directory_path() /
+       ("silhouette-server-" + std::to_string(::getpid()) + "-" +
+        std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()) + ".log"))
+          .string();
   std::vector<std::string> args = {std::string(SILHOUETTE_BIN_DIR) + "/silhouette-server",
                                    "--listen",
                                    "127.0.0.1:0",
@@ -30,19 +32,8 @@ ServerProcess::ServerProcess(const std::string& store_path,
                                    "--threads",
                                    "4"};
   args.insert(args.end(), extra_flags.begin(), extra_flags.end());
-  pid_ = ::fork();
-  if (pid_ == 0) {
-    FILE* log = std::fopen(log_path_.c_str(), "w");
-    if (log != nullptr) {
-      ::dup2(::fileno(log), 1);
-      ::dup2(::fileno(log), 2);
-    }
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    ::execv(argv[0], argv.data());
-    std::_Exit(127);
-  }
+  pid_ = SpawnChild(args, log_path_);
+  if (pid_ < 0) return;  // port() stays 0: the caller's check reports it
   const std::regex serving(R"("event":"serving".*"port":([0-9]+))");
   const auto deadline = std::chrono::steady_clock::now() +
                         std::chrono::milliseconds(static_cast<int>(timeout_s * 1000));

@@ -11,5 +11,5 @@ silhouette_test(model_store_test
 find_package(PostgreSQL REQUIRED)
 silhouette_test(postgres_store_test
   SOURCES postgres_store_test.cc postgres_replicas_test.cc postgres_test_support.cc
-          store_test_data.cc ../testing/postgres_server.cc
+          store_test_data.cc ../testing/postgres_server.cc ../testing/child_process.cc
   DEPS silhouette_model_store PostgreSQL::PostgreSQL)

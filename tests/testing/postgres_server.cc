@@ -1,11 +1,9 @@
 #include "tests/testing/postgres_server.h"
 
-#include <fcntl.h>
 #include <libpq-fe.h>
 #include <netinet/in.h>
 #include <pwd.h>
 #include <signal.h>
-#include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -18,6 +16,8 @@
 #include <memory>
 #include <thread>
 #include <vector>
+
+#include "tests/testing/child_process.h"
 
 namespace silhouette::testing {
 namespace {
@@ -83,23 +83,7 @@ pid_t Spawn(const std::vector<std::string>& args, const std::string& log, bool a
   std::vector<std::string> all;
   if (as_postgres) all = {"runuser", "-u", "postgres", "--"};
   all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  const pid_t parent = getpid();
-  const pid_t pid = fork();
-  if (pid != 0) return pid;
-  // The child: only async-signal-safe calls until exec.
-  if (die_with_parent) {
-    prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (getppid() != parent) _exit(127);  // the parent died before prctl
-  }
-  const int out = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  const int in = open("/dev/null", O_RDONLY);
-  if (out >= 0) dup2(out, STDOUT_FILENO), dup2(out, STDERR_FILENO);
-  if (in >= 0) dup2(in, STDIN_FILENO);
-  execvp(argv[0], argv.data());
-  _exit(127);
+  return SpawnChild(all, log, {.append_log = true, .die_with_parent = die_with_parent});
 }
 
 // The exit code of `pid`, waiting at most `timeout`; -1 if it is still running.
