@@ -21,7 +21,9 @@ ninja -C build-sanitize -j"$(nproc)"
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:detect_stack_use_after_return=0
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 if [[ "${1:-}" != "--fuzz-only" ]]; then
-  ctest --test-dir build-sanitize --output-on-failure -j"$(nproc)"
+  # A hung test fails after 10 min instead of using up CI's time (the slowest, the 50
+  # SIGKILLs of fault_tolerance_e2e_test, takes ~2 min under ASan).
+  ctest --test-dir build-sanitize --output-on-failure --timeout 600 -j"$(nproc)"
 fi
 
 seconds=${SILHOUETTE_FUZZ_SECONDS:-30}

@@ -16,7 +16,7 @@ cd "$(dirname "$0")/.."
 if [[ "${1:-}" == "--plain" ]]; then
   scripts/install-deps.sh --test
   scripts/build.sh
-  ctest --test-dir build --output-on-failure -j"$(nproc)"
+  ctest --test-dir build --output-on-failure --timeout 600 -j"$(nproc)"
   exit 0
 fi
 scripts/run-sanitizers.sh
