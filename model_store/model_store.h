@@ -155,7 +155,8 @@ Result<std::unique_ptr<ModelStore>> OpenSqliteStore(const std::string& path);
 Result<std::unique_ptr<ModelStore>> OpenModelStore(const std::string& location);
 // Whether OpenModelStore takes `location` for a PostgreSQL URI.
 bool IsPostgresLocation(const std::string& location);
-// `location` fit for logs: a URI's password replaced by "***".
+// `location` fit for logs: a URI's password (user:password@ or a password= query
+// parameter) replaced by "***"; a SQLite path as it is.
 std::string LocationForLogs(const std::string& location);
 
 }  // namespace silhouette

@@ -2,7 +2,8 @@
 # The tests open store files with a plain SQLite connection too, to inspect and damage them.
 find_package(SQLite3 REQUIRED)
 silhouette_test(model_store_test
-  SOURCES sqlite_store_test.cc blob_codec_test.cc validation_test.cc store_test_data.cc
+  SOURCES sqlite_store_test.cc blob_codec_test.cc validation_test.cc location_for_logs_test.cc
+          store_test_data.cc
   DEPS silhouette_model_store SQLite::SQLite3)
 
 # PostgresStore against a real, throw-away PostgreSQL server (tests/testing/postgres_server.h;
