@@ -28,8 +28,9 @@
 // FILE writes the same rows. At the end: totals, overall p50 / p99, the mean RSS of the
 // first, second and last window and the maximum, and a verdict: PASS when no call
 // failed and the mean RSS of the last window is at most --rss-bound-pct (10 %) above
-// that of the second. The first window is left out of the memory comparison: it holds the warm-up
-// (the allocator's arenas and caches of each gRPC thread fill up; server/allocator.h).
+// that of the second. The first window is left out of the memory comparison: it holds
+// the warm-up (the allocator's arenas and caches of each gRPC thread fill up;
+// server/allocator.h).
 //
 // Exit status: 0 PASS; 1 when any call failed, setup failed or the server died or did
 // not stop cleanly; 2 when only the memory bound was exceeded.

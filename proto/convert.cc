@@ -258,27 +258,27 @@ void GrayImageToProto(const cv::Mat1b& image, v1::GrayImage* out) {
   out->set_png(std::string(png.begin(), png.end()));
 }
 
-Status ApplyRecognizeOptions(const v1::RecognizeOptions& options, Detector::Options* params) {
+Status ApplyRecognizeOptions(const v1::RecognizeOptions& options, Detector::Options* run) {
   if (options.views_size() > 16) return Bad("options.views", "at most 16 views per request");
   if (options.views_size() > 0) {
-    params->views.clear();
+    run->views.clear();
     for (int i = 0; i < options.views_size(); ++i) {
       SILHOUETTE_ASSIGN_OR_RETURN(
           Eigen::Isometry3d view,
           PoseFromProto(options.views(i), "options.views[" + std::to_string(i) + "]"));
-      params->views.push_back(view);
+      run->views.push_back(view);
     }
   }
   if (!std::isfinite(options.min_margin())) return Bad("options.min_margin", "must be finite");
-  params->min_margin = options.min_margin();
-  params->descriptors_to_use.clear();
+  run->min_margin = options.min_margin();
+  run->descriptors_to_use.clear();
   for (int i = 0; i < options.descriptors_size(); ++i) {
     const auto kind = DescriptorFromName(options.descriptors(i));
     if (!kind) {
       return Bad("options.descriptors[" + std::to_string(i) + "]",
                  "unknown descriptor '" + options.descriptors(i) + "'");
     }
-    params->descriptors_to_use.push_back(*kind);
+    run->descriptors_to_use.push_back(*kind);
   }
   return Status::Ok();
 }

@@ -52,9 +52,9 @@ void PoseToProto(const Eigen::Isometry3d& pose, v1::Pose* out);
 Result<cv::Mat1b> GrayImageFromProto(const v1::GrayImage& image, const std::string& field);
 void GrayImageToProto(const cv::Mat1b& image, v1::GrayImage* out);  // as PNG
 
-// Options onto detector params (views; descriptor names; margin). InvalidArgument for
-// unknown descriptors or bad poses.
-Status ApplyRecognizeOptions(const v1::RecognizeOptions& options, Detector::Options* params);
+// A request's options onto the detector's per-run options (views; descriptor names;
+// margin). InvalidArgument for unknown descriptors or bad poses.
+Status ApplyRecognizeOptions(const v1::RecognizeOptions& options, Detector::Options* run);
 
 void RecognitionToProto(const Recognition& recognition, bool include_views, int valid_points,
                         v1::RecognizeScanResponse* out);

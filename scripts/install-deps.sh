@@ -6,7 +6,8 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libeigen3-dev libopencv-dev libsqlite3-dev liblzf-dev libfftw3-dev libgif-dev
-  libcli11-dev libspdlog-dev libembree-dev libtinyobjloader-dev prometheus-cpp-dev libpq-dev libjemalloc-dev
+  libcli11-dev libspdlog-dev libembree-dev libtinyobjloader-dev prometheus-cpp-dev libpq-dev
+  libjemalloc-dev
 )
 if [[ "${1:-}" == "--test" ]]; then
   # postgresql: the server postgres_store_test starts (initdb, postgres) for each test.

@@ -44,11 +44,11 @@ grpc::Status RecognitionService::Recognize(grpc::ServerContext* ctx, const v1::P
                                            v1::RecognizeScanResponse* resp) {
   Result<ScanFromWire> scan = ScanFromProto(cloud, limits_.scan, "scan");
   if (!scan.ok()) return ToGrpc(scan.status());
-  Detector::Options params;
-  Status applied = ApplyRecognizeOptions(options, &params);
+  Detector::Options run;
+  Status applied = ApplyRecognizeOptions(options, &run);
   if (!applied.ok()) return ToGrpc(applied);
   std::vector<std::string> classes(options.classes().begin(), options.classes().end());
-  Result<Recognition> out = core_->Recognize(scan->scan, params, classes, CancelCheckFor(ctx));
+  Result<Recognition> out = core_->Recognize(scan->scan, run, classes, CancelCheckFor(ctx));
   if (!out.ok()) return ToGrpc(out.status());
   if (metrics_ != nullptr) {
     metrics_->ObserveStages(out->times);

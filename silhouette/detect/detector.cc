@@ -26,10 +26,7 @@ Status Detector::Options::Validate() const {
 }
 
 Detector::Detector(const Params& params)
-    : params_(params),
-      valid_(params.Validate()),
-      segmenter_(params.segment),
-      descriptors_(params.descriptors) {}
+    : valid_(params.Validate()), segmenter_(params.segment), descriptors_(params.descriptors) {}
 
 Result<Recognition> Detector::Run(const Scan& scan,
                                   const std::vector<std::shared_ptr<const ClassModel>>& models,

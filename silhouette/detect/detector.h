@@ -52,13 +52,11 @@ class Detector {
                           const std::vector<std::shared_ptr<const ClassModel>>& models,
                           const Options& options, const CancelCheck& cancel = {}) const;
 
-  const Params& params() const { return params_; }
   const Segmenter& segmenter() const { return segmenter_; }
   const ContourDescriptors& descriptors() const { return descriptors_; }
 
  private:
-  Params params_;
-  Status valid_;
+  Status valid_;  // params.Validate(), reported by Run
   Segmenter segmenter_;
   ContourDescriptors descriptors_;
 };
