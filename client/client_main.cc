@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <optional>
 #include <iostream>
 #include <sstream>
 
@@ -37,6 +39,11 @@ void PrintClass(const v1::ClassInfo& c) {
               c.name().c_str(), static_cast<long long>(c.active_version()), c.num_examples(),
               c.num_positive_contours(), c.num_negative_contours(), c.cv_auc(),
               c.description().c_str());
+  if (c.target_fp_rate() > 0) {
+    std::printf("    decision calibrated for %.2f %% false positives per candidate: expected "
+                "recall %.1f %%\n",
+                100 * c.target_fp_rate(), 100 * c.expected_recall());
+  }
   if (c.num_stereo_examples() > 0) {
     std::printf("    stereo: %d pairs, silhouette scale %.3f m, trainD %.3f m\n",
                 c.num_stereo_examples(), c.stereo_silhouette_scale_m(), c.stereo_scale_m());
@@ -139,7 +146,8 @@ int main(int argc, char** argv) {
   auto* ex_add =
       examples->add_subcommand("add", "Upload labelled scans (or silhouette images) to a class");
   std::vector<std::string> example_files;
-  std::string box_text, indices_file, mask_file;
+  std::string box_text, indices_file, mask_file, labels_file;
+  std::vector<int64_t> label_values;
   bool silhouettes = false, ex_optical = false;
   ex_add->add_option("CLASS", class_name)->required();
   ex_add->add_option("FILES", example_files, "Scan files, or PNG silhouettes with --silhouette")
@@ -151,6 +159,14 @@ int main(int argc, char** argv) {
                      "File of point indices marking the object (for one scan; or FILE.indices "
                      "beside each scan when 'auto')");
   ex_add->add_option("--mask", mask_file, "PNG mask over the scanner's own range image (one scan)");
+  ex_add->add_option("--labels", labels_file,
+                     "File of one integer label per point in the scan file's order, marking "
+                     "several instances (for one scan; or FILE.labels beside each scan when "
+                     "'auto')");
+  ex_add->add_option("--label-values", label_values,
+                     "With --labels: the labels that are instances of the class, one instance "
+                     "each (default: every nonzero label)")
+      ->delimiter(',');
   ex_add->add_flag("--silhouette", silhouettes, "FILES are binary silhouette images");
   ex_add->add_flag("--optical-frame", ex_optical, "Scans are in a camera optical frame");
 
@@ -160,6 +176,15 @@ int main(int argc, char** argv) {
   train->add_option("CLASS", class_name)->required();
   train->add_option("--descriptor", train_descriptors,
                     "Descriptors to train (repeatable; default all six)");
+  std::optional<double> target_fp_rate;
+  train->add_option("--target-fp-rate", target_fp_rate,
+                    "False positives per candidate the decision threshold allows on held-out "
+                    "negatives (server default 0.002; 0: the paper's margin 0)");
+  std::string other_classes = "distinct";
+  train->add_option("--other-classes", other_classes,
+                    "Other classes' positives as negatives: distinct (all but those of the same "
+                    "kind of object), all, none")
+      ->check(CLI::IsMember({"distinct", "all", "none"}));
 
   // stereo add|recognize (client/stereo_commands.h)
   StereoCommands stereo(app);
@@ -361,15 +386,17 @@ int main(int argc, char** argv) {
   }
 
   if (*ex_add) {
-    const int marks = !box_text.empty() + !indices_file.empty() + !mask_file.empty();
+    const int marks =
+        !box_text.empty() + !indices_file.empty() + !mask_file.empty() + !labels_file.empty();
     if (!silhouettes && marks != 1) {
-      std::cerr << "error: scans need exactly one of --box, --indices or --mask\n";
+      std::cerr << "error: scans need exactly one of --box, --indices, --labels or --mask\n";
       return 1;
     }
-    if ((!mask_file.empty() || (!indices_file.empty() && indices_file != "auto")) &&
+    if ((!mask_file.empty() || (!indices_file.empty() && indices_file != "auto") ||
+         (!labels_file.empty() && labels_file != "auto")) &&
         example_files.size() != 1) {
-      std::cerr
-          << "error: --mask and --indices FILE mark one scan; use --indices auto for several\n";
+      std::cerr << "error: --mask, --indices FILE and --labels FILE mark one scan; use "
+                   "--indices auto or --labels auto for several\n";
       return 1;
     }
     int positives = 0, negatives = 0, refused = 0;
@@ -404,6 +431,34 @@ int main(int argc, char** argv) {
           }
           int64_t index;
           while (in >> index) se->mutable_indices()->add_indices(index);
+          if (!in.eof()) {
+            std::cerr << "error: " << path << ": not a list of integers\n";
+            return 1;
+          }
+        } else if (!labels_file.empty()) {
+          const std::string path = labels_file == "auto" ? file + ".labels" : labels_file;
+          std::ifstream in(path);
+          if (!in) {
+            std::cerr << "error: " << path << ": cannot open\n";
+            return 1;
+          }
+          // Each selected label becomes one instance, numbered from 1 in the order seen.
+          std::map<int64_t, uint32_t> instance_of;
+          for (int64_t v : label_values) instance_of.emplace(v, 0);
+          uint32_t next_instance = 1;
+          int64_t label;
+          auto* labels = se->mutable_labels();
+          while (in >> label) {
+            uint32_t instance = 0;
+            const bool wanted =
+                label_values.empty() ? label != 0 : instance_of.count(label) != 0;
+            if (wanted) {
+              uint32_t& k = instance_of[label];
+              if (k == 0) k = next_instance++;
+              instance = k;
+            }
+            labels->add_labels(instance);
+          }
           if (!in.eof()) {
             std::cerr << "error: " << path << ": not a list of integers\n";
             return 1;
@@ -460,6 +515,12 @@ int main(int argc, char** argv) {
     v1::TrainClassRequest req;
     req.set_class_name(class_name);
     for (const auto& d : train_descriptors) req.add_descriptors(d);
+    if (target_fp_rate) req.set_target_fp_rate(*target_fp_rate);
+    req.set_other_class_negatives(other_classes == "all"
+                                      ? v1::TrainClassRequest::OTHER_CLASSES_ALL
+                                  : other_classes == "none"
+                                      ? v1::TrainClassRequest::OTHER_CLASSES_NONE
+                                      : v1::TrainClassRequest::OTHER_CLASSES_DISTINCT);
     auto reader = models->TrainClass(&ctx, req);
     v1::TrainProgress p, last;
     while (reader->Read(&p)) {
@@ -478,6 +539,19 @@ int main(int argc, char** argv) {
     const auto& r = last.result();
     std::printf("trained %s: version %lld, cv_auc %.4f in %.0f ms\n", class_name.c_str(),
                 static_cast<long long>(r.model_version()), r.cv_auc(), r.duration_ms());
+    if (r.target_fp_rate() > 0) {
+      std::printf("    combined threshold %.3f for %.2f %% false positives per candidate "
+                  "(held-out): expected recall %.1f %%\n",
+                  r.decision_threshold(), 100 * r.target_fp_rate(), 100 * r.expected_recall());
+    }
+    for (const auto& n : r.negative_classes()) {
+      std::printf("    negatives also from class %s\n", n.c_str());
+    }
+    for (const auto& same : r.same_kind_classes()) {
+      std::printf("    class %s left out of the negatives: the same kind of object (%.0f %% of "
+                  "its positives taken for %s)\n",
+                  same.name().c_str(), 100 * same.share_taken(), class_name.c_str());
+    }
     for (const auto& m : r.models()) {
       std::printf(
           "    %-12s kernel %-10s C %-7g gamma %-8.4g threshold %-8.4f cv_auc %.4f cv_acc %.4f\n",

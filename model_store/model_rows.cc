@@ -13,8 +13,11 @@ namespace silhouette::internal {
 const char kInsertModelSql[] =
     "INSERT INTO models (class_id, version, descriptor, kernel, c, gamma, degree, coef0, "
     "threshold, cv_auc, cv_accuracy, positives, negatives, score_sign, feature_mean, "
-    "feature_scale, svm, created_unix_ms) "
-    "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18)";
+    "feature_scale, svm, created_unix_ms, calibration_threshold, calibration_target_fp_rate, "
+    "calibration_cv_fp_rate, calibration_expected_recall, calibration_positives, "
+    "calibration_negatives) "
+    "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, "
+    "?19, ?20, ?21, ?22, ?23, ?24)";
 
 const char kInsertEigenspaceSql[] =
     "INSERT INTO eigenspaces (model_id, centring, rows, cols, basis, class_mean, "
@@ -25,7 +28,9 @@ const char kSelectActiveModelsSql[] =
     "m.descriptor, m.kernel, m.c, m.gamma, m.degree, m.coef0, m.threshold, m.cv_auc, "
     "m.cv_accuracy, m.positives, m.negatives, m.score_sign, m.feature_mean, "
     "m.feature_scale, m.svm, "
-    "e.model_id, e.centring, e.rows, e.cols, e.basis, e.class_mean, e.singular_values "
+    "e.model_id, e.centring, e.rows, e.cols, e.basis, e.class_mean, e.singular_values, "
+    "m.calibration_threshold, m.calibration_target_fp_rate, m.calibration_cv_fp_rate, "
+    "m.calibration_expected_recall, m.calibration_positives, m.calibration_negatives "
     "FROM classes c JOIN models m ON m.class_id = c.id AND m.version = c.active_version "
     "LEFT JOIN eigenspaces e ON e.model_id = m.id "
     "ORDER BY c.id, m.descriptor";
@@ -60,6 +65,12 @@ enum Column : int {
   kBasis,
   kClassMean,
   kSingularValues,
+  kCalibrationThreshold,
+  kCalibrationTargetFpRate,
+  kCalibrationCvFpRate,
+  kCalibrationExpectedRecall,
+  kCalibrationPositives,
+  kCalibrationNegatives,
 };
 
 // Builds "<table> row <id> column <column>: <what>" errors for one model row.
@@ -116,7 +127,8 @@ Result<EigenCssSpace> DecodeEigenspace(const Statement& row, const RowErrors& e)
 }  // namespace
 
 Status BindModel(int64_t class_id, int64_t version, const DescriptorModel& model,
-                 const std::string& svm_yaml, int64_t created_unix_ms, Statement* insert) {
+                 const CombinedCalibration& calibration, const std::string& svm_yaml,
+                 int64_t created_unix_ms, Statement* insert) {
   const SvmClassifier::Selection& s = model.svm.selection();
   SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(1, class_id));
   SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(2, version));
@@ -135,7 +147,13 @@ Status BindModel(int64_t class_id, int64_t version, const DescriptorModel& model
   SILHOUETTE_RETURN_IF_ERROR(insert->BindBlob(15, EncodeVector(model.svm.feature_mean())));
   SILHOUETTE_RETURN_IF_ERROR(insert->BindBlob(16, EncodeVector(model.svm.feature_scale())));
   SILHOUETTE_RETURN_IF_ERROR(insert->BindText(17, svm_yaml));
-  return insert->BindInt(18, created_unix_ms);
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(18, created_unix_ms));
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindDouble(19, calibration.threshold));
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindDouble(20, calibration.target_fp_rate));
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindDouble(21, calibration.cv_fp_rate));
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindDouble(22, calibration.expected_recall));
+  SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(23, calibration.positives));
+  return insert->BindInt(24, calibration.negatives);
 }
 
 Status BindEigenspace(int64_t model_id, const EigenCssSpace& space, Statement* insert) {
@@ -148,9 +166,30 @@ Status BindEigenspace(int64_t model_id, const EigenCssSpace& space, Statement* i
   return insert->BindBlob(7, EncodeVector(space.singular_values()));
 }
 
-ActiveModelRow ReadActiveModelRow(const Statement& row) {
-  return {row.ColumnInt(kModelId), row.ColumnInt(kClassId), row.ColumnText(kClassName),
-          row.ColumnInt(kVersion)};
+Result<ActiveModelRow> ReadActiveModelRow(const Statement& row) {
+  constexpr int64_t kIntMax = std::numeric_limits<int>::max();
+  const RowErrors e(row.ColumnInt(kModelId));
+  ActiveModelRow out{row.ColumnInt(kModelId), row.ColumnInt(kClassId), row.ColumnText(kClassName),
+                     row.ColumnInt(kVersion), {}};
+  CombinedCalibration& c = out.calibration;
+  SILHOUETTE_ASSIGN_OR_RETURN(c.threshold,
+                              FiniteColumn(row, kCalibrationThreshold, "calibration_threshold", e));
+  SILHOUETTE_ASSIGN_OR_RETURN(
+      c.target_fp_rate,
+      FiniteColumn(row, kCalibrationTargetFpRate, "calibration_target_fp_rate", e));
+  SILHOUETTE_ASSIGN_OR_RETURN(c.cv_fp_rate,
+                              FiniteColumn(row, kCalibrationCvFpRate, "calibration_cv_fp_rate", e));
+  SILHOUETTE_ASSIGN_OR_RETURN(
+      c.expected_recall,
+      FiniteColumn(row, kCalibrationExpectedRecall, "calibration_expected_recall", e));
+  for (const double share : {c.target_fp_rate, c.cv_fp_rate, c.expected_recall}) {
+    if (share < 0 || share > 1) return e.Bad("models", "calibration", "a rate outside [0, 1]");
+  }
+  SILHOUETTE_ASSIGN_OR_RETURN(c.positives, IntColumn(row, kCalibrationPositives, 0, kIntMax,
+                                                     "models", "calibration_positives", e));
+  SILHOUETTE_ASSIGN_OR_RETURN(c.negatives, IntColumn(row, kCalibrationNegatives, 0, kIntMax,
+                                                     "models", "calibration_negatives", e));
+  return out;
 }
 
 Result<DescriptorModel> DecodeModelRow(const Statement& row) {

@@ -22,18 +22,21 @@ extern const char kInsertEigenspaceSql[];
 // descriptor. Columns: those of ActiveModelRow, then DecodeModelRow's.
 extern const char kSelectActiveModelsSql[];
 
+// `calibration` is the version's (ClassModel::calibration), the same on each of its rows.
 Status BindModel(int64_t class_id, int64_t version, const DescriptorModel& model,
-                 const std::string& svm_yaml, int64_t created_unix_ms, Statement* insert);
+                 const CombinedCalibration& calibration, const std::string& svm_yaml,
+                 int64_t created_unix_ms, Statement* insert);
 Status BindEigenspace(int64_t model_id, const EigenCssSpace& space, Statement* insert);
 
-// The leading columns of a kSelectActiveModelsSql row.
+// The class columns of a kSelectActiveModelsSql row, and its version's calibration.
 struct ActiveModelRow {
   int64_t model_id = 0;
   int64_t class_id = 0;
   std::string class_name;
   int64_t version = 0;
+  CombinedCalibration calibration;
 };
-ActiveModelRow ReadActiveModelRow(const Statement& row);
+Result<ActiveModelRow> ReadActiveModelRow(const Statement& row);
 Result<DescriptorModel> DecodeModelRow(const Statement& row);
 
 // Checks the model (validation.h's ValidateModel) and gives its SVMs as OpenCV ml YAML,

@@ -26,6 +26,10 @@ struct ClassInfo {
   int64_t created_unix_ms = 0;
   int64_t active_version = 0;  // 0: never trained
   double active_cv_auc = 0;    // mean CV AUC of the active model's descriptors
+  // The active model's calibration (CombinedCalibration): the false-positive rate per
+  // candidate it was set for (0: uncalibrated) and the recall expected at it.
+  double active_target_fp_rate = 0;
+  double active_expected_recall = 0;
   int num_examples = 0;
   int num_positive_contours = 0;
   int num_negative_contours = 0;

@@ -9,6 +9,10 @@ Result<std::vector<ClassInfo>> QueryClasses(PgConnection& conn, ClassFilter filt
   static const std::string kSelect = R"sql(
 SELECT c.id, c.name, c.description, c.created_unix_ms, c.active_version,
   (SELECT AVG(m.cv_auc) FROM models m WHERE m.class_id = c.id AND m.version = c.active_version),
+  (SELECT MAX(m.calibration_target_fp_rate) FROM models m
+     WHERE m.class_id = c.id AND m.version = c.active_version),
+  (SELECT MAX(m.calibration_expected_recall) FROM models m
+     WHERE m.class_id = c.id AND m.version = c.active_version),
   (SELECT COUNT(*) FROM examples e WHERE e.class_id = c.id),
   (SELECT COUNT(*) FROM example_contours ec JOIN examples e ON ec.example_id = e.id
      WHERE e.class_id = c.id AND ec.positive = 1),
@@ -35,10 +39,12 @@ FROM classes c)sql";
     info.created_unix_ms = r.Int(i, 3);
     info.active_version = r.Int(i, 4);
     info.active_cv_auc = r.Double(i, 5);  // NULL (untrained) reads as 0
-    info.num_examples = static_cast<int>(r.Int(i, 6));
-    info.num_positive_contours = static_cast<int>(r.Int(i, 7));
-    info.num_negative_contours = static_cast<int>(r.Int(i, 8));
-    info.num_stereo_examples = static_cast<int>(r.Int(i, 9));
+    info.active_target_fp_rate = r.Double(i, 6);
+    info.active_expected_recall = r.Double(i, 7);
+    info.num_examples = static_cast<int>(r.Int(i, 8));
+    info.num_positive_contours = static_cast<int>(r.Int(i, 9));
+    info.num_negative_contours = static_cast<int>(r.Int(i, 10));
+    info.num_stereo_examples = static_cast<int>(r.Int(i, 11));
     out.push_back(std::move(info));
   }
   return out;

@@ -100,11 +100,12 @@ Result<PgParams> RowCarrier::CarryParams(int n, const Bind& bind) {
 }
 
 Result<PgParams> RowCarrier::ModelParams(int64_t class_id, int64_t version,
-                                         const DescriptorModel& model, const std::string& svm_yaml,
-                                         int64_t created_unix_ms) {
+                                         const DescriptorModel& model,
+                                         const CombinedCalibration& calibration,
+                                         const std::string& svm_yaml, int64_t created_unix_ms) {
   static const int n = CountPlaceholders(kInsertModelSql);
   return CarryParams(n, [&](Statement* insert) {
-    return BindModel(class_id, version, model, svm_yaml, created_unix_ms, insert);
+    return BindModel(class_id, version, model, calibration, svm_yaml, created_unix_ms, insert);
   });
 }
 
@@ -149,7 +150,7 @@ Result<RowCarrier::ActiveModel> RowCarrier::DecodeActiveModel(const PgResult& re
   }
   SILHOUETTE_ASSIGN_OR_RETURN(const bool has_row, carried.Step());
   if (!has_row) return Status::Internal("row carrier: no row");
-  const ActiveModelRow head = ReadActiveModelRow(carried);
+  SILHOUETTE_ASSIGN_OR_RETURN(const ActiveModelRow head, ReadActiveModelRow(carried));
   SILHOUETTE_ASSIGN_OR_RETURN(DescriptorModel model, DecodeModelRow(carried));
   return ActiveModel{head, std::move(model)};
 }

@@ -44,6 +44,7 @@ class RowCarrier {
   // The parameters of PgInsertModelSql / PgInsertEigenspaceSql, as BindModel /
   // BindEigenspace bind them. REQUIRES: ValidateModel passed.
   Result<PgParams> ModelParams(int64_t class_id, int64_t version, const DescriptorModel& model,
+                               const CombinedCalibration& calibration,
                                const std::string& svm_yaml, int64_t created_unix_ms);
   Result<PgParams> EigenspaceParams(int64_t model_id, const EigenCssSpace& space);
 

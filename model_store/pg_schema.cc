@@ -1,5 +1,5 @@
-// The PostgreSQL schema (version 1, schema_meta.version = 1): the tables of SqliteStore's
-// schema 3 (sqlite_store.cc) with PostgreSQL's types -- BIGINT identity ids, BIGINT
+// The PostgreSQL schema (version 2, schema_meta.version = 2): the tables of SqliteStore's
+// schema 5 (sqlite_store.cc) with PostgreSQL's types -- BIGINT identity ids, BIGINT
 // integers, DOUBLE PRECISION reals, BYTEA blobs in blob_codec.h's layout, every column
 // NOT NULL, the same CHECKs, foreign keys ON DELETE CASCADE, the same indices --, plus
 //
@@ -110,6 +110,16 @@ CREATE TABLE training_leases (
   owner TEXT NOT NULL,
   expires_unix_ms BIGINT NOT NULL
 );
+)sql",
+    // 1 -> 2: the calibrated threshold of the combined vote (SqliteStore's 4 -> 5).
+    R"sql(
+ALTER TABLE models
+  ADD COLUMN calibration_threshold DOUBLE PRECISION NOT NULL DEFAULT 0,
+  ADD COLUMN calibration_target_fp_rate DOUBLE PRECISION NOT NULL DEFAULT 0,
+  ADD COLUMN calibration_cv_fp_rate DOUBLE PRECISION NOT NULL DEFAULT 0,
+  ADD COLUMN calibration_expected_recall DOUBLE PRECISION NOT NULL DEFAULT 0,
+  ADD COLUMN calibration_positives BIGINT NOT NULL DEFAULT 0,
+  ADD COLUMN calibration_negatives BIGINT NOT NULL DEFAULT 0;
 )sql",
 };
 constexpr int kNumMigrations = static_cast<int>(std::size(kMigrations));

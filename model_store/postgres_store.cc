@@ -290,7 +290,8 @@ Result<int64_t> PostgresStore::SaveModelIn(const ClassModel& model,
   for (size_t i = 0; i < model.descriptors.size(); ++i) {
     const DescriptorModel& d = model.descriptors[i];
     SILHOUETTE_ASSIGN_OR_RETURN(
-        const PgParams row, carrier_->ModelParams(model.class_id, version, d, svm_yaml[i], now));
+        const PgParams row,
+        carrier_->ModelParams(model.class_id, version, d, model.calibration, svm_yaml[i], now));
     SILHOUETTE_ASSIGN_OR_RETURN(const PgResult inserted,
                                 conn_->Exec(internal::PgInsertModelSql(), row));
     if (!d.eigenspace) continue;
@@ -327,7 +328,8 @@ Result<std::vector<ClassModel>> PostgresStore::LoadActiveModelsIn() {
       models.push_back(ClassModel{.class_id = row.head.class_id,
                                   .class_name = row.head.class_name,
                                   .version = row.head.version,
-                                  .descriptors = {}});
+                                  .descriptors = {},
+                                  .calibration = row.head.calibration});
     }
     models.back().descriptors.push_back(std::move(row.model));
   }

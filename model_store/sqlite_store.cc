@@ -1,4 +1,4 @@
-// SqliteStore. The schema (version 4, PRAGMA user_version = 4, application_id 'SILH'):
+// SqliteStore. The schema (version 5, PRAGMA user_version = 5, application_id 'SILH'):
 //
 //   classes(id INTEGER PRIMARY KEY, name TEXT UNIQUE, description TEXT,
 //           created_unix_ms INTEGER, active_version INTEGER  -- 0: never trained)
@@ -14,6 +14,10 @@
 //          coef0 REAL, threshold REAL, cv_auc REAL, cv_accuracy REAL, positives INTEGER,
 //          negatives INTEGER, score_sign REAL, feature_mean BLOB, feature_scale BLOB,
 //          svm TEXT (OpenCV ml YAML), created_unix_ms INTEGER,
+//          calibration_threshold REAL, calibration_target_fp_rate REAL,
+//          calibration_cv_fp_rate REAL, calibration_expected_recall REAL,
+//          calibration_positives INTEGER, calibration_negatives INTEGER (the version's
+//          CombinedCalibration, the same on each of its rows),
 //          UNIQUE (class_id, version, descriptor))
 //   eigenspaces(model_id INTEGER PRIMARY KEY -> models ON DELETE CASCADE,
 //               centring INTEGER, rows INTEGER, cols INTEGER, basis BLOB (rows x cols,
@@ -177,6 +181,17 @@ CREATE TABLE training_leases (
   expires_unix_ms INTEGER NOT NULL
 ) STRICT;
 )sql",
+    // 4 -> 5: the threshold of the combined vote, calibrated for a false-positive rate
+    // on held-out negatives, with what it promises; the same on every row of a version.
+    // Older versions keep the paper's margin 0 (all zero: uncalibrated).
+    R"sql(
+ALTER TABLE models ADD COLUMN calibration_threshold REAL NOT NULL DEFAULT 0;
+ALTER TABLE models ADD COLUMN calibration_target_fp_rate REAL NOT NULL DEFAULT 0;
+ALTER TABLE models ADD COLUMN calibration_cv_fp_rate REAL NOT NULL DEFAULT 0;
+ALTER TABLE models ADD COLUMN calibration_expected_recall REAL NOT NULL DEFAULT 0;
+ALTER TABLE models ADD COLUMN calibration_positives INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE models ADD COLUMN calibration_negatives INTEGER NOT NULL DEFAULT 0;
+)sql",
 };
 constexpr int kNumMigrations = static_cast<int>(std::size(kMigrations));
 // "SILH": marks the file as ours, so another application's database is refused.
@@ -225,6 +240,10 @@ Result<std::vector<ClassInfo>> QueryClasses(sqlite3* db, ClassFilter filter, int
   static const std::string kSelect = R"sql(
 SELECT c.id, c.name, c.description, c.created_unix_ms, c.active_version,
   (SELECT AVG(m.cv_auc) FROM models m WHERE m.class_id = c.id AND m.version = c.active_version),
+  (SELECT MAX(m.calibration_target_fp_rate) FROM models m
+     WHERE m.class_id = c.id AND m.version = c.active_version),
+  (SELECT MAX(m.calibration_expected_recall) FROM models m
+     WHERE m.class_id = c.id AND m.version = c.active_version),
   (SELECT COUNT(*) FROM examples e WHERE e.class_id = c.id),
   (SELECT COUNT(*) FROM example_contours ec JOIN examples e ON ec.example_id = e.id
      WHERE e.class_id = c.id AND ec.positive = 1),
@@ -252,10 +271,12 @@ FROM classes c)sql";
     info.created_unix_ms = st.ColumnInt(3);
     info.active_version = st.ColumnInt(4);
     info.active_cv_auc = st.ColumnDouble(5);  // NULL (untrained) reads as 0
-    info.num_examples = static_cast<int>(st.ColumnInt(6));
-    info.num_positive_contours = static_cast<int>(st.ColumnInt(7));
-    info.num_negative_contours = static_cast<int>(st.ColumnInt(8));
-    info.num_stereo_examples = static_cast<int>(st.ColumnInt(9));
+    info.active_target_fp_rate = st.ColumnDouble(6);
+    info.active_expected_recall = st.ColumnDouble(7);
+    info.num_examples = static_cast<int>(st.ColumnInt(8));
+    info.num_positive_contours = static_cast<int>(st.ColumnInt(9));
+    info.num_negative_contours = static_cast<int>(st.ColumnInt(10));
+    info.num_stereo_examples = static_cast<int>(st.ColumnInt(11));
     out.push_back(std::move(info));
   }
   return out;
@@ -638,7 +659,8 @@ Result<int64_t> SqliteStore::SaveModelIn(const ClassModel& model,
   for (size_t i = 0; i < model.descriptors.size(); ++i) {
     const DescriptorModel& d = model.descriptors[i];
     SILHOUETTE_RETURN_IF_ERROR(
-        internal::BindModel(model.class_id, version, d, svm_yaml[i], now, &insert_model));
+        internal::BindModel(model.class_id, version, d, model.calibration, svm_yaml[i], now,
+                            &insert_model));
     SILHOUETTE_RETURN_IF_ERROR(insert_model.Run());
     if (!d.eigenspace) continue;
     SILHOUETTE_RETURN_IF_ERROR(
@@ -667,13 +689,15 @@ Result<std::vector<ClassModel>> SqliteStore::LoadActiveModelsIn() {
   while (true) {
     SILHOUETTE_ASSIGN_OR_RETURN(const bool row, select.Step());
     if (!row) break;
-    const internal::ActiveModelRow head = internal::ReadActiveModelRow(select);
+    SILHOUETTE_ASSIGN_OR_RETURN(const internal::ActiveModelRow head,
+                                internal::ReadActiveModelRow(select));
     SILHOUETTE_ASSIGN_OR_RETURN(DescriptorModel descriptor, internal::DecodeModelRow(select));
     if (models.empty() || models.back().class_id != head.class_id) {
       models.push_back(ClassModel{.class_id = head.class_id,
                                   .class_name = head.class_name,
                                   .version = head.version,
-                                  .descriptors = {}});
+                                  .descriptors = {},
+                                  .calibration = head.calibration});
     }
     models.back().descriptors.push_back(std::move(descriptor));
   }

@@ -131,6 +131,18 @@ Status ValidateContourFeatures(const std::vector<ContourFeature>& features) {
 
 Status ValidateModel(const ClassModel& model) {
   if (model.descriptors.empty()) return Status::InvalidArgument("model.descriptors: empty");
+  const CombinedCalibration& c = model.calibration;
+  if (!std::isfinite(c.threshold)) {
+    return Status::InvalidArgument("model.calibration.threshold: not finite");
+  }
+  for (const double share : {c.target_fp_rate, c.cv_fp_rate, c.expected_recall}) {
+    if (!(share >= 0 && share <= 1)) {
+      return Status::InvalidArgument("model.calibration: a rate outside [0, 1]");
+    }
+  }
+  if (c.positives < 0 || c.negatives < 0) {
+    return Status::InvalidArgument("model.calibration: negative example count");
+  }
   std::set<DescriptorKind> seen;
   for (size_t i = 0; i < model.descriptors.size(); ++i) {
     const DescriptorModel& d = model.descriptors[i];

@@ -4,7 +4,8 @@ find_package(CLI11 CONFIG REQUIRED)
 # Debian's prometheus-cpp-dev: the metrics registry and the pull (HTTP) exposer.
 find_package(prometheus-cpp CONFIG REQUIRED)
 
-add_library(silhouette_service_core STATIC service_core.cc stereo_service.cc demo_seed.cc)
+add_library(silhouette_service_core STATIC service_core.cc class_fitting.cc stereo_service.cc
+            demo_seed.cc)
 target_include_directories(silhouette_service_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(silhouette_service_core PUBLIC silhouette_detect silhouette_synth
   silhouette_stereo_recognise silhouette_model_store spdlog::spdlog)

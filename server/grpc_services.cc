@@ -139,6 +139,8 @@ void ModelsService::FillClassInfo(const ClassInfo& info, v1::ClassInfo* out) con
   out->set_created_unix_ms(info.created_unix_ms);
   out->set_active_version(info.active_version);
   out->set_cv_auc(info.active_cv_auc);
+  out->set_target_fp_rate(info.active_target_fp_rate);
+  out->set_expected_recall(info.active_expected_recall);
   out->set_num_examples(info.num_examples);
   out->set_num_positive_contours(info.num_positive_contours);
   out->set_num_negative_contours(info.num_negative_contours);
@@ -213,18 +215,34 @@ grpc::Status ModelsService::TrainClass(grpc::ServerContext* ctx, const v1::Train
   const CallGate::Ticket ticket = gate_->Admit(ctx, Scope::kAdmin, "Models.TrainClass");
   if (!ticket.ok()) return ticket.status();
   if (req->class_name().empty()) return Invalid("class_name: missing");
-  std::vector<DescriptorKind> kinds;
+  ServiceCore::TrainOptions options;
   for (int i = 0; i < req->descriptors_size(); ++i) {
     const auto kind = DescriptorFromName(req->descriptors(i));
     if (!kind) {
       return Invalid("descriptors[" + std::to_string(i) + "]: unknown descriptor '" +
                      req->descriptors(i) + "'");
     }
-    kinds.push_back(*kind);
+    options.descriptors.push_back(*kind);
+  }
+  if (req->has_target_fp_rate()) options.target_fp_rate = req->target_fp_rate();
+  switch (req->other_class_negatives()) {
+    case v1::TrainClassRequest::OTHER_CLASSES_DEFAULT:
+    case v1::TrainClassRequest::OTHER_CLASSES_DISTINCT:
+      options.other_classes = ServiceCore::OtherClassNegatives::kDistinct;
+      break;
+    case v1::TrainClassRequest::OTHER_CLASSES_NONE:
+      options.other_classes = ServiceCore::OtherClassNegatives::kNone;
+      break;
+    case v1::TrainClassRequest::OTHER_CLASSES_ALL:
+      options.other_classes = ServiceCore::OtherClassNegatives::kAll;
+      break;
+    default:
+      return Invalid("other_class_negatives: unknown value " +
+                     std::to_string(req->other_class_negatives()));
   }
   const auto started = std::chrono::steady_clock::now();
   Result<ServiceCore::TrainSummary> summary =
-      core_->Train(req->class_name(), kinds, [&](double fraction, const std::string& stage) {
+      core_->Train(req->class_name(), options, [&](double fraction, const std::string& stage) {
         if (ctx->IsCancelled()) return;  // training finishes; the client just stops listening
         v1::TrainProgress p;
         p.set_fraction(fraction);
@@ -244,6 +262,15 @@ grpc::Status ModelsService::TrainClass(grpc::ServerContext* ctx, const v1::Train
   result->set_model_version(summary->model.version);
   result->set_cv_auc(summary->model.MeanCvAuc());
   result->set_duration_ms(summary->duration_ms);
+  result->set_decision_threshold(summary->model.calibration.threshold);
+  result->set_target_fp_rate(summary->model.calibration.target_fp_rate);
+  result->set_expected_recall(summary->model.calibration.expected_recall);
+  for (const std::string& name : summary->negative_classes) result->add_negative_classes(name);
+  for (const auto& same : summary->same_kind_classes) {
+    v1::SameKindClass* out = result->add_same_kind_classes();
+    out->set_name(same.name);
+    out->set_share_taken(same.share);
+  }
   for (const DescriptorModel& d : summary->model.descriptors) {
     DescriptorModelToProto(d, result->add_models());
   }

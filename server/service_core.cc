@@ -2,12 +2,34 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 
+#include "server/class_fitting.h"
 #include "silhouette/contours/contour_extractor.h"
 
 namespace silhouette {
 namespace {
+
+// Why a marked instance has no positive candidate, and what to change.
+std::string UnsegmentedInstanceMessage(const InstanceCoverage& c, size_t instances) {
+  const auto percent = [](double f) { return std::to_string(static_cast<int>(std::lround(100 * f))); };
+  const std::string which =
+      instances == 1 ? "the marked object" : "marked instance " + std::to_string(c.instance);
+  if (c.coverage <= 0) {
+    return which + " is not seen in any training view's range image (too far, or "
+                   "removed as floor)";
+  }
+  if (c.purity < 0.5) {
+    return which + " is joined to unmarked surroundings: the candidate that holds " +
+           percent(c.coverage) + " % of it is only " + percent(c.purity) +
+           " % marked (mark the whole object, or scan it standing apart from walls and "
+           "furniture)";
+  }
+  return which + " is not one object to the segmentation: the largest candidate holds " +
+         percent(c.coverage) +
+         " % of it (its parts are not connected in 3D: mark one object per instance)";
+}
 
 double MsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
@@ -151,23 +173,28 @@ Result<std::vector<std::pair<StoredContour, bool>>> ServiceCore::ContoursOf(
     add(contours.front(), 0, true);  // the largest region is the object
   } else {
     Result<std::vector<LabelledContour>> labelled = Status::Internal("unset");
+    std::vector<InstanceCoverage> coverage;
     if (example.views.empty()) {
-      labelled = labeller_.Label(example.scan, example.marked);
+      labelled = labeller_.Label(example.scan, example.marked, &coverage);
     } else {
       ExampleLabeller::Params p = params_.labeller;
       p.views = example.views;
-      labelled = ExampleLabeller(p).Label(example.scan, example.marked);
+      labelled = ExampleLabeller(p).Label(example.scan, example.marked, &coverage);
     }
     if (!labelled.ok()) return labelled.status().WithPrefix(field);
+    // Refused only when a marked object is not one object to the segmentation.
+    for (const InstanceCoverage& c : coverage) {
+      if (c.positives > 0) continue;
+      return Status::InvalidArgument(field + ": " + UnsegmentedInstanceMessage(c, coverage.size()));
+    }
     for (const LabelledContour& lc : *labelled) add(lc.contour, lc.view_index, lc.positive);
   }
   const bool any_positive =
       std::any_of(out.begin(), out.end(), [](const auto& e) { return e.second; });
   if (!any_positive) {
-    return Status::InvalidArgument(
-        field +
-        ": no contour is mostly made of the marked object (is the marking right, and "
-        "does the object stand apart from its background?)");
+    return Status::InvalidArgument(field +
+                                   ": no candidate of the marked object has a shape feature "
+                                   "(it is too small or too thin in the range image)");
   }
   return out;
 }
@@ -199,7 +226,7 @@ Result<ServiceCore::AddSummary> ServiceCore::AddExamples(const std::string& clas
 }
 
 Result<ServiceCore::TrainSummary> ServiceCore::Train(const std::string& class_name,
-                                                     const std::vector<DescriptorKind>& requested,
+                                                     const TrainOptions& options,
                                                      const Progress& progress) {
   const auto start = std::chrono::steady_clock::now();
   SILHOUETTE_ASSIGN_OR_RETURN(ClassInfo info, store_->GetClass(class_name));
@@ -242,19 +269,19 @@ Result<ServiceCore::TrainSummary> ServiceCore::Train(const std::string& class_na
   release.leased = true;
 
   const std::vector<DescriptorKind> kinds =
-      requested.empty() ? params_.default_descriptors : requested;
+      options.descriptors.empty() ? params_.default_descriptors : options.descriptors;
   report(0.0, "loading examples");
   SILHOUETTE_ASSIGN_OR_RETURN(std::vector<StoredContour> own, store_->LoadContours(info.id));
-  std::vector<StoredContour> others;
-  if (params_.other_classes_as_negatives) {
+  // Other classes' positives, by class, as candidate negatives.
+  std::vector<std::pair<std::string, std::vector<StoredContour>>> others;
+  if (options.other_classes != OtherClassNegatives::kNone) {
     SILHOUETTE_ASSIGN_OR_RETURN(std::vector<ClassInfo> classes, store_->ListClasses());
     for (const ClassInfo& other : classes) {
       if (other.id == info.id) continue;
       SILHOUETTE_ASSIGN_OR_RETURN(std::vector<StoredContour> theirs,
                                   store_->LoadContours(other.id));
-      for (StoredContour& c : theirs) {
-        if (c.positive) others.push_back(std::move(c));
-      }
+      std::erase_if(theirs, [](const StoredContour& c) { return !c.positive; });
+      if (!theirs.empty()) others.emplace_back(other.name, std::move(theirs));
     }
   }
 
@@ -262,8 +289,8 @@ Result<ServiceCore::TrainSummary> ServiceCore::Train(const std::string& class_na
   // their kept points, and the store keeps it, so the next training reads it back.
   report(0.02, "computing missing features");
   std::vector<ContourFeature> computed;
-  for (std::vector<StoredContour>* list : {&own, &others}) {
-    for (StoredContour& c : *list) {
+  const auto complete = [&](std::vector<StoredContour>& list) {
+    for (StoredContour& c : list) {
       for (DescriptorKind kind : kinds) {
         if (c.features.count(kind) != 0) continue;
         const std::vector<cv::Point2f> pts(c.points.begin(), c.points.end());
@@ -273,40 +300,53 @@ Result<ServiceCore::TrainSummary> ServiceCore::Train(const std::string& class_na
         c.features.emplace(kind, std::move(f).value());
       }
     }
-  }
+  };
+  complete(own);
+  for (auto& [name, list] : others) complete(list);
   if (!computed.empty()) SILHOUETTE_RETURN_IF_ERROR(store_->AddFeatures(computed));
 
   const ClassTrainer trainer(params_.trainer);
+  ClassFitInput input;
+  input.descriptors = kinds;
+  input.own = &own;
+  input.calibration = params_.calibration;
+  if (options.target_fp_rate) input.calibration.target_fp_rate = *options.target_fp_rate;
+  SILHOUETTE_RETURN_IF_ERROR(input.calibration.Validate());
+  TrainSummary summary;
+  // Without other classes, one fit; with them, the class's own model first decides
+  // (kDistinct) which of them are another kind of object, then the final fit.
+  const bool screen = options.other_classes == OtherClassNegatives::kDistinct && !others.empty();
+  const double fit_span = others.empty() ? 0.9 : 0.45;
+  double fit_base = 0.05;
+  const auto fit_progress = [&](double f, const std::string& what) {
+    report(fit_base + fit_span * f, what);
+  };
+  std::optional<ClassModel> own_model;
+  if (screen) {
+    SILHOUETTE_ASSIGN_OR_RETURN(own_model, FitClassModel(trainer, input, fit_progress));
+    fit_base += fit_span;
+  }
+  for (const auto& [name, list] : others) {
+    std::vector<const StoredContour*> positives;
+    for (const StoredContour& c : list) positives.push_back(&c);
+    if (own_model) {
+      const double share = ShareTakenAsOwn(*own_model, positives);
+      if (share >= kSameKindShare) {
+        summary.same_kind_classes.push_back({name, share});
+        continue;
+      }
+    }
+    summary.negative_classes.push_back(name);
+    input.other_negatives.insert(input.other_negatives.end(), positives.begin(), positives.end());
+  }
   ClassModel model;
+  if (own_model && input.other_negatives.empty()) {
+    model = std::move(*own_model);  // every other class is of the same kind
+  } else {
+    SILHOUETTE_ASSIGN_OR_RETURN(model, FitClassModel(trainer, input, fit_progress));
+  }
   model.class_id = info.id;
   model.class_name = info.name;
-  for (size_t k = 0; k < kinds.size(); ++k) {
-    const DescriptorKind kind = kinds[k];
-    std::vector<FeatureVector> positives, negatives;
-    // Grouped by example: one scan's views never straddle a cross-validation fold.
-    ClassTrainer::Groups groups;
-    for (const StoredContour& c : own) {
-      auto it = c.features.find(kind);
-      if (it == c.features.end()) continue;
-      (c.positive ? positives : negatives).push_back(it->second);
-      (c.positive ? groups.positives : groups.negatives).push_back(c.example_id);
-    }
-    for (const StoredContour& c : others) {
-      auto it = c.features.find(kind);
-      if (it == c.features.end()) continue;
-      negatives.push_back(it->second);
-      groups.negatives.push_back(c.example_id);
-    }
-    const double base = 0.05 + 0.9 * static_cast<double>(k) / kinds.size();
-    const double span = 0.9 / kinds.size();
-    const std::string name(DescriptorName(kind));
-    SILHOUETTE_ASSIGN_OR_RETURN(
-        DescriptorModel dm,
-        trainer.Train(kind, positives, negatives, groups, [&](double f, const std::string& what) {
-          report(base + span * f, name + ": " + what);
-        }));
-    model.descriptors.push_back(std::move(dm));
-  }
   report(0.96, "saving model");
   {
     std::lock_guard<std::mutex> lock(swap_mu_);
@@ -314,7 +354,9 @@ Result<ServiceCore::TrainSummary> ServiceCore::Train(const std::string& class_na
     registry_.Put(std::make_shared<const ClassModel>(model));
   }
   report(1.0, "done");
-  return TrainSummary{std::move(model), MsSince(start)};
+  summary.model = std::move(model);
+  summary.duration_ms = MsSince(start);
+  return summary;
 }
 
 Result<Recognition> ServiceCore::Recognize(const Scan& scan, const Detector::Options& options,

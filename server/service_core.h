@@ -8,6 +8,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <opencv2/core.hpp>
 #include <set>
 #include <string>
@@ -17,6 +18,7 @@
 #include "server/model_registry.h"
 #include "server/stereo_service.h"
 #include "silhouette/classify/class_trainer.h"
+#include "silhouette/classify/combined_calibration.h"
 #include "silhouette/detect/detector.h"
 #include "silhouette/detect/example_labeller.h"
 
@@ -29,12 +31,12 @@ class ServiceCore {
     // Views and labelling thresholds for training scans (paper: three views).
     ExampleLabeller::Params labeller;
     ClassTrainer::Params trainer;
+    // The threshold of each class's combined vote, chosen on the training's held-out
+    // margins for a false-positive rate per candidate; target_fp_rate 0: margin 0.
+    CombinedCalibrationParams calibration;
     // Descriptors trained when a request names none: all six, for the paper's
     // combination c7.
     std::vector<DescriptorKind> default_descriptors = AllDescriptors();
-    // Use the other classes' positive contours as extra negatives, so classes learn
-    // to tell each other apart, not only the background.
-    bool other_classes_as_negatives = true;
     // Largest number of examples in one AddExamples call.
     int max_examples_per_call = 256;
     // The stereo pipeline (Byeon 2010).
@@ -54,7 +56,7 @@ class ServiceCore {
   struct Example {
     bool is_silhouette = false;
     Scan scan;
-    std::vector<uint8_t> marked;           // per scan cell
+    std::vector<uint8_t> marked;           // per scan cell: 0 background, k instance k
     std::vector<Eigen::Isometry3d> views;  // empty: params.labeller.views
     cv::Mat1b silhouette;                  // nonzero = object
   };
@@ -65,9 +67,35 @@ class ServiceCore {
     int negatives = 0;
   };
 
+  // Whether a training takes other classes' positives as extra negatives, so classes
+  // learn to tell each other apart, not only the background.
+  enum class OtherClassNegatives {
+    kNone,
+    // Those of every class but the ones of the same kind of object (a second person
+    // class), whose positives the class's own first model takes for its own
+    // (class_fitting.h): the default, so registering "pedestrian" beside "person" does
+    // not teach it to reject persons.
+    kDistinct,
+    kAll,
+  };
+
+  struct TrainOptions {
+    // Empty: params.default_descriptors.
+    std::vector<DescriptorKind> descriptors;
+    // Unset: params.calibration's; 0: the paper's margin 0.
+    std::optional<double> target_fp_rate = std::nullopt;
+    OtherClassNegatives other_classes = OtherClassNegatives::kDistinct;
+  };
+
   struct TrainSummary {
     ClassModel model;
     double duration_ms = 0;
+    std::vector<std::string> negative_classes;  // whose positives were negatives
+    struct SameKind {
+      std::string name;
+      double share = 0;  // of its positives the class's own model took for its own
+    };
+    std::vector<SameKind> same_kind_classes;  // left out as negatives (kDistinct)
   };
 
   using Progress = std::function<void(double fraction, const std::string& stage)>;
@@ -98,8 +126,8 @@ class ServiceCore {
   // swaps it in. The previous model stays active on any failure. FailedPrecondition
   // when there are too few examples or the class is already being trained, here or by
   // another replica (the store's training lease).
-  Result<TrainSummary> Train(const std::string& class_name,
-                             const std::vector<DescriptorKind>& descriptors,
+  // InvalidArgument for a target_fp_rate outside [0, 1).
+  Result<TrainSummary> Train(const std::string& class_name, const TrainOptions& options,
                              const Progress& progress = {});
 
   // Recognises with the active models of `class_names` (empty = all trained classes).

@@ -35,10 +35,12 @@ silhouette_library(silhouette_descriptors
 silhouette_library(silhouette_classify
   SOURCES classify/roc.cc classify/cv_folds.cc classify/svm_classifier.cc classify/class_model.cc
           classify/class_trainer.cc classify/combination.cc
+          classify/combined_calibration.cc
   DEPS silhouette_descriptors opencv_core opencv_ml)
 
 silhouette_library(silhouette_detect
-  SOURCES detect/segmenter.cc detect/detector.cc detect/example_labeller.cc
+  SOURCES detect/segmenter.cc detect/candidate_generator.cc detect/detector.cc
+          detect/example_labeller.cc
   DEPS silhouette_floor silhouette_contours silhouette_classify)
 
 silhouette_library(silhouette_synth

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "silhouette/classify/combined_calibration.h"
 #include "silhouette/classify/svm_classifier.h"
 #include "silhouette/descriptors/descriptor_kind.h"
 #include "silhouette/descriptors/eigen_css_space.h"
@@ -32,6 +33,9 @@ struct ClassModel {
   std::string class_name;
   int64_t version = 0;  // assigned by the model store, 1, 2, ...
   std::vector<DescriptorModel> descriptors;
+  // Threshold of the vote over all `descriptors` (combined_calibration.h); a request
+  // that uses only some of them decides at the paper's margin 0.
+  CombinedCalibration calibration;
 
   const DescriptorModel* Find(DescriptorKind kind) const;
   // The mean cross-validated AUC over the descriptors (reported at training).

@@ -42,7 +42,8 @@ Result<DescriptorModel> ClassTrainer::Train(DescriptorKind kind,
                                             const std::vector<FeatureVector>& positives,
                                             const std::vector<FeatureVector>& negatives,
                                             const Groups& groups,
-                                            const SvmClassifier::Progress& progress) const {
+                                            const SvmClassifier::Progress& progress,
+                                            std::vector<double>* cv_scores) const {
   SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
   const std::vector<DescriptorKind> known = AllDescriptors();
   if (std::find(known.begin(), known.end(), kind) == known.end()) {
@@ -80,6 +81,7 @@ Result<DescriptorModel> ClassTrainer::Train(DescriptorKind kind,
 
   SvmClassifier::TrainOptions options;
   options.progress = progress;
+  options.cv_scores = cv_scores;
   if (grouped) {
     options.groups = groups.positives;
     options.groups.insert(options.groups.end(), groups.negatives.begin(), groups.negatives.end());

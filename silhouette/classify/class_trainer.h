@@ -39,11 +39,13 @@ class ClassTrainer {
 
   // FailedPrecondition when there are too few positives / negatives (message says how
   // many there are and how many are needed); InvalidArgument for malformed features or
-  // groups of the wrong size.
+  // groups of the wrong size. `cv_scores`, when given, receives the held-out score of
+  // each positive, then each negative (SvmClassifier::TrainOptions::cv_scores).
   Result<DescriptorModel> Train(DescriptorKind kind, const std::vector<FeatureVector>& positives,
                                 const std::vector<FeatureVector>& negatives,
                                 const Groups& groups = {},
-                                const SvmClassifier::Progress& progress = {}) const;
+                                const SvmClassifier::Progress& progress = {},
+                                std::vector<double>* cv_scores = nullptr) const;
 
  private:
   Params params_;

@@ -28,6 +28,8 @@ std::optional<CombinedVote> CombineVotes(const ClassModel& model,
     vote.threshold += d->svm.selection().threshold;
     ++vote.descriptors;
   }
+  // The calibrated threshold is of the vote of every descriptor the class has.
+  if (used.size() == model.descriptors.size()) vote.threshold += model.calibration.threshold;
   return vote;
 }
 

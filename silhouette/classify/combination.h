@@ -22,7 +22,9 @@ std::vector<const DescriptorModel*> UsedDescriptors(const ClassModel& model,
 
 struct CombinedVote {
   double score = 0;      // sum of the SVM values
-  double threshold = 0;  // sum of the thresholds
+  // Sum of the thresholds, plus the class's calibrated threshold when every descriptor
+  // of the class votes.
+  double threshold = 0;
   int descriptors = 0;   // how many voted
   double margin() const { return score - threshold; }
 };

@@ -381,6 +381,7 @@ Result<SvmClassifier> SvmClassifier::Train(const std::vector<FeatureVector>& fea
     sel.cv_auc = best_auc;
     sel.threshold = threshold->threshold;
     sel.cv_accuracy = threshold->accuracy;
+    if (options.cv_scores != nullptr) *options.cv_scores = best_scores;
     if (progress) progress(1.0, "final " + Describe(grid[best]) + ": cv auc " + Num(best_auc));
     return out;
   } catch (const cv::Exception& e) {

@@ -85,6 +85,10 @@ class SvmClassifier {
     // features mapped by the all-rows fit. Empty: features used as given.
     FittedMap fitted_map;
     Progress progress;
+    // When set, receives each example's held-out score under the chosen setting (the
+    // pool the threshold is chosen on), in the order of `features`: what a calibration
+    // of a combined decision needs (classify/combined_calibration.h).
+    std::vector<double>* cv_scores = nullptr;
   };
 
   // labels: 1 positive, 0 negative; all vectors the same size, finite.
@@ -92,7 +96,11 @@ class SvmClassifier {
   // `groups` has the wrong size; errors of `fitted_map` with a prefix.
   static Result<SvmClassifier> Train(const std::vector<FeatureVector>& features,
                                      const std::vector<int>& labels, const Params& params,
-                                     const TrainOptions& options = {});
+                                     const TrainOptions& options);
+  static Result<SvmClassifier> Train(const std::vector<FeatureVector>& features,
+                                     const std::vector<int>& labels, const Params& params) {
+    return Train(features, labels, params, TrainOptions());
+  }
 
   // Signed decision value, larger = more like the class (sign fixed so that positives
   // score high whatever OpenCV's label order). Requires x.size() == dimension().

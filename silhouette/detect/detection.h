@@ -21,9 +21,10 @@ struct Detection {
   double score = 0;
   double threshold = 0;
   int view_index = 0;     // which requested view the contour was found in
-  int contour_index = 0;  // index into that view's contours
-  Contour contour;        // range-image pixels of that view
-  // Of the scan points behind the contour (pixel -> point map), scanner frame, metres.
+  int contour_index = 0;  // index into that view's contours: the largest part
+  std::vector<int> parts;  // the view's contours it unites (ascending); one: a single contour
+  Contour contour;         // outline in that view's range image (of the union of the parts)
+  // Of the scan points of the parts (pixel -> point map), scanner frame, metres.
   Eigen::Vector3d centroid_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d extent_m = Eigen::Vector3d::Zero();  // axis-aligned size
   int num_points = 0;
@@ -32,7 +33,8 @@ struct Detection {
 struct Recognition {
   std::vector<Detection> detections;  // by decreasing score - threshold
   std::vector<ViewSegmentation> views;
-  int contours_considered = 0;
+  int contours_considered = 0;    // the views' contours
+  int candidates_considered = 0;  // contours and unions classified
   StageTimes times;
 };
 

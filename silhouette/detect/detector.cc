@@ -11,6 +11,8 @@ namespace silhouette {
 
 Status Detector::Params::Validate() const {
   SILHOUETTE_RETURN_IF_ERROR(segment.Validate());
+  Status c = candidates.Validate();
+  if (!c.ok()) return Status(c.code(), "candidates." + c.message());
   return descriptors.Validate();
 }
 
@@ -26,7 +28,10 @@ Status Detector::Options::Validate() const {
 }
 
 Detector::Detector(const Params& params)
-    : valid_(params.Validate()), segmenter_(params.segment), descriptors_(params.descriptors) {}
+    : valid_(params.Validate()),
+      segmenter_(params.segment),
+      candidates_(params.candidates),
+      descriptors_(params.descriptors) {}
 
 Result<Recognition> Detector::Run(const Scan& scan,
                                   const std::vector<std::shared_ptr<const ClassModel>>& models,
@@ -35,7 +40,7 @@ Result<Recognition> Detector::Run(const Scan& scan,
   SILHOUETTE_RETURN_IF_ERROR(options.Validate());
   auto check = [&]() { return cancel ? cancel() : Status::Ok(); };
 
-  // Which raw features are needed at all: computed once per contour, shared by classes.
+  // Which raw features are needed at all: computed once per candidate, shared by classes.
   std::set<DescriptorKind> needed;
   for (const auto& model : models) {
     for (const DescriptorModel* d : UsedDescriptors(*model, options.descriptors_to_use)) {
@@ -51,12 +56,22 @@ Result<Recognition> Detector::Run(const Scan& scan,
                                 segmenter_.SegmentView(scan, labels, options.views[v], &out.times));
     SILHOUETTE_RETURN_IF_ERROR(check());
     out.contours_considered += static_cast<int>(view.contours.size());
-    for (size_t c = 0; c < view.contours.size() && !needed.empty(); ++c) {
-      const Contour& contour = view.contours[c];
+    ViewCandidates candidates;
+    {
+      ScopedStageTimer timer(&out.times, kStageCandidates);
+      SILHOUETTE_ASSIGN_OR_RETURN(candidates, candidates_.Generate(scan, view));
+    }
+    out.candidates_considered += static_cast<int>(candidates.candidates.size());
+    struct Decided {
+      size_t candidate;
+      ClassDecision decision;
+    };
+    std::vector<Decided> decided;
+    for (size_t c = 0; c < candidates.candidates.size() && !needed.empty(); ++c) {
       ContourFeatures raw;
       {
         ScopedStageTimer timer(&out.times, kStageFeatures);
-        const std::vector<cv::Point2f> points = ToFloatPoints(contour);
+        const std::vector<cv::Point2f> points = ToFloatPoints(candidates.candidates[c].contour);
         for (DescriptorKind kind : needed) {
           Result<FeatureVector> f = descriptors_.Compute(kind, points);
           // A degenerate contour has no feature: it cannot be any class.
@@ -66,18 +81,37 @@ Result<Recognition> Detector::Run(const Scan& scan,
       ScopedStageTimer timer(&out.times, kStageClassification);
       const std::optional<ClassDecision> decision =
           BestClass(models, options.descriptors_to_use, raw, options.min_margin);
-      if (!decision) continue;
-      const ClassModel* best = decision->model;
+      if (decision) decided.push_back({c, *decision});
+    }
+    // Non-maximum suppression: of candidates sharing a part (a union and its parts, two
+    // unions of one object), the one with the highest margin is the object.
+    std::stable_sort(decided.begin(), decided.end(), [](const Decided& a, const Decided& b) {
+      return a.decision.vote.margin() > b.decision.vote.margin();
+    });
+    std::vector<uint8_t> taken(view.contours.size(), 0);
+    for (const Decided& k : decided) {
+      const Candidate& candidate = candidates.candidates[k.candidate];
+      if (std::any_of(candidate.parts.begin(), candidate.parts.end(),
+                      [&](int p) { return taken[p] != 0; })) {
+        continue;
+      }
+      for (int p : candidate.parts) taken[p] = 1;
+      const ClassModel* best = k.decision.model;
       Detection d;
       d.class_name = best->class_name;
       d.class_id = best->class_id;
       d.model_version = best->version;
-      d.score = decision->vote.score;
-      d.threshold = decision->vote.threshold;
+      d.score = k.decision.vote.score;
+      d.threshold = k.decision.vote.threshold;
       d.view_index = static_cast<int>(v);
-      d.contour_index = static_cast<int>(c);
-      d.contour = contour;
-      MeasureDetection(scan, view.image, d);
+      d.contour_index = candidate.parts.front();
+      d.parts = candidate.parts;
+      d.contour = candidate.contour;
+      const PointsSummary points =
+          SummarisePartPoints(scan, view.image, candidates.region_of_pixel, candidate);
+      d.centroid_m = points.centroid_m;
+      d.extent_m = points.extent_m;
+      d.num_points = points.num_points;
       out.detections.push_back(std::move(d));
     }
     out.views.push_back(std::move(view));
@@ -87,32 +121,6 @@ Result<Recognition> Detector::Run(const Scan& scan,
                      return a.score - a.threshold > b.score - b.threshold;
                    });
   return out;
-}
-
-void MeasureDetection(const Scan& scan, const RangeImage& image, Detection& detection) {
-  const cv::Mat1b mask = ContourMask(detection.contour, image.point_index.size());
-  std::vector<uint8_t> seen(static_cast<size_t>(scan.size()), 0);
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
-  int n = 0;
-  const cv::Rect box = detection.contour.bbox & cv::Rect(0, 0, mask.cols, mask.rows);
-  for (int y = box.y; y < box.y + box.height; ++y) {
-    for (int x = box.x; x < box.x + box.width; ++x) {
-      if (mask(y, x) == 0) continue;
-      const int index = image.point_index(y, x);
-      if (index < 0 || index >= scan.size() || seen[index] || !scan.IsValid(index)) continue;
-      seen[index] = 1;
-      const Eigen::Vector3d p = scan.points[index].cast<double>();
-      sum += p;
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-      ++n;
-    }
-  }
-  detection.num_points = n;
-  if (n == 0) return;
-  detection.centroid_m = sum / n;
-  detection.extent_m = hi - lo;
 }
 
 }  // namespace silhouette

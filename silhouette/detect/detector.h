@@ -1,5 +1,7 @@
-// Chains the stages of the range pipeline: segmentation per view, descriptors per
-// contour, each class's SVMs, and the 3D position of each detection.
+// Chains the stages of the range pipeline: segmentation per view, candidates (each
+// contour, and unions of contours that are parts of one object), descriptors per
+// candidate, each class's SVMs, non-maximum suppression of candidates that share a part,
+// and the 3D position of each detection.
 // Immutable: Run() is thread-safe (models are shared read-only).
 #pragma once
 
@@ -11,6 +13,7 @@
 #include "silhouette/classify/class_model.h"
 #include "silhouette/core/result.h"
 #include "silhouette/descriptors/contour_descriptors.h"
+#include "silhouette/detect/candidate_generator.h"
 #include "silhouette/detect/detection.h"
 #include "silhouette/detect/segmenter.h"
 
@@ -21,6 +24,7 @@ class Detector {
   // The server's configuration: fixed for the detector's life.
   struct Params {
     Segmenter::Params segment;
+    CandidateGenerator::Params candidates;
     ContourDescriptors::Params descriptors;
     Status Validate() const;
   };
@@ -53,15 +57,14 @@ class Detector {
                           const Options& options, const CancelCheck& cancel = {}) const;
 
   const Segmenter& segmenter() const { return segmenter_; }
+  const CandidateGenerator& candidates() const { return candidates_; }
   const ContourDescriptors& descriptors() const { return descriptors_; }
 
  private:
   Status valid_;  // params.Validate(), reported by Run
   Segmenter segmenter_;
+  CandidateGenerator candidates_;
   ContourDescriptors descriptors_;
 };
-
-// Centroid, extent and count of the valid scan points behind `contour` in `image`.
-void MeasureDetection(const Scan& scan, const RangeImage& image, Detection& detection);
 
 }  // namespace silhouette

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <sstream>
 #include <string>
 
@@ -16,13 +17,14 @@ std::string Num(double v) {
   return s.str();
 }
 
+// Pixels of one candidate with a scan point, and of those the ones per marked instance.
 struct MarkedCount {
-  int64_t with_point = 0;  // contour pixels with a scan point
-  int64_t on_marked = 0;   // ... of which the point is marked
-  // Fraction of the contour's pixels with a point that are marked; -1 when none has one.
-  double fraction() const {
-    return with_point == 0 ? -1.0
-                           : static_cast<double>(on_marked) / static_cast<double>(with_point);
+  int64_t with_point = 0;
+  std::map<int, int64_t> on_instance;
+  int64_t on_marked() const {
+    int64_t n = 0;
+    for (const auto& [instance, count] : on_instance) n += count;
+    return n;
   }
 };
 
@@ -31,25 +33,27 @@ MarkedCount CountMarked(const Contour& contour, const RangeImage& image,
                         const std::vector<uint8_t>& marked) {
   const cv::Mat1b mask = ContourMask(contour, image.point_index.size());
   const cv::Rect box = contour.bbox & cv::Rect(0, 0, mask.cols, mask.rows);
-  int64_t with_point = 0, on_marked = 0;
+  MarkedCount count;
   for (int r = box.y; r < box.y + box.height; ++r) {
     const uint8_t* m = mask[r];
     const int* idx = image.point_index[r];
     for (int c = box.x; c < box.x + box.width; ++c) {
       if (!m[c] || idx[c] < 0) continue;
-      ++with_point;
-      on_marked += marked[idx[c]] != 0;
+      ++count.with_point;
+      if (marked[idx[c]] != 0) ++count.on_instance[marked[idx[c]]];
     }
   }
-  return {with_point, on_marked};
+  return count;
 }
 
-// Pixels of the whole image that show a marked point: the object as rendered.
-int64_t MarkedPixels(const RangeImage& image, const std::vector<uint8_t>& marked) {
-  int64_t n = 0;
+// Pixels of the whole image that show each marked instance: the objects as rendered.
+std::map<int, int64_t> InstancePixels(const RangeImage& image, const std::vector<uint8_t>& marked) {
+  std::map<int, int64_t> n;
   for (int r = 0; r < image.point_index.rows; ++r) {
     const int* idx = image.point_index[r];
-    for (int c = 0; c < image.point_index.cols; ++c) n += idx[c] >= 0 && marked[idx[c]] != 0;
+    for (int c = 0; c < image.point_index.cols; ++c) {
+      if (idx[c] >= 0 && marked[idx[c]] != 0) ++n[marked[idx[c]]];
+    }
   }
   return n;
 }
@@ -59,6 +63,8 @@ int64_t MarkedPixels(const RangeImage& image, const std::vector<uint8_t>& marked
 Status ExampleLabeller::Params::Validate() const {
   Status s = segment.Validate();
   if (!s.ok()) return Status(s.code(), "segment." + s.message());
+  s = candidates.Validate();
+  if (!s.ok()) return Status(s.code(), "candidates." + s.message());
   if (views.empty()) return Status::InvalidArgument("views: at least one view is needed");
   for (size_t i = 0; i < views.size(); ++i) {
     if (!views[i].matrix().allFinite()) {
@@ -82,10 +88,11 @@ Status ExampleLabeller::Params::Validate() const {
 }
 
 ExampleLabeller::ExampleLabeller(const Params& params)
-    : params_(params), segmenter_(params.segment) {}
+    : params_(params), segmenter_(params.segment), candidates_(params.candidates) {}
 
 Result<std::vector<LabelledContour>> ExampleLabeller::Label(
-    const Scan& scan, const std::vector<uint8_t>& marked) const {
+    const Scan& scan, const std::vector<uint8_t>& marked,
+    std::vector<InstanceCoverage>* coverage) const {
   SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
   if (scan.width <= 0 || scan.height <= 0 ||
       marked.size() != static_cast<size_t>(scan.width) * static_cast<size_t>(scan.height)) {
@@ -94,7 +101,11 @@ Result<std::vector<LabelledContour>> ExampleLabeller::Label(
                                    std::to_string(std::max(0, scan.height)) + "), got " +
                                    std::to_string(marked.size()));
   }
-  if (std::none_of(marked.begin(), marked.end(), [](uint8_t m) { return m != 0; })) {
+  std::map<int, InstanceCoverage> instances;
+  for (uint8_t m : marked) {
+    if (m != 0) instances[m].instance = m;
+  }
+  if (instances.empty()) {
     return Status::InvalidArgument("marked: no point is marked as the object");
   }
   SILHOUETTE_ASSIGN_OR_RETURN(const LabelGrid labels, segmenter_.Label(scan));
@@ -102,26 +113,50 @@ Result<std::vector<LabelledContour>> ExampleLabeller::Label(
   for (size_t v = 0; v < params_.views.size(); ++v) {
     Result<ViewSegmentation> seg = segmenter_.SegmentView(scan, labels, params_.views[v]);
     if (!seg.ok()) return seg.status().WithPrefix("view " + std::to_string(v));
-    const int64_t object_pixels = MarkedPixels(seg->image, marked);
-    for (Contour& contour : seg->contours) {
-      const MarkedCount count = CountMarked(contour, seg->image, marked);
-      const double fraction = count.fraction();
-      if (fraction < 0) continue;
-      // "Stored as positive example in case of correct segmentation" (sec. 5): the
-      // contour must be mostly object AND hold most of the object; a fragment (one leg)
-      // is neither a positive nor a negative.
-      const bool mostly_object = fraction >= params_.positive_min_fraction;
-      const bool covers_object =
-          count.on_marked >= params_.positive_min_coverage * static_cast<double>(object_pixels);
-      const bool positive = mostly_object && covers_object;
+    Result<ViewCandidates> candidates = candidates_.Generate(scan, *seg);
+    if (!candidates.ok()) return candidates.status().WithPrefix("view " + std::to_string(v));
+    const std::map<int, int64_t> object_pixels = InstancePixels(seg->image, marked);
+    for (Candidate& candidate : candidates->candidates) {
+      const MarkedCount count = CountMarked(candidate.contour, seg->image, marked);
+      if (count.with_point == 0) continue;
+      // The instance the candidate shows most of.
+      int instance = 0;
+      int64_t on_instance = 0;
+      for (const auto& [k, n] : count.on_instance) {
+        if (n > on_instance) instance = k, on_instance = n;
+      }
+      const double with_point = static_cast<double>(count.with_point);
+      const double fraction = static_cast<double>(count.on_marked()) / with_point;
+      bool positive = false;
+      if (instance != 0) {
+        // "Stored as positive example in case of correct segmentation" (sec. 5): the
+        // candidate must be mostly that object AND hold most of it; a fragment (one
+        // leg) is neither a positive nor a negative.
+        const double purity = static_cast<double>(on_instance) / with_point;
+        const auto rendered = object_pixels.find(instance);
+        const double held = rendered == object_pixels.end()
+                                ? 0.0
+                                : static_cast<double>(on_instance) /
+                                      static_cast<double>(rendered->second);
+        positive = purity >= params_.positive_min_fraction && held >= params_.positive_min_coverage;
+        InstanceCoverage& best = instances[instance];
+        best.positives += positive;
+        if (held > best.coverage) best.coverage = held, best.purity = purity;
+      }
       if (!positive && fraction > params_.negative_max_fraction) continue;  // ambiguous
       LabelledContour lc;
       lc.view_index = static_cast<int>(v);
       lc.positive = positive;
       lc.marked_fraction = fraction;
-      lc.contour = std::move(contour);
+      lc.instance = positive ? instance : 0;
+      lc.parts = static_cast<int>(candidate.parts.size());
+      lc.contour = std::move(candidate.contour);
       out.push_back(std::move(lc));
     }
+  }
+  if (coverage != nullptr) {
+    coverage->clear();
+    for (const auto& [k, c] : instances) coverage->push_back(c);
   }
   return out;
 }

@@ -1,7 +1,11 @@
-// Turns one training scan with its object marked into labelled contours (Stiene 2006
-// sec. 5): the scan is segmented under each training view; a contour is positive when it holds most
-// of the object and most of its pixels come from marked points, a negative ("the other contours")
-// when few do; contours in between are ambiguous and dropped. Immutable: thread-safe.
+// Turns one training scan with its objects marked into labelled contours (Stiene 2006
+// sec. 5): the scan is segmented under each training view into candidates (contours and
+// unions of contours that are parts of one object, CandidateGenerator); a candidate is
+// positive when it holds most of one marked instance and most of its pixels come from
+// that instance's points, a negative ("the other contours") when few of its pixels are
+// marked at all; candidates in between are ambiguous and dropped. Several instances may
+// be marked in one scan (three chairs): each is a positive of its own, and none of them
+// becomes a negative. Immutable: thread-safe.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -11,6 +15,7 @@
 
 #include "silhouette/contours/contour.h"
 #include "silhouette/core/result.h"
+#include "silhouette/detect/candidate_generator.h"
 #include "silhouette/detect/segmenter.h"
 #include "silhouette/scan/scan.h"
 
@@ -21,12 +26,25 @@ struct LabelledContour {
   Contour contour;
   bool positive = false;
   double marked_fraction = 0;  // of the contour's pixels that map to marked points
+  int instance = 0;            // the marked instance a positive shows; 0 for negatives
+  int parts = 1;               // contours the candidate unites
+};
+
+// How well the best candidate of any view showed one marked instance: why an instance
+// has no positive (split: low coverage; joined to its surroundings: low purity).
+struct InstanceCoverage {
+  int instance = 0;         // the marking value
+  int positives = 0;        // candidates labelled positive for it, over all views
+  double coverage = 0;      // of its rendered pixels, in the candidate holding most of it
+  double purity = 0;        // that candidate's pixels that show it
 };
 
 class ExampleLabeller {
  public:
   struct Params {
     Segmenter::Params segment;
+    // The detector's candidates, so training sees what recognition classifies.
+    CandidateGenerator::Params candidates;
     std::vector<Eigen::Isometry3d> views = DefaultTrainingViews();
     // "Most of the pixels": positive at or above this marked fraction.
     double positive_min_fraction = 0.5;
@@ -41,14 +59,16 @@ class ExampleLabeller {
 
   explicit ExampleLabeller(const Params& params);
 
-  // `marked` has one flag per scan cell (1 = belongs to the object).
-  // InvalidArgument when sizes disagree or no point is marked.
-  Result<std::vector<LabelledContour>> Label(const Scan& scan,
-                                             const std::vector<uint8_t>& marked) const;
+  // `marked` has one value per scan cell: 0 background, k > 0 the object instance k
+  // (a single object: 1). `coverage`, when given, receives one entry per marked
+  // instance, by rising value. InvalidArgument when sizes disagree or no point is marked.
+  Result<std::vector<LabelledContour>> Label(const Scan& scan, const std::vector<uint8_t>& marked,
+                                             std::vector<InstanceCoverage>* coverage = nullptr) const;
 
  private:
   Params params_;
   Segmenter segmenter_;
+  CandidateGenerator candidates_;
 };
 
 // Marks for the ways a client can mark the object:

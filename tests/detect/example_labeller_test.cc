@@ -46,6 +46,53 @@ TEST(ExampleLabellerTest, OnePositivePerViewForTheMarkedObject) {
   }
 }
 
+TEST(ExampleLabellerTest, EveryMarkedInstanceIsAPositiveAndNoneANegative) {
+  const FixtureScan f = MakeFixtureScan(testing::WallFloorTwoBoxesScene());
+  std::vector<uint8_t> marked = MarkBox(f.scan);
+  const std::vector<uint8_t> second = MarkPointsInBox(
+      f.scan, Eigen::Vector3d(4.45, 1.15, -0.99), Eigen::Vector3d(5.05, 1.85, 0.5));
+  int second_points = 0;
+  for (size_t i = 0; i < marked.size(); ++i) {
+    if (second[i]) marked[i] = 2, ++second_points;
+  }
+  ASSERT_GT(second_points, 100);
+  std::vector<InstanceCoverage> coverage;
+  Result<std::vector<LabelledContour>> examples =
+      ExampleLabeller({}).Label(f.scan, marked, &coverage);
+  ASSERT_TRUE(examples.ok()) << examples.status().ToString();
+  std::map<int, int> positives_of;
+  for (const LabelledContour& e : *examples) {
+    if (e.positive) {
+      ++positives_of[e.instance];
+      EXPECT_GT(e.marked_fraction, 0.9);
+    } else {
+      EXPECT_EQ(e.instance, 0);
+      EXPECT_LE(e.marked_fraction, ExampleLabeller::Params().negative_max_fraction);
+    }
+  }
+  EXPECT_EQ(positives_of[1], 3);  // one per training view
+  EXPECT_EQ(positives_of[2], 3);
+  ASSERT_EQ(coverage.size(), 2u);
+  EXPECT_EQ(coverage[0].instance, 1);
+  EXPECT_EQ(coverage[1].instance, 2);
+  for (const InstanceCoverage& c : coverage) {
+    EXPECT_EQ(c.positives, 3);
+    EXPECT_GT(c.coverage, 0.9);
+    EXPECT_GT(c.purity, 0.9);
+  }
+
+  // The top of box 1 alone is not an object of its own: the candidate holding it is
+  // mostly unmarked box, so there is no positive, and the coverage says why.
+  const std::vector<uint8_t> top = MarkPointsInBox(f.scan, Eigen::Vector3d(2.95, -0.45, 0.0),
+                                                   Eigen::Vector3d(3.45, 0.45, 0.25));
+  examples = ExampleLabeller({}).Label(f.scan, top, &coverage);
+  ASSERT_TRUE(examples.ok());
+  ASSERT_EQ(coverage.size(), 1u);
+  EXPECT_EQ(coverage[0].positives, 0);
+  EXPECT_GT(coverage[0].coverage, 0.9);
+  EXPECT_LT(coverage[0].purity, 0.5);
+}
+
 TEST(ExampleLabellerTest, RejectsBadInput) {
   const FixtureScan f = MakeFixtureScan(testing::WallFloorBoxScene());
   const ExampleLabeller labeller({});

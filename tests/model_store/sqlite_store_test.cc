@@ -328,6 +328,41 @@ TEST_P(StoreTest, SaveModelTwiceMakesVersionTwoActive) {
   }
 }
 
+TEST_P(StoreTest, ModelCalibrationRoundTripsAndIsShownInClassInfo) {
+  const ClassInfo chair = MustCreate("chair");
+  ClassModel calibrated = ModelFor(chair);
+  calibrated.calibration = {.threshold = -1.25,
+                            .target_fp_rate = 0.002,
+                            .cv_fp_rate = 0.0015,
+                            .expected_recall = 0.93,
+                            .positives = 120,
+                            .negatives = 2000};
+  ASSERT_TRUE(store_->SaveModel(ModelFor(chair)).ok());  // version 1: uncalibrated
+  ASSERT_EQ(*store_->SaveModel(calibrated), 2);
+  Result<std::vector<ClassModel>> active = store_->LoadActiveModels();
+  ASSERT_TRUE(active.ok()) << active.status().ToString();
+  ASSERT_EQ(active->size(), 1u);
+  const CombinedCalibration& c = (*active)[0].calibration;
+  EXPECT_DOUBLE_EQ(c.threshold, -1.25);
+  EXPECT_DOUBLE_EQ(c.target_fp_rate, 0.002);
+  EXPECT_DOUBLE_EQ(c.cv_fp_rate, 0.0015);
+  EXPECT_DOUBLE_EQ(c.expected_recall, 0.93);
+  EXPECT_EQ(c.positives, 120);
+  EXPECT_EQ(c.negatives, 2000);
+  Result<ClassInfo> info = store_->GetClass("chair");
+  ASSERT_TRUE(info.ok());
+  EXPECT_DOUBLE_EQ(info->active_target_fp_rate, 0.002);
+  EXPECT_DOUBLE_EQ(info->active_expected_recall, 0.93);
+
+  ClassModel bad = ModelFor(chair);
+  bad.calibration.expected_recall = 1.5;
+  EXPECT_EQ(store_->SaveModel(bad).status().code(), StatusCode::kInvalidArgument);
+  bad = ModelFor(chair);
+  bad.calibration.threshold = NAN;
+  EXPECT_EQ(store_->SaveModel(bad).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(store_->GetClass("chair")->active_version, 2);
+}
+
 TEST_P(StoreTest, SaveModelRejectsBadModels) {
   const ClassInfo chair = MustCreate("chair");
   ClassModel twice = ModelFor(chair);
@@ -633,7 +668,18 @@ TEST_F(FileStoreTest, MigratesAnEmptyDatabase) {
 
 // A store written before stereo examples existed (schema 1) opens, migrates, and keeps
 // Takes a current store back to schema 3 (before the change counter and the leases).
+// Takes a current store back to schema 4: without the models' calibration columns.
+void DropSchemaFiveColumns(RawDb* raw) {
+  for (const char* column :
+       {"calibration_threshold", "calibration_target_fp_rate", "calibration_cv_fp_rate",
+        "calibration_expected_recall", "calibration_positives", "calibration_negatives"}) {
+    raw->Exec(std::string("ALTER TABLE models DROP COLUMN ") + column);
+  }
+}
+
+// ... and to schema 3: without leases and the change generation.
 void DropSchemaFourTables(RawDb* raw) {
+  DropSchemaFiveColumns(raw);
   raw->Exec("DROP TABLE store_generation");
   raw->Exec("DROP TABLE training_leases");
 }
@@ -1032,6 +1078,34 @@ TEST_F(FileStoreTest, MigratesASchemaThreeStoreToLeasesAndAGeneration) {
   EXPECT_TRUE(store->AcquireTrainingLease(cup_id, "me", 1000).ok());
   ASSERT_TRUE(store->CreateClass("lamp", "").ok());
   EXPECT_GT(*store->ChangeGeneration(), generation);
+  RawDb raw(path());
+  EXPECT_EQ(raw.Int("PRAGMA user_version"), SqliteStore::kSchemaVersion);
+}
+
+TEST_F(FileStoreTest, MigratesASchemaFourStoreKeepingItsModelsUncalibrated) {
+  {
+    auto store = MustOpen(path());
+    ASSERT_NE(store, nullptr);
+    ASSERT_TRUE(store->CreateClass("cup", "").ok());
+    ASSERT_TRUE(store->SaveModel(ModelFor(*store->GetClass("cup"))).ok());
+  }
+  {
+    RawDb raw(path());
+    DropSchemaFiveColumns(&raw);
+    raw.Exec("PRAGMA user_version = 4");
+  }
+  auto store = MustOpen(path());
+  ASSERT_NE(store, nullptr);
+  Result<std::vector<ClassModel>> models = store->LoadActiveModels();
+  ASSERT_TRUE(models.ok()) << models.status().ToString();
+  ASSERT_EQ(models->size(), 1u);
+  EXPECT_DOUBLE_EQ((*models)[0].calibration.threshold, 0.0);  // the paper's margin 0
+  EXPECT_DOUBLE_EQ((*models)[0].calibration.target_fp_rate, 0.0);
+  ClassModel calibrated = ModelFor(*store->GetClass("cup"));
+  calibrated.calibration.threshold = -0.5;
+  calibrated.calibration.target_fp_rate = 0.002;
+  ASSERT_TRUE(store->SaveModel(calibrated).ok());
+  EXPECT_DOUBLE_EQ((*store->LoadActiveModels())[0].calibration.threshold, -0.5);
   RawDb raw(path());
   EXPECT_EQ(raw.Int("PRAGMA user_version"), SqliteStore::kSchemaVersion);
 }

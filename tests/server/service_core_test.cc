@@ -7,6 +7,7 @@
 #include <random>
 
 #include "model_store/sqlite_store.h"
+#include "server/class_fitting.h"
 #include "silhouette/descriptors/contour_descriptors.h"
 
 namespace silhouette {
@@ -56,7 +57,7 @@ TEST(ServiceCoreTest, NewDescriptorTrainsFromKeptContoursAndIsStored) {
   ServiceCore core(std::move(owned), ServiceCore::Params{});
 
   Result<ServiceCore::TrainSummary> trained =
-      core.Train("ellipse", {DescriptorKind::kGeometricHu, DescriptorKind::kZernike});
+      core.Train("ellipse", {.descriptors = {DescriptorKind::kGeometricHu, DescriptorKind::kZernike}});
   ASSERT_TRUE(trained.ok()) << trained.status().ToString();
   ASSERT_EQ(trained->model.descriptors.size(), 2u);
   for (const DescriptorModel& d : trained->model.descriptors) {
@@ -82,6 +83,89 @@ TEST(ServiceCoreTest, NewDescriptorTrainsFromKeptContoursAndIsStored) {
   ASSERT_TRUE(trained.ok()) << trained.status().ToString();
   EXPECT_EQ(trained->model.descriptors.size(), AllDescriptors().size());
   EXPECT_EQ(trained->model.version, 2);
+}
+
+// A class whose positives are ellipses (or stars) and whose negatives are the other shape.
+int64_t AddShapeClass(ModelStore& store, const std::string& name, bool positives_are_ellipses,
+                      uint64_t seed) {
+  Result<ClassInfo> info = store.CreateClass(name, "");
+  EXPECT_TRUE(info.ok());
+  std::mt19937_64 rng(seed);
+  std::vector<NewExample> examples(4);
+  for (size_t e = 0; e < examples.size(); ++e) {
+    examples[e].source = "scan";
+    for (int i = 0; i < 9; ++i) {
+      StoredContour c;
+      c.positive = i % 3 == 0;
+      c.points = Shape(c.positive == positives_are_ellipses, rng);
+      examples[e].contours.push_back(std::move(c));
+    }
+  }
+  EXPECT_TRUE(store.AddExamples(info->id, examples).ok());
+  return info->id;
+}
+
+TEST(ServiceCoreTest, CombinedThresholdIsCalibratedOnHeldOutMarginsUnlessAskedNot) {
+  auto store = SqliteStore::Open(":memory:");
+  ASSERT_TRUE(store.ok());
+  AddShapeClass(**store, "ellipse", true, 3);
+  ServiceCore core(std::move(store).value(), ServiceCore::Params{});
+  const std::vector<DescriptorKind> two = {DescriptorKind::kGeometricHu,
+                                           DescriptorKind::kBorderSignature};
+  Result<ServiceCore::TrainSummary> trained = core.Train("ellipse", {.descriptors = two});
+  ASSERT_TRUE(trained.ok()) << trained.status().ToString();
+  const CombinedCalibration& c = trained->model.calibration;
+  EXPECT_DOUBLE_EQ(c.target_fp_rate, ServiceCore::Params().calibration.target_fp_rate);
+  EXPECT_EQ(c.positives, 12);
+  EXPECT_EQ(c.negatives, 24);
+  EXPECT_LE(c.threshold, 0.0);  // never above the paper's margin 0
+  EXPECT_DOUBLE_EQ(c.cv_fp_rate, 0.0);  // 24 negatives at 0.2 %: none may pass
+  EXPECT_GT(c.expected_recall, 0.9);    // the shapes are easy
+  // What ClassInfo shows is what the training promised.
+  Result<ClassInfo> info = core.GetClass("ellipse");
+  ASSERT_TRUE(info.ok());
+  EXPECT_DOUBLE_EQ(info->active_expected_recall, c.expected_recall);
+
+  trained = core.Train("ellipse", {.descriptors = two, .target_fp_rate = 0.0});
+  ASSERT_TRUE(trained.ok());
+  EXPECT_DOUBLE_EQ(trained->model.calibration.threshold, 0.0);
+  EXPECT_DOUBLE_EQ(trained->model.calibration.target_fp_rate, 0.0);
+
+  EXPECT_EQ(core.Train("ellipse", {.descriptors = two, .target_fp_rate = 1.5}).status().code(),
+            StatusCode::kInvalidArgument);
+}
+
+TEST(ServiceCoreTest, OtherClassesOfTheSameKindAreNotTakenAsNegatives) {
+  auto store = SqliteStore::Open(":memory:");
+  ASSERT_TRUE(store.ok());
+  AddShapeClass(**store, "ellipse", true, 3);
+  AddShapeClass(**store, "oval", true, 4);   // another class of ellipses
+  AddShapeClass(**store, "star", false, 5);  // stars: another kind
+  ServiceCore core(std::move(store).value(), ServiceCore::Params{});
+  const std::vector<DescriptorKind> two = {DescriptorKind::kGeometricHu,
+                                           DescriptorKind::kBorderSignature};
+  Result<ServiceCore::TrainSummary> trained = core.Train("oval", {.descriptors = two});
+  ASSERT_TRUE(trained.ok()) << trained.status().ToString();
+  ASSERT_EQ(trained->same_kind_classes.size(), 1u);
+  EXPECT_EQ(trained->same_kind_classes[0].name, "ellipse");
+  EXPECT_GE(trained->same_kind_classes[0].share, kSameKindShare);
+  EXPECT_EQ(trained->negative_classes, std::vector<std::string>{"star"});
+  // The model is still one of ellipses: the other ellipse class did not teach it
+  // to reject them.
+  EXPECT_EQ(trained->model.descriptors[0].negatives, 24 + 12);
+
+  trained = core.Train("oval", {.descriptors = two,
+                                .other_classes = ServiceCore::OtherClassNegatives::kAll});
+  ASSERT_TRUE(trained.ok());
+  EXPECT_TRUE(trained->same_kind_classes.empty());
+  EXPECT_EQ(trained->negative_classes, (std::vector<std::string>{"ellipse", "star"}));
+  EXPECT_EQ(trained->model.descriptors[0].negatives, 24 + 12 + 12);
+
+  trained = core.Train("oval", {.descriptors = two,
+                                .other_classes = ServiceCore::OtherClassNegatives::kNone});
+  ASSERT_TRUE(trained.ok());
+  EXPECT_TRUE(trained->negative_classes.empty());
+  EXPECT_EQ(trained->model.descriptors[0].negatives, 24);
 }
 
 // ---- replicas sharing one store (issue 6) -----------------------------------------
@@ -124,7 +208,7 @@ TEST(ServiceCoreTest, ReplicaSharingTheStoreServesWhatAnotherTrainedAfterRefresh
   ASSERT_TRUE(b.RefreshIfChanged().ok());
   EXPECT_EQ(b.ActiveModel(class_id), nullptr);
 
-  Result<ServiceCore::TrainSummary> trained = a.Train("ellipse", {DescriptorKind::kGeometricHu});
+  Result<ServiceCore::TrainSummary> trained = a.Train("ellipse", {.descriptors = {DescriptorKind::kGeometricHu}});
   ASSERT_TRUE(trained.ok()) << trained.status().ToString();
   EXPECT_EQ(b.ActiveModel(class_id), nullptr);  // not before b looks at the store
   ASSERT_TRUE(b.RefreshIfChanged().ok());
@@ -147,7 +231,7 @@ TEST(ServiceCoreTest, TrainingLeaseHeldByAnotherReplicaRefusesTraining) {
   ServiceCore core(std::move(owned), Replica("replica-b"));
 
   ASSERT_TRUE((*other)->AcquireTrainingLease(class_id, "replica-c", 60000).ok());
-  Result<ServiceCore::TrainSummary> refused = core.Train("ellipse", {DescriptorKind::kGeometricHu});
+  Result<ServiceCore::TrainSummary> refused = core.Train("ellipse", {.descriptors = {DescriptorKind::kGeometricHu}});
   ASSERT_FALSE(refused.ok());
   EXPECT_EQ(refused.status().code(), StatusCode::kFailedPrecondition);
   EXPECT_NE(refused.status().message().find("replica-c"), std::string::npos)
@@ -155,7 +239,7 @@ TEST(ServiceCoreTest, TrainingLeaseHeldByAnotherReplicaRefusesTraining) {
   EXPECT_EQ(core.ActiveModel(class_id), nullptr);
 
   ASSERT_TRUE((*other)->ReleaseTrainingLease(class_id, "replica-c").ok());
-  Result<ServiceCore::TrainSummary> trained = core.Train("ellipse", {DescriptorKind::kGeometricHu});
+  Result<ServiceCore::TrainSummary> trained = core.Train("ellipse", {.descriptors = {DescriptorKind::kGeometricHu}});
   ASSERT_TRUE(trained.ok()) << trained.status().ToString();
   // The lease was given back at the end, so the other replica may train now.
   EXPECT_TRUE((*other)->AcquireTrainingLease(class_id, "replica-c", 60000).ok());

@@ -1,0 +1,51 @@
+// The decision threshold of a class's combined vote c7 (Stiene 2006 sec. 5), chosen for
+// a target false-positive rate per candidate on cross-validated negatives instead of the
+// paper's margin 0. Best-accuracy thresholds of each descriptor's SVM, summed, put half
+// of the persons of scans from another simulator below margin 0 while their margins
+// still ranked above almost every negative: the ranking transfers, the threshold does
+// not. A rate on held-out negatives says what a user will see (false alarms per
+// candidate) and the recall at that rate is the promise made. Pure functions.
+#pragma once
+
+#include <vector>
+
+#include "silhouette/core/result.h"
+
+namespace silhouette {
+
+struct CombinedCalibration {
+  // On the combined margin sum_d (score_d - threshold_d): positive at or above it.
+  double threshold = 0;
+  double target_fp_rate = 0;   // what was asked; 0: uncalibrated (the paper's margin 0)
+  double cv_fp_rate = 0;       // the held-out negatives' share at or above `threshold`
+  double expected_recall = 0;  // the held-out positives' share at or above it
+  int positives = 0;           // held-out examples it was chosen on
+  int negatives = 0;
+};
+
+struct CombinedCalibrationParams {
+  // False positives per candidate the threshold allows on held-out negatives. A scan
+  // has 20-60 candidates: 0.2 % is about one false alarm in ten to twenty scans.
+  double target_fp_rate = 0.002;
+  // The threshold is never placed above this margin: with few negatives the quantile
+  // lies above every negative, and the paper's 0 is then the more informed choice.
+  double max_threshold = 0.0;
+  Status Validate() const;
+};
+
+// The c7 margin of each held-out example from its per-descriptor held-out scores:
+// sum over d of (cv_scores[d][i] - thresholds[d]). NaN where an example lacks a score
+// of some descriptor (no feature), or a score is not finite. InvalidArgument when the
+// lists' sizes disagree.
+Result<std::vector<double>> CombinedMargins(const std::vector<std::vector<double>>& cv_scores,
+                                            const std::vector<double>& thresholds);
+
+// The smallest threshold (<= max_threshold) at which at most target_fp_rate of the
+// negatives' margins reach it, placed midway between the two negatives around the
+// quantile. NaN margins are left out. InvalidArgument for bad params or when either
+// class has no finite margin.
+Result<CombinedCalibration> CalibrateCombined(const std::vector<double>& positive_margins,
+                                              const std::vector<double>& negative_margins,
+                                              const CombinedCalibrationParams& params);
+
+}  // namespace silhouette
