@@ -290,7 +290,9 @@ def register(client, server, scans, workdir, rows_reversed=False):
             raise RunError(f"examples add {scan.rel}: exit {code}: {err.strip()}") from None
         if code == 1 and answer.get("refused", 0) == 1:
             # The CLI names the file and the server's reason on stderr.
-            refused.append({"scan": scan.name, "error": " ".join(err.split())})
+            reason = [line for line in err.splitlines()
+                      if line.strip() and not re.match(r"\d+ of \d+ files refused", line)]
+            refused.append({"scan": scan.name, "error": " ".join(" ".join(reason).split())})
             continue
         if code != 0:
             raise RunError(f"examples add {scan.rel}: exit {code}: {err.strip()}")
@@ -386,7 +388,7 @@ def summarise(rows, runs):
         "ranking_auc": round(value, 4) if value is not None else None,
         "ranking_positives": len(persons), "ranking_negatives": len(negatives),
         "persons_without_contour": sum(p["best_margin"] is None for p in persons),
-        "training_scans": sum(len(r["train"]) for r in runs),
+        "training_scans": sum(len(r["train"]) + len(r["refused"]) for r in runs),
         "training_refused": sum(len(r["refused"]) for r in runs),
         "train_wall_s": round(sum(r["training"]["wall_s"] for r in runs if r["training"]), 2),
         "training_failed": sum(1 for r in runs if r["training"] and "error" in r["training"]),
@@ -511,7 +513,7 @@ def markdown(report):
            "|---|---|---|---|---|---|---|"]
     for p in report["protocols"]:
         s = p["summary"]
-        refused = f"{s['training_refused']} of {s['training_scans'] + s['training_refused']}" \
+        refused = f"{s['training_refused']} of {s['training_scans']}" \
             if p["protocol"] != "shipped" else "-"
         wall = f"{s['train_wall_s']:.1f} s" if p["protocol"] != "shipped" else "-"
         out.append(f"| {p['protocol']} | {s['found']}/{s['persons']} | {s['fp']} "

@@ -11,7 +11,9 @@ packages=(
 )
 if [[ "${1:-}" == "--test" ]]; then
   # postgresql: the server postgres_store_test starts (initdb, postgres) for each test.
-  packages+=(libgtest-dev libgmock-dev libbenchmark-dev sqlite3 openssl clang libclang-rt-14-dev postgresql)
+  # python3: tests/e2e/heldout_range_smoke_test.py (bench/heldout_range.py).
+  packages+=(libgtest-dev libgmock-dev libbenchmark-dev sqlite3 openssl clang libclang-rt-14-dev postgresql
+    python3)
 fi
 SUDO=""
 if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi

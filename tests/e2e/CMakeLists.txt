@@ -44,3 +44,14 @@ silhouette_test(replicas_e2e_test
   DEPS silhouette_proto_convert silhouette_synth PostgreSQL::PostgreSQL)
 target_include_directories(replicas_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(replicas_e2e_test silhouette-server)
+
+# bench/heldout_range.py on a tiny subset of the heldout_dev range scans (skipped, exit
+# 77, when the shared data is missing). Debian's python3, no third-party modules.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME heldout_range_smoke_test
+           COMMAND ${Python3_EXECUTABLE} -B ${CMAKE_CURRENT_SOURCE_DIR}/heldout_range_smoke_test.py
+                   --build-dir ${CMAKE_BINARY_DIR}
+                   --data ${SILHOUETTE_SHARED_DATA}/heldout_dev/range)
+  set_tests_properties(heldout_range_smoke_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+endif()
