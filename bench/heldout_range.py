@@ -388,6 +388,8 @@ def summarise(rows, runs):
         "ranking_auc": round(value, 4) if value is not None else None,
         "ranking_positives": len(persons), "ranking_negatives": len(negatives),
         "persons_without_contour": sum(p["best_margin"] is None for p in persons),
+        "contours_considered": sum(r["contours_considered"] or 0 for r in rows),
+        "contours_scored": sum(r["contours_scored"] for r in rows),
         "training_scans": sum(len(r["train"]) + len(r["refused"]) for r in runs),
         "training_refused": sum(len(r["refused"]) for r in runs),
         "train_wall_s": round(sum(r["training"]["wall_s"] for r in runs if r["training"]), 2),
@@ -522,10 +524,12 @@ def markdown(report):
     for p in report["protocols"]:
         out += ["", f"### {p['protocol']}", ""]
         for run in p["runs"]:
-            if run["refused"]:
-                for r in run["refused"]:
-                    out.append(f"- refused{' (fold ' + short_mesh(run['fold']) + ')' if run['fold'] else ''}: "
-                               f"{r['scan']}: {r['error']}")
+            by_reason = {}
+            for r in run["refused"]:  # "FILE: error: CODE: why": grouped by why
+                by_reason.setdefault(r["error"].split(": error: ", 1)[-1], []).append(r["scan"])
+            for reason, scans in by_reason.items():
+                out.append(f"- refused{' (fold ' + short_mesh(run['fold']) + ')' if run['fold'] else ''}: "
+                           f"{len(scans)} scans ({', '.join(scans)}): {reason}")
             if run["training"] and "error" in run["training"]:
                 out.append(f"- training failed{' (fold ' + short_mesh(run['fold']) + ')' if run['fold'] else ''}: "
                            f"{run['training']['error']}")

@@ -26,10 +26,42 @@ using namespace silhouette;
 // Reads a scan file; camera-style (optical frame) clouds are turned into REP-103 (x
 // forward, z up). A file without a pose (identity) then has the camera taken as level,
 // and the server levels by the pose sent (ConvertOpticalToRep103, organizer.h).
-Result<Scan> LoadScan(const std::string& path, bool optical) {
-  SILHOUETTE_ASSIGN_OR_RETURN(Scan scan, ReadScanFile(path));
-  if (optical) scan = ConvertOpticalToRep103(std::move(scan));
+// cell_of_file_point (optional): each file point's index in the scan sent.
+Result<Scan> LoadScan(const std::string& path, bool optical,
+                      std::vector<int>* cell_of_file_point = nullptr) {
+  SILHOUETTE_ASSIGN_OR_RETURN(Scan scan, ReadScanFile(path, cell_of_file_point));
+  if (optical) scan = ConvertOpticalToRep103(std::move(scan), cell_of_file_point);
   return scan;
+}
+
+// Reads an --indices file: point indices in the scan file's own order (as labels made
+// on the file are), whitespace-separated. They are sent as indices into the cloud the
+// client sends, whose rows the reader may have reversed or which it organized; points
+// the organized grid does not hold are left out. False (message on stderr) when the
+// file cannot be read, holds a non-integer, or an index is not a point of the file.
+bool ReadIndicesFile(const std::string& path, const std::vector<int>& cell_of_file_point,
+                     v1::PointIndices* out) {
+  std::ifstream in(path);
+  if (!in) {
+    std::cerr << "error: " << path << ": cannot open\n";
+    return false;
+  }
+  const auto points = static_cast<int64_t>(cell_of_file_point.size());
+  int64_t index;
+  while (in >> index) {
+    if (index < 0 || index >= points) {
+      std::cerr << "error: " << path << ": index " << index << " is not a point of the scan file ("
+                << points << " points)\n";
+      return false;
+    }
+    const int cell = cell_of_file_point[static_cast<size_t>(index)];
+    if (cell >= 0) out->add_indices(cell);
+  }
+  if (!in.eof()) {
+    std::cerr << "error: " << path << ": not a list of integers\n";
+    return false;
+  }
+  return true;
 }
 
 void PrintClass(const v1::ClassInfo& c) {
@@ -148,8 +180,8 @@ int main(int argc, char** argv) {
   ex_add->add_option("--box", box_text,
                      "Object box in the sensor frame: xmin,ymin,zmin,xmax,ymax,zmax (m)");
   ex_add->add_option("--indices", indices_file,
-                     "File of point indices marking the object (for one scan; or FILE.indices "
-                     "beside each scan when 'auto')");
+                     "File of point indices (the scan file's point order) marking the object "
+                     "(for one scan; or FILE.indices beside each scan when 'auto')");
   ex_add->add_option("--mask", mask_file, "PNG mask over the scanner's own range image (one scan)");
   ex_add->add_flag("--silhouette", silhouettes, "FILES are binary silhouette images");
   ex_add->add_flag("--optical-frame", ex_optical, "Scans are in a camera optical frame");
@@ -383,7 +415,8 @@ int main(int argc, char** argv) {
         std::string png((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
         ex->mutable_silhouette()->mutable_image()->set_png(png);
       } else {
-        Result<Scan> scan = LoadScan(file, ex_optical);
+        std::vector<int> cell_of_file_point;
+        Result<Scan> scan = LoadScan(file, ex_optical, &cell_of_file_point);
         if (!scan.ok()) return Fail(scan.status());
         v1::ScanExample* se = ex->mutable_scan();
         ScanToProto(*scan, se->mutable_scan());
@@ -397,17 +430,7 @@ int main(int argc, char** argv) {
           se->mutable_box()->mutable_max()->set_z(b[5]);
         } else if (!indices_file.empty()) {
           const std::string path = indices_file == "auto" ? file + ".indices" : indices_file;
-          std::ifstream in(path);
-          if (!in) {
-            std::cerr << "error: " << path << ": cannot open\n";
-            return 1;
-          }
-          int64_t index;
-          while (in >> index) se->mutable_indices()->add_indices(index);
-          if (!in.eof()) {
-            std::cerr << "error: " << path << ": not a list of integers\n";
-            return 1;
-          }
+          if (!ReadIndicesFile(path, cell_of_file_point, se->mutable_indices())) return 1;
         } else {
           std::ifstream in(mask_file, std::ios::binary);
           std::string png((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

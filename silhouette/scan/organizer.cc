@@ -101,11 +101,7 @@ std::optional<Scan> TrySweeps(const std::vector<Eigen::Vector3f>& points, const 
       s.valid[cell] = 1;
       if (cell_of_point) (*cell_of_point)[i] = static_cast<int>(cell);
     }
-    if (OrientRowsUpward(s) && cell_of_point) {
-      for (int& cell : *cell_of_point) {
-        if (cell >= 0) cell = (s.height - 1 - cell / s.width) * s.width + cell % s.width;
-      }
-    }
+    if (OrientRowsUpward(s) && cell_of_point) FlipCellRows(s.width, s.height, *cell_of_point);
     return s;
   }
   return std::nullopt;
@@ -373,7 +369,20 @@ bool OrientRowsUpward(Scan& scan) {
   return true;
 }
 
-Scan ConvertOpticalToRep103(Scan scan) {
+std::vector<int> StoredGridCells(int width, int height, bool rows_flipped) {
+  std::vector<int> cells(static_cast<size_t>(width) * static_cast<size_t>(height));
+  for (size_t i = 0; i < cells.size(); ++i) cells[i] = static_cast<int>(i);
+  if (rows_flipped) FlipCellRows(width, height, cells);
+  return cells;
+}
+
+void FlipCellRows(int width, int height, std::vector<int>& cells) {
+  for (int& cell : cells) {
+    if (cell >= 0) cell = (height - 1 - cell / width) * width + cell % width;
+  }
+}
+
+Scan ConvertOpticalToRep103(Scan scan, std::vector<int>* cells) {
   for (Eigen::Vector3f& p : scan.points) p = Eigen::Vector3f(p.z(), -p.x(), -p.y());
   Eigen::Matrix3d rep103_from_optical;
   rep103_from_optical << 0, 0, 1, -1, 0, 0, 0, -1, 0;
@@ -389,7 +398,7 @@ Scan ConvertOpticalToRep103(Scan scan) {
       stored.angularDistance(Eigen::Quaterniond::Identity()) <= kIdentityOrientationRad;
   scan.pose.orientation = none_known ? Eigen::Quaterniond::Identity()
                                      : (stored.normalized() * optical_from_rep103).normalized();
-  OrientRowsUpward(scan);
+  if (OrientRowsUpward(scan) && cells) FlipCellRows(scan.width, scan.height, *cells);
   return scan;
 }
 

@@ -67,6 +67,15 @@ class ScanOrganizer {
 // REP-103 coordinates (z up): convert optical-frame clouds first.
 bool OrientRowsUpward(Scan& scan);
 
+// Where each point of a file went, for readers that report it (cell_of_file_point):
+// the cells of a width x height grid stored row by row, after OrientRowsUpward
+// returned `rows_flipped`.
+std::vector<int> StoredGridCells(int width, int height, bool rows_flipped);
+
+// Remaps cell indices of a width x height grid whose rows were just reversed; -1 (no
+// cell) stays -1.
+void FlipCellRows(int width, int height, std::vector<int>& cells);
+
 // Re-expresses a camera-optical-frame scan (z forward, x right, y down: PCL's Kinect
 // clouds, e.g. template_alignment/person.pcd) in REP-103 (x forward, y left, z up):
 // p' = (z, -x, -y); then OrientRowsUpward. The pose's orientation:
@@ -78,7 +87,9 @@ bool OrientRowsUpward(Scan& scan);
 //    world_from_optical * optical_from_rep103, so world points do not move. A
 //    non-finite or zero quaternion is composed too and stays invalid (Scan::Validate).
 // The position is kept in both cases. The readers keep coordinates as stored; clients
-// expose this as an option ("--optical-frame").
-Scan ConvertOpticalToRep103(Scan scan);
+// expose this as an option ("--optical-frame"). `cells`, when not null, holds cell
+// indices into the scan passed in (a reader's cell_of_file_point) and is remapped when
+// the rows are flipped.
+Scan ConvertOpticalToRep103(Scan scan, std::vector<int>* cells = nullptr);
 
 }  // namespace silhouette

@@ -47,10 +47,10 @@ add_dependencies(replicas_e2e_test silhouette-server)
 
 # bench/heldout_range.py on a tiny subset of the heldout_dev range scans (skipped, exit
 # 77, when the shared data is missing). Debian's python3, no third-party modules.
-find_package(Python3 COMPONENTS Interpreter)
-if(Python3_Interpreter_FOUND)
+find_program(SILHOUETTE_PYTHON3 NAMES python3 HINTS /usr/bin)
+if(SILHOUETTE_PYTHON3)
   add_test(NAME heldout_range_smoke_test
-           COMMAND ${Python3_EXECUTABLE} -B ${CMAKE_CURRENT_SOURCE_DIR}/heldout_range_smoke_test.py
+           COMMAND ${SILHOUETTE_PYTHON3} -B ${CMAKE_CURRENT_SOURCE_DIR}/heldout_range_smoke_test.py
                    --build-dir ${CMAKE_BINARY_DIR}
                    --data ${SILHOUETTE_SHARED_DATA}/heldout_dev/range)
   set_tests_properties(heldout_range_smoke_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)

@@ -295,6 +295,23 @@ TEST(ConvertOpticalToRep103Test, KnownPoseKeepsWorldPoints) {
   EXPECT_LT(level.pose.orientation.angularDistance(Eigen::Quaterniond::Identity()), 1e-9);
 }
 
+TEST(ConvertOpticalToRep103Test, ReversedRowsRemapCells) {
+  // OpticalGrid stores its top row first: the conversion reverses the rows, and cell
+  // indices into the optical grid follow.
+  const Scan optical = OpticalGrid();
+  std::vector<int> cells(static_cast<size_t>(optical.size()));
+  for (size_t i = 0; i < cells.size(); ++i) cells[i] = static_cast<int>(i);
+  cells[1] = -1;
+  const Scan rep = ConvertOpticalToRep103(optical, &cells);
+  EXPECT_EQ(cells[1], -1);
+  for (int i = 0; i < optical.size(); ++i) {
+    if (i == 1) continue;
+    const Eigen::Vector3f& o = optical.points[i];
+    EXPECT_EQ(cells[i], (2 - i / 4) * 4 + i % 4) << i;
+    EXPECT_EQ(rep.points[cells[i]], Eigen::Vector3f(o.z(), -o.x(), -o.y())) << i;
+  }
+}
+
 TEST(ConvertOpticalToRep103Test, InvalidOrientationStaysInvalid) {
   Scan s = OpticalGrid();
   s.pose.orientation = Eigen::Quaterniond(kNaN, 0, 0, 0);

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <random>
 #include <string>
@@ -48,6 +51,91 @@ TEST(ReadScanFileTest, DispatchesByExtensionIgnoringCase) {
   bin[3] = 0x3f;  // x = 0.5 (float bits 0x3f000000)
   WriteBytes(dir.File("k.BIN"), bin);
   EXPECT_TRUE(ReadScanFile(dir.File("k.BIN")).ok());
+}
+
+// The grid of SmallGrid with its rows stored top first (as the heldout tilting scanner
+// and cameras write them): the readers reverse the rows.
+Scan TopFirstSmallGrid() {
+  const Scan up = SmallGrid();
+  Scan s = up;
+  for (int r = 0; r < s.height; ++r) {
+    for (int c = 0; c < s.width; ++c) s.points[s.Index(r, c)] = up.points[up.Index(2 - r, c)];
+  }
+  return s;
+}
+
+// Every file point with a cell is held there, or a nearer point that occludes it is;
+// every valid cell holds some file point.
+void ExpectCellsHoldFilePoints(const std::vector<Eigen::Vector3f>& file_points, const Scan& scan,
+                               const std::vector<int>& cells) {
+  ASSERT_EQ(cells.size(), file_points.size());
+  std::vector<int> uses(static_cast<size_t>(scan.size()), 0);
+  for (size_t i = 0; i < cells.size(); ++i) {
+    if (cells[i] < 0) continue;
+    ASSERT_LT(cells[i], scan.size()) << i;
+    ASSERT_TRUE(scan.IsValid(cells[i])) << i;
+    const Eigen::Vector3f& held = scan.points[cells[i]];
+    EXPECT_TRUE(held == file_points[i] || held.norm() < file_points[i].norm())
+        << "file point " << i;
+    ++uses[cells[i]];
+  }
+  for (int c = 0; c < scan.size(); ++c) {
+    if (scan.IsValid(c)) EXPECT_GT(uses[c], 0) << "cell " << c;
+  }
+}
+
+TEST(ReadScanFileTest, CellOfFilePointFollowsReversedRows) {
+  TempDir dir;
+  const Scan top_first = TopFirstSmallGrid();
+  ASSERT_TRUE(WritePcdBinary(top_first, dir.File("top.pcd")).ok());
+  ASSERT_TRUE(Write3dtk(top_first, dir.File("top.3d")).ok());
+  for (const char* name : {"top.pcd", "top.3d"}) {
+    std::vector<int> cells;
+    Result<Scan> r = ReadScanFile(dir.File(name), &cells);
+    ASSERT_TRUE(r.ok()) << name << ": " << r.status().ToString();
+    ASSERT_EQ(cells.size(), 15u) << name;
+    // File row 0 (the top) is the scan's last row.
+    EXPECT_EQ(cells[0], 2 * 5) << name;
+    EXPECT_EQ(cells[14], 4) << name;
+    for (size_t i = 0; i < cells.size(); ++i) {
+      EXPECT_LT((r->points[cells[i]] - top_first.points[i]).norm(), 1e-4) << name << " " << i;
+    }
+  }
+  // Rows already rising: each file point keeps its index.
+  ASSERT_TRUE(WritePcdBinary(SmallGrid(), dir.File("up.pcd")).ok());
+  std::vector<int> cells;
+  ASSERT_TRUE(ReadScanFile(dir.File("up.pcd"), &cells).ok());
+  for (size_t i = 0; i < cells.size(); ++i) EXPECT_EQ(cells[i], static_cast<int>(i));
+}
+
+TEST(ReadScanFileTest, CellOfFilePointOfAnOrganizedList) {
+  // An unorganized PLY: the organizer bins the list; a dropped (0,0,0) point has no cell.
+  TempDir dir;
+  const Scan grid = SmallGrid();
+  std::vector<Eigen::Vector3f> file_points(grid.points.begin(), grid.points.end());
+  file_points.insert(file_points.begin() + 3, Eigen::Vector3f::Zero());
+  std::string text = "ply\nformat ascii 1.0\nelement vertex " + std::to_string(file_points.size()) +
+                     "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+  for (const Eigen::Vector3f& p : file_points) {
+    char line[96];
+    std::snprintf(line, sizeof(line), "%.9g %.9g %.9g\n", p.x(), p.y(), p.z());
+    text += line;
+  }
+  WriteBytes(dir.File("list.ply"), text);
+  std::vector<int> cells;
+  Result<Scan> r = ReadScanFile(dir.File("list.ply"), &cells);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(cells[3], -1);
+  std::vector<Eigen::Vector3f> read_back = file_points;  // float text round trip
+  for (Eigen::Vector3f& p : read_back) {
+    for (int a = 0; a < 3; ++a) {
+      char buf[32];
+      std::snprintf(buf, sizeof(buf), "%.9g", p[a]);
+      p[a] = std::strtof(buf, nullptr);
+    }
+  }
+  ExpectCellsHoldFilePoints(read_back, *r, cells);
+  EXPECT_EQ(std::count_if(cells.begin(), cells.end(), [](int c) { return c >= 0; }), 15);
 }
 
 TEST(ReadScanFileTest, UnknownExtensionIsAClearError) {

@@ -35,15 +35,17 @@ Result<std::vector<Eigen::Vector3f>> ParseKittiBinPoints(std::string_view data,
   return points;
 }
 
-Result<Scan> ReadKittiBin(const std::string& path) {
+Result<Scan> ReadKittiBin(const std::string& path, std::vector<int>* cell_of_file_point) {
   SILHOUETTE_ASSIGN_OR_RETURN(const std::string data, internal::ReadWholeFile(path));
-  return ParseKittiBin(data, path);
+  return ParseKittiBin(data, path, cell_of_file_point);
 }
 
-Result<Scan> ParseKittiBin(std::string_view data, const std::string& path) {
+Result<Scan> ParseKittiBin(std::string_view data, const std::string& path,
+                           std::vector<int>* cell_of_file_point) {
   SILHOUETTE_ASSIGN_OR_RETURN(const std::vector<Eigen::Vector3f> points,
                               ParseKittiBinPoints(data, path));
-  Result<Scan> organized = ScanOrganizer(ScanOrganizer::Params{}).Organize(points);
+  Result<Scan> organized =
+      ScanOrganizer(ScanOrganizer::Params{}).Organize(points, cell_of_file_point);
   if (!organized.ok()) return organized.status().WithPrefix(path);
   return std::move(organized).value();
 }

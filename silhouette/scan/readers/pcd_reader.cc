@@ -345,12 +345,13 @@ Status ReadCompressed(const std::string& path, std::string_view data, const PcdH
 
 }  // namespace
 
-Result<Scan> ReadPcd(const std::string& path) {
+Result<Scan> ReadPcd(const std::string& path, std::vector<int>* cell_of_file_point) {
   SILHOUETTE_ASSIGN_OR_RETURN(const std::string data, internal::ReadWholeFile(path));
-  return ParsePcd(data, path);
+  return ParsePcd(data, path, cell_of_file_point);
 }
 
-Result<Scan> ParsePcd(std::string_view data, const std::string& path) {
+Result<Scan> ParsePcd(std::string_view data, const std::string& path,
+                      std::vector<int>* cell_of_file_point) {
   SILHOUETTE_ASSIGN_OR_RETURN(PcdHeader h, ParseHeader(path, data));
   std::vector<Eigen::Vector3f> points;
   switch (h.data) {
@@ -375,9 +376,11 @@ Result<Scan> ParsePcd(std::string_view data, const std::string& path) {
       if (!scan.valid[i]) points[i] = Eigen::Vector3f::Constant(nan);
     }
     scan.points = std::move(points);
-    OrientRowsUpward(scan);
+    const bool flipped = OrientRowsUpward(scan);
+    if (cell_of_file_point) *cell_of_file_point = StoredGridCells(scan.width, scan.height, flipped);
   } else {
-    Result<Scan> organized = ScanOrganizer(ScanOrganizer::Params{}).Organize(points);
+    Result<Scan> organized =
+        ScanOrganizer(ScanOrganizer::Params{}).Organize(points, cell_of_file_point);
     if (!organized.ok()) return organized.status().WithPrefix(path);
     scan = std::move(organized).value();
   }

@@ -306,12 +306,13 @@ Status ReadBinary(const std::string& path, std::string_view data, const PlyHeade
 
 }  // namespace
 
-Result<Scan> ReadPly(const std::string& path) {
+Result<Scan> ReadPly(const std::string& path, std::vector<int>* cell_of_file_point) {
   SILHOUETTE_ASSIGN_OR_RETURN(const std::string data, internal::ReadWholeFile(path));
-  return ParsePly(data, path);
+  return ParsePly(data, path, cell_of_file_point);
 }
 
-Result<Scan> ParsePly(std::string_view data, const std::string& path) {
+Result<Scan> ParsePly(std::string_view data, const std::string& path,
+                      std::vector<int>* cell_of_file_point) {
   SILHOUETTE_ASSIGN_OR_RETURN(PlyHeader h, ParseHeader(path, data));
   std::vector<Eigen::Vector3f> points;
   if (h.ascii) {
@@ -320,7 +321,8 @@ Result<Scan> ParsePly(std::string_view data, const std::string& path) {
     SILHOUETTE_RETURN_IF_ERROR(ReadBinary(path, data, h, &points));
   }
   if (points.empty()) return Status::InvalidArgument(path + ": no vertices");
-  Result<Scan> organized = ScanOrganizer(ScanOrganizer::Params{}).Organize(points);
+  Result<Scan> organized =
+      ScanOrganizer(ScanOrganizer::Params{}).Organize(points, cell_of_file_point);
   if (!organized.ok()) return organized.status().WithPrefix(path);
   return std::move(organized).value();
 }

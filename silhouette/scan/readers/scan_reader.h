@@ -4,6 +4,10 @@
 // gives InvalidArgument/DataLoss naming the file and the line or byte offset (a
 // missing file: NotFound; over 1 GiB: ResourceExhausted). Sizes claimed by a header are
 // checked against the file's size before anything is allocated. Stateless: thread-safe.
+// cell_of_file_point, when not null, receives for each point of the file, in the file's
+// order, its index in the returned scan (-1: a point the organized grid does not hold):
+// per-point marks made on the file (e.g. labels) then find their points although rows
+// were reversed (OrientRowsUpward) or an unorganized cloud was binned (ScanOrganizer).
 #pragma once
 
 #include <Eigen/Core>
@@ -26,15 +30,19 @@ namespace silhouette {
 // least kThreeDtkMaxRangeCm from the scanner are invalid. The pose is converted to
 // REP-103 metres: position p = (z, -x, y) / 100, rotation C * Rx(rx) Ry(ry) Rz(rz) * C^T
 // with C the same axis map (3DTK's EulerToMatrix4 convention, world_from_scanner).
-Result<Scan> Read3dtk(const std::string& path);
+Result<Scan> Read3dtk(const std::string& path, std::vector<int>* cell_of_file_point = nullptr);
 
 // The readers' parsers on bytes in memory (the readers read the whole file, then parse;
 // the fuzz targets call these): `name` stands for the file in error messages. Parse3dtk
 // reads no .pose file. Thread-safe; any input gives a Scan or an error, never a crash.
-Result<Scan> Parse3dtk(std::string_view text, const std::string& name);
-Result<Scan> ParsePcd(std::string_view data, const std::string& name);
-Result<Scan> ParsePly(std::string_view data, const std::string& name);
-Result<Scan> ParseKittiBin(std::string_view data, const std::string& name);
+Result<Scan> Parse3dtk(std::string_view text, const std::string& name,
+                       std::vector<int>* cell_of_file_point = nullptr);
+Result<Scan> ParsePcd(std::string_view data, const std::string& name,
+                      std::vector<int>* cell_of_file_point = nullptr);
+Result<Scan> ParsePly(std::string_view data, const std::string& name,
+                      std::vector<int>* cell_of_file_point = nullptr);
+Result<Scan> ParseKittiBin(std::string_view data, const std::string& name,
+                           std::vector<int>* cell_of_file_point = nullptr);
 Result<std::vector<Eigen::Vector3f>> ParseKittiBinPoints(std::string_view data,
                                                          const std::string& name);
 
@@ -49,16 +57,16 @@ inline constexpr double kThreeDtkMaxRangeCm = 3270.0;
 // stored: PCL's Kinect clouds are in the camera optical frame, see
 // ConvertOpticalToRep103 (organizer.h); OrientRowsUpward runs on the stored frame.
 // HEIGHT 1 clouds are always reorganized, so a 1-row scan does not round-trip.
-Result<Scan> ReadPcd(const std::string& path);
+Result<Scan> ReadPcd(const std::string& path, std::vector<int>* cell_of_file_point = nullptr);
 
 // PLY, ascii or binary_little_endian (big endian: Unimplemented), vertex x y z (float
 // or double); other properties and elements before the vertices are skipped, lists
 // included; elements after them (faces) are not read. Organized by ScanOrganizer.
-Result<Scan> ReadPly(const std::string& path);
+Result<Scan> ReadPly(const std::string& path, std::vector<int>* cell_of_file_point = nullptr);
 
 // KITTI Velodyne ".bin": float32 x y z intensity per point, organized by ScanOrganizer
 // (one row per laser ring). A size not a multiple of 16 is DataLoss at the cut record.
-Result<Scan> ReadKittiBin(const std::string& path);
+Result<Scan> ReadKittiBin(const std::string& path, std::vector<int>* cell_of_file_point = nullptr);
 
 // The same file's points as stored, one per record in file order, not organized: for
 // per-point labels such as SemanticKITTI's, and for CloudFloorLabeller. Errors as
@@ -73,7 +81,7 @@ Result<std::vector<uint32_t>> ReadSemanticKittiLabels(const std::string& path);
 
 // Picks the reader from the extension (.3d, .pcd, .ply, .bin; any case). Another
 // extension is InvalidArgument naming it.
-Result<Scan> ReadScanFile(const std::string& path);
+Result<Scan> ReadScanFile(const std::string& path, std::vector<int>* cell_of_file_point = nullptr);
 
 // Writers used by tools and tests to make fixtures; the readers give back the same
 // grid (points to float precision, 3DTK: 1e-5 m), valid flags and pose. Invalid cells

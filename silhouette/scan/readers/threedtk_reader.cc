@@ -112,9 +112,9 @@ bool ParseGridHeader(const std::string_view* tok, int nt, int64_t* w, int64_t* h
 
 }  // namespace
 
-Result<Scan> Read3dtk(const std::string& path) {
+Result<Scan> Read3dtk(const std::string& path, std::vector<int>* cell_of_file_point) {
   SILHOUETTE_ASSIGN_OR_RETURN(const std::string text, internal::ReadWholeFile(path));
-  SILHOUETTE_ASSIGN_OR_RETURN(Scan scan, Parse3dtk(text, path));
+  SILHOUETTE_ASSIGN_OR_RETURN(Scan scan, Parse3dtk(text, path, cell_of_file_point));
   std::filesystem::path pose_path(path);
   pose_path.replace_extension(".pose");
   std::error_code ec;
@@ -124,7 +124,8 @@ Result<Scan> Read3dtk(const std::string& path) {
   return scan;
 }
 
-Result<Scan> Parse3dtk(std::string_view text, const std::string& path) {
+Result<Scan> Parse3dtk(std::string_view text, const std::string& path,
+                       std::vector<int>* cell_of_file_point) {
   LineCursor cursor(text);
   std::string_view line;
   std::string_view tok[3];
@@ -193,10 +194,12 @@ Result<Scan> Parse3dtk(std::string_view text, const std::string& path) {
     scan.height = static_cast<int>(height);
     scan.points = std::move(points);
     scan.valid = std::move(valid);
-    OrientRowsUpward(scan);
+    const bool flipped = OrientRowsUpward(scan);
+    if (cell_of_file_point) *cell_of_file_point = StoredGridCells(scan.width, scan.height, flipped);
   } else {
     if (points.empty()) return Status::InvalidArgument(path + ": no points");
-    Result<Scan> organized = ScanOrganizer(ScanOrganizer::Params{}).Organize(points);
+    Result<Scan> organized =
+        ScanOrganizer(ScanOrganizer::Params{}).Organize(points, cell_of_file_point);
     if (!organized.ok()) return organized.status().WithPrefix(path);
     scan = std::move(organized).value();
   }
