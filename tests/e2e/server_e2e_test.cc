@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 
 #include "grpc/health/v1/health.grpc.pb.h"
@@ -14,6 +15,7 @@
 #include "silhouette/synth/demo_scenes.h"
 #include "silhouette/v1/silhouette.grpc.pb.h"
 #include "tests/e2e/server_process.h"
+#include "tests/testing/built_binary.h"
 
 namespace silhouette {
 namespace {
@@ -247,6 +249,72 @@ TEST_F(ServerE2eTest, RegisterTrainRecogniseRestartRecognise) {
 
 // Each bad input gets the right code and a message naming the field; nothing stored
 // changes and the server keeps serving.
+// `silhouette examples add --indices` takes indices in the scan file's own point order.
+// The same marking on the same scan stored top row first (as tilting scanners and
+// cameras write them; the reader reverses the rows) gives the same contours.
+TEST_F(ServerE2eTest, CliIndicesAreInTheFilesPointOrder) {
+  ServerProcess server(TempStore("cli_indices.db"), {"--no-seed-demo"});
+  ASSERT_TRUE(server.ok()) << server.log();
+  const std::string cli = "--server 127.0.0.1:" + std::to_string(server.port()) + " --json ";
+  ASSERT_EQ(testing::RunBuiltBinary("silhouette", cli + "class create person").exit_code, 0);
+  const std::filesystem::path dir = TempStore("cli_indices");
+  std::filesystem::create_directories(dir);
+  auto write_indices = [](const std::string& path, const std::vector<int>& indices) {
+    std::ofstream out(path);
+    for (int i : indices) out << i << "\n";
+  };
+  Result<std::vector<DemoTrainingScan>> scans = MakeDemoTrainingScans(8, /*seed=*/5);
+  ASSERT_TRUE(scans.ok()) << scans.status().ToString();
+  int compared = 0;
+  for (size_t i = 0; i < scans->size() && compared < 2; ++i) {
+    const Scan& up = (*scans)[i].scan;
+    Scan top_first = up;
+    std::vector<int> up_marks, top_marks;
+    for (int r = 0; r < up.height; ++r) {
+      for (int c = 0; c < up.width; ++c) {
+        const int from = up.Index(r, c), to = up.Index(up.height - 1 - r, c);
+        top_first.points[to] = up.points[from];
+        top_first.valid[to] = up.valid[from];
+        if ((*scans)[i].marked[from]) {
+          up_marks.push_back(from);
+          top_marks.push_back(to);
+        }
+      }
+    }
+    const std::string base = (dir / ("scan" + std::to_string(i))).string();
+    ASSERT_TRUE(WritePcdBinary(up, base + "_up.pcd").ok());
+    ASSERT_TRUE(WritePcdBinary(top_first, base + "_top.pcd").ok());
+    write_indices(base + "_up.indices", up_marks);
+    write_indices(base + "_top.indices", top_marks);
+    const testing::BinaryRun as_stored =
+        testing::RunBuiltBinary("silhouette", cli + "examples add person " + base +
+                                                  "_up.pcd --indices " + base + "_up.indices");
+    // A scan whose person is not segmented as one contour is refused either way.
+    if (as_stored.exit_code != 0) continue;
+    const testing::BinaryRun reversed =
+        testing::RunBuiltBinary("silhouette", cli + "examples add person " + base +
+                                                  "_top.pcd --indices " + base + "_top.indices");
+    EXPECT_EQ(reversed.exit_code, 0) << reversed.out;
+    EXPECT_EQ(reversed.out, as_stored.out);
+    EXPECT_NE(as_stored.out.find("\"refused\": 0"), std::string::npos) << as_stored.out;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 2) << "most demo scans segment the person as one contour";
+  // An index that is not a point of the file is the client's own clear error.
+  const Scan& first = (*scans)[0].scan;
+  write_indices((dir / "bad.indices").string(), {0, first.size()});
+  const testing::BinaryRun bad =
+      testing::RunBuiltBinary("silhouette",
+                              cli + "examples add person " + (dir / "scan0_up.pcd").string() +
+                                  " --indices " + (dir / "bad.indices").string(),
+                              /*merge_stderr=*/true);
+  EXPECT_EQ(bad.exit_code, 1) << bad.out;
+  EXPECT_NE(bad.out.find("bad.indices: index " + std::to_string(first.size()) +
+                         " is not a point of the scan file"),
+            std::string::npos)
+      << bad.out;
+}
+
 TEST_F(ServerE2eTest, BadInputsGetClearErrorsAndChangeNothing) {
   const std::string store = TempStore("bad.db");
   ServerProcess server(store, {"--no-seed-demo"});

@@ -80,7 +80,9 @@ void ExpectCellsHoldFilePoints(const std::vector<Eigen::Vector3f>& file_points, 
     ++uses[cells[i]];
   }
   for (int c = 0; c < scan.size(); ++c) {
-    if (scan.IsValid(c)) EXPECT_GT(uses[c], 0) << "cell " << c;
+    if (scan.IsValid(c)) {
+      EXPECT_GT(uses[c], 0) << "cell " << c;
+    }
   }
 }
 
