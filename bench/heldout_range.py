@@ -313,7 +313,8 @@ def train(client, server):
         return {"wall_s": round(wall, 2), "error": " ".join(err.split())}
     result = json.loads(out)
     return {"wall_s": round(wall, 2), "server_ms": result.get("duration_ms", 0.0),
-            "cv_auc": result.get("cv_auc", 0.0), "model_version": int(result.get("model_version", 0))}
+            "cv_auc": result.get("cv_auc", 0.0),
+            "model_version": int(result.get("model_version", 0))}
 
 
 # ---------------------------------------------------------------------------------------
@@ -326,7 +327,8 @@ def score_scan(scan, decided, ranked):
     found = [False] * len(scan.persons)
     fp_other = duplicates = 0
     for d in decided:  # best first
-        hits = [k for k, p in enumerate(scan.persons) if inside(d["centroid"], p["box"], BOX_MARGIN_M)]
+        hits = [k for k, p in enumerate(scan.persons)
+                if inside(d["centroid"], p["box"], BOX_MARGIN_M)]
         if not hits:
             fp_other += 1
         elif all(found[k] for k in hits):
@@ -334,14 +336,13 @@ def score_scan(scan, decided, ranked):
         else:
             found[next(k for k in hits if not found[k])] = True
     persons = []
-    negatives = []
     on_person = [False] * len(ranked)
     for k, p in enumerate(scan.persons):
-        margins = [d["margin"] for j, d in enumerate(ranked)
-                   if inside(d["centroid"], p["box"], BOX_MARGIN_M)]
+        margins = []
         for j, d in enumerate(ranked):
             if inside(d["centroid"], p["box"], BOX_MARGIN_M):
                 on_person[j] = True
+                margins.append(d["margin"])
         persons.append({
             "mesh_id": p["mesh_id"], "label": p["label"], "points": len(p["indices"]),
             "box": [[round(v, 4) for v in p["box"][0]], [round(v, 4) for v in p["box"][1]]],
@@ -406,7 +407,7 @@ def run_one(bins, seed_demo, train_scans, test_scans, workdir, fold=None):
     server = Server(server_bin, client, seed_demo, workdir)
     try:
         run = {"fold": fold, "train": [], "refused": [], "training": None,
-               "positive_contours": 0, "negative_contours": 0, "server_log_tail": ""}
+               "positive_contours": 0, "negative_contours": 0}
         if train_scans:
             (run["train"], run["refused"], run["positive_contours"],
              run["negative_contours"]) = register(client, server.address, train_scans, workdir,
@@ -524,20 +525,18 @@ def markdown(report):
     for p in report["protocols"]:
         out += ["", f"### {p['protocol']}", ""]
         for run in p["runs"]:
+            fold = f" (fold {short_mesh(run['fold'])})" if run["fold"] else ""
             by_reason = {}
             for r in run["refused"]:  # "FILE: error: CODE: why": grouped by why
                 by_reason.setdefault(r["error"].split(": error: ", 1)[-1], []).append(r["scan"])
             for reason, scans in by_reason.items():
-                out.append(f"- refused{' (fold ' + short_mesh(run['fold']) + ')' if run['fold'] else ''}: "
-                           f"{len(scans)} scans ({', '.join(scans)}): {reason}")
+                out.append(f"- refused{fold}: {len(scans)} scans ({', '.join(scans)}): {reason}")
             if run["training"] and "error" in run["training"]:
-                out.append(f"- training failed{' (fold ' + short_mesh(run['fold']) + ')' if run['fold'] else ''}: "
-                           f"{run['training']['error']}")
+                out.append(f"- training failed{fold}: {run['training']['error']}")
             elif run["training"]:
                 t = run["training"]
-                out.append(f"- trained{' (fold ' + short_mesh(run['fold']) + ')' if run['fold'] else ''}: "
-                           f"{len(run['train'])} scans, +{run['positive_contours']}/"
-                           f"-{run['negative_contours']} contours, cv_auc {t['cv_auc']:.4f}, "
+                out.append(f"- trained{fold}: {len(run['train'])} scans, "
+                           f"+{run['positive_contours']}/-{run['negative_contours']} contours, cv_auc {t['cv_auc']:.4f}, "
                            f"{t['wall_s']:.1f} s")
         out += ["", "| scan | fold | person mesh | found | best margin | fp (dup.) |",
                 "|---|---|---|---|---|---|"]
