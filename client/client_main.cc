@@ -28,10 +28,94 @@ using namespace silhouette;
 // Reads a scan file; camera-style (optical frame) clouds are turned into REP-103 (x
 // forward, z up). A file without a pose (identity) then has the camera taken as level,
 // and the server levels by the pose sent (ConvertOpticalToRep103, organizer.h).
-Result<Scan> LoadScan(const std::string& path, bool optical) {
-  SILHOUETTE_ASSIGN_OR_RETURN(Scan scan, ReadScanFile(path));
-  if (optical) scan = ConvertOpticalToRep103(std::move(scan));
+// cell_of_file_point (optional): each file point's index in the scan sent.
+Result<Scan> LoadScan(const std::string& path, bool optical,
+                      std::vector<int>* cell_of_file_point = nullptr) {
+  SILHOUETTE_ASSIGN_OR_RETURN(Scan scan, ReadScanFile(path, cell_of_file_point));
+  if (optical) scan = ConvertOpticalToRep103(std::move(scan), cell_of_file_point);
   return scan;
+}
+
+// Reads an --indices file: point indices in the scan file's own order (as labels made
+// on the file are), whitespace-separated. They are sent as indices into the cloud the
+// client sends, whose rows the reader may have reversed or which it organized; points
+// the organized grid does not hold are left out. False (message on stderr) when the
+// file cannot be read, holds a non-integer, or an index is not a point of the file.
+bool ReadIndicesFile(const std::string& path, const std::vector<int>& cell_of_file_point,
+                     v1::PointIndices* out) {
+  std::ifstream in(path);
+  if (!in) {
+    std::cerr << "error: " << path << ": cannot open\n";
+    return false;
+  }
+  const auto points = static_cast<int64_t>(cell_of_file_point.size());
+  int64_t index;
+  while (in >> index) {
+    if (index < 0 || index >= points) {
+      std::cerr << "error: " << path << ": index " << index << " is not a point of the scan file ("
+                << points << " points)\n";
+      return false;
+    }
+    const int cell = cell_of_file_point[static_cast<size_t>(index)];
+    if (cell >= 0) out->add_indices(cell);
+  }
+  if (!in.eof()) {
+    std::cerr << "error: " << path << ": not a list of integers\n";
+    return false;
+  }
+  return true;
+}
+
+// The labels file beside a scan: FILE.labels, else the scan's name with .labels for its
+// extension (scan007.pcd -> scan007.labels).
+std::string LabelsBeside(const std::string& scan_file) {
+  const std::string appended = scan_file + ".labels";
+  if (std::filesystem::exists(appended)) return appended;
+  return std::filesystem::path(scan_file).replace_extension(".labels").string();
+}
+
+// Reads a --labels file: one integer per point of the scan file, in its order. Each
+// selected label (`values`; empty: every nonzero one) becomes one instance, numbered
+// from 1 in the order first seen, placed at the point's cell in the scan sent. False
+// (message on stderr) when the file cannot be read, holds a non-integer, or has not one
+// label per file point.
+bool ReadLabelsFile(const std::string& path, const std::vector<int>& cell_of_file_point,
+                    int scan_cells, const std::vector<int64_t>& values, v1::PointLabels* out) {
+  std::ifstream in(path);
+  if (!in) {
+    std::cerr << "error: " << path << ": cannot open\n";
+    return false;
+  }
+  std::map<int64_t, uint32_t> instance_of;
+  for (int64_t v : values) instance_of.emplace(v, 0);
+  uint32_t next_instance = 1;
+  std::vector<uint32_t> labels(static_cast<size_t>(std::max(0, scan_cells)), 0);
+  size_t point = 0;
+  int64_t label;
+  while (in >> label) {
+    if (point >= cell_of_file_point.size()) {
+      std::cerr << "error: " << path << ": more labels than the scan file's "
+                << cell_of_file_point.size() << " points\n";
+      return false;
+    }
+    const bool wanted = values.empty() ? label != 0 : instance_of.count(label) != 0;
+    const int cell = cell_of_file_point[point++];
+    if (!wanted || cell < 0 || cell >= scan_cells) continue;
+    uint32_t& k = instance_of[label];
+    if (k == 0) k = next_instance++;
+    labels[static_cast<size_t>(cell)] = k;
+  }
+  if (!in.eof()) {
+    std::cerr << "error: " << path << ": not a list of integers\n";
+    return false;
+  }
+  if (point != cell_of_file_point.size()) {
+    std::cerr << "error: " << path << ": " << point << " labels for the scan file's "
+              << cell_of_file_point.size() << " points\n";
+    return false;
+  }
+  for (uint32_t k : labels) out->add_labels(k);
+  return true;
 }
 
 void PrintClass(const v1::ClassInfo& c) {
@@ -156,8 +240,8 @@ int main(int argc, char** argv) {
   ex_add->add_option("--box", box_text,
                      "Object box in the sensor frame: xmin,ymin,zmin,xmax,ymax,zmax (m)");
   ex_add->add_option("--indices", indices_file,
-                     "File of point indices marking the object (for one scan; or FILE.indices "
-                     "beside each scan when 'auto')");
+                     "File of point indices (the scan file's point order) marking the object "
+                     "(for one scan; or FILE.indices beside each scan when 'auto')");
   ex_add->add_option("--mask", mask_file, "PNG mask over the scanner's own range image (one scan)");
   ex_add->add_option("--labels", labels_file,
                      "File of one integer label per point in the scan file's order, marking "
@@ -410,7 +494,8 @@ int main(int argc, char** argv) {
         std::string png((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
         ex->mutable_silhouette()->mutable_image()->set_png(png);
       } else {
-        Result<Scan> scan = LoadScan(file, ex_optical);
+        std::vector<int> cell_of_file_point;
+        Result<Scan> scan = LoadScan(file, ex_optical, &cell_of_file_point);
         if (!scan.ok()) return Fail(scan.status());
         v1::ScanExample* se = ex->mutable_scan();
         ScanToProto(*scan, se->mutable_scan());
@@ -424,43 +509,11 @@ int main(int argc, char** argv) {
           se->mutable_box()->mutable_max()->set_z(b[5]);
         } else if (!indices_file.empty()) {
           const std::string path = indices_file == "auto" ? file + ".indices" : indices_file;
-          std::ifstream in(path);
-          if (!in) {
-            std::cerr << "error: " << path << ": cannot open\n";
-            return 1;
-          }
-          int64_t index;
-          while (in >> index) se->mutable_indices()->add_indices(index);
-          if (!in.eof()) {
-            std::cerr << "error: " << path << ": not a list of integers\n";
-            return 1;
-          }
+          if (!ReadIndicesFile(path, cell_of_file_point, se->mutable_indices())) return 1;
         } else if (!labels_file.empty()) {
-          const std::string path = labels_file == "auto" ? file + ".labels" : labels_file;
-          std::ifstream in(path);
-          if (!in) {
-            std::cerr << "error: " << path << ": cannot open\n";
-            return 1;
-          }
-          // Each selected label becomes one instance, numbered from 1 in the order seen.
-          std::map<int64_t, uint32_t> instance_of;
-          for (int64_t v : label_values) instance_of.emplace(v, 0);
-          uint32_t next_instance = 1;
-          int64_t label;
-          auto* labels = se->mutable_labels();
-          while (in >> label) {
-            uint32_t instance = 0;
-            const bool wanted =
-                label_values.empty() ? label != 0 : instance_of.count(label) != 0;
-            if (wanted) {
-              uint32_t& k = instance_of[label];
-              if (k == 0) k = next_instance++;
-              instance = k;
-            }
-            labels->add_labels(instance);
-          }
-          if (!in.eof()) {
-            std::cerr << "error: " << path << ": not a list of integers\n";
+          const std::string path = labels_file == "auto" ? LabelsBeside(file) : labels_file;
+          if (!ReadLabelsFile(path, cell_of_file_point, scan->size(), label_values,
+                              se->mutable_labels())) {
             return 1;
           }
         } else {
