@@ -7,6 +7,7 @@
 
 #include "silhouette/descriptors/descriptor_kind.h"
 #include "silhouette/scan/organizer.h"
+#include "silhouette/scan/ring_organizer.h"
 
 namespace silhouette {
 namespace {
@@ -53,9 +54,38 @@ double ReadCoordinate(const char* p, const FieldAccess& f) {
   return v;
 }
 
+// An integer field's value (the caller checked type and bounds).
+int64_t ReadInteger(const char* p, PointField::DataType t) {
+  auto load = [p]<typename T>(T) {
+    T v;
+    std::memcpy(&v, p, sizeof v);
+    return static_cast<int64_t>(v);
+  };
+  switch (t) {
+    case PointField::INT8:
+      return load(int8_t{});
+    case PointField::UINT8:
+      return load(uint8_t{});
+    case PointField::INT16:
+      return load(int16_t{});
+    case PointField::UINT16:
+      return load(uint16_t{});
+    case PointField::INT32:
+      return load(int32_t{});
+    default:
+      return load(uint32_t{});
+  }
+}
+
+bool IsIntegerType(PointField::DataType t) {
+  return t == PointField::INT8 || t == PointField::UINT8 || t == PointField::INT16 ||
+         t == PointField::UINT16 || t == PointField::INT32 || t == PointField::UINT32;
+}
+
 }  // namespace
 
 int64_t ScanFromWire::WireToScanIndex(int64_t wire_index) const {
+  if (!cell_of_wire.empty()) return cell_of_wire[wire_index];
   if (!rows_flipped) return wire_index;
   const int64_t row = wire_index / scan.width, col = wire_index % scan.width;
   return (scan.height - 1 - row) * scan.width + col;
@@ -73,8 +103,21 @@ Result<ScanFromWire> ScanFromProto(const v1::PointCloud& cloud, const ConvertLim
   if (cloud.is_bigendian()) return Bad(field + ".is_bigendian", "big-endian data is not supported");
   FieldAccess axes[3];
   const char* names[3] = {"x", "y", "z"};
+  // The beam id organizes unorganized clouds (height 1); others keep their grid.
+  const PointField* ring = nullptr;
   for (int i = 0; i < cloud.fields_size(); ++i) {
     const PointField& f = cloud.fields(i);
+    if (f.name() == "ring" && cloud.height() == 1) {
+      const std::string where = field + ".fields[" + std::to_string(i) + "]";
+      if (!IsIntegerType(f.datatype())) {
+        return Bad(where, "field 'ring' must be an integer type (INT8 to UINT32)");
+      }
+      if (static_cast<uint64_t>(f.offset()) + DataTypeSize(f.datatype()) > cloud.point_step()) {
+        return Bad(where + ".offset",
+                   "field 'ring' ends past point_step " + std::to_string(cloud.point_step()));
+      }
+      ring = &f;
+    }
     for (int a = 0; a < 3; ++a) {
       if (f.name() != names[a]) continue;
       if (f.datatype() != PointField::FLOAT32 && f.datatype() != PointField::FLOAT64) {
@@ -142,9 +185,28 @@ Result<ScanFromWire> ScanFromProto(const v1::PointCloud& cloud, const ConvertLim
   if (scan.CountValid() == 0) return Bad(field, "has no valid point (all NaN or zero)");
   SILHOUETTE_ASSIGN_OR_RETURN(Eigen::Isometry3d pose,
                               PoseFromProto(cloud.sensor_pose(), field + ".sensor_pose"));
+  out.wire_points = n;
+  if (ring != nullptr) {
+    std::vector<int> rings(static_cast<size_t>(n));
+    for (int64_t i = 0; i < n; ++i) {
+      const int64_t id =
+          ReadInteger(data + i * cloud.point_step() + ring->offset(), ring->datatype());
+      if (id < 0 || id > RingOrganizer::kMaxRingId) {
+        return Bad(field + ".data", "point " + std::to_string(i) + " has ring " +
+                                        std::to_string(id) + " outside [0, " +
+                                        std::to_string(RingOrganizer::kMaxRingId) + "]");
+      }
+      rings[i] = static_cast<int>(id);
+    }
+    // (0,0,0) "no return" points are dropped by the organizer as NaN ones are.
+    Result<Scan> organized =
+        RingOrganizer(RingOrganizer::Params{}).Organize(scan.points, rings, &out.cell_of_wire);
+    if (!organized.ok()) return organized.status().WithPrefix(field);
+    scan = std::move(organized).value();
+  }
   scan.pose.position = pose.translation();
   scan.pose.orientation = Eigen::Quaterniond(pose.linear());
-  out.rows_flipped = OrientRowsUpward(scan);
+  if (ring == nullptr) out.rows_flipped = OrientRowsUpward(scan);
   SILHOUETTE_RETURN_IF_ERROR(scan.Validate(limits.max_range_m).WithPrefix(field));
   return out;
 }

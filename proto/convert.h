@@ -31,15 +31,25 @@ struct ConvertLimits {
 
 struct ScanFromWire {
   Scan scan;
-  // Rows were reversed to put the lowest elevation first; wire index i maps to
-  // WireToScanIndex(i).
+  // Points on the wire (width * height); wire indices run over [0, wire_points).
+  int64_t wire_points = 0;
+  // Rows were reversed to put the lowest elevation first.
   bool rows_flipped = false;
+  // Organized by ring: each wire point's cell, -1 for a point without a return (NaN
+  // or (0,0,0)); empty otherwise.
+  std::vector<int> cell_of_wire;
+  // The scan cell of wire point i (0 <= i < wire_points); -1 when the point has no
+  // cell (organized by ring, no return).
   int64_t WireToScanIndex(int64_t wire_index) const;
 };
 
 // Parses a PointCloud2-layout cloud. NaN points are invalid points (not errors);
 // infinite or absurd coordinates, inconsistent sizes, missing x/y/z fields, big-endian
-// data and scans with no valid point are InvalidArgument naming `field`.
+// data and scans with no valid point are InvalidArgument naming `field`. An
+// unorganized cloud (height 1) with a field `ring` (the beam id, any integer type, as
+// the Velodyne and Ouster drivers publish it) is organized by RingOrganizer: a row per
+// ring; a ring id outside [0, RingOrganizer::kMaxRingId] is InvalidArgument. Other
+// clouds keep their grid (height 1 stays one row).
 Result<ScanFromWire> ScanFromProto(const v1::PointCloud& cloud, const ConvertLimits& limits,
                                    const std::string& field = "scan");
 // Packs a scan as FLOAT32 x y z (point_step 12), NaN for invalid points.

@@ -42,12 +42,14 @@ Result<std::vector<ServiceCore::Example>> ExamplesFromProto(const v1::AddExample
         std::vector<int64_t> indices;
         indices.reserve(s.indices().indices_size());
         for (int64_t wire : s.indices().indices()) {
-          if (wire < 0 || wire >= ex.scan.size()) {
+          if (wire < 0 || wire >= scan->wire_points) {
             return Status::InvalidArgument(field + ".scan.indices: index " + std::to_string(wire) +
-                                           " outside the scan's " + std::to_string(ex.scan.size()) +
-                                           " points");
+                                           " outside the scan's " +
+                                           std::to_string(scan->wire_points) + " points");
           }
-          indices.push_back(scan->WireToScanIndex(wire));
+          // A point without a return has no cell (organized by ring): nothing to mark.
+          const int64_t cell = scan->WireToScanIndex(wire);
+          if (cell >= 0) indices.push_back(cell);
         }
         Result<std::vector<uint8_t>> marked = MarkPointIndices(ex.scan, indices);
         if (!marked.ok()) return marked.status().WithPrefix(field + ".scan.indices");

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -94,6 +95,73 @@ inline RingCloud MakeRingCloud(int rings, int per_ring, double el_high_deg, doub
     }
   }
   return c;
+}
+
+// Two spinning 32-beam units merged into one list (as Argoverse 2's stacked VLP-32Cs):
+// unit u's beams get ring ids 32 u + a shuffled beam number (ids not in elevation
+// order), each unit is tilted about the y axis (tilt_deg[u]: its beams' elevations rise
+// and fall over a revolution and cross the other unit's), the units fire `firings`
+// times per revolution half a step apart, and the list is in firing order (rings
+// interleaved). About `drop` of the returns are missing (sky), chosen by a fixed seed.
+struct TwoUnitSweep {
+  std::vector<Eigen::Vector3f> points;
+  std::vector<int> rings;
+  std::vector<double> beam_elevation;  // by ring id, before the tilt (radians)
+};
+
+inline TwoUnitSweep MakeTwoUnitSweep(int firings, const double tilt_deg[2], double drop) {
+  TwoUnitSweep s;
+  s.beam_elevation.resize(64);
+  const int shuffle[32] = {17, 3, 28, 9,  0, 22, 14, 31, 5,  26, 11, 19, 2,  30, 7,  24,
+                           13, 1, 20, 27, 8, 16, 29, 4,  23, 10, 18, 6,  25, 12, 21, 15};
+  for (int u = 0; u < 2; ++u) {
+    for (int b = 0; b < 32; ++b) {
+      // Unevenly spaced from -25 to +15 deg (denser low); the second unit's
+      // beams sit between the first's.
+      const double t = (b + 0.5 * u) / 32.0;
+      const double el = -25.0 + 40.0 * (0.2 * t + 0.8 * t * t);
+      s.beam_elevation[32 * u + shuffle[b]] = el * kDeg;
+    }
+  }
+  uint64_t state = 2006;
+  auto uniform = [&state] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) / 9007199254740992.0;
+  };
+  for (int j = 0; j < firings; ++j) {
+    for (int u = 0; u < 2; ++u) {
+      const double az = -std::numbers::pi + (j + 0.5 * u) * 2 * std::numbers::pi / firings;
+      const double tilt = tilt_deg[u] * kDeg;
+      for (int id = 32 * u; id < 32 * u + 32; ++id) {
+        if (uniform() < drop) continue;
+        const double el = s.beam_elevation[id];
+        const Eigen::Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
+                                std::sin(el));
+        // Pitch the unit: rotate about y.
+        const Eigen::Vector3d dir(d.x() * std::cos(tilt) - d.z() * std::sin(tilt), d.y(),
+                                  d.x() * std::sin(tilt) + d.z() * std::cos(tilt));
+        const double range =
+            SceneRange(std::atan2(dir.y(), dir.x()), std::asin(std::clamp(dir.z(), -1.0, 1.0)));
+        s.points.push_back((dir * range).cast<float>());
+        s.rings.push_back(id);
+      }
+    }
+  }
+  return s;
+}
+
+// Median elevation (radians) of the valid points of one grid row; NaN when empty.
+inline double RowMedianElevation(const Scan& s, int row) {
+  std::vector<double> el;
+  for (int c = 0; c < s.width; ++c) {
+    const int i = s.Index(row, c);
+    if (!s.IsValid(i)) continue;
+    const Eigen::Vector3f& p = s.points[i];
+    el.push_back(std::atan2(p.z(), std::hypot(p.x(), p.y())));
+  }
+  if (el.empty()) return std::nan("");
+  std::nth_element(el.begin(), el.begin() + el.size() / 2, el.end());
+  return el[el.size() / 2];
 }
 
 // A pitching 2D line scanner (3DTK example scans, the paper's AIS 3DLS): `lines` lines of

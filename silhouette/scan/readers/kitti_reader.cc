@@ -1,10 +1,12 @@
 // KITTI Velodyne ".bin": packed little-endian float32 x y z reflectance, metres, REP-103;
-// SemanticKITTI ".label": packed little-endian uint32, one per point of the .bin.
+// SemanticKITTI ".label": packed little-endian uint32, one per point of the .bin;
+// ".ring": one uint8 beam id per point of the .bin.
 #include <cstdint>
+#include <filesystem>
 #include <string>
+#include <system_error>
 #include <vector>
 
-#include "silhouette/scan/organizer.h"
 #include "silhouette/scan/readers/reader_internal.h"
 #include "silhouette/scan/readers/scan_reader.h"
 
@@ -35,17 +37,36 @@ Result<std::vector<Eigen::Vector3f>> ParseKittiBinPoints(std::string_view data,
   return points;
 }
 
+std::string KittiRingPath(const std::string& bin_path) {
+  return std::filesystem::path(bin_path).replace_extension(".ring").string();
+}
+
+Result<std::vector<int>> ReadKittiRings(const std::string& ring_path) {
+  SILHOUETTE_ASSIGN_OR_RETURN(const std::string data, internal::ReadWholeFile(ring_path));
+  return std::vector<int>(reinterpret_cast<const uint8_t*>(data.data()),
+                          reinterpret_cast<const uint8_t*>(data.data()) + data.size());
+}
+
 Result<Scan> ReadKittiBin(const std::string& path) {
   SILHOUETTE_ASSIGN_OR_RETURN(const std::string data, internal::ReadWholeFile(path));
-  return ParseKittiBin(data, path);
+  const std::string ring_path = KittiRingPath(path);
+  std::error_code ec;
+  if (!std::filesystem::exists(ring_path, ec)) return ParseKittiBin(data, path);
+  SILHOUETTE_ASSIGN_OR_RETURN(const std::vector<Eigen::Vector3f> points,
+                              ParseKittiBinPoints(data, path));
+  SILHOUETTE_ASSIGN_OR_RETURN(const std::vector<int> rings, ReadKittiRings(ring_path));
+  if (rings.size() != points.size()) {
+    return Status::InvalidArgument(ring_path + ": " + std::to_string(rings.size()) +
+                                   " beam ids (one byte each) for the " +
+                                   std::to_string(points.size()) + " points of " + path);
+  }
+  return internal::OrganizeList(points, &rings, path);
 }
 
 Result<Scan> ParseKittiBin(std::string_view data, const std::string& path) {
   SILHOUETTE_ASSIGN_OR_RETURN(const std::vector<Eigen::Vector3f> points,
                               ParseKittiBinPoints(data, path));
-  Result<Scan> organized = ScanOrganizer(ScanOrganizer::Params{}).Organize(points);
-  if (!organized.ok()) return organized.status().WithPrefix(path);
-  return std::move(organized).value();
+  return internal::OrganizeList(points, nullptr, path);
 }
 
 Result<std::vector<uint32_t>> ReadSemanticKittiLabels(const std::string& path) {

@@ -45,6 +45,7 @@ struct PcdHeader {
   int64_t record_size = 0;
   int64_t values_per_point = 0;  // ascii tokens per point
   int xyz[3] = {-1, -1, -1};     // field index of x, y, z
+  int ring = -1;                 // field index of the beam id, -1 when absent
 };
 
 Status ParseIntToken(const std::string& path, int64_t line, std::string_view key,
@@ -201,6 +202,12 @@ Result<PcdHeader> ParseHeader(const std::string& path, std::string_view text) {
     for (int a = 0; a < 3; ++a) {
       if (fd.name == std::string(1, static_cast<char>('x' + a))) h.xyz[a] = static_cast<int>(f);
     }
+    if (fd.name == "ring") {
+      if (fd.type == 'F' || fd.count != 1) {
+        return LineError(path, ln, "bad header: field 'ring' must be TYPE I or U, COUNT 1");
+      }
+      h.ring = static_cast<int>(f);
+    }
   }
   if (h.record_size > kMaxRecordBytes) {
     return LineError(path, ln,
@@ -222,8 +229,35 @@ float LoadCoord(const char* p, int size) {
   return size == 8 ? static_cast<float>(internal::LoadLE<double>(p)) : internal::LoadLE<float>(p);
 }
 
+// An integer field (TYPE I or U) of any size; uint64 values past int64 saturate.
+int64_t LoadInteger(const char* p, const PcdField& f) {
+  const bool u = f.type == 'U';
+  switch (f.size) {
+    case 1:
+      return u ? internal::LoadLE<uint8_t>(p) : internal::LoadLE<int8_t>(p);
+    case 2:
+      return u ? internal::LoadLE<uint16_t>(p) : internal::LoadLE<int16_t>(p);
+    case 4:
+      return u ? internal::LoadLE<uint32_t>(p) : internal::LoadLE<int32_t>(p);
+    default: {
+      if (!u) return internal::LoadLE<int64_t>(p);
+      const uint64_t v = internal::LoadLE<uint64_t>(p);
+      return v > static_cast<uint64_t>(std::numeric_limits<int64_t>::max())
+                 ? std::numeric_limits<int64_t>::max()
+                 : static_cast<int64_t>(v);
+    }
+  }
+}
+
+// Index of field f's first value among a point's ascii tokens.
+int64_t TokenOf(const PcdHeader& h, int field) {
+  int64_t t = 0;
+  for (int f = 0; f < field; ++f) t += h.fields[f].count;
+  return t;
+}
+
 Status ReadAscii(const std::string& path, std::string_view text, const PcdHeader& h,
-                 std::vector<Eigen::Vector3f>* points) {
+                 std::vector<Eigen::Vector3f>* points, std::vector<int64_t>* rings) {
   const int64_t n = h.points;
   const int64_t remaining = static_cast<int64_t>(text.size() - h.data_offset);
   // Each value takes at least two bytes ("0 "): refuse counts the file cannot hold.
@@ -233,11 +267,8 @@ Status ReadAscii(const std::string& path, std::string_view text, const PcdHeader
                             " values cannot fit in " + std::to_string(remaining) + " bytes");
   }
   int64_t token_of[3];
-  for (int a = 0; a < 3; ++a) {
-    int64_t t = 0;
-    for (int f = 0; f < h.xyz[a]; ++f) t += h.fields[f].count;
-    token_of[a] = t;
-  }
+  for (int a = 0; a < 3; ++a) token_of[a] = TokenOf(h, h.xyz[a]);
+  const int64_t ring_token = h.ring >= 0 ? TokenOf(h, h.ring) : -1;
   const int vpp = static_cast<int>(h.values_per_point);
   std::vector<std::string_view> tok(static_cast<size_t>(vpp) + 1);
   LineCursor cursor(text.substr(h.data_offset));
@@ -261,6 +292,13 @@ Status ReadAscii(const std::string& path, std::string_view text, const PcdHeader
         return LineError(path, ln, "non-numeric token " + Quote(tok[token_of[a]]));
       }
     }
+    if (ring_token >= 0) {
+      int64_t id;
+      if (!internal::ParseInt64(tok[ring_token], &id)) {
+        return LineError(path, ln, "ring " + Quote(tok[ring_token]) + " is not an integer");
+      }
+      rings->push_back(id);
+    }
     points->emplace_back(static_cast<float>(v[0]), static_cast<float>(v[1]),
                          static_cast<float>(v[2]));
   }
@@ -273,7 +311,7 @@ Status ReadAscii(const std::string& path, std::string_view text, const PcdHeader
 }
 
 Status ReadBinary(const std::string& path, std::string_view data, const PcdHeader& h,
-                  std::vector<Eigen::Vector3f>* points) {
+                  std::vector<Eigen::Vector3f>* points, std::vector<int64_t>* rings) {
   const int64_t n = h.points;
   const int64_t off = static_cast<int64_t>(h.data_offset);
   const int64_t remaining = static_cast<int64_t>(data.size()) - off;
@@ -290,12 +328,16 @@ Status ReadBinary(const std::string& path, std::string_view data, const PcdHeade
     (*points)[i] = Eigen::Vector3f(LoadCoord(rec + f[0]->offset, f[0]->size),
                                    LoadCoord(rec + f[1]->offset, f[1]->size),
                                    LoadCoord(rec + f[2]->offset, f[2]->size));
+    if (h.ring >= 0) {
+      const PcdField& r = h.fields[h.ring];
+      rings->push_back(LoadInteger(rec + r.offset, r));
+    }
   }
   return Status::Ok();
 }
 
 Status ReadCompressed(const std::string& path, std::string_view data, const PcdHeader& h,
-                      std::vector<Eigen::Vector3f>* points) {
+                      std::vector<Eigen::Vector3f>* points, std::vector<int64_t>* rings) {
   const int64_t n = h.points;
   const int64_t off = static_cast<int64_t>(h.data_offset);
   const int64_t file = static_cast<int64_t>(data.size());
@@ -340,6 +382,12 @@ Status ReadCompressed(const std::string& path, std::string_view data, const PcdH
                                    LoadCoord(base[1] + i * f[1]->size, f[1]->size),
                                    LoadCoord(base[2] + i * f[2]->size, f[2]->size));
   }
+  if (h.ring >= 0) {
+    const PcdField& r = h.fields[h.ring];
+    const char* ring_base = raw.data() + n * r.offset;
+    rings->resize(static_cast<size_t>(n));
+    for (int64_t i = 0; i < n; ++i) (*rings)[i] = LoadInteger(ring_base + i * r.size, r);
+  }
   return Status::Ok();
 }
 
@@ -353,15 +401,16 @@ Result<Scan> ReadPcd(const std::string& path) {
 Result<Scan> ParsePcd(std::string_view data, const std::string& path) {
   SILHOUETTE_ASSIGN_OR_RETURN(PcdHeader h, ParseHeader(path, data));
   std::vector<Eigen::Vector3f> points;
+  std::vector<int64_t> ring_ids;
   switch (h.data) {
     case PcdData::kAscii:
-      SILHOUETTE_RETURN_IF_ERROR(ReadAscii(path, data, h, &points));
+      SILHOUETTE_RETURN_IF_ERROR(ReadAscii(path, data, h, &points, &ring_ids));
       break;
     case PcdData::kBinary:
-      SILHOUETTE_RETURN_IF_ERROR(ReadBinary(path, data, h, &points));
+      SILHOUETTE_RETURN_IF_ERROR(ReadBinary(path, data, h, &points, &ring_ids));
       break;
     case PcdData::kCompressed:
-      SILHOUETTE_RETURN_IF_ERROR(ReadCompressed(path, data, h, &points));
+      SILHOUETTE_RETURN_IF_ERROR(ReadCompressed(path, data, h, &points, &ring_ids));
       break;
   }
   const float nan = std::numeric_limits<float>::quiet_NaN();
@@ -376,10 +425,12 @@ Result<Scan> ParsePcd(std::string_view data, const std::string& path) {
     }
     scan.points = std::move(points);
     OrientRowsUpward(scan);
+  } else if (h.ring >= 0) {
+    SILHOUETTE_ASSIGN_OR_RETURN(const std::vector<int> rings,
+                                internal::CheckRingIds(ring_ids, path));
+    SILHOUETTE_ASSIGN_OR_RETURN(scan, internal::OrganizeList(points, &rings, path));
   } else {
-    Result<Scan> organized = ScanOrganizer(ScanOrganizer::Params{}).Organize(points);
-    if (!organized.ok()) return organized.status().WithPrefix(path);
-    scan = std::move(organized).value();
+    SILHOUETTE_ASSIGN_OR_RETURN(scan, internal::OrganizeList(points, nullptr, path));
   }
   scan.pose = h.viewpoint;
   return scan;

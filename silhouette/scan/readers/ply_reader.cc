@@ -7,7 +7,6 @@
 #include <string>
 #include <vector>
 
-#include "silhouette/scan/organizer.h"
 #include "silhouette/scan/readers/reader_internal.h"
 #include "silhouette/scan/readers/scan_reader.h"
 
@@ -60,6 +59,7 @@ struct PlyHeader {
   int64_t header_lines = 0;
   int vertex = -1;            // element index
   int xyz[3] = {-1, -1, -1};  // property index in the vertex element
+  int ring = -1;              // property index of the beam id, -1 when absent
 };
 
 Result<PlyHeader> ParseHeader(const std::string& path, std::string_view text) {
@@ -142,6 +142,12 @@ Result<PlyHeader> ParseHeader(const std::string& path, std::string_view text) {
         h.xyz[a] = static_cast<int>(p);
       }
     }
+    if (v.props[p].name == "ring") {
+      if (v.props[p].list || v.props[p].type.kind == Kind::kFloat) {
+        return LineError(path, v.line, "bad header: vertex property ring must be an integer type");
+      }
+      h.ring = static_cast<int>(p);
+    }
   }
   for (int a = 0; a < 3; ++a) {
     const std::string name(1, static_cast<char>('x' + a));
@@ -181,7 +187,7 @@ class TokenStream {
 };
 
 Status ReadAscii(const std::string& path, std::string_view text, const PlyHeader& h,
-                 std::vector<Eigen::Vector3f>* points) {
+                 std::vector<Eigen::Vector3f>* points, std::vector<int64_t>* rings) {
   TokenStream ts(text.substr(h.data_offset), h.header_lines);
   std::string_view tok;
   auto truncated = [&](const PlyElement& e, int64_t i) {
@@ -215,6 +221,13 @@ Status ReadAscii(const std::string& path, std::string_view text, const PlyHeader
           continue;
         }
         if (e != h.vertex) continue;
+        if (static_cast<int>(p) == h.ring) {
+          int64_t id;
+          if (!internal::ParseInt64(tok, &id)) {
+            return LineError(path, ts.line(), "ring " + Quote(tok) + " is not an integer");
+          }
+          rings->push_back(id);
+        }
         for (int a = 0; a < 3; ++a) {
           if (static_cast<int>(p) == h.xyz[a] && !internal::ParseDouble(tok, &xyz[a])) {
             return LineError(path, ts.line(), "non-numeric token " + Quote(tok));
@@ -231,6 +244,7 @@ Status ReadAscii(const std::string& path, std::string_view text, const PlyHeader
 }
 
 // ---- binary_little_endian
+// An integer of type t (lists' counts, the ring id).
 int64_t LoadCount(const char* p, PlyType t) {
   switch (t.size) {
     case 1:
@@ -243,7 +257,7 @@ int64_t LoadCount(const char* p, PlyType t) {
 }
 
 Status ReadBinary(const std::string& path, std::string_view data, const PlyHeader& h,
-                  std::vector<Eigen::Vector3f>* points) {
+                  std::vector<Eigen::Vector3f>* points, std::vector<int64_t>* rings) {
   const int64_t size = static_cast<int64_t>(data.size());
   int64_t pos = static_cast<int64_t>(h.data_offset);
   for (int e = 0; e <= h.vertex; ++e) {
@@ -289,6 +303,9 @@ Status ReadBinary(const std::string& path, std::string_view data, const PlyHeade
                                      "truncated in " + el.name + " " + std::to_string(i) + " of " +
                                          std::to_string(el.count));
         }
+        if (e == h.vertex && static_cast<int>(p) == h.ring) {
+          rings->push_back(LoadCount(data.data() + pos, prop.type));
+        }
         for (int a = 0; a < 3; ++a) {
           if (e == h.vertex && static_cast<int>(p) == h.xyz[a]) {
             xyz[a] = prop.type.size == 8
@@ -314,15 +331,16 @@ Result<Scan> ReadPly(const std::string& path) {
 Result<Scan> ParsePly(std::string_view data, const std::string& path) {
   SILHOUETTE_ASSIGN_OR_RETURN(PlyHeader h, ParseHeader(path, data));
   std::vector<Eigen::Vector3f> points;
+  std::vector<int64_t> ring_ids;
   if (h.ascii) {
-    SILHOUETTE_RETURN_IF_ERROR(ReadAscii(path, data, h, &points));
+    SILHOUETTE_RETURN_IF_ERROR(ReadAscii(path, data, h, &points, &ring_ids));
   } else {
-    SILHOUETTE_RETURN_IF_ERROR(ReadBinary(path, data, h, &points));
+    SILHOUETTE_RETURN_IF_ERROR(ReadBinary(path, data, h, &points, &ring_ids));
   }
   if (points.empty()) return Status::InvalidArgument(path + ": no vertices");
-  Result<Scan> organized = ScanOrganizer(ScanOrganizer::Params{}).Organize(points);
-  if (!organized.ok()) return organized.status().WithPrefix(path);
-  return std::move(organized).value();
+  if (h.ring < 0) return internal::OrganizeList(points, nullptr, path);
+  SILHOUETTE_ASSIGN_OR_RETURN(const std::vector<int> rings, internal::CheckRingIds(ring_ids, path));
+  return internal::OrganizeList(points, &rings, path);
 }
 
 }  // namespace silhouette

@@ -3,6 +3,7 @@
 // tokenising and number parsing. Internal: not part of the scan_reader.h contract.
 #pragma once
 
+#include <Eigen/Core>
 #include <charconv>
 #include <cstdint>
 #include <cstdlib>
@@ -12,6 +13,7 @@
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <vector>
 
 #include "silhouette/core/result.h"
 #include "silhouette/scan/scan.h"
@@ -136,6 +138,16 @@ inline T LoadLE(const char* p) {
   std::memcpy(&v, p, sizeof(T));
   return v;
 }
+
+// An unorganized point list as a Scan: by RingOrganizer when `rings` (one beam id per
+// point, range-checked by CheckRingIds) is not null, else by ScanOrganizer. Errors are
+// prefixed with `path`. Defined in scan_reader.cc.
+Result<Scan> OrganizeList(const std::vector<Eigen::Vector3f>& points, const std::vector<int>* rings,
+                          const std::string& path);
+
+// Beam ids as read (any integer type) to RingOrganizer's ints: InvalidArgument naming
+// the file, the point and the value when one is outside [0, RingOrganizer::kMaxRingId].
+Result<std::vector<int>> CheckRingIds(const std::vector<int64_t>& ids, const std::string& path);
 
 // 3DTK's frame (left-handed: x right, y up, z forward, centimetres) to REP-103 metres
 // and back. Defined in threedtk_reader.cc.

@@ -6,7 +6,35 @@
 #include <filesystem>
 #include <string>
 
+#include "silhouette/scan/organizer.h"
+#include "silhouette/scan/readers/reader_internal.h"
+#include "silhouette/scan/ring_organizer.h"
+
 namespace silhouette {
+namespace internal {
+
+Result<Scan> OrganizeList(const std::vector<Eigen::Vector3f>& points, const std::vector<int>* rings,
+                          const std::string& path) {
+  Result<Scan> organized = rings ? RingOrganizer(RingOrganizer::Params{}).Organize(points, *rings)
+                                 : ScanOrganizer(ScanOrganizer::Params{}).Organize(points);
+  if (!organized.ok()) return organized.status().WithPrefix(path);
+  return organized;
+}
+
+Result<std::vector<int>> CheckRingIds(const std::vector<int64_t>& ids, const std::string& path) {
+  std::vector<int> out(ids.size());
+  for (size_t i = 0; i < ids.size(); ++i) {
+    if (ids[i] < 0 || ids[i] > RingOrganizer::kMaxRingId) {
+      return Status::InvalidArgument(path + ": point " + std::to_string(i) + ": ring " +
+                                     std::to_string(ids[i]) + " outside [0, " +
+                                     std::to_string(RingOrganizer::kMaxRingId) + "]");
+    }
+    out[i] = static_cast<int>(ids[i]);
+  }
+  return out;
+}
+
+}  // namespace internal
 
 Result<Scan> ReadScanFile(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();

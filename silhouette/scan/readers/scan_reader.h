@@ -43,22 +43,35 @@ Result<std::vector<Eigen::Vector3f>> ParseKittiBinPoints(std::string_view data,
 inline constexpr double kThreeDtkMaxRangeCm = 3270.0;
 
 // PCD v0.7, DATA ascii / binary / binary_compressed (PCL's LZF form); fields x y z
-// (others skipped); organized when HEIGHT > 1, else organized by ScanOrganizer.
-// x y z must be TYPE F (SIZE 4 or 8), COUNT 1. NaN/inf points are invalid cells, not
-// errors. VIEWPOINT (tx ty tz qw qx qy qz) becomes the pose. Coordinates are kept as
-// stored: PCL's Kinect clouds are in the camera optical frame, see
-// ConvertOpticalToRep103 (organizer.h); OrientRowsUpward runs on the stored frame.
-// HEIGHT 1 clouds are always reorganized, so a 1-row scan does not round-trip.
+// (others skipped); organized when HEIGHT > 1, else organized by ScanOrganizer, or by
+// RingOrganizer when a field `ring` (the beam id, as lidar drivers publish it) is
+// present. x y z must be TYPE F (SIZE 4 or 8), COUNT 1; ring TYPE I or U, COUNT 1, its
+// values in [0, RingOrganizer::kMaxRingId] (else InvalidArgument naming the point). NaN/inf points
+// are invalid cells, not errors. VIEWPOINT (tx ty tz qw qx qy qz) becomes the pose. Coordinates are
+// kept as stored: PCL's Kinect clouds are in the camera optical frame, see ConvertOpticalToRep103
+// (organizer.h); OrientRowsUpward runs on the stored frame. HEIGHT 1 clouds are always reorganized,
+// so a 1-row scan does not round-trip.
 Result<Scan> ReadPcd(const std::string& path);
 
 // PLY, ascii or binary_little_endian (big endian: Unimplemented), vertex x y z (float
 // or double); other properties and elements before the vertices are skipped, lists
-// included; elements after them (faces) are not read. Organized by ScanOrganizer.
+// included; elements after them (faces) are not read. Organized by ScanOrganizer, or
+// by RingOrganizer when the vertex has an integer property `ring` (the beam id; a
+// float or list `ring` is InvalidArgument, ids checked as in ReadPcd).
 Result<Scan> ReadPly(const std::string& path);
 
 // KITTI Velodyne ".bin": float32 x y z intensity per point, organized by ScanOrganizer
 // (one row per laser ring). A size not a multiple of 16 is DataLoss at the cut record.
+// When a ".ring" file of the same stem lies beside it (KittiRingPath: one uint8 beam
+// id per point, in the .bin's order), the points are organized by RingOrganizer
+// instead (one row per beam id); a .ring whose size is not the point count is
+// InvalidArgument naming both files. ParseKittiBin reads no .ring file.
 Result<Scan> ReadKittiBin(const std::string& path);
+
+// "<dir>/<stem>.ring" for "<dir>/<stem>.bin", and its beam ids (one uint8 per point;
+// errors as ReadWholeFile's: NotFound, ResourceExhausted). The caller checks the count.
+std::string KittiRingPath(const std::string& bin_path);
+Result<std::vector<int>> ReadKittiRings(const std::string& ring_path);
 
 // The same file's points as stored, one per record in file order, not organized: for
 // per-point labels such as SemanticKITTI's, and for CloudFloorLabeller. Errors as

@@ -1,0 +1,276 @@
+#include "silhouette/scan/ring_organizer.h"
+
+#include <algorithm>
+#include <climits>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <numeric>
+#include <string>
+#include <utility>
+
+#include "silhouette/scan/organizer.h"
+#include "silhouette/scan/organizer_analysis.h"
+
+namespace silhouette {
+namespace {
+
+using internal::Atan2;
+using internal::kPiF;
+using internal::Median;
+
+// Azimuth histogram bins for finding the widest empty sector (0.09 deg each: finer
+// than any lidar's field-of-view edge matters, coarse enough to be a few us).
+constexpr int kAzimuthBins = 4096;
+// Largest side chosen from the azimuth step (ScanOrganizer's: 4x KITTI's ~2000).
+constexpr int kMaxAutoColumns = 8192;
+
+// One usable point: its list index, its ring's slot and its angles from the viewpoint.
+struct RingPoint {
+  int index;
+  int slot;
+  float offset;     // azimuth past the seam, [0, 2 pi)
+  float elevation;  // radians
+};
+
+// Columns for each of a ring's points, given in azimuth order with their azimuth's
+// column `target` (non-decreasing), all distinct and in [0, cols): least squares over
+// the shifts col - target, subject to col_i >= col_{i-1} + 1, solved as isotonic
+// regression of target_i - i (pool adjacent violators), then rounded and clamped.
+// Requires target.size() <= cols.
+void PlaceInOrder(const std::vector<int>& target, int cols, std::vector<int>* col) {
+  const int n = static_cast<int>(target.size());
+  struct Block {
+    double sum;
+    int count;
+    double Mean() const { return sum / count; }
+  };
+  std::vector<Block> blocks;
+  blocks.reserve(n);
+  for (int i = 0; i < n; ++i) {
+    blocks.push_back({static_cast<double>(target[i] - i), 1});
+    while (blocks.size() >= 2 && blocks[blocks.size() - 2].Mean() > blocks.back().Mean()) {
+      blocks[blocks.size() - 2].sum += blocks.back().sum;
+      blocks[blocks.size() - 2].count += blocks.back().count;
+      blocks.pop_back();
+    }
+  }
+  col->resize(n);
+  int i = 0;
+  for (const Block& b : blocks) {
+    const int shift = static_cast<int>(std::lround(b.Mean()));
+    for (int k = 0; k < b.count; ++k, ++i) (*col)[i] = i + shift;
+  }
+  for (i = 0; i < n; ++i) (*col)[i] = std::max((*col)[i], i == 0 ? 0 : (*col)[i - 1] + 1);
+  for (i = n - 1; i >= 0; --i) {
+    (*col)[i] = std::min((*col)[i], i == n - 1 ? cols - 1 : (*col)[i + 1] - 1);
+  }
+}
+
+// The seam: the middle of the widest run of empty azimuth bins (circularly), so that a
+// sensor with a limited field of view gets its columns over its sector only; for a
+// full revolution, the middle of the least populated bin.
+float Seam(const std::vector<float>& azimuth) {
+  std::vector<int> count(kAzimuthBins, 0);
+  const float bin_width = 2.0f * kPiF / kAzimuthBins;
+  for (float a : azimuth) {
+    const int b = static_cast<int>((a + kPiF) / bin_width);
+    ++count[std::clamp(b, 0, kAzimuthBins - 1)];
+  }
+  int best_start = -1, best_length = 0;
+  // Over two turns, so a run across the -pi/pi boundary is seen whole.
+  for (int k = 0, run = 0; k < 2 * kAzimuthBins; ++k) {
+    run = count[k % kAzimuthBins] == 0 ? run + 1 : 0;
+    if (run > best_length && run <= kAzimuthBins) {
+      best_length = run;
+      best_start = k - run + 1;
+    }
+  }
+  double middle_bin;
+  if (best_length > 0) {
+    middle_bin = best_start + 0.5 * best_length;
+  } else {
+    middle_bin = static_cast<double>(std::min_element(count.begin(), count.end()) - count.begin());
+    middle_bin += 0.5;
+  }
+  return static_cast<float>(-std::numbers::pi + std::fmod(middle_bin, kAzimuthBins) * bin_width);
+}
+
+int ClampColumns(double v) {
+  if (!(v >= 1.0)) return 1;  // also NaN
+  if (v >= kMaxAutoColumns) return kMaxAutoColumns;
+  return static_cast<int>(std::lround(v));
+}
+
+}  // namespace
+
+Status RingOrganizer::Params::Validate() const {
+  if (columns < 0) {
+    return Status::InvalidArgument("RingOrganizer.columns: must be >= 0, got " +
+                                   std::to_string(columns));
+  }
+  if (!viewpoint.allFinite()) {
+    return Status::InvalidArgument("RingOrganizer.viewpoint: must be finite");
+  }
+  return Status::Ok();
+}
+
+Result<Scan> RingOrganizer::Organize(const std::vector<Eigen::Vector3f>& points,
+                                     const std::vector<int>& rings,
+                                     std::vector<int>* cell_of_point) const {
+  SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
+  if (rings.size() != points.size()) {
+    return Status::InvalidArgument("RingOrganizer: " + std::to_string(rings.size()) +
+                                   " ring ids for " + std::to_string(points.size()) + " points");
+  }
+  if (points.size() > static_cast<size_t>(INT_MAX)) {
+    return Status::InvalidArgument("RingOrganizer: " + std::to_string(points.size()) +
+                                   " points exceed the int index range");
+  }
+  if (cell_of_point) cell_of_point->assign(points.size(), -1);
+
+  // Ring ids to dense slots (in id order), angles of the usable points.
+  std::vector<int> slot_of_id(kMaxRingId + 1, -1);
+  std::vector<RingPoint> usable;
+  usable.reserve(points.size());
+  std::vector<float> azimuth;
+  azimuth.reserve(points.size());
+  int max_id = -1;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const int id = rings[i];
+    if (id < 0 || id > kMaxRingId) {
+      return Status::InvalidArgument("rings[" + std::to_string(i) + "]: beam id " +
+                                     std::to_string(id) + " outside [0, " +
+                                     std::to_string(kMaxRingId) + "]");
+    }
+    const Eigen::Vector3f& p = points[i];
+    if (!p.allFinite() || p.squaredNorm() == 0.0f) continue;
+    const Eigen::Vector3f q = p - params_.viewpoint;
+    slot_of_id[id] = 0;
+    max_id = std::max(max_id, id);
+    azimuth.push_back(Atan2(q.y(), q.x()));
+    usable.push_back({static_cast<int>(i), id, 0.0f, internal::Elevation(q)});
+  }
+  if (usable.empty()) {
+    return Status::InvalidArgument("RingOrganizer: no finite non-zero point among " +
+                                   std::to_string(points.size()));
+  }
+  std::vector<int> id_of_slot;
+  for (int id = 0; id <= max_id; ++id) {
+    if (slot_of_id[id] < 0) continue;
+    slot_of_id[id] = static_cast<int>(id_of_slot.size());
+    id_of_slot.push_back(id);
+  }
+  const int ring_count = static_cast<int>(id_of_slot.size());
+  if (ring_count > kMaxRings) {
+    return Status::InvalidArgument("RingOrganizer: " + std::to_string(ring_count) +
+                                   " distinct ring ids exceed " + std::to_string(kMaxRings));
+  }
+
+  const float seam = Seam(azimuth), turn = 2.0f * kPiF;
+  float off_min = turn, off_max = 0.0f;
+  for (size_t k = 0; k < usable.size(); ++k) {
+    RingPoint& u = usable[k];
+    u.slot = slot_of_id[u.slot];
+    float off = azimuth[k] - seam;
+    if (off < 0.0f) off += turn;
+    if (off >= turn) off -= turn;
+    u.offset = off;
+    off_min = std::min(off_min, off);
+    off_max = std::max(off_max, off);
+  }
+  const double extent = static_cast<double>(off_max) - off_min;
+
+  // The points ring by ring (counting sort), each ring in azimuth order.
+  std::vector<size_t> begin(ring_count + 1, 0);
+  for (const RingPoint& u : usable) ++begin[u.slot + 1];
+  std::partial_sum(begin.begin(), begin.end(), begin.begin());
+  std::vector<RingPoint> by_ring(usable.size());
+  {
+    std::vector<size_t> fill(begin.begin(), begin.end() - 1);
+    for (const RingPoint& u : usable) by_ring[fill[u.slot]++] = u;
+  }
+  usable.clear();
+  usable.shrink_to_fit();
+  std::vector<float> ring_step, values;
+  std::vector<std::pair<double, int>> order;  // (median elevation, slot)
+  size_t fullest = 0;
+  for (int r = 0; r < ring_count; ++r) {
+    const auto first = by_ring.begin() + static_cast<std::ptrdiff_t>(begin[r]);
+    const auto last = by_ring.begin() + static_cast<std::ptrdiff_t>(begin[r + 1]);
+    std::sort(first, last, [](const RingPoint& a, const RingPoint& b) {
+      return a.offset < b.offset || (a.offset == b.offset && a.index < b.index);
+    });
+    fullest = std::max(fullest, begin[r + 1] - begin[r]);
+    values.clear();
+    for (auto it = first; it != last; ++it) values.push_back(it->elevation);
+    order.emplace_back(Median(values), r);
+    if (last - first >= 2) {
+      values.clear();
+      for (auto it = first + 1; it != last; ++it) values.push_back(it->offset - (it - 1)->offset);
+      ring_step.push_back(static_cast<float>(Median(values)));
+    }
+  }
+  std::stable_sort(order.begin(), order.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+
+  const int rows = ring_count;
+  int cols = params_.columns;
+  if (cols == 0) {
+    // One column per firing (the rings' median step), within ScanOrganizer's bound of a
+    // few cells per point, then room for the fullest ring.
+    const double step = Median(ring_step);
+    const int64_t cap = std::max<int64_t>(4 * static_cast<int64_t>(by_ring.size()), 1024);
+    int64_t by_step = step > 0 ? ClampColumns(extent / step + 1) : 1;
+    by_step = std::max<int64_t>(1, std::min<int64_t>(by_step, cap / rows));
+    const int64_t wanted = std::max<int64_t>(by_step, static_cast<int64_t>(fullest));
+    if (wanted * rows > ScanOrganizer::kMaxGridCells) {
+      return Status::InvalidArgument("RingOrganizer: " + std::to_string(rows) + " rings x " +
+                                     std::to_string(wanted) + " columns exceed " +
+                                     std::to_string(ScanOrganizer::kMaxGridCells) + " cells");
+    }
+    cols = static_cast<int>(wanted);
+  } else if (static_cast<int64_t>(cols) * rows > ScanOrganizer::kMaxGridCells) {
+    return Status::InvalidArgument("RingOrganizer.columns: " + std::to_string(rows) + " rings x " +
+                                   std::to_string(cols) + " columns exceed " +
+                                   std::to_string(ScanOrganizer::kMaxGridCells) + " cells");
+  }
+
+  Scan s;
+  s.width = cols;
+  s.height = rows;
+  const size_t cells = static_cast<size_t>(cols) * rows;
+  s.points.assign(cells, Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));
+  s.valid.assign(cells, 0);
+  const double col_scale = extent > 1e-9 ? (cols - 1) / extent : 0.0;
+  std::vector<int> target, col;
+  for (int row = 0; row < rows; ++row) {
+    const int r = order[row].second;
+    const RingPoint* ring = by_ring.data() + begin[r];
+    const int n = static_cast<int>(begin[r + 1] - begin[r]);
+    target.resize(n);
+    for (int k = 0; k < n; ++k) {
+      const double c = (static_cast<double>(ring[k].offset) - off_min) * col_scale + 0.5;
+      target[k] = static_cast<int>(std::clamp(c, 0.0, static_cast<double>(cols - 1)));
+    }
+    if (n <= cols) {
+      PlaceInOrder(target, cols, &col);
+    } else {
+      col = target;  // too few columns: crowded points share a cell
+    }
+    for (int k = 0; k < n; ++k) {
+      const int cell = row * cols + col[k];
+      const Eigen::Vector3f& p = points[ring[k].index];
+      if (cell_of_point) (*cell_of_point)[ring[k].index] = cell;
+      // Only with too few columns can a cell be taken: the nearer point occludes.
+      if (!s.valid[cell] || (p - params_.viewpoint).squaredNorm() <
+                                (s.points[cell] - params_.viewpoint).squaredNorm()) {
+        s.points[cell] = p;
+        s.valid[cell] = 1;
+      }
+    }
+  }
+  return s;
+}
+
+}  // namespace silhouette
