@@ -4,7 +4,8 @@
 // Then the real SemanticKITTI scan (issue 4) from its raw points: the whole path
 // (CloudFloorLabeller: organizing, labelling, a label per point; the figure to watch,
 // target < 5 ms on one core) and its two stages apart, each with the paper's Params and
-// with FloorLabeller::Params::KittiHdl64().
+// with FloorLabeller::Params::KittiHdl64(). Then organizing a real Argoverse 2 sweep by
+// its beam ids (RingOrganizer) and, for comparison, without them.
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -16,6 +17,7 @@
 #include "silhouette/floor/floor_labeller.h"
 #include "silhouette/scan/organizer.h"
 #include "silhouette/scan/readers/scan_reader.h"
+#include "silhouette/scan/ring_organizer.h"
 #include "silhouette/synth/demo_scenes.h"
 #include "silhouette/synth/synthetic_scanner.h"
 
@@ -116,6 +118,51 @@ void BM_KittiOrganize(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(points.size()));
 }
 BENCHMARK(BM_KittiOrganize)->Unit(benchmark::kMillisecond);
+
+// The Argoverse 2 sweep (lidar_argoverse2_sample: two stacked 32-beam units) and its
+// beam ids: RingOrganizer's grid (64 rings), and ScanOrganizer's on the same points.
+struct RingSweep {
+  std::vector<Eigen::Vector3f> points;
+  std::vector<int> rings;
+};
+const RingSweep& ArgoverseSweep() {
+  static const RingSweep sweep = [] {
+    const std::string path =
+        std::string(SILHOUETTE_SHARED_DATA) + "/lidar_argoverse2_sample/315966265259836000.bin";
+    Result<std::vector<Eigen::Vector3f>> p = ReadKittiBinPoints(path);
+    Result<std::vector<int>> r = ReadKittiRings(KittiRingPath(path));
+    if (!p.ok() || !r.ok()) {
+      std::cerr << (p.ok() ? r.status() : p.status()).ToString() << "\n";
+      std::abort();
+    }
+    return RingSweep{std::move(p).value(), std::move(r).value()};
+  }();
+  return sweep;
+}
+
+void BM_ArgoverseOrganizeByRing(benchmark::State& state) {
+  const RingSweep& sweep = ArgoverseSweep();
+  const RingOrganizer organizer(RingOrganizer::Params{});
+  std::vector<int> cell_of_point;
+  for (auto _ : state) {
+    Result<Scan> scan = organizer.Organize(sweep.points, sweep.rings, &cell_of_point);
+    benchmark::DoNotOptimize(scan);
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(sweep.points.size()));
+}
+BENCHMARK(BM_ArgoverseOrganizeByRing)->Unit(benchmark::kMillisecond);
+
+void BM_ArgoverseOrganizeWithoutRing(benchmark::State& state) {
+  const RingSweep& sweep = ArgoverseSweep();
+  const ScanOrganizer organizer(ScanOrganizer::Params{});
+  std::vector<int> cell_of_point;
+  for (auto _ : state) {
+    Result<Scan> scan = organizer.Organize(sweep.points, &cell_of_point);
+    benchmark::DoNotOptimize(scan);
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(sweep.points.size()));
+}
+BENCHMARK(BM_ArgoverseOrganizeWithoutRing)->Unit(benchmark::kMillisecond);
 
 // The second stage alone: FloorLabeller on that grid. Arg as above.
 void BM_KittiLabelGrid(benchmark::State& state) {

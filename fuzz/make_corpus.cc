@@ -73,6 +73,15 @@ int main(int argc, char** argv) {
         "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
         "WIDTH 2\nHEIGHT 2\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4\nDATA ascii\n"
         "1 0 0\n1 0.1 0\n1 0 0.1\nnan nan nan\n");
+  // Unorganized with beam ids: the RingOrganizer path.
+  Write(root / "fuzz_read_pcd", "ring.pcd",
+        "VERSION 0.7\nFIELDS x y z ring\nSIZE 4 4 4 2\nTYPE F F F U\nCOUNT 1 1 1 1\n"
+        "WIDTH 4\nHEIGHT 1\nPOINTS 4\nDATA ascii\n"
+        "1 0 -0.1 0\n0 1 -0.1 0\n1 0 0.1 1\n0 1 0.1 1\n");
+  Write(root / "fuzz_read_ply", "ring.ply",
+        "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+        "property float z\nproperty ushort ring\nend_header\n"
+        "1 0 -0.1 0\n0 1 -0.1 0\n1 0 0.1 1\n0 1 0.1 1\n");
   Write(root / "fuzz_read_ply", "ascii.ply",
         "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
         "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"

@@ -4,6 +4,7 @@
 #include <climits>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <numeric>
 #include <string>
@@ -29,7 +30,7 @@ constexpr int kMaxAutoColumns = 8192;
 struct RingPoint {
   int index;
   int slot;
-  float offset;     // azimuth past the seam, [0, 2 pi)
+  float offset;     // azimuth past the seam, [0, 2 pi) (first the azimuth itself)
   float elevation;  // radians
 };
 
@@ -70,13 +71,9 @@ void PlaceInOrder(const std::vector<int>& target, int cols, std::vector<int>* co
 // The seam: the middle of the widest run of empty azimuth bins (circularly), so that a
 // sensor with a limited field of view gets its columns over its sector only; for a
 // full revolution, the middle of the least populated bin.
-float Seam(const std::vector<float>& azimuth) {
-  std::vector<int> count(kAzimuthBins, 0);
+// `count`: the points per azimuth bin, kAzimuthBins from -pi.
+float Seam(const std::vector<int>& count) {
   const float bin_width = 2.0f * kPiF / kAzimuthBins;
-  for (float a : azimuth) {
-    const int b = static_cast<int>((a + kPiF) / bin_width);
-    ++count[std::clamp(b, 0, kAzimuthBins - 1)];
-  }
   int best_start = -1, best_length = 0;
   // Over two turns, so a run across the -pi/pi boundary is seen whole.
   for (int k = 0, run = 0; k < 2 * kAzimuthBins; ++k) {
@@ -129,13 +126,17 @@ Result<Scan> RingOrganizer::Organize(const std::vector<Eigen::Vector3f>& points,
   }
   if (cell_of_point) cell_of_point->assign(points.size(), -1);
 
-  // Ring ids to dense slots (in id order), angles of the usable points.
-  std::vector<int> slot_of_id(kMaxRingId + 1, -1);
-  std::vector<RingPoint> usable;
-  usable.reserve(points.size());
-  std::vector<float> azimuth;
-  azimuth.reserve(points.size());
-  int max_id = -1;
+  // Three passes, so that each point is written once (fresh memory costs page faults
+  // that outweigh the arithmetic): count the usable points of each ring id, file them
+  // ring by ring with their angles, then measure azimuths from the seam.
+  auto usable_offset = [&](size_t i, Eigen::Vector3f* q) {
+    const Eigen::Vector3f& p = points[i];
+    if (!p.allFinite() || p.squaredNorm() == 0.0f) return false;
+    *q = p - params_.viewpoint;
+    return q->allFinite();  // else overflowed: no angle to file it under
+  };
+  std::vector<int> count_of_id;  // grown to the largest id seen
+  size_t usable = 0;
   for (size_t i = 0; i < points.size(); ++i) {
     const int id = rings[i];
     if (id < 0 || id > kMaxRingId) {
@@ -143,36 +144,50 @@ Result<Scan> RingOrganizer::Organize(const std::vector<Eigen::Vector3f>& points,
                                      std::to_string(id) + " outside [0, " +
                                      std::to_string(kMaxRingId) + "]");
     }
-    const Eigen::Vector3f& p = points[i];
-    if (!p.allFinite() || p.squaredNorm() == 0.0f) continue;
-    const Eigen::Vector3f q = p - params_.viewpoint;
-    slot_of_id[id] = 0;
-    max_id = std::max(max_id, id);
-    azimuth.push_back(Atan2(q.y(), q.x()));
-    usable.push_back({static_cast<int>(i), id, 0.0f, internal::Elevation(q)});
+    Eigen::Vector3f q;
+    if (!usable_offset(i, &q)) continue;
+    if (id >= static_cast<int>(count_of_id.size())) count_of_id.resize(id + 1, 0);
+    ++count_of_id[id];
+    ++usable;
   }
-  if (usable.empty()) {
+  if (usable == 0) {
     return Status::InvalidArgument("RingOrganizer: no finite non-zero point among " +
                                    std::to_string(points.size()));
   }
-  std::vector<int> id_of_slot;
-  for (int id = 0; id <= max_id; ++id) {
-    if (slot_of_id[id] < 0) continue;
-    slot_of_id[id] = static_cast<int>(id_of_slot.size());
-    id_of_slot.push_back(id);
+  // Ring ids to dense slots in id order; begin[r]: ring r's first point in by_ring.
+  std::vector<int> slot_of_id(count_of_id.size(), -1);
+  std::vector<size_t> begin = {0};
+  for (int id = 0; id < static_cast<int>(count_of_id.size()); ++id) {
+    if (count_of_id[id] == 0) continue;
+    slot_of_id[id] = static_cast<int>(begin.size() - 1);
+    begin.push_back(begin.back() + count_of_id[id]);
   }
-  const int ring_count = static_cast<int>(id_of_slot.size());
+  const int ring_count = static_cast<int>(begin.size() - 1);
   if (ring_count > kMaxRings) {
     return Status::InvalidArgument("RingOrganizer: " + std::to_string(ring_count) +
                                    " distinct ring ids exceed " + std::to_string(kMaxRings));
   }
-
-  const float seam = Seam(azimuth), turn = 2.0f * kPiF;
+  // Not value-initialized: every element is written below.
+  const std::unique_ptr<RingPoint[]> by_ring(new RingPoint[usable]);
+  std::vector<int> azimuth_count(kAzimuthBins, 0);
+  {
+    std::vector<size_t> fill(begin.begin(), begin.end() - 1);
+    const float bin_scale = kAzimuthBins / (2.0f * kPiF);
+    for (size_t i = 0; i < points.size(); ++i) {
+      Eigen::Vector3f q;
+      if (!usable_offset(i, &q)) continue;
+      const int slot = slot_of_id[rings[i]];
+      const float az = Atan2(q.y(), q.x());
+      by_ring[fill[slot]++] = {static_cast<int>(i), slot, az, internal::Elevation(q)};
+      const int bin = static_cast<int>((az + kPiF) * bin_scale);
+      ++azimuth_count[std::clamp(bin, 0, kAzimuthBins - 1)];
+    }
+  }
+  const float seam = Seam(azimuth_count), turn = 2.0f * kPiF;
   float off_min = turn, off_max = 0.0f;
-  for (size_t k = 0; k < usable.size(); ++k) {
-    RingPoint& u = usable[k];
-    u.slot = slot_of_id[u.slot];
-    float off = azimuth[k] - seam;
+  for (size_t k = 0; k < usable; ++k) {
+    RingPoint& u = by_ring[k];
+    float off = u.offset - seam;
     if (off < 0.0f) off += turn;
     if (off >= turn) off -= turn;
     u.offset = off;
@@ -181,23 +196,13 @@ Result<Scan> RingOrganizer::Organize(const std::vector<Eigen::Vector3f>& points,
   }
   const double extent = static_cast<double>(off_max) - off_min;
 
-  // The points ring by ring (counting sort), each ring in azimuth order.
-  std::vector<size_t> begin(ring_count + 1, 0);
-  for (const RingPoint& u : usable) ++begin[u.slot + 1];
-  std::partial_sum(begin.begin(), begin.end(), begin.begin());
-  std::vector<RingPoint> by_ring(usable.size());
-  {
-    std::vector<size_t> fill(begin.begin(), begin.end() - 1);
-    for (const RingPoint& u : usable) by_ring[fill[u.slot]++] = u;
-  }
-  usable.clear();
-  usable.shrink_to_fit();
+  // Each ring in azimuth order; its median elevation and azimuth step.
   std::vector<float> ring_step, values;
   std::vector<std::pair<double, int>> order;  // (median elevation, slot)
   size_t fullest = 0;
   for (int r = 0; r < ring_count; ++r) {
-    const auto first = by_ring.begin() + static_cast<std::ptrdiff_t>(begin[r]);
-    const auto last = by_ring.begin() + static_cast<std::ptrdiff_t>(begin[r + 1]);
+    RingPoint* const first = by_ring.get() + begin[r];
+    RingPoint* const last = by_ring.get() + begin[r + 1];
     std::sort(first, last, [](const RingPoint& a, const RingPoint& b) {
       return a.offset < b.offset || (a.offset == b.offset && a.index < b.index);
     });
@@ -220,7 +225,7 @@ Result<Scan> RingOrganizer::Organize(const std::vector<Eigen::Vector3f>& points,
     // One column per firing (the rings' median step), within ScanOrganizer's bound of a
     // few cells per point, then room for the fullest ring.
     const double step = Median(ring_step);
-    const int64_t cap = std::max<int64_t>(4 * static_cast<int64_t>(by_ring.size()), 1024);
+    const int64_t cap = std::max<int64_t>(4 * static_cast<int64_t>(usable), 1024);
     int64_t by_step = step > 0 ? ClampColumns(extent / step + 1) : 1;
     by_step = std::max<int64_t>(1, std::min<int64_t>(by_step, cap / rows));
     const int64_t wanted = std::max<int64_t>(by_step, static_cast<int64_t>(fullest));
@@ -246,7 +251,7 @@ Result<Scan> RingOrganizer::Organize(const std::vector<Eigen::Vector3f>& points,
   std::vector<int> target, col;
   for (int row = 0; row < rows; ++row) {
     const int r = order[row].second;
-    const RingPoint* ring = by_ring.data() + begin[r];
+    const RingPoint* ring = by_ring.get() + begin[r];
     const int n = static_cast<int>(begin[r + 1] - begin[r]);
     target.resize(n);
     for (int k = 0; k < n; ++k) {

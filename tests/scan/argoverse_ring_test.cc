@@ -1,0 +1,114 @@
+// The real Argoverse 2 sweeps (lidar_argoverse2_sample: two stacked 32-beam units,
+// beam ids in a .ring sidecar): read as KITTI .bin, organized by beam id. Skipped when
+// the data is absent; a failure when it is present but does not load.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "silhouette/scan/organizer.h"
+#include "silhouette/scan/readers/scan_reader.h"
+#include "silhouette/scan/ring_organizer.h"
+#include "tests/scan/scan_test_util.h"
+
+namespace silhouette {
+namespace {
+
+using testing_util::RowMedianElevation;
+
+const std::string kDir = std::string(SILHOUETTE_SHARED_DATA) + "/lidar_argoverse2_sample/";
+
+class ArgoverseRingTest : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ArgoverseRingTest, EveryPointKeptInSixtyFourRowsByRisingElevation) {
+  const std::string bin = kDir + GetParam() + ".bin";
+  if (!std::filesystem::exists(bin)) GTEST_SKIP() << bin << " absent";
+  Result<std::vector<Eigen::Vector3f>> points = ReadKittiBinPoints(bin);
+  ASSERT_TRUE(points.ok()) << points.status().ToString();
+  Result<std::vector<int>> rings = ReadKittiRings(KittiRingPath(bin));
+  ASSERT_TRUE(rings.ok()) << rings.status().ToString();
+  ASSERT_EQ(rings->size(), points->size());
+  int usable = 0;
+  for (const Eigen::Vector3f& p : *points) usable += p.allFinite() && p.squaredNorm() > 0;
+
+  // Through the reader, as the CLI reads it.
+  const auto t0 = std::chrono::steady_clock::now();
+  Result<Scan> read = ReadKittiBin(bin);
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(read.ok()) << read.status().ToString();
+  EXPECT_TRUE(read->Validate().ok());
+  EXPECT_EQ(read->height, 64);
+  EXPECT_EQ(read->CountValid(), usable);
+  EXPECT_EQ(usable, static_cast<int>(points->size()));  // PROVENANCE: no empty returns
+  for (int row = 1; row < read->height; ++row) {
+    EXPECT_LE(RowMedianElevation(*read, row - 1), RowMedianElevation(*read, row)) << row;
+  }
+  // What the elevation-table path made of it (ScanOrganizer, no beam ids).
+  Result<Scan> guessed = ScanOrganizer(ScanOrganizer::Params{}).Organize(*points);
+  ASSERT_TRUE(guessed.ok()) << guessed.status().ToString();
+  std::printf("[ figures ] %s: %zu points; by beam id %d x %d, %d kept (read %.1f ms); "
+              "ScanOrganizer %d x %d, %d kept\n",
+              GetParam(), points->size(), read->width, read->height, read->CountValid(), ms,
+              guessed->width, guessed->height, guessed->CountValid());
+
+  // Cells of the user's point indices: each point its own cell, one beam id per row.
+  std::vector<int> cell;
+  Result<Scan> scan = RingOrganizer({}).Organize(*points, *rings, &cell);
+  ASSERT_TRUE(scan.ok()) << scan.status().ToString();
+  ASSERT_EQ(scan->valid, read->valid);  // the reader's grid (invalid cells hold NaN)
+  for (int c = 0; c < scan->size(); ++c) {
+    if (scan->IsValid(c)) {
+      ASSERT_EQ(scan->points[c], read->points[c]) << c;
+    }
+  }
+  std::vector<int> ring_of_row(scan->height, -1);
+  std::set<int> cells;
+  for (size_t i = 0; i < points->size(); ++i) {
+    ASSERT_GE(cell[i], 0) << i;
+    ASSERT_TRUE(cells.insert(cell[i]).second) << "point " << i << " shares a cell";
+    ASSERT_EQ(scan->points[cell[i]], (*points)[i]) << i;
+    int& r = ring_of_row[cell[i] / scan->width];
+    if (r < 0) r = (*rings)[i];
+    ASSERT_EQ(r, (*rings)[i]) << "a row mixes beam ids";
+  }
+  std::set<int> ids(ring_of_row.begin(), ring_of_row.end());
+  EXPECT_EQ(ids.size(), 64u);
+  EXPECT_EQ(*ids.begin(), 0);
+  EXPECT_EQ(*ids.rbegin(), 63);
+  // How far crowding moved points from their azimuth's column (reported, not a
+  // contract): azimuth less the column's share of the turn, against its circular mean.
+  auto residual = [&](size_t i) {
+    const Eigen::Vector3f& q = (*points)[i];
+    return std::atan2(q.y(), q.x()) - 2 * M_PI * (cell[i] % scan->width) / scan->width;
+  };
+  double sx = 0, sy = 0;
+  for (size_t i = 0; i < points->size(); ++i) {
+    sx += std::cos(residual(i));
+    sy += std::sin(residual(i));
+  }
+  const double rotation = std::atan2(sy, sx);
+  int within1 = 0, within3 = 0;
+  double worst = 0;
+  for (size_t i = 0; i < points->size(); ++i) {
+    const double d =
+        std::abs(std::remainder(residual(i) - rotation, 2 * M_PI)) / (2 * M_PI / scan->width);
+    within1 += d <= 1.0;
+    within3 += d <= 3.0;
+    worst = std::max(worst, d);
+  }
+  std::printf("[ figures ] %s: column off its azimuth by <= 1: %d, <= 3: %d, worst %.1f\n",
+              GetParam(), within1, within3, worst);
+}
+
+INSTANTIATE_TEST_SUITE_P(BothSweeps, ArgoverseRingTest,
+                         ::testing::Values("315966265259836000", "315966265360032000"));
+
+}  // namespace
+}  // namespace silhouette
