@@ -25,6 +25,19 @@ using internal::Median;
 constexpr int kAzimuthBins = 4096;
 // Largest side chosen from the azimuth step (ScanOrganizer's: 4x KITTI's ~2000).
 constexpr int kMaxAutoColumns = 8192;
+// Automatic columns also fit the crowded stretches of a ring: where its points come
+// closer in azimuth than the median step (a list in a frame other than the sensor's:
+// Argoverse 2's ego frame crowds the near returns ahead), one firing per column would
+// push them along the row, there up to 145 columns (29 deg) off their azimuth. Windows
+// of this many steps (~3 deg of a 0.2 deg lidar: wide enough that one dual return
+// barely moves a window's need) ...
+constexpr int kDensityWindow = 16;
+// ... of which this share must fit: on those sweeps 2340 columns instead of 1820, the
+// worst point 17 columns (2.6 deg) off; 0.95 gives 2900 columns (53% of the cells
+// filled) for 1.4 deg. In a sensor's own frame the windows agree with the step ...
+constexpr double kDensityQuantile = 0.9;
+// ... within this many times the step's columns (a bound on the empty cells).
+constexpr int64_t kMaxDensityFactor = 2;
 
 // One usable point: its list index, its ring's slot and its angles from the viewpoint.
 struct RingPoint {
@@ -196,8 +209,9 @@ Result<Scan> RingOrganizer::Organize(const std::vector<Eigen::Vector3f>& points,
   }
   const double extent = static_cast<double>(off_max) - off_min;
 
-  // Each ring in azimuth order; its median elevation and azimuth step.
-  std::vector<float> ring_step, values;
+  // Each ring in azimuth order; its median elevation, azimuth step and the columns its
+  // windows of kDensityWindow steps need.
+  std::vector<float> ring_step, window_need, values;
   std::vector<std::pair<double, int>> order;  // (median elevation, slot)
   size_t fullest = 0;
   for (int r = 0; r < ring_count; ++r) {
@@ -215,6 +229,10 @@ Result<Scan> RingOrganizer::Organize(const std::vector<Eigen::Vector3f>& points,
       for (auto it = first + 1; it != last; ++it) values.push_back(it->offset - (it - 1)->offset);
       ring_step.push_back(static_cast<float>(Median(values)));
     }
+    for (RingPoint* w = first; w + kDensityWindow < last; w += kDensityWindow) {
+      const double span = static_cast<double>(w[kDensityWindow].offset) - w->offset;
+      if (span > 0) window_need.push_back(static_cast<float>(kDensityWindow * extent / span + 1));
+    }
   }
   std::stable_sort(order.begin(), order.end(),
                    [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -222,13 +240,22 @@ Result<Scan> RingOrganizer::Organize(const std::vector<Eigen::Vector3f>& points,
   const int rows = ring_count;
   int cols = params_.columns;
   if (cols == 0) {
-    // One column per firing (the rings' median step), within ScanOrganizer's bound of a
-    // few cells per point, then room for the fullest ring.
+    // One column per firing (the rings' median step), raised so that the rings' crowded
+    // stretches fit too (the kDensityQuantile of their windows' needs, at most
+    // kMaxDensityFactor times the step's), within ScanOrganizer's bound of a few cells
+    // per point; then room for the fullest ring.
     const double step = Median(ring_step);
-    const int64_t cap = std::max<int64_t>(4 * static_cast<int64_t>(usable), 1024);
+    const int64_t cap = std::max<int64_t>(4 * static_cast<int64_t>(usable), 1024) / rows;
     int64_t by_step = step > 0 ? ClampColumns(extent / step + 1) : 1;
-    by_step = std::max<int64_t>(1, std::min<int64_t>(by_step, cap / rows));
-    const int64_t wanted = std::max<int64_t>(by_step, static_cast<int64_t>(fullest));
+    by_step = std::max<int64_t>(1, std::min<int64_t>(by_step, cap));
+    int64_t by_density = 0;
+    if (!window_need.empty()) {
+      auto q = window_need.begin() +
+               static_cast<std::ptrdiff_t>(kDensityQuantile * (window_need.size() - 1));
+      std::nth_element(window_need.begin(), q, window_need.end());
+      by_density = std::min<int64_t>({ClampColumns(*q), kMaxDensityFactor * by_step, cap});
+    }
+    const int64_t wanted = std::max<int64_t>({by_step, by_density, static_cast<int64_t>(fullest)});
     if (wanted * rows > ScanOrganizer::kMaxGridCells) {
       return Status::InvalidArgument("RingOrganizer: " + std::to_string(rows) + " rings x " +
                                      std::to_string(wanted) + " columns exceed " +

@@ -20,9 +20,11 @@ class RingOrganizer {
   struct Params {
     // Grid columns over the azimuth range of the points. 0: chosen from the data: the
     // azimuth extent over the median azimuth step within a ring (one column per firing,
-    // so that the rings line up by azimuth), raised to the fullest ring's point count so
-    // that every point can have a cell of its own. A smaller value gives a coarser grid;
-    // a ring with more points than columns then keeps the nearest point of a cell.
+    // so that the rings line up by azimuth), raised where most of the rings' crowded
+    // stretches need more (up to twice that; see ring_organizer.cc) and to the fullest
+    // ring's point count, so that every point can have a cell of its own near its
+    // azimuth. A smaller value gives a coarser grid; a ring with more points than
+    // columns then keeps the nearest point of a cell.
     int columns = 0;
     // Where the sensor sits in the points' frame; angles are measured from here. Zero
     // for a list in the scanner's own frame (Scan's contract). A list in a vehicle frame

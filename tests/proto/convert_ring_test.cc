@@ -83,8 +83,8 @@ TEST(ConvertRingTest, UnorganizedCloudWithRingIsOrganizedByIt) {
 }
 
 TEST(ConvertRingTest, OrganizedCloudKeepsItsGrid) {
-  const std::vector<Eigen::Vector3f> points = {{2, 0, -0.2f}, {2, 0.1f, -0.2f}, {2, 0, 0.2f},
-                                               {2, 0.1f, 0.2f}};
+  const std::vector<Eigen::Vector3f> points = {
+      {2, 0, -0.2f}, {2, 0.1f, -0.2f}, {2, 0, 0.2f}, {2, 0.1f, 0.2f}};
   Result<ScanFromWire> r = ScanFromProto(VelodyneCloud(points, {0, 0, 1, 1}, 2), ConvertLimits{});
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_EQ(r->scan.width, 2);

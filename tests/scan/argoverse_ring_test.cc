@@ -24,6 +24,37 @@ using testing_util::RowMedianElevation;
 
 const std::string kDir = std::string(SILHOUETTE_SHARED_DATA) + "/lidar_argoverse2_sample/";
 
+// How far crowding moved points from their azimuth's column (reported, not a
+// contract): azimuth from `viewpoint` less the column's share of the turn, against its
+// circular mean over all points.
+void PrintColumnShifts(const char* sweep, const char* what,
+                       const std::vector<Eigen::Vector3f>& points, const Scan& scan,
+                       const std::vector<int>& cell, const Eigen::Vector3f& viewpoint) {
+  auto residual = [&](size_t i) {
+    const Eigen::Vector3f q = points[i] - viewpoint;
+    return std::atan2(q.y(), q.x()) - 2 * M_PI * (cell[i] % scan.width) / scan.width;
+  };
+  double sx = 0, sy = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    sx += std::cos(residual(i));
+    sy += std::sin(residual(i));
+  }
+  const double rotation = std::atan2(sy, sx);
+  int within1 = 0, within3 = 0;
+  double worst = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const double d =
+        std::abs(std::remainder(residual(i) - rotation, 2 * M_PI)) / (2 * M_PI / scan.width);
+    within1 += d <= 1.0;
+    within3 += d <= 3.0;
+    worst = std::max(worst, d);
+  }
+  std::printf(
+      "[ figures ] %s, %s: %d x %d; column off its azimuth by <= 1: %d, <= 3: %d, "
+      "worst %.1f\n",
+      sweep, what, scan.width, scan.height, within1, within3, worst);
+}
+
 class ArgoverseRingTest : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(ArgoverseRingTest, EveryPointKeptInSixtyFourRowsByRisingElevation) {
@@ -53,10 +84,11 @@ TEST_P(ArgoverseRingTest, EveryPointKeptInSixtyFourRowsByRisingElevation) {
   // What the elevation-table path made of it (ScanOrganizer, no beam ids).
   Result<Scan> guessed = ScanOrganizer(ScanOrganizer::Params{}).Organize(*points);
   ASSERT_TRUE(guessed.ok()) << guessed.status().ToString();
-  std::printf("[ figures ] %s: %zu points; by beam id %d x %d, %d kept (read %.1f ms); "
-              "ScanOrganizer %d x %d, %d kept\n",
-              GetParam(), points->size(), read->width, read->height, read->CountValid(), ms,
-              guessed->width, guessed->height, guessed->CountValid());
+  std::printf(
+      "[ figures ] %s: %zu points; by beam id %d x %d, %d kept (read %.1f ms); "
+      "ScanOrganizer %d x %d, %d kept\n",
+      GetParam(), points->size(), read->width, read->height, read->CountValid(), ms, guessed->width,
+      guessed->height, guessed->CountValid());
 
   // Cells of the user's point indices: each point its own cell, one beam id per row.
   std::vector<int> cell;
@@ -82,29 +114,15 @@ TEST_P(ArgoverseRingTest, EveryPointKeptInSixtyFourRowsByRisingElevation) {
   EXPECT_EQ(ids.size(), 64u);
   EXPECT_EQ(*ids.begin(), 0);
   EXPECT_EQ(*ids.rbegin(), 63);
-  // How far crowding moved points from their azimuth's column (reported, not a
-  // contract): azimuth less the column's share of the turn, against its circular mean.
-  auto residual = [&](size_t i) {
-    const Eigen::Vector3f& q = (*points)[i];
-    return std::atan2(q.y(), q.x()) - 2 * M_PI * (cell[i] % scan->width) / scan->width;
-  };
-  double sx = 0, sy = 0;
-  for (size_t i = 0; i < points->size(); ++i) {
-    sx += std::cos(residual(i));
-    sy += std::sin(residual(i));
-  }
-  const double rotation = std::atan2(sy, sx);
-  int within1 = 0, within3 = 0;
-  double worst = 0;
-  for (size_t i = 0; i < points->size(); ++i) {
-    const double d =
-        std::abs(std::remainder(residual(i) - rotation, 2 * M_PI)) / (2 * M_PI / scan->width);
-    within1 += d <= 1.0;
-    within3 += d <= 3.0;
-    worst = std::max(worst, d);
-  }
-  std::printf("[ figures ] %s: column off its azimuth by <= 1: %d, <= 3: %d, worst %.1f\n",
-              GetParam(), within1, within3, worst);
+  PrintColumnShifts(GetParam(), "angles from the origin", *points, *scan, cell, {0, 0, 0});
+  // Measured from the upper unit (PROVENANCE.md), for comparison.
+  RingOrganizer::Params from_sensor;
+  from_sensor.viewpoint = Eigen::Vector3f(1.35f, 0.0f, 1.64f);
+  Result<Scan> sensor_scan = RingOrganizer(from_sensor).Organize(*points, *rings, &cell);
+  ASSERT_TRUE(sensor_scan.ok()) << sensor_scan.status().ToString();
+  EXPECT_EQ(sensor_scan->CountValid(), usable);
+  PrintColumnShifts(GetParam(), "angles from the upper unit", *points, *sensor_scan, cell,
+                    from_sensor.viewpoint);
 }
 
 INSTANTIATE_TEST_SUITE_P(BothSweeps, ArgoverseRingTest,

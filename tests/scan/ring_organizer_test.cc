@@ -295,7 +295,7 @@ TEST(RingOrganizerTest, ViewpointMeasuresAnglesFromTheSensor) {
   Result<Scan> r = RingOrganizer(p).Organize(sweep.points, sweep.rings, &cell);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_EQ(r->height, 64);
-  EXPECT_EQ(r->width, 1800);
+  EXPECT_NEAR(r->width, 1800, 2);  // one column per firing
   const std::vector<int> ring_of_row =
       ExpectEveryPointInItsOwnCell(*r, sweep.points, sweep.rings, cell);
   std::vector<int> by_elevation(64);
@@ -303,10 +303,13 @@ TEST(RingOrganizerTest, ViewpointMeasuresAnglesFromTheSensor) {
   std::sort(by_elevation.begin(), by_elevation.end(),
             [&](int a, int b) { return sweep.beam_elevation[a] < sweep.beam_elevation[b]; });
   EXPECT_EQ(ring_of_row, by_elevation);
-  // Without the viewpoint every point is still kept (parallax only crowds columns).
+  // Without the viewpoint every point is still kept: the near returns crowd ahead of
+  // the origin, so the grid gets more columns (at most twice the firings).
   Result<Scan> from_origin = RingOrganizer({}).Organize(sweep.points, sweep.rings, &cell);
   ASSERT_TRUE(from_origin.ok());
   ExpectEveryPointInItsOwnCell(*from_origin, sweep.points, sweep.rings, cell);
+  EXPECT_GT(from_origin->width, 1850);
+  EXPECT_LE(from_origin->width, 3602);
 }
 
 }  // namespace

@@ -46,7 +46,9 @@ void ExpectRingGrid(const Result<Scan>& read) {
   EXPECT_EQ(read->CountValid(), static_cast<int>(s.points.size()));
   ASSERT_EQ(read->valid, want->valid);
   for (int i = 0; i < want->size(); ++i) {
-    if (want->IsValid(i)) ASSERT_EQ(read->points[i], want->points[i]) << i;
+    if (want->IsValid(i)) {
+      ASSERT_EQ(read->points[i], want->points[i]) << i;
+    }
   }
 }
 
@@ -56,8 +58,8 @@ std::string PcdHeader(const std::string& fields, const std::string& size, const 
   std::string count;
   for (int f = 0; f < nf; ++f) count += f ? " 1" : "1";
   return "VERSION 0.7\nFIELDS " + fields + "\nSIZE " + size + "\nTYPE " + type + "\nCOUNT " +
-         count + "\nWIDTH " + std::to_string(w) + "\nHEIGHT " + std::to_string(h) +
-         "\nPOINTS " + std::to_string(w * h) + "\nDATA " + data + "\n";
+         count + "\nWIDTH " + std::to_string(w) + "\nHEIGHT " + std::to_string(h) + "\nPOINTS " +
+         std::to_string(w * h) + "\nDATA " + data + "\n";
 }
 
 TEST(RingReadersTest, PcdAsciiUint16Ring) {
@@ -127,8 +129,8 @@ TEST(RingReadersTest, PcdBadRingIsInvalidArgument) {
   } cases[] = {
       {"float", PcdHeader("x y z ring", "4 4 4 4", "F F F F", 1, 1, "ascii") + "1 2 3 4\n",
        "field 'ring' must be TYPE I or U, COUNT 1"},
-      {"negative", PcdHeader("x y z ring", "4 4 4 2", "F F F I", 2, 1, "ascii") +
-                       "1 2 3 4\n1 2 3 -1\n",
+      {"negative",
+       PcdHeader("x y z ring", "4 4 4 2", "F F F I", 2, 1, "ascii") + "1 2 3 4\n1 2 3 -1\n",
        "point 1: ring -1 outside [0, 65535]"},
       {"huge", PcdHeader("x y z ring", "4 4 4 4", "F F F U", 1, 1, "ascii") + "1 2 3 70000\n",
        "point 0: ring 70000 outside"},
@@ -227,8 +229,8 @@ TEST(RingReadersTest, KittiBinPicksUpItsRingSidecar) {
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument);
   const std::string want = dir.File("sweep.ring") + ": " + std::to_string(s.points.size() - 1) +
-                           " beam ids (one byte each) for the " +
-                           std::to_string(s.points.size()) + " points of " + dir.File("sweep.bin");
+                           " beam ids (one byte each) for the " + std::to_string(s.points.size()) +
+                           " points of " + dir.File("sweep.bin");
   EXPECT_EQ(bad.status().message(), want);
   EXPECT_EQ(ReadKittiRings(dir.File("none.ring")).status().code(), StatusCode::kNotFound);
 }
