@@ -7,7 +7,7 @@ packages=(
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libeigen3-dev libopencv-dev libsqlite3-dev liblzf-dev libfftw3-dev libgif-dev
   libcli11-dev libspdlog-dev libembree-dev libtinyobjloader-dev prometheus-cpp-dev libpq-dev
-  libjemalloc-dev
+  libjemalloc-dev nlohmann-json3-dev
 )
 if [[ "${1:-}" == "--test" ]]; then
   # postgresql: the server postgres_store_test starts (initdb, postgres) for each test.

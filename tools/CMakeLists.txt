@@ -49,3 +49,10 @@ silhouette_library(silhouette_eval_stereo
        opencv_imgcodecs)
 target_sources(silhouette-eval PRIVATE eval/stereo_command.cc)
 target_link_libraries(silhouette-eval PRIVATE silhouette_eval_stereo)
+
+# Annotated boxes of real lidar sweeps (Argoverse 2 json) and the points inside them:
+# ground truth for evaluations on real sweeps. Debian's nlohmann-json3-dev reads the json.
+find_package(nlohmann_json 3 CONFIG REQUIRED)
+silhouette_library(silhouette_eval_cuboids
+  SOURCES eval/cuboid_points.cc
+  DEPS silhouette_core Eigen3::Eigen nlohmann_json::nlohmann_json)

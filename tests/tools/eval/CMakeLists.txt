@@ -23,3 +23,7 @@ silhouette_test(eval_segment_command_test
           ../../testing/scan_fixtures.cc
   DEPS silhouette_scan)
 add_dependencies(eval_segment_command_test silhouette-eval)
+# Points inside the annotated boxes of the real Argoverse 2 sweeps.
+silhouette_test(eval_cuboid_test
+  SOURCES cuboid_points_test.cc
+  DEPS silhouette_eval_cuboids silhouette_scan)
