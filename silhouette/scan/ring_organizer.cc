@@ -33,7 +33,7 @@ constexpr int kMaxAutoColumns = 8192;
 // barely moves a window's need) ...
 constexpr int kDensityWindow = 16;
 // ... of which this share must fit: on those sweeps 2340 columns instead of 1820, the
-// worst point 17 columns (2.6 deg) off; 0.95 gives 2900 columns (53% of the cells
+// worst point 17 columns (2.7 deg) off; 0.95 gives 2900 columns (53% of the cells
 // filled) for 1.4 deg. In a sensor's own frame the windows agree with the step ...
 constexpr double kDensityQuantile = 0.9;
 // ... within this many times the step's columns (a bound on the empty cells).
