@@ -1,7 +1,9 @@
 // ScanFromProto on unorganized clouds with a `ring` field (the Velodyne and Ouster
-// drivers' PointCloud2): organized by beam id, wire indices mapped to cells.
+// drivers' PointCloud2): organized by beam id, wire indices mapped to cells, also for
+// the point indices that mark a training example (server/request_convert.h).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <limits>
 #include <set>
@@ -9,6 +11,7 @@
 #include <vector>
 
 #include "proto/convert.h"
+#include "server/request_convert.h"
 #include "silhouette/scan/ring_organizer.h"
 #include "tests/scan/scan_test_util.h"
 
@@ -80,6 +83,44 @@ TEST(ConvertRingTest, UnorganizedCloudWithRingIsOrganizedByIt) {
     EXPECT_EQ(r->scan.points[c], s.points[i]);
   }
   EXPECT_TRUE(r->scan.Validate().ok());
+}
+
+// A training example marked by point indices into the list as sent: the marks land on
+// those points' cells; a point without a return marks nothing; an index past the list
+// is refused against the list's size, not the grid's.
+TEST(ConvertRingTest, ExampleIndicesMarkTheirCells) {
+  const double tilt[2] = {0.0, 0.0};
+  TwoUnitSweep s = MakeTwoUnitSweep(360, tilt, 0.0);
+  s.points[7] = Eigen::Vector3f::Zero();
+  v1::AddExamplesRequest req;
+  v1::ScanExample* ex = req.add_examples()->mutable_scan();
+  *ex->mutable_scan() = VelodyneCloud(s.points, s.rings);
+  const std::vector<int64_t> marked = {3, 7, 100, 5000};
+  for (int64_t i : marked) ex->mutable_indices()->add_indices(i);
+  const Segmenter segmenter(Segmenter::Params{});
+  Result<std::vector<ServiceCore::Example>> r = ExamplesFromProto(req, ConvertLimits{}, segmenter);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_EQ(r->size(), 1u);
+  const ServiceCore::Example& e = (*r)[0];
+  std::vector<int> cell;
+  ASSERT_TRUE(RingOrganizer({}).Organize(s.points, s.rings, &cell).ok());
+  std::vector<uint8_t> want(e.scan.size(), 0);
+  for (int64_t i : marked) {
+    if (cell[i] >= 0) want[cell[i]] = 1;
+  }
+  EXPECT_EQ(e.marked, want);
+  EXPECT_EQ(std::count(e.marked.begin(), e.marked.end(), 1), 3);
+
+  // The grid has more cells than the list has points: the list's size is the bound.
+  ASSERT_GT(e.scan.size(), static_cast<int>(s.points.size()));
+  ex->mutable_indices()->add_indices(static_cast<int64_t>(s.points.size()));
+  r = ExamplesFromProto(req, ConvertLimits{}, segmenter);
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(r.status().message().find("examples[0].scan.indices: index " +
+                                      std::to_string(s.points.size()) + " outside the scan's " +
+                                      std::to_string(s.points.size()) + " points"),
+            std::string::npos)
+      << r.status().message();
 }
 
 TEST(ConvertRingTest, OrganizedCloudKeepsItsGrid) {
