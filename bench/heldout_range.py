@@ -192,7 +192,7 @@ def run_cli(client, server, args, timeout_s=600, ok_codes=(0,)):
 class Server:
     """A silhouette-server on a free loopback port with its own temporary store."""
 
-    def __init__(self, binary, client, seed_demo, workdir):
+    def __init__(self, binary, client, seed_demo, workdir, extra_args=()):
         self.dir = tempfile.mkdtemp(prefix="server.", dir=workdir)
         self.log_path = os.path.join(self.dir, "server.log")
         sock = socket.socket()
@@ -204,6 +204,7 @@ class Server:
                "--log-level", "warn", "--store-poll-ms", "0"]
         if not seed_demo:
             cmd.append("--no-seed-demo")
+        cmd.extend(extra_args)
         self.log = open(self.log_path, "w")
         self.proc = subprocess.Popen(cmd, stdout=self.log, stderr=subprocess.STDOUT)
         deadline = time.monotonic() + 60
@@ -314,6 +315,8 @@ def train(client, server):
     result = json.loads(out)
     return {"wall_s": round(wall, 2), "server_ms": result.get("duration_ms", 0.0),
             "cv_auc": result.get("cv_auc", 0.0),
+            "decision_threshold": result.get("decision_threshold", 0.0),
+            "expected_recall": result.get("expected_recall", 0.0),
             "model_version": int(result.get("model_version", 0))}
 
 
@@ -402,9 +405,13 @@ def summarise(rows, runs):
 # Protocols
 
 
+# Extra silhouette-server flags of every run (--server-arg), e.g. --no-candidate-unions.
+SERVER_ARGS = []
+
+
 def run_one(bins, seed_demo, train_scans, test_scans, workdir, fold=None):
     server_bin, client, rows_reversed = bins
-    server = Server(server_bin, client, seed_demo, workdir)
+    server = Server(server_bin, client, seed_demo, workdir, SERVER_ARGS)
     try:
         run = {"fold": fold, "train": [], "refused": [], "training": None,
                "positive_contours": 0, "negative_contours": 0}
@@ -563,10 +570,14 @@ def main(argv=None):
                         help="write the indices files bottom row first (the order of the "
                              "cloud the client sends), for a client that does not map "
                              "indices given in the file's order")
+    parser.add_argument("--server-arg", action="append", default=[],
+                        help="an extra silhouette-server flag for every run (repeatable; "
+                             "e.g. --server-arg=--no-candidate-unions)")
     parser.add_argument("--max-train", type=int, help="first N training scans only (smoke runs)")
     parser.add_argument("--max-test-positives", type=int, help="first N positive test scans only")
     parser.add_argument("--max-test-negatives", type=int, help="first N negative test scans only")
     args = parser.parse_args(argv)
+    SERVER_ARGS[:] = args.server_arg
     protocols = [p for p in args.protocols.split(",") if p]
     for p in protocols:
         if p not in PROTOCOLS:

@@ -40,6 +40,8 @@ struct Flags {
   std::string metrics_listen;
   std::string replica_id;  // empty: the host name
   int store_poll_ms = 250;
+  bool candidate_unions = silhouette::CandidateGenerator::Params().unions;
+  double target_fp_rate = silhouette::CombinedCalibrationParams().target_fp_rate;
 };
 
 void ConfigureLogging(const std::string& level) {
@@ -114,6 +116,13 @@ int main(int argc, char** argv) {
                  "Most examples in one AddExamples / AddStereoExamples call")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000000));
+  app.add_flag("--candidate-unions,!--no-candidate-unions", flags.candidate_unions,
+               "Classify unions of contours connected in 3D beside single contours (off: the "
+               "paper's single contours)");
+  app.add_option("--target-fp-rate", flags.target_fp_rate,
+                 "Default false-positive rate per candidate a training calibrates its decision "
+                 "threshold for (0: the paper's margin 0)")
+      ->check(CLI::Range(0.0, 0.999));
   app.add_option("--replica-id", flags.replica_id,
                  "Name this server holds training leases under among replicas sharing a store; "
                  "give each of several servers on one host its own (default: the host name)");
@@ -147,6 +156,9 @@ int main(int argc, char** argv) {
     return 1;
   }
   ServiceCore::Params core_params;
+  core_params.detector.candidates.unions = flags.candidate_unions;
+  core_params.labeller.candidates.unions = flags.candidate_unions;
+  core_params.calibration.target_fp_rate = flags.target_fp_rate;
   core_params.replica_id = flags.replica_id.empty() ? DefaultReplicaId() : flags.replica_id;
   ServiceCore core(std::move(store).value(), core_params);
   if (Status s = core.LoadModels(); !s.ok()) {

@@ -25,12 +25,15 @@ Result<std::vector<uint8_t>> MarkWireInstances(const Scan& scan, const ScanFromW
                                                          : field + "[" + std::to_string(k) + "]";
     if (lists[k]->indices().empty()) return Status::InvalidArgument(where + ": no point index");
     for (int64_t index : lists[k]->indices()) {
-      if (index < 0 || index >= scan.size()) {
+      if (index < 0 || index >= wire.wire_points) {
         return Status::InvalidArgument(where + ": index " + std::to_string(index) +
-                                       " outside the scan's " + std::to_string(scan.size()) +
+                                       " outside the scan's " + std::to_string(wire.wire_points) +
                                        " points");
       }
-      uint8_t& cell = marked[static_cast<size_t>(wire.WireToScanIndex(index))];
+      // A point without a return has no cell (organized by ring): nothing to mark.
+      const int64_t at = wire.WireToScanIndex(index);
+      if (at < 0) continue;
+      uint8_t& cell = marked[static_cast<size_t>(at)];
       if (cell != 0 && cell != k + 1) {
         return Status::InvalidArgument(where + ": point " + std::to_string(index) +
                                        " is also in instance " + std::to_string(cell - 1));
@@ -44,9 +47,9 @@ Result<std::vector<uint8_t>> MarkWireInstances(const Scan& scan, const ScanFromW
 Result<std::vector<uint8_t>> MarkWireLabels(const Scan& scan, const ScanFromWire& wire,
                                             const v1::PointLabels& labels,
                                             const std::string& field) {
-  if (labels.labels_size() != scan.size()) {
+  if (labels.labels_size() != wire.wire_points) {
     return Status::InvalidArgument(field + ": " + std::to_string(labels.labels_size()) +
-                                   " labels for a scan of " + std::to_string(scan.size()) +
+                                   " labels for a scan of " + std::to_string(wire.wire_points) +
                                    " points (one per point)");
   }
   std::vector<uint8_t> marked(static_cast<size_t>(scan.size()), 0);
@@ -57,7 +60,8 @@ Result<std::vector<uint8_t>> MarkWireLabels(const Scan& scan, const ScanFromWire
                                      std::to_string(label) + " above " +
                                      std::to_string(kMaxInstances));
     }
-    marked[static_cast<size_t>(wire.WireToScanIndex(i))] = static_cast<uint8_t>(label);
+    const int64_t at = wire.WireToScanIndex(i);
+    if (at >= 0) marked[static_cast<size_t>(at)] = static_cast<uint8_t>(label);
   }
   return marked;
 }

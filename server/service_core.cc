@@ -16,9 +16,9 @@ std::string UnsegmentedInstanceMessage(const InstanceCoverage& c, size_t instanc
   const auto percent = [](double f) { return std::to_string(static_cast<int>(std::lround(100 * f))); };
   const std::string which =
       instances == 1 ? "the marked object" : "marked instance " + std::to_string(c.instance);
-  if (c.coverage <= 0) {
-    return which + " is not seen in any training view's range image (too far, or "
-                   "removed as floor)";
+  if (c.coverage < 0.05) {
+    return which + " gives no contour of its own in any training view (too small or too far "
+                   "in the range image, hidden, or removed as floor)";
   }
   if (c.purity < 0.5) {
     return which + " is joined to unmarked surroundings: the candidate that holds " +

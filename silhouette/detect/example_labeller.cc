@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -116,9 +117,12 @@ Result<std::vector<LabelledContour>> ExampleLabeller::Label(
     Result<ViewCandidates> candidates = candidates_.Generate(scan, *seg);
     if (!candidates.ok()) return candidates.status().WithPrefix("view " + std::to_string(v));
     const std::map<int, int64_t> object_pixels = InstancePixels(seg->image, marked);
+    std::vector<LabelledContour> labelled;
+    std::set<int> whole_in_one_contour;  // instances a single contour holds as a positive
     for (Candidate& candidate : candidates->candidates) {
       const MarkedCount count = CountMarked(candidate.contour, seg->image, marked);
       if (count.with_point == 0) continue;
+      const bool single = candidate.parts.size() == 1;
       // The instance the candidate shows most of.
       int instance = 0;
       int64_t on_instance = 0;
@@ -139,11 +143,12 @@ Result<std::vector<LabelledContour>> ExampleLabeller::Label(
                                 : static_cast<double>(on_instance) /
                                       static_cast<double>(rendered->second);
         positive = purity >= params_.positive_min_fraction && held >= params_.positive_min_coverage;
+        if (positive && single) whole_in_one_contour.insert(instance);
         InstanceCoverage& best = instances[instance];
-        best.positives += positive;
         if (held > best.coverage) best.coverage = held, best.purity = purity;
       }
       if (!positive && fraction > params_.negative_max_fraction) continue;  // ambiguous
+      if (!positive && !single && !params_.union_negatives) continue;
       LabelledContour lc;
       lc.view_index = static_cast<int>(v);
       lc.positive = positive;
@@ -151,6 +156,13 @@ Result<std::vector<LabelledContour>> ExampleLabeller::Label(
       lc.instance = positive ? instance : 0;
       lc.parts = static_cast<int>(candidate.parts.size());
       lc.contour = std::move(candidate.contour);
+      labelled.push_back(std::move(lc));
+    }
+    for (LabelledContour& lc : labelled) {
+      // A union is the object's positive only where no single contour holds it: the
+      // object's own outline is the better example wherever the cascade kept it whole.
+      if (lc.positive && lc.parts > 1 && whole_in_one_contour.count(lc.instance) != 0) continue;
+      if (lc.positive) ++instances[lc.instance].positives;
       out.push_back(std::move(lc));
     }
   }

@@ -54,6 +54,8 @@ class ExampleLabeller {
     double positive_min_coverage = 0.7;
     // Negative at or below this fraction; in between is ambiguous.
     double negative_max_fraction = 0.1;
+    // Unions of unmarked contours are negatives too: recognition classifies them.
+    bool union_negatives = true;
     Status Validate() const;
   };
 
