@@ -13,11 +13,12 @@ target_include_directories(silhouette_scan PRIVATE ${LZF_INCLUDE_DIR})
 
 silhouette_library(silhouette_floor
   SOURCES floor/floor_labeller.cc floor/floor_sweep.cc floor/floor_refinement.cc
-          floor/cloud_floor_labeller.cc floor/floor_metrics.cc
+          floor/cloud_floor_labeller.cc floor/floor_metrics.cc floor/support_plane.cc
   DEPS silhouette_scan)
 
 silhouette_library(silhouette_range_image
   SOURCES range_image/range_image.cc range_image/range_image_renderer.cc
+          range_image/sensor_resolution.cc
   DEPS silhouette_scan opencv_core)
 
 silhouette_library(silhouette_contours

@@ -1,5 +1,6 @@
 #include "silhouette/contours/binariser.h"
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
@@ -22,6 +23,16 @@ Status Binariser::Params::Validate() const {
                                    std::to_string(opening_size_px));
   }
   return Status::Ok();
+}
+
+Binariser::Params Binariser::Params::Scaled(double factor) const {
+  Params p = *this;
+  const double block = block_size_px * factor;
+  // Nearest odd integer: odd numbers are 2k + 1.
+  p.block_size_px = std::max(3, 2 * static_cast<int>(std::lround((block - 1.0) / 2.0)) + 1);
+  p.opening_size_px =
+      std::max(1, 1 + static_cast<int>(std::lround((opening_size_px - 1) * factor)));
+  return p;
 }
 
 Result<cv::Mat1b> Binariser::Threshold(const RangeImage& image) const {

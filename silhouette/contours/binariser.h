@@ -28,6 +28,13 @@ class Binariser {
     // step as usually read). Issue 4's evaluation is to pick it on the mesh scenes.
     int opening_size_px = 1;
     Status Validate() const;
+
+    // The same neighbourhood and structuring element in degrees at `factor` times the
+    // pixels per degree these sizes were given for: block_size_px to the nearest odd
+    // size >= 3, opening_size_px to 1 + round((opening_size_px - 1) * factor), so that
+    // no opening stays none and an opening removes the same angular widths. The offset
+    // is in gray levels and stays. REQUIRES: factor > 0.
+    Params Scaled(double factor) const;
   };
 
   explicit Binariser(const Params& params) : params_(params) {}

@@ -20,6 +20,12 @@ Status ContourExtractor::Params::Validate() const {
   return Status::Ok();
 }
 
+ContourExtractor::Params ContourExtractor::Params::Scaled(double factor) const {
+  Params p = *this;
+  p.min_area_px = min_area_px * factor * factor;
+  return p;
+}
+
 Result<std::vector<Contour>> ContourExtractor::Extract(const cv::Mat1b& binary) const {
   SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
   if (binary.empty()) return Status::InvalidArgument("binary: empty");

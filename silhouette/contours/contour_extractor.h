@@ -21,6 +21,12 @@ class ContourExtractor {
     // Fewer border points cannot be resampled meaningfully (Eigen-CSS uses 100).
     int min_points = 30;
     Status Validate() const;
+
+    // The same least solid angle at `factor` times the pixels per degree min_area_px
+    // was given for: min_area_px times factor squared. min_points stays: it is what the
+    // descriptors' resampling needs, whatever the resolution (and at the default area a
+    // contour has more border points anyway). REQUIRES: factor > 0.
+    Params Scaled(double factor) const;
   };
 
   explicit ContourExtractor(const Params& params) : params_(params) {}

@@ -1,5 +1,8 @@
 #include "silhouette/detect/segmenter.h"
 
+#include <cmath>
+#include <numbers>
+#include <string>
 #include <utility>
 
 namespace silhouette {
@@ -10,11 +13,31 @@ Status Prefixed(const Status& s, const char* field) {
   return s.ok() ? s : Status(s.code(), std::string(field) + "." + s.message());
 }
 
+Status CheckReference(double reference_pixels_per_degree) {
+  if (std::isfinite(reference_pixels_per_degree) && reference_pixels_per_degree >= 0) {
+    return Status::Ok();
+  }
+  return Status::InvalidArgument(
+      "reference_pixels_per_degree: must be finite and >= 0 (0: sizes as given), got " +
+      std::to_string(reference_pixels_per_degree));
+}
+
+Status CheckPoseTilt(Angle tilt) {
+  if (tilt.radians() >= 0 && tilt.radians() < std::numbers::pi / 2) return Status::Ok();
+  return Status::InvalidArgument("pose_check_tilt: must lie in [0, 90) deg (0: off), got " +
+                                 std::to_string(tilt.degrees()) + " deg");
+}
+
 }  // namespace
 
 Status Segmenter::Params::Validate() const {
   SILHOUETTE_RETURN_IF_ERROR(Prefixed(floor.Validate(), "floor"));
+  if (level_by_support_plane) {
+    SILHOUETTE_RETURN_IF_ERROR(Prefixed(support.Validate(), "support"));
+    SILHOUETTE_RETURN_IF_ERROR(CheckPoseTilt(pose_check_tilt));
+  }
   SILHOUETTE_RETURN_IF_ERROR(Prefixed(render.Validate(), "render"));
+  SILHOUETTE_RETURN_IF_ERROR(CheckReference(reference_pixels_per_degree));
   SILHOUETTE_RETURN_IF_ERROR(Prefixed(binarise.Validate(), "binarise"));
   SILHOUETTE_RETURN_IF_ERROR(Prefixed(contours.Validate(), "contours"));
   return Status::Ok();
@@ -23,13 +46,33 @@ Status Segmenter::Params::Validate() const {
 Segmenter::Segmenter(const Params& params)
     : params_(params),
       labeller_(params.floor),
-      renderer_(params.render),
-      binariser_(params.binarise),
-      extractor_(params.contours) {}
+      support_(params.support),
+      renderer_(params.render) {}
 
 Result<LabelGrid> Segmenter::Label(const Scan& scan, StageTimes* times) const {
   SILHOUETTE_RETURN_IF_ERROR(Prefixed(params_.floor.Validate(), "floor"));
   ScopedStageTimer timer(times, kStageLabelling);
+  if (!params_.level_by_support_plane) return labeller_.Label(scan);
+  SILHOUETTE_RETURN_IF_ERROR(Prefixed(params_.support.Validate(), "support"));
+  SILHOUETTE_RETURN_IF_ERROR(CheckPoseTilt(params_.pose_check_tilt));
+  // Without a pose the support plane is searched around the scanner's own z axis. With
+  // one it is searched around the pose's up axis, and the pose is kept (the paper) unless
+  // that plane is tilted by more than pose_check_tilt in the posed frame.
+  const bool posed = !HasNoPose(scan);
+  const Eigen::Quaterniond& q = scan.pose.orientation;
+  const bool bad_pose = !q.coeffs().allFinite() || q.norm() < 1e-6;  // the labeller words it
+  if (posed && (bad_pose || !params_.floor.level_with_pose ||
+                params_.pose_check_tilt.radians() == 0)) {
+    return labeller_.Label(scan);
+  }
+  const Eigen::Vector3d up =
+      posed ? Eigen::Vector3d(scan.pose.orientation.normalized().inverse() * Eigen::Vector3d::UnitZ())
+            : Eigen::Vector3d::UnitZ();
+  Result<SupportPlane> plane = support_.Find(scan, up);
+  if (!plane.ok() && plane.status().code() != StatusCode::kNotFound) return plane.status();
+  if (plane.ok() && !(posed && plane->tilt_rad <= params_.pose_check_tilt.radians())) {
+    return labeller_.Label(scan, plane->LevelledFromScanner());
+  }
   return labeller_.Label(scan);
 }
 
@@ -40,23 +83,30 @@ Result<ViewSegmentation> Segmenter::SegmentView(const Scan& scan, const LabelGri
   SILHOUETTE_RETURN_IF_ERROR(Prefixed(params_.render.Validate(), "render"));
   SILHOUETTE_RETURN_IF_ERROR(Prefixed(params_.binarise.Validate(), "binarise"));
   SILHOUETTE_RETURN_IF_ERROR(Prefixed(params_.contours.Validate(), "contours"));
+  SILHOUETTE_RETURN_IF_ERROR(CheckReference(params_.reference_pixels_per_degree));
   ViewSegmentation out;
   {
     ScopedStageTimer timer(times, kStageRendering);
     SILHOUETTE_ASSIGN_OR_RETURN(out.image, renderer_.Render(scan, labels, view_from_scanner));
   }
+  // The pixel sizes at this image's resolution (cheap: the stages are their Params).
+  const double reference = params_.reference_pixels_per_degree;
+  const double factor =
+      reference > 0 ? std::numbers::pi / 180.0 / out.image.projection.rad_per_px / reference : 1.0;
+  const Binariser binariser(params_.binarise.Scaled(factor));
+  const ContourExtractor extractor(params_.contours.Scaled(factor));
   cv::Mat1b thresholded;
   {
     ScopedStageTimer timer(times, kStageBinarisation);
-    SILHOUETTE_ASSIGN_OR_RETURN(thresholded, binariser_.Threshold(out.image));
+    SILHOUETTE_ASSIGN_OR_RETURN(thresholded, binariser.Threshold(out.image));
   }
   {
     ScopedStageTimer timer(times, kStageOpening);
-    SILHOUETTE_ASSIGN_OR_RETURN(out.binary, binariser_.Open(thresholded));
+    SILHOUETTE_ASSIGN_OR_RETURN(out.binary, binariser.Open(thresholded));
   }
   {
     ScopedStageTimer timer(times, kStageContours);
-    SILHOUETTE_ASSIGN_OR_RETURN(out.contours, extractor_.Extract(out.binary));
+    SILHOUETTE_ASSIGN_OR_RETURN(out.contours, extractor.Extract(out.binary));
   }
   return out;
 }

@@ -1,6 +1,9 @@
 // The contour extraction cascade of Stiene 2006 Fig. 2: floor/ceiling labelling, range
 // image rendering without interpolation across jumps, adaptive binarisation, opening,
-// contour following. Immutable: thread-safe.
+// contour following. Two additions of ours: a scan without a pose (depth cameras,
+// hand-held scanners) is levelled by its support plane before the labelling, and the
+// pixel sizes of binarisation and contour filtering follow the range image's resolution
+// (which by default follows the sensor's). Immutable: thread-safe.
 #pragma once
 
 #include <vector>
@@ -14,6 +17,7 @@
 #include "silhouette/core/result.h"
 #include "silhouette/core/stage_timer.h"
 #include "silhouette/floor/floor_labeller.h"
+#include "silhouette/floor/support_plane.h"
 #include "silhouette/range_image/range_image_renderer.h"
 #include "silhouette/scan/scan.h"
 
@@ -38,7 +42,27 @@ class Segmenter {
  public:
   struct Params {
     FloorLabeller::Params floor;
+    // A scan without a pose (HasNoPose: identity, e.g. PCD's default VIEWPOINT) may be
+    // tilted any way: it is levelled by its support plane (floor or table top) when one
+    // is found, so that the plane is floor to the slope rule and what stands on it
+    // object. A scan with a pose keeps the paper's levelling by it (floor.level_with_pose).
+    // Without a plane (NotFound) the scan is labelled as it is, as the paper would.
+    bool level_by_support_plane = true;
+    SupportPlaneFinder::Params support;
+    // With level_by_support_plane and floor.level_with_pose, the support plane of a scan
+    // with a pose is searched around the pose's up axis: the pose is kept (the paper's
+    // levelling) when there is none or it is tilted by at most this in the posed frame;
+    // beyond, the pose's gravity contradicts the points (e.g. a PCD VIEWPOINT that turns
+    // a camera cloud upside down for display) and the scan is levelled by the plane.
+    // Ours: tau of the slope rule, since a support plane tilted more in the posed frame
+    // is object to it anyway. 0: poses are always trusted (and cost no search).
+    Angle pose_check_tilt = Degrees(20);
     RangeImageRenderer::Params render;
+    // binarise and contours give their sizes in pixels at this many pixels per degree
+    // (their defaults were chosen at 4); each range image scales them to its own
+    // resolution (Binariser::Params::Scaled, ContourExtractor::Params::Scaled), so an
+    // object gives the same silhouette at any. 0: the sizes are used as given.
+    double reference_pixels_per_degree = 4.0;
     Binariser::Params binarise;
     ContourExtractor::Params contours;
     Status Validate() const;
@@ -46,9 +70,11 @@ class Segmenter {
 
   explicit Segmenter(const Params& params);
 
-  // Labelling alone (done once per scan, shared by all views).
+  // Labelling alone (done once per scan, shared by all views); for a scan without a
+  // pose it includes the support plane search (timed as part of kStageLabelling).
   Result<LabelGrid> Label(const Scan& scan, StageTimes* times = nullptr) const;
-  // Rendering to contours for one view.
+  // Rendering to contours for one view; binarisation and contour filtering with their
+  // pixel sizes scaled to the image's resolution.
   Result<ViewSegmentation> SegmentView(const Scan& scan, const LabelGrid& labels,
                                        const Eigen::Isometry3d& view_from_scanner,
                                        StageTimes* times = nullptr) const;
@@ -58,9 +84,8 @@ class Segmenter {
  private:
   Params params_;
   FloorLabeller labeller_;
+  SupportPlaneFinder support_;
   RangeImageRenderer renderer_;
-  Binariser binariser_;
-  ContourExtractor extractor_;
 };
 
 // The paper trains from three views per scan (sec. 5): the scanner's own and two

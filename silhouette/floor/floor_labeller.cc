@@ -292,6 +292,27 @@ FloorLabeller::Params FloorLabeller::Params::KittiHdl64() {
 }
 
 Result<LabelGrid> FloorLabeller::Label(const Scan& scan) const {
+  // Levelling: the world z of a point and its horizontal distance from the scanner's
+  // vertical axis do not depend on yaw, so rotating by the full orientation removes
+  // exactly roll and pitch. (A non-finite pose is refused below, before it is used.)
+  Eigen::Matrix3f level = Eigen::Matrix3f::Identity();
+  if (params_.level_with_pose && scan.pose.orientation.coeffs().allFinite() &&
+      scan.pose.orientation.norm() >= 1e-6) {
+    level = scan.pose.orientation.normalized().toRotationMatrix().cast<float>();
+  }
+  return LabelLevelled(scan, level);
+}
+
+Result<LabelGrid> FloorLabeller::Label(const Scan& scan,
+                                       const Eigen::Quaterniond& levelled_from_scanner) const {
+  if (!levelled_from_scanner.coeffs().allFinite() || levelled_from_scanner.norm() < 1e-6) {
+    return Status::InvalidArgument("levelled_from_scanner: not a finite, non-zero quaternion");
+  }
+  return LabelLevelled(scan, levelled_from_scanner.normalized().toRotationMatrix().cast<float>());
+}
+
+Result<LabelGrid> FloorLabeller::LabelLevelled(const Scan& scan,
+                                               const Eigen::Matrix3f& level) const {
   SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
   // Scan::Validate() costs about a fifth of the labelling, so its checks are made
   // inline (structure here, points in LabelAll) and it runs only to word an error.
@@ -305,13 +326,6 @@ Result<LabelGrid> FloorLabeller::Label(const Scan& scan) const {
 
   SweepSetup s;
   s.scan = &scan;
-  // Levelling: the world z of a point and its horizontal distance from the scanner's
-  // vertical axis do not depend on yaw, so rotating by the full orientation removes
-  // exactly roll and pitch.
-  Eigen::Matrix3f level = Eigen::Matrix3f::Identity();
-  if (params_.level_with_pose) {
-    level = scan.pose.orientation.normalized().toRotationMatrix().cast<float>();
-  }
   for (int a = 0; a < 3; ++a) {
     for (int b = 0; b < 3; ++b) s.level[a][b] = level(a, b);
   }

@@ -94,8 +94,15 @@ class FloorLabeller {
   // farthest one seen below). Requires a scan that passes Scan::Validate(); otherwise
   // returns InvalidArgument.
   Result<LabelGrid> Label(const Scan& scan) const;
+  // As Label(scan), but levelled by the rotation `levelled_from_scanner` instead of the
+  // pose (level_with_pose is then not read): for a scan whose gravity comes from
+  // elsewhere, e.g. its support plane (support_plane.h). InvalidArgument also for a
+  // non-finite or zero quaternion.
+  Result<LabelGrid> Label(const Scan& scan, const Eigen::Quaterniond& levelled_from_scanner) const;
 
  private:
+  Result<LabelGrid> LabelLevelled(const Scan& scan, const Eigen::Matrix3f& level) const;
+
   Params params_;
 };
 

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "silhouette/range_image/sensor_resolution.h"
+
 namespace silhouette {
 namespace internal {
 namespace {
@@ -154,9 +156,10 @@ Status ProjectVertices(const Scan& scan, const LabelGrid& labels,
 }
 
 // Fits the image window to the angular extent of the drawable points.
-SphericalProjection FitProjection(const Vertices& v, const RangeImageRenderer::Params& params) {
+SphericalProjection FitProjection(const Vertices& v, const RangeImageRenderer::Params& params,
+                                  double pixels_per_degree) {
   const int n = v.n;
-  const double rad_per_px = kPi / 180.0 / params.pixels_per_degree;
+  const double rad_per_px = kPi / 180.0 / pixels_per_degree;
   SphericalProjection proj;
   proj.rad_per_px = rad_per_px;
 
@@ -424,6 +427,15 @@ Status RangeImageRenderer::Params::Validate() const {
     return Status::InvalidArgument("pixels_per_degree: must be finite and > 0, got " +
                                    Num(pixels_per_degree));
   }
+  if (!(std::isfinite(sensor_oversampling) && sensor_oversampling > 0)) {
+    return Status::InvalidArgument("sensor_oversampling: must be finite and > 0, got " +
+                                   Num(sensor_oversampling));
+  }
+  if (!(std::isfinite(max_pixels_per_degree) && max_pixels_per_degree >= pixels_per_degree)) {
+    return Status::InvalidArgument("max_pixels_per_degree: must be finite and >= "
+                                   "pixels_per_degree (" +
+                                   Num(pixels_per_degree) + "), got " + Num(max_pixels_per_degree));
+  }
   if (!(std::isfinite(max_jump_m) && max_jump_m >= 0)) {
     return Status::InvalidArgument("max_jump_m: must be finite and >= 0, got " + Num(max_jump_m));
   }
@@ -456,6 +468,14 @@ Status RangeImageRenderer::Params::Validate() const {
                                    ", 32768], got " + std::to_string(max_height_px));
   }
   return Status::Ok();
+}
+
+double RangeImageRenderer::PixelsPerDegree(const Scan& scan) const {
+  if (!params_.resolution_from_sensor) return params_.pixels_per_degree;
+  const double step_rad = MedianAngularSteps(scan).cell_side_rad();
+  if (!(step_rad > 0)) return params_.pixels_per_degree;
+  const double sensor = params_.sensor_oversampling * internal::kPi / 180.0 / step_rad;
+  return std::clamp(sensor, params_.pixels_per_degree, params_.max_pixels_per_degree);
 }
 
 Result<RangeImage> RangeImageRenderer::Render(const Scan& scan, const LabelGrid& labels,
@@ -498,7 +518,7 @@ Result<RangeImage> RangeImageRenderer::Render(const Scan& scan, const LabelGrid&
   }
   RangeImage image;
   image.view_from_scanner = view_from_scanner;
-  image.projection = internal::FitProjection(v, params_);
+  image.projection = internal::FitProjection(v, params_, PixelsPerDegree(scan));
   internal::ToPixels(image.projection, &v);
 
   const int w = image.projection.width, h = image.projection.height;

@@ -16,10 +16,25 @@ namespace silhouette {
 class RangeImageRenderer {
  public:
   struct Params {
-    // Image resolution. The paper renders "at a resolution above the scan's"; 4 px per
-    // degree is 0.25 deg, finer than the 3DLS's 0.5 deg x 0.24 deg at 361 x 500.
-    // Cost grows with its square.
+    // Image resolution; with resolution_from_sensor, the least one. The paper renders
+    // "at a resolution above the scan's"; 4 px per degree is 0.25 deg, about the
+    // 3DLS's 0.5 deg x 0.24 deg at 361 x 500. Cost grows with its square.
     double pixels_per_degree = 4.0;
+    // Follow the sensor: render at the grid's own angular resolution, one pixel per
+    // cell's solid angle (the geometric mean of the median steps between horizontally
+    // and vertically adjacent cells, sensor_resolution.h), times sensor_oversampling,
+    // when that is finer than pixels_per_degree (at most max_pixels_per_degree). Ours:
+    // a Kinect frame (~10 px/deg) would keep a sixth of its cells at 4 px/deg, a person
+    // a few dozen pixels; a 3DLS-like scan (0.5 x 0.17-0.24 deg: ~3.4 px/deg) stays at
+    // pixels_per_degree. The geometric mean rather than the finer step: the pixel count
+    // follows the cell count, and an anisotropic grid is interpolated along its coarse
+    // axis rather than multiplied along its fine one. false: exactly pixels_per_degree.
+    bool resolution_from_sensor = true;
+    // Pixels per cell side. 1: about one pixel per cell, as many as the grid has.
+    double sensor_oversampling = 1.0;
+    // Cap of the resolution taken from the sensor (0.05 deg): bounds time and memory for
+    // very fine grids, beside the image size caps below.
+    double max_pixels_per_degree = 20.0;
     // Largest range difference between two grid neighbours that is still bridged by a
     // triangle. Our value: people stand >= 0.3 m before walls, while neighbouring
     // points on one surface at 5 m differ by ~5 cm at 0.5 deg.
@@ -51,6 +66,12 @@ class RangeImageRenderer {
   Result<RangeImage> Render(const Scan& scan, const LabelGrid& labels,
                             const Eigen::Isometry3d& view_from_scanner =
                                 Eigen::Isometry3d::Identity()) const;
+
+  // The resolution Render() uses for `scan` (the same for every view): pixels_per_degree,
+  // or with resolution_from_sensor the sensor's, clamped to [pixels_per_degree,
+  // max_pixels_per_degree]; pixels_per_degree when the grid has too few adjacent valid
+  // cells to tell. REQUIRES: valid Params.
+  double PixelsPerDegree(const Scan& scan) const;
 
  private:
   Params params_;

@@ -1,0 +1,101 @@
+// Finds the plane the objects of a scan stand on (the floor, or a table top seen
+// obliquely) from the points alone, for sensors that give no gravity: depth cameras and
+// hand-held scanners whose scan pose is identity. Levelling the scan by its normal lets
+// the slope rule of FloorLabeller (Stiene 2006 sec. 2, which assumes a level scanner as
+// on the paper's robot) call that plane floor and what stands on it object. Ours: the
+// paper's scanner always knows its pose.
+//
+// Method: RANSAC (Fischler & Bolles 1981) on a random sample of the valid points, a
+// hypothesis kept only when its normal lies within max_tilt of the scanner's up axis and
+// the scanner is at least min_sensor_height_m above it; the best plane's inliers are set
+// aside and the search repeated for up to max_planes planes. Of the planes with at least
+// low_preference of the largest one's support, the one lowest in the scanner's view
+// (mean elevation of its inliers) wins, so a wall that a steeply pitched camera sees at
+// the same tilt as the floor loses to the floor. It is then refitted by least squares
+// (Eigen's self-adjoint eigensolver) to all scan points near it.
+// Immutable after construction: Find() may run on many threads at once.
+#pragma once
+
+#include <cstdint>
+
+#include <Eigen/Geometry>
+
+#include "silhouette/core/angle.h"
+#include "silhouette/core/result.h"
+#include "silhouette/scan/scan.h"
+
+namespace silhouette {
+
+// A plane n . p + offset = 0 in the scanner frame, n unit and pointing to the scanner's
+// side (offset > 0 is the scanner's height above it).
+struct SupportPlane {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  double offset = 0;
+  int inliers = 0;       // scan points within Params::inlier_distance_m of it
+  double tilt_rad = 0;   // angle between the normal and the `up` it was searched around
+  double signed_distance(const Eigen::Vector3d& p) const { return normal.dot(p) + offset; }
+  // The smallest rotation taking the normal to +z: a levelled frame in which the plane is
+  // horizontal (yaw is arbitrary, and irrelevant to the floor labeller).
+  Eigen::Quaterniond LevelledFromScanner() const;
+};
+
+class SupportPlaneFinder {
+ public:
+  struct Params {
+    // Valid points drawn (fixed seed) for the RANSAC search. Ours: a plane covering a
+    // tenth of the scan then has ~400 sample points, ample for a hypothesis count that
+    // separates it from noise; the cost is linear in it.
+    int sample_points = 4000;
+    // Hypotheses (three sample points each) per plane searched. Ours: no hypothesis
+    // falls wholly on a plane holding 20 % of the remaining sample with chance
+    // (1 - 0.2^3)^300 ~ 0.09, on one holding 30 % with chance ~ 3e-4.
+    int iterations = 300;
+    // Largest distance of an inlier from the plane. Ours: three times the 1 cm range
+    // noise of a laser scanner, and a Kinect's depth error at about 2 m.
+    double inlier_distance_m = 0.03;
+    // Largest angle between a candidate's normal and the scanner's up axis (+z). Ours:
+    // covers a depth camera looking down at 45 deg onto a table with margin, excludes
+    // the walls of a roughly level scanner (90 deg) and, by the orientation towards the
+    // scanner, every ceiling and every table top above the scanner.
+    Angle max_tilt = Degrees(60);
+    // The scanner must be at least this high above a candidate. Ours: excludes planes
+    // through the scanner (a surface it is held against) and ledges at its own height.
+    double min_sensor_height_m = 0.1;
+    // A candidate needs at least this fraction of the sample as inliers. Ours: a floor
+    // or table top worth levelling by covers more than a twentieth of the view.
+    double min_support_fraction = 0.05;
+    // Planes searched one after another (each without the previous ones' inliers).
+    int max_planes = 3;
+    // Planes with at least this fraction of the largest one's support compete on being
+    // lowest in the view; smaller ones are ignored. Ours: the floor seen past a large
+    // table top is usually smaller than it.
+    double low_preference = 0.3;
+    // Least-squares refits on all scan points within inlier_distance_m, each refit
+    // collecting the inliers afresh.
+    int refits = 2;
+    uint64_t seed = 1;
+
+    // OK, or InvalidArgument naming the bad field.
+    Status Validate() const;
+  };
+
+  explicit SupportPlaneFinder(const Params& params) : params_(params) {}
+
+  // The support plane of `scan` (points in its own frame; the pose is not used), its
+  // normal within max_tilt of `up` (scanner frame; the scanner's z axis by default).
+  // NotFound when no plane satisfies the Params (e.g. a scan of a wall only);
+  // InvalidArgument for bad Params, a non-finite or zero `up`, or a scan that fails
+  // Scan::Validate().
+  Result<SupportPlane> Find(const Scan& scan,
+                            const Eigen::Vector3d& up = Eigen::Vector3d::UnitZ()) const;
+
+ private:
+  Params params_;
+};
+
+// True when the scan carries no pose: position zero and orientation identity (within
+// 1e-9, as ConvertOpticalToRep103 reads PCD's default VIEWPOINT). Such a scan may have
+// any tilt, and its gravity must come from the points.
+bool HasNoPose(const Scan& scan);
+
+}  // namespace silhouette
