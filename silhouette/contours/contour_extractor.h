@@ -3,9 +3,8 @@
 // Immutable: thread-safe.
 #pragma once
 
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "silhouette/contours/contour.h"
 #include "silhouette/core/result.h"

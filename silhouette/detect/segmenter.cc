@@ -22,20 +22,27 @@ Status CheckReference(double reference_pixels_per_degree) {
       std::to_string(reference_pixels_per_degree));
 }
 
-Status CheckPoseTilt(Angle tilt) {
-  if (tilt.radians() >= 0 && tilt.radians() < std::numbers::pi / 2) return Status::Ok();
-  return Status::InvalidArgument("pose_check_tilt: must lie in [0, 90) deg (0: off), got " +
-                                 std::to_string(tilt.degrees()) + " deg");
+// The support-plane fields of Segmenter::Params.
+Status CheckSupportParams(const Segmenter::Params& p) {
+  SILHOUETTE_RETURN_IF_ERROR(Prefixed(p.support.Validate(), "support"));
+  const double tilt = p.pose_check_tilt.radians();
+  if (!(tilt >= 0 && tilt < std::numbers::pi / 2)) {
+    return Status::InvalidArgument("pose_check_tilt: must lie in [0, 90) deg (0: off), got " +
+                                   std::to_string(p.pose_check_tilt.degrees()) + " deg");
+  }
+  if (!(p.max_height_above_support_m >= 0)) {
+    return Status::InvalidArgument(
+        "max_height_above_support_m: must be >= 0 (infinity: off), got " +
+        std::to_string(p.max_height_above_support_m));
+  }
+  return Status::Ok();
 }
 
 }  // namespace
 
 Status Segmenter::Params::Validate() const {
   SILHOUETTE_RETURN_IF_ERROR(Prefixed(floor.Validate(), "floor"));
-  if (level_by_support_plane) {
-    SILHOUETTE_RETURN_IF_ERROR(Prefixed(support.Validate(), "support"));
-    SILHOUETTE_RETURN_IF_ERROR(CheckPoseTilt(pose_check_tilt));
-  }
+  if (level_by_support_plane) SILHOUETTE_RETURN_IF_ERROR(CheckSupportParams(*this));
   SILHOUETTE_RETURN_IF_ERROR(Prefixed(render.Validate(), "render"));
   SILHOUETTE_RETURN_IF_ERROR(CheckReference(reference_pixels_per_degree));
   SILHOUETTE_RETURN_IF_ERROR(Prefixed(binarise.Validate(), "binarise"));
@@ -53,25 +60,38 @@ Result<LabelGrid> Segmenter::Label(const Scan& scan, StageTimes* times) const {
   SILHOUETTE_RETURN_IF_ERROR(Prefixed(params_.floor.Validate(), "floor"));
   ScopedStageTimer timer(times, kStageLabelling);
   if (!params_.level_by_support_plane) return labeller_.Label(scan);
-  SILHOUETTE_RETURN_IF_ERROR(Prefixed(params_.support.Validate(), "support"));
-  SILHOUETTE_RETURN_IF_ERROR(CheckPoseTilt(params_.pose_check_tilt));
-  // Without a pose the support plane is searched around the scanner's own z axis. With
-  // one it is searched around the pose's up axis, and the pose is kept (the paper) unless
-  // that plane is tilted by more than pose_check_tilt in the posed frame.
+  SILHOUETTE_RETURN_IF_ERROR(CheckSupportParams(params_));
+  // A pose is kept (the paper's levelling) when the support plane searched around its up
+  // axis is tilted by at most pose_check_tilt in the posed frame. Otherwise, and without
+  // a pose, the plane searched around the scanner's own z axis levels the scan (or, with
+  // a pose and none there, the plane found around the pose's up).
   const bool posed = !HasNoPose(scan);
   const Eigen::Quaterniond& q = scan.pose.orientation;
   const bool bad_pose = !q.coeffs().allFinite() || q.norm() < 1e-6;  // the labeller words it
-  if (posed && (bad_pose || !params_.floor.level_with_pose ||
-                params_.pose_check_tilt.radians() == 0)) {
+  if (posed &&
+      (bad_pose || !params_.floor.level_with_pose || params_.pose_check_tilt.radians() == 0)) {
     return labeller_.Label(scan);
   }
-  const Eigen::Vector3d up =
-      posed ? Eigen::Vector3d(scan.pose.orientation.normalized().inverse() * Eigen::Vector3d::UnitZ())
-            : Eigen::Vector3d::UnitZ();
-  Result<SupportPlane> plane = support_.Find(scan, up);
+  Result<SupportPlane> around_pose = Status::NotFound("no pose");
+  if (posed) {
+    around_pose = support_.Find(scan, q.normalized().inverse() * Eigen::Vector3d::UnitZ());
+    if (around_pose.ok() && around_pose->tilt_rad <= params_.pose_check_tilt.radians()) {
+      return labeller_.Label(scan);
+    }
+    if (!around_pose.ok() && around_pose.status().code() != StatusCode::kNotFound) {
+      return around_pose.status();
+    }
+  }
+  Result<SupportPlane> plane = support_.Find(scan);
   if (!plane.ok() && plane.status().code() != StatusCode::kNotFound) return plane.status();
-  if (plane.ok() && !(posed && plane->tilt_rad <= params_.pose_check_tilt.radians())) {
-    return labeller_.Label(scan, plane->LevelledFromScanner());
+  if (!plane.ok()) plane = std::move(around_pose);
+  if (plane.ok()) {
+    SILHOUETTE_ASSIGN_OR_RETURN(LabelGrid labels,
+                                labeller_.Label(scan, plane->LevelledFromScanner()));
+    if (std::isfinite(params_.max_height_above_support_m)) {
+      RejectFloorAboveSupport(scan, *plane, params_.max_height_above_support_m, labels);
+    }
+    return labels;
   }
   return labeller_.Label(scan);
 }

@@ -6,10 +6,9 @@
 // (which by default follows the sensor's). Immutable: thread-safe.
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "silhouette/contours/binariser.h"
 #include "silhouette/contours/contour.h"
@@ -51,12 +50,21 @@ class Segmenter {
     SupportPlaneFinder::Params support;
     // With level_by_support_plane and floor.level_with_pose, the support plane of a scan
     // with a pose is searched around the pose's up axis: the pose is kept (the paper's
-    // levelling) when there is none or it is tilted by at most this in the posed frame;
-    // beyond, the pose's gravity contradicts the points (e.g. a PCD VIEWPOINT that turns
-    // a camera cloud upside down for display) and the scan is levelled by the plane.
-    // Ours: tau of the slope rule, since a support plane tilted more in the posed frame
-    // is object to it anyway. 0: poses are always trusted (and cost no search).
+    // levelling) when the plane is tilted by at most this in the posed frame. Otherwise
+    // (none found, or tilted more) the pose's gravity is not borne out by the points
+    // (e.g. a PCD VIEWPOINT that turns a camera cloud upside down for display) and the
+    // scan is levelled as one without a pose, by the plane around the scanner's z axis
+    // (or the one around the pose's up, if that is all there is); the pose stays when
+    // neither exists. Ours: tau of the slope rule, since a support plane tilted more in
+    // the posed frame is object to it anyway. 0: poses are always trusted (no search).
     Angle pose_check_tilt = Degrees(20);
+    // In a scan levelled by its support plane, floor points more than this above the
+    // plane become object (RejectFloorAboveSupport): the feet of walls and objects far
+    // out, whose slope down to a neighbour metres nearer is flat. Ours: on the wild
+    // heldout_dev scans (development data) 85-95 % of the false floor points lie more
+    // than 5 cm above the plane and no true floor point more than 5 cm off it; 0.1 m
+    // leaves room for uneven floors and 1 cm range noise. Infinity: off.
+    double max_height_above_support_m = 0.1;
     RangeImageRenderer::Params render;
     // binarise and contours give their sizes in pixels at this many pixels per degree
     // (their defaults were chosen at 4); each range image scales them to its own

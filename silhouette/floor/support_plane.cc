@@ -1,5 +1,6 @@
 #include "silhouette/floor/support_plane.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -9,8 +10,6 @@
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <Eigen/Eigenvalues>
 
 namespace silhouette {
 namespace {
@@ -64,8 +63,8 @@ struct Moments {
 
 struct Candidate {
   Plane plane;
-  int support = 0;             // sample inliers
-  double mean_elevation = 0;   // of those inliers, rad
+  int support = 0;            // sample inliers
+  double mean_elevation = 0;  // of those inliers, rad
 };
 
 std::string Num(double v) {
@@ -78,6 +77,18 @@ std::string Num(double v) {
 
 Eigen::Quaterniond SupportPlane::LevelledFromScanner() const {
   return Eigen::Quaterniond::FromTwoVectors(normal, Eigen::Vector3d::UnitZ());
+}
+
+void RejectFloorAboveSupport(const Scan& scan, const SupportPlane& plane, double max_height_m,
+                             LabelGrid& labels) {
+  const Eigen::Vector3f n = plane.normal.cast<float>();
+  const float limit = static_cast<float>(max_height_m - plane.offset);  // n . p above this
+  const size_t count = std::min(labels.size(), scan.points.size());
+  for (size_t i = 0; i < count; ++i) {
+    if (labels[i] == PointLabel::kFloor && n.dot(scan.points[i]) > limit) {
+      labels[i] = PointLabel::kObject;
+    }
+  }
 }
 
 bool HasNoPose(const Scan& scan) {
@@ -126,7 +137,8 @@ Status SupportPlaneFinder::Params::Validate() const {
   return Status::Ok();
 }
 
-Result<SupportPlane> SupportPlaneFinder::Find(const Scan& scan, const Eigen::Vector3d& up_axis) const {
+Result<SupportPlane> SupportPlaneFinder::Find(const Scan& scan,
+                                              const Eigen::Vector3d& up_axis) const {
   SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
   if (!up_axis.allFinite() || !(up_axis.norm() > 1e-9)) {
     return Status::InvalidArgument("up: must be a finite, non-zero vector");
@@ -193,7 +205,8 @@ Result<SupportPlane> SupportPlaneFinder::Find(const Scan& scan, const Eigen::Vec
     for (int it = 0; it < p.iterations; ++it) {
       const int a = pick(rng), b = pick(rng), c = pick(rng);
       if (a == b || b == c || a == c) continue;
-      const std::optional<Plane> q = ThroughThree(sample[rest[a]], sample[rest[b]], sample[rest[c]]);
+      const std::optional<Plane> q =
+          ThroughThree(sample[rest[a]], sample[rest[b]], sample[rest[c]]);
       if (!q || !admissible(*q)) continue;
       const int hits = count(*q);
       if (hits > best_count) best_count = hits, best = *q;

@@ -16,9 +16,8 @@
 // Immutable after construction: Find() may run on many threads at once.
 #pragma once
 
-#include <cstdint>
-
 #include <Eigen/Geometry>
+#include <cstdint>
 
 #include "silhouette/core/angle.h"
 #include "silhouette/core/result.h"
@@ -31,8 +30,8 @@ namespace silhouette {
 struct SupportPlane {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
   double offset = 0;
-  int inliers = 0;       // scan points within Params::inlier_distance_m of it
-  double tilt_rad = 0;   // angle between the normal and the `up` it was searched around
+  int inliers = 0;      // scan points within Params::inlier_distance_m of it
+  double tilt_rad = 0;  // angle between the normal and the `up` it was searched around
   double signed_distance(const Eigen::Vector3d& p) const { return normal.dot(p) + offset; }
   // The smallest rotation taking the normal to +z: a levelled frame in which the plane is
   // horizontal (yaw is arbitrary, and irrelevant to the floor labeller).
@@ -92,6 +91,14 @@ class SupportPlaneFinder {
  private:
   Params params_;
 };
+
+// Turns floor labels of points more than `max_height_m` above `plane` into object: the
+// slope rule calls the lowest part of a wall or object floor when its neighbour below
+// lies metres nearer on the floor (far out, a sweep's points are far apart), which a
+// known support plane exposes. Labels other than floor are left. REQUIRES: labels of
+// `scan` (same size) and a Scan that passes Validate().
+void RejectFloorAboveSupport(const Scan& scan, const SupportPlane& plane, double max_height_m,
+                             LabelGrid& labels);
 
 // True when the scan carries no pose: position zero and orientation identity (within
 // 1e-9, as ConvertOpticalToRep103 reads PCD's default VIEWPOINT). Such a scan may have

@@ -432,9 +432,10 @@ Status RangeImageRenderer::Params::Validate() const {
                                    Num(sensor_oversampling));
   }
   if (!(std::isfinite(max_pixels_per_degree) && max_pixels_per_degree >= pixels_per_degree)) {
-    return Status::InvalidArgument("max_pixels_per_degree: must be finite and >= "
-                                   "pixels_per_degree (" +
-                                   Num(pixels_per_degree) + "), got " + Num(max_pixels_per_degree));
+    return Status::InvalidArgument(
+        "max_pixels_per_degree: must be finite and >= "
+        "pixels_per_degree (" +
+        Num(pixels_per_degree) + "), got " + Num(max_pixels_per_degree));
   }
   if (!(std::isfinite(max_jump_m) && max_jump_m >= 0)) {
     return Status::InvalidArgument("max_jump_m: must be finite and >= 0, got " + Num(max_jump_m));

@@ -63,9 +63,9 @@ class RangeImageRenderer {
   // `view_from_scanner` moves the virtual camera: identity is the scanner's own view.
   // Returns InvalidArgument for a bad scan/labels, FailedPrecondition when no point is
   // left to draw.
-  Result<RangeImage> Render(const Scan& scan, const LabelGrid& labels,
-                            const Eigen::Isometry3d& view_from_scanner =
-                                Eigen::Isometry3d::Identity()) const;
+  Result<RangeImage> Render(
+      const Scan& scan, const LabelGrid& labels,
+      const Eigen::Isometry3d& view_from_scanner = Eigen::Isometry3d::Identity()) const;
 
   // The resolution Render() uses for `scan` (the same for every view): pixels_per_degree,
   // or with resolution_from_sensor the sensor's, clamped to [pixels_per_degree,

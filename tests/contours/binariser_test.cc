@@ -116,5 +116,19 @@ TEST(BinariserTest, RejectsBadParamsAndEmptyImages) {
   EXPECT_EQ(Binariser({}).Open(cv::Mat1b()).status().code(), StatusCode::kInvalidArgument);
 }
 
+TEST(BinariserTest, ScaledKeepsTheSizesInDegrees) {
+  Binariser::Params p;  // 15 px block, no opening
+  EXPECT_EQ(p.Scaled(1.0).block_size_px, 15);
+  EXPECT_EQ(p.Scaled(1.04).block_size_px, 15);  // the 3DLS: 4.16 px/deg for 4
+  EXPECT_EQ(p.Scaled(2.5).block_size_px, 37);   // 37.5 to the nearest odd
+  EXPECT_EQ(p.Scaled(0.1).block_size_px, 3);    // the least OpenCV takes
+  EXPECT_EQ(p.Scaled(2.5).opening_size_px, 1);  // no opening stays none
+  EXPECT_EQ(p.Scaled(2.5).offset, p.offset);
+  p.opening_size_px = 3;
+  EXPECT_EQ(p.Scaled(2.0).opening_size_px, 5);
+  EXPECT_EQ(p.Scaled(0.2).opening_size_px, 1);
+  for (double f : {0.1, 0.5, 1.0, 2.7, 5.0}) EXPECT_TRUE(p.Scaled(f).Validate().ok()) << f;
+}
+
 }  // namespace
 }  // namespace silhouette

@@ -126,5 +126,11 @@ TEST(ContourExtractorTest, RejectsBadParamsAndEmptyImages) {
   EXPECT_TRUE(none->empty());
 }
 
+TEST(ContourExtractorTest, ScaledAreaFollowsTheSolidAngle) {
+  ContourExtractor::Params p;
+  EXPECT_DOUBLE_EQ(p.Scaled(2.0).min_area_px, 4 * p.min_area_px);
+  EXPECT_EQ(p.Scaled(2.0).min_points, p.min_points);
+}
+
 }  // namespace
 }  // namespace silhouette

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
@@ -167,6 +169,107 @@ TEST(SegmenterTest, ValidateNamesTheStageAndField) {
       Segmenter(bad).SegmentView(f.scan, f.labels, Eigen::Isometry3d::Identity());
   EXPECT_EQ(seg.status().code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(seg.status().message().rfind("contours.min_area_px", 0), 0u);
+}
+
+// The fixture seen by a scanner pitched `pitch_deg` down: every point turned about y.
+FixtureScan PitchedFixture(double pitch_deg) {
+  testing::FixtureGrid g;
+  g.elevation_first_deg = -40;
+  FixtureScan f = MakeFixtureScan(testing::WallFloorTwoBoxesScene(), g);
+  const Eigen::Matrix3f scanner_from_level =
+      Eigen::AngleAxisf(static_cast<float>(-pitch_deg * std::numbers::pi / 180.0),
+                        Eigen::Vector3f::UnitY())
+          .toRotationMatrix();
+  for (Eigen::Vector3f& p : f.scan.points) p = scanner_from_level * p;
+  return f;
+}
+
+// Floor recall and precision of `labels` against the fixture's exact labels.
+std::pair<double, double> FloorRecallPrecision(const FixtureScan& f, const LabelGrid& labels) {
+  int tp = 0, truth = 0, said = 0;
+  for (size_t i = 0; i < labels.size(); ++i) {
+    const bool t = f.labels[i] == PointLabel::kFloor, l = labels[i] == PointLabel::kFloor;
+    tp += t && l;
+    truth += t;
+    said += l;
+  }
+  return {static_cast<double>(tp) / std::max(truth, 1),
+          static_cast<double>(tp) / std::max(said, 1)};
+}
+
+TEST(SegmenterTest, AScanWithAPoseThePointsBearOutKeepsThePapersLabels) {
+  FixtureScan f = MakeFixtureScan(testing::WallFloorTwoBoxesScene());
+  f.scan.pose.position = Eigen::Vector3d(2, 1, 1);
+  f.scan.pose.orientation = Eigen::AngleAxisd(0.1, Eigen::Vector3d(1, 1, 0).normalized());
+  const Segmenter::Params p;
+  Result<LabelGrid> labels = Segmenter(p).Label(f.scan);
+  ASSERT_TRUE(labels.ok()) << labels.status().ToString();
+  EXPECT_EQ(*labels, *FloorLabeller(p.floor).Label(f.scan));
+}
+
+TEST(SegmenterTest, AScanWithoutPoseOrWithAPoseThePointsContradictIsLevelledByItsSupport) {
+  FixtureScan f = PitchedFixture(30);
+  ASSERT_TRUE(HasNoPose(f.scan));
+  Segmenter::Params off;
+  off.level_by_support_plane = false;
+  Result<LabelGrid> levelled = Segmenter({}).Label(f.scan);
+  Result<LabelGrid> raw = Segmenter(off).Label(f.scan);
+  ASSERT_TRUE(levelled.ok() && raw.ok());
+  const auto [recall, precision] = FloorRecallPrecision(f, *levelled);
+  const auto [raw_recall, raw_precision] = FloorRecallPrecision(f, *raw);
+  std::printf("pitched 30 deg, no pose: floor recall %.4f precision %.4f (unlevelled %.4f %.4f)\n",
+              recall, precision, raw_recall, raw_precision);
+  EXPECT_GT(recall, 0.98);
+  EXPECT_GT(precision, 0.98);
+  EXPECT_LT(raw_recall, 0.5);
+  // A pose turning the scan upside down (as some PCD VIEWPOINTs do) is not borne out by
+  // the floor: the same labels as without a pose.
+  f.scan.pose.orientation = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX());
+  Result<LabelGrid> flipped = Segmenter({}).Label(f.scan);
+  ASSERT_TRUE(flipped.ok());
+  EXPECT_EQ(*flipped, *levelled);
+  // Unless poses are always trusted.
+  Segmenter::Params trusting;
+  trusting.pose_check_tilt = Degrees(0);
+  EXPECT_EQ(*Segmenter(trusting).Label(f.scan), *FloorLabeller(trusting.floor).Label(f.scan));
+}
+
+TEST(SegmenterTest, ObjectsKeepTheirShapeAtTheSensorsResolution) {
+  // A 0.1 deg grid (a depth camera's): rendered at 10 px/deg by default, at 4 when fixed.
+  testing::FixtureGrid g;
+  g.width = 601;
+  g.height = 401;
+  const FixtureScan f = MakeFixtureScan(testing::WallFloorTwoBoxesScene(), g);
+  Segmenter::Params fixed;
+  fixed.render.resolution_from_sensor = false;
+  std::map<int, cv::Rect> boxes[2];
+  std::map<int, double> areas[2];
+  double ppd[2];
+  int k = 0;
+  for (const Segmenter::Params& p : {Segmenter::Params{}, fixed}) {
+    Result<ViewSegmentation> seg =
+        Segmenter(p).SegmentView(f.scan, f.labels, Eigen::Isometry3d::Identity());
+    ASSERT_TRUE(seg.ok()) << seg.status().ToString();
+    ppd[k] = std::numbers::pi / 180.0 / seg->image.projection.rad_per_px;
+    for (const Contour& c : seg->contours) {
+      const int surface = MajoritySurface(c, seg->image, f).first;
+      if (surface != kBox && surface != kSmallBox) continue;
+      EXPECT_EQ(boxes[k].count(surface), 0u) << "object " << surface << " split at " << ppd[k];
+      boxes[k][surface] = c.bbox;
+      areas[k][surface] = c.area_px;
+    }
+    ++k;
+  }
+  EXPECT_NEAR(ppd[0], 10.0, 0.2);
+  EXPECT_DOUBLE_EQ(ppd[1], 4.0);
+  const double scale = ppd[0] / ppd[1];
+  for (const int object : {kBox, kSmallBox}) {
+    ASSERT_EQ(boxes[0].count(object), 1u) << object;
+    ASSERT_EQ(boxes[1].count(object), 1u) << object;
+    EXPECT_NEAR(areas[0][object] / areas[1][object], scale * scale, 0.1 * scale * scale);
+    EXPECT_NEAR(boxes[0][object].width / scale, boxes[1][object].width, 2.0);
+    EXPECT_NEAR(boxes[0][object].height / scale, boxes[1][object].height, 2.0);
+  }
 }
 
 TEST(SegmenterTest, DefaultTrainingViewsAreTheScannerAndTwoDisplacedCameras) {

@@ -17,18 +17,19 @@ namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 
 // A demo room scanned with the scanner tilted by `pitch` and `roll`, the pose then
-// dropped (as a depth camera or hand-held scanner gives none). `up` receives the world's
-// up axis in the scanner frame, the normal the finder must recover.
+// dropped (as a depth camera or hand-held scanner gives none). `up` receives the floor's
+// normal in the scanner frame (the demo floors tilt a little), which the finder must
+// recover.
 Scan TiltedScanWithoutPose(double pitch_deg, double roll_deg, Eigen::Vector3d* up,
                            SyntheticScan* truth = nullptr, int demo = 2) {
   const DemoScene d = MakeDemoScene(demo, 7);
   SyntheticScanner::Params sp;
   sp.range_noise_sigma_m = 0.01;
-  const Pose pose = ScannerPoseOnFloor(d.scene.floor, {0, 0}, 0.6, Degrees(0),
-                                       Degrees(pitch_deg), Degrees(roll_deg));
+  const Pose pose = ScannerPoseOnFloor(d.scene.floor, {0, 0}, 0.6, Degrees(0), Degrees(pitch_deg),
+                                       Degrees(roll_deg));
   Result<SyntheticScan> s = SyntheticScanner(sp).Capture(d.scene, pose, 11);
   EXPECT_TRUE(s.ok()) << s.status().ToString();
-  *up = pose.orientation.inverse() * Eigen::Vector3d::UnitZ();
+  *up = pose.orientation.inverse() * d.scene.floor.normal.normalized();  // the floor's
   Scan scan = s->scan;
   scan.pose = Pose{};
   if (truth) *truth = std::move(s).value();
@@ -37,7 +38,7 @@ Scan TiltedScanWithoutPose(double pitch_deg, double roll_deg, Eigen::Vector3d* u
 
 TEST(SupportPlaneFinderTest, RecoversTheFloorOfATiltedScanWithoutPose) {
   const SupportPlaneFinder finder({});
-  for (const auto [pitch, roll] : {std::pair{0.0, 0.0}, {5.0, -3.0}, {-20.0, 10.0}, {45.0, 0.0}}) {
+  for (const auto& [pitch, roll] : {std::pair{0.0, 0.0}, {5.0, -3.0}, {-20.0, 10.0}, {45.0, 0.0}}) {
     Eigen::Vector3d up;
     const Scan scan = TiltedScanWithoutPose(pitch, roll, &up);
     ASSERT_TRUE(HasNoPose(scan));
@@ -48,7 +49,7 @@ TEST(SupportPlaneFinderTest, RecoversTheFloorOfATiltedScanWithoutPose) {
                 roll, error_deg, plane->inliers, plane->offset);
     EXPECT_LT(error_deg, 0.5) << "pitch " << pitch << " roll " << roll;
     EXPECT_NEAR(plane->offset, 0.6, 0.05);  // the scanner's height above the floor
-    EXPECT_NEAR(plane->tilt_rad, std::acos(up.z()), 0.5 * kDeg);
+    EXPECT_NEAR(plane->tilt_rad, std::acos(up.z()), 0.5 * kDeg);  // searched around z
     // Levelling by it makes the floor horizontal.
     EXPECT_LT((plane->LevelledFromScanner() * up - Eigen::Vector3d::UnitZ()).norm(), 0.01);
   }
@@ -73,9 +74,12 @@ TEST(SupportPlaneFinderTest, LevellingByItRestoresTheFloorLabelsOfAPitchedScan) 
   };
   const double raw = recall(*labeller.Label(scan));
   const double levelled = recall(*labeller.Label(scan, plane->LevelledFromScanner()));
-  std::printf("pitched 30 deg, no pose: floor recall %.4f raw, %.4f levelled by the plane\n", raw,
-              levelled);
-  EXPECT_GT(levelled, 0.97);
+  const double posed = recall(*labeller.Label(truth.scan));  // levelled by the true pose
+  std::printf(
+      "pitched 30 deg, no pose: floor recall %.4f raw, %.4f levelled by the plane, %.4f by the "
+      "true pose\n",
+      raw, levelled, posed);
+  EXPECT_GT(levelled, posed - 0.01);
   EXPECT_LT(raw, levelled - 0.2);
 }
 
@@ -84,15 +88,15 @@ TEST(SupportPlaneFinderTest, TakesTheFloorNotAWallSeenAtTheSameTilt) {
   // ceiling: in its frame the floor's and the wall's normals are both 45 deg off its z
   // axis; the floor is lower in the view. The ceiling faces the camera from above and is
   // never a candidate.
-  const Eigen::Vector3d up(std::sin(45 * kDeg), 0, std::cos(45 * kDeg));  // world up
-  const Eigen::Vector3d ahead(std::cos(45 * kDeg), 0, -std::sin(45 * kDeg));  // horizontal
+  const Eigen::Vector3d up(-std::sin(45 * kDeg), 0, std::cos(45 * kDeg));    // world up
+  const Eigen::Vector3d ahead(std::cos(45 * kDeg), 0, std::sin(45 * kDeg));  // horizontal
   Scan scan;
   scan.width = 120;
   scan.height = 120;
-  int floor = 0, wall = 0;
+  int floor = 0, wall = 0, ceiling = 0;
   for (int r = 0; r < scan.height; ++r) {
     for (int c = 0; c < scan.width; ++c) {
-      const double az = (c - 60) * 0.5 * kDeg, el = (r - 60) * 0.5 * kDeg;
+      const double az = (c - 60) * 0.5 * kDeg, el = (r - 60) * 1.4 * kDeg;
       const Eigen::Vector3d dir(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
                                 std::sin(el));
       double t = std::numeric_limits<double>::infinity();
@@ -103,16 +107,18 @@ TEST(SupportPlaneFinderTest, TakesTheFloorNotAWallSeenAtTheSameTilt) {
         const double at = offset / along;
         if (at < t) t = at, hit = id;
       };
-      plane(-up, 1.2, 0);   // floor: up . p = -1.2
+      plane(-up, 1.2, 0);    // floor: up . p = -1.2
       plane(ahead, 2.0, 1);  // wall: ahead . p = 2
       plane(up, 1.0, 2);     // ceiling: up . p = 1
       floor += hit == 0;
       wall += hit == 1;
+      ceiling += hit == 2;
       scan.points.push_back((t * dir).cast<float>());
       scan.valid.push_back(1);
     }
   }
-  std::printf("floor %d points, wall %d points\n", floor, wall);
+  std::printf("floor %d points, wall %d points, ceiling %d points\n", floor, wall, ceiling);
+  ASSERT_GT(ceiling, scan.size() / 50);
   ASSERT_GT(wall, scan.size() / 5);
   ASSERT_GT(floor, scan.size() / 5);
   Result<SupportPlane> plane = SupportPlaneFinder({}).Find(scan);
