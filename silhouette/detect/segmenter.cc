@@ -30,6 +30,10 @@ Status CheckSupportParams(const Segmenter::Params& p) {
     return Status::InvalidArgument("pose_check_tilt: must lie in [0, 90) deg (0: off), got " +
                                    std::to_string(p.pose_check_tilt.degrees()) + " deg");
   }
+  if (!(p.support_grade >= 0 && std::isfinite(p.support_grade))) {
+    return Status::InvalidArgument("support_grade: must be finite and >= 0, got " +
+                                   std::to_string(p.support_grade));
+  }
   if (!(p.max_height_above_support_m >= 0)) {
     return Status::InvalidArgument(
         "max_height_above_support_m: must be >= 0 (infinity: off), got " +
@@ -89,7 +93,8 @@ Result<LabelGrid> Segmenter::Label(const Scan& scan, StageTimes* times) const {
     SILHOUETTE_ASSIGN_OR_RETURN(LabelGrid labels,
                                 labeller_.Label(scan, plane->LevelledFromScanner()));
     if (std::isfinite(params_.max_height_above_support_m)) {
-      RejectFloorAboveSupport(scan, *plane, params_.max_height_above_support_m, labels);
+      RejectFloorAboveSupport(scan, *plane, params_.max_height_above_support_m,
+                              params_.support_grade, labels);
     }
     return labels;
   }

@@ -65,6 +65,10 @@ class Segmenter {
     // than 5 cm above the plane and no true floor point more than 5 cm off it; 0.1 m
     // leaves room for uneven floors and 1 cm range noise. Infinity: off.
     double max_height_above_support_m = 0.1;
+    // ... plus this much per metre from the scanner along the plane, so that ground
+    // rising slowly away from the scanner (outdoors; a plane fitted to a floor that is
+    // not quite one) stays floor. Ours: a 2 % grade, 0.2 m more at 10 m.
+    double support_grade = 0.02;
     RangeImageRenderer::Params render;
     // binarise and contours give their sizes in pixels at this many pixels per degree
     // (their defaults were chosen at 4); each range image scales them to its own

@@ -80,14 +80,18 @@ Eigen::Quaterniond SupportPlane::LevelledFromScanner() const {
 }
 
 void RejectFloorAboveSupport(const Scan& scan, const SupportPlane& plane, double max_height_m,
-                             LabelGrid& labels) {
+                             double grade, LabelGrid& labels) {
   const Eigen::Vector3f n = plane.normal.cast<float>();
-  const float limit = static_cast<float>(max_height_m - plane.offset);  // n . p above this
+  const float offset = static_cast<float>(plane.offset), base = static_cast<float>(max_height_m);
+  const float g = static_cast<float>(grade);
   const size_t count = std::min(labels.size(), scan.points.size());
   for (size_t i = 0; i < count; ++i) {
-    if (labels[i] == PointLabel::kFloor && n.dot(scan.points[i]) > limit) {
-      labels[i] = PointLabel::kObject;
-    }
+    if (labels[i] != PointLabel::kFloor) continue;
+    const Eigen::Vector3f& p = scan.points[i];
+    const float along_normal = n.dot(p);
+    const float along_plane =
+        std::sqrt(std::max(0.0f, p.squaredNorm() - along_normal * along_normal));
+    if (along_normal + offset > base + g * along_plane) labels[i] = PointLabel::kObject;
   }
 }
 
@@ -122,6 +126,10 @@ Status SupportPlaneFinder::Params::Validate() const {
   if (!(min_support_fraction > 0 && min_support_fraction <= 1)) {
     return Status::InvalidArgument(f + "min_support_fraction: must lie in (0, 1], got " +
                                    Num(min_support_fraction));
+  }
+  if (!(max_below_fraction >= 0 && max_below_fraction <= 1)) {
+    return Status::InvalidArgument(f + "max_below_fraction: must lie in [0, 1], got " +
+                                   Num(max_below_fraction));
   }
   if (max_planes < 1) {
     return Status::InvalidArgument(f + "max_planes: must be >= 1, got " +
@@ -237,13 +245,15 @@ Result<SupportPlane> SupportPlaneFinder::Find(const Scan& scan,
     }
     if (cand.support < min_support) break;
     cand.mean_elevation = elevation / cand.support;
-    candidates.push_back(cand);
+    int below = 0;
+    for (const Eigen::Vector3d& q : sample) below += best.n.dot(q) + best.d < -p.inlier_distance_m;
+    if (below <= p.max_below_fraction * n) candidates.push_back(cand);
   }
   if (candidates.empty()) {
     return Status::NotFound("support plane: no plane within " + Num(p.max_tilt.degrees()) +
                             " deg of the up axis, " + Num(p.min_sensor_height_m) +
                             " m or more below it, holding " + Num(100 * p.min_support_fraction) +
-                            " % of the points");
+                            " % of the points and little beneath it");
   }
 
   int largest = 0;

@@ -8,7 +8,8 @@
 // Method: RANSAC (Fischler & Bolles 1981) on a random sample of the valid points, a
 // hypothesis kept only when its normal lies within max_tilt of the scanner's up axis and
 // the scanner is at least min_sensor_height_m above it; the best plane's inliers are set
-// aside and the search repeated for up to max_planes planes. Of the planes with at least
+// aside and the search repeated for up to max_planes planes; a plane with much of the
+// scan beneath it is dropped (max_below_fraction). Of the planes with at least
 // low_preference of the largest one's support, the one lowest in the scanner's view
 // (mean elevation of its inliers) wins, so a wall that a steeply pitched camera sees at
 // the same tilt as the floor loses to the floor. It is then refitted by least squares
@@ -53,16 +54,26 @@ class SupportPlaneFinder {
     // noise of a laser scanner, and a Kinect's depth error at about 2 m.
     double inlier_distance_m = 0.03;
     // Largest angle between a candidate's normal and the scanner's up axis (+z). Ours:
-    // covers a depth camera looking down at 45 deg onto a table with margin, excludes
-    // the walls of a roughly level scanner (90 deg) and, by the orientation towards the
-    // scanner, every ceiling and every table top above the scanner.
-    Angle max_tilt = Degrees(60);
+    // covers a depth camera looking down at 45 deg onto a table (PCL's table scene: 33
+    // deg), excludes the walls of a scanner pitched by up to 40 deg (PCL's person.pcd:
+    // the wall behind at 60 deg) and, by the orientation towards the scanner, every
+    // ceiling and every table top above the scanner.
+    Angle max_tilt = Degrees(50);
     // The scanner must be at least this high above a candidate. Ours: excludes planes
     // through the scanner (a surface it is held against) and ledges at its own height.
     double min_sensor_height_m = 0.1;
-    // A candidate needs at least this fraction of the sample as inliers. Ours: a floor
-    // or table top worth levelling by covers more than a twentieth of the view.
-    double min_support_fraction = 0.05;
+    // A candidate needs at least this fraction of the sample as inliers. Ours: the floors
+    // of the 3DLS-like scans hold 20-45 %, PCL's table top 60 %; smaller planes are
+    // often not horizontal (in PCL's person.pcd a 12 % plane tilted 28 deg, whose
+    // levelling cut the person's shoulders away), and a wrong levelling costs more
+    // than none.
+    double min_support_fraction = 0.15;
+    // A support plane has most of the scan on or above it: a candidate with more than
+    // this fraction of the sample farther than inlier_distance_m below it is not one (a
+    // wall, or the chest of a person close to a depth camera: 62 % of PCL's person.pcd
+    // lies behind it). Ours: the floor seen past a table top's edge is a third of PCL's
+    // table scene; a floor has next to nothing below it.
+    double max_below_fraction = 0.5;
     // Planes searched one after another (each without the previous ones' inliers).
     int max_planes = 3;
     // Planes with at least this fraction of the largest one's support compete on being
@@ -92,13 +103,15 @@ class SupportPlaneFinder {
   Params params_;
 };
 
-// Turns floor labels of points more than `max_height_m` above `plane` into object: the
-// slope rule calls the lowest part of a wall or object floor when its neighbour below
-// lies metres nearer on the floor (far out, a sweep's points are far apart), which a
-// known support plane exposes. Labels other than floor are left. REQUIRES: labels of
-// `scan` (same size) and a Scan that passes Validate().
+// Turns floor labels of points more than `max_height_m` + `grade` x (their distance from
+// the scanner along the plane) above `plane` into object: the slope rule calls the
+// lowest part of a wall or object floor when its neighbour below lies metres nearer on
+// the floor (far out, a sweep's points are far apart), which a known support plane
+// exposes; the grade lets ground that rises slowly away from the scanner stay floor.
+// Labels other than floor are left. REQUIRES: labels of `scan` (same size) and a Scan
+// that passes Validate().
 void RejectFloorAboveSupport(const Scan& scan, const SupportPlane& plane, double max_height_m,
-                             LabelGrid& labels);
+                             double grade, LabelGrid& labels);
 
 // True when the scan carries no pose: position zero and orientation identity (within
 // 1e-9, as ConvertOpticalToRep103 reads PCD's default VIEWPOINT). Such a scan may have
