@@ -44,8 +44,9 @@ class Segmenter {
     // A scan without a pose (HasNoPose: identity, e.g. PCD's default VIEWPOINT) may be
     // tilted any way: it is levelled by its support plane (floor or table top) when one
     // is found, so that the plane is floor to the slope rule and what stands on it
-    // object. A scan with a pose keeps the paper's levelling by it (floor.level_with_pose).
-    // Without a plane (NotFound) the scan is labelled as it is, as the paper would.
+    // object. A scan with a pose keeps the paper's levelling by it (floor.level_with_pose)
+    // when its points bear it out (pose_check_tilt). Without a plane (NotFound) the scan
+    // is labelled as it is, as the paper would. false: the paper's labelling throughout.
     bool level_by_support_plane = true;
     SupportPlaneFinder::Params support;
     // With level_by_support_plane and floor.level_with_pose, the support plane of a scan
@@ -82,8 +83,9 @@ class Segmenter {
 
   explicit Segmenter(const Params& params);
 
-  // Labelling alone (done once per scan, shared by all views); for a scan without a
-  // pose it includes the support plane search (timed as part of kStageLabelling).
+  // Labelling alone (done once per scan, shared by all views), including the support
+  // plane search (for a scan without a pose, and to check a pose; timed as part of
+  // kStageLabelling).
   Result<LabelGrid> Label(const Scan& scan, StageTimes* times = nullptr) const;
   // Rendering to contours for one view; binarisation and contour filtering with their
   // pixel sizes scaled to the image's resolution.

@@ -6,9 +6,10 @@
 // paper's scanner always knows its pose.
 //
 // Method: RANSAC (Fischler & Bolles 1981) on a random sample of the valid points, a
-// hypothesis kept only when its normal lies within max_tilt of the scanner's up axis and
-// the scanner is at least min_sensor_height_m above it; the best plane's inliers are set
-// aside and the search repeated for up to max_planes planes; a plane with much of the
+// hypothesis kept only when its normal lies within max_tilt of the up axis (the
+// scanner's z axis unless another is given) and the scanner is at least
+// min_sensor_height_m above it; the best plane's inliers are set aside and the search
+// repeated for up to max_planes planes; a plane with much of the
 // scan beneath it is dropped (max_below_fraction). Of the planes with at least
 // low_preference of the largest one's support, the one lowest in the scanner's view
 // (mean elevation of its inliers) wins, so a wall that a steeply pitched camera sees at
