@@ -9,9 +9,9 @@
 // hypothesis kept only when its normal lies within max_tilt of the up axis (the
 // scanner's z axis unless another is given) and the scanner is at least
 // min_sensor_height_m above it; the best plane's inliers are set aside and the search
-// repeated for up to max_planes planes; a plane with much of the
-// scan beneath it is dropped (max_below_fraction). Of the planes with at least
-// low_preference of the largest one's support, the one lowest in the scanner's view
+// repeated for up to max_planes planes; a plane with much of the scan beneath it is
+// dropped (max_below_fraction). Of the planes with at least low_preference of the
+// largest one's support, the one lowest in the scanner's view
 // (mean elevation of its inliers) wins, so a wall that a steeply pitched camera sees at
 // the same tilt as the floor loses to the floor. It is then refitted by least squares
 // (Eigen's self-adjoint eigensolver) to all scan points near it.
