@@ -3,9 +3,8 @@
 // Immutable: thread-safe.
 #pragma once
 
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "silhouette/contours/contour.h"
 #include "silhouette/core/result.h"
@@ -21,6 +20,12 @@ class ContourExtractor {
     // Fewer border points cannot be resampled meaningfully (Eigen-CSS uses 100).
     int min_points = 30;
     Status Validate() const;
+
+    // The same least solid angle at `factor` times the pixels per degree min_area_px
+    // was given for: min_area_px times factor squared. min_points stays: it is what the
+    // descriptors' resampling needs, whatever the resolution (and at the default area a
+    // contour has more border points anyway). REQUIRES: factor > 0.
+    Params Scaled(double factor) const;
   };
 
   explicit ContourExtractor(const Params& params) : params_(params) {}
