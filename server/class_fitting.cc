@@ -14,7 +14,37 @@ Result<ClassModel> FitClassModel(const ClassTrainer& trainer, const ClassFitInpu
   for (const StoredContour& c : *input.own) contours.push_back(&c);
   const size_t own_count = contours.size();
   contours.insert(contours.end(), input.other_negatives.begin(), input.other_negatives.end());
-  const auto is_positive = [&](size_t i) { return i < own_count && contours[i]->positive; };
+  // Augmented positives last: rows from `real_count` on are not held-out evidence.
+  std::vector<StoredContour> augmented;
+  if (input.augmentation.enabled && input.descriptors_of != nullptr) {
+    for (const StoredContour& c : *input.own) {
+      if (!c.positive) continue;
+      Contour outline;
+      outline.points = c.points;
+      SILHOUETTE_ASSIGN_OR_RETURN(const std::vector<Contour> variants,
+                                  AugmentContour(outline, input.augmentation));
+      for (const Contour& v : variants) {
+        StoredContour a;
+        a.example_id = c.example_id;  // in its source's cross-validation fold
+        a.view_index = c.view_index;
+        a.positive = true;
+        a.points = v.points;
+        const std::vector<cv::Point2f> pts = ToFloatPoints(v);
+        for (DescriptorKind kind : input.descriptors) {
+          Result<FeatureVector> f = input.descriptors_of->Compute(kind, pts);
+          if (f.ok()) a.features.emplace(kind, std::move(f).value());
+        }
+        augmented.push_back(std::move(a));
+      }
+    }
+  } else if (input.augmentation.enabled) {
+    return Status::InvalidArgument("augmentation: no descriptors to compute features with");
+  }
+  const size_t real_count = contours.size();
+  for (const StoredContour& a : augmented) contours.push_back(&a);
+  const auto is_positive = [&](size_t i) {
+    return i >= real_count || (i < own_count && contours[i]->positive);
+  };
 
   const std::vector<DescriptorKind>& kinds = input.descriptors;
   std::vector<std::vector<double>> cv_scores(kinds.size(),
@@ -61,7 +91,7 @@ Result<ClassModel> FitClassModel(const ClassTrainer& trainer, const ClassFitInpu
     SILHOUETTE_ASSIGN_OR_RETURN(const std::vector<double> margins,
                                 CombinedMargins(cv_scores, thresholds));
     std::vector<double> positive_margins, negative_margins;
-    for (size_t i = 0; i < margins.size(); ++i) {
+    for (size_t i = 0; i < real_count; ++i) {
       (is_positive(i) ? positive_margins : negative_margins).push_back(margins[i]);
     }
     Result<CombinedCalibration> calibration =

@@ -14,6 +14,8 @@
 #include "model_store/model_store.h"
 #include "silhouette/classify/class_model.h"
 #include "silhouette/classify/class_trainer.h"
+#include "silhouette/contours/contour_augmentation.h"
+#include "silhouette/descriptors/contour_descriptors.h"
 
 namespace silhouette {
 
@@ -25,12 +27,17 @@ struct ClassFitInput {
   std::vector<const StoredContour*> other_negatives;
   // 0: the paper's margin 0, no calibration.
   CombinedCalibrationParams calibration;
+  // Variants of the own positives trained beside them (grouped with their example in
+  // the cross-validation, left out of the calibration); computes their features.
+  ContourAugmentationParams augmentation;
+  const ContourDescriptors* descriptors_of = nullptr;  // required when augmenting
 };
 
 // progress(fraction of this fit, what).
 using FitProgress = std::function<void(double, const std::string&)>;
 
-// FailedPrecondition when a descriptor has too few examples (ClassTrainer's message).
+// FailedPrecondition when a descriptor has too few examples (ClassTrainer's message);
+// InvalidArgument for bad augmentation params.
 // Every contour must carry a feature for the descriptors it is to be used with (the
 // caller computes the missing ones).
 Result<ClassModel> FitClassModel(const ClassTrainer& trainer, const ClassFitInput& input,

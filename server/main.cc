@@ -42,6 +42,7 @@ struct Flags {
   int store_poll_ms = 250;
   bool candidate_unions = silhouette::CandidateGenerator::Params().unions;
   double target_fp_rate = silhouette::CombinedCalibrationParams().target_fp_rate;
+  bool augment = silhouette::ContourAugmentationParams().enabled;
 };
 
 void ConfigureLogging(const std::string& level) {
@@ -119,6 +120,8 @@ int main(int argc, char** argv) {
   app.add_flag("--candidate-unions,!--no-candidate-unions", flags.candidate_unions,
                "Classify unions of contours connected in 3D beside single contours (off: the "
                "paper's single contours)");
+  app.add_flag("--augment,!--no-augment", flags.augment,
+               "Train each positive's variants (mirrored, cut from below and above) beside it");
   app.add_option("--target-fp-rate", flags.target_fp_rate,
                  "Default false-positive rate per candidate a training calibrates its decision "
                  "threshold for (0: the paper's margin 0)")
@@ -159,6 +162,7 @@ int main(int argc, char** argv) {
   core_params.detector.candidates.unions = flags.candidate_unions;
   core_params.labeller.candidates.unions = flags.candidate_unions;
   core_params.calibration.target_fp_rate = flags.target_fp_rate;
+  core_params.augmentation.enabled = flags.augment;
   core_params.replica_id = flags.replica_id.empty() ? DefaultReplicaId() : flags.replica_id;
   ServiceCore core(std::move(store).value(), core_params);
   if (Status s = core.LoadModels(); !s.ok()) {

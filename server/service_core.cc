@@ -310,6 +310,8 @@ Result<ServiceCore::TrainSummary> ServiceCore::Train(const std::string& class_na
   input.descriptors = kinds;
   input.own = &own;
   input.calibration = params_.calibration;
+  input.augmentation = params_.augmentation;
+  input.descriptors_of = &detector_.descriptors();
   if (options.target_fp_rate) input.calibration.target_fp_rate = *options.target_fp_rate;
   SILHOUETTE_RETURN_IF_ERROR(input.calibration.Validate());
   TrainSummary summary;

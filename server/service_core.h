@@ -19,6 +19,7 @@
 #include "server/stereo_service.h"
 #include "silhouette/classify/class_trainer.h"
 #include "silhouette/classify/combined_calibration.h"
+#include "silhouette/contours/contour_augmentation.h"
 #include "silhouette/detect/detector.h"
 #include "silhouette/detect/example_labeller.h"
 
@@ -34,6 +35,8 @@ class ServiceCore {
     // The threshold of each class's combined vote, chosen on the training's held-out
     // margins for a false-positive rate per candidate; target_fp_rate 0: margin 0.
     CombinedCalibrationParams calibration;
+    // Variants of each positive (mirrored, cut from below and above) trained beside it.
+    ContourAugmentationParams augmentation;
     // Descriptors trained when a request names none: all six, for the paper's
     // combination c7.
     std::vector<DescriptorKind> default_descriptors = AllDescriptors();

@@ -23,6 +23,7 @@ silhouette_library(silhouette_range_image
 
 silhouette_library(silhouette_contours
   SOURCES contours/contour.cc contours/binariser.cc contours/contour_extractor.cc
+          contours/contour_augmentation.cc
   DEPS silhouette_range_image opencv_core opencv_imgproc)
 
 silhouette_library(silhouette_descriptors

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numbers>
 #include <optional>
 #include <opencv2/imgproc.hpp>
 #include <set>
@@ -139,6 +140,9 @@ Status CandidateGenerator::Params::Validate() const {
   std::ostringstream s;
   if (neighbour_px < 1 || neighbour_px > 32) {
     s << "neighbour_px: must be in [1, 32], got " << neighbour_px;
+  } else if (!(std::isfinite(reference_pixels_per_degree) && reference_pixels_per_degree > 0)) {
+    s << "reference_pixels_per_degree: must be finite and > 0, got "
+      << reference_pixels_per_degree;
   } else if (!(std::isfinite(max_gap_m) && max_gap_m >= 0)) {
     s << "max_gap_m: must be finite and >= 0, got " << max_gap_m;
   } else if (max_parts < 2 || max_parts > 8) {
@@ -163,8 +167,17 @@ Result<ViewCandidates> CandidateGenerator::Generate(const Scan& scan,
   }
   if (!params_.unions || view.contours.size() < 2 || params_.max_unions == 0) return out;
 
+  // The reach in this image's pixels (its projection's resolution; a hand-made image
+  // without one keeps neighbour_px).
+  int reach = params_.neighbour_px;
+  if (image.projection.rad_per_px > 0) {
+    const double px_per_degree = (std::numbers::pi / 180.0) / image.projection.rad_per_px;
+    reach = std::clamp(static_cast<int>(std::lround(params_.neighbour_px * px_per_degree /
+                                                    params_.reference_pixels_per_degree)),
+                       1, 32);
+  }
   const std::map<std::pair<int, int>, double> gaps =
-      NeighbourGaps(scan, image, out.region_of_pixel, params_.neighbour_px);
+      NeighbourGaps(scan, image, out.region_of_pixel, reach);
   std::set<std::pair<int, int>> joined;
   std::vector<std::vector<int>> neighbours(view.contours.size());
   for (const auto& [pair, gap] : gaps) {
@@ -191,7 +204,7 @@ Result<ViewCandidates> CandidateGenerator::Generate(const Scan& scan,
       for (int p : parts) box.Add(boxes[p]);
       if (box.LargestSide() > params_.max_union_size_m) continue;  // only grows
       std::optional<Contour> outline =
-          UnionOutline(view.contours, out.region_of_pixel, parts, joined, params_.neighbour_px);
+          UnionOutline(view.contours, out.region_of_pixel, parts, joined, reach);
       if (!outline) continue;
       out.candidates.push_back({std::move(*outline), parts});
       ++unions;

@@ -42,8 +42,10 @@ class CandidateGenerator {
     // Off: the paper's candidates, every contour on its own.
     bool unions = true;
     // Regions this close in the image are neighbours: the binariser's gap between an
-    // arm and the body behind it is 1-3 px at 4 px/deg.
+    // arm and the body behind it is 1-3 px at 4 px/deg. Scaled with the image's
+    // resolution (a depth camera's image is finer), as the segmenter scales its stages.
     int neighbour_px = 3;
+    double reference_pixels_per_degree = 4.0;
     // Neighbours whose nearest points lie within this 3D distance are one object. An arm
     // held 0.2-0.3 m in front of the body must join it; a person a step (0.5 m) in
     // front of a wall must not.

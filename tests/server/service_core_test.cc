@@ -61,7 +61,11 @@ TEST(ServiceCoreTest, NewDescriptorTrainsFromKeptContoursAndIsStored) {
   ASSERT_TRUE(trained.ok()) << trained.status().ToString();
   ASSERT_EQ(trained->model.descriptors.size(), 2u);
   for (const DescriptorModel& d : trained->model.descriptors) {
-    EXPECT_EQ(d.positives, 8) << DescriptorName(d.kind);
+    // Each stored positive and its augmented variants (mirrored, cut below and above).
+    const ContourAugmentationParams augment;
+    const int variants = augment.mirror + static_cast<int>(augment.cuts_from_below.size() +
+                                                           augment.cuts_from_above.size());
+    EXPECT_EQ(d.positives, 8 * (1 + variants)) << DescriptorName(d.kind);
     EXPECT_EQ(d.negatives, 16) << DescriptorName(d.kind);
     EXPECT_GT(d.svm.selection().cv_auc, 0.95) << DescriptorName(d.kind);
   }
