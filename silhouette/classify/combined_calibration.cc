@@ -31,9 +31,7 @@ Status CombinedCalibrationParams::Validate() const {
     s << "target_fp_rate: must be in [0, 1), got " << target_fp_rate;
     return Status::InvalidArgument(s.str());
   }
-  if (!std::isfinite(max_threshold)) {
-    return Status::InvalidArgument("max_threshold: must be finite");
-  }
+  if (std::isnan(max_threshold)) return Status::InvalidArgument("max_threshold: NaN");
   return Status::Ok();
 }
 
@@ -81,9 +79,12 @@ Result<CombinedCalibration> CalibrateCombined(const std::vector<double>& positiv
   double threshold;
   if (allowed >= negatives.size()) {
     threshold = negatives.back();
+  } else if (allowed == 0) {
+    // Fewer negatives than 1 / rate: none may pass, so just above the highest.
+    threshold = std::nextafter(negatives.front(), INFINITY);
   } else {
     const double first_excluded = negatives[allowed];
-    const double above = allowed == 0 ? first_excluded + 1.0 : negatives[allowed - 1];
+    const double above = negatives[allowed - 1];
     threshold = above > first_excluded ? 0.5 * (first_excluded + above)
                                        : std::nextafter(first_excluded, INFINITY);
   }

@@ -7,6 +7,7 @@
 // candidate) and the recall at that rate is the promise made. Pure functions.
 #pragma once
 
+#include <limits>
 #include <vector>
 
 #include "silhouette/core/result.h"
@@ -27,9 +28,8 @@ struct CombinedCalibrationParams {
   // False positives per candidate the threshold allows on held-out negatives. A scan
   // has 20-60 candidates: 0.2 % is about one false alarm in ten to twenty scans.
   double target_fp_rate = 0.002;
-  // The threshold is never placed above this margin: with few negatives the quantile
-  // lies above every negative, and the paper's 0 is then the more informed choice.
-  double max_threshold = 0.0;
+  // The threshold is never placed above this margin (default: no bound).
+  double max_threshold = std::numeric_limits<double>::infinity();
   Status Validate() const;
 };
 
