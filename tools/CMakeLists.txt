@@ -31,7 +31,8 @@ target_link_libraries(silhouette-eval PRIVATE silhouette_eval CLI11::CLI11)
 
 # silhouette-eval range: generated mesh scans (sim/) through the library's range pipeline.
 silhouette_library(silhouette_eval_range
-  SOURCES eval/range_dataset.cc eval/range_examples.cc eval/range_detection.cc
+  SOURCES eval/range_splits.cc eval/range_protocol.cc eval/range_dataset.cc
+          eval/range_examples.cc eval/range_detection.cc
           eval/range_evaluation.cc eval/range_markdown.cc eval/roc_plot.cc
           eval/floor_evaluation.cc
   DEPS silhouette_mesh_sim silhouette_detect opencv_imgproc opencv_imgcodecs)

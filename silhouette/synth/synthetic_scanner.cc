@@ -467,6 +467,17 @@ Status SyntheticScanner::Params::Validate() const {
     return Status::InvalidArgument(
         "SyntheticScanner.Params.dropout_probability: must lie in [0, 1]");
   }
+  if (!(range_noise_per_m >= 0.0 && range_noise_per_m <= 1.0)) {
+    return Status::InvalidArgument("SyntheticScanner.Params.range_noise_per_m: must lie in [0, 1]");
+  }
+  if (!(mixed_pixel_max_share >= 0.0 && mixed_pixel_max_share <= 1.0)) {
+    return Status::InvalidArgument(
+        "SyntheticScanner.Params.mixed_pixel_max_share: must lie in [0, 1]");
+  }
+  if (!(mixed_pixel_min_jump_m >= 0.0) || !std::isfinite(mixed_pixel_min_jump_m)) {
+    return Status::InvalidArgument(
+        "SyntheticScanner.Params.mixed_pixel_min_jump_m: must be finite and >= 0");
+  }
   return Status::Ok();
 }
 
@@ -539,10 +550,15 @@ Result<SyntheticScan> SyntheticScanner::Capture(const SyntheticScene& scene,
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   std::normal_distribution<double> gauss(0.0, 1.0);
+  const bool mixing = params_.mixed_pixel_max_share > 0.0;
+  // For mixed pixels: every cell's true range (NaN: no surface; dropped returns keep
+  // theirs, the surface is still there) and its unit noise draw.
+  std::vector<double> true_range(mixing ? n : 0, std::numeric_limits<double>::quiet_NaN());
+  std::vector<double> unit_noise(mixing ? n : 0, 0.0);
   for (int row = 0; row < height; ++row) {
     for (int col = 0; col < width; ++col) {
       const double u = uniform(rng);
-      const double noise = params_.range_noise_sigma_m * gauss(rng);
+      const double g = gauss(rng);
       const Eigen::Vector3d dir = RayDirection(row, col);
       const Ray ray{o, world_from_scanner * dir};
       const Hit hit = CastRay(ray, compiled, params_.max_range_m);
@@ -551,9 +567,14 @@ Result<SyntheticScan> SyntheticScanner::Capture(const SyntheticScene& scene,
                                 std::to_string(row) + ", " + std::to_string(col) +
                                 "): object index, distance or normal out of range");
       }
-      if (hit.kind == SurfaceKind::kNone || u < params_.dropout_probability) continue;
       const size_t i = static_cast<size_t>(row) * width + col;
-      const double range = std::max(hit.t + noise, 1e-3);
+      if (mixing && hit.kind != SurfaceKind::kNone) {
+        true_range[i] = hit.t;
+        unit_noise[i] = g;
+      }
+      if (hit.kind == SurfaceKind::kNone || u < params_.dropout_probability) continue;
+      const double sigma = params_.range_noise_sigma_m + params_.range_noise_per_m * hit.t;
+      const double range = std::max(hit.t + sigma * g, 1e-3);
       scan.points[i] = (dir * range).cast<float>();
       scan.valid[i] = 1;
       out.kind[i] = hit.kind;
@@ -561,7 +582,43 @@ Result<SyntheticScan> SyntheticScanner::Capture(const SyntheticScene& scene,
       out.normal[i] = SurfaceNormal(compiled, hit, ray, o + hit.t * ray.d).cast<float>();
     }
   }
+  if (mixing) MixEdgeRanges(true_range, unit_noise, seed, out);
   return out;
+}
+
+void SyntheticScanner::MixEdgeRanges(const std::vector<double>& true_range,
+                                     const std::vector<double>& unit_noise, uint64_t seed,
+                                     SyntheticScan& out) const {
+  const int width = params_.points_per_line;
+  const int height = params_.lines;
+  // Its own stream, one draw per cell: the other draws stay those of an unmixed scan.
+  std::mt19937_64 rng(seed ^ 0x6D69786564ull);
+  std::uniform_real_distribution<double> share(0.0, params_.mixed_pixel_max_share);
+  silhouette::Scan& scan = out.scan;
+  for (int row = 0; row < height; ++row) {
+    for (int col = 0; col < width; ++col) {
+      const size_t i = static_cast<size_t>(row) * width + col;
+      const double w = share(rng);
+      if (!scan.valid[i]) continue;
+      const double t = true_range[i];
+      double other = t, jump = params_.mixed_pixel_min_jump_m;
+      const int dr[4] = {-1, 1, 0, 0}, dc[4] = {0, 0, -1, 1};
+      for (int k = 0; k < 4; ++k) {
+        const int r = row + dr[k], c = col + dc[k];
+        if (r < 0 || r >= height || c < 0 || c >= width) continue;
+        const double tn = true_range[static_cast<size_t>(r) * width + c];
+        if (std::isfinite(tn) && std::abs(tn - t) > jump) {
+          jump = std::abs(tn - t);
+          other = tn;
+        }
+      }
+      if (other == t) continue;  // no edge here
+      const double mixed = t + w * (other - t);
+      const double sigma = params_.range_noise_sigma_m + params_.range_noise_per_m * mixed;
+      const double range = std::max(mixed + sigma * unit_noise[i], 1e-3);
+      scan.points[i] = (RayDirection(row, col) * range).cast<float>();
+    }
+  }
 }
 
 }  // namespace silhouette

@@ -181,6 +181,18 @@ class SyntheticScanner {
     double max_range_m = 80.0;
     // Probability that a return is lost at random (dark or specular surfaces).
     double dropout_probability = 0.0;
+    // Noise sigma grows by this per metre of range (sigma = range_noise_sigma_m +
+    // range_noise_per_m * range): weaker returns from afar are less precise. 0 keeps the
+    // 3DLS's constant centimetre (sec. 1.2).
+    double range_noise_per_m = 0.0;
+    // Mixed pixels: a beam whose footprint straddles a depth edge returns a range between
+    // the two surfaces. At a cell whose 4-neighbour lies more than mixed_pixel_min_jump_m
+    // nearer or farther, the range moves toward that neighbour's (the largest jump) by a
+    // share drawn uniformly in [0, mixed_pixel_max_share]; 0.5 is a footprint whose edge
+    // falls anywhere within it. 0 = off (the paper's scans have clean edges).
+    double mixed_pixel_max_share = 0.0;
+    // Jumps below this are not edges (a few noise sigmas; a mix there changes nothing).
+    double mixed_pixel_min_jump_m = 0.05;
 
     // OK, or InvalidArgument naming the bad field.
     Status Validate() const;
@@ -203,6 +215,10 @@ class SyntheticScanner {
   const Params& params() const { return params_; }
 
  private:
+  // Mixed pixels of Params (mixed_pixel_max_share > 0) applied to a captured scan.
+  void MixEdgeRanges(const std::vector<double>& true_range, const std::vector<double>& unit_noise,
+                     uint64_t seed, SyntheticScan& out) const;
+
   Params params_;
   std::vector<double> col_cos_, col_sin_, row_cos_, row_sin_;
 };

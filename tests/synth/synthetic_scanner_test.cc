@@ -42,6 +42,12 @@ TEST(SyntheticScannerParamsTest, ValidateNamesTheBadField) {
   EXPECT_NE(message([](auto& p) { p.max_range_m = 0; }).find("max_range_m"), std::string::npos);
   EXPECT_NE(message([](auto& p) { p.dropout_probability = 1.5; }).find("dropout_probability"),
             std::string::npos);
+  EXPECT_NE(message([](auto& p) { p.range_noise_per_m = -0.1; }).find("range_noise_per_m"),
+            std::string::npos);
+  EXPECT_NE(message([](auto& p) { p.mixed_pixel_max_share = 2; }).find("mixed_pixel_max_share"),
+            std::string::npos);
+  EXPECT_NE(message([](auto& p) { p.mixed_pixel_min_jump_m = -1; }).find("mixed_pixel_min_jump_m"),
+            std::string::npos);
 }
 
 TEST(SyntheticScannerTest, RaysFollowTheSweepGrid) {
@@ -317,6 +323,87 @@ TEST(SyntheticScannerTest, NoiseAndDropoutHaveTheirStatistics) {
   EXPECT_NEAR(mean, 0.0, 5e-4);
   EXPECT_NEAR(sd, 0.01, 5e-4);
   EXPECT_NEAR(1.0 - static_cast<double>(n) / would_hit, 0.25, 0.01);
+}
+
+TEST(SyntheticScannerTest, NoiseGrowsWithRangeByRangeNoisePerMetre) {
+  SyntheticScene scene;
+  SyntheticScanner::Params p = ExactScannerParams(361, 500);
+  p.range_noise_sigma_m = 0.005;
+  p.range_noise_per_m = 0.01;
+  const Pose pose = ScannerPoseOnFloor(scene.floor, {0.0, 0.0}, 0.5, Degrees(0));
+  Result<SyntheticScan> s = SyntheticScanner(p).Capture(scene, pose, 9);
+  ASSERT_TRUE(s.ok());
+  // Floor hits binned by true range: near (1-2 m) and far (4-6 m); sigma 5 mm + 1 cm/m.
+  double sum2[2] = {0, 0}, sum_sigma2[2] = {0, 0};
+  int n[2] = {0, 0};
+  for (int row = 0; row < p.lines; ++row) {
+    for (int col = 0; col < p.points_per_line; ++col) {
+      const Eigen::Vector3d d = ExpectedRay(p, row, col);
+      if (d.z() >= -1e-3) continue;
+      const double t = 0.5 / -d.z();
+      const int bin = t >= 1 && t < 2 ? 0 : t >= 4 && t < 6 ? 1 : -1;
+      const int i = s->scan.Index(row, col);
+      if (bin < 0 || !s->scan.IsValid(i)) continue;
+      const double e = s->scan.points[i].cast<double>().norm() - t;
+      sum2[bin] += e * e;
+      const double sigma = 0.005 + 0.01 * t;
+      sum_sigma2[bin] += sigma * sigma;
+      ++n[bin];
+    }
+  }
+  for (int b = 0; b < 2; ++b) {
+    ASSERT_GT(n[b], 1000);
+    EXPECT_NEAR(std::sqrt(sum2[b] / n[b]), std::sqrt(sum_sigma2[b] / n[b]), 0.05 * 0.05 * (b + 1))
+        << "bin " << b;
+  }
+  EXPECT_GT(sum2[1] / n[1], 4 * sum2[0] / n[0]);  // far returns are much noisier
+}
+
+TEST(SyntheticScannerTest, MixedPixelsLieBetweenTheTwoSurfacesOfAnEdge) {
+  // A box 2 m ahead (front face at x = 1.75) before a wall 6 m ahead: the box's left and
+  // right edges are depth jumps of about 4 m.
+  SyntheticScene scene;
+  scene.walls = SceneWalls{Eigen::Vector2d(2.0, 0.0), Eigen::Vector2d(8.0, 8.0), Degrees(0), 3.0};
+  OrientedBox box;
+  box.center = Eigen::Vector3d(2.0, 0.0, 0.5);
+  box.half_extents_m = Eigen::Vector3d(0.25, 0.5, 0.5);
+  scene.objects.push_back({"box", {box}});
+  const Pose pose = ScannerPoseOnFloor(scene.floor, {0.0, 0.0}, 0.5, Degrees(0));
+  SyntheticScanner::Params p = ExactScannerParams(361, 250);
+  auto between = [&](const SyntheticScan& scan) {
+    int count = 0;
+    for (int i = 0; i < scan.scan.size(); ++i) {
+      if (!scan.scan.IsValid(i)) continue;
+      const double x = scan.scan.points[i].x();
+      // Not on the box (x 1.75-2.25) and not on the back wall (x 6): a mixed return.
+      if (std::abs(scan.scan.points[i].z()) < 0.4 && x > 2.4 && x < 5.8 &&
+          scan.kind[i] == SurfaceKind::kObject) {
+        ++count;
+      }
+    }
+    return count;
+  };
+  Result<SyntheticScan> clean = SyntheticScanner(p).Capture(scene, pose, 3);
+  ASSERT_TRUE(clean.ok());
+  EXPECT_EQ(between(*clean), 0);
+  p.mixed_pixel_max_share = 0.5;
+  Result<SyntheticScan> mixed = SyntheticScanner(p).Capture(scene, pose, 3);
+  ASSERT_TRUE(mixed.ok());
+  EXPECT_GT(between(*mixed), 10);
+  // Away from edges nothing moves, and the labels are the centre ray's.
+  EXPECT_EQ(mixed->kind, clean->kind);
+  EXPECT_EQ(mixed->instance, clean->instance);
+  int moved = 0;
+  for (int i = 0; i < clean->scan.size(); ++i) {
+    moved += clean->scan.IsValid(i) && clean->scan.points[i] != mixed->scan.points[i];
+  }
+  EXPECT_GT(moved, 10);
+  EXPECT_LT(moved, clean->scan.CountValid() / 20);
+  // The share never exceeds the maximum: a box point moves at most half way to the wall.
+  for (int i = 0; i < clean->scan.size(); ++i) {
+    if (!clean->scan.IsValid(i) || clean->kind[i] != SurfaceKind::kObject) continue;
+    EXPECT_LE(mixed->scan.points[i].norm(), 0.5 * (clean->scan.points[i].norm() + 6.5) + 0.05);
+  }
 }
 
 TEST(SyntheticScannerTest, RejectsDegenerateScenesAndPoses) {

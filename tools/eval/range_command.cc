@@ -17,6 +17,8 @@ namespace {
 struct RangeFlags {
   RangeOptions options;
   double heading_spread_deg = 30;
+  std::string protocol = "paper";
+  std::string split = "dev";
   bool no_detection = false;
   bool no_basis_sweep = false;
   bool no_occlusion = false;
@@ -54,8 +56,23 @@ CLI::App* AddRangeCommand(CLI::App& app) {
   cmd->add_option("--max-scans", o.max_scans, "Give up when a stream needs more scans")
       ->capture_default_str();
   cmd->add_option("--detection-scans", o.detection_scans,
-                  "Test scans of Table 2 and Fig. 9 (one person each)")
+                  "Test scans of Table 2 and Fig. 9 (one person each); 0 = the protocol's "
+                  "(paper 30, wild 40)")
       ->capture_default_str();
+  cmd->add_option("--protocol", f.protocol,
+                  "Scan conditions: paper (Stiene 2006 sec. 5) or wild (any heading, tilted "
+                  "floor and no pose, occlusion, carried objects, short persons, contact, "
+                  "mixed pixels, dropouts, range noise)")
+      ->check(CLI::IsMember({"paper", "wild"}))
+      ->capture_default_str();
+  cmd->add_option("--split", f.split, "Meshes and seeds: dev (decide here) or test (run to report)")
+      ->check(CLI::IsMember({"dev", "test"}))
+      ->capture_default_str();
+  cmd->add_option("--train-scans", o.train_scans,
+                  "Few-shot: train from exactly this many marked scans (0 = until the "
+                  "training counts are reached)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--basis-sizes", o.basis_sizes, "Fig. 8: Eigen-CSS basis sizes")
       ->capture_default_str()
       ->delimiter(',');
@@ -75,7 +92,7 @@ CLI::App* AddRangeCommand(CLI::App& app) {
   cmd->add_option("--objects", o.scenes.objects, "Objects per room, the person included")
       ->capture_default_str();
   cmd->add_option("--heading-spread", f.heading_spread_deg,
-                  "Persons face the scanner within +- this (deg)")
+                  "Paper protocol: persons face the scanner within +- this (deg)")
       ->capture_default_str();
   cmd->add_option("--threads", o.threads, "Worker threads")
       ->capture_default_str()
@@ -90,6 +107,8 @@ int RunRangeCommand() {
   RangeFlags& f = Flags();
   RangeOptions& o = f.options;
   o.scenes.heading_spread = Degrees(f.heading_spread_deg);
+  o.scenes.protocol = *ParseProtocol(f.protocol);  // checked by CLI11
+  o.scenes.split = *ParseSplit(f.split);
   o.run_detection = !f.no_detection;
   o.run_basis_sweep = !f.no_basis_sweep;
   o.run_occlusion = !f.no_occlusion;

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "tools/sim/mesh_scenes.h"
+#include "tools/sim/random_streams.h"
 
 namespace silhouette::eval {
 namespace {
@@ -19,36 +20,35 @@ const std::vector<std::string>& ClutterClasses() {
   return classes;
 }
 
-// SplitMix64 of the stream's coordinates: independent seeds per scan.
-uint64_t MixSeed(uint64_t seed, bool train, int index) {
-  uint64_t z = seed * 0x9E3779B97F4A7C15ull + (train ? 0x7A11ull : 0x7E57ull) * 0x100000001ull +
-               static_cast<uint64_t>(index);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
+// Scenes drawn per wild scan before giving up on keeping the person half visible.
+constexpr int kMaxSceneDraws = 20;
+
+// Share of the person's cells that other objects hide: the person alone (on the floor,
+// exact ranges) against the scan, over the cells whose return the scan kept.
+Result<double> OccludedFraction(const sim::MeshSceneSample& sample, const sim::PlacedObject& person,
+                                const SyntheticScanner::Params& scanner_params,
+                                const SyntheticScan& scan) {
+  SyntheticScene alone;
+  alone.floor = sample.scene.floor;
+  SILHOUETTE_ASSIGN_OR_RETURN(
+      alone, sim::WithMeshes(alone, {{person.mesh, person.WorldFromMesh(), person.class_name}}));
+  SyntheticScanner::Params exact = scanner_params;
+  exact.range_noise_sigma_m = 0;
+  exact.range_noise_per_m = 0;
+  exact.dropout_probability = 0;
+  exact.mixed_pixel_max_share = 0;
+  SILHOUETTE_ASSIGN_OR_RETURN(const SyntheticScan only,
+                              SyntheticScanner(exact).Capture(alone, sample.scanner_pose, 0));
+  int64_t seen = 0, hidden = 0;
+  for (size_t i = 0; i < only.instance.size() && i < scan.instance.size(); ++i) {
+    if (only.kind[i] != SurfaceKind::kObject || !scan.scan.valid[i]) continue;
+    ++seen;
+    hidden += scan.instance[i] != person.instance_id;
+  }
+  return seen == 0 ? 0.0 : static_cast<double>(hidden) / static_cast<double>(seen);
 }
 
 }  // namespace
-
-std::vector<std::string> TrainPersonModels() {
-  return {"person/Reallusion__girlStanding/girlStanding.obj",
-          "person/Reallusion__female01/female01.obj",
-          "person/KatorLegaz__female-01-casual-clothing/female-01-casual-clothing.obj",
-          "person/Reallusion__female02/female02.obj",
-          "person/Reallusion__male03/male03.obj",
-          "person/Reallusion__boyStanding/boyStanding.obj",
-          "person/Scopia__mannequinBrunette/mannequinBrunette.obj",
-          "person/Reallusion__holdingMale01/holdingMale01.obj",
-          "person/Reallusion__holdingFemale02/holdingFemale02.obj",
-          "person/Reallusion__male02/male02.obj"};
-}
-
-std::vector<std::string> TestPersonModels() {
-  return {"person/Reallusion__holdingFemale01/holdingFemale01.obj",
-          "person/Reallusion__female03/female03.obj",
-          "person/KatorLegaz__male-01-suit/male-01-suit.obj",
-          "person/Reallusion__male01/male01.obj", "person/Scopia__mannequinMale/mannequinMale.obj"};
-}
 
 Status RangeSceneOptions::Validate() const {
   if (points_per_line != 181 && points_per_line != 361 && points_per_line != 721) {
@@ -68,6 +68,9 @@ Status RangeSceneOptions::Validate() const {
   if (!(min_range_m > 0 && max_range_m > min_range_m)) {
     return Status::InvalidArgument("max_range_m: must exceed min_range_m > 0");
   }
+  if (!(wild.max_person_occlusion >= 0 && wild.max_person_occlusion <= 1)) {
+    return Status::InvalidArgument("wild.max_person_occlusion: must be in [0, 1]");
+  }
   return Status::Ok();
 }
 
@@ -75,37 +78,67 @@ Result<RangeScan> MakeRangeScan(const sim::MeshCatalog& catalog, const RangeScen
                                 bool train, int index, uint64_t seed) {
   SILHOUETTE_RETURN_IF_ERROR(options.Validate());
   const auto start = std::chrono::steady_clock::now();
+  const MeshRole role = StreamRole(options.split, train);
   sim::MeshSceneParams params;
   params.num_objects = options.objects;
   params.classes = ClutterClasses();
   params.required_classes = {kPerson};
-  // The person models of this stream plus every model of the clutter classes.
-  params.model_ids = train ? TrainPersonModels() : TestPersonModels();
-  for (const std::string& cls : ClutterClasses()) {
-    for (const std::string& id : catalog.ModelIds(cls)) params.model_ids.push_back(id);
+  // The stream's person, clutter and carried-object meshes.
+  params.model_ids = PersonModels(role);
+  std::vector<std::string> other_classes = ClutterClasses();
+  for (const std::string& c : params.carried_classes) other_classes.push_back(c);
+  for (const std::string& id : ClutterModels(catalog, other_classes, role)) {
+    params.model_ids.push_back(id);
   }
   params.min_range_m = options.min_range_m;
   params.max_range_m = options.max_range_m;
-  params.heading_spread = options.heading_spread;
-  params.occlude_required = false;
-  const uint64_t scan_seed = MixSeed(seed, train, index);
-  SILHOUETTE_ASSIGN_OR_RETURN(sim::MeshSceneSample sample,
-                              sim::MakeMeshScene(params, catalog, scan_seed));
-
   SyntheticScanner::Params scanner_params;
   scanner_params.points_per_line = options.points_per_line;
   scanner_params.lines = options.lines;
+  ApplyProtocol(options.protocol, options.heading_spread, options.wild, &params, &scanner_params);
   const SyntheticScanner scanner(scanner_params);
-  RangeScan out;
-  SILHOUETTE_ASSIGN_OR_RETURN(out.scan,
-                              scanner.Capture(sample.scene, sample.scanner_pose, ~scan_seed));
-  out.marked = MarkClass(out.scan, kPerson);
-  for (const sim::PlacedObject& object : sample.objects) {
-    if (object.class_name == kPerson) out.person_model = object.model_id;
+  const bool wild = options.protocol == Protocol::kWild;
+
+  for (int draw = 0; draw < kMaxSceneDraws; ++draw) {
+    const uint64_t scan_seed =
+        StreamSeed(seed, options.split, train, index) ^ (draw == 0 ? 0 : sim::SplitMix64(draw));
+    SILHOUETTE_ASSIGN_OR_RETURN(sim::MeshSceneSample sample,
+                                sim::MakeMeshScene(params, catalog, scan_seed));
+    RangeScan out;
+    SILHOUETTE_ASSIGN_OR_RETURN(out.scan,
+                                scanner.Capture(sample.scene, sample.scanner_pose, ~scan_seed));
+    const sim::PlacedObject* person = nullptr;
+    for (const sim::PlacedObject& object : sample.objects) {
+      if (object.class_name == kPerson) person = &object;
+    }
+    if (person == nullptr) return Status::Internal("MakeRangeScan: the scene has no person");
+    for (const sim::PlacedObject& object : sample.objects) {
+      out.carrying = out.carrying || object.carried_by == person->instance_id;
+    }
+    if (wild) {
+      SILHOUETTE_ASSIGN_OR_RETURN(out.occluded_fraction,
+                                  OccludedFraction(sample, *person, scanner_params, out.scan));
+      if (out.occluded_fraction > options.wild.max_person_occlusion) continue;
+    }
+    out.marked = MarkClass(out.scan, kPerson);
+    out.person_model = person->model_id;
+    out.person_height_m = person->size_m.z();
+    out.in_contact = person->in_contact;
+    out.has_ceiling = sample.scene.ceiling.has_value();
+    out.floor_tilt_deg =
+        Radians(std::acos(std::clamp(sample.scene.floor.normal.normalized().z(), -1.0, 1.0)))
+            .degrees();
+    out.true_pose = sample.scanner_pose;
+    // Under kWild the pose is not given: the pipeline sees the scanner frame only.
+    if (wild) out.scan.scan.pose = Pose();
+    out.capture_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return out;
   }
-  out.capture_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  return out;
+  return Status::FailedPrecondition("MakeRangeScan: scan " + std::to_string(index) + ": " +
+                                    std::to_string(kMaxSceneDraws) + " scenes all hid more than " +
+                                    std::to_string(options.wild.max_person_occlusion) +
+                                    " of the person");
 }
 
 std::vector<uint8_t> MarkClass(const SyntheticScan& scan, const std::string& class_name) {

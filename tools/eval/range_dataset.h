@@ -1,9 +1,9 @@
 // The data of the range evaluation (Stiene 2006 sec. 5): seeded mesh rooms
-// (tools/sim/mesh_scenes.h) with one person each, scanned by the virtual 3DLS, the
-// person's points marked from the scan's ground truth, and the contours of the segmented
-// range images labelled positive (mostly the person) or negative. Training and test
-// scans use disjoint person meshes (TrainPersonModels / TestPersonModels) and disjoint
-// seeds. Free functions: thread-compatible; MakeRangeScan may run on many threads.
+// (tools/sim/mesh_scenes.h) with one person each, scanned by the virtual 3DLS under the
+// chosen protocol (range_protocol.h), the person's points marked from the scan's ground
+// truth, and the contours of the segmented range images labelled positive (mostly the
+// person) or negative. Meshes and seeds of each stream come from the fixed splits of
+// range_splits.h. Free functions: thread-compatible; MakeRangeScan may run on many threads.
 #pragma once
 
 #include <cstdint>
@@ -15,16 +15,11 @@
 #include "silhouette/core/result.h"
 #include "silhouette/range_image/range_image.h"
 #include "silhouette/synth/synthetic_scanner.h"
+#include "tools/eval/range_protocol.h"
+#include "tools/eval/range_splits.h"
 #include "tools/sim/mesh_catalog.h"
 
 namespace silhouette::eval {
-
-// The fixed split of the catalogue's 15 standing persons (the paper's class is a person
-// standing frontal; sitting and lying models are in neither set): sorted by width (arm
-// and leg pose), every third from the second is a test model, so training spans the
-// narrowest (41 cm) and the widest (80.6 cm) pose and the 5 test models lie inside.
-std::vector<std::string> TrainPersonModels();
-std::vector<std::string> TestPersonModels();
 
 struct RangeSceneOptions {
   // Scanner resolution (sec. 1.2: 181/361/721 points per line, 250/500 lines). Smaller
@@ -38,6 +33,11 @@ struct RangeSceneOptions {
   // Persons within this range (m): the paper's scans are of an ordinary room.
   double min_range_m = 1.5;
   double max_range_m = 6.0;
+  // The scan conditions (kPaper: the paper's; kWild: users' scans) and their figures.
+  Protocol protocol = Protocol::kPaper;
+  WildConditions wild;
+  // Which meshes and seeds (range_splits.h): decisions on kDev, kTest run to report.
+  EvalSplit split = EvalSplit::kDev;
 
   // OK, or InvalidArgument naming the bad field.
   Status Validate() const;
@@ -45,15 +45,27 @@ struct RangeSceneOptions {
 
 // One generated scan with the class's points marked.
 struct RangeScan {
+  // scan.scan.pose: the scanner's world pose under kPaper, identity under kWild (not
+  // given); true_pose is always the world pose (for the height cuts of Fig. 9).
   SyntheticScan scan;
+  Pose true_pose;
   std::vector<uint8_t> marked;  // per scan cell: 1 = the person
   std::string person_model;     // MeshModel::id of the person
   double capture_ms = 0;        // scene build and ray casting
+  // The scene's conditions, for reports and tests.
+  double person_height_m = 0;  // placed (scaled) height
+  bool carrying = false;       // holds a cup or bottle
+  bool in_contact = false;     // touches a wall or an object
+  bool has_ceiling = false;
+  double floor_tilt_deg = 0;
+  double occluded_fraction = 0;  // of the person's cells, hidden by other objects (kWild)
 };
 
-// Scan number `index` of the training (train = true) or test stream, seeded from
-// (seed, train, index): every room holds exactly one person of the stream's models,
-// never occluded, and other objects of non-person classes. Errors of MakeMeshScene and
+// Scan number `index` of the training (train = true) or test stream of options.split,
+// seeded by StreamSeed: every room holds exactly one person of the stream's models and
+// other objects of non-person classes, all of the stream's mesh role. kPaper: the person
+// is never occluded; kWild: scenes hiding more than wild.max_person_occlusion of it are
+// drawn again (up to 20 times, then FailedPrecondition). Errors of MakeMeshScene and
 // Capture.
 Result<RangeScan> MakeRangeScan(const sim::MeshCatalog& catalog, const RangeSceneOptions& options,
                                 bool train, int index, uint64_t seed);

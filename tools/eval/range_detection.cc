@@ -43,7 +43,9 @@ struct ScanOutcome {
   std::vector<double> feature_ms;
   StageTimes times;
   double capture_ms = 0;
-  std::string missed;  // c7 miss or false positives, for the report
+  std::string missed;          // c7 miss or false positives, for the report
+  bool one_candidate = false;  // some contour is >= 50 % person and holds >= 70 % of it
+  RangeScan conditions;        // the scan's conditions (scan data dropped)
   // Fig. 9: [classifier][below ? 0 : 1][fraction].
   std::vector<std::array<std::vector<bool>, 2>> recognised;
 };
@@ -105,10 +107,21 @@ ScanOutcome RunScan(const sim::MeshCatalog& catalog, const ContourDescriptors& d
   for (size_t c = 0; c < rec->views[0].contours.size(); ++c) {
     truth[static_cast<int>(c)] =
         MeasureContourTruth(rec->views[0].contours[c], image, scan->marked);
+    const ContourTruth& t = truth[static_cast<int>(c)];
+    out.one_candidate = out.one_candidate || (t.positive() && t.coverage >= kFragmentCoverage);
   }
   std::string c7_fp;
   for (const Detection& det : rec->detections) {
-    const ContourTruth& t = truth[det.contour_index];
+    // Scored by the detection's own pixels (pixel -> point map), not by contour index,
+    // so that detections the detector composes itself are scored the same way.
+    if (det.view_index < 0 || det.view_index >= static_cast<int>(rec->views.size())) {
+      out.status =
+          Status::Internal("detection scan " + std::to_string(s) +
+                           ": detection of an unknown view " + std::to_string(det.view_index));
+      return out;
+    }
+    const ContourTruth t =
+        MeasureContourTruth(det.contour, rec->views[det.view_index].image, scan->marked);
     if (t.positive()) {
       out.tp[d] = true;
     } else {
@@ -159,13 +172,16 @@ ScanOutcome RunScan(const sim::MeshCatalog& catalog, const ContourDescriptors& d
                  (person.empty() ? std::string(" no contour is mostly the person") : person) +
                  c7_fp;
   }
-  // Fig. 9: cut from below and from above.
+  // Fig. 9: cut from below and from above (heights from the true pose; the scan the
+  // pipeline sees keeps its own).
   out.recognised.assign(n, {});
   for (int dir = 0; dir < 2; ++dir) {
     for (double fraction : setup.cut_fractions) {
       Scan cut = scan->scan.scan;
       std::vector<uint8_t> marked = scan->marked;
+      cut.pose = scan->true_pose;
       CutAway(cut, marked, fraction, dir == 0);
+      cut.pose = scan->scan.scan.pose;
       Status status;
       const std::vector<bool> r =
           RecogniseCut(cut, marked, model, descriptors, detector.segmenter(), &status);
@@ -176,6 +192,9 @@ ScanOutcome RunScan(const sim::MeshCatalog& catalog, const ContourDescriptors& d
       for (size_t k = 0; k < n; ++k) out.recognised[k][dir].push_back(r[k]);
     }
   }
+  out.conditions = std::move(scan).value();
+  out.conditions.scan = {};
+  out.conditions.marked = {};
   return out;
 }
 
@@ -241,7 +260,21 @@ Status RunDetectionScans(const sim::MeshCatalog& catalog, const ContourDescripto
     }
   }
   report->stage_ms = {};
-  std::vector<std::string> stages;
+  DetectionConditions& cond = report->detection_conditions;
+  cond = {};
+  cond.scans = setup.scans;
+  for (const ScanOutcome& o : outcomes) {
+    const RangeScan& c = o.conditions;
+    cond.one_candidate += o.one_candidate;
+    cond.short_persons += c.person_height_m <= 1.5;
+    cond.carrying += c.carrying;
+    cond.in_contact += c.in_contact;
+    cond.ceilings += c.has_ceiling;
+    cond.occluded += c.occluded_fraction > 0.1;
+    cond.max_occlusion = std::max(cond.max_occlusion, c.occluded_fraction);
+    cond.mean_occlusion += c.occluded_fraction / setup.scans;
+    cond.max_floor_tilt_deg = std::max(cond.max_floor_tilt_deg, c.floor_tilt_deg);
+  }
   for (const ScanOutcome& o : outcomes) {
     report->detection_capture_ms += o.capture_ms / setup.scans;
     for (const auto& [stage, ms] : o.times.ms) report->stage_ms.Add(stage, ms / setup.scans);

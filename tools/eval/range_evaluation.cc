@@ -33,9 +33,6 @@ double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
 }
 
-// Offset of the detection scans in the test stream: apart from Table 1's test scans.
-constexpr int kDetectionScanOffset = 1000000;
-
 // Training of one (descriptor, kernel) pair on the collected examples.
 Result<DescriptorModel> TrainOne(DescriptorKind kind, std::optional<Kernel> kernel,
                                  int max_basis_vectors, const std::vector<Example>& train) {
@@ -166,7 +163,14 @@ Status RangeOptions::Validate() const {
   SILHOUETTE_RETURN_IF_ERROR(positive(test_positives, "test_positives"));
   SILHOUETTE_RETURN_IF_ERROR(positive(test_negatives, "test_negatives"));
   SILHOUETTE_RETURN_IF_ERROR(positive(max_scans, "max_scans"));
-  SILHOUETTE_RETURN_IF_ERROR(positive(detection_scans, "detection_scans"));
+  if (detection_scans < 0) {
+    return Status::InvalidArgument("detection_scans: must be >= 0 (0: the protocol's), got " +
+                                   std::to_string(detection_scans));
+  }
+  if (train_scans < 0) {
+    return Status::InvalidArgument("train_scans: must be >= 0 (0: by contour counts), got " +
+                                   std::to_string(train_scans));
+  }
   SILHOUETTE_RETURN_IF_ERROR(positive(floor_scans_per_shape, "floor_scans_per_shape"));
   SILHOUETTE_RETURN_IF_ERROR(positive(threads, "threads"));
   for (size_t i = 0; i < basis_sizes.size(); ++i) {
@@ -183,6 +187,11 @@ Status RangeOptions::Validate() const {
   }
   if (data_dir.empty()) return Status::InvalidArgument("data_dir: must be set");
   return Status::Ok();
+}
+
+int DetectionScans(const RangeOptions& options) {
+  if (options.detection_scans > 0) return options.detection_scans;
+  return options.scenes.protocol == Protocol::kWild ? 40 : 30;
 }
 
 Result<RangeReport> RunRangeEvaluation(const RangeOptions& options, std::ostream* progress_out) {
@@ -211,6 +220,7 @@ Result<RangeReport> RunRangeEvaluation(const RangeOptions& options, std::ostream
     p->threads = options.threads;
     p->seed = options.seed;
   }
+  train_params.scans = options.train_scans;
   SILHOUETTE_ASSIGN_OR_RETURN(
       const CollectedExamples train,
       CollectExamples(catalog, descriptors, train_params, &cost,
@@ -303,7 +313,7 @@ Result<RangeReport> RunRangeEvaluation(const RangeOptions& options, std::ostream
     setup.scenes = options.scenes;
     setup.seed = options.seed;
     setup.first_index = kDetectionScanOffset;
-    setup.scans = options.detection_scans;
+    setup.scans = DetectionScans(options);
     setup.threads = options.threads;
     setup.cut_fractions = options.run_occlusion ? options.cut_fractions : std::vector<double>{};
     progress.Line("detection: " + std::to_string(setup.scans) + " test scans");

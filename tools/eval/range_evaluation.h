@@ -40,8 +40,12 @@ struct RangeOptions {
   int test_negatives = 1800;
   // Safety stop per stream: an error when the counts are not reached by then.
   int max_scans = 1500;
-  // Table 2 and Fig. 9: test scans with one person (the paper's 30 test images).
-  int detection_scans = 30;
+  // Table 2 and Fig. 9: test scans with one person; 0 = the protocol's (paper: the
+  // paper's 30 test images; wild: 40, for its wider spread of conditions).
+  int detection_scans = 0;
+  // > 0: train from exactly this many marked scans (few-shot), whatever train_positives
+  // and train_negatives say.
+  int train_scans = 0;
   // Fig. 8: Eigen-CSS basis sizes (EigenCssSpace::Params::max_basis_vectors).
   std::vector<int> basis_sizes = {1, 2, 5, 10, 20, 50, 100, 150, 200};
   // Fig. 9: fractions of the person's height cut away, each from below and from above.
@@ -92,6 +96,22 @@ struct DetectionRow {
   double feature_ms_per_scan = 0;
 };
 
+// The detection scans' persons and conditions.
+struct DetectionConditions {
+  int scans = 0;
+  // Persons that come out as one candidate: some contour of the scanner's view is >= 50 %
+  // person and holds >= 70 % of the person's rendered pixels (whatever the labeller's
+  // thresholds are).
+  int one_candidate = 0;
+  int short_persons = 0;  // placed height <= 1.5 m
+  int carrying = 0;
+  int in_contact = 0;
+  int ceilings = 0;
+  int occluded = 0;  // more than 10 % of the person hidden
+  double mean_occlusion = 0, max_occlusion = 0;
+  double max_floor_tilt_deg = 0;
+};
+
 struct OcclusionRow {
   std::string name;
   // Per cut fraction: the fraction of scans in which the person is still recognised.
@@ -116,6 +136,7 @@ struct RangeReport {
   StageTimes stage_ms;              // mean per detection scan (Detector::Run)
   double detection_capture_ms = 0;  // mean scan simulation per detection scan
   std::vector<std::string> missed;  // one line per scan c7 missed or with an fp
+  DetectionConditions detection_conditions;
   // Fig. 8.
   std::vector<std::pair<int, double>> basis_auc;  // (requested basis size, test AUC)
   // Fig. 9.
@@ -125,6 +146,9 @@ struct RangeReport {
   std::vector<std::string> notes;
   double wall_seconds = 0;
 };
+
+// The detection scans options.detection_scans asks for (0: the protocol's 30 or 40).
+int DetectionScans(const RangeOptions& options);
 
 // Runs everything the options ask for; progress lines go to `progress` (may be null).
 // InvalidArgument for bad options; NotFound for missing meshes; FailedPrecondition when

@@ -151,8 +151,15 @@ Result<CollectedExamples> CollectExamples(const sim::MeshCatalog& catalog,
   // Batches of scans in parallel, consumed in index order: the outcome does not depend
   // on the number of threads.
   const int batch = std::max(2, 2 * params.threads);
+  const bool fixed_scans = params.scans > 0;
+  // Enough of both: by counts, or (fixed_scans) when the given scans are all taken.
+  auto done = [&] {
+    return fixed_scans ? out.scans >= params.scans
+                       : out.positives >= params.positives && out.negatives >= params.negatives;
+  };
   int next = 0;
-  while (out.positives < params.positives || out.negatives < params.negatives) {
+  while (!done()) {
+    if (fixed_scans && next >= params.scans) break;
     if (next >= params.max_scans) {
       return Status::FailedPrecondition(
           std::string(params.train ? "training" : "test") +
@@ -161,19 +168,21 @@ Result<CollectedExamples> CollectExamples(const sim::MeshCatalog& catalog,
           " negative contours, " + std::to_string(params.positives) + " and " +
           std::to_string(params.negatives) + " needed (raise max_scans)");
     }
-    const int n = std::min(batch, params.max_scans - next);
+    const int n =
+        std::min({batch, params.max_scans - next, fixed_scans ? params.scans - next : batch});
     std::vector<ScanExamples> results(n);
     ParallelFor(n, params.threads, [&](int i) {
       results[i] = ExamplesOfScan(catalog, descriptors, params, next + i, cost);
     });
     for (int i = 0; i < n; ++i) {
-      if (out.positives >= params.positives && out.negatives >= params.negatives) break;
+      if (done()) break;
       SILHOUETTE_RETURN_IF_ERROR(results[i].status);
       ++out.scans;
       out.capture_ms += results[i].capture_ms;
       for (Example& e : results[i].examples) {
         e.scan = next + i;
-        if (e.positive ? out.positives >= params.positives : out.negatives >= params.negatives) {
+        if (!fixed_scans &&
+            (e.positive ? out.positives >= params.positives : out.negatives >= params.negatives)) {
           continue;
         }
         ++(e.positive ? out.positives : out.negatives);
@@ -189,6 +198,12 @@ Result<CollectedExamples> CollectExamples(const sim::MeshCatalog& catalog,
           std::to_string(params.positives) + " positive, " + std::to_string(out.negatives) + "/" +
           std::to_string(params.negatives) + " negative");
     }
+  }
+  if (out.positives == 0 || out.negatives == 0) {
+    return Status::FailedPrecondition(
+        std::string(params.train ? "training" : "test") + " data: " + std::to_string(out.scans) +
+        " scans gave " + std::to_string(out.positives) + " positive and " +
+        std::to_string(out.negatives) + " negative contours; both are needed");
   }
   return out;
 }

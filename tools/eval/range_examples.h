@@ -73,6 +73,9 @@ struct ExampleCollector {
     int positives = 200;
     int negatives = 700;
     int max_scans = 1500;
+    // > 0: exactly scans 0 .. scans-1 of the stream with every example they give (a
+    // class trained from a few marked scans); positives and negatives are then ignored.
+    int scans = 0;
     RangeSceneOptions scenes;
     int threads = 1;
     uint64_t seed = 1;
@@ -88,7 +91,9 @@ struct CollectedExamples {
 };
 
 // Scans 0, 1, ... of the stream until `positives` and `negatives` are reached (extra
-// ones of a scan are dropped). FailedPrecondition when max_scans do not give them;
+// ones of a scan are dropped), or exactly params.scans scans when that is set.
+// FailedPrecondition when max_scans do not give them, or the given scans hold no
+// positive or no negative;
 // errors of the scans and the segmentation. `log` gets a line now and then (may be empty).
 Result<CollectedExamples> CollectExamples(const sim::MeshCatalog& catalog,
                                           const ContourDescriptors& descriptors,

@@ -57,20 +57,74 @@ std::string RowName(const KernelRow& row) {
   return row.combination ? row.combination_name : std::string(DescriptorName(row.kind));
 }
 
+const KernelRow* FindCombination(const RangeReport& r, const std::string& name) {
+  for (const KernelRow& row : r.rows) {
+    if (row.combination && row.combination_name == name) return &row;
+  }
+  return nullptr;
+}
+
+// The figures to quote: c7 over all test positives, Table 2's count, one-candidate share.
+std::string Headline(const RangeReport& r, const RangeOptions& o) {
+  std::ostringstream md;
+  md << "### Headline\n\n| protocol | split | c7 test AUC, all positives | c7 test AUC, whole "
+        "persons | c7 persons found | c7 false positives | persons that come out as one "
+        "candidate |\n|---|---|---|---|---|---|---|\n";
+  const KernelRow* c7 = FindCombination(r, "combined c7");
+  const DetectionRow* det = nullptr;
+  for (const DetectionRow& row : r.detections) {
+    if (row.name == "c7") det = &row;
+  }
+  const DetectionConditions& c = r.detection_conditions;
+  md << "| " << ProtocolName(o.scenes.protocol) << " | " << SplitName(o.scenes.split) << " | "
+     << (c7 ? F(c7->test_auc, 4) : "-") << " | " << (c7 ? F(c7->test_auc_whole, 4) : "-") << " | "
+     << (det ? std::to_string(det->tp) + "/" + std::to_string(det->scans) : "-") << " | "
+     << (det ? std::to_string(det->fp) : "-") << " | "
+     << (c.scans > 0 ? std::to_string(c.one_candidate) + "/" + std::to_string(c.scans) : "-")
+     << " |\n\n";
+  md << "All positives: every test contour that is mostly the person, fragments of a split "
+        "person included (the headline); whole persons: without the fragments. Persons "
+        "found / false positives: Detector::Run on the detection scans, a detection scored "
+        "as the person when most of its contour's pixels show person points. One candidate: "
+        "some contour of the scan is >= 50 % person and holds >= 70 % of the person's "
+        "rendered pixels.\n\n";
+  return md.str();
+}
+
 }  // namespace
 
 std::string FormatRangeMarkdown(const RangeReport& r, const RangeOptions& o) {
   std::ostringstream md;
-  md << "## Range scans: class person (Stiene 2006 sec. 5)\n\n";
+  const bool wild = o.scenes.protocol == Protocol::kWild;
+  md << "## Range scans: class person (Stiene 2006 sec. 5), protocol "
+     << ProtocolName(o.scenes.protocol) << ", split " << SplitName(o.scenes.split) << "\n\n";
+  md << Headline(r, o);
   md << "Data: generated mesh rooms (" << o.scenes.points_per_line << " x " << o.scenes.lines
-     << " scans, " << o.scenes.objects << " objects each, one frontal person within +-"
-     << F(o.scenes.heading_spread.degrees(), 0) << " deg, seed " << o.seed
-     << "). Training: " << r.train_scans << " scans, three views each, " << r.train_positives
-     << " positive + " << r.train_negatives << " negative contours. Test: " << r.test_scans
-     << " other scans of other person meshes, one view, " << r.test_positives << " positive + "
-     << r.test_negatives << " negative contours (" << r.test_fragment_positives
+     << " scans, " << o.scenes.objects << " objects each, one person ";
+  if (wild) {
+    md << "of any heading, the wild conditions of range_protocol.h";
+  } else {
+    md << "facing the scanner within +-" << F(o.scenes.heading_spread.degrees(), 0)
+       << " deg, never occluded";
+  }
+  md << ", seed " << o.seed << "). Training: " << r.train_scans << " scans";
+  if (o.train_scans > 0) md << " (few-shot: --train-scans " << o.train_scans << ")";
+  md << ", three views each, " << r.train_positives << " positive + " << r.train_negatives
+     << " negative contours, meshes of role train. Test: " << r.test_scans
+     << " other scans, meshes of role " << RoleName(StreamRole(o.scenes.split, false))
+     << ", one view, " << r.test_positives << " positive + " << r.test_negatives
+     << " negative contours (" << r.test_fragment_positives
      << " of the positives are fragments holding < 70 % of the person). Scan simulation "
      << F(r.scan_ms, 0) << " ms per scan.\n\n";
+  const DetectionConditions& c = r.detection_conditions;
+  if (c.scans > 0) {
+    md << "Detection scans' conditions: " << c.short_persons << " of " << c.scans
+       << " persons 1.5 m or shorter, " << c.carrying << " carrying an object, " << c.in_contact
+       << " touching a wall or an object, " << c.occluded << " more than 10 % hidden (mean "
+       << F(100 * c.mean_occlusion, 0) << " %, largest " << F(100 * c.max_occlusion, 0) << " %), "
+       << c.ceilings << " rooms with a ceiling, floor tilt up to " << F(c.max_floor_tilt_deg, 1)
+       << " deg" << (wild ? ", scan pose not given" : "") << ".\n\n";
+  }
 
   md << "### Table 1: per descriptor, the CV-chosen kernel\n\n";
   md << "| descriptor | time/contour | best kernel | threshold | test accuracy | test AUC | "

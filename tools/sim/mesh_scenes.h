@@ -53,6 +53,9 @@ struct MeshSceneParams {
   double ceiling_max_m = 3.2;
   bool walls = true;
   bool ceiling = true;
+  // With `ceiling`, the share of rooms that get one (drawn per room); 1 = every room.
+  // Below 1: rooms open above (halls, a scanner that looks out of a door).
+  double ceiling_probability = 1.0;
   FloorShape floor = FloorShape::kFlat;
   // Largest tilt for kTilted/kUneven. The floor labeller (tau = 20 deg, Stiene sec. 2)
   // tolerates far more; a few degrees is what a robot on a ramp or a tilted mount sees.
@@ -72,6 +75,20 @@ struct MeshSceneParams {
                                       "bookshelf", "door",  "lamp",  "robot"};
   // One object of each of these is placed first (e.g. {"person"}: every scene has one).
   std::vector<std::string> required_classes;
+  // The required objects' variations (each drawn per object; 0 = never, as before):
+  // - scaled uniformly to a height drawn in [short_min_height_m, short_max_height_m]
+  //   (children and short adults from standing adult meshes);
+  double required_short_probability = 0.0;
+  double short_min_height_m = 1.0;
+  double short_max_height_m = 1.5;
+  // - carrying a small object of carried_classes (cup, bottle) at hand height in front
+  //   of or beside the body, placed as an object of its own right after its carrier
+  //   (not counted in num_objects); the carrier's footprint covers it;
+  double carry_probability = 0.0;
+  std::vector<std::string> carried_classes = {"cup", "bottle"};
+  // - placed in contact (footprint boxes 0-2 cm apart) with a wall or with another
+  //   object: these required objects are placed after the others.
+  double required_contact_probability = 0.0;
   // Models that may be used (MeshModel::id); empty = every model of the classes. This is
   // how an evaluation trains on some person meshes and tests on others: pass the
   // training ids here for the training scenes and the others for the test scenes. A
@@ -98,6 +115,10 @@ struct MeshSceneParams {
   double scanner_height_m = 0.5;
   // REP-103 pitch: positive looks down.
   Angle scanner_pitch;
+  // true: the scanner's up axis follows the floor normal under it (a robot standing on
+  // the tilted floor), so the world leans by the floor's tilt in the scanner frame;
+  // false: the scanner is level whatever the floor.
+  bool scanner_follows_floor = false;
 
   EmbreeGeometry::Params embree;
 
@@ -115,9 +136,19 @@ struct PlacedObject {
   // World from object frame (see mesh_catalog.h: base centre of the model's box, z up,
   // x its front); rigid.
   Eigen::Isometry3d world_from_object = Eigen::Isometry3d::Identity();
-  // The model's box in its object frame: x in +-size.x/2, y in +-size.y/2, z in [0, size.z].
+  // The placed model's box in its object frame (scale included): x in +-size.x/2, y in
+  // +-size.y/2, z in [0, size.z].
   Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
   std::shared_ptr<const TriangleMesh> mesh;  // object frame, real size
+  // Uniform scale applied to `mesh` before world_from_object (short persons); 1 = real.
+  double scale = 1.0;
+  // Instance id of the object carrying this one (carried_classes), 0 = none.
+  int32_t carried_by = 0;
+  // Placed in contact with a wall or another object (required_contact_probability).
+  bool in_contact = false;
+
+  // world_from_object * Scaling(scale): the transform of the mesh's vertices.
+  Eigen::Affine3d WorldFromMesh() const;
 };
 
 struct MeshSceneSample {

@@ -24,6 +24,11 @@ struct Options {
   double noise = 0.01;
   double max_range = 80.0;
   double dropout = 0.0;
+  double noise_per_m = 0.0;
+  double mixed_pixels = 0.0;
+  double max_tilt_deg = 3.0;
+  bool follow_floor = false;
+  double ceiling_probability = 1.0;
   double height = 0.5;
   double pitch_deg = 0.0;
   std::string floor = "flat";
@@ -74,6 +79,19 @@ CLI::App* AddSceneCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--dropout", o.dropout, "Probability that a return is lost")
       ->capture_default_str();
+  cmd->add_option("--noise-per-m", o.noise_per_m, "Noise sigma grows by this per metre of range")
+      ->capture_default_str();
+  cmd->add_option("--mixed-pixels", o.mixed_pixels,
+                  "Largest share by which a return at a depth edge moves toward the other "
+                  "surface (0 = clean edges)")
+      ->capture_default_str();
+  cmd->add_option("--max-tilt", o.max_tilt_deg, "Largest floor tilt (deg) for tilted/uneven")
+      ->capture_default_str();
+  cmd->add_flag("--follow-floor", o.follow_floor,
+                "The scanner leans with the floor (a robot standing on it)");
+  cmd->add_option("--ceiling-probability", o.ceiling_probability,
+                  "Share of rooms that get a ceiling")
+      ->capture_default_str();
   cmd->add_option("--height", o.height, "Scanner height above the floor (m)")
       ->capture_default_str();
   cmd->add_option("--pitch", o.pitch_deg, "Scanner pitch in degrees (positive looks down)")
@@ -111,6 +129,9 @@ int RunSceneCommand() {
   params.scanner_height_m = o.height;
   params.scanner_pitch = Degrees(o.pitch_deg);
   params.heading_spread = Degrees(o.heading_spread_deg);
+  params.max_floor_tilt = Degrees(o.max_tilt_deg);
+  params.scanner_follows_floor = o.follow_floor;
+  params.ceiling_probability = o.ceiling_probability;
 
   SyntheticScanner::Params scanner_params;
   scanner_params.points_per_line = o.points_per_line;
@@ -118,6 +139,8 @@ int RunSceneCommand() {
   scanner_params.range_noise_sigma_m = o.noise;
   scanner_params.max_range_m = o.max_range;
   scanner_params.dropout_probability = o.dropout;
+  scanner_params.range_noise_per_m = o.noise_per_m;
+  scanner_params.mixed_pixel_max_share = o.mixed_pixels;
   if (Status st = scanner_params.Validate(); !st.ok()) return FailWith(st);
 
   Result<MeshCatalog> catalog = MeshCatalog::LoadSharedData(o.data);

@@ -154,8 +154,37 @@ TEST(RangeCommandTest, SmallRunPrintsEveryTableWithNumbersInRange) {
   std::filesystem::remove_all(tmp);
 }
 
+TEST(RangeCommandTest, WildTestSplitFewShotPrintsTheHeadline) {
+  const BinaryRun run =
+      RunEval("range --data " + std::string(SILHOUETTE_SHARED_DATA) +
+              " --points-per-line 181 --lines 250 --objects 4 --protocol wild --split test "
+              "--train-scans 4 --test-positives 3 --test-negatives 15 --detection-scans 2 "
+              "--no-basis-sweep --no-occlusion --no-floor --threads 2");
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  const auto headline = TableAfter(run.out, "### Headline");
+  ASSERT_EQ(headline.size(), 1u) << run.out;
+  ASSERT_EQ(headline[0].size(), 7u);
+  EXPECT_EQ(headline[0][0], "wild");
+  EXPECT_EQ(headline[0][1], "test");
+  for (int c : {2, 3}) {
+    EXPECT_GE(Number(headline[0][c]), 0) << headline[0][c];
+    EXPECT_LE(Number(headline[0][c]), 1) << headline[0][c];
+  }
+  int found = -1, scans = -1;
+  ASSERT_EQ(std::sscanf(headline[0][4].c_str(), "%d/%d", &found, &scans), 2) << headline[0][4];
+  EXPECT_EQ(scans, 2);
+  ASSERT_EQ(std::sscanf(headline[0][6].c_str(), "%d/%d", &found, &scans), 2) << headline[0][6];
+  EXPECT_EQ(scans, 2);
+  EXPECT_NE(run.out.find("Training: 4 scans (few-shot: --train-scans 4)"), std::string::npos)
+      << run.out;
+  EXPECT_NE(run.out.find("meshes of role test-test"), std::string::npos) << run.out;
+}
+
 TEST(RangeCommandTest, BadCountsAreRejected) {
   EXPECT_NE(RunEval("range --train-positives 0 --no-detection --no-basis-sweep").exit_code, 0);
+  EXPECT_NE(RunEval("range --protocol friendly").exit_code, 0);
+  EXPECT_NE(RunEval("range --split train").exit_code, 0);
+  EXPECT_NE(RunEval("range --train-scans -1").exit_code, 0);
 }
 
 }  // namespace

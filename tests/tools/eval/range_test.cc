@@ -184,7 +184,7 @@ TEST(RangeSceneTest, MarksExactlyThePersonOnAGeneratedScan) {
   options.objects = 4;
   Result<RangeScan> scan = MakeRangeScan(*catalog, options, /*train=*/false, 0, 7);
   ASSERT_TRUE(scan.ok()) << scan.status().ToString();
-  const std::vector<std::string> test_models = TestPersonModels();
+  const std::vector<std::string>& test_models = PersonModels(MeshRole::kDevTest);
   EXPECT_NE(std::find(test_models.begin(), test_models.end(), scan->person_model),
             test_models.end());
   const sim::MeshModel* model = catalog->Find(scan->person_model);

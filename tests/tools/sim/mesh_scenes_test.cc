@@ -105,6 +105,12 @@ TEST(MeshSceneParamsTest, ValidateNamesTheBadField) {
             std::string::npos);
   EXPECT_NE(message([](auto& p) { p.embree.build_threads = -2; }).find("build_threads"),
             std::string::npos);
+  EXPECT_NE(message([](auto& p) { p.ceiling_probability = 1.5; }).find("ceiling_probability"),
+            std::string::npos);
+  EXPECT_NE(message([](auto& p) { p.carry_probability = -1; }).find("carry_probability"),
+            std::string::npos);
+  EXPECT_NE(message([](auto& p) { p.short_min_height_m = 2; }).find("short_min_height_m"),
+            std::string::npos);
 }
 
 TEST_F(MeshScenesTest, SameSeedSameSceneAndScan) {
@@ -313,6 +319,110 @@ TEST_F(MeshScenesTest, FloorShapesAndScannerPose) {
   Result<MeshSceneSample> uneven = MakeMeshScene(params, *catalog_, 4);
   ASSERT_TRUE(uneven.ok());
   EXPECT_EQ(uneven->scene.floor.undulations.size(), 2u);
+}
+
+TEST_F(MeshScenesTest, RequiredVariationsShortCarryingInContact) {
+  MeshSceneParams params;
+  params.required_classes = {"person"};
+  params.classes = {"chair", "table", "desk", "bookshelf"};
+  params.model_ids = {};
+  params.num_objects = 5;
+  params.required_short_probability = 1;
+  params.carry_probability = 1;
+  params.required_contact_probability = 1;
+  int wall_contacts = 0, object_contacts = 0;
+  for (uint64_t seed = 1; seed <= 12; ++seed) {
+    Result<MeshSceneSample> sample = MakeMeshScene(params, *catalog_, seed);
+    ASSERT_TRUE(sample.ok()) << sample.status().ToString();
+    const PlacedObject* person = nullptr;
+    const PlacedObject* held = nullptr;
+    for (const PlacedObject& o : sample->objects) {
+      if (o.class_name == "person") person = &o;
+    }
+    ASSERT_NE(person, nullptr);
+    for (const PlacedObject& o : sample->objects) {
+      if (o.carried_by == person->instance_id) held = &o;
+    }
+    // Short: 1.0-1.5 m, the mesh scaled uniformly.
+    EXPECT_GE(person->size_m.z(), 1.0 - 1e-9);
+    EXPECT_LE(person->size_m.z(), 1.5 + 1e-9);
+    EXPECT_LT(person->scale, 1.0);
+    EXPECT_NEAR((person->WorldFromMesh().linear().col(2)).norm(), person->scale, 1e-12);
+    // Carrying a cup or bottle at 40-60 % of its height, beside or before the body.
+    ASSERT_NE(held, nullptr) << "seed " << seed;
+    EXPECT_TRUE(held->class_name == "cup" || held->class_name == "bottle") << held->class_name;
+    EXPECT_EQ(held->instance_id, person->instance_id + 1);
+    const Eigen::Vector3d local =
+        person->world_from_object.inverse() *
+        (held->world_from_object * Eigen::Vector3d(0, 0, 0.5 * held->size_m.z()));
+    EXPECT_GE(local.z(), 0.4 * person->size_m.z() - 1e-9);
+    EXPECT_LE(local.z(), 0.6 * person->size_m.z() + 1e-9);
+    EXPECT_LT(local.head<2>().norm(), 0.5 * person->size_m.head<2>().norm() + 0.2);
+    // In contact: the person's box lies within 2 cm of a wall or of another box.
+    EXPECT_TRUE(person->in_contact);
+    const SceneWalls& walls = *sample->scene.walls;
+    double wall_gap = 1e9;
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Vector3d corner =
+          person->world_from_object * Eigen::Vector3d((k & 1 ? 0.5 : -0.5) * person->size_m.x(),
+                                                      (k & 2 ? 0.5 : -0.5) * person->size_m.y(), 0);
+      wall_gap =
+          std::min(wall_gap,
+                   -((corner.head<2>() - walls.center).cwiseAbs() - 0.5 * walls.size_m).maxCoeff());
+    }
+    EXPECT_GT(wall_gap, -1e-9);  // inside the room
+    if (wall_gap < 0.025) {
+      ++wall_contacts;
+      continue;
+    }
+    // Else another box within 2 cm: probe points on the person's box outline, moved
+    // 2.5 cm outwards, fall inside some other box.
+    bool touching = false;
+    for (const PlacedObject& o : sample->objects) {
+      if (&o == person || o.carried_by != 0) continue;
+      for (int k = 0; k < 64 && !touching; ++k) {
+        const double a = 2 * kPi * k / 64;
+        const Eigen::Vector2d u(std::cos(a), std::sin(a));
+        const double r = 0.5 * std::min(person->size_m.x() / std::max(1e-9, std::abs(u.x())),
+                                        person->size_m.y() / std::max(1e-9, std::abs(u.y())));
+        const Eigen::Vector3d p = person->world_from_object *
+                                  Eigen::Vector3d((r + 0.025) * u.x(), (r + 0.025) * u.y(), 0);
+        const Eigen::Vector3d q = o.world_from_object.inverse() * p;
+        touching = std::abs(q.x()) <= 0.5 * o.size_m.x() && std::abs(q.y()) <= 0.5 * o.size_m.y();
+      }
+    }
+    EXPECT_TRUE(touching) << "seed " << seed << ": neither a wall nor an object within 2 cm";
+    object_contacts += touching;
+  }
+  EXPECT_GT(wall_contacts, 0);
+  EXPECT_GT(object_contacts, 0);
+}
+
+TEST_F(MeshScenesTest, CeilingShareAndScannerOnTheFloorNormal) {
+  MeshSceneParams params;
+  params.num_objects = 0;
+  params.ceiling_probability = 0.5;
+  params.floor = FloorShape::kTilted;
+  params.max_floor_tilt = Degrees(5);
+  params.scanner_follows_floor = true;
+  int ceilings = 0;
+  for (uint64_t seed = 1; seed <= 40; ++seed) {
+    Result<MeshSceneSample> sample = MakeMeshScene(params, *catalog_, seed);
+    ASSERT_TRUE(sample.ok());
+    ceilings += sample->scene.ceiling.has_value();
+    const Eigen::Vector3d up = sample->scanner_pose.orientation * Eigen::Vector3d::UnitZ();
+    EXPECT_TRUE(up.isApprox(sample->scene.floor.normal.normalized(), 1e-12));
+    EXPECT_LE(std::acos(up.z()), 5.0 * kPi / 180.0 + 1e-12);
+    const Eigen::Vector3d o = sample->scanner_pose.position;
+    EXPECT_NEAR((o - Eigen::Vector3d(0, 0, sample->scene.floor.HeightAt(0, 0))).norm(),
+                params.scanner_height_m, 1e-12);
+  }
+  EXPECT_GT(ceilings, 10);
+  EXPECT_LT(ceilings, 30);
+  params.ceiling_probability = 0;
+  Result<MeshSceneSample> none = MakeMeshScene(params, *catalog_, 3);
+  ASSERT_TRUE(none.ok());
+  EXPECT_FALSE(none->scene.ceiling.has_value());
 }
 
 TEST_F(MeshScenesTest, RealPersonAtThreeMetresGivesAPlausiblePointCount) {
