@@ -601,15 +601,22 @@ void SyntheticScanner::MixEdgeRanges(const std::vector<double>& true_range,
       const double w = share(rng);
       if (!scan.valid[i]) continue;
       const double t = true_range[i];
+      // An edge along an axis: one neighbour's jump exceeds the minimum and is more than
+      // three times the other's. A grazing surface (a far floor) has large but nearly
+      // equal jumps to both sides: its footprint averages out to the centre range.
       double other = t, jump = params_.mixed_pixel_min_jump_m;
-      const int dr[4] = {-1, 1, 0, 0}, dc[4] = {0, 0, -1, 1};
-      for (int k = 0; k < 4; ++k) {
-        const int r = row + dr[k], c = col + dc[k];
-        if (r < 0 || r >= height || c < 0 || c >= width) continue;
-        const double tn = true_range[static_cast<size_t>(r) * width + c];
-        if (std::isfinite(tn) && std::abs(tn - t) > jump) {
-          jump = std::abs(tn - t);
-          other = tn;
+      for (int axis = 0; axis < 2; ++axis) {
+        const int r0 = axis == 0 ? row - 1 : row, c0 = axis == 0 ? col : col - 1;
+        const int r1 = axis == 0 ? row + 1 : row, c1 = axis == 0 ? col : col + 1;
+        if (r0 < 0 || c0 < 0 || r1 >= height || c1 >= width) continue;
+        const double t0 = true_range[static_cast<size_t>(r0) * width + c0];
+        const double t1 = true_range[static_cast<size_t>(r1) * width + c1];
+        if (!std::isfinite(t0) || !std::isfinite(t1)) continue;
+        const double j0 = std::abs(t0 - t), j1 = std::abs(t1 - t);
+        const double big = std::max(j0, j1);
+        if (big > jump && big > 3.0 * std::min(j0, j1)) {
+          jump = big;
+          other = j0 > j1 ? t0 : t1;
         }
       }
       if (other == t) continue;  // no edge here

@@ -186,10 +186,11 @@ class SyntheticScanner {
     // 3DLS's constant centimetre (sec. 1.2).
     double range_noise_per_m = 0.0;
     // Mixed pixels: a beam whose footprint straddles a depth edge returns a range between
-    // the two surfaces. At a cell whose 4-neighbour lies more than mixed_pixel_min_jump_m
-    // nearer or farther, the range moves toward that neighbour's (the largest jump) by a
-    // share drawn uniformly in [0, mixed_pixel_max_share]; 0.5 is a footprint whose edge
-    // falls anywhere within it. 0 = off (the paper's scans have clean edges).
+    // the two surfaces. At a cell where, along its row or column, one neighbour lies more
+    // than mixed_pixel_min_jump_m nearer or farther and over three times as far as the
+    // opposite neighbour (an edge, not a grazing surface), the range moves toward that
+    // neighbour's by a share drawn uniformly in [0, mixed_pixel_max_share]; 0.5 is a
+    // footprint whose edge falls anywhere within it. 0 = off (the paper's clean edges).
     double mixed_pixel_max_share = 0.0;
     // Jumps below this are not edges (a few noise sigmas; a mix there changes nothing).
     double mixed_pixel_min_jump_m = 0.05;

@@ -292,7 +292,10 @@ Result<MeshSceneSample> MakeMeshScene(const MeshSceneParams& params, const MeshC
     // The carried object's box centre in the carrier's object frame.
     std::shared_ptr<const TriangleMesh> carried_mesh;
     Eigen::Vector3d carried_extent = Eigen::Vector3d::Zero(), carried_at = Eigen::Vector3d::Zero();
-    Eigen::Vector2d half = 0.5 * extent.head<2>();
+    // The body's own box (what touches in contact) and, with a carried object, the box
+    // about the centre that covers both (what keeps other objects away).
+    const Eigen::Vector2d body_half = 0.5 * extent.head<2>();
+    Eigen::Vector2d half = body_half;
     if (var.carried != nullptr) {
       SILHOUETTE_ASSIGN_OR_RETURN(carried_mesh, catalog.Mesh(*var.carried));
       carried_extent = carried_mesh->Bounds().sizes();
@@ -343,7 +346,7 @@ Result<MeshSceneSample> MakeMeshScene(const MeshSceneParams& params, const MeshC
           }
           heading = std::atan2(on_wall.y(), on_wall.x()) + kPi + spread;
           const Eigen::Vector2d fwd(std::cos(heading), std::sin(heading));
-          const Footprint probe{on_wall, {fwd, Eigen::Vector2d(-fwd.y(), fwd.x())}, half};
+          const Footprint probe{on_wall, {fwd, Eigen::Vector2d(-fwd.y(), fwd.x())}, body_half};
           xy = on_wall - (probe.Radius(out_normal) + gap + 1e-4) * out_normal;
         } else {
           touching = std::uniform_int_distribution<int>(0, static_cast<int>(taken.size()) - 1)(rng);
@@ -352,10 +355,10 @@ Result<MeshSceneSample> MakeMeshScene(const MeshSceneParams& params, const MeshC
           const Eigen::Vector2d u(std::cos(dir), std::sin(dir));
           heading = std::atan2(target.center.y(), target.center.x()) + kPi + spread;
           const Eigen::Vector2d fwd(std::cos(heading), std::sin(heading));
-          Footprint probe{target.center, {fwd, Eigen::Vector2d(-fwd.y(), fwd.x())}, half};
+          Footprint probe{target.center, {fwd, Eigen::Vector2d(-fwd.y(), fwd.x())}, body_half};
           // Slide out along u until the boxes just part (the overlapping offsets along a
           // line form one interval: the boxes are convex).
-          double lo = 0.0, hi = target.half.norm() + half.norm() + 0.01;
+          double lo = 0.0, hi = target.half.norm() + body_half.norm() + 0.01;
           for (int it = 0; it < 40; ++it) {
             const double mid = 0.5 * (lo + hi);
             probe.center = target.center + mid * u;
@@ -371,13 +374,20 @@ Result<MeshSceneSample> MakeMeshScene(const MeshSceneParams& params, const MeshC
         }
       }
       const Eigen::Vector2d fwd(std::cos(heading), std::sin(heading));
-      const Footprint raw{xy, {fwd, Eigen::Vector2d(-fwd.y(), fwd.x())}, half};
-      Footprint f = raw;
-      f.half += inflate;
+      const Eigen::Vector2d left(-fwd.y(), fwd.x());
+      const Footprint body{xy, {fwd, left}, body_half};
+      Footprint f{xy, {fwd, left}, half + inflate};
+      const Footprint held{xy + carried_at.x() * fwd + carried_at.y() * left,
+                           {fwd, left},
+                           0.5 * carried_extent.head<2>()};
+      const bool carries = carried_mesh != nullptr;
       bool ok = DistanceToOrigin(f) >= kScannerClearanceM;
-      ok = ok && (contact ? inside_room(raw, 0.0) : inside_room(f, 0.5 * params.clearance_m));
+      ok = ok && (contact ? inside_room(body, 0.0) && (!carries || inside_room(held, 0.0))
+                          : inside_room(f, 0.5 * params.clearance_m));
       for (size_t k = 0; k < taken.size() && ok; ++k) {
-        ok = static_cast<int>(k) == touching ? !Overlap(raw, taken_raw[k]) : !Overlap(f, taken[k]);
+        ok = static_cast<int>(k) == touching
+                 ? !Overlap(body, taken_raw[k]) && (!carries || !Overlap(held, taken_raw[k]))
+                 : !Overlap(f, taken[k]);
       }
       if (ok && !params.occlude_required) {
         // A required object is hidden by no nearer object; no object hides a required one.
@@ -422,7 +432,7 @@ Result<MeshSceneSample> MakeMeshScene(const MeshSceneParams& params, const MeshC
         sample.objects.push_back(std::move(held));
       }
       taken.push_back(f);
-      taken_raw.push_back(raw);
+      taken_raw.push_back(body);
       views.emplace_back(ViewOf(f), is_required);
       placed = true;
     }

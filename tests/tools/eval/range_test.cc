@@ -11,6 +11,7 @@
 #include "silhouette/detect/segmenter.h"
 #include "tools/eval/range_dataset.h"
 #include "tools/eval/range_detection.h"
+#include "tools/eval/range_evaluation.h"
 #include "tools/eval/range_examples.h"
 #include "tools/eval/roc_plot.h"
 
@@ -223,6 +224,90 @@ TEST(RangeSceneTest, MarksExactlyThePersonOnAGeneratedScan) {
   }
   EXPECT_GE(positives, 1);
   EXPECT_GT(best_coverage, 0.6);
+}
+
+// A tiny evaluation on fixed seeds, few-shot, through RunRangeEvaluation: its figures
+// pin the scene generation, the splits, the protocols and the scoring (a change to any
+// of them moves them). Figures from `silhouette-eval range --points-per-line 181 --lines
+// 250 --objects 4 --train-scans 6 --test-positives 6 --test-negatives 40
+// --detection-scans 4 --no-basis-sweep --no-occlusion --no-floor --protocol P`.
+RangeOptions TinyRun(Protocol protocol) {
+  RangeOptions o;
+  o.data_dir = SILHOUETTE_SHARED_DATA;
+  o.scenes.points_per_line = 181;
+  o.scenes.lines = 250;
+  o.scenes.objects = 4;
+  o.scenes.protocol = protocol;
+  o.train_scans = 6;
+  o.test_positives = 6;
+  o.test_negatives = 40;
+  o.detection_scans = 4;
+  o.run_basis_sweep = false;
+  o.run_occlusion = false;
+  o.run_floor = false;
+  o.threads = 2;
+  return o;
+}
+
+const KernelRow& C7(const RangeReport& r) {
+  for (const KernelRow& row : r.rows) {
+    if (row.combination_name == "combined c7") return row;
+  }
+  ADD_FAILURE() << "no c7 row";
+  return r.rows.front();
+}
+
+const DetectionRow& C7Detections(const RangeReport& r) {
+  for (const DetectionRow& row : r.detections) {
+    if (row.name == "c7") return row;
+  }
+  ADD_FAILURE() << "no c7 detection row";
+  return r.detections.front();
+}
+
+TEST(RangeEvaluationRunTest, TinyWildDevRunGivesItsFigures) {
+  Result<RangeReport> r = RunRangeEvaluation(TinyRun(Protocol::kWild), nullptr);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->train_scans, 6);
+  EXPECT_EQ(r->train_positives, 10);
+  EXPECT_EQ(r->train_negatives, 113);
+  EXPECT_EQ(r->test_scans, 7);
+  EXPECT_EQ(r->test_positives, 6);
+  EXPECT_EQ(r->test_negatives, 40);
+  EXPECT_EQ(r->test_fragment_positives, 2);
+  EXPECT_NEAR(C7(*r).test_auc, 0.8625, 1e-9);
+  EXPECT_NEAR(C7(*r).test_auc_whole, 0.91875, 1e-9);
+  EXPECT_EQ(C7Detections(*r).scans, 4);
+  EXPECT_EQ(C7Detections(*r).tp, 0);
+  EXPECT_EQ(C7Detections(*r).fp, 2);
+  const DetectionConditions& c = r->detection_conditions;
+  EXPECT_EQ(c.scans, 4);
+  EXPECT_EQ(c.one_candidate, 0);
+  EXPECT_EQ(c.short_persons, 0);
+  EXPECT_EQ(c.carrying, 2);
+  EXPECT_EQ(c.in_contact, 2);
+  EXPECT_EQ(c.occluded, 1);
+  EXPECT_EQ(c.ceilings, 3);
+  EXPECT_LE(c.max_floor_tilt_deg, 5.0);
+  EXPECT_LE(c.max_occlusion, 0.5);
+}
+
+TEST(RangeEvaluationRunTest, TinyPaperDevRunGivesItsFigures) {
+  Result<RangeReport> r = RunRangeEvaluation(TinyRun(Protocol::kPaper), nullptr);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->train_scans, 6);
+  EXPECT_EQ(r->train_positives, 17);
+  EXPECT_EQ(r->train_negatives, 135);
+  EXPECT_EQ(r->test_scans, 6);
+  EXPECT_EQ(r->test_fragment_positives, 0);
+  EXPECT_NEAR(C7(*r).test_auc, 0.9667, 5e-5);
+  EXPECT_EQ(C7Detections(*r).tp, 2);
+  EXPECT_EQ(C7Detections(*r).fp, 2);
+  const DetectionConditions& c = r->detection_conditions;
+  EXPECT_EQ(c.one_candidate, 3);
+  EXPECT_EQ(c.carrying + c.in_contact + c.occluded + c.short_persons, 0);
+  EXPECT_EQ(c.ceilings, 4);
+  EXPECT_EQ(c.max_floor_tilt_deg, 0);
 }
 
 }  // namespace

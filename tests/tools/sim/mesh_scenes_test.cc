@@ -325,7 +325,13 @@ TEST_F(MeshScenesTest, RequiredVariationsShortCarryingInContact) {
   MeshSceneParams params;
   params.required_classes = {"person"};
   params.classes = {"chair", "table", "desk", "bookshelf"};
-  params.model_ids = {};
+  // Standing persons (a lying one scaled to 1-1.5 m would not fit) and the clutter.
+  for (const std::string& id : catalog_->ModelIds("person")) {
+    if (catalog_->Find(id)->size_m.z() > 1.5) params.model_ids.push_back(id);
+  }
+  for (const char* c : {"chair", "table", "desk", "bookshelf", "cup", "bottle"}) {
+    for (const std::string& id : catalog_->ModelIds(c)) params.model_ids.push_back(id);
+  }
   params.num_objects = 5;
   params.required_short_probability = 1;
   params.carry_probability = 1;
@@ -346,7 +352,7 @@ TEST_F(MeshScenesTest, RequiredVariationsShortCarryingInContact) {
     // Short: 1.0-1.5 m, the mesh scaled uniformly.
     EXPECT_GE(person->size_m.z(), 1.0 - 1e-9);
     EXPECT_LE(person->size_m.z(), 1.5 + 1e-9);
-    EXPECT_LT(person->scale, 1.0);
+    EXPECT_NEAR(person->size_m.z(), person->scale * person->mesh->Bounds().sizes().z(), 1e-9);
     EXPECT_NEAR((person->WorldFromMesh().linear().col(2)).norm(), person->scale, 1e-12);
     // Carrying a cup or bottle at 40-60 % of its height, beside or before the body.
     ASSERT_NE(held, nullptr) << "seed " << seed;
@@ -375,21 +381,27 @@ TEST_F(MeshScenesTest, RequiredVariationsShortCarryingInContact) {
       ++wall_contacts;
       continue;
     }
-    // Else another box within 2 cm: probe points on the person's box outline, moved
-    // 2.5 cm outwards, fall inside some other box.
+    // Else another box within 2 cm: the distance of two disjoint rectangles is that of a
+    // corner of one to the other.
+    auto corners = [](const PlacedObject& o) {
+      std::vector<Eigen::Vector3d> c;
+      for (int k = 0; k < 4; ++k) {
+        c.push_back(o.world_from_object * Eigen::Vector3d((k & 1 ? 0.5 : -0.5) * o.size_m.x(),
+                                                          (k & 2 ? 0.5 : -0.5) * o.size_m.y(), 0));
+      }
+      return c;
+    };
+    auto to_box = [](const Eigen::Vector3d& p, const PlacedObject& o) {
+      const Eigen::Vector3d q = o.world_from_object.inverse() * p;
+      return (q.head<2>().cwiseAbs() - 0.5 * o.size_m.head<2>()).cwiseMax(0.0).norm();
+    };
     bool touching = false;
     for (const PlacedObject& o : sample->objects) {
       if (&o == person || o.carried_by != 0) continue;
-      for (int k = 0; k < 64 && !touching; ++k) {
-        const double a = 2 * kPi * k / 64;
-        const Eigen::Vector2d u(std::cos(a), std::sin(a));
-        const double r = 0.5 * std::min(person->size_m.x() / std::max(1e-9, std::abs(u.x())),
-                                        person->size_m.y() / std::max(1e-9, std::abs(u.y())));
-        const Eigen::Vector3d p = person->world_from_object *
-                                  Eigen::Vector3d((r + 0.025) * u.x(), (r + 0.025) * u.y(), 0);
-        const Eigen::Vector3d q = o.world_from_object.inverse() * p;
-        touching = std::abs(q.x()) <= 0.5 * o.size_m.x() && std::abs(q.y()) <= 0.5 * o.size_m.y();
-      }
+      double gap = 1e9;
+      for (const Eigen::Vector3d& c : corners(*person)) gap = std::min(gap, to_box(c, o));
+      for (const Eigen::Vector3d& c : corners(o)) gap = std::min(gap, to_box(c, *person));
+      touching = touching || gap <= 0.02 + 1e-6;
     }
     EXPECT_TRUE(touching) << "seed " << seed << ": neither a wall nor an object within 2 cm";
     object_contacts += touching;
