@@ -4,7 +4,9 @@
 // SvmClassifier, the c7 combination and Detector. It produces
 //   Table 1: per descriptor and kernel, time per contour, threshold, test accuracy and
 //            AUC, the CV-AUC choice marked; c7 from the combined margin;
-//   Table 2: 30 test scans with one person: tp / fp per descriptor and c7, stage times;
+//   Table 2: 30 (paper) or 40 (wild) test scans with one person: tp / fp per descriptor
+//            and c7 (Detector::Run, scored by each detection's own contour pixels),
+//            stage times, the share of persons that come out as one candidate;
 //   Fig. 8:  test AUC of Eigen-CSS against the number of basis vectors;
 //   Fig. 9:  recognition of the person with 0..90 % of it cut away from below / above;
 //   floor labelling against ground truth (floor_evaluation.h);
@@ -91,7 +93,9 @@ struct KernelRow {
 struct DetectionRow {
   std::string name;
   int scans = 0;
-  int tp = 0;  // scans in which a contour of the person is decided positive
+  // Scans in which a contour that is mostly the person is decided positive (c7: a
+  // detection whose contour's pixels mostly show person points).
+  int tp = 0;
   int fp = 0;  // positive decisions on contours that are not mostly the person
   double feature_ms_per_scan = 0;
 };

@@ -158,7 +158,7 @@ TEST(RangeCommandTest, WildTestSplitFewShotPrintsTheHeadline) {
   const BinaryRun run =
       RunEval("range --data " + std::string(SILHOUETTE_SHARED_DATA) +
               " --points-per-line 181 --lines 250 --objects 4 --protocol wild --split test "
-              "--train-scans 4 --test-positives 3 --test-negatives 15 --detection-scans 2 "
+              "--train-scans 6 --test-positives 3 --test-negatives 15 --detection-scans 2 "
               "--no-basis-sweep --no-occlusion --no-floor --threads 2");
   ASSERT_EQ(run.exit_code, 0) << run.out;
   const auto headline = TableAfter(run.out, "### Headline");
@@ -175,7 +175,7 @@ TEST(RangeCommandTest, WildTestSplitFewShotPrintsTheHeadline) {
   EXPECT_EQ(scans, 2);
   ASSERT_EQ(std::sscanf(headline[0][6].c_str(), "%d/%d", &found, &scans), 2) << headline[0][6];
   EXPECT_EQ(scans, 2);
-  EXPECT_NE(run.out.find("Training: 4 scans (few-shot: --train-scans 4)"), std::string::npos)
+  EXPECT_NE(run.out.find("Training: 6 scans (few-shot: --train-scans 6)"), std::string::npos)
       << run.out;
   EXPECT_NE(run.out.find("meshes of role test-test"), std::string::npos) << run.out;
 }
