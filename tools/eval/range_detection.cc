@@ -166,8 +166,15 @@ ScanOutcome RunScan(const sim::MeshCatalog& catalog, const ContourDescriptors& d
       out.feature_ms[d + 1] += out.feature_ms[k];
   }
   if (!out.tp[d] || out.fp[d] > 0) {
-    out.missed = "scan " + std::to_string(s) + " (" + scan->person_model + ", " +
-                 std::to_string(rec->views[0].contours.size()) +
+    // The scene's conditions, to see which of them a miss goes with.
+    std::string conditions = Fixed(scan->person_height_m) + " m";
+    if (scan->carrying) conditions += ", carrying";
+    if (scan->in_contact) conditions += ", in contact";
+    if (scan->occluded_fraction > 0) {
+      conditions += ", " + Fixed(100 * scan->occluded_fraction, 0) + " % hidden";
+    }
+    out.missed = "scan " + std::to_string(s) + " (" + scan->person_model + ", " + conditions +
+                 ", " + std::to_string(rec->views[0].contours.size()) +
                  " contours): " + (out.tp[d] ? "detected" : "MISSED") + ";" +
                  (person.empty() ? std::string(" no contour is mostly the person") : person) +
                  c7_fp;

@@ -11,8 +11,10 @@
 // max_range_m] and azimuths within +-max_azimuth of +x, their bases at the lowest floor
 // point under their footprint (so no gap opens on a tilted floor), lifted by the
 // model's elevation; footprints (the oriented boxes, plus clearance_m) never overlap
-// and stay clearance_m inside the walls, but objects may hide each other from the
-// scanner (mutual occlusion), unless required objects are kept visible.
+// and stay clearance_m inside the walls (required objects placed in contact: their box
+// 0-2 cm from a wall or another box), but objects may hide each other from the scanner
+// (mutual occlusion), unless required objects are kept visible. The scanner is level,
+// or leans with the floor (scanner_follows_floor).
 //
 // Stable API for the evaluations (tools/eval): fields are only ever added.
 // MakeMeshScene is a function of its arguments (same params, catalogue and seed: same
