@@ -28,7 +28,8 @@ struct RangeSceneOptions {
   int lines = 500;
   // Objects per room, the person included: the other objects give the negatives.
   int objects = 6;
-  // Persons face the scanner within +-heading_spread ("frontal", sec. 5).
+  // Paper protocol: persons face the scanner within +-heading_spread ("frontal",
+  // sec. 5); the wild protocol's is WildConditions::heading_spread.
   Angle heading_spread = Degrees(30);
   // Persons within this range (m): the paper's scans are of an ordinary room.
   double min_range_m = 1.5;
