@@ -4,7 +4,9 @@
 // SvmClassifier, the c7 combination and Detector. It produces
 //   Table 1: per descriptor and kernel, time per contour, threshold, test accuracy and
 //            AUC, the CV-AUC choice marked; c7 from the combined margin;
-//   Table 2: 30 test scans with one person: tp / fp per descriptor and c7, stage times;
+//   Table 2: 30 (paper) or 40 (wild) test scans with one person: tp / fp per descriptor
+//            and c7 (Detector::Run, scored by each detection's own contour pixels),
+//            stage times, the share of persons that come out as one candidate;
 //   Fig. 8:  test AUC of Eigen-CSS against the number of basis vectors;
 //   Fig. 9:  recognition of the person with 0..90 % of it cut away from below / above;
 //   floor labelling against ground truth (floor_evaluation.h);
@@ -40,8 +42,12 @@ struct RangeOptions {
   int test_negatives = 1800;
   // Safety stop per stream: an error when the counts are not reached by then.
   int max_scans = 1500;
-  // Table 2 and Fig. 9: test scans with one person (the paper's 30 test images).
-  int detection_scans = 30;
+  // Table 2 and Fig. 9: test scans with one person; 0 = the protocol's (paper: the
+  // paper's 30 test images; wild: 40, for its wider spread of conditions).
+  int detection_scans = 0;
+  // > 0: train from exactly this many marked scans (few-shot), whatever train_positives
+  // and train_negatives say.
+  int train_scans = 0;
   // Fig. 8: Eigen-CSS basis sizes (EigenCssSpace::Params::max_basis_vectors).
   std::vector<int> basis_sizes = {1, 2, 5, 10, 20, 50, 100, 150, 200};
   // Fig. 9: fractions of the person's height cut away, each from below and from above.
@@ -87,9 +93,27 @@ struct KernelRow {
 struct DetectionRow {
   std::string name;
   int scans = 0;
-  int tp = 0;  // scans in which a contour of the person is decided positive
+  // Scans in which a contour that is mostly the person is decided positive (c7: a
+  // detection whose contour's pixels mostly show person points).
+  int tp = 0;
   int fp = 0;  // positive decisions on contours that are not mostly the person
   double feature_ms_per_scan = 0;
+};
+
+// The detection scans' persons and conditions.
+struct DetectionConditions {
+  int scans = 0;
+  // Persons that come out as one candidate: some contour of the scanner's view is >= 50 %
+  // person and holds >= 70 % of the person's rendered pixels (whatever the labeller's
+  // thresholds are).
+  int one_candidate = 0;
+  int short_persons = 0;  // placed height <= 1.5 m
+  int carrying = 0;
+  int in_contact = 0;
+  int ceilings = 0;
+  int occluded = 0;  // more than 10 % of the person hidden
+  double mean_occlusion = 0, max_occlusion = 0;
+  double max_floor_tilt_deg = 0;
 };
 
 struct OcclusionRow {
@@ -116,6 +140,7 @@ struct RangeReport {
   StageTimes stage_ms;              // mean per detection scan (Detector::Run)
   double detection_capture_ms = 0;  // mean scan simulation per detection scan
   std::vector<std::string> missed;  // one line per scan c7 missed or with an fp
+  DetectionConditions detection_conditions;
   // Fig. 8.
   std::vector<std::pair<int, double>> basis_auc;  // (requested basis size, test AUC)
   // Fig. 9.
@@ -125,6 +150,9 @@ struct RangeReport {
   std::vector<std::string> notes;
   double wall_seconds = 0;
 };
+
+// The detection scans options.detection_scans asks for (0: the protocol's 30 or 40).
+int DetectionScans(const RangeOptions& options);
 
 // Runs everything the options ask for; progress lines go to `progress` (may be null).
 // InvalidArgument for bad options; NotFound for missing meshes; FailedPrecondition when
