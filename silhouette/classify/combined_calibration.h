@@ -28,8 +28,11 @@ struct CombinedCalibrationParams {
   // False positives per candidate the threshold allows on held-out negatives. A scan
   // has 20-60 candidates: 0.2 % is about one false alarm in ten to twenty scans.
   double target_fp_rate = 0.002;
-  // The threshold is never placed above this margin (default: no bound).
-  double max_threshold = std::numeric_limits<double>::infinity();
+  // The threshold is never placed above this margin: calibration only lowers it from
+  // the paper's 0 where the held-out negatives leave room. Unbounded, it followed a
+  // training set's few highest negatives up and down: on the heldout_dev scans 1 of 20
+  // unseen persons was found instead of 8 (docs/EVALUATION_HELDOUT.md).
+  double max_threshold = 0.0;
   Status Validate() const;
 };
 

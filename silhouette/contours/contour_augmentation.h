@@ -19,10 +19,13 @@ struct ContourAugmentationParams {
   bool enabled = true;
   bool mirror = true;
   // Fractions of the outline's height removed from below / from above; each gives one
-  // variant. A fifth of a standing person is the lower legs behind a chair or table
-  // edge; a sixth from above is the head cut by the sensor's field of view.
-  std::vector<double> cuts_from_below = {0.2};
-  std::vector<double> cuts_from_above = {0.15};
+  // variant (0.2 from below: the lower legs behind a chair; 0.15 from above: the head
+  // cut by the field of view). Off by default, measured on the heldout_dev development
+  // scans (docs/EVALUATION_HELDOUT.md): with those two cuts beside the mirror, 8 of 12
+  // unseen persons were found but with 6 false positives in 17 scans, against 7 with 2
+  // for the mirror alone: cut silhouettes teach the class to take pieces of furniture.
+  std::vector<double> cuts_from_below = {};
+  std::vector<double> cuts_from_above = {};
   // A variant left with less than this share of the original's area is dropped.
   double min_area_fraction = 0.5;
   Status Validate() const;

@@ -6,6 +6,7 @@
 #include <map>
 
 #include "silhouette/classify/combination.h"
+#include "silhouette/detect/candidate_generator.h"
 #include "silhouette/detect/detector.h"
 #include "silhouette/detect/segmenter.h"
 #include "tools/eval/parallel.h"
@@ -44,7 +45,7 @@ struct ScanOutcome {
   StageTimes times;
   double capture_ms = 0;
   std::string missed;          // c7 miss or false positives, for the report
-  bool one_candidate = false;  // some contour is >= 50 % person and holds >= 70 % of it
+  bool one_candidate = false;  // some candidate is >= 50 % person and holds >= 70 % of it
   RangeScan conditions;        // the scan's conditions (scan data dropped)
   // Fig. 9: [classifier][below ? 0 : 1][fraction].
   std::vector<std::array<std::vector<bool>, 2>> recognised;
@@ -69,9 +70,16 @@ std::vector<bool> RecogniseCut(const Scan& scan, const std::vector<uint8_t>& mar
     *status = view.status();
     return out;
   }
+  // The detector's candidates: contours and unions of contours connected in 3D.
+  Result<ViewCandidates> candidates = CandidateGenerator({}).Generate(scan, *view);
+  if (!candidates.ok()) {
+    *status = candidates.status();
+    return out;
+  }
   std::vector<DescriptorKind> kinds;
   for (const DescriptorModel& d : model.descriptors) kinds.push_back(d.kind);
-  for (const Contour& contour : view->contours) {
+  for (const Candidate& candidate : candidates->candidates) {
+    const Contour& contour = candidate.contour;
     if (!MeasureContourTruth(contour, view->image, marked).positive()) continue;
     const ContourFeatures f = ComputeFeatures(descriptors, contour, kinds, nullptr);
     for (size_t k = 0; k < n; ++k) out[k] = out[k] || Decides(model, k, f);
@@ -103,11 +111,15 @@ ScanOutcome RunScan(const sim::MeshCatalog& catalog, const ContourDescriptors& d
   }
   out.times = rec->times;
   const RangeImage& image = rec->views.at(0).image;
-  std::map<int, ContourTruth> truth;  // contour index -> truth
-  for (size_t c = 0; c < rec->views[0].contours.size(); ++c) {
-    truth[static_cast<int>(c)] =
-        MeasureContourTruth(rec->views[0].contours[c], image, scan->marked);
-    const ContourTruth& t = truth[static_cast<int>(c)];
+  // One candidate: some candidate the detector classified (a contour or a union) is
+  // the person, whole.
+  Result<ViewCandidates> candidates = detector.candidates().Generate(scan->scan.scan, rec->views[0]);
+  if (!candidates.ok()) {
+    out.status = candidates.status().WithPrefix("detection scan " + std::to_string(s));
+    return out;
+  }
+  for (const Candidate& candidate : candidates->candidates) {
+    const ContourTruth t = MeasureContourTruth(candidate.contour, image, scan->marked);
     out.one_candidate = out.one_candidate || (t.positive() && t.coverage >= kFragmentCoverage);
   }
   std::string c7_fp;
@@ -131,10 +143,11 @@ ScanOutcome RunScan(const sim::MeshCatalog& catalog, const ContourDescriptors& d
                " px, margin " + Fixed(det.score - det.threshold) + ")";
     }
   }
-  // Each descriptor alone on the same contours.
+  // Each descriptor alone on the same candidates (no suppression: any positive
+  // decision on a candidate that is not the person is a false positive).
   std::string person;
-  for (size_t c = 0; c < rec->views[0].contours.size(); ++c) {
-    const Contour& contour = rec->views[0].contours[c];
+  for (size_t c = 0; c < candidates->candidates.size(); ++c) {
+    const Contour& contour = candidates->candidates[c].contour;
     ContourFeatures f;
     for (size_t k = 0; k < d; ++k) {
       const double t0 = ThreadCpuMs();
@@ -143,7 +156,7 @@ ScanOutcome RunScan(const sim::MeshCatalog& catalog, const ContourDescriptors& d
       out.feature_ms[k] += ThreadCpuMs() - t0;
       if (v.ok()) f.emplace(model.descriptors[k].kind, std::move(v).value());
     }
-    const ContourTruth& t = truth[static_cast<int>(c)];
+    const ContourTruth t = MeasureContourTruth(contour, image, scan->marked);
     for (size_t k = 0; k < n; ++k) {
       if (k == d || !Decides(model, k, f)) continue;
       if (t.positive()) {
@@ -154,7 +167,7 @@ ScanOutcome RunScan(const sim::MeshCatalog& catalog, const ContourDescriptors& d
     }
     if (t.positive()) {
       const std::optional<CombinedVote> vote = CombineVotes(model, {}, f);
-      person += " person contour " + std::to_string(c) + " (" + Fixed(100 * t.fraction, 0) +
+      person += " person candidate " + std::to_string(c) + " (" + Fixed(100 * t.fraction, 0) +
                 " % person, holds " + Fixed(100 * t.coverage, 0) + " % of it, " +
                 Fixed(contour.area_px, 0) + " px, c7 margin " +
                 (vote ? Fixed(vote->margin()) : std::string("none")) + ")";

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "silhouette/classify/roc.h"
+#include "silhouette/detect/candidate_generator.h"
 #include "silhouette/detect/example_labeller.h"
 #include "silhouette/detect/segmenter.h"
 #include "tools/eval/parallel.h"
@@ -49,7 +50,7 @@ ScanExamples ExamplesOfScan(const sim::MeshCatalog& catalog, const ContourDescri
     }
     return out;
   }
-  // Test: the scanner's own view, every contour labelled by its majority.
+  // Test: the scanner's own view, every candidate labelled by its majority.
   const Segmenter segmenter((Segmenter::Params()));
   Result<LabelGrid> labels = segmenter.Label(scan->scan.scan);
   if (!labels.ok()) {
@@ -62,7 +63,14 @@ ScanExamples ExamplesOfScan(const sim::MeshCatalog& catalog, const ContourDescri
     out.status = view.status().WithPrefix("scan " + std::to_string(index));
     return out;
   }
-  for (const Contour& contour : view->contours) {
+  // Every candidate the detector classifies: the contours and their unions.
+  Result<ViewCandidates> candidates = CandidateGenerator({}).Generate(scan->scan.scan, *view);
+  if (!candidates.ok()) {
+    out.status = candidates.status().WithPrefix("scan " + std::to_string(index));
+    return out;
+  }
+  for (const Candidate& candidate : candidates->candidates) {
+    const Contour& contour = candidate.contour;
     const ContourTruth truth = MeasureContourTruth(contour, view->image, scan->marked);
     if (truth.fraction < 0) continue;  // no scan point behind it
     Example e;
