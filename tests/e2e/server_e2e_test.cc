@@ -187,7 +187,8 @@ TEST_F(ServerE2eTest, RegisterTrainRecogniseRestartRecognise) {
                            "border_signature", "art",     "orthogonal_art"};
     for (int i = 0; i < 6; ++i) {
       EXPECT_EQ(result.models(i).descriptor_name(), names[i]);
-      EXPECT_EQ(result.models(i).positives(), positives) << names[i];
+      // Each stored positive and its mirror (the server's default augmentation).
+      EXPECT_EQ(result.models(i).positives(), 2 * positives) << names[i];
     }
 
     ASSERT_TRUE(Recognize(recognition.get(), scene.scan, &before_restart).ok());
