@@ -12,3 +12,8 @@ silhouette_test(server_security_test
   SOURCES security_test.cc
   DEPS silhouette_grpc_front)
 target_include_directories(server_security_test PRIVATE ${PROJECT_SOURCE_DIR})
+# the front end's translation of training requests (markings by instance and label)
+silhouette_test(request_convert_test
+  SOURCES request_convert_test.cc
+  DEPS silhouette_grpc_front)
+target_include_directories(request_convert_test PRIVATE ${PROJECT_SOURCE_DIR})
