@@ -187,9 +187,11 @@ Result<MeshSceneSample> MakeMeshScene(const MeshSceneParams& params, const MeshC
 
   // The room and the floor.
   std::mt19937_64 room_rng = Stream(seed, 1);
-  const Eigen::Vector2d size(
-      Uniform(room_rng, params.room_min_size_m.x(), params.room_max_size_m.x()),
-      Uniform(room_rng, params.room_min_size_m.y(), params.room_max_size_m.y()));
+  // One draw per statement, so every compiler draws in this order (as arguments of one
+  // call they came in the order the compiler chose: g++ drew y first, clang x).
+  const double size_y = Uniform(room_rng, params.room_min_size_m.y(), params.room_max_size_m.y());
+  const double size_x = Uniform(room_rng, params.room_min_size_m.x(), params.room_max_size_m.x());
+  const Eigen::Vector2d size(size_x, size_y);
   const double top = Uniform(room_rng, params.ceiling_min_m, params.ceiling_max_m);
   const double back_gap = Uniform(room_rng, 0.5, 1.5);
   const double side_room = std::max(0.0, 0.5 * size.y() - 1.0);
