@@ -44,9 +44,10 @@ class SupportPlaneFinder {
  public:
   struct Params {
     // Valid points drawn (fixed seed) for the RANSAC search. Ours: a plane covering a
-    // tenth of the scan then has ~400 sample points, ample for a hypothesis count that
-    // separates it from noise; the cost is linear in it.
-    int sample_points = 4000;
+    // tenth of the scan then has ~150 sample points, ample for a hypothesis count that
+    // separates it from noise; the cost is linear in it (4000 cost 2.4 ms a scan, a
+    // sixth of a whole recognition).
+    int sample_points = 1500;
     // Hypotheses (three sample points each) per plane searched. Ours: no hypothesis
     // falls wholly on a plane holding 20 % of the remaining sample with chance
     // (1 - 0.2^3)^300 ~ 0.09, on one holding 30 % with chance ~ 3e-4.
