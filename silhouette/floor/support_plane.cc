@@ -142,6 +142,10 @@ Status SupportPlaneFinder::Params::Validate() const {
   if (refits < 0) {
     return Status::InvalidArgument(f + "refits: must be >= 0, got " + std::to_string(refits));
   }
+  if (refit_points < 3) {
+    return Status::InvalidArgument(f + "refit_points: must be >= 3, got " +
+                                   std::to_string(refit_points));
+  }
   return Status::Ok();
 }
 
@@ -266,19 +270,21 @@ Result<SupportPlane> SupportPlaneFinder::Find(const Scan& scan,
 
   // Refit to every scan point near the chosen plane.
   Plane plane = chosen->plane;
-  const auto inliers_of = [&](const Plane& q, Moments* mo) {
+  const auto inliers_of = [&](const Plane& q, Moments* mo, size_t stride) {
     int hits = 0;
-    for (int i : valid) {
-      const Eigen::Vector3d x = scan.points[i].cast<double>();
+    for (size_t k = 0; k < valid.size(); k += stride) {
+      const Eigen::Vector3d x = scan.points[valid[k]].cast<double>();
       if (std::fabs(q.n.dot(x) + q.d) > p.inlier_distance_m) continue;
       ++hits;
       if (mo) mo->Add(x);
     }
     return hits;
   };
+  const size_t refit_stride =
+      std::max<size_t>(1, valid.size() / static_cast<size_t>(std::max(1, p.refit_points)));
   for (int r = 0; r < p.refits; ++r) {
     Moments mo;
-    inliers_of(plane, &mo);
+    inliers_of(plane, &mo, refit_stride);
     const std::optional<Plane> fit = mo.Fit();
     if (!fit || !admissible(*fit)) break;
     plane = *fit;
@@ -286,7 +292,7 @@ Result<SupportPlane> SupportPlaneFinder::Find(const Scan& scan,
   SupportPlane out;
   out.normal = plane.n;
   out.offset = plane.d;
-  out.inliers = inliers_of(plane, nullptr);
+  out.inliers = inliers_of(plane, nullptr, 1);
   out.tilt_rad = std::acos(std::clamp(plane.n.dot(up), -1.0, 1.0));
   return out;
 }

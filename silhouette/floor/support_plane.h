@@ -82,9 +82,13 @@ class SupportPlaneFinder {
     // lowest in the view; smaller ones are ignored. Ours: the floor seen past a large
     // table top is usually smaller than it.
     double low_preference = 0.3;
-    // Least-squares refits on all scan points within inlier_distance_m, each refit
-    // collecting the inliers afresh.
+    // Least-squares refits on the scan points within inlier_distance_m (of at most
+    // refit_points), each refit collecting the inliers afresh.
     int refits = 2;
+    // Points the refits use at most, every k-th valid point (the final inlier count
+    // takes them all): 20,000 points fix a plane's normal to hundredths of a degree at a
+    // ninth of a 361 x 500 scan's cost.
+    int refit_points = 20000;
     uint64_t seed = 1;
 
     // OK, or InvalidArgument naming the bad field.
