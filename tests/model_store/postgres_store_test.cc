@@ -15,6 +15,7 @@
 namespace silhouette {
 namespace {
 
+using testing::ExpectCalibrationRoundTrip;
 using testing::ExpectSameContour;
 using testing::ExpectSameModel;
 using testing::MakeContour;
@@ -280,37 +281,7 @@ TEST_F(PostgresStoreTest, ModelCalibrationRoundTripsThroughAnotherConnection) {
   const ClassInfo chair = MustCreate("chair");
   std::unique_ptr<PostgresStore> other = MustOpenPostgres(conninfo_);
   ASSERT_NE(other, nullptr);
-  ClassModel calibrated = ModelFor(chair);
-  calibrated.calibration = {.threshold = -1.25,
-                            .target_fp_rate = 0.002,
-                            .cv_fp_rate = 0.0015,
-                            .expected_recall = 0.93,
-                            .positives = 120,
-                            .negatives = 2000};
-  ASSERT_TRUE(store_->SaveModel(ModelFor(chair)).ok());  // version 1: uncalibrated
-  ASSERT_EQ(*store_->SaveModel(calibrated), 2);
-  Result<std::vector<ClassModel>> active = other->LoadActiveModels();
-  ASSERT_TRUE(active.ok()) << active.status().ToString();
-  ASSERT_EQ(active->size(), 1u);
-  const CombinedCalibration& c = (*active)[0].calibration;
-  EXPECT_DOUBLE_EQ(c.threshold, -1.25);
-  EXPECT_DOUBLE_EQ(c.target_fp_rate, 0.002);
-  EXPECT_DOUBLE_EQ(c.cv_fp_rate, 0.0015);
-  EXPECT_DOUBLE_EQ(c.expected_recall, 0.93);
-  EXPECT_EQ(c.positives, 120);
-  EXPECT_EQ(c.negatives, 2000);
-  Result<ClassInfo> info = other->GetClass("chair");
-  ASSERT_TRUE(info.ok());
-  EXPECT_DOUBLE_EQ(info->active_target_fp_rate, 0.002);
-  EXPECT_DOUBLE_EQ(info->active_expected_recall, 0.93);
-
-  ClassModel bad = ModelFor(chair);
-  bad.calibration.expected_recall = 1.5;
-  EXPECT_EQ(store_->SaveModel(bad).status().code(), StatusCode::kInvalidArgument);
-  bad = ModelFor(chair);
-  bad.calibration.threshold = NAN;
-  EXPECT_EQ(store_->SaveModel(bad).status().code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(other->GetClass("chair")->active_version, 2);
+  ExpectCalibrationRoundTrip(*store_, *other, chair);
 }
 
 // A trigger makes a write fail halfway, after its first rows are in: the transaction

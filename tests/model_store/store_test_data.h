@@ -35,4 +35,10 @@ void ExpectSameContour(const StoredContour& want, const StoredContour& got);
 // the same score on every probe.
 void ExpectSameModel(const DescriptorModel& want, const DescriptorModel& got);
 
+// Saves an uncalibrated and then a calibrated version of `chair`'s model through
+// `writer`, and expects `reader` (the same store, or another connection to it) to load
+// the calibration and show it in ClassInfo; bad calibrations are refused and change
+// nothing.
+void ExpectCalibrationRoundTrip(ModelStore& writer, ModelStore& reader, const ClassInfo& chair);
+
 }  // namespace silhouette::testing
