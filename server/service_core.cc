@@ -318,7 +318,7 @@ Result<ServiceCore::TrainSummary> ServiceCore::Train(const std::string& class_na
   // Without other classes, one fit; with them, the class's own model first decides
   // (kDistinct) which of them are another kind of object, then the final fit.
   const bool screen = options.other_classes == OtherClassNegatives::kDistinct && !others.empty();
-  const double fit_span = others.empty() ? 0.9 : 0.45;
+  const double fit_span = screen ? 0.45 : 0.9;
   double fit_base = 0.05;
   const auto fit_progress = [&](double f, const std::string& what) {
     report(fit_base + fit_span * f, what);
