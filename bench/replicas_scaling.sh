@@ -35,7 +35,7 @@ uri="postgresql://postgres@127.0.0.1:$pg_port/scaling"
 
 start_replica() {  # $1: index; prints the port
   local log="$work/server$1.log"
-  "$bin/silhouette-server" --listen 127.0.0.1:0 --store "$uri" --no-seed-demo \
+  "$bin/silhouette-server" --listen 127.0.0.1:0 --store "$uri" --no-seed-class \
     --replica-id "replica-$1" --threads 2 >"$log" 2>&1 &
   echo $! >"$work/server$1.pid"
   for _ in $(seq 1 600); do

@@ -6,7 +6,7 @@
 // flat).
 //
 // How: it starts build/bin/silhouette-server itself (--server-bin; by default the one
-// beside this program) on 127.0.0.1 with an ephemeral port, --no-seed-demo and a fresh
+// beside this program) on 127.0.0.1 with an ephemeral port, --no-seed-class and a fresh
 // store in a temporary directory, or attaches to --server ADDR (memory read from
 // --server-pid PID when given). It sets up its own classes rather than the demo seed:
 // person, box and cylinder from 12 generated scans each, exactly as `silhouette-load
@@ -699,7 +699,7 @@ int main(int argc, char** argv) {
                                             "127.0.0.1:0",
                                             "--store",
                                             (dir / "soak.db").string(),
-                                            "--no-seed-demo",
+                                            "--no-seed-class",
                                             "--threads",
                                             std::to_string(server_threads)};
     if (!child.Start(server_bin, flags, (dir / "server.log").string(), 60)) {

@@ -5,7 +5,7 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(prometheus-cpp CONFIG REQUIRED)
 
 add_library(silhouette_service_core STATIC service_core.cc class_fitting.cc stereo_service.cc
-            demo_seed.cc)
+            seed_class.cc)
 target_include_directories(silhouette_service_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(silhouette_service_core PUBLIC silhouette_detect silhouette_synth
   silhouette_stereo_recognise silhouette_model_store spdlog::spdlog)
@@ -20,6 +20,12 @@ target_link_libraries(silhouette_grpc_front PUBLIC silhouette_service_core silho
 add_executable(silhouette-server main.cc allocator.cc)
 target_link_libraries(silhouette-server PRIVATE silhouette_grpc_front gRPC::grpc++_reflection
   CLI11::CLI11)
+# The class file a first start imports (seed_class.h): the source tree's shipped person
+# model, or where an installation puts it (the container: /usr/local/share/silhouette).
+set(SILHOUETTE_SEED_CLASS "${PROJECT_SOURCE_DIR}/models/person.class" CACHE FILEPATH
+    "Class file silhouette-server imports into an empty store by default")
+target_compile_definitions(silhouette-server PRIVATE
+    SILHOUETTE_DEFAULT_SEED_CLASS="${SILHOUETTE_SEED_CLASS}")
 # jemalloc (server/allocator.h says why); not under sanitizers, which replace malloc.
 if(NOT SILHOUETTE_SANITIZE)
   pkg_check_modules(JEMALLOC REQUIRED IMPORTED_TARGET jemalloc)

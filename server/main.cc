@@ -14,7 +14,7 @@
 
 #include "model_store/model_store.h"
 #include "server/allocator.h"
-#include "server/demo_seed.h"
+#include "server/seed_class.h"
 #include "server/grpc_services.h"
 #include "server/request_log.h"
 #include "server/server_security.h"
@@ -29,7 +29,10 @@ struct Flags {
   int threads = 0;
   int max_message_mb = 64;
   std::string log_level = "info";
-  bool seed_demo = true;
+  // The shipped person model (build tree: models/person.class; the container installs it
+  // under /usr/local/share/silhouette).
+  std::string seed_class = SILHOUETTE_DEFAULT_SEED_CLASS;
+  bool no_seed_class = false;
   silhouette::TlsFiles tls;
   std::string tokens_file;
   int max_concurrent = silhouette::CallGate::Params().max_in_flight;
@@ -81,9 +84,11 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", flags.log_level, "trace, debug, info, warn, error")
       ->capture_default_str()
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
-  app.add_flag("--seed-demo,!--no-seed-demo", flags.seed_demo,
-               "Seed the demo class 'person' when the store has no class")
+  app.add_option("--seed-class", flags.seed_class,
+                 "Class file imported when the store has no class (the shipped person model)")
       ->capture_default_str();
+  app.add_flag("--no-seed-class", flags.no_seed_class,
+               "Start with an empty store: import no class on the first start");
   app.add_option("--tls-cert", flags.tls.cert, "PEM certificate chain: serve TLS (with --tls-key)")
       ->check(CLI::ExistingFile);
   app.add_option("--tls-key", flags.tls.key, "PEM private key of --tls-cert")
@@ -169,9 +174,10 @@ int main(int argc, char** argv) {
     spdlog::critical("\"event\":\"model_load_failed\",\"error\":\"{}\"", JsonEscape(s.ToString()));
     return 1;
   }
-  if (flags.seed_demo) {
-    if (Status s = SeedDemoClassIfEmpty(core); !s.ok()) {
-      spdlog::error("\"event\":\"demo_seed_failed\",\"error\":\"{}\"", JsonEscape(s.ToString()));
+  if (!flags.no_seed_class) {
+    // A missing or unreadable file costs the first start its class, not the service.
+    if (Status s = ImportSeedClassIfEmpty(core, flags.seed_class); !s.ok()) {
+      spdlog::error("\"event\":\"seed_class_failed\",\"error\":\"{}\"", JsonEscape(s.ToString()));
     }
   }
 

@@ -36,7 +36,7 @@ silhouette_library(silhouette_eval_range
           eval/range_evaluation.cc eval/range_markdown.cc eval/roc_plot.cc
           eval/floor_evaluation.cc
   DEPS silhouette_mesh_sim silhouette_detect opencv_imgproc opencv_imgcodecs)
-target_sources(silhouette-eval PRIVATE eval/range_command.cc)
+target_sources(silhouette-eval PRIVATE eval/range_command.cc eval/range_scans_command.cc)
 target_link_libraries(silhouette-eval PRIVATE silhouette_eval_range)
 target_compile_definitions(silhouette-eval PRIVATE
     SILHOUETTE_DEFAULT_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")

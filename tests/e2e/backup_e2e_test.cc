@@ -80,7 +80,7 @@ TEST(BackupE2eTest, ExportedClassImportsIntoAnotherServerAndRecognisesTheSame) {
   fs::create_directories(dir);
   testing::ServerProcess a((dir / "a.db").string(), {});  // seeds and trains 'person'
   ASSERT_TRUE(a.ok()) << a.log();
-  testing::ServerProcess b((dir / "b.db").string(), {"--no-seed-demo"});
+  testing::ServerProcess b((dir / "b.db").string(), {"--no-seed-class"});
   ASSERT_TRUE(b.ok()) << b.log();
   auto on = [&](const testing::ServerProcess& s, const std::string& args) {
     return testing::RunBuiltBinary("silhouette", "--server " + s.address() + " " + args, true);

@@ -132,7 +132,7 @@ TEST(FaultToleranceE2eTest, SigkillDuringUploadAndTrainingLosesNothingAcknowledg
   int acked_examples = 0;
   int64_t acked_version = 0;
   {
-    ServerProcess server(store, {"--no-seed-demo"});
+    ServerProcess server(store, {"--no-seed-class"});
     ASSERT_TRUE(server.ok()) << server.log();
     auto models = v1::Models::NewStub(server.Channel());
     grpc::ClientContext ctx;
@@ -157,7 +157,7 @@ TEST(FaultToleranceE2eTest, SigkillDuringUploadAndTrainingLosesNothingAcknowledg
   for (int round = 0; round < kKills; ++round) {
     SCOPED_TRACE("round " + std::to_string(round));
     ASSERT_EQ(IntegrityCheck(store), "ok");
-    ServerProcess server(store, {"--no-seed-demo"});
+    ServerProcess server(store, {"--no-seed-class"});
     ASSERT_TRUE(server.ok()) << server.log();
     auto models = v1::Models::NewStub(server.Channel());
     auto recognition = v1::Recognition::NewStub(server.Channel());
@@ -214,7 +214,7 @@ TEST(FaultToleranceE2eTest, RecognitionKeepsSucceedingWhileTheClassIsRetrained) 
   TempDir dir("silhouette_retrain");
   const std::vector<v1::AddExamplesRequest> examples = PersonExamples(12, /*seed=*/5);
   ASSERT_FALSE(examples.empty());
-  ServerProcess server(dir.File("store.db"), {"--no-seed-demo"});
+  ServerProcess server(dir.File("store.db"), {"--no-seed-class"});
   ASSERT_TRUE(server.ok()) << server.log();
   auto models = v1::Models::NewStub(server.Channel());
   {

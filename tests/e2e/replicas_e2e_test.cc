@@ -94,7 +94,7 @@ TEST(ReplicasE2eTest, ThreeReplicasOnOnePostgresServeWhatAnyOfThemTrains) {
   for (int i = 0; i < 3; ++i) {
     starting.push_back(std::async(std::launch::async, [&, i] {
       return std::make_unique<ServerProcess>(
-          *uri, std::vector<std::string>{"--no-seed-demo", "--replica-id",
+          *uri, std::vector<std::string>{"--no-seed-class", "--replica-id",
                                          "replica-" + std::to_string(i)});
     }));
   }

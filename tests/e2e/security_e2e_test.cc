@@ -75,7 +75,7 @@ class SecurityE2eTest : public ::testing::Test {
   // certificates from the test CA required).
   std::vector<std::string> TlsServerFlags(bool mutual) {
     MakeCertificates();
-    std::vector<std::string> flags = {"--no-seed-demo",  "--tokens-file",    Path("tokens.txt"),
+    std::vector<std::string> flags = {"--no-seed-class",  "--tokens-file",    Path("tokens.txt"),
                                       "--tls-cert",      Path("server.pem"), "--tls-key",
                                       Path("server.key")};
     if (mutual) flags.insert(flags.end(), {"--tls-client-ca", Path("ca.pem")});
@@ -112,7 +112,7 @@ grpc::Status ListClasses(v1::Models::Stub& models, const std::string& token,
 
 TEST_F(SecurityE2eTest, TokensAndScopesAreCheckedAndRefusedCallsStoreNothing) {
   ServerProcess server((dir_ / "store.db").string(),
-                       {"--no-seed-demo", "--tokens-file", Path("tokens.txt")});
+                       {"--no-seed-class", "--tokens-file", Path("tokens.txt")});
   ASSERT_TRUE(server.ok()) << server.log();
   auto models = v1::Models::NewStub(server.Channel());
   v1::ListClassesResponse list;
@@ -161,7 +161,7 @@ TEST_F(SecurityE2eTest, TokensAndScopesAreCheckedAndRefusedCallsStoreNothing) {
 }
 
 TEST_F(SecurityE2eTest, WithoutTokensTheServerSaysItListensOnLoopbackOnly) {
-  ServerProcess server((dir_ / "store.db").string(), {"--no-seed-demo"});
+  ServerProcess server((dir_ / "store.db").string(), {"--no-seed-class"});
   ASSERT_TRUE(server.ok()) << server.log();
   EXPECT_NE(server.log().find("\"event\":\"no_authentication\""), std::string::npos)
       << server.log();
@@ -225,7 +225,7 @@ TEST_F(SecurityE2eTest, CliConnectsWithTlsClientCertificateAndToken) {
 }
 
 TEST_F(SecurityE2eTest, BusyServerRefusesAtOnceAndForgottenStreamsEndAtTheDefaultDeadline) {
-  ServerProcess server((dir_ / "store.db").string(), {"--no-seed-demo", "--max-concurrent-requests",
+  ServerProcess server((dir_ / "store.db").string(), {"--no-seed-class", "--max-concurrent-requests",
                                                       "1", "--default-deadline-s", "2"});
   ASSERT_TRUE(server.ok()) << server.log();
   auto recognition = v1::Recognition::NewStub(server.Channel());
@@ -275,7 +275,7 @@ TEST_F(SecurityE2eTest, BusyServerRefusesAtOnceAndForgottenStreamsEndAtTheDefaul
 
 TEST_F(SecurityE2eTest, TooManyExamplesInOneUploadAreRefusedBeforeAnyIsStored) {
   ServerProcess server((dir_ / "store.db").string(),
-                       {"--no-seed-demo", "--max-examples-per-upload", "2"});
+                       {"--no-seed-class", "--max-examples-per-upload", "2"});
   ASSERT_TRUE(server.ok()) << server.log();
   auto models = v1::Models::NewStub(server.Channel());
   v1::CreateClassRequest create;

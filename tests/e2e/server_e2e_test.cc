@@ -123,7 +123,7 @@ TEST_F(ServerE2eTest, RegisterTrainRecogniseRestartRecognise) {
   v1::RecognizeScanResponse before_restart;
   int accepted = 0;
   {
-    ServerProcess server(store, {"--no-seed-demo"});
+    ServerProcess server(store, {"--no-seed-class"});
     ASSERT_TRUE(server.ok()) << server.log();
     std::unique_ptr<v1::Models::Stub> models;
     std::unique_ptr<v1::Recognition::Stub> recognition;
@@ -226,7 +226,7 @@ TEST_F(ServerE2eTest, RegisterTrainRecogniseRestartRecognise) {
     EXPECT_EQ(server.Stop(), 0) << "graceful shutdown on SIGTERM exits 0\n" << server.log();
   }
   {
-    ServerProcess server(store, {"--no-seed-demo"});
+    ServerProcess server(store, {"--no-seed-class"});
     ASSERT_TRUE(server.ok()) << server.log();
     std::unique_ptr<v1::Models::Stub> models;
     std::unique_ptr<v1::Recognition::Stub> recognition;
@@ -254,7 +254,7 @@ TEST_F(ServerE2eTest, RegisterTrainRecogniseRestartRecognise) {
 // The same marking on the same scan stored top row first (as tilting scanners and
 // cameras write them; the reader reverses the rows) gives the same contours.
 TEST_F(ServerE2eTest, CliIndicesAreInTheFilesPointOrder) {
-  ServerProcess server(TempStore("cli_indices.db"), {"--no-seed-demo"});
+  ServerProcess server(TempStore("cli_indices.db"), {"--no-seed-class"});
   ASSERT_TRUE(server.ok()) << server.log();
   const std::string cli = "--server 127.0.0.1:" + std::to_string(server.port()) + " --json ";
   ASSERT_EQ(testing::RunBuiltBinary("silhouette", cli + "class create person").exit_code, 0);
@@ -318,7 +318,7 @@ TEST_F(ServerE2eTest, CliIndicesAreInTheFilesPointOrder) {
 
 TEST_F(ServerE2eTest, BadInputsGetClearErrorsAndChangeNothing) {
   const std::string store = TempStore("bad.db");
-  ServerProcess server(store, {"--no-seed-demo"});
+  ServerProcess server(store, {"--no-seed-class"});
   ASSERT_TRUE(server.ok()) << server.log();
   std::unique_ptr<v1::Models::Stub> models;
   std::unique_ptr<v1::Recognition::Stub> recognition;

@@ -79,7 +79,7 @@ class StereoE2eTest : public ::testing::Test {
   static void TearDownTestSuite() { std::filesystem::remove_all(TempDir()); }
 
   void Start(const std::string& store) {
-    server_ = std::make_unique<ServerProcess>(store, std::vector<std::string>{"--no-seed-demo"});
+    server_ = std::make_unique<ServerProcess>(store, std::vector<std::string>{"--no-seed-class"});
     ASSERT_TRUE(server_->ok()) << server_->log();
     models_ = v1::Models::NewStub(server_->Channel());
     recognition_ = v1::Recognition::NewStub(server_->Channel());

@@ -104,7 +104,7 @@ spec:
             - "16"
             # A shared store is seeded (or restored from a backup) once, not by every
             # replica racing on an empty database.
-            - --no-seed-demo
+            - --no-seed-class
           env:
             - name: SILHOUETTE_STORE
               valueFrom:

@@ -1,0 +1,29 @@
+#include "server/seed_class.h"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <filesystem>
+
+#include "server/request_log.h"
+
+namespace silhouette {
+
+Status ImportSeedClassIfEmpty(ServiceCore& core, const std::string& class_file) {
+  SILHOUETTE_ASSIGN_OR_RETURN(std::vector<ClassInfo> classes, core.ListClasses());
+  if (!classes.empty()) return Status::Ok();
+  if (!std::filesystem::exists(class_file)) {
+    return Status::NotFound("seed class file " + class_file + " does not exist");
+  }
+  const auto start = std::chrono::steady_clock::now();
+  SILHOUETTE_ASSIGN_OR_RETURN(ClassInfo info, core.ImportClass(class_file, ""));
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  spdlog::info(
+      "\"event\":\"seed_class_imported\",\"class\":\"{}\",\"file\":\"{}\",\"examples\":{},"
+      "\"version\":{},\"ms\":{:.0f}",
+      JsonEscape(info.name), JsonEscape(class_file), info.num_examples, info.active_version, ms);
+  return Status::Ok();
+}
+
+}  // namespace silhouette
