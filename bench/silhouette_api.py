@@ -136,7 +136,7 @@ class Server:
         cmd = [binary, "--listen", self.address, "--store", os.path.join(self.dir, "store.db"),
                "--log-level", "warn", "--store-poll-ms", "0"]
         if not seed_demo:
-            cmd.append("--no-seed-demo")
+            cmd.append("--no-seed-class")
         cmd.extend(extra_args)
         self.log = open(self.log_path, "w")
         self.proc = subprocess.Popen(cmd, stdout=self.log, stderr=subprocess.STDOUT)

@@ -5,7 +5,7 @@
 #      (no container registry is reachable here);
 #   3. builds deploy/Containerfile;
 #   4. runs the image (--init, store on a fresh named volume, a free loopback port),
-#      waits for grpc.health.v1 with the host's client, recognises samples/demo_scene.pcd
+#      waits for grpc.health.v1 with the host's client, recognises samples/person_scene.pcd
 #      and expects a "person" detection;
 #   5. stops it with SIGTERM and expects exit code 0 and the server's shutdown log lines;
 #   6. starts a second container on the same volume and expects the class "person" still
@@ -29,7 +29,7 @@ base_image=${SILHOUETTE_BASE_IMAGE:-localhost/silhouette-base:bookworm}
 builder_image=${image%:*}-builder:latest
 health_timeout=${SILHOUETTE_HEALTH_TIMEOUT:-180}
 client=${SILHOUETTE_CLIENT:-$repo/build/bin/silhouette}
-sample="$repo/samples/demo_scene.pcd"
+sample="$repo/samples/person_scene.pcd"
 run_id="silhouette-check-$$"
 volume="$run_id-data"
 
@@ -234,7 +234,7 @@ start() {
   [[ -n "$port" ]]
 }
 # wait_healthy NAME: polls grpc.health.v1 until SERVING, the container exits or the
-# timeout passes (the first start seeds and trains the demo class before it serves).
+# timeout passes (the first start imports the shipped person model before it serves).
 wait_healthy() {
   local name=$1 t0 now
   t0=$(date +%s)
@@ -278,7 +278,7 @@ stop_cleanly() {
   fi
 }
 
-begin "first start (seeds the demo class) and health"
+begin "first start (imports the shipped person model) and health"
 podman volume create "$volume" >/dev/null
 start "$run_id-1" || die "podman run $image"
 wait_healthy "$run_id-1" || die "health of $run_id-1 on 127.0.0.1:$port"
@@ -300,7 +300,7 @@ else
 fi
 end
 
-begin "recognise samples/demo_scene.pcd from the host"
+begin "recognise samples/person_scene.pcd from the host"
 if "$client" --server "127.0.0.1:$port" --token "$token" --json --timeout 60 recognize "$sample" \
   >"$work/recognize.json" 2>"$work/recognize.err"; then
   if grep -Eq '"class_name": *"person"' "$work/recognize.json"; then

@@ -1,7 +1,7 @@
 // Objects built from primitives (a standing person, a box, a cylinder, a chair) and the
 // seeded demo scenes: a room with one person and a few distractors, scanned by the
-// default SyntheticScanner. The server seeds its demo class "person" with
-// MakeDemoTrainingScans(); tests use the same scenes as fixtures.
+// default SyntheticScanner. Tests and benchmarks use them as fixtures (training scans
+// of a class "person" from MakeDemoTrainingScans()).
 // Plain functions of their arguments: safe to call from many threads.
 #pragma once
 

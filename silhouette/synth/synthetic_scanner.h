@@ -1,7 +1,7 @@
 // An analytic scene and a ray-casting model of the AIS 3DLS scanner of Stiene 2006
 // sec. 1.2 (a 2D line scanner tilted step-wise: 181/361/721 points per line over 180 deg,
 // 250/500 lines over 120 deg). It yields an organized Scan with per-point ground truth,
-// for tests of every stage, the server's demo class and the shipped sample scan.
+// for tests of every stage and the range evaluation's mesh scenes.
 // Surfaces beyond its primitives (real CAD meshes) come in through ExternalGeometry.
 // SyntheticScanner is immutable after construction: Capture() may run on many threads.
 #pragma once

@@ -21,7 +21,7 @@ TEST(BackupE2eTest, BackupWhileServingThenRestoreBringsBackTheClassesAndTheirMod
       fs::temp_directory_path() / ("silhouette_backup_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
-  // The first start seeds and trains the demo class 'person'.
+  // The first start imports the shipped class 'person'.
   testing::ServerProcess server((dir / "store.db").string(), {});
   ASSERT_TRUE(server.ok()) << server.log();
   const std::string cli = "--server " + server.address() + " ";
@@ -36,10 +36,10 @@ TEST(BackupE2eTest, BackupWhileServingThenRestoreBringsBackTheClassesAndTheirMod
   r = run("store backup '" + backup + "'");
   EXPECT_NE(r.exit_code, 0) << r.out;  // an existing file is never overwritten
 
-  // After the backup: the demo class is deleted and another one made.
+  // After the backup: the shipped class is deleted and another one made.
   ASSERT_EQ(run("class delete person").exit_code, 0);
   ASSERT_EQ(run("class create chair").exit_code, 0);
-  const std::string sample = std::string(SILHOUETTE_SOURCE_DIR) + "/samples/demo_scene.pcd";
+  const std::string sample = std::string(SILHOUETTE_SOURCE_DIR) + "/samples/person_scene.pcd";
   r = run("recognize '" + sample + "'");
   EXPECT_NE(r.out.find(" 0 detections"), std::string::npos) << r.out;  // no trained class left
 
@@ -78,7 +78,7 @@ TEST(BackupE2eTest, ExportedClassImportsIntoAnotherServerAndRecognisesTheSame) {
       fs::temp_directory_path() / ("silhouette_export_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
-  testing::ServerProcess a((dir / "a.db").string(), {});  // seeds and trains 'person'
+  testing::ServerProcess a((dir / "a.db").string(), {});  // imports the shipped 'person'
   ASSERT_TRUE(a.ok()) << a.log();
   testing::ServerProcess b((dir / "b.db").string(), {"--no-seed-class"});
   ASSERT_TRUE(b.ok()) << b.log();
@@ -86,7 +86,7 @@ TEST(BackupE2eTest, ExportedClassImportsIntoAnotherServerAndRecognisesTheSame) {
     return testing::RunBuiltBinary("silhouette", "--server " + s.address() + " " + args, true);
   };
   const std::string file = (dir / "person.class").string();
-  const std::string sample = std::string(SILHOUETTE_SOURCE_DIR) + "/samples/demo_scene.pcd";
+  const std::string sample = std::string(SILHOUETTE_SOURCE_DIR) + "/samples/person_scene.pcd";
 
   testing::BinaryRun r = on(a, "class export person '" + file + "'");
   ASSERT_EQ(r.exit_code, 0) << r.out;

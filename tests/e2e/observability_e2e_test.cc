@@ -69,7 +69,7 @@ TEST(ObservabilityE2eTest, MetricsEndpointCountsRequestsDetectionsAndTraining) {
 
   const std::string before = Scrape(port);
   ASSERT_FALSE(before.empty());
-  // The demo class was seeded and trained at the first start: its model is loaded.
+  // The shipped class was imported at the first start: its model is loaded.
   EXPECT_EQ(Sample(before, R"(silhouette_model_loaded{class="person",version="1"})"), 1) << before;
   EXPECT_GT(Sample(before, "silhouette_store_bytes"), 0) << before;
   const std::string list_ok =
@@ -81,7 +81,7 @@ TEST(ObservabilityE2eTest, MetricsEndpointCountsRequestsDetectionsAndTraining) {
   ASSERT_EQ(testing::RunBuiltBinary("silhouette", server_flag + "class list").exit_code, 0);
   EXPECT_NE(
       testing::RunBuiltBinary("silhouette", server_flag + "class get no-such-class").exit_code, 0);
-  const std::string sample = std::string(SILHOUETTE_SOURCE_DIR) + "/samples/demo_scene.pcd";
+  const std::string sample = std::string(SILHOUETTE_SOURCE_DIR) + "/samples/person_scene.pcd";
   testing::BinaryRun recognised =
       testing::RunBuiltBinary("silhouette", server_flag + "recognize '" + sample + "'", true);
   ASSERT_EQ(recognised.exit_code, 0) << recognised.out;

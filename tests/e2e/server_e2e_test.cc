@@ -470,9 +470,9 @@ TEST_F(ServerE2eTest, BadInputsGetClearErrorsAndChangeNothing) {
   EXPECT_GT(resp.contours_considered(), 0);
 }
 
-// A fresh server seeds the demo class and recognises the shipped sample scan with it.
-TEST_F(ServerE2eTest, FirstStartSeedsDemoClassThatFindsTheShippedSample) {
-  const std::string sample = std::string(SILHOUETTE_SOURCE_DIR) + "/samples/demo_scene.pcd";
+// A fresh server imports the shipped person model and recognises the sample scan with it.
+TEST_F(ServerE2eTest, FirstStartImportsTheShippedPersonModelThatFindsTheSample) {
+  const std::string sample = std::string(SILHOUETTE_SOURCE_DIR) + "/samples/person_scene.pcd";
   ASSERT_TRUE(std::filesystem::exists(sample)) << sample;
   const std::string store = TempStore("demo.db");
   ServerProcess server(store, {});
@@ -495,6 +495,24 @@ TEST_F(ServerE2eTest, FirstStartSeedsDemoClassThatFindsTheShippedSample) {
   int persons = 0;
   for (const auto& d : resp.detections()) persons += d.class_name() == "person";
   EXPECT_EQ(persons, 1) << resp.DebugString().substr(0, 2000);
+}
+
+// A seed class file that is missing costs the first start its class, not the service:
+// the server serves an empty store and says why in its log.
+TEST_F(ServerE2eTest, MissingSeedClassFileLeavesAnEmptyStoreThatServes) {
+  const std::string missing = TempStore("no_such.class");
+  ServerProcess server(TempStore("unseeded.db"), {"--seed-class", missing});
+  ASSERT_TRUE(server.ok()) << server.log();
+  std::unique_ptr<v1::Models::Stub> models;
+  std::unique_ptr<v1::Recognition::Stub> recognition;
+  Connect(server, &models, &recognition);
+  v1::ListClassesResponse list;
+  ASSERT_TRUE(Call([&](grpc::ClientContext* ctx) {
+                return models->ListClasses(ctx, v1::ListClassesRequest(), &list);
+              }).ok());
+  EXPECT_EQ(list.classes_size(), 0);
+  EXPECT_NE(server.log().find("seed_class_failed"), std::string::npos) << server.log();
+  EXPECT_NE(server.log().find("does not exist"), std::string::npos) << server.log();
 }
 
 }  // namespace

@@ -13,9 +13,8 @@ namespace silhouette::testing {
 
 class ServerProcess {
  public:
-  // Waits (up to `timeout_s`) until the server logs that it is serving. Generous: a
-  // first start seeds and trains the demo class, and under the sanitizers (CI) on a
-  // busy machine that takes minutes.
+  // Waits (up to `timeout_s`) until the server logs that it is serving. Generous: under
+  // the sanitizers (CI) on a busy machine a start with a migration takes long.
   // On failure, ok() is false and log() tells why.
   ServerProcess(const std::string& store_path, const std::vector<std::string>& extra_flags,
                 double timeout_s = 600);

@@ -67,7 +67,7 @@ spec:
           args:
             - --listen
             - 0.0.0.0:50051
-            # On the volume (pvc.yaml); the first start creates it and seeds the demo class
+            # On the volume (pvc.yaml); the first start creates it and imports the shipped person model
             # `person` (4.0 s, docs/BENCHMARKS.md "Training"). Backups are staged beside it.
             - --store
             - /var/lib/silhouette/silhouette.db

@@ -15,7 +15,7 @@ silhouette_test(eval_range_test
   DEPS silhouette_eval_range opencv_imgproc)
 silhouette_test(eval_range_command_test
   SOURCES range_command_test.cc ../../testing/built_binary.cc ../../testing/markdown_table.cc
-  DEPS silhouette_core)
+  DEPS silhouette_scan)
 add_dependencies(eval_range_command_test silhouette-eval)
 # silhouette-eval segment on a fixture scan: the table, and a failed --output write.
 silhouette_test(eval_segment_command_test

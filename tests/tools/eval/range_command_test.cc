@@ -11,11 +11,15 @@
 #include <string>
 #include <vector>
 
+#include "silhouette/scan/readers/scan_reader.h"
 #include "tests/testing/built_binary.h"
 #include "tests/testing/markdown_table.h"
 
 namespace {
 
+using silhouette::ReadScanFile;
+using silhouette::Result;
+using silhouette::Scan;
 using silhouette::testing::BinaryRun;
 using silhouette::testing::MarkdownCells;
 using silhouette::testing::RunBuiltBinary;
@@ -185,6 +189,59 @@ TEST(RangeCommandTest, BadCountsAreRejected) {
   EXPECT_NE(RunEval("range --protocol friendly").exit_code, 0);
   EXPECT_NE(RunEval("range --split train").exit_code, 0);
   EXPECT_NE(RunEval("range --train-scans -1").exit_code, 0);
+}
+
+// `range-scans` writes the evaluation's own scans: a readable organized PCD and one
+// label per point, the person's cells 1, and the same bytes for the same seed.
+TEST(RangeCommandTest, RangeScansWritesTheEvaluationsScansWithPersonLabels) {
+  const std::filesystem::path tmp =
+      std::filesystem::temp_directory_path() / ("silhouette_scans_" + std::to_string(getpid()));
+  const std::string common = "range-scans --data " + std::string(SILHOUETTE_SHARED_DATA) +
+                             " --split dev --stream test --protocol wild --count 2 --threads 2";
+  const BinaryRun run = RunEval(common + " --out " + (tmp / "a").string());
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  std::istringstream lines(run.out);
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_EQ(line.rfind("scan\tperson_model\t", 0), 0u) << line;
+  std::vector<std::string> names;
+  while (std::getline(lines, line)) {
+    names.push_back(line.substr(0, line.find('\t')));
+    EXPECT_NE(line.find("\tperson/"), std::string::npos) << line;
+  }
+  ASSERT_EQ(names.size(), 2u) << run.out;
+  EXPECT_EQ(names[0], "dev-test-wild-1000000");
+  EXPECT_EQ(names[1], "dev-test-wild-1000001");
+  for (const std::string& name : names) {
+    Result<Scan> scan = ReadScanFile((tmp / "a" / (name + ".pcd")).string());
+    ASSERT_TRUE(scan.ok()) << scan.status().ToString();
+    EXPECT_EQ(scan->width, 361);
+    EXPECT_EQ(scan->height, 500);
+    std::ifstream labels(tmp / "a" / (name + ".labels"));
+    int value = 0, count = 0, person = 0, person_valid = 0;
+    while (labels >> value) {
+      ASSERT_TRUE(value == 0 || value == 1) << value;
+      ++count;
+      person += value;
+      // File order is the scan's row-major cell order (the writer's, read back as is).
+      if (value == 1 && count - 1 < scan->size() && scan->IsValid(count - 1)) ++person_valid;
+    }
+    EXPECT_EQ(count, scan->size());
+    EXPECT_GT(person, 100) << name;
+    EXPECT_EQ(person_valid, person) << "a label 1 on a cell without a return: " << name;
+  }
+  ASSERT_EQ(RunEval(common + " --out " + (tmp / "b").string()).exit_code, 0);
+  auto bytes = [](const std::filesystem::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  for (const char* suffix : {".pcd", ".labels"}) {
+    EXPECT_EQ(bytes(tmp / "a" / (names[1] + suffix)), bytes(tmp / "b" / (names[1] + suffix)))
+        << suffix;
+  }
+  std::filesystem::remove_all(tmp);
+  EXPECT_NE(RunEval("range-scans --count 0 --out " + tmp.string()).exit_code, 0);
+  EXPECT_NE(RunEval("range-scans --stream validation --out " + tmp.string()).exit_code, 0);
 }
 
 }  // namespace
