@@ -28,7 +28,7 @@ silhouette_test(backup_e2e_test
   SOURCES backup_e2e_test.cc server_process.cc ../testing/child_process.cc ../testing/built_binary.cc
   DEPS silhouette_proto_convert)
 target_include_directories(backup_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
-add_dependencies(backup_e2e_test silhouette-server silhouette)
+add_dependencies(backup_e2e_test silhouette-server silhouette silhouette-sim)
 
 find_package(SQLite3 REQUIRED)
 silhouette_test(fault_tolerance_e2e_test

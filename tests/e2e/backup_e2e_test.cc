@@ -78,17 +78,35 @@ TEST(BackupE2eTest, ExportedClassImportsIntoAnotherServerAndRecognisesTheSame) {
       fs::temp_directory_path() / ("silhouette_export_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
-  testing::ServerProcess a((dir / "a.db").string(), {});  // imports the shipped 'person'
+  // A small class of a user's own (the README's worked example: six generated scans),
+  // so that retraining it on b stays quick; the shipped class holds thousands of contours.
+  testing::ServerProcess a((dir / "a.db").string(), {"--no-seed-class"});
   ASSERT_TRUE(a.ok()) << a.log();
   testing::ServerProcess b((dir / "b.db").string(), {"--no-seed-class"});
   ASSERT_TRUE(b.ok()) << b.log();
   auto on = [&](const testing::ServerProcess& s, const std::string& args) {
     return testing::RunBuiltBinary("silhouette", "--server " + s.address() + " " + args, true);
   };
+  std::string scans;
+  for (int i = 0; i < 7; ++i) {
+    const std::string scan = (dir / ("s" + std::to_string(i) + ".pcd")).string();
+    ASSERT_EQ(testing::RunBuiltBinary("silhouette-sim", "demo --index " + std::to_string(i) +
+                                                            " --seed 77 --indices --out '" +
+                                                            scan + "'")
+                  .exit_code,
+              0);
+    if (i < 6) scans += " '" + scan + "'";
+  }
+  ASSERT_EQ(on(a, "class create person").exit_code, 0);
+  // Exit 1: a scan whose person is not one object was refused; the others are stored.
+  testing::BinaryRun r = on(a, "examples add person" + scans + " --indices auto");
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.out;
+  r = on(a, "train person --descriptor geometric_hu --descriptor border_signature");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
   const std::string file = (dir / "person.class").string();
-  const std::string sample = std::string(SILHOUETTE_SOURCE_DIR) + "/samples/person_scene.pcd";
+  const std::string sample = (dir / "s6.pcd").string();  // not a training scan
 
-  testing::BinaryRun r = on(a, "class export person '" + file + "'");
+  r = on(a, "class export person '" + file + "'");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_EQ(on(a, "class export person '" + file + "'").exit_code, 1);  // never overwritten
   EXPECT_EQ(on(a, "class export nobody '" + (dir / "x").string() + "'").exit_code, 2 + 5);
@@ -106,7 +124,7 @@ TEST(BackupE2eTest, ExportedClassImportsIntoAnotherServerAndRecognisesTheSame) {
   ASSERT_FALSE(line_a.empty()) << ra.out;
   EXPECT_EQ(DetectionLine(rb.out, "walker"), line_a) << rb.out;
   // Its examples came along: b can retrain the class.
-  r = on(b, "train walker");
+  r = on(b, "train walker --descriptor geometric_hu --descriptor border_signature");
   EXPECT_EQ(r.exit_code, 0) << r.out;
 
   // A name taken, and a file that is not a class file, are refused; b keeps its class.
