@@ -28,8 +28,9 @@ class RunError(Exception):
 
 
 def read_pcd_points(path):
-    """The points of an organized binary PCD (fields x y z, float32), file order, as one
-    flat array('f') of x, y, z triples; plus (width, height)."""
+    """The points of a PCD file, file order, as one flat array('f') of x, y, z triples;
+    plus (width, height). DATA binary or binary_compressed (LZF, through Debian's
+    liblzf); fields x y z as float32, other fields (rgb, ...) skipped."""
     with open(path, "rb") as f:
         blob = f.read()
     header = {}
@@ -49,21 +50,84 @@ def read_pcd_points(path):
     try:
         width, height = int(header["WIDTH"][0]), int(header["HEIGHT"][0])
         fields, sizes, types = header["FIELDS"], header["SIZE"], header["TYPE"]
+        counts = header.get("COUNT", ["1"] * len(fields))
         data = header["DATA"][0]
+        sizes = [int(v) for v in sizes]
+        counts = [int(v) for v in counts]
     except (KeyError, IndexError, ValueError) as e:
         raise DataError(f"{path}: PCD header lacks or garbles {e}") from None
-    if fields != ["x", "y", "z"] or sizes != ["4"] * 3 or types != ["F"] * 3 or data != "binary":
-        raise DataError(f"{path}: expected binary float32 x y z, got FIELDS {fields} "
-                        f"SIZE {sizes} TYPE {types} DATA {data}")
+    if not len(fields) == len(sizes) == len(types) == len(counts):
+        raise DataError(f"{path}: FIELDS, SIZE, TYPE and COUNT differ in length")
+    if fields[:3] != ["x", "y", "z"] or sizes[:3] != [4] * 3 or types[:3] != ["F"] * 3 \
+            or counts[:3] != [1] * 3 or data not in ("binary", "binary_compressed"):
+        raise DataError(f"{path}: expected float32 x y z first and DATA binary or "
+                        f"binary_compressed, got FIELDS {fields} SIZE {sizes} TYPE {types} "
+                        f"DATA {data}")
     n = width * height
+    record = sum(s * c for s, c in zip(sizes, counts))
     body = blob[offset:]
-    if len(body) != 12 * n:
-        raise DataError(f"{path}: {len(body)} data bytes, expected 12 * {n}")
+    if data == "binary_compressed":
+        body = _lzf_body(path, body, record * n)
+        # Field-major: every point's x, then every y, then every z (then other fields).
+        xyz = array.array("f")
+        xyz.frombytes(body[:12 * n])
+        if sys.byteorder != "little":
+            xyz.byteswap()
+        points = array.array("f", bytes(12 * n))
+        points[0::3] = xyz[0:n]
+        points[1::3] = xyz[n:2 * n]
+        points[2::3] = xyz[2 * n:3 * n]
+        return points, width, height
+    if len(body) != record * n:
+        raise DataError(f"{path}: {len(body)} data bytes, expected {record} * {n}")
     points = array.array("f")
-    points.frombytes(body)
+    if record == 12:
+        points.frombytes(body)
+    else:
+        for i in range(n):
+            points.frombytes(body[record * i:record * i + 12])
     if sys.byteorder != "little":
         points.byteswap()
     return points, width, height
+
+
+def _lzf_body(path, body, expected):
+    """The data of a binary_compressed PCD: uint32 compressed size, uint32 size, LZF."""
+    import ctypes
+    import struct
+    if len(body) < 8:
+        raise DataError(f"{path}: binary_compressed data shorter than its 8-byte header")
+    packed, size = struct.unpack_from("<II", body, 0)
+    if size != expected or packed > len(body) - 8:
+        raise DataError(f"{path}: binary_compressed sizes {packed} -> {size} do not fit "
+                        f"{len(body) - 8} bytes and {expected} expected")
+    try:
+        lzf = ctypes.CDLL("liblzf.so.1")
+    except OSError as e:
+        raise DataError(f"{path}: binary_compressed needs liblzf.so.1 ({e})") from None
+    out = ctypes.create_string_buffer(size)
+    got = lzf.lzf_decompress(body[8:8 + packed], packed, out, size)
+    if got != size:
+        raise DataError(f"{path}: LZF data decompresses to {got} bytes, expected {size}")
+    return out.raw
+
+
+def read_bin_points(path):
+    """The points of a KITTI-layout .bin (float32 x y z intensity per point), file order,
+    as one flat array('f') of x, y, z triples."""
+    with open(path, "rb") as f:
+        blob = f.read()
+    if len(blob) % 16:
+        raise DataError(f"{path}: {len(blob)} bytes, not a whole number of 16-byte points")
+    raw = array.array("f")
+    raw.frombytes(blob)
+    if sys.byteorder != "little":
+        raw.byteswap()
+    points = array.array("f", bytes(12 * (len(raw) // 4)))
+    points[0::3] = raw[0::4]
+    points[1::3] = raw[1::4]
+    points[2::3] = raw[2::4]
+    return points
 
 
 # ---------------------------------------------------------------------------------------
