@@ -54,4 +54,11 @@ if(SILHOUETTE_PYTHON3)
                    --build-dir ${CMAKE_BINARY_DIR}
                    --data ${SILHOUETTE_SHARED_DATA}/heldout_dev/range)
   set_tests_properties(heldout_range_smoke_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+  # bench/real_range.py on the SemanticKITTI sweep of the shared data (skipped, exit 77,
+  # when the shared data folder is missing).
+  add_test(NAME real_range_smoke_test
+           COMMAND ${SILHOUETTE_PYTHON3} -B ${CMAKE_CURRENT_SOURCE_DIR}/real_range_smoke_test.py
+                   --build-dir ${CMAKE_BINARY_DIR}
+                   --data ${SILHOUETTE_SHARED_DATA})
+  set_tests_properties(real_range_smoke_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 endif()
