@@ -15,6 +15,7 @@ labels cannot be read or the server or a client call fails.
 
 import argparse
 import json
+import math
 import os
 import shutil
 import subprocess
@@ -122,6 +123,12 @@ class Frame:
                                  "scored": len(indices) >= MIN_PERSON_POINTS})
 
 
+def box_distance(point, box):
+    """Euclidean distance from `point` to the box [min, max] (0 inside)."""
+    return math.sqrt(sum(max(box[0][a] - point[a], 0.0, point[a] - box[1][a]) ** 2
+                         for a in range(3)))
+
+
 def score_frame(frame, decided, ranked):
     """One frame's row. `decided`: detections at the class's own margin; `ranked`: every
     scored contour (the lowered --min-margin pass). A detection in the box of a person
@@ -142,13 +149,19 @@ def score_frame(frame, decided, ranked):
             found[next(k for k in scored_hits if not found[k])] = True
     persons = []
     for k, p in enumerate(frame.persons):
-        margins = [d["margin"] for d in ranked
-                   if p["box"] and inside(d["centroid"], p["box"], BOX_MARGIN_M)]
+        on = [bool(p["box"]) and inside(d["centroid"], p["box"], BOX_MARGIN_M) for d in ranked]
+        margins = [d["margin"] for d, o in zip(ranked, on) if o]
+        # 1 + the contours off this person that outrank its best one.
+        rank = 1 + sum(1 for d, o in zip(ranked, on) if not o and d["margin"] > max(margins)) \
+            if margins else None
+        gaps = [box_distance(d["centroid"], p["box"]) for d in ranked] if p["box"] else []
         persons.append({
             "name": p["name"], "points": p["points"], "scored": p["scored"],
+            "nearest_contour_m": round(min(gaps), 3) if gaps else None,
             "box": [[round(v, 4) for v in c] for c in p["box"]] if p["box"] else None,
             "found": found[k] if p["scored"] else None,
             "best_margin": round(max(margins), 4) if margins else None,
+            "rank": rank,
             "contours_on_person": len(margins),
         })
     scored = [q for q in persons if q["scored"]]
@@ -207,11 +220,14 @@ def markdown(report):
            f"+{c.get('num_positive_contours')}/-{c.get('num_negative_contours')} contours, "
            f"cv_auc {fmt(c.get('cv_auc'), 4)}.", "",
            "| frame | points | persons >= 50 pts (labelled) | found | fp (dup.) "
-           "| contours scored | best margin on each person |",
+           "| contours scored | each person: best margin (its rank among the frame's contours) |",
            "|---|---:|---|---|---|---:|---|"]
     for r in report["rows"]:
-        margins = ", ".join(f"{q['name']} {fmt(q['best_margin'], 2)}"
-                            for q in r["person_rows"] if q["scored"]) or "-"
+        margins = ", ".join(
+            f"{q['name']} {fmt(q['best_margin'], 2)} (rank {q['rank']})"
+            if q["best_margin"] is not None else
+            f"{q['name']} - (nearest contour {fmt(q['nearest_contour_m'], 2)} m)"
+            for q in r["person_rows"] if q["scored"]) or "-"
         out.append(f"| {r['frame']} | {r['points']} | {r['persons']} ({r['persons_labelled']}) "
                    f"| {r['found']}/{r['persons']} | {r['fp']} ({r['duplicates']}) "
                    f"| {r['contours_scored']} | {margins} |")

@@ -145,6 +145,9 @@ class OneFrame(unittest.TestCase):
                 self.assertTrue(hits)
             if hits:
                 self.assertGreaterEqual(q["best_margin"] + 1e-3, max(hits))
+            if q["best_margin"] is not None:
+                self.assertTrue(1 <= q["rank"] <= row["contours_scored"])
+                self.assertEqual(q["nearest_contour_m"], 0.0)
         self.assertTrue(all(d["margin"] >= -1e-9 for d in row["decided"]))
         self.assertGreaterEqual(row["contours_scored"], row["detections"])
         s = r["summary"]
