@@ -174,6 +174,8 @@ def score_frame(frame, decided, ranked):
         "decided": [{"margin": round(d["margin"], 4), "num_points": d["num_points"],
                      "centroid": [round(v, 4) for v in d["centroid"]]} for d in decided],
         "person_rows": persons,
+        "ranked": [{"margin": round(d["margin"], 4), "num_points": d["num_points"],
+                    "centroid": [round(v, 4) for v in d["centroid"]]} for d in ranked],
     }
 
 
