@@ -254,9 +254,9 @@ def summarise(rows, runs):
 SERVER_ARGS = []
 
 
-def run_one(bins, seed_demo, train_scans, test_scans, workdir, fold=None):
+def run_one(bins, seed_class, train_scans, test_scans, workdir, fold=None):
     server_bin, client, rows_reversed = bins
-    server = Server(server_bin, client, seed_demo, workdir, SERVER_ARGS)
+    server = Server(server_bin, client, seed_class, workdir, SERVER_ARGS)
     try:
         run = {"fold": fold, "train": [], "refused": [], "training": None,
                "positive_contours": 0, "negative_contours": 0}
