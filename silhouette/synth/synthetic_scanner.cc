@@ -478,21 +478,62 @@ Status SyntheticScanner::Params::Validate() const {
     return Status::InvalidArgument(
         "SyntheticScanner.Params.mixed_pixel_min_jump_m: must be finite and >= 0");
   }
+  if (!row_elevations.empty()) {
+    if (row_elevations.size() != static_cast<size_t>(lines)) {
+      return Status::InvalidArgument(
+          "SyntheticScanner.Params.row_elevations: " + std::to_string(row_elevations.size()) +
+          " entries for lines = " + std::to_string(lines));
+    }
+    for (size_t r = 0; r < row_elevations.size(); ++r) {
+      const double e = row_elevations[r].degrees();
+      if (!(e >= -90.0 && e <= 90.0) ||
+          (r > 0 && !(row_elevations[r].radians() > row_elevations[r - 1].radians()))) {
+        return Status::InvalidArgument("SyntheticScanner.Params.row_elevations[" +
+                                       std::to_string(r) +
+                                       "]: must lie in [-90, 90] deg and rise with the row");
+      }
+    }
+  }
   return Status::Ok();
+}
+
+std::vector<Angle> Hdl64eElevations() {
+  std::vector<Angle> rows;
+  for (int i = 0; i < 32; ++i) rows.push_back(Degrees(-24.33 + 0.5 * i));      // lower block
+  for (int i = 0; i < 32; ++i) rows.push_back(Degrees(2.0 - (31 - i) / 3.0));  // upper block
+  return rows;
+}
+
+SyntheticScanner::Params SyntheticScanner::Params::Hdl64e() {
+  Params p;
+  p.geometry = Geometry::kSpinningLidar;
+  p.row_elevations = Hdl64eElevations();
+  p.lines = static_cast<int>(p.row_elevations.size());
+  p.points_per_line = 2048;
+  p.horizontal_fov = Degrees(360);
+  p.min_elevation = p.row_elevations.front();
+  p.max_elevation = p.row_elevations.back();
+  p.range_noise_sigma_m = 0.02;
+  p.max_range_m = 120.0;
+  return p;
 }
 
 SyntheticScanner::SyntheticScanner(const Params& params) : params_(params) {
   const int cols = std::max(params_.points_per_line, 0);
   const int rows = std::max(params_.lines, 0);
   const double half_fov = 0.5 * params_.horizontal_fov.radians();
+  const bool spinning = params_.geometry == Geometry::kSpinningLidar;
   for (int c = 0; c < cols; ++c) {
-    const double phi = Lerp(-half_fov, half_fov, c, cols);
+    const double phi = spinning ? -half_fov + (c + 0.5) * 2.0 * half_fov / cols
+                                : Lerp(-half_fov, half_fov, c, cols);
     col_cos_.push_back(std::cos(phi));
     col_sin_.push_back(std::sin(phi));
   }
+  const bool table = params_.row_elevations.size() == static_cast<size_t>(rows);
   for (int r = 0; r < rows; ++r) {
     const double e =
-        Lerp(params_.min_elevation.radians(), params_.max_elevation.radians(), r, rows);
+        table ? params_.row_elevations[r].radians()
+              : Lerp(params_.min_elevation.radians(), params_.max_elevation.radians(), r, rows);
     row_cos_.push_back(std::cos(e));
     row_sin_.push_back(std::sin(e));
   }

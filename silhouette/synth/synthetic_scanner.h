@@ -1,6 +1,8 @@
 // An analytic scene and a ray-casting model of the AIS 3DLS scanner of Stiene 2006
 // sec. 1.2 (a 2D line scanner tilted step-wise: 181/361/721 points per line over 180 deg,
-// 250/500 lines over 120 deg). It yields an organized Scan with per-point ground truth,
+// 250/500 lines over 120 deg), or of a spinning multi-beam lidar (Geometry::kSpinningLidar,
+// Params::Hdl64e(): one row per beam, one column per firing over a full turn, as
+// RingOrganizer lays out a real sweep). It yields an organized Scan with per-point ground truth,
 // for tests of every stage, the server's demo class and the shipped sample scan.
 // Surfaces beyond its primitives (real CAD meshes) come in through ExternalGeometry.
 // SyntheticScanner is immutable after construction: Capture() may run on many threads.
@@ -146,6 +148,14 @@ struct SyntheticScan {
 
 // Pose of a scanner `height_m` above the floor at (x, y), facing `yaw`, tilted by
 // `pitch` (REP-103: positive pitch turns the x axis down) and `roll`.
+// The 64 beam elevations of a Velodyne HDL-64E S2, row 0 lowest, as its manual describes
+// the two laser blocks (Velodyne, HDL-64E S2 User's Manual, 63-HDL64ES2 Rev. D, 2011):
+// the lower block's 32 lasers from -24.33 deg to -8.83 deg, 1/2 deg apart, the upper
+// block's 32 from -8.33 deg to +2.0 deg, 1/3 deg apart (the datasheet's "+2 to -24.8
+// deg, about 0.4 deg" is the span of calibrated units; each unit's db.xml differs by a
+// few hundredths of a degree per laser).
+std::vector<Angle> Hdl64eElevations();
+
 Pose ScannerPoseOnFloor(const SceneFloor& floor, const Eigen::Vector2d& xy, double height_m,
                         Angle yaw, Angle pitch = Angle(), Angle roll = Angle());
 
@@ -159,6 +169,10 @@ class SyntheticScanner {
     // The physical 3DLS: the line scanner's fan (angle beta_c in its own plane) tilted
     // by e_r about the y axis; columns are cones, not planes, at large |beta|.
     kNoddingLine,
+    // A spinning lidar: row r is beam r at elevation row_elevations[r] (rising), column c
+    // the firing at azimuth -fov/2 + (c + 1/2) fov / points_per_line, so a full turn
+    // repeats no column. What RingOrganizer makes of a real sweep with beam ids.
+    kSpinningLidar,
   };
 
   struct Params {
@@ -194,6 +208,16 @@ class SyntheticScanner {
     double mixed_pixel_max_share = 0.0;
     // Jumps below this are not edges (a few noise sigmas; a mix there changes nothing).
     double mixed_pixel_min_jump_m = 0.05;
+    // Per-row elevations, rising (row 0 lowest), one per row: then `lines` must equal its
+    // size and min_elevation/max_elevation are not used. Empty: `lines` rows evenly from
+    // min_elevation to max_elevation (the 3DLS's tilt steps).
+    std::vector<Angle> row_elevations;
+
+    // A Velodyne HDL-64E S2 as on the KITTI car: kSpinningLidar, 64 beams of
+    // Hdl64eElevations(), 2048 firings per turn (0.176 deg: the HDL-64E at 10 Hz gives
+    // about 2080; KITTI's sweeps about 2000), 2 cm range sigma (datasheet: accuracy
+    // < 2 cm), 120 m range (datasheet: 120 m on cars and foliage), no dropouts.
+    static Params Hdl64e();
 
     // OK, or InvalidArgument naming the bad field.
     Status Validate() const;

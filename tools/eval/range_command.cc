@@ -19,6 +19,7 @@ struct RangeFlags {
   double heading_spread_deg = 30;
   std::string protocol = "paper";
   std::string split = "dev";
+  std::string sensor = "3dls";
   bool no_detection = false;
   bool no_basis_sweep = false;
   bool no_occlusion = false;
@@ -68,6 +69,16 @@ CLI::App* AddRangeCommand(CLI::App& app) {
   cmd->add_option("--split", f.split, "Meshes and seeds: dev (decide here) or test (run to report)")
       ->check(CLI::IsMember({"dev", "test"}))
       ->capture_default_str();
+  cmd->add_option("--sensor", f.sensor,
+                  "3dls (the paper's tilting line scanner, 180 deg) or lidar64 (a 64-beam "
+                  "spinning lidar, 360 deg, 1.73 m high, in rooms and open outdoor spaces; "
+                  "persons 2-15 m away; no floor section)")
+      ->check(CLI::IsMember({"3dls", "lidar64"}))
+      ->capture_default_str();
+  cmd->add_option("--outdoor-share", o.scenes.lidar.outdoor_share,
+                  "lidar64: share of the scans in open outdoor spaces (the rest in rooms)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--train-scans", o.train_scans,
                   "Few-shot: train from exactly this many marked scans (0 = until the "
                   "training counts are reached)")
@@ -109,6 +120,7 @@ int RunRangeCommand() {
   o.scenes.heading_spread = Degrees(f.heading_spread_deg);
   o.scenes.protocol = *ParseProtocol(f.protocol);  // checked by CLI11
   o.scenes.split = *ParseSplit(f.split);
+  o.scenes.sensor = *ParseSensor(f.sensor);  // checked by CLI11
   o.run_detection = !f.no_detection;
   o.run_basis_sweep = !f.no_basis_sweep;
   o.run_occlusion = !f.no_occlusion;

@@ -22,6 +22,8 @@ const std::vector<std::string>& ClutterClasses() {
 
 // Scenes drawn per wild scan before giving up on keeping the person half visible.
 constexpr int kMaxSceneDraws = 20;
+// Mixed into a scan's seed for the lidar's outdoor-or-room draw ("OUTDOOR").
+constexpr uint64_t kOutdoorTag = 0x4F5554444F4F52ull;
 
 // Share of the person's cells that other objects hide: the person alone (on the floor,
 // exact ranges) against the scan, over the cells whose return the scan kept.
@@ -51,11 +53,21 @@ Result<double> OccludedFraction(const sim::MeshSceneSample& sample, const sim::P
 }  // namespace
 
 Status RangeSceneOptions::Validate() const {
-  if (points_per_line != 181 && points_per_line != 361 && points_per_line != 721) {
+  if (sensor == Sensor::kLidar64) {
+    if (!(lidar.min_range_m > 0 && lidar.max_range_m > lidar.min_range_m)) {
+      return Status::InvalidArgument("lidar.max_range_m: must exceed lidar.min_range_m > 0");
+    }
+    if (!(lidar.outdoor_share >= 0 && lidar.outdoor_share <= 1)) {
+      return Status::InvalidArgument("lidar.outdoor_share: must be in [0, 1]");
+    }
+    if (lidar.outdoor_objects < 1 || lidar.outdoor_objects > 30) {
+      return Status::InvalidArgument("lidar.outdoor_objects: must be in [1, 30]");
+    }
+  } else if (points_per_line != 181 && points_per_line != 361 && points_per_line != 721) {
     return Status::InvalidArgument("points_per_line: must be 181, 361 or 721, got " +
                                    std::to_string(points_per_line));
   }
-  if (lines != 250 && lines != 500) {
+  if (sensor == Sensor::k3dls && lines != 250 && lines != 500) {
     return Status::InvalidArgument("lines: must be 250 or 500, got " + std::to_string(lines));
   }
   if (objects < 1 || objects > 20) {
@@ -95,13 +107,19 @@ Result<RangeScan> MakeRangeScan(const sim::MeshCatalog& catalog, const RangeScen
   SyntheticScanner::Params scanner_params;
   scanner_params.points_per_line = options.points_per_line;
   scanner_params.lines = options.lines;
+  // The lidar's scans: outdoors or in a room, drawn once per scan (not per redraw).
+  const uint64_t stream_seed = StreamSeed(seed, options.split, train, index);
+  const bool outdoor =
+      options.sensor == Sensor::kLidar64 &&
+      static_cast<double>(sim::SplitMix64(stream_seed ^ kOutdoorTag) >> 11) * 0x1.0p-53 <
+          options.lidar.outdoor_share;
+  ApplySensor(options.sensor, options.lidar, outdoor, &params, &scanner_params);
   ApplyProtocol(options.protocol, options.heading_spread, options.wild, &params, &scanner_params);
   const SyntheticScanner scanner(scanner_params);
   const bool wild = options.protocol == Protocol::kWild;
 
   for (int draw = 0; draw < kMaxSceneDraws; ++draw) {
-    const uint64_t scan_seed =
-        StreamSeed(seed, options.split, train, index) ^ (draw == 0 ? 0 : sim::SplitMix64(draw));
+    const uint64_t scan_seed = stream_seed ^ (draw == 0 ? 0 : sim::SplitMix64(draw));
     SILHOUETTE_ASSIGN_OR_RETURN(sim::MeshSceneSample sample,
                                 sim::MakeMeshScene(params, catalog, scan_seed));
     RangeScan out;
@@ -129,6 +147,9 @@ Result<RangeScan> MakeRangeScan(const sim::MeshCatalog& catalog, const RangeScen
         Radians(std::acos(std::clamp(sample.scene.floor.normal.normalized().z(), -1.0, 1.0)))
             .degrees();
     out.true_pose = sample.scanner_pose;
+    out.person_range_m =
+        (person->world_from_object.translation() - sample.scanner_pose.position).head<2>().norm();
+    out.outdoor = outdoor;
     // Under kWild the pose is not given: the pipeline sees the scanner frame only.
     if (wild) out.scan.scan.pose = Pose();
     out.capture_ms =

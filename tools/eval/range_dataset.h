@@ -22,6 +22,10 @@
 namespace silhouette::eval {
 
 struct RangeSceneOptions {
+  // The sensor (range_protocol.h): the 3DLS, or the 64-beam lidar with its conditions
+  // (then points_per_line, lines, min_range_m and max_range_m are not used).
+  Sensor sensor = Sensor::k3dls;
+  LidarConditions lidar;
   // Scanner resolution (sec. 1.2: 181/361/721 points per line, 250/500 lines). Smaller
   // grids make quick runs and tests.
   int points_per_line = 361;
@@ -60,6 +64,8 @@ struct RangeScan {
   bool has_ceiling = false;
   double floor_tilt_deg = 0;
   double occluded_fraction = 0;  // of the person's cells, hidden by other objects (kWild)
+  double person_range_m = 0;     // horizontal distance of the person's base from the sensor
+  bool outdoor = false;          // an open outdoor space (kLidar64)
 };
 
 // Scan number `index` of the training (train = true) or test stream of options.split,

@@ -113,7 +113,8 @@ ScanOutcome RunScan(const sim::MeshCatalog& catalog, const ContourDescriptors& d
   const RangeImage& image = rec->views.at(0).image;
   // One candidate: some candidate the detector classified (a contour or a union) is
   // the person, whole.
-  Result<ViewCandidates> candidates = detector.candidates().Generate(scan->scan.scan, rec->views[0]);
+  Result<ViewCandidates> candidates =
+      detector.candidates().Generate(scan->scan.scan, rec->views[0]);
   if (!candidates.ok()) {
     out.status = candidates.status().WithPrefix("detection scan " + std::to_string(s));
     return out;
@@ -180,7 +181,9 @@ ScanOutcome RunScan(const sim::MeshCatalog& catalog, const ContourDescriptors& d
   }
   if (!out.tp[d] || out.fp[d] > 0) {
     // The scene's conditions, to see which of them a miss goes with.
-    std::string conditions = Fixed(scan->person_height_m) + " m";
+    std::string conditions = Fixed(scan->person_height_m) + " m, " +
+                             Fixed(scan->person_range_m, 1) + " m away" +
+                             (scan->outdoor ? ", outdoors" : "");
     if (scan->carrying) conditions += ", carrying";
     if (scan->in_contact) conditions += ", in contact";
     if (scan->occluded_fraction > 0) {
@@ -294,6 +297,14 @@ Status RunDetectionScans(const sim::MeshCatalog& catalog, const ContourDescripto
     cond.max_occlusion = std::max(cond.max_occlusion, c.occluded_fraction);
     cond.mean_occlusion += c.occluded_fraction / setup.scans;
     cond.max_floor_tilt_deg = std::max(cond.max_floor_tilt_deg, c.floor_tilt_deg);
+    cond.outdoor += c.outdoor;
+    const size_t bin = static_cast<size_t>(std::max(0.0, c.person_range_m / kRangeBinM));
+    if (bin >= cond.scans_by_range.size()) {
+      cond.scans_by_range.resize(bin + 1, 0);
+      cond.found_by_range.resize(bin + 1, 0);
+    }
+    ++cond.scans_by_range[bin];
+    cond.found_by_range[bin] += o.tp[d];
   }
   for (const ScanOutcome& o : outcomes) {
     report->detection_capture_ms += o.capture_ms / setup.scans;

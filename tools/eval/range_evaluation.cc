@@ -350,7 +350,11 @@ Result<RangeReport> RunRangeEvaluation(const RangeOptions& options, std::ostream
   }
 
   // ---- Floor labelling against ground truth (issue 4) ----
-  if (options.run_floor) {
+  if (options.run_floor && options.scenes.sensor == Sensor::kLidar64) {
+    report.notes.push_back(
+        "Floor section left out: it measures the 3DLS's scans (the lidar's floor labelling is "
+        "the SemanticKITTI row of a 3DLS run).");
+  } else if (options.run_floor) {
     FloorEvalOptions floor;
     floor.data_dir = options.data_dir;
     floor.scans_per_shape = options.floor_scans_per_shape;

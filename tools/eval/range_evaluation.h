@@ -114,7 +114,11 @@ struct DetectionConditions {
   int occluded = 0;  // more than 10 % of the person hidden
   double mean_occlusion = 0, max_occlusion = 0;
   double max_floor_tilt_deg = 0;
+  int outdoor = 0;  // scans in open outdoor spaces (lidar64)
+  // Per kRangeBinM-wide bin of the person's range: detection scans, and those c7 found.
+  std::vector<int> scans_by_range, found_by_range;
 };
+inline constexpr double kRangeBinM = 5.0;
 
 struct OcclusionRow {
   std::string name;

@@ -96,11 +96,25 @@ std::string Headline(const RangeReport& r, const RangeOptions& o) {
 std::string FormatRangeMarkdown(const RangeReport& r, const RangeOptions& o) {
   std::ostringstream md;
   const bool wild = o.scenes.protocol == Protocol::kWild;
+  const bool lidar = o.scenes.sensor == Sensor::kLidar64;
   md << "## Range scans: class person (Stiene 2006 sec. 5), protocol "
-     << ProtocolName(o.scenes.protocol) << ", split " << SplitName(o.scenes.split) << "\n\n";
+     << ProtocolName(o.scenes.protocol) << ", split " << SplitName(o.scenes.split)
+     << (lidar ? ", sensor lidar64" : "") << "\n\n";
   md << Headline(r, o);
-  md << "Data: generated mesh rooms (" << o.scenes.points_per_line << " x " << o.scenes.lines
-     << " scans, " << o.scenes.objects << " objects each, one person ";
+  if (lidar) {
+    const LidarConditions& l = o.scenes.lidar;
+    md << "Data: 64-beam spinning lidar scans (SyntheticScanner::Params::Hdl64e(): 64 x 2048, "
+          "360 deg, "
+       << F(l.mount_height_m, 2) << " m above the ground), " << F(100 * l.outdoor_share, 0)
+       << " % in open outdoor spaces (" << F(l.outdoor_min_size_m, 0) << "-"
+       << F(l.outdoor_max_size_m, 0) << " m a side, no walls, " << l.outdoor_objects
+       << " objects), the rest in the rooms (" << o.scenes.objects
+       << " objects) centred on the sensor; objects " << F(l.min_range_m, 0) << "-"
+       << F(l.max_range_m, 0) << " m away all around, one person ";
+  } else {
+    md << "Data: generated mesh rooms (" << o.scenes.points_per_line << " x " << o.scenes.lines
+       << " scans, " << o.scenes.objects << " objects each, one person ";
+  }
   if (wild) {
     md << "of any heading, the wild conditions of range_protocol.h";
   } else {
@@ -124,6 +138,15 @@ std::string FormatRangeMarkdown(const RangeReport& r, const RangeOptions& o) {
        << F(100 * c.mean_occlusion, 0) << " %, largest " << F(100 * c.max_occlusion, 0) << " %), "
        << c.ceilings << " rooms with a ceiling, floor tilt up to " << F(c.max_floor_tilt_deg, 1)
        << " deg" << (wild ? ", scan pose not given" : "") << ".\n\n";
+  }
+  if (lidar && c.scans > 0) {
+    md << "c7 persons found by range (" << c.outdoor << " of " << c.scans
+       << " detection scans outdoors):\n\n| person range | scans | found |\n|---|---|---|\n";
+    for (size_t b = 0; b < c.scans_by_range.size(); ++b) {
+      md << "| " << F(kRangeBinM * b, 0) << "-" << F(kRangeBinM * (b + 1), 0) << " m | "
+         << c.scans_by_range[b] << " | " << c.found_by_range[b] << " |\n";
+    }
+    md << "\n";
   }
 
   md << "### Table 1: per descriptor, the CV-chosen kernel\n\n";

@@ -12,6 +12,31 @@ std::optional<Protocol> ParseProtocol(const std::string& name) {
   return std::nullopt;
 }
 
+const char* SensorName(Sensor sensor) { return sensor == Sensor::k3dls ? "3dls" : "lidar64"; }
+
+std::optional<Sensor> ParseSensor(const std::string& name) {
+  if (name == "3dls") return Sensor::k3dls;
+  if (name == "lidar64") return Sensor::kLidar64;
+  return std::nullopt;
+}
+
+void ApplySensor(Sensor sensor, const LidarConditions& lidar, bool outdoor,
+                 sim::MeshSceneParams* scene, SyntheticScanner::Params* scanner) {
+  if (sensor == Sensor::k3dls) return;
+  *scanner = SyntheticScanner::Params::Hdl64e();
+  scene->scanner_height_m = lidar.mount_height_m;
+  scene->scanner_at_room_centre = true;
+  scene->max_azimuth = Degrees(180);
+  scene->min_range_m = lidar.min_range_m;
+  scene->max_range_m = lidar.max_range_m;
+  if (!outdoor) return;
+  scene->walls = false;
+  scene->ceiling = false;
+  scene->room_min_size_m = Eigen::Vector2d::Constant(lidar.outdoor_min_size_m);
+  scene->room_max_size_m = Eigen::Vector2d::Constant(lidar.outdoor_max_size_m);
+  scene->num_objects = lidar.outdoor_objects;
+}
+
 void ApplyProtocol(Protocol protocol, Angle paper_heading_spread, const WildConditions& wild,
                    sim::MeshSceneParams* scene, SyntheticScanner::Params* scanner) {
   if (protocol == Protocol::kPaper) {

@@ -46,9 +46,47 @@ struct WildConditions {
   double range_noise_per_m = 0.0025;
 };
 
+// The sensor the scans are taken with: the paper's 3DLS (SyntheticScanner::Params'
+// defaults, 0.5 m above the floor, 180 deg ahead), or a 64-beam spinning lidar
+// (SyntheticScanner::Params::Hdl64e(), 360 deg) on a car roof, in the same rooms and in
+// open outdoor spaces.
+enum class Sensor { k3dls, kLidar64 };
+const char* SensorName(Sensor sensor);  // "3dls", "lidar64"
+std::optional<Sensor> ParseSensor(const std::string& name);
+
+struct LidarConditions {
+  // The KITTI car's HDL-64E is 1.73 m above the road (Geiger et al., Vision meets
+  // Robotics: the KITTI dataset, IJRR 2013, Fig. 3): a person's head at about sensor
+  // height, most of the body in the upper block's denser beams.
+  double mount_height_m = 1.73;
+  // Persons (and clutter) from 2 m (nearer, the lowest beam, 24.3 deg down, meets the
+  // ground 3.8 m out, so only the upper body is seen) to 15 m: the range asked of the
+  // sensor's person detection.
+  double min_range_m = 2.0;
+  double max_range_m = 15.0;
+  // Share of the scans in open outdoor spaces (no walls, no ceiling; objects anywhere
+  // around the sensor in a square of outdoor_min_size_m..outdoor_max_size_m a side); the
+  // rest in the rooms of the 3DLS scans, centred on the sensor. Drawn per scan from its
+  // seed.
+  double outdoor_share = 0.5;
+  double outdoor_min_size_m = 30.0;
+  double outdoor_max_size_m = 50.0;
+  // Objects in an outdoor space, the person included: more clutter than a room, since
+  // the space is larger (cars are not in the mesh catalogue: furniture and the robot
+  // stand in for street clutter).
+  int outdoor_objects = 10;
+};
+
 // Sets the fields of `scene` and `scanner` that `protocol` fixes (kPaper: the persons'
 // heading spread of `paper_heading_spread`, nothing else changed from the defaults).
 void ApplyProtocol(Protocol protocol, Angle paper_heading_spread, const WildConditions& wild,
                    sim::MeshSceneParams* scene, SyntheticScanner::Params* scanner);
+
+// kLidar64: `scanner` becomes Params::Hdl64e() (call before ApplyProtocol, which adds
+// the wild protocol's sensor effects to it), the scene is centred on it at lidar.mount_height_m,
+// objects all around within lidar.min_range_m..max_range_m; `outdoor`: an open space of
+// lidar.outdoor_objects objects, no walls, no ceiling. k3dls: nothing changes.
+void ApplySensor(Sensor sensor, const LidarConditions& lidar, bool outdoor,
+                 sim::MeshSceneParams* scene, SyntheticScanner::Params* scanner);
 
 }  // namespace silhouette::eval

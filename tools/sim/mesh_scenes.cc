@@ -196,8 +196,10 @@ Result<MeshSceneSample> MakeMeshScene(const MeshSceneParams& params, const MeshC
   const double back_gap = Uniform(room_rng, 0.5, 1.5);
   const double side_room = std::max(0.0, 0.5 * size.y() - 1.0);
   SceneWalls walls;
-  walls.center =
-      Eigen::Vector2d(0.5 * size.x() - back_gap, Uniform(room_rng, -side_room, side_room));
+  const double side_offset = Uniform(room_rng, -side_room, side_room);
+  walls.center = params.scanner_at_room_centre
+                     ? Eigen::Vector2d::Zero()
+                     : Eigen::Vector2d(0.5 * size.x() - back_gap, side_offset);
   walls.size_m = size;
   walls.top_m = top;
   if (params.walls) scene.walls = walls;

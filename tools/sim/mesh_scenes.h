@@ -7,14 +7,14 @@
 //
 // Layout: the scanner stands at the world origin facing +x (yaw 0), scanner_height_m
 // above the floor, pitched by scanner_pitch; the room's back wall is 0.5-1.5 m behind
-// it. Objects stand upright (their z along world z) at ranges [min_range_m,
-// max_range_m] and azimuths within +-max_azimuth of +x, their bases at the lowest floor
-// point under their footprint (so no gap opens on a tilted floor), lifted by the
-// model's elevation; footprints (the oriented boxes, plus clearance_m) never overlap
-// and stay clearance_m inside the walls (required objects placed in contact: their box
-// 0-2 cm from a wall or another box), but objects may hide each other from the scanner
-// (mutual occlusion), unless required objects are kept visible. The scanner is level,
-// or leans with the floor (scanner_follows_floor).
+// it (or the room is centred on it: scanner_at_room_centre). Without walls the room is
+// the open space objects are placed in. Objects stand upright (their z along world z) at ranges
+// [min_range_m, max_range_m] and azimuths within +-max_azimuth of +x, their bases at the lowest
+// floor point under their footprint (so no gap opens on a tilted floor), lifted by the model's
+// elevation; footprints (the oriented boxes, plus clearance_m) never overlap and stay clearance_m
+// inside the walls (required objects placed in contact: their box 0-2 cm from a wall or another
+// box), but objects may hide each other from the scanner (mutual occlusion), unless required
+// objects are kept visible. The scanner is level, or leans with the floor (scanner_follows_floor).
 //
 // Stable API for the evaluations (tools/eval): fields are only ever added.
 // MakeMeshScene is a function of its arguments (same params, catalogue and seed: same
@@ -121,6 +121,10 @@ struct MeshSceneParams {
   // the tilted floor), so the world leans by the floor's tilt in the scanner frame;
   // false: the scanner is level whatever the floor.
   bool scanner_follows_floor = false;
+  // true: the room (or open space) is centred on the scanner, for a sensor that sees all
+  // around (a spinning lidar; max_azimuth 180 deg); false: the back wall 0.5-1.5 m
+  // behind it, as a 180 deg scanner stands. The room's draws are the same either way.
+  bool scanner_at_room_centre = false;
 
   EmbreeGeometry::Params embree;
 

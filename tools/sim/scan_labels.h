@@ -1,6 +1,7 @@
 // The ground-truth labels file `silhouette-sim scene --labels X.labels` writes beside a
 // scan: plain text, ONE LINE PER CELL in the scan's row-major order (line i + 1 is cell
-// i = row * width + col, the order of Scan::points in .pcd and .3d), no header:
+// i = row * width + col, the order of Scan::points in .pcd and .3d; for a lidar sweep
+// written with a ring field, one line per point of the file, in its order), no header:
 //
 //   <kind> <instance> <class>
 //
@@ -28,6 +29,13 @@ struct CellLabel {
 // Writes the labels of `scan`. InvalidArgument when its ground truth does not match the
 // grid or an instance id has no class; Internal when the file cannot be written.
 Status WriteLabels(const SyntheticScan& scan, const std::string& path);
+// The same for the points of a file that holds only some cells in its own order (a
+// lidar sweep of WritePcdRings): line k + 1 is cell cells[k]. InvalidArgument also for a
+// cell outside the grid.
+Status WriteLabels(const SyntheticScan& scan, const std::vector<int>& cells,
+                   const std::string& path);
+// The valid cells of `scan` in WritePcdRings' point order (column by column, rows rising).
+std::vector<int> RingFileCells(const Scan& scan);
 
 // Reads a labels file. NotFound when it cannot be opened, DataLoss naming the line for
 // a malformed one.

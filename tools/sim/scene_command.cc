@@ -38,7 +38,16 @@ struct Options {
   std::string models;
   double heading_spread_deg = 180.0;
   std::string data;
+  std::string sensor = "3dls";
+  bool outdoor = false;
+  double outdoor_size = 40.0;
 };
+
+// The subcommand, to ask which options were given (the lidar's own defaults otherwise).
+CLI::App*& Command() {
+  static CLI::App* command = nullptr;
+  return command;
+}
 
 Options& Opts() {
   static Options options;
@@ -109,10 +118,22 @@ CLI::App* AddSceneCommand(CLI::App& app) {
   cmd->add_option("--heading-spread", o.heading_spread_deg,
                   "Headings within +-this of facing the scanner (deg); 180 = any")
       ->capture_default_str();
+  cmd->add_option("--sensor", o.sensor,
+                  "3dls (the paper's scanner: --points-per-line, --lines) or lidar64 (a 64-beam "
+                  "spinning lidar, HDL-64E: 64 x 2048 over 360 deg, 2 cm noise, 120 m range, "
+                  "1.73 m high unless --height, the room centred on it, objects 2-15 m away all "
+                  "around; a .pcd gets a ring field)")
+      ->check(CLI::IsMember({"3dls", "lidar64"}))
+      ->capture_default_str();
+  cmd->add_flag("--outdoor", o.outdoor,
+                "An open outdoor space: no walls, no ceiling, --outdoor-size a side");
+  cmd->add_option("--outdoor-size", o.outdoor_size, "Side of the outdoor space (m)")
+      ->capture_default_str();
   cmd->add_option("--data", o.data,
                   "Shared data folder with meshes_sweethome3d/ and meshes_robot/ "
                   "(default: $SILHOUETTE_SHARED_DATA or the build's)")
       ->capture_default_str();
+  Command() = cmd;
   return cmd;
 }
 
@@ -133,11 +154,37 @@ int RunSceneCommand() {
   params.scanner_follows_floor = o.follow_floor;
   params.ceiling_probability = o.ceiling_probability;
 
+  if (o.outdoor) {
+    params.walls = false;
+    params.ceiling = false;
+    params.room_min_size_m = params.room_max_size_m = Eigen::Vector2d::Constant(o.outdoor_size);
+  }
+
+  const bool lidar = o.sensor == "lidar64";
+  const auto given = [](const char* flag) { return Command() && Command()->count(flag) > 0; };
   SyntheticScanner::Params scanner_params;
   scanner_params.points_per_line = o.points_per_line;
   scanner_params.lines = o.lines;
   scanner_params.range_noise_sigma_m = o.noise;
   scanner_params.max_range_m = o.max_range;
+  if (lidar) {
+    // The sensor's own resolution, noise and range unless given; the eval's mount
+    // (range_protocol.h LidarConditions: KITTI's 1.73 m, persons 2-15 m).
+    const SyntheticScanner::Params hdl = SyntheticScanner::Params::Hdl64e();
+    scanner_params.geometry = hdl.geometry;
+    scanner_params.row_elevations = hdl.row_elevations;
+    scanner_params.lines = hdl.lines;
+    scanner_params.points_per_line =
+        given("--points-per-line") ? o.points_per_line : hdl.points_per_line;
+    scanner_params.horizontal_fov = hdl.horizontal_fov;
+    if (!given("--noise")) scanner_params.range_noise_sigma_m = hdl.range_noise_sigma_m;
+    if (!given("--max-range")) scanner_params.max_range_m = hdl.max_range_m;
+    if (!given("--height")) params.scanner_height_m = 1.73;
+    params.scanner_at_room_centre = true;
+    params.max_azimuth = Degrees(180);
+    params.min_range_m = 2.0;
+    params.max_range_m = 15.0;
+  }
   scanner_params.dropout_probability = o.dropout;
   scanner_params.range_noise_per_m = o.noise_per_m;
   scanner_params.mixed_pixel_max_share = o.mixed_pixels;
@@ -157,11 +204,16 @@ int RunSceneCommand() {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!scan.ok()) return FailWith(scan.status());
 
-  Status written =
-      EndsWith(o.out, ".3d") ? Write3dtk(scan->scan, o.out) : WritePcdBinary(scan->scan, o.out);
+  Status written = EndsWith(o.out, ".3d") ? Write3dtk(scan->scan, o.out)
+                   : lidar                ? WritePcdRings(scan->scan, o.out)
+                                          : WritePcdBinary(scan->scan, o.out);
   if (!written.ok()) return FailWith(written);
   if (!o.labels.empty()) {
-    if (Status st = WriteLabels(*scan, o.labels); !st.ok()) return FailWith(st);
+    // A sweep file holds its valid points in firing order: its labels follow them.
+    const bool ring_file = lidar && !EndsWith(o.out, ".3d");
+    Status st = ring_file ? WriteLabels(*scan, RingFileCells(scan->scan), o.labels)
+                          : WriteLabels(*scan, o.labels);
+    if (!st.ok()) return FailWith(st);
   }
 
   std::map<int32_t, int> points;

@@ -104,5 +104,12 @@ Result<Scan> ReadScanFile(const std::string& path, std::vector<int>* cell_of_fil
 // when the file cannot be created.
 Status WritePcdBinary(const Scan& scan, const std::string& path);
 Status Write3dtk(const Scan& scan, const std::string& path);  // with "W x H" header + .pose
+// A spinning lidar's sweep as its driver publishes it: the valid cells only, in firing
+// order (column by column), as an unorganized cloud (HEIGHT 1) with fields x y z and a
+// uint16 `ring` = the cell's row (row 0 the lowest beam), VIEWPOINT the pose. ReadPcd
+// organizes it by RingOrganizer into one row per ring (columns from the seam RingOrganizer
+// picks, so they may be rotated against the grid's). InvalidArgument also for more rows
+// than RingOrganizer::kMaxRings.
+Status WritePcdRings(const Scan& scan, const std::string& path);
 
 }  // namespace silhouette

@@ -1,5 +1,6 @@
-// Writers for fixtures and tools: organized PCD (DATA binary) and 3DTK ".3d" + ".pose",
-// both read back by the readers in this folder to the same grid.
+// Writers for fixtures and tools: organized PCD (DATA binary), a spinning lidar's sweep
+// as an unorganized PCD with a `ring` field, and 3DTK ".3d" + ".pose", all read back by
+// the readers in this folder to the same grid (the sweep: by RingOrganizer).
 #include <charconv>
 #include <cstring>
 #include <filesystem>
@@ -9,6 +10,7 @@
 
 #include "silhouette/scan/readers/reader_internal.h"
 #include "silhouette/scan/readers/scan_reader.h"
+#include "silhouette/scan/ring_organizer.h"
 
 namespace silhouette {
 namespace {
@@ -59,6 +61,44 @@ Status WritePcdBinary(const Scan& scan, const std::string& path) {
                           scan.IsValid(i) ? scan.points[i].y() : nan,
                           scan.IsValid(i) ? scan.points[i].z() : nan};
     std::memcpy(dst, xyz, sizeof(xyz));
+  }
+  return WriteFile(path, out);
+}
+
+Status WritePcdRings(const Scan& scan, const std::string& path) {
+  SILHOUETTE_RETURN_IF_ERROR(CheckScan(scan, path));
+  if (scan.height > RingOrganizer::kMaxRings) {
+    return Status::InvalidArgument(path + ": " + std::to_string(scan.height) + " rows exceed the " +
+                                   std::to_string(RingOrganizer::kMaxRings) +
+                                   " rings a reader takes");
+  }
+  const int valid = scan.CountValid();
+  const Eigen::Quaterniond q = scan.pose.orientation.normalized();
+  std::string out =
+      "# .PCD v0.7 - Point Cloud Data file format (silhouette)\n"
+      "VERSION 0.7\nFIELDS x y z ring\nSIZE 4 4 4 2\nTYPE F F F U\nCOUNT 1 1 1 1\n";
+  out += "WIDTH " + std::to_string(valid) + "\nHEIGHT 1\nVIEWPOINT";
+  for (double v : {scan.pose.position.x(), scan.pose.position.y(), scan.pose.position.z(), q.w(),
+                   q.x(), q.y(), q.z()}) {
+    out += ' ';
+    AppendNumber(v, &out);
+  }
+  out += "\nPOINTS " + std::to_string(valid) + "\nDATA binary\n";
+  constexpr size_t kRecord = 14;
+  const size_t header = out.size();
+  out.resize(header + static_cast<size_t>(valid) * kRecord);
+  char* dst = out.data() + header;
+  // Firing order: column by column, the beams of a firing from the lowest up.
+  for (int col = 0; col < scan.width; ++col) {
+    for (int row = 0; row < scan.height; ++row) {
+      const int i = scan.Index(row, col);
+      if (!scan.IsValid(i)) continue;
+      const float xyz[3] = {scan.points[i].x(), scan.points[i].y(), scan.points[i].z()};
+      const uint16_t ring = static_cast<uint16_t>(row);
+      std::memcpy(dst, xyz, sizeof(xyz));
+      std::memcpy(dst + sizeof(xyz), &ring, sizeof(ring));
+      dst += kRecord;
+    }
   }
   return WriteFile(path, out);
 }

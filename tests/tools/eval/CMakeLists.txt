@@ -11,7 +11,7 @@ add_dependencies(eval_shapes_command_test silhouette-eval)
 # silhouette-eval range: its numeric pieces and the floor section, then the binary on a
 # handful of small scans.
 silhouette_test(eval_range_test
-  SOURCES range_test.cc range_splits_test.cc floor_evaluation_test.cc
+  SOURCES range_test.cc range_splits_test.cc range_lidar_test.cc floor_evaluation_test.cc
   DEPS silhouette_eval_range opencv_imgproc)
 silhouette_test(eval_range_command_test
   SOURCES range_command_test.cc ../../testing/built_binary.cc ../../testing/markdown_table.cc

@@ -180,11 +180,55 @@ TEST(RangeCommandTest, WildTestSplitFewShotPrintsTheHeadline) {
   EXPECT_NE(run.out.find("meshes of role test-test"), std::string::npos) << run.out;
 }
 
+TEST(RangeCommandTest, Lidar64SmallRunPrintsTheHeadlineAndPersonsByRange) {
+  const BinaryRun run =
+      RunEval("range --data " + std::string(SILHOUETTE_SHARED_DATA) +
+              " --sensor lidar64 --train-scans 4 --test-positives 3 --test-negatives 15 "
+              "--detection-scans 4 --no-basis-sweep --no-occlusion --threads 2");
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  EXPECT_NE(run.out.find("protocol paper, split dev, sensor lidar64"), std::string::npos)
+      << run.out;
+  EXPECT_NE(run.out.find("64 x 2048"), std::string::npos) << run.out;
+  const auto headline = TableAfter(run.out, "### Headline");
+  ASSERT_EQ(headline.size(), 1u) << run.out;
+  ASSERT_EQ(headline[0].size(), 7u);
+  for (int c : {2, 3}) {
+    EXPECT_GE(Number(headline[0][c]), 0) << headline[0][c];
+    EXPECT_LE(Number(headline[0][c]), 1) << headline[0][c];
+  }
+  int found = -1, scans = -1;
+  ASSERT_EQ(std::sscanf(headline[0][4].c_str(), "%d/%d", &found, &scans), 2) << headline[0][4];
+  EXPECT_EQ(scans, 4);
+  EXPECT_GE(found, 0);
+  EXPECT_GE(Number(headline[0][5]), 0);  // false positives
+  // Persons by range: 5 m bins, none beyond the lidar's 15 m; they add up to the scans
+  // and to the persons found.
+  const auto by_range = TableAfter(run.out, "c7 persons found by range");
+  ASSERT_GE(by_range.size(), 1u) << run.out;
+  ASSERT_LE(by_range.size(), 3u) << run.out;
+  int sum_scans = 0, sum_found = 0;
+  for (const auto& row : by_range) {
+    ASSERT_EQ(row.size(), 3u);
+    sum_scans += static_cast<int>(Number(row[1]));
+    sum_found += static_cast<int>(Number(row[2]));
+    EXPECT_LE(Number(row[2]), Number(row[1])) << row[0];
+  }
+  EXPECT_EQ(sum_scans, 4);
+  EXPECT_EQ(sum_found, found);
+  // Table 2 over the 4 scans; no floor section for this sensor.
+  const auto t2 = TableAfter(run.out, "### Table 2");
+  ASSERT_EQ(t2.size(), 8u) << run.out;
+  EXPECT_EQ(run.out.find("### Floor labelling against ground truth"), std::string::npos);
+  EXPECT_NE(run.out.find("Floor section left out"), std::string::npos) << run.out;
+}
+
 TEST(RangeCommandTest, BadCountsAreRejected) {
   EXPECT_NE(RunEval("range --train-positives 0 --no-detection --no-basis-sweep").exit_code, 0);
   EXPECT_NE(RunEval("range --protocol friendly").exit_code, 0);
   EXPECT_NE(RunEval("range --split train").exit_code, 0);
   EXPECT_NE(RunEval("range --train-scans -1").exit_code, 0);
+  EXPECT_NE(RunEval("range --sensor sonar").exit_code, 0);
+  EXPECT_NE(RunEval("range --sensor lidar64 --outdoor-share 2").exit_code, 0);
 }
 
 }  // namespace

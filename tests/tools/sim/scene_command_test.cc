@@ -3,13 +3,17 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <numbers>
 #include <sstream>
 #include <string>
 
 #include "silhouette/scan/readers/scan_reader.h"
+#include "silhouette/synth/synthetic_scanner.h"
 #include "tests/testing/built_binary.h"
 #include "tools/sim/scan_labels.h"
 
@@ -102,10 +106,95 @@ TEST_F(SceneCommandTest, SameSeedSameFilesAnd3dtkOutput) {
   EXPECT_EQ(scan->size(), 181 * 250);
 }
 
+// The printed table's objects: instance -> (class, points).
+std::map<int, std::pair<std::string, int>> PrintedObjects(const std::string& out) {
+  std::map<int, std::pair<std::string, int>> objects;
+  std::istringstream lines(out);
+  std::string line;
+  while (std::getline(lines, line)) {
+    std::istringstream f(line);
+    int id = 0, points = 0;
+    std::string cls;
+    if (f >> id >> cls >> points) objects[id] = {cls, points};
+  }
+  return objects;
+}
+
+TEST_F(SceneCommandTest, Lidar64WritesARingCloudThatReadsBackOneRowPerRing) {
+  const testing::BinaryRun run =
+      RunSim("--sensor lidar64 --seed 4 --objects 4 --require person --out " + Path("l.pcd") +
+             " --labels " + Path("l.labels"));
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  const std::string pcd = ReadAll(Path("l.pcd"));
+  EXPECT_NE(pcd.find("FIELDS x y z ring\n"), std::string::npos);
+  EXPECT_NE(pcd.find("HEIGHT 1\n"), std::string::npos) << "a driver's unorganized sweep";
+  std::vector<int> cell_of_point;
+  Result<Scan> scan = ReadScanFile(Path("l.pcd"), &cell_of_point);
+  ASSERT_TRUE(scan.ok()) << scan.status().ToString();
+  // One row per ring, rows at the HDL-64E's elevations from the lowest up.
+  ASSERT_EQ(scan->height, 64);
+  EXPECT_GE(scan->width, 2048);
+  EXPECT_LE(scan->width, 2 * 2048);
+  const std::vector<Angle> elevations = Hdl64eElevations();
+  for (int row = 0; row < scan->height; ++row) {
+    std::vector<double> e;
+    for (int col = 0; col < scan->width; ++col) {
+      const int i = scan->Index(row, col);
+      if (!scan->IsValid(i)) continue;
+      const Eigen::Vector3d p = scan->points[i].cast<double>();
+      e.push_back(std::atan2(p.z(), p.head<2>().norm()) * 180.0 / std::numbers::pi);
+    }
+    ASSERT_GT(e.size(), 100u) << "row " << row;
+    std::nth_element(e.begin(), e.begin() + e.size() / 2, e.end());
+    EXPECT_NEAR(e[e.size() / 2], elevations[row].degrees(), 0.05) << "row " << row;
+  }
+  // Every point of the file has a cell of its own; the labels follow the file's points.
+  Result<std::vector<CellLabel>> labels = ReadLabels(Path("l.labels"));
+  ASSERT_TRUE(labels.ok());
+  ASSERT_EQ(labels->size(), cell_of_point.size());
+  EXPECT_EQ(scan->CountValid(), static_cast<int>(cell_of_point.size()));
+  const auto objects = PrintedObjects(run.out);
+  ASSERT_TRUE(objects.count(1));
+  EXPECT_EQ(objects.at(1).first, "person");
+  std::map<int, int> counted;
+  int walls = 0;
+  for (size_t k = 0; k < labels->size(); ++k) {
+    const CellLabel& l = (*labels)[k];
+    EXPECT_NE(l.kind, SurfaceKind::kNone) << "the file holds returns only";
+    EXPECT_GE(cell_of_point[k], 0);
+    if (l.kind == SurfaceKind::kObject) ++counted[l.instance];
+    walls += l.kind == SurfaceKind::kWall;
+  }
+  EXPECT_GT(walls, 0) << "a room";
+  for (const auto& [id, object] : objects) EXPECT_EQ(counted[id], object.second) << id;
+  EXPECT_GT(counted[1], 50) << "the person";
+}
+
+TEST_F(SceneCommandTest, Lidar64OutdoorHasNoWallsNorCeiling) {
+  const testing::BinaryRun run = RunSim(
+      "--sensor lidar64 --outdoor --seed 2 --objects 6 "
+      "--require person --out " +
+      Path("o.pcd") + " --labels " + Path("o.labels"));
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  Result<std::vector<CellLabel>> labels = ReadLabels(Path("o.labels"));
+  ASSERT_TRUE(labels.ok());
+  int floor = 0, objects = 0;
+  for (const CellLabel& l : *labels) {
+    EXPECT_NE(l.kind, SurfaceKind::kWall);
+    EXPECT_NE(l.kind, SurfaceKind::kCeiling);
+    floor += l.kind == SurfaceKind::kFloor;
+    objects += l.kind == SurfaceKind::kObject;
+  }
+  EXPECT_GT(floor, 30000);
+  EXPECT_GT(objects, 0);
+  EXPECT_EQ(PrintedObjects(run.out).at(1).first, "person");
+}
+
 TEST_F(SceneCommandTest, BadArgumentsFail) {
   EXPECT_NE(RunSim("--floor bumpy --out " + Path("x.pcd")).exit_code, 0);
   EXPECT_NE(RunSim("--lines 1 --out " + Path("x.pcd")).exit_code, 0);
   EXPECT_NE(RunSim("--require unicorn --out " + Path("x.pcd")).exit_code, 0);
+  EXPECT_NE(RunSim("--sensor sonar --out " + Path("x.pcd")).exit_code, 0);
   EXPECT_FALSE(std::filesystem::exists(Path("x.pcd")));
 }
 
