@@ -31,8 +31,13 @@ TEST(SpinningLidarTest, Hdl64eHas64RisingBeamsInTwoBlocks) {
   for (int r = 1; r < 64; ++r) {
     const double step = p.row_elevations[r].degrees() - p.row_elevations[r - 1].degrees();
     EXPECT_GT(step, 0) << r;
-    // Lower block 1/2 deg, upper block 1/3 deg, 1/2 deg between the blocks.
-    EXPECT_NEAR(step, r < 32 ? 0.5 : (r == 32 ? 0.5 : 1.0 / 3.0), 1e-9) << r;
+    // Lower block 1/2 deg, upper block 1/3 deg; between the blocks (-8.83 to -8.33
+    // deg) about 1/2 deg.
+    if (r == 32) {
+      EXPECT_NEAR(step, 0.5, 0.01);
+    } else {
+      EXPECT_NEAR(step, r < 32 ? 0.5 : 1.0 / 3.0, 1e-9) << r;
+    }
   }
   EXPECT_GE(p.max_range_m, 100.0);
   EXPECT_LE(p.max_range_m, 120.0);

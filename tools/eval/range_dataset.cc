@@ -63,6 +63,9 @@ Status RangeSceneOptions::Validate() const {
     if (lidar.outdoor_objects < 1 || lidar.outdoor_objects > 30) {
       return Status::InvalidArgument("lidar.outdoor_objects: must be in [1, 30]");
     }
+    if (!(lidar.min_contour_area_px >= 0 && std::isfinite(lidar.min_contour_area_px))) {
+      return Status::InvalidArgument("lidar.min_contour_area_px: must be finite and >= 0");
+    }
   } else if (points_per_line != 181 && points_per_line != 361 && points_per_line != 721) {
     return Status::InvalidArgument("points_per_line: must be 181, 361 or 721, got " +
                                    std::to_string(points_per_line));

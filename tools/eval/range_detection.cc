@@ -258,7 +258,10 @@ Status RunDetectionScans(const sim::MeshCatalog& catalog, const ContourDescripto
   const size_t d = model.descriptors.size();
   const size_t n = d + 2;
   std::vector<ScanOutcome> outcomes(setup.scans);
-  const Detector detector(Detector::Params{});  // the service's defaults
+  // The service's defaults (for the lidar, its least contour area: range_protocol.h).
+  Detector::Params detector_params;
+  detector_params.segment = SegmenterParamsFor(setup.scenes.sensor, setup.scenes.lidar);
+  const Detector detector(detector_params);
   ParallelFor(setup.scans, setup.threads, [&](int s) {
     outcomes[s] = RunScan(catalog, descriptors, detector, setup, s);
     if (log) {

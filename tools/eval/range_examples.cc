@@ -36,7 +36,9 @@ ScanExamples ExamplesOfScan(const sim::MeshCatalog& catalog, const ContourDescri
   }
   if (params.train) {
     // The library's own labelling under the three training views (sec. 5).
-    const ExampleLabeller labeller((ExampleLabeller::Params()));
+    ExampleLabeller::Params labeller_params;
+    labeller_params.segment = SegmenterParamsFor(params.scenes.sensor, params.scenes.lidar);
+    const ExampleLabeller labeller(labeller_params);
     Result<std::vector<LabelledContour>> labelled = labeller.Label(scan->scan.scan, scan->marked);
     if (!labelled.ok()) {
       out.status = labelled.status().WithPrefix("scan " + std::to_string(index));
@@ -51,7 +53,7 @@ ScanExamples ExamplesOfScan(const sim::MeshCatalog& catalog, const ContourDescri
     return out;
   }
   // Test: the scanner's own view, every candidate labelled by its majority.
-  const Segmenter segmenter((Segmenter::Params()));
+  const Segmenter segmenter(SegmenterParamsFor(params.scenes.sensor, params.scenes.lidar));
   Result<LabelGrid> labels = segmenter.Label(scan->scan.scan);
   if (!labels.ok()) {
     out.status = labels.status().WithPrefix("scan " + std::to_string(index));

@@ -20,6 +20,12 @@ std::optional<Sensor> ParseSensor(const std::string& name) {
   return std::nullopt;
 }
 
+Segmenter::Params SegmenterParamsFor(Sensor sensor, const LidarConditions& lidar) {
+  Segmenter::Params params;
+  if (sensor == Sensor::kLidar64) params.contours.min_area_px = lidar.min_contour_area_px;
+  return params;
+}
+
 void ApplySensor(Sensor sensor, const LidarConditions& lidar, bool outdoor,
                  sim::MeshSceneParams* scene, SyntheticScanner::Params* scanner) {
   if (sensor == Sensor::k3dls) return;

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "silhouette/core/angle.h"
+#include "silhouette/detect/segmenter.h"
 #include "silhouette/synth/synthetic_scanner.h"
 #include "tools/sim/mesh_scenes.h"
 
@@ -75,7 +76,17 @@ struct LidarConditions {
   // the space is larger (cars are not in the mesh catalogue: furniture and the robot
   // stand in for street clutter).
   int outdoor_objects = 10;
+  // The pipeline's least contour area (ContourExtractor::Params::min_area_px, at 4 px per
+  // degree) for this sensor's scans: a 1.6 m person 15 m away covers about 90 px there,
+  // below the 3DLS rooms' 150 px (chosen for persons within 6 m). Decided on the dev
+  // split: at 150 px no person beyond 10 m gave a contour.
+  double min_contour_area_px = 60;
 };
+
+// The segmentation cascade's parameters for scans of `sensor` (training, test contours
+// and the detector alike): the library's defaults for the 3DLS; for kLidar64 the least
+// contour area of `lidar`.
+Segmenter::Params SegmenterParamsFor(Sensor sensor, const LidarConditions& lidar);
 
 // Sets the fields of `scene` and `scanner` that `protocol` fixes (kPaper: the persons'
 // heading spread of `paper_heading_spread`, nothing else changed from the defaults).
