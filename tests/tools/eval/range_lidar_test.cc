@@ -4,27 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <filesystem>
 
+#include "tests/tools/eval/mesh_catalog_fixture.h"
 #include "tools/eval/range_dataset.h"
 
 namespace silhouette::eval {
 namespace {
 
-const std::string kData = SILHOUETTE_SHARED_DATA;
-
-class RangeLidarTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    if (!std::filesystem::exists(kData + "/meshes_sweethome3d/catalog.tsv")) {
-      GTEST_SKIP() << "no shared data at " << kData;
-    }
-    Result<sim::MeshCatalog> catalog = sim::MeshCatalog::LoadSharedData(kData);
-    ASSERT_TRUE(catalog.ok()) << catalog.status().ToString();  // present but unreadable: fail
-    catalog_ = std::move(catalog).value();
-  }
-  sim::MeshCatalog catalog_;
-};
+using RangeLidarTest = MeshCatalogTest;
 
 TEST(SensorNamesTest, ParseAndName) {
   EXPECT_EQ(ParseSensor("3dls"), Sensor::k3dls);

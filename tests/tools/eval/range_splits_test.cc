@@ -8,29 +8,17 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <set>
 
+#include "tests/tools/eval/mesh_catalog_fixture.h"
 #include "tools/eval/range_dataset.h"
 
 namespace silhouette::eval {
 namespace {
 
-const std::string kData = SILHOUETTE_SHARED_DATA;
 constexpr MeshRole kRoles[] = {MeshRole::kTrain, MeshRole::kDevTest, MeshRole::kTestTest};
 
-class RangeSplitsTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    if (!std::filesystem::exists(kData + "/meshes_sweethome3d/catalog.tsv")) {
-      GTEST_SKIP() << "no shared data at " << kData;
-    }
-    Result<sim::MeshCatalog> catalog = sim::MeshCatalog::LoadSharedData(kData);
-    ASSERT_TRUE(catalog.ok()) << catalog.status().ToString();  // present but unreadable: fail
-    catalog_ = std::move(catalog).value();
-  }
-  sim::MeshCatalog catalog_;
-};
+using RangeSplitsTest = MeshCatalogTest;
 
 TEST(RangeSplitNamesTest, ParseAndName) {
   EXPECT_EQ(ParseSplit("dev"), EvalSplit::kDev);
