@@ -3,12 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
 #include <random>
 #include <string>
 
+#include "silhouette/scan/ring_organizer.h"
 #include "tests/scan/scan_test_util.h"
 
 namespace silhouette {
@@ -158,6 +160,59 @@ TEST(WriterTest, RefusesInconsistentScan) {
   EXPECT_FALSE(Write3dtk(s, dir.File("a.3d")).ok());
   EXPECT_EQ(WritePcdBinary(SmallGrid(), dir.File("missing/dir/a.pcd")).code(),
             StatusCode::kFailedPrecondition);
+}
+
+// A spinning lidar's grid (rows = rings, rising elevation; columns = firings over a
+// full turn) with a few lost returns.
+Scan RingGrid(int rings, int firings) {
+  Scan s;
+  s.width = firings;
+  s.height = rings;
+  for (int r = 0; r < rings; ++r) {
+    for (int c = 0; c < firings; ++c) {
+      const double e = (-10.0 + 3.0 * r) * testing_util::kDeg;
+      const double a = (-180.0 + (c + 0.5) * 360.0 / firings) * testing_util::kDeg;
+      const double range = 5.0 + 0.01 * ((r * 7 + c) % 13);
+      s.points.push_back((range * Eigen::Vector3d(std::cos(e) * std::cos(a),
+                                                  std::cos(e) * std::sin(a), std::sin(e)))
+                             .cast<float>());
+      s.valid.push_back((r * 31 + c) % 17 != 0);
+      if (!s.valid.back()) s.points.back().setConstant(std::numeric_limits<float>::quiet_NaN());
+    }
+  }
+  s.pose.position = Eigen::Vector3d(1, 2, 1.73);
+  return s;
+}
+
+TEST(WriterTest, RingPcdIsTheSweepInFiringOrderAndReadsBackOneRowPerRing) {
+  TempDir dir;
+  const Scan grid = RingGrid(4, 360);
+  ASSERT_TRUE(WritePcdRings(grid, dir.File("sweep.pcd")).ok());
+  std::vector<int> cell_of_point;
+  Result<Scan> back = ReadPcd(dir.File("sweep.pcd"), &cell_of_point);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ASSERT_EQ(back->height, 4);
+  EXPECT_GE(back->width, 360);
+  ASSERT_EQ(static_cast<int>(cell_of_point.size()), grid.CountValid());
+  EXPECT_EQ(back->CountValid(), grid.CountValid());
+  EXPECT_LT((back->pose.position - grid.pose.position).norm(), 1e-9);
+  // File point k is the k-th valid cell column by column; it reads back into its ring's
+  // row, the same point.
+  int k = 0;
+  for (int c = 0; c < grid.width; ++c) {
+    for (int r = 0; r < grid.height; ++r) {
+      const int i = grid.Index(r, c);
+      if (!grid.IsValid(i)) continue;
+      const int cell = cell_of_point[k++];
+      ASSERT_GE(cell, 0);
+      EXPECT_EQ(cell / back->width, r) << "point " << k - 1;
+      EXPECT_EQ(back->points[cell], grid.points[i]) << "point " << k - 1;
+    }
+  }
+  // More rows than RingOrganizer takes rings: refused, naming the file.
+  const Status st = WritePcdRings(RingGrid(RingOrganizer::kMaxRings + 1, 1), dir.File("x.pcd"));
+  EXPECT_EQ(st.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(st.message().find("x.pcd"), std::string::npos) << st.message();
 }
 
 // Damaged files (cut short, bytes overwritten) must give an error or a consistent scan,
