@@ -61,4 +61,11 @@ if(SILHOUETTE_PYTHON3)
                    --build-dir ${CMAKE_BINARY_DIR}
                    --data ${SILHOUETTE_SHARED_DATA})
   set_tests_properties(real_range_smoke_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+  # bench/generated_range.py on two of the range evaluation's generated scans (skipped,
+  # exit 77, when the shared meshes are missing).
+  add_test(NAME generated_range_smoke_test
+           COMMAND ${SILHOUETTE_PYTHON3} -B ${CMAKE_CURRENT_SOURCE_DIR}/generated_range_smoke_test.py
+                   --build-dir ${CMAKE_BINARY_DIR}
+                   --data ${SILHOUETTE_SHARED_DATA})
+  set_tests_properties(generated_range_smoke_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 endif()
