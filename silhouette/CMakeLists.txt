@@ -22,7 +22,8 @@ silhouette_library(silhouette_range_image
   DEPS silhouette_scan opencv_core)
 
 silhouette_library(silhouette_contours
-  SOURCES contours/contour.cc contours/binariser.cc contours/contour_extractor.cc
+  SOURCES contours/contour.cc contours/binariser.cc contours/depth_splitter.cc
+          contours/contour_extractor.cc
           contours/contour_augmentation.cc
   DEPS silhouette_range_image opencv_core opencv_imgproc)
 

@@ -1,5 +1,6 @@
-// Follows the outer borders of the white regions of a binary image (Suzuki-Abe, via
-// OpenCV's findContours; Stiene 2006 Fig. 2 step 6) and drops small ones.
+// Follows the outer borders of the white regions of a binary image, or of the parts the
+// depth splitter cut them into (Suzuki-Abe, via OpenCV's findContours; Stiene 2006 Fig. 2
+// step 6), and drops small ones.
 // Immutable: thread-safe.
 #pragma once
 
@@ -7,6 +8,7 @@
 #include <vector>
 
 #include "silhouette/contours/contour.h"
+#include "silhouette/contours/depth_splitter.h"
 #include "silhouette/core/result.h"
 
 namespace silhouette {
@@ -33,6 +35,11 @@ class ContourExtractor {
   // Outer contours of all regions, including regions lying inside holes of others
   // (an object seen through a gap of the wall). Ordered by decreasing area.
   Result<std::vector<Contour>> Extract(const cv::Mat1b& binary) const;
+  // The outer contour of each labelled part (DepthSplitter's RegionParts: 0 none, 1..count
+  // parts), followed in a mask of that part alone, so that parts touching in the image
+  // stay separate contours; the same minimum sizes. Ordered by decreasing area.
+  // InvalidArgument for an empty label image or a label outside [0, count].
+  Result<std::vector<Contour>> ExtractParts(const RegionParts& parts) const;
 
  private:
   Params params_;

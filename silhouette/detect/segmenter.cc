@@ -50,6 +50,7 @@ Status Segmenter::Params::Validate() const {
   SILHOUETTE_RETURN_IF_ERROR(Prefixed(render.Validate(), "render"));
   SILHOUETTE_RETURN_IF_ERROR(CheckReference(reference_pixels_per_degree));
   SILHOUETTE_RETURN_IF_ERROR(Prefixed(binarise.Validate(), "binarise"));
+  SILHOUETTE_RETURN_IF_ERROR(Prefixed(split.Validate(), "split"));
   SILHOUETTE_RETURN_IF_ERROR(Prefixed(contours.Validate(), "contours"));
   return Status::Ok();
 }
@@ -107,6 +108,7 @@ Result<ViewSegmentation> Segmenter::SegmentView(const Scan& scan, const LabelGri
   // Validated up front so a bad later stage costs no rendering.
   SILHOUETTE_RETURN_IF_ERROR(Prefixed(params_.render.Validate(), "render"));
   SILHOUETTE_RETURN_IF_ERROR(Prefixed(params_.binarise.Validate(), "binarise"));
+  SILHOUETTE_RETURN_IF_ERROR(Prefixed(params_.split.Validate(), "split"));
   SILHOUETTE_RETURN_IF_ERROR(Prefixed(params_.contours.Validate(), "contours"));
   SILHOUETTE_RETURN_IF_ERROR(CheckReference(params_.reference_pixels_per_degree));
   ViewSegmentation out;
@@ -129,9 +131,19 @@ Result<ViewSegmentation> Segmenter::SegmentView(const Scan& scan, const LabelGri
     ScopedStageTimer timer(times, kStageOpening);
     SILHOUETTE_ASSIGN_OR_RETURN(out.binary, binariser.Open(thresholded));
   }
-  {
+  if (!params_.split.enabled) {
     ScopedStageTimer timer(times, kStageContours);
     SILHOUETTE_ASSIGN_OR_RETURN(out.contours, extractor.Extract(out.binary));
+    return out;
+  }
+  RegionParts parts;
+  {
+    ScopedStageTimer timer(times, kStageSplitting);
+    SILHOUETTE_ASSIGN_OR_RETURN(parts, DepthSplitter(params_.split).Split(out.image, out.binary));
+  }
+  {
+    ScopedStageTimer timer(times, kStageContours);
+    SILHOUETTE_ASSIGN_OR_RETURN(out.contours, extractor.ExtractParts(parts));
   }
   return out;
 }

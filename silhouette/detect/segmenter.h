@@ -1,9 +1,11 @@
 // The contour extraction cascade of Stiene 2006 Fig. 2: floor/ceiling labelling, range
 // image rendering without interpolation across jumps, adaptive binarisation, opening,
-// contour following. Two additions of ours: a scan without a pose (depth cameras,
-// hand-held scanners) is levelled by its support plane before the labelling, and the
-// pixel sizes of binarisation and contour filtering follow the range image's resolution
-// (which by default follows the sensor's). Immutable: thread-safe.
+// contour following. Three additions of ours: a scan without a pose (depth cameras,
+// hand-held scanners) is levelled by its support plane before the labelling, the pixel
+// sizes of binarisation and contour filtering follow the range image's resolution
+// (which by default follows the sensor's), and the binarised regions are split where
+// their surface breaks in depth before their contours are followed (split.enabled).
+// Immutable: thread-safe.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -13,6 +15,7 @@
 #include "silhouette/contours/binariser.h"
 #include "silhouette/contours/contour.h"
 #include "silhouette/contours/contour_extractor.h"
+#include "silhouette/contours/depth_splitter.h"
 #include "silhouette/core/result.h"
 #include "silhouette/core/stage_timer.h"
 #include "silhouette/floor/floor_labeller.h"
@@ -27,13 +30,14 @@ inline constexpr const char* kStageLabelling = "labelling";
 inline constexpr const char* kStageRendering = "rendering";
 inline constexpr const char* kStageBinarisation = "binarisation";
 inline constexpr const char* kStageOpening = "opening";
+inline constexpr const char* kStageSplitting = "splitting";
 inline constexpr const char* kStageContours = "contours";
 inline constexpr const char* kStageFeatures = "features";
 inline constexpr const char* kStageClassification = "classification";
 
 struct ViewSegmentation {
   RangeImage image;
-  cv::Mat1b binary;  // after opening
+  cv::Mat1b binary;  // after opening (before the depth split)
   std::vector<Contour> contours;
 };
 
@@ -77,6 +81,10 @@ class Segmenter {
     // object gives the same silhouette at any. 0: the sizes are used as given.
     double reference_pixels_per_degree = 4.0;
     Binariser::Params binarise;
+    // Between opening and contour following (ours, after Bogoslavskyi & Stachniss 2016):
+    // each binarised region is cut where its surface breaks in depth, so that an object
+    // touching a wall or furniture is a contour of its own (depth_splitter.h).
+    DepthSplitter::Params split;
     ContourExtractor::Params contours;
     Status Validate() const;
   };
@@ -88,7 +96,8 @@ class Segmenter {
   // kStageLabelling).
   Result<LabelGrid> Label(const Scan& scan, StageTimes* times = nullptr) const;
   // Rendering to contours for one view; binarisation and contour filtering with their
-  // pixel sizes scaled to the image's resolution.
+  // pixel sizes scaled to the image's resolution. With split.enabled the depth split is
+  // timed as kStageSplitting.
   Result<ViewSegmentation> SegmentView(const Scan& scan, const LabelGrid& labels,
                                        const Eigen::Isometry3d& view_from_scanner,
                                        StageTimes* times = nullptr) const;

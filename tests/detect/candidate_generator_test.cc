@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <opencv2/imgproc.hpp>
 
 #include "silhouette/contours/contour_extractor.h"
+#include "tests/testing/scan_fixtures.h"
 
 namespace silhouette {
 namespace {
@@ -158,6 +160,45 @@ TEST(CandidateGeneratorTest, PointsOfTheUnionAreThoseOfItsParts) {
   const PointsSummary arm =
       SummarisePartPoints(v.scan, v.view.image, c->region_of_pixel, c->candidates[1]);
   EXPECT_EQ(arm.num_points, 8 * 20);
+}
+
+// An object the depth split cuts in two, as a person leaning forward is cut at the waist:
+// an upper box 0.2 m nearer than the lower one it stands on. The segmenter gives the two
+// parts, and the union of both is a candidate.
+TEST(CandidateGeneratorTest, RejoinsTheTwoPartsOfAnObjectTheDepthSplitCut) {
+  testing::FixtureScene scene = testing::WallFloorBoxScene();
+  scene.boxes[0] = {Eigen::Vector3d(3.0, -0.3, -1.0), Eigen::Vector3d(3.4, 0.3, -0.2)};
+  scene.boxes.push_back({Eigen::Vector3d(2.8, -0.3, -0.2), Eigen::Vector3d(3.2, 0.3, 0.6)});
+  const testing::FixtureScan f = testing::MakeFixtureScan(scene);
+  Result<ViewSegmentation> seg =
+      Segmenter({}).SegmentView(f.scan, f.labels, Eigen::Isometry3d::Identity());
+  ASSERT_TRUE(seg.ok()) << seg.status().ToString();
+  // The contour (by index) that each box's pixels mostly lie in.
+  const auto contour_of = [&](int surface) {
+    int best = -1, best_count = 0;
+    for (size_t i = 0; i < seg->contours.size(); ++i) {
+      const cv::Mat1b mask = ContourMask(seg->contours[i], seg->image.gray.size());
+      int count = 0;
+      for (int r = 0; r < mask.rows; ++r) {
+        for (int c = 0; c < mask.cols; ++c) {
+          const int index = seg->image.point_index(r, c);
+          count += mask(r, c) && index >= 0 && f.surface[index] == surface;
+        }
+      }
+      if (count > best_count) best = static_cast<int>(i), best_count = count;
+    }
+    return best;
+  };
+  const int lower = contour_of(2), upper = contour_of(3);
+  ASSERT_GE(lower, 0);
+  ASSERT_GE(upper, 0);
+  ASSERT_NE(lower, upper) << "the split keeps the two boxes apart";
+  Result<ViewCandidates> c = CandidateGenerator({}).Generate(f.scan, *seg);
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  const std::vector<int> both = {std::min(lower, upper), std::max(lower, upper)};
+  int unions = 0;
+  for (const Candidate& k : c->candidates) unions += k.parts == both;
+  EXPECT_EQ(unions, 1);
 }
 
 TEST(CandidateGeneratorTest, BadParamsAreNamed) {

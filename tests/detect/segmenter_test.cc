@@ -111,13 +111,47 @@ TEST(SegmenterTest, RecordsEachStage) {
   Result<LabelGrid> labels = segmenter.Label(f.scan, &times);
   ASSERT_TRUE(labels.ok());
   ASSERT_TRUE(segmenter.SegmentView(f.scan, *labels, Eigen::Isometry3d::Identity(), &times).ok());
-  ASSERT_EQ(times.ms.size(), 5u);
-  const char* expected[] = {kStageLabelling, kStageRendering, kStageBinarisation, kStageOpening,
-                            kStageContours};
-  for (int i = 0; i < 5; ++i) {
+  ASSERT_EQ(times.ms.size(), 6u);
+  const char* expected[] = {kStageLabelling, kStageRendering, kStageBinarisation,
+                            kStageOpening,   kStageSplitting, kStageContours};
+  for (int i = 0; i < 6; ++i) {
     EXPECT_EQ(times.ms[i].first, expected[i]);
     EXPECT_GE(times.ms[i].second, 0.0);
   }
+}
+
+// A box standing against a wall 3.3 m ahead, its front 0.2 m before it: within the
+// renderer's max_jump_m and too shallow a step for the adaptive threshold, so box and
+// wall are one binarised region; the depth split makes the box a contour of its own.
+TEST(SegmenterTest, TheDepthSplitSeparatesABoxFromTheWallItTouches) {
+  testing::FixtureScene scene = testing::WallFloorBoxScene();
+  scene.planes[kWall].offset_m = 3.3;
+  scene.boxes[0].min_m.x() = 3.1;
+  scene.boxes[0].max_m.x() = 3.3;
+  const FixtureScan f = MakeFixtureScan(scene);
+  const auto box_contours = [&](bool split) {
+    Segmenter::Params p;
+    p.split.enabled = split;
+    Result<ViewSegmentation> seg =
+        Segmenter(p).SegmentView(f.scan, f.labels, Eigen::Isometry3d::Identity());
+    EXPECT_TRUE(seg.ok()) << seg.status().ToString();
+    std::vector<int> areas;
+    if (!seg.ok()) return areas;
+    for (const Contour& c : seg->contours) {
+      const auto [surface, share] = MajoritySurface(c, seg->image, f);
+      if (surface == kBox && share > 0.95) {
+        areas.push_back(cv::countNonZero(ContourMask(c, seg->image.gray.size())));
+      }
+    }
+    if (areas.size() == 1) {
+      const int expected = ProjectedArea(scene, seg->image, kBox);
+      EXPECT_GT(expected, 500);
+      EXPECT_NEAR(areas[0], expected, 0.15 * expected);
+    }
+    return areas;
+  };
+  EXPECT_EQ(box_contours(false).size(), 0u) << "without the split the box merges with the wall";
+  EXPECT_EQ(box_contours(true).size(), 1u);
 }
 
 TEST(SegmenterTest, RejectsBadInput) {
@@ -159,6 +193,7 @@ TEST(SegmenterTest, ValidateNamesTheStageAndField) {
   EXPECT_EQ(message([](P& p) { p.binarise.block_size_px = 4; }).rfind("binarise.block_size_px", 0),
             0u);
   EXPECT_EQ(message([](P& p) { p.contours.min_points = 0; }).rfind("contours.min_points", 0), 0u);
+  EXPECT_EQ(message([](P& p) { p.split.min_angle = Degrees(0); }).rfind("split.min_angle", 0), 0u);
   EXPECT_EQ(message([](P& p) { p.floor.tau = Degrees(-5); }).rfind("floor.", 0), 0u);
   EXPECT_TRUE(P{}.Validate().ok());
   // The calls check too, without rendering first.

@@ -195,12 +195,13 @@ std::string FormatRangeMarkdown(const RangeReport& r, const RangeOptions& o) {
       auto p = paper_stage.find(stage);
       md << "| " << stage << " | " << F(ms, 1) << " | "
          << (p == paper_stage.end() ? "-" : p->second) << " |\n";
-      if (stage == kStageBinarisation || stage == kStageOpening || stage == kStageContours) {
+      if (stage == kStageBinarisation || stage == kStageOpening || stage == kStageSplitting ||
+          stage == kStageContours) {
         extraction += ms;
       }
     }
-    md << "| contour extraction (binarisation + opening + contours) | " << F(extraction, 1)
-       << " | 193 |\n\n";
+    md << "| contour extraction (binarisation + opening + splitting + contours) | "
+       << F(extraction, 1) << " | 193 |\n\n";
     if (!r.missed.empty()) {
       md << "c7 misses and false positives:\n\n";
       for (const std::string& m : r.missed) md << "- " << m << "\n";
