@@ -1,7 +1,9 @@
 // Stage-by-stage cost of the contour extraction cascade (Stiene 2006 Fig. 2) on a
 // 361 x 500 scan, the 3DLS's finest mode (sec. 1.2): a 10 m x 8 m room seen by the
 // synthetic scanner, with a person 3 m ahead and a box to the left. The paper reports
-// 479 ms for this cascade; our target is <= 5 ms on one thread.
+// 479 ms for this cascade; our target is <= 5 ms on one thread. BM_Splitting and
+// BM_ContoursOfParts are the depth split and the contours of its parts, which replace
+// BM_Contours when Segmenter::Params::split is enabled.
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -44,6 +46,13 @@ SyntheticScene RoomScene() {
   return scene;
 }
 
+// The depth split switched on (it is off by default).
+DepthSplitter::Params Split() {
+  DepthSplitter::Params p;
+  p.enabled = true;
+  return p;
+}
+
 // One scan shared by all benchmarks, with the labels and intermediate images that the
 // per-stage benchmarks start from.
 struct Fixture {
@@ -52,6 +61,7 @@ struct Fixture {
   LabelGrid labels;
   RangeImage image;
   cv::Mat1b thresholded, opened;
+  RegionParts parts;
 
   Fixture() {
     SyntheticScanner::Params sp;  // 361 x 500 over 180 x 120 deg
@@ -69,9 +79,12 @@ struct Fixture {
     const Binariser binariser(segmenter.params().binarise);
     thresholded = *binariser.Threshold(image);
     opened = *binariser.Open(thresholded);
-    std::printf("scan %d x %d, image %d x %d, %zu contours\n", scan.width, scan.height,
-                image.gray.cols, image.gray.rows,
-                ContourExtractor(segmenter.params().contours).Extract(opened)->size());
+    parts = *DepthSplitter(Split()).Split(image, opened);
+    const ContourExtractor extractor(segmenter.params().contours);
+    std::printf("scan %d x %d, image %d x %d, %zu contours (%zu after the depth split, %d parts)\n",
+                scan.width, scan.height, image.gray.cols, image.gray.rows,
+                extractor.Extract(opened)->size(), extractor.ExtractParts(parts)->size(),
+                parts.count);
   }
   static void Check(const Status& s) {
     if (s.ok()) return;
@@ -127,20 +140,38 @@ void BM_Contours(benchmark::State& state) {
 }
 BENCHMARK(BM_Contours)->Unit(benchmark::kMillisecond);
 
-// Labelling + rendering + binarisation + opening + contours, as the detector runs them.
+void BM_Splitting(benchmark::State& state) {
+  const Fixture& f = Get();
+  const DepthSplitter splitter(Split());
+  for (auto _ : state) benchmark::DoNotOptimize(splitter.Split(f.image, f.opened));
+}
+BENCHMARK(BM_Splitting)->Unit(benchmark::kMillisecond);
+
+void BM_ContoursOfParts(benchmark::State& state) {
+  const Fixture& f = Get();
+  const ContourExtractor extractor(f.segmenter.params().contours);
+  for (auto _ : state) benchmark::DoNotOptimize(extractor.ExtractParts(f.parts));
+}
+BENCHMARK(BM_ContoursOfParts)->Unit(benchmark::kMillisecond);
+
+// Labelling + rendering + binarisation + opening + contours, as the detector runs them
+// (with the depth split when its range(0) is 1: + splitting).
 void BM_Cascade(benchmark::State& state) {
   const Fixture& f = Get();
+  Segmenter::Params params = f.segmenter.params();
+  params.split.enabled = state.range(0) == 1;
+  const Segmenter segmenter(params);
   StageTimes times;
   for (auto _ : state) {
-    Result<LabelGrid> labels = f.segmenter.Label(f.scan, &times);
+    Result<LabelGrid> labels = segmenter.Label(f.scan, &times);
     benchmark::DoNotOptimize(
-        f.segmenter.SegmentView(f.scan, *labels, Eigen::Isometry3d::Identity(), &times));
+        segmenter.SegmentView(f.scan, *labels, Eigen::Isometry3d::Identity(), &times));
   }
   for (const auto& [stage, ms] : times.ms) {
     state.counters[stage + "_ms"] = ms / static_cast<double>(state.iterations());
   }
 }
-BENCHMARK(BM_Cascade)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Cascade)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace silhouette

@@ -1,9 +1,8 @@
 // A closed outer contour in range-image pixel coordinates.
 #pragma once
 
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 namespace silhouette {
 

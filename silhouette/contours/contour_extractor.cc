@@ -94,7 +94,7 @@ Result<std::vector<Contour>> ContourExtractor::ExtractParts(const RegionParts& p
       roi &= cv::Rect(0, 0, parts.label.cols, parts.label.rows);
       const cv::Mat1b mask = parts.label(roi) == k;
       std::vector<std::vector<cv::Point>> borders;
-      // One 4-connected part has one outer border (findContours joins 8-neighbours).
+      // One 8-connected part has one outer border.
       cv::findContours(mask, borders, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE, roi.tl());
       for (std::vector<cv::Point>& border : borders) {
         if (static_cast<int>(border.size()) < params_.min_points) continue;

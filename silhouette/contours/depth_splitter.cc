@@ -52,7 +52,7 @@ Result<RegionParts> DepthSplitter::Split(const RangeImage& image, const cv::Mat1
   // Vertical neighbours are one pixel of elevation apart; horizontal ones one pixel of
   // azimuth at their row's elevation, an angle of 2 asin(cos(elevation) sin(step / 2)).
   const double vertical = params_.enabled ? JoinFactor(proj.rad_per_px, min_angle) : INFINITY;
-  std::vector<double> horizontal(rows, INFINITY);
+  std::vector<double> horizontal(rows, INFINITY), diagonal(rows, INFINITY);
   if (params_.enabled) {
     for (int r = 0; r < rows; ++r) {
       const double elevation = proj.elevation_max_rad - (r + 0.5) * proj.rad_per_px;
@@ -60,37 +60,55 @@ Result<RegionParts> DepthSplitter::Split(const RangeImage& image, const cv::Mat1
           2.0 * std::asin(std::abs(std::cos(elevation)) * std::sin(proj.rad_per_px / 2.0));
       // At the poles columns meet: treat them as the vertical step.
       horizontal[r] = alpha > 0 ? JoinFactor(alpha, min_angle) : vertical;
+      // Diagonal neighbours are judged at the smaller axis step: their longer baseline
+      // would let a step that the axis neighbours cut pass round its corner.
+      diagonal[r] = std::min(horizontal[r], vertical);
     }
   }
 
+  // The range of each usable pixel (on, with a positive finite range), 0 elsewhere: one
+  // test per neighbour in the search below.
+  cv::Mat1f range(rows, cols, 0.0f);
+  for (int r = 0; r < rows; ++r) {
+    const uint8_t* on = binary[r];
+    const float* in = image.range_m[r];
+    float* dst = range[r];
+    for (int c = 0; c < cols; ++c) {
+      if (on[c] != 0 && in[c] > 0 && std::isfinite(in[c])) dst[c] = in[c];
+    }
+  }
   RegionParts out;
   out.label = cv::Mat1i::zeros(rows, cols);
-  const auto usable = [&](int r, int c) {
-    const float d = image.range_m(r, c);
-    return binary(r, c) != 0 && d > 0 && std::isfinite(d);
-  };
-  std::vector<cv::Point> stack;
-  for (int r0 = 0; r0 < rows; ++r0) {
-    for (int c0 = 0; c0 < cols; ++c0) {
-      if (out.label(r0, c0) != 0 || !usable(r0, c0)) continue;
-      const int part = ++out.count;
-      out.label(r0, c0) = part;
-      stack.assign(1, cv::Point(c0, r0));
-      while (!stack.empty()) {
-        const cv::Point p = stack.back();
-        stack.pop_back();
-        const float d = image.range_m(p.y, p.x);
-        const auto visit = [&](int r, int c, double factor) {
-          if (r < 0 || r >= rows || c < 0 || c >= cols) return;
-          if (out.label(r, c) != 0 || !usable(r, c)) return;
-          if (!Joined(d, image.range_m(r, c), factor, params_.min_step_m)) return;
-          out.label(r, c) = part;
-          stack.emplace_back(c, r);
-        };
-        visit(p.y, p.x - 1, horizontal[p.y]);
-        visit(p.y, p.x + 1, horizontal[p.y]);
-        visit(p.y - 1, p.x, vertical);
-        visit(p.y + 1, p.x, vertical);
+  const float* d = range[0];  // continuous: freshly allocated
+  int* label = out.label[0];
+  const double step = params_.min_step_m;
+  std::vector<int> stack;
+  const int n = rows * cols;
+  for (int seed = 0; seed < n; ++seed) {
+    if (label[seed] != 0 || d[seed] == 0.0f) continue;
+    const int part = ++out.count;
+    label[seed] = part;
+    stack.assign(1, seed);
+    while (!stack.empty()) {
+      const int i = stack.back();
+      stack.pop_back();
+      const int r = i / cols, c = i - r * cols;
+      const auto visit = [&](int j, double factor) {
+        if (label[j] != 0 || d[j] == 0.0f || !Joined(d[i], d[j], factor, step)) return;
+        label[j] = part;
+        stack.push_back(j);
+      };
+      if (c > 0) visit(i - 1, horizontal[r]);
+      if (c + 1 < cols) visit(i + 1, horizontal[r]);
+      if (r > 0) {
+        visit(i - cols, vertical);
+        if (c > 0) visit(i - cols - 1, diagonal[r]);
+        if (c + 1 < cols) visit(i - cols + 1, diagonal[r]);
+      }
+      if (r + 1 < rows) {
+        visit(i + cols, vertical);
+        if (c > 0) visit(i + cols - 1, diagonal[r]);
+        if (c + 1 < cols) visit(i + cols + 1, diagonal[r]);
       }
     }
   }

@@ -6,7 +6,10 @@
 // front of the wall it touches, a box against a cupboard) a beta near 0, whatever the
 // range. The adaptive threshold (binariser.h) keeps such touching surfaces in one region
 // when the step is below the renderer's max_jump_m; this stage labels each region's
-// pixels by that 3D connectivity (breadth-first over the 4-neighbourhood), so that
+// pixels by that 3D connectivity (breadth-first over the 8-neighbourhood: the paper's 4
+// plus the diagonals, so that a region the contour follower sees as one, a thin leg
+// through dropouts, stays one where nothing cuts it; a diagonal is judged at the smaller
+// axis step, so that a cut does not leak round its corner), so that
 // ContourExtractor::ExtractParts emits each part as a contour of its own. Parts of one
 // object cut apart (an arm in front of the body) are rejoined by the candidate
 // generator's unions. Immutable: thread-safe.
@@ -21,7 +24,7 @@
 namespace silhouette {
 
 // Part label of each pixel of a binary image: 0 off (or without a valid range), 1..count
-// the parts, each 4-connected.
+// the parts, each 8-connected.
 struct RegionParts {
   cv::Mat1i label;
   int count = 0;
@@ -30,8 +33,12 @@ struct RegionParts {
 class DepthSplitter {
  public:
   struct Params {
-    // Off: every binarised region is one contour, as in Stiene 2006 Fig. 2.
-    bool enabled = true;
+    // Off: every binarised region is one contour, as in Stiene 2006 Fig. 2. Default off,
+    // measured on the dev split (docs/EVALUATION_RANGE.md, "Splitting merged contours"):
+    // on the wild protocol 21 of 40 persons come out as one candidate against 20
+    // without, with c7 finding 14/40 (15/40) at 4 (5) false positives and AUC 0.9230
+    // (0.9270); on the paper protocol 5 false positives (4) and AUC 0.9911 (0.9922).
+    bool enabled = false;
     // Least beta of one object: the 10 deg Bogoslavskyi & Stachniss 2016 use.
     // At 3 m and 0.25 deg per pixel it cuts depth steps above ~7 cm between neighbouring
     // pixels (15 cm between the 0.5 deg cells of a 3DLS scan), and keeps any surface
@@ -50,7 +57,7 @@ class DepthSplitter {
 
   // Labels the on pixels of `binary` (the binariser's output for `image`) by 3D
   // connectivity. Pixels whose range is not positive and finite are label 0. Without
-  // `enabled`, each 4-connected region of `binary` is one part (the segmenter then
+  // `enabled`, each 8-connected region of `binary` is one part (the segmenter then
   // skips this stage and follows the regions' contours directly). InvalidArgument for bad
   // params, an empty or mis-sized binary, or an image without a projection.
   Result<RegionParts> Split(const RangeImage& image, const cv::Mat1b& binary) const;

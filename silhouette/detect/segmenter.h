@@ -83,7 +83,8 @@ class Segmenter {
     Binariser::Params binarise;
     // Between opening and contour following (ours, after Bogoslavskyi & Stachniss 2016):
     // each binarised region is cut where its surface breaks in depth, so that an object
-    // touching a wall or furniture is a contour of its own (depth_splitter.h).
+    // touching a wall or furniture is a contour of its own (depth_splitter.h; off by
+    // default, measured there).
     DepthSplitter::Params split;
     ContourExtractor::Params contours;
     Status Validate() const;

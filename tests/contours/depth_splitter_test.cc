@@ -39,6 +39,13 @@ DepthSplitter::Params Disabled() {
   return p;
 }
 
+// The split is off by default; these tests switch it on.
+DepthSplitter::Params On() {
+  DepthSplitter::Params p;
+  p.enabled = true;
+  return p;
+}
+
 // A box whose front is 0.2 m before the wall at 3 m it stands against: one binarised
 // region (the adaptive threshold does not see a 0.2 m step), two objects.
 TEST(DepthSplitterTest, SeparatesABoxFromTheWallItTouches) {
@@ -50,7 +57,7 @@ TEST(DepthSplitterTest, SeparatesABoxFromTheWallItTouches) {
   const RegionParts merged = SplitOk(DepthSplitter(Disabled()), image, binary);
   EXPECT_EQ(merged.count, 1);
 
-  const RegionParts parts = SplitOk(DepthSplitter({}), image, binary);
+  const RegionParts parts = SplitOk(DepthSplitter(On()), image, binary);
   ASSERT_EQ(parts.count, 2);
   const int box_label = parts.label(box.y + 10, box.x + 10);
   const int wall_label = parts.label(5, 5);
@@ -78,9 +85,9 @@ TEST(DepthSplitterTest, CutsStepsByTheirAngleNotTheirDepth) {
   RangeImage image = Facing(60, 100, 3.05f);
   image.range_m(cv::Rect(0, 0, 50, 60)).setTo(3.0f);
   const cv::Mat1b binary(image.range_m.size(), uint8_t{255});
-  EXPECT_EQ(SplitOk(DepthSplitter({}), image, binary).count, 1);
+  EXPECT_EQ(SplitOk(DepthSplitter(On()), image, binary).count, 1);
   // The beta of a 0.05 m step at 3 m is ~14.6 deg: a 20 deg threshold cuts it.
-  DepthSplitter::Params strict;
+  DepthSplitter::Params strict = On();
   strict.min_angle = Degrees(20);
   EXPECT_EQ(SplitOk(DepthSplitter(strict), image, binary).count, 2);
 }
@@ -93,7 +100,7 @@ TEST(DepthSplitterTest, KeepsASmoothDepthGradientWhole) {
     image.range_m.col(c).setTo(static_cast<float>(2.0 + 0.02 * c));
   }
   const cv::Mat1b binary(image.range_m.size(), uint8_t{255});
-  const RegionParts parts = SplitOk(DepthSplitter({}), image, binary);
+  const RegionParts parts = SplitOk(DepthSplitter(On()), image, binary);
   EXPECT_EQ(parts.count, 1);
   EXPECT_EQ(cv::countNonZero(parts.label == 1), static_cast<int>(binary.total()));
 }
@@ -106,10 +113,20 @@ TEST(DepthSplitterTest, StepsBelowMinStepNeverCut) {
   image.projection.rad_per_px = 0.05 * std::numbers::pi / 180.0;
   for (int c = 0; c < 100; c += 8) image.range_m.colRange(c, c + 4).setTo(1.208f);
   const cv::Mat1b binary(image.range_m.size(), uint8_t{255});
-  EXPECT_EQ(SplitOk(DepthSplitter({}), image, binary).count, 1);
-  DepthSplitter::Params papers;
+  EXPECT_EQ(SplitOk(DepthSplitter(On()), image, binary).count, 1);
+  DepthSplitter::Params papers = On();
   papers.min_step_m = 0;
   EXPECT_GT(SplitOk(DepthSplitter(papers), image, binary).count, 1);
+}
+
+// A thin object whose pixels touch only at corners (a leg seen through dropouts) is one
+// part, as it is one region to the contour follower.
+TEST(DepthSplitterTest, DiagonalNeighboursAreOnePart) {
+  const RangeImage image = Facing(40, 40, 3.0f);
+  cv::Mat1b binary = cv::Mat1b::zeros(40, 40);
+  for (int i = 5; i < 35; ++i) binary(i, i) = 255;
+  const RegionParts parts = SplitOk(DepthSplitter(On()), image, binary);
+  EXPECT_EQ(parts.count, 1);
 }
 
 // Separate binarised regions stay separate parts even at the same range.
@@ -118,7 +135,7 @@ TEST(DepthSplitterTest, KeepsRegionsOfTheBinaryImageApart) {
   cv::Mat1b binary = cv::Mat1b::zeros(50, 100);
   binary(cv::Rect(5, 5, 30, 40)).setTo(255);
   binary(cv::Rect(40, 5, 30, 40)).setTo(255);
-  const RegionParts parts = SplitOk(DepthSplitter({}), image, binary);
+  const RegionParts parts = SplitOk(DepthSplitter(On()), image, binary);
   EXPECT_EQ(parts.count, 2);
   EXPECT_EQ(cv::countNonZero(parts.label != 0), 2 * 30 * 40);
 }
@@ -132,7 +149,7 @@ TEST(DepthSplitterTest, PixelsWithoutAValidRangeBelongToNoPart) {
   // A column of missing ranges cuts the region in two.
   image.range_m.col(45).setTo(0.0f);
   const cv::Mat1b binary(image.range_m.size(), uint8_t{255});
-  const RegionParts parts = SplitOk(DepthSplitter({}), image, binary);
+  const RegionParts parts = SplitOk(DepthSplitter(On()), image, binary);
   EXPECT_EQ(parts.count, 2);
   EXPECT_EQ(parts.label(10, 10), 0);
   EXPECT_EQ(parts.label(20, 30), 0);
@@ -154,13 +171,13 @@ TEST(DepthSplitterTest, RejectsBadInput) {
   no_projection.projection.rad_per_px = 0;
   EXPECT_EQ(splitter.Split(no_projection, binary).status().code(), StatusCode::kInvalidArgument);
   for (const double deg : {0.0, 90.0, -5.0, std::numeric_limits<double>::quiet_NaN()}) {
-    DepthSplitter::Params p;
+    DepthSplitter::Params p = On();
     p.min_angle = Degrees(deg);
     Result<RegionParts> bad = DepthSplitter(p).Split(image, binary);
     EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument) << deg;
     EXPECT_NE(bad.status().message().find("min_angle"), std::string::npos);
   }
-  DepthSplitter::Params negative_step;
+  DepthSplitter::Params negative_step = On();
   negative_step.min_step_m = -0.01;
   Result<RegionParts> bad = DepthSplitter(negative_step).Split(image, binary);
   EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument);

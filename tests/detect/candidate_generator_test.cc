@@ -170,8 +170,10 @@ TEST(CandidateGeneratorTest, RejoinsTheTwoPartsOfAnObjectTheDepthSplitCut) {
   scene.boxes[0] = {Eigen::Vector3d(3.0, -0.3, -1.0), Eigen::Vector3d(3.4, 0.3, -0.2)};
   scene.boxes.push_back({Eigen::Vector3d(2.8, -0.3, -0.2), Eigen::Vector3d(3.2, 0.3, 0.6)});
   const testing::FixtureScan f = testing::MakeFixtureScan(scene);
+  Segmenter::Params split;
+  split.split.enabled = true;
   Result<ViewSegmentation> seg =
-      Segmenter({}).SegmentView(f.scan, f.labels, Eigen::Isometry3d::Identity());
+      Segmenter(split).SegmentView(f.scan, f.labels, Eigen::Isometry3d::Identity());
   ASSERT_TRUE(seg.ok()) << seg.status().ToString();
   // The contour (by index) that each box's pixels mostly lie in.
   const auto contour_of = [&](int surface) {

@@ -49,8 +49,8 @@ TEST(ExampleLabellerTest, OnePositivePerViewForTheMarkedObject) {
 TEST(ExampleLabellerTest, EveryMarkedInstanceIsAPositiveAndNoneANegative) {
   const FixtureScan f = MakeFixtureScan(testing::WallFloorTwoBoxesScene());
   std::vector<uint8_t> marked = MarkBox(f.scan);
-  const std::vector<uint8_t> second = MarkPointsInBox(
-      f.scan, Eigen::Vector3d(4.45, 1.15, -0.99), Eigen::Vector3d(5.05, 1.85, 0.5));
+  const std::vector<uint8_t> second =
+      MarkPointsInBox(f.scan, Eigen::Vector3d(4.45, 1.15, -0.99), Eigen::Vector3d(5.05, 1.85, 0.5));
   int second_points = 0;
   for (size_t i = 0; i < marked.size(); ++i) {
     if (second[i]) marked[i] = 2, ++second_points;
@@ -83,8 +83,8 @@ TEST(ExampleLabellerTest, EveryMarkedInstanceIsAPositiveAndNoneANegative) {
 
   // The top of box 1 alone is not an object of its own: the candidate holding it is
   // mostly unmarked box, so there is no positive, and the coverage says why.
-  const std::vector<uint8_t> top = MarkPointsInBox(f.scan, Eigen::Vector3d(2.95, -0.45, 0.0),
-                                                   Eigen::Vector3d(3.45, 0.45, 0.25));
+  const std::vector<uint8_t> top =
+      MarkPointsInBox(f.scan, Eigen::Vector3d(2.95, -0.45, 0.0), Eigen::Vector3d(3.45, 0.45, 0.25));
   examples = ExampleLabeller({}).Label(f.scan, top, &coverage);
   ASSERT_TRUE(examples.ok());
   ASSERT_EQ(coverage.size(), 1u);

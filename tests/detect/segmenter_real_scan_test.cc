@@ -57,62 +57,69 @@ TEST(SegmenterRealScanTest, MugOnTableIsAContourOfItsOwnAndTheTableTopIsSupport)
   ASSERT_EQ(scan.width, 640);
   ASSERT_EQ(scan.height, 480);
 
-  const Segmenter segmenter({});
-  Result<LabelGrid> labels = segmenter.Label(scan);
-  ASSERT_TRUE(labels.ok()) << labels.status().ToString();
-  Result<ViewSegmentation> view =
-      segmenter.SegmentView(scan, *labels, Eigen::Isometry3d::Identity());
-  ASSERT_TRUE(view.ok()) << view.status().ToString();
+  // With and without the depth split: the mug stands apart from the table either way.
+  for (const bool split : {false, true}) {
+    SCOPED_TRACE(split ? "depth split on" : "depth split off");
+    Segmenter::Params params;
+    params.split.enabled = split;
+    const Segmenter segmenter(params);
+    Result<LabelGrid> labels = segmenter.Label(scan);
+    ASSERT_TRUE(labels.ok()) << labels.status().ToString();
+    Result<ViewSegmentation> view =
+        segmenter.SegmentView(scan, *labels, Eigen::Isometry3d::Identity());
+    ASSERT_TRUE(view.ok()) << view.status().ToString();
 
-  // The table top is support: labelled floor, so not drawn.
-  int table = 0, table_floor = 0, mug = 0;
-  for (int i = 0; i < scan.size(); ++i) {
-    if (!scan.IsValid(i)) continue;
-    const Eigen::Vector3f& p = scan.points[static_cast<size_t>(i)];
-    mug += OnMug(p);
-    if (std::fabs(AboveTable(p)) > 0.01) continue;
-    ++table;
-    table_floor += (*labels)[static_cast<size_t>(i)] == PointLabel::kFloor;
-  }
-  ASSERT_GT(table, 50000);
-  ASSERT_GT(mug, 2000);
-  const double support_share = static_cast<double>(table_floor) / table;
-
-  // The mug's pixels in the range image, and the contour that covers most of them.
-  const RangeImage& image = view->image;
-  int mug_pixels = 0;
-  for (int r = 0; r < image.point_index.rows; ++r) {
-    for (int c = 0; c < image.point_index.cols; ++c) {
-      const int i = image.point_index(r, c);
-      mug_pixels += i >= 0 && OnMug(scan.points[static_cast<size_t>(i)]);
+    // The table top is support: labelled floor, so not drawn.
+    int table = 0, table_floor = 0, mug = 0;
+    for (int i = 0; i < scan.size(); ++i) {
+      if (!scan.IsValid(i)) continue;
+      const Eigen::Vector3f& p = scan.points[static_cast<size_t>(i)];
+      mug += OnMug(p);
+      if (std::fabs(AboveTable(p)) > 0.01) continue;
+      ++table;
+      table_floor += (*labels)[static_cast<size_t>(i)] == PointLabel::kFloor;
     }
-  }
-  ASSERT_GT(mug_pixels, 1000);
-  int best = -1, best_on_mug = 0, best_pixels = 0;
-  for (size_t k = 0; k < view->contours.size(); ++k) {
-    const cv::Mat1b mask = ContourMask(view->contours[k], image.gray.size());
-    int on_mug = 0, pixels = 0;
-    for (int r = 0; r < mask.rows; ++r) {
-      for (int c = 0; c < mask.cols; ++c) {
+    ASSERT_GT(table, 50000);
+    ASSERT_GT(mug, 2000);
+    const double support_share = static_cast<double>(table_floor) / table;
+
+    // The mug's pixels in the range image, and the contour that covers most of them.
+    const RangeImage& image = view->image;
+    int mug_pixels = 0;
+    for (int r = 0; r < image.point_index.rows; ++r) {
+      for (int c = 0; c < image.point_index.cols; ++c) {
         const int i = image.point_index(r, c);
-        if (!mask(r, c) || i < 0) continue;
-        ++pixels;
-        on_mug += OnMug(scan.points[static_cast<size_t>(i)]);
+        mug_pixels += i >= 0 && OnMug(scan.points[static_cast<size_t>(i)]);
       }
     }
-    if (on_mug > best_on_mug)
-      best = static_cast<int>(k), best_on_mug = on_mug, best_pixels = pixels;
+    ASSERT_GT(mug_pixels, 1000);
+    int best = -1, best_on_mug = 0, best_pixels = 0;
+    for (size_t k = 0; k < view->contours.size(); ++k) {
+      const cv::Mat1b mask = ContourMask(view->contours[k], image.gray.size());
+      int on_mug = 0, pixels = 0;
+      for (int r = 0; r < mask.rows; ++r) {
+        for (int c = 0; c < mask.cols; ++c) {
+          const int i = image.point_index(r, c);
+          if (!mask(r, c) || i < 0) continue;
+          ++pixels;
+          on_mug += OnMug(scan.points[static_cast<size_t>(i)]);
+        }
+      }
+      if (on_mug > best_on_mug)
+        best = static_cast<int>(k), best_on_mug = on_mug, best_pixels = pixels;
+    }
+    std::printf(
+        "depth split %s: table top: %d points, %.4f labelled floor; mug: %d points, %d pixels; "
+        "range image %d x %d "
+        "(%.2f px/deg), %zu contours; the mug's contour: %d of its %d pixels on the mug\n",
+        split ? "on" : "off", table, support_share, mug, mug_pixels, image.gray.cols,
+        image.gray.rows, std::numbers::pi / 180.0 / image.projection.rad_per_px,
+        view->contours.size(), best_on_mug, best_pixels);
+    EXPECT_GT(support_share, 0.9) << "the table top is not support";
+    ASSERT_GE(best, 0) << "no contour holds the mug";
+    EXPECT_GT(best_on_mug, 0.8 * mug_pixels) << "the mug is split";
+    EXPECT_GT(best_on_mug, 0.8 * best_pixels) << "the mug's contour holds other things";
   }
-  std::printf(
-      "table top: %d points, %.4f labelled floor; mug: %d points, %d pixels; range image %d x %d "
-      "(%.2f px/deg), %zu contours; the mug's contour: %d of its %d pixels on the mug\n",
-      table, support_share, mug, mug_pixels, image.gray.cols, image.gray.rows,
-      std::numbers::pi / 180.0 / image.projection.rad_per_px, view->contours.size(), best_on_mug,
-      best_pixels);
-  EXPECT_GT(support_share, 0.9) << "the table top is not support";
-  ASSERT_GE(best, 0) << "no contour holds the mug";
-  EXPECT_GT(best_on_mug, 0.8 * mug_pixels) << "the mug is split";
-  EXPECT_GT(best_on_mug, 0.8 * best_pixels) << "the mug's contour holds other things";
 }
 
 // heldout_dev/range/wild: the 17 scans (positives and negatives) with per-point labels.

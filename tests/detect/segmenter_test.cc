@@ -8,6 +8,8 @@
 #include <map>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
 
 #include "tests/testing/scan_fixtures.h"
 
@@ -106,17 +108,22 @@ TEST(SegmenterTest, LabelsTheFloorAwayBeforeSegmenting) {
 
 TEST(SegmenterTest, RecordsEachStage) {
   const FixtureScan f = MakeFixtureScan(testing::WallFloorBoxScene());
-  const Segmenter segmenter({});
-  StageTimes times;
-  Result<LabelGrid> labels = segmenter.Label(f.scan, &times);
-  ASSERT_TRUE(labels.ok());
-  ASSERT_TRUE(segmenter.SegmentView(f.scan, *labels, Eigen::Isometry3d::Identity(), &times).ok());
-  ASSERT_EQ(times.ms.size(), 6u);
-  const char* expected[] = {kStageLabelling, kStageRendering, kStageBinarisation,
-                            kStageOpening,   kStageSplitting, kStageContours};
-  for (int i = 0; i < 6; ++i) {
-    EXPECT_EQ(times.ms[i].first, expected[i]);
-    EXPECT_GE(times.ms[i].second, 0.0);
+  for (const bool split : {false, true}) {
+    Segmenter::Params p;
+    p.split.enabled = split;
+    const Segmenter segmenter(p);
+    StageTimes times;
+    Result<LabelGrid> labels = segmenter.Label(f.scan, &times);
+    ASSERT_TRUE(labels.ok());
+    ASSERT_TRUE(segmenter.SegmentView(f.scan, *labels, Eigen::Isometry3d::Identity(), &times).ok());
+    std::vector<std::string> expected = {kStageLabelling, kStageRendering, kStageBinarisation,
+                                         kStageOpening, kStageContours};
+    if (split) expected.insert(expected.end() - 1, kStageSplitting);
+    ASSERT_EQ(times.ms.size(), expected.size());
+    for (size_t i = 0; i < expected.size(); ++i) {
+      EXPECT_EQ(times.ms[i].first, expected[i]);
+      EXPECT_GE(times.ms[i].second, 0.0);
+    }
   }
 }
 
