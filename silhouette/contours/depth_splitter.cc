@@ -82,13 +82,17 @@ Result<RegionParts> DepthSplitter::Split(const RangeImage& image, const cv::Mat1
   const float* d = range[0];  // continuous: freshly allocated
   int* label = out.label[0];
   const double step = params_.min_step_m;
-  std::vector<int> stack;
   const int n = rows * cols;
+  // One allocation for the search (each pixel is pushed at most once): a stack grown by
+  // doubling left the allocator returning and re-faulting pages, which slowed the whole
+  // cascade around this stage (segmentation_bench BM_Cascade).
+  std::vector<int> stack;
+  stack.reserve(static_cast<size_t>(n));
   for (int seed = 0; seed < n; ++seed) {
     if (label[seed] != 0 || d[seed] == 0.0f) continue;
     const int part = ++out.count;
     label[seed] = part;
-    stack.assign(1, seed);
+    stack.push_back(seed);
     while (!stack.empty()) {
       const int i = stack.back();
       stack.pop_back();
