@@ -66,20 +66,15 @@ Result<RegionParts> DepthSplitter::Split(const RangeImage& image, const cv::Mat1
     }
   }
 
-  // The range of each usable pixel (on, with a positive finite range), 0 elsewhere: one
-  // test per neighbour in the search below.
-  cv::Mat1f range(rows, cols, 0.0f);
-  for (int r = 0; r < rows; ++r) {
-    const uint8_t* on = binary[r];
-    const float* in = image.range_m[r];
-    float* dst = range[r];
-    for (int c = 0; c < cols; ++c) {
-      if (on[c] != 0 && in[c] > 0 && std::isfinite(in[c])) dst[c] = in[c];
-    }
-  }
   RegionParts out;
   out.label = cv::Mat1i::zeros(rows, cols);
-  const float* d = range[0];  // continuous: freshly allocated
+  // Flat indices over the inputs (a view's images are continuous; a clone otherwise).
+  const cv::Mat1f range = image.range_m.isContinuous() ? image.range_m : image.range_m.clone();
+  const cv::Mat1b on = binary.isContinuous() ? binary : binary.clone();
+  const float* d = range[0];
+  const uint8_t* is_on = on[0];
+  // Usable: on, with a positive finite range.
+  const auto usable = [&](int j) { return is_on[j] != 0 && d[j] > 0 && std::isfinite(d[j]); };
   int* label = out.label[0];
   const double step = params_.min_step_m;
   const int n = rows * cols;
@@ -89,7 +84,7 @@ Result<RegionParts> DepthSplitter::Split(const RangeImage& image, const cv::Mat1
   std::vector<int> stack;
   stack.reserve(static_cast<size_t>(n));
   for (int seed = 0; seed < n; ++seed) {
-    if (label[seed] != 0 || d[seed] == 0.0f) continue;
+    if (label[seed] != 0 || !usable(seed)) continue;
     const int part = ++out.count;
     label[seed] = part;
     stack.push_back(seed);
@@ -98,7 +93,7 @@ Result<RegionParts> DepthSplitter::Split(const RangeImage& image, const cv::Mat1
       stack.pop_back();
       const int r = i / cols, c = i - r * cols;
       const auto visit = [&](int j, double factor) {
-        if (label[j] != 0 || d[j] == 0.0f || !Joined(d[i], d[j], factor, step)) return;
+        if (label[j] != 0 || !usable(j) || !Joined(d[i], d[j], factor, step)) return;
         label[j] = part;
         stack.push_back(j);
       };
