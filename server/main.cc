@@ -14,9 +14,9 @@
 
 #include "model_store/model_store.h"
 #include "server/allocator.h"
-#include "server/seed_class.h"
 #include "server/grpc_services.h"
 #include "server/request_log.h"
+#include "server/seed_class.h"
 #include "server/server_security.h"
 #include "server/service_core.h"
 #include "server/store_watcher.h"

@@ -90,11 +90,11 @@ TEST(BackupE2eTest, ExportedClassImportsIntoAnotherServerAndRecognisesTheSame) {
   std::string scans;
   for (int i = 0; i < 7; ++i) {
     const std::string scan = (dir / ("s" + std::to_string(i) + ".pcd")).string();
-    ASSERT_EQ(testing::RunBuiltBinary("silhouette-sim", "demo --index " + std::to_string(i) +
-                                                            " --seed 77 --indices --out '" +
-                                                            scan + "'")
-                  .exit_code,
-              0);
+    ASSERT_EQ(
+        testing::RunBuiltBinary("silhouette-sim", "demo --index " + std::to_string(i) +
+                                                      " --seed 77 --indices --out '" + scan + "'")
+            .exit_code,
+        0);
     if (i < 6) scans += " '" + scan + "'";
   }
   ASSERT_EQ(on(a, "class create person").exit_code, 0);

@@ -129,8 +129,9 @@ int RunRangeScansCommand() {
   for (const Status& st : errors) {
     if (!st.ok()) return sim::FailWith(st);
   }
-  std::printf("scan\tperson_model\theight_m\tcarrying\tcontact\tceiling\tfloor_tilt_deg\t"
-              "occluded\n");
+  std::printf(
+      "scan\tperson_model\theight_m\tcarrying\tcontact\tceiling\tfloor_tilt_deg\t"
+      "occluded\n");
   for (const std::string& line : lines) std::printf("%s\n", line.c_str());
   return 0;
 }
