@@ -16,7 +16,6 @@ report; exit code 0 when everything ran, 1 on a data, server or client error.
 """
 
 import argparse
-import json
 import os
 import shutil
 import subprocess
@@ -26,7 +25,7 @@ import tempfile
 import heldout_range
 from heldout_range import markdown, run_one, summarise
 from silhouette_api import (DataError, RunError, git_commit, labelled_box, machine,
-                            read_pcd_points)
+                            read_pcd_points, write_report)
 
 DETECTION_FIRST_INDEX = 1000000
 
@@ -124,11 +123,7 @@ def main(argv=None):
                        "summary": summarise(rows, [run])}],
     }
     print(f"split {args.split}, {args.protocol} conditions, {count} test scans\n")
-    sys.stdout.write(markdown(report))
-    if args.json_out:
-        with open(args.json_out, "w") as f:
-            json.dump(report, f, indent=1)
-            f.write("\n")
+    write_report(markdown(report), report, args.json_out)
     return 0
 
 

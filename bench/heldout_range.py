@@ -22,7 +22,8 @@ import tempfile
 import time
 
 from silhouette_api import (DataError, RunError, Server, auc, detections_of, fmt, git_commit,
-                            inside, labelled_box, machine, read_pcd_points, run_cli)
+                            inside, labelled_box, machine, read_pcd_points, run_cli,
+                            write_report)
 
 PROTOCOLS = ("paperlike-to-wild", "leave-one-person-out", "shipped")
 # A person is found when a detection's centroid lies in the box of its labelled points
@@ -430,11 +431,7 @@ def main(argv=None):
         return 1
     finally:
         shutil.rmtree(workdir, ignore_errors=True)
-    sys.stdout.write(markdown(report))
-    if args.json_out:
-        with open(args.json_out, "w") as f:
-            json.dump(report, f, indent=1)
-            f.write("\n")
+    write_report(markdown(report), report, args.json_out)
     return 0
 
 

@@ -23,9 +23,9 @@ import sys
 import tempfile
 import time
 
-from silhouette_api import (DataError, RunError, Server, detections_of, fmt, git_commit,
-                            inside, labelled_box, machine, read_bin_points, read_pcd_points,
-                            run_cli)
+from silhouette_api import (DataError, RunError, Server, detections_of, fmt, git_commit, inside,
+                            labelled_box, machine, read_bin_points, read_pcd_points, run_cli,
+                            write_report)
 
 # A person is found when a detection's centroid lies in the box of its labelled points
 # grown by this much on every side (m); as bench/heldout_range.py.
@@ -316,11 +316,7 @@ def main(argv=None):
         "rows": rows,
         "summary": summarise(rows),
     }
-    sys.stdout.write(markdown(report))
-    if args.json_out:
-        with open(args.json_out, "w") as f:
-            json.dump(report, f, indent=1)
-            f.write("\n")
+    write_report(markdown(report), report, args.json_out)
     return 0
 
 

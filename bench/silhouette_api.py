@@ -5,6 +5,7 @@ point boxes. Needs only Debian's python3 (no third-party modules).
 """
 
 import array
+import json
 import math
 import os
 import platform
@@ -294,3 +295,12 @@ def fmt(v, digits=3):
     if isinstance(v, float):
         return f"{v:.{digits}f}"
     return str(v)
+
+
+def write_report(markdown_text, report, json_out):
+    """The markdown on stdout; the full report as JSON in `json_out` when given."""
+    sys.stdout.write(markdown_text)
+    if json_out:
+        with open(json_out, "w") as f:
+            json.dump(report, f, indent=1)
+            f.write("\n")
