@@ -19,7 +19,7 @@ option(SILHOUETTE_BUILD_TOOLS "Build silhouette-sim and silhouette-eval" ON)
 
 add_compile_options(-Wall -Wextra)
 
-# Sanitizers for the whole tree (issue 6; scripts/run-sanitizers.sh): e.g.
+# Sanitizers for the whole tree (scripts/run-sanitizers.sh): e.g.
 # -DSILHOUETTE_SANITIZE=address,undefined. Undefined behaviour aborts (no recovery), so
 # a test that triggers it fails.
 set(SILHOUETTE_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list (empty: none)")

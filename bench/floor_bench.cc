@@ -1,7 +1,7 @@
 // Floor labelling (Stiene 2006 sec. 2) of synthetic AIS 3DLS scans: 361 x 500 (its
 // middle resolution, the figure to watch) and the other resolutions of sec. 1.2; then
 // Scan::Validate() alone (part of Label()'s contract) and the cost of making a scan.
-// Then the real SemanticKITTI scan (issue 4) from its raw points: the whole path
+// Then the real SemanticKITTI scan from its raw points: the whole path
 // (CloudFloorLabeller: organizing, labelling, a label per point; the figure to watch,
 // target < 5 ms on one core) and its two stages apart, each with the paper's Params and
 // with FloorLabeller::Params::KittiHdl64(). Then organizing a real Argoverse 2 sweep by

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Throughput of RecognizeScan with 1, 2 and 3 replicas on one PostgreSQL database, from
-# one load client on loopback (issue 6; figures in docs/BENCHMARKS.md). Starts a
+# one load client on loopback (figures in docs/BENCHMARKS.md). Starts a
 # throw-away PostgreSQL server in a temporary directory (as the `postgres` user when run
 # as root, like tests/testing/postgres_server.h), sets up the classes through the first
 # replica, then for N = 1, 2, 3 runs silhouette-load round robin over N replicas.

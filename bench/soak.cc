@@ -1,4 +1,4 @@
-// silhouette-soak: a soak benchmark of silhouette-server (issue 6; not in CI).
+// silhouette-soak: a soak benchmark of silhouette-server (not in CI).
 //
 // What it measures: whether the server stays healthy under a long mixed load on
 // loopback: failed requests (target 0), RecognizeScan latency (p50 / p99) window by

@@ -2,7 +2,7 @@
 // model-colour assignment (ModelPalette::AssignImage, per lookup-table size), test-side
 // segmentation by a stored descriptor (ColourSegmenter, both match rules) and training
 // (ColourClusterer). A recognition runs the segmenter on both images of a pair, inside
-// the pair's 20 ms budget (issue 5).
+// the pair's 20 ms budget.
 // Images: "aloe", the OpenCV sample's left view (Middlebury aloe, natural colours)
 // resized to 640x480; "scene", a drawn two-colour bottle among 60 clutter shapes with
 // noise (sigma 6), as tests/stereo/colour_test.cc; "random", uniform colours (worst

@@ -1,4 +1,4 @@
-// Recognition of one rendered 640x480 stereo pair (issue 5's budget: <= 20 ms on one
+// Recognition of one rendered 640x480 stereo pair (the budget: <= 20 ms on one
 // core) against the 11 objects of the stereo evaluation (tools/sim/stereo_scenes.h),
 // each trained from one labelled pair at the base condition: the library's
 // StereoRecogniser with the fused and the thesis's rule, with and without the colour

@@ -1,4 +1,4 @@
-# Fuzzing (issue 6): every scan reader, the image decoders and the conversion of request
+# Fuzzing: every scan reader, the image decoders and the conversion of request
 # messages into library types. Each fuzz_<x>.cc defines LLVMFuzzerTestOneInput and is
 # built twice:
 #  - replay_<x> (every build): replay_main.cc runs it on the committed seed corpus

@@ -1,5 +1,5 @@
 // libFuzzer target: the conversion of every request message that carries data into
-// library types (issue 6). The first byte picks the message, the rest is its wire
+// library types. The first byte picks the message, the rest is its wire
 // form: RecognizeScanRequest (scan, options), AddExamplesRequest (scans with their
 // markings, silhouettes, views), RecognizeStereoRequest (pair, calibration, rule),
 // AddStereoExamplesRequest (pairs with masks or boxes).

@@ -1,4 +1,4 @@
-// libFuzzer target: the image decoders a request reaches (issue 6): a silhouette or
+// libFuzzer target: the image decoders a request reaches: a silhouette or
 // mask as PNG (GrayImageFromProto) and a stereo image as PNG or JPEG
 // (ColorImageFromProto, which reads the header's size before decoding).
 #include <cstddef>

@@ -1,4 +1,4 @@
-// libFuzzer target: the pcd scan reader's parser on arbitrary bytes (issue 6).
+// libFuzzer target: the pcd scan reader's parser on arbitrary bytes.
 #include <cstddef>
 #include <cstdint>
 #include <string_view>

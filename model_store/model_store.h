@@ -62,7 +62,7 @@ struct NewExample {
   std::vector<StoredContour> contours;
 };
 
-// Everything a store holds of one class, to move it to another store (issue 6: export /
+// Everything a store holds of one class, to move it to another store ( export /
 // import of a class's model as a file). Contours keep their features; ids are the
 // exporting store's and are not kept by an import.
 struct ClassBundle {
@@ -114,7 +114,7 @@ class ModelStore {
   // Every class with at least one stereo example, by class id, examples oldest first.
   virtual Result<std::vector<StereoSignature>> LoadStereoSignatures() = 0;
 
-  // Online backup (issue 6): a consistent copy of the whole store in a new file at
+  // Online backup: a consistent copy of the whole store in a new file at
   // `path`, taken while the store serves (SQLite's backup API). InvalidArgument when
   // `path` exists or cannot be written (no partial file is left).
   virtual Status BackupTo(const std::string& path) = 0;
@@ -132,13 +132,13 @@ class ModelStore {
   // the single calls would (the name, "examples[i]...", "model...").
   virtual Result<ClassInfo> ImportClass(const ClassBundle& bundle) = 0;
 
-  // Scale-out (issue 6): a number that changes whenever a change to classes, examples,
+  // Scale-out: a number that changes whenever a change to classes, examples,
   // models or stereo examples is committed, by this store or by another process or
   // replica sharing the database, so a server can poll it and reload what it serves.
   // Only comparable with earlier values of the same database; leases do not change it.
   virtual Result<int64_t> ChangeGeneration() = 0;
 
-  // Training lease (issue 6): at most one holder (a replica, named by `owner`) trains a
+  // Training lease: at most one holder (a replica, named by `owner`) trains a
   // class at a time. Takes the lease of `class_id` for `ttl_ms` when it is free, expired
   // or already `owner`'s (then it is renewed); FailedPrecondition naming the holder when
   // another owner holds it; NotFound for an unknown class. The lease of a replica that

@@ -166,7 +166,7 @@ DROP TABLE stereo_examples;
 ALTER TABLE stereo_examples_v3 RENAME TO stereo_examples;
 CREATE INDEX stereo_examples_by_class ON stereo_examples (class_id);
 )sql",
-    // 3 -> 4 (issue 6, scale-out): a change counter that every content write bumps, so
+    // 3 -> 4 (scale-out): a change counter that every content write bumps, so
     // servers sharing the file can poll for changes, and training leases, so two of
     // them never train one class at once.
     R"sql(

@@ -1,4 +1,4 @@
-// Translation of the stereo messages of silhouette.v1 (Byeon 2010; issue 5) to the
+// Translation of the stereo messages of silhouette.v1 (Byeon 2010) to the
 // library's types and back; the range messages are in proto/convert.h. Used by the
 // server and the CLI. Every error is InvalidArgument naming the request field
 // ("pair.right.raw.data: 921599 bytes, expected 921600"). Stateless; thread-safe.

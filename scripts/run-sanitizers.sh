@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The test suite again under AddressSanitizer and UndefinedBehaviorSanitizer, then every
-# libFuzzer target for a bounded time from its committed corpus (issue 6). Builds with
+# libFuzzer target for a bounded time from its committed corpus. Builds with
 # clang into build-sanitize/ (-O1, line tables only: fast enough to run the e2e tests,
 # and reports name file and line; the benchmarks are built too, not run). Called by
 # scripts/run-tests.sh; idempotent.

@@ -1,4 +1,4 @@
-// Admission of every RPC (issue 6), before any work: the bearer token and its scope,
+// Admission of every RPC, before any work: the bearer token and its scope,
 // the number of calls in flight, and a deadline for calls that came without one.
 // - Token: metadata `authorization: Bearer <token>`, checked against a TokenTable when
 //   one is set (--tokens-file). None -> UNAUTHENTICATED, an unknown token ->

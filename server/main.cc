@@ -149,7 +149,7 @@ int main(int argc, char** argv) {
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   using namespace silhouette;
-  // A SQLite file, or a PostgreSQL URI shared by replicas (issue 6).
+  // A SQLite file, or a PostgreSQL URI shared by replicas.
   const bool postgres = IsPostgresLocation(flags.store);
   const std::string store_for_logs = LocationForLogs(flags.store);
   const std::filesystem::path store_path(postgres ? "" : flags.store);
@@ -181,7 +181,7 @@ int main(int argc, char** argv) {
     }
   }
 
-  // Exposure: TLS from the flags; without tokens, loopback only (issue 6).
+  // Exposure: TLS from the flags; without tokens, loopback only.
   Result<std::shared_ptr<grpc::ServerCredentials>> credentials = MakeServerCredentials(flags.tls);
   if (!credentials.ok()) {
     spdlog::critical("\"event\":\"tls_failed\",\"error\":\"{}\"",
@@ -278,7 +278,7 @@ int main(int argc, char** argv) {
       tokens ? tokens->size() : 0, flags.max_concurrent, metrics_port,
       JsonEscape(core_params.replica_id), JsonEscape(AllocatorName()));
 
-  // Other replicas (or processes) sharing the store: serve what they train (issue 6).
+  // Other replicas (or processes) sharing the store: serve what they train.
   std::optional<StoreWatcher> watcher;
   if (flags.store_poll_ms > 0)
     watcher.emplace(&core, std::chrono::milliseconds(flags.store_poll_ms));

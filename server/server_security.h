@@ -1,4 +1,4 @@
-// How the server is exposed (issue 6): TLS or mutual TLS on the gRPC port, and the
+// How the server is exposed: TLS or mutual TLS on the gRPC port, and the
 // loopback-only rule for a server without bearer tokens. Pure functions of the flags.
 #pragma once
 

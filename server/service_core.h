@@ -44,7 +44,7 @@ class ServiceCore {
     int max_examples_per_call = 256;
     // The stereo pipeline (Byeon 2010).
     StereoService::Params stereo;
-    // Scale-out (issue 6): the name this server holds training leases under, unique
+    // Scale-out: the name this server holds training leases under, unique
     // among the replicas sharing a store and kept across restarts (main: the host
     // name, a pod's name in Kubernetes), so a server restarted after a crash takes
     // back the lease it held instead of waiting for it to expire.
@@ -109,7 +109,7 @@ class ServiceCore {
   Status LoadModels();
   // Reloads them when the store's change generation moved since the last load: a model
   // trained, a class deleted or stereo examples added by another replica sharing the
-  // store (issue 6). Called by the server's poller; cheap when nothing changed.
+  // store. Called by the server's poller; cheap when nothing changed.
   Status RefreshIfChanged();
 
   Result<ClassInfo> CreateClass(const std::string& name, const std::string& description);
@@ -145,7 +145,7 @@ class ServiceCore {
   // requests keep their snapshot of the old ones until they finish.
   Status RestoreStore(const std::string& path);
 
-  // Export / import of one class as a file (issue 6): the file is a silhouette SQLite
+  // Export / import of one class as a file: the file is a silhouette SQLite
   // store holding that class alone (examples with their features, stereo examples, the
   // active model), whatever kind of store the server runs on. InvalidArgument when
   // `path` exists; NotFound for an unknown class.

@@ -1,4 +1,4 @@
-// Prometheus metrics of the service (issue 6), served on --metrics-listen by
+// Prometheus metrics of the service, served on --metrics-listen by
 // prometheus-cpp's pull exposer:
 //   silhouette_requests_total{method, code}            counter
 //   silhouette_request_duration_seconds{method}        histogram

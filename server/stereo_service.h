@@ -1,4 +1,4 @@
-// The stereo half of the service core (Byeon 2010; issue 5), apart from the network
+// The stereo half of the service core (Byeon 2010), apart from the network
 // front end: labelled stereo pairs become a class's stereo examples (colour descriptor,
 // 3D scale, outline) in the model store, and recognition runs the library's
 // StereoRecogniser over the prepared models of the registry. The same class table as

@@ -1,5 +1,5 @@
-// Keeps what a server serves in step with a store that other replicas write to (issue 6,
-// scale-out): a thread that calls ServiceCore::RefreshIfChanged every `period`, so a
+// Keeps what a server serves in step with a store that other replicas write to
+// (scale-out): a thread that calls ServiceCore::RefreshIfChanged every `period`, so a
 // model trained through any replica is served by this one within about one period.
 // Polling the store's change generation is one indexed read per period; it works the
 // same for SQLite files shared by processes and for PostgreSQL.

@@ -1,4 +1,4 @@
-// The bearer tokens the server accepts, with their scopes (issue 6): read from the
+// The bearer tokens the server accepts, with their scopes: read from the
 // file given by --tokens-file, one token per line:
 //   <token> <scope>[,<scope>...]   # comment
 // Scopes: `recognize` (the recognition RPCs and reading class information) and `admin`

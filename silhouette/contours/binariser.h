@@ -25,7 +25,7 @@ class Binariser {
     // Default off, measured: on the demo scenes (person at 2-6 m, 4 px/deg) the hip and
     // neck junctions are 1-2 px wide, and the person stays one contour holding >= 70 %
     // of its pixels in 18/20 scenes with 1, 13/20 with 2 and 9/20 with 3 (the paper's
-    // step as usually read). Issue 4's evaluation is to pick it on the mesh scenes.
+    // step as usually read). The range evaluation picks it on the mesh scenes.
     int opening_size_px = 1;
     Status Validate() const;
 

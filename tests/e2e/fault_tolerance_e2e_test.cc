@@ -1,4 +1,4 @@
-// Fault tolerance of the real server binary (issue 6):
+// Fault tolerance of the real server binary:
 //  - crash safety: the server is killed with SIGKILL at random moments while a client
 //    uploads examples and trains, 50 times; after each kill the store file passes
 //    PRAGMA integrity_check, the restarted server serves a model at least as new as

@@ -1,4 +1,4 @@
-// The server's Prometheus endpoint (issue 6) end to end: scraped before and after
+// The server's Prometheus endpoint end to end: scraped before and after
 // requests, its counters move (requests by method and code, detections by class,
 // training runs) and the scrape-time gauges (models loaded, store size) are there.
 #include <arpa/inet.h>

@@ -1,4 +1,4 @@
-// Scale-out on PostgreSQL (issue 6): a real PostgreSQL server in a temporary directory
+// Scale-out on PostgreSQL: a real PostgreSQL server in a temporary directory
 // on a loopback port and three silhouette-server processes sharing its database. A
 // class trained through one replica is served by the other two (they poll the store's
 // change generation); a retrain through another replica swaps in everywhere; two

@@ -1,4 +1,4 @@
-// The server binary's exposure (issue 6) end to end: bearer tokens and scopes, TLS and
+// The server binary's exposure end to end: bearer tokens and scopes, TLS and
 // mutual TLS with certificates made in the test (openssl), the concurrency limit, the
 // default deadline, and the per-upload example limit. Each refusal is checked to store
 // nothing.

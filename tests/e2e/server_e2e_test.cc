@@ -1,6 +1,6 @@
 // End to end through the real server binary on 127.0.0.1: register a class over RPC,
 // upload marked scans, train, recognise the object in a new scan, restart the server and
-// recognise it again from the stored model; and every bad input of issue 2.
+// recognise it again from the stored model; and every kind of bad input.
 #include <gtest/gtest.h>
 #include <unistd.h>
 

@@ -1,4 +1,4 @@
-// The stereo pipeline (issue 5) end to end through the real server binary on 127.0.0.1:
+// The stereo pipeline end to end through the real server binary on 127.0.0.1:
 // register stereo classes from drawn pairs over RPC, recognise a new pair, restart and
 // recognise it again from the store; every bad input of the issue's "Bad input" list;
 // and the `silhouette stereo` CLI against the server.
@@ -213,7 +213,7 @@ void ExpectStatus(const grpc::Status& s, grpc::StatusCode code, const std::strin
   EXPECT_NE(s.error_message().find(text), std::string::npos) << s.error_message();
 }
 
-// Each bad input of issue 5 gets its code and a message naming the field or the cause;
+// Each bad stereo input gets its code and a message naming the field or the cause;
 // nothing stored changes and the server keeps serving.
 TEST_F(StereoE2eTest, BadInputsGetClearStatuses) {
   Start(TempStore("bad.db"));

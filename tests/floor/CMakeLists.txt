@@ -1,6 +1,6 @@
 # tests for floor: the labeller's contract against a transcription of the paper's rule,
 # its refinements, its accuracy on synthetic scans with ground truth, the raw-points path,
-# the scoring protocol, and SemanticKITTI (issue 4's target).
+# the scoring protocol, and SemanticKITTI (the target).
 silhouette_test(floor_test
   SOURCES floor_labeller_test.cc floor_labeller_synthetic_test.cc floor_labeller_kitti_test.cc
           floor_metrics_test.cc cloud_floor_labeller_test.cc

@@ -962,7 +962,7 @@ TEST_F(FileStoreTest, CorruptRowsAreDataLoss) {
 namespace silhouette {
 namespace {
 
-// Online backup and restore (issue 6): the backup is a store of its own; a restore
+// Online backup and restore: the backup is a store of its own; a restore
 // replaces everything, and a bad file changes nothing.
 TEST_F(FileStoreTest, BackupWhileOpenAndRestoreReplaceTheWholeStore) {
   auto store = MustOpen(path());
@@ -1027,7 +1027,7 @@ TEST_F(FileStoreTest, RestoreRefusesAFileThatIsNotAStoreAndChangesNothing) {
   RemoveStoreFiles(foreign);
 }
 
-// ---- scale-out: change generation and training leases (issue 6) -----------------------
+// ---- scale-out: change generation and training leases -----------------------
 
 TEST_F(FileStoreTest, MigratesASchemaThreeStoreToLeasesAndAGeneration) {
   int64_t cup_id = 0;
@@ -1172,7 +1172,7 @@ TEST_F(FileStoreTest, TrainingLeaseIsExclusiveRenewableAndExpires) {
   EXPECT_EQ(a->AcquireTrainingLease(lamp, "replica-a", 0).code(), StatusCode::kInvalidArgument);
 }
 
-// ---- export / import of one class (issue 6) -------------------------------------------
+// ---- export / import of one class -------------------------------------------
 
 TEST_P(StoreTest, ExportedClassImportsWholeIntoAnotherStore) {
   const ClassInfo cup = MustCreate("cup");

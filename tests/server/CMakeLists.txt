@@ -7,7 +7,7 @@ silhouette_test(stereo_service_test
   SOURCES stereo_service_test.cc ../testing/stereo_fixtures.cc
   DEPS silhouette_service_core opencv_imgproc)
 target_include_directories(stereo_service_test PRIVATE ${PROJECT_SOURCE_DIR})
-# the front end's exposure (tokens, loopback, TLS flags; issue 6)
+# the front end's exposure (tokens, loopback, TLS flags)
 silhouette_test(server_security_test
   SOURCES security_test.cc
   DEPS silhouette_grpc_front)

@@ -1,4 +1,4 @@
-// The pure parts of the server's exposure (issue 6): the tokens file, the loopback
+// The pure parts of the server's exposure: the tokens file, the loopback
 // rule, and the TLS flag checks.
 #include <gtest/gtest.h>
 

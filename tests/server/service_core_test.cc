@@ -172,7 +172,7 @@ TEST(ServiceCoreTest, OtherClassesOfTheSameKindAreNotTakenAsNegatives) {
   EXPECT_EQ(trained->model.descriptors[0].negatives, 24);
 }
 
-// ---- replicas sharing one store (issue 6) -----------------------------------------
+// ---- replicas sharing one store -----------------------------------------
 
 // A store file under the temp directory, removed with its WAL files.
 class SharedStoreFile {

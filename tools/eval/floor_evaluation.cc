@@ -24,7 +24,7 @@ constexpr Shape kShapes[] = {{sim::FloorShape::kFlat, "generated, flat floor"},
                              {sim::FloorShape::kTilted, "generated, tilted floor"},
                              {sim::FloorShape::kUneven, "generated, uneven floor"}};
 
-// Issue 4's targets: F1 >= 0.98 on the generated scans, >= 98.4 % (Patchwork++'s) on
+// The targets: F1 >= 0.98 on the generated scans, >= 98.4 % (Patchwork++'s) on
 // SemanticKITTI.
 constexpr double kGeneratedTargetF1 = 0.98;
 constexpr double kKittiTargetF1 = 0.984;

@@ -1,4 +1,4 @@
-// Floor labelling against ground truth (issue 4), the floor section of `silhouette-eval
+// Floor labelling against ground truth, the floor section of `silhouette-eval
 // range`: precision, recall and F1 of the labels "floor" of
 //  - generated scans: seeded mesh rooms (tools/sim/mesh_scenes.h, objects of every
 //    default class) with a flat, a tilted (up to 3 deg) and an uneven floor (tilted, plus
@@ -49,7 +49,7 @@ struct FloorEvalOptions {
   // The SemanticKITTI scan, below data_dir, without extension (.bin and .label). When
   // either file is missing its rows are left out and FloorReport::kitti_missing says so.
   std::string kitti_scan = "lidar_semantickitti_sample/000000";
-  // Our HDL-64E preset (issue 4's target), and the paper's rule on the same scan as a
+  // Our HDL-64E preset (the target), and the paper's rule on the same scan as a
   // measurement of how far the 3DLS rule carries.
   CloudFloorLabeller::Params kitti_labeller = CloudFloorLabeller::Params::KittiHdl64();
   CloudFloorLabeller::Params kitti_paper_labeller;
@@ -71,7 +71,7 @@ struct FloorCase {
   int64_t points = 0;      // scored points, summed over the scans
   FloorScore score;        // TP, FP, FN, ignored, summed over the scans
   double ms_per_scan = 0;  // mean thread CPU time of the labelling
-  double target_f1 = -1;   // issue 4's target; < 0: none
+  double target_f1 = -1;   // the target; < 0: none
 
   // Adds one scan: its counts to `score`, its points and labelling time to the totals.
   void AddScan(const FloorScore& scan_score, int64_t scan_points, double labelling_ms);
@@ -105,7 +105,7 @@ Result<FloorReport> RunFloorEvaluation(const sim::MeshCatalog& catalog,
                                        const FloorEvalOptions& options,
                                        const std::function<void(const std::string&)>& log);
 
-// Markdown section: the table of every case beside issue 4's targets and the figures the
+// Markdown section: the table of every case beside the targets and the figures the
 // issue gives for Patchwork++ and linefit on SemanticKITTI (measured on this machine with
 // the same protocol), the protocol, the note on a missing KITTI scan, the wall time.
 std::string FormatFloorMarkdown(const FloorReport& report);

@@ -349,7 +349,7 @@ Result<RangeReport> RunRangeEvaluation(const RangeOptions& options, std::ostream
     report.basis_auc = std::move(sweep);
   }
 
-  // ---- Floor labelling against ground truth (issue 4) ----
+  // ---- Floor labelling against ground truth ----
   if (options.run_floor && options.scenes.sensor == Sensor::kLidar64) {
     report.notes.push_back(
         "Floor section left out: it measures the 3DLS's scans (the lidar's floor labelling is "

@@ -1,6 +1,6 @@
 // FormatRangeMarkdown of range_evaluation.h: our tables beside Stiene 2006's
 // (REFERENCE.md C; human standing frontal, Pentium IV 3 GHz); FormatFloorMarkdown of
-// floor_evaluation.h: our floor labelling beside issue 4's targets and the figures the
+// floor_evaluation.h: our floor labelling beside the targets and the figures the
 // issue gives for ground segmentation on SemanticKITTI.
 #include <cstdio>
 #include <map>
@@ -40,7 +40,7 @@ const std::map<DescriptorKind, PaperRow>& Paper() {
   return rows;
 }
 
-// Issue 4: measured on this machine with the protocol of floor_metrics.h, one core.
+// Measured on this machine with the protocol of floor_metrics.h, one core.
 struct Reference {
   const char* name;
   const char* precision;
@@ -49,8 +49,8 @@ struct Reference {
   const char* ms;
 };
 constexpr Reference kReferences[] = {
-    {"Patchwork++ (issue 4)", "0.991", "0.978", "0.984", "20.5"},
-    {"linefit ground segmentation (issue 4)", "-", "-", "0.852", "10.7"},
+    {"Patchwork++", "0.991", "0.978", "0.984", "20.5"},
+    {"linefit ground segmentation", "-", "-", "0.852", "10.7"},
 };
 
 std::string RowName(const KernelRow& row) {
@@ -273,7 +273,7 @@ std::string FormatRangeMarkdown(const RangeReport& r, const RangeOptions& o) {
 std::string FormatFloorMarkdown(const FloorReport& r) {
   const FloorEvalOptions& o = r.options;
   std::ostringstream md;
-  md << "### Floor labelling against ground truth (issue 4)\n\n";
+  md << "### Floor labelling against ground truth\n\n";
   md << "| data | labeller | scans | points | TP | FP | FN | precision | recall | F1 | target F1 | "
         "ms/scan |\n";
   md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";

@@ -1,4 +1,4 @@
-// The range pipeline's segmentation on real scans (issue 4): every stage of the cascade
+// The range pipeline's segmentation on real scans: every stage of the cascade
 // (floor/ceiling labelling, range image, adaptive threshold, opening, contours) from one
 // scan file, as a picture and a table row, for docs/EVALUATION_REAL_SCANS.md.
 #pragma once

@@ -1,4 +1,4 @@
-// `silhouette-eval stereo`: the stereo pipeline's evaluation (Byeon 2010, issue 5): the
+// `silhouette-eval stereo`: the stereo pipeline's evaluation (Byeon 2010): the
 // thesis's Table 4.1 on rendered pairs of the catalogue's meshes, for the thesis's rule,
 // the fused rule and shape context (tools/eval/stereo_evaluation.h), and the 3D scale
 // on the Middlebury pairs against their ground truth (tools/eval/stereo_middlebury.h).

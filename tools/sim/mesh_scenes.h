@@ -1,5 +1,5 @@
 // Seeded rooms furnished with real CAD meshes (MeshCatalog) for the virtual 3DLS scanner
-// of silhouette/synth (issue 4): the analytic room of SyntheticScene (floor flat, tilted
+// of silhouette/synth: the analytic room of SyntheticScene (floor flat, tilted
 // or uneven; four walls; ceiling) plus placed mesh instances behind an EmbreeGeometry as
 // scene.external. Scan a sample with SyntheticScanner::Capture(sample.scene,
 // sample.scanner_pose, seed); the scan's instance ids and instance_class then name the

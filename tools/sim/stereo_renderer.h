@@ -1,5 +1,5 @@
 // A calibrated, rectified pinhole stereo rig over the Embree mesh scenes, for the
-// evaluation of the stereo pipeline on non-textured objects (issue 5; Byeon 2010 sec.
+// evaluation of the stereo pipeline on non-textured objects (Byeon 2010 sec.
 // 4.1: 640x480 pairs of single-coloured objects under illumination, occlusion, scale
 // and rotation changes). Two identical cameras, parallel, the right one baseline_m along
 // the left camera's x axis: the images are rectified by construction (a point's rows

@@ -1,4 +1,4 @@
-// The stereo evaluation's scenes (issue 5; Byeon 2010 sec. 4.1): one non-textured
+// The stereo evaluation's scenes (Byeon 2010 sec. 4.1): one non-textured
 // object of StereoObjects() (a catalogue mesh at real size, flat-painted in one or two
 // colours) in front of a cluttered background, seen by the StereoRenderer rig under one
 // StereoConditions step.

@@ -5,7 +5,7 @@
 // - kThesis: the class of the smallest errorP wins, if it is at most max_error_p. Where
 //   two classes have similar sizes (the thesis's TV and bookcase) it cannot tell them
 //   apart: its own weakness (sec. 4.2).
-// - kFused (ours, issue 5): compares 3D scales by the silhouette scale (SilhouetteScale,
+// - kFused (ours): compares 3D scales by the silhouette scale (SilhouetteScale,
 //   far steadier than D; D where a class has no silhouette scale stored), also compares the segmented silhouette with the class's
 //   training silhouettes by the range pipeline's contour descriptors (rotation-invariant
 //   ones: Zernike and ART magnitudes, so the thesis's roll condition does not change

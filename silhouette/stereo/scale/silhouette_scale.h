@@ -1,4 +1,4 @@
-// The 3D scale of an object from its two segmented silhouettes (ours, issue 5; the
+// The 3D scale of an object from its two segmented silhouettes (ours; the
 // thesis's D of sec. 3.3 measured on the whole outline instead of its curve features).
 // On a rectified pair a silhouette's leftmost and rightmost pixel on one row are the
 // same two occluding-contour points in both views, so every row the object spans in

@@ -127,7 +127,7 @@ TEST_F(FloorEvaluationTest, SmallRunGivesEveryCaseWithFiguresInRange) {
        {"| generated, flat floor | Params{} (paper) | 2 |", "| generated, tilted floor |",
         "| generated, uneven floor |", "| SemanticKITTI 000000 | KittiHdl64() | 1 | 123389 |",
         "| SemanticKITTI 000000 | Params{} (paper) |",
-        "| Patchwork++ (issue 4) | - | - | - | - | - | 0.991 | 0.978 | 0.984 |"}) {
+        "| Patchwork++ | - | - | - | - | - | 0.991 | 0.978 | 0.984 |"}) {
     EXPECT_NE(md.find(row), std::string::npos) << row << "\n" << md;
   }
 }
@@ -143,7 +143,7 @@ TEST_F(FloorEvaluationTest, MissingKittiScanIsReportedNotAnError) {
       << r->kitti_missing;
   const std::string md = FormatFloorMarkdown(*r);
   EXPECT_NE(md.find("SemanticKITTI rows left out"), std::string::npos) << md;
-  EXPECT_EQ(md.find("Patchwork++ (issue 4)"), std::string::npos) << md;
+  EXPECT_EQ(md.find("| Patchwork++ |"), std::string::npos) << md;
 }
 
 TEST(FloorEvalOptionsTest, BadFieldsAreNamed) {

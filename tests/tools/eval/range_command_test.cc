@@ -145,7 +145,7 @@ TEST(RangeCommandTest, SmallRunPrintsEveryTableWithNumbersInRange) {
     }
   }
   EXPECT_EQ(floor[3][1], "KittiHdl64()");
-  EXPECT_EQ(floor[5][1], "Patchwork++ (issue 4)");
+  EXPECT_EQ(floor[5][1], "Patchwork++");
 
   std::ifstream written(tmp + "/out.md");
   std::stringstream file;
