@@ -23,7 +23,7 @@ import sys
 import tempfile
 
 import heldout_range
-from heldout_range import markdown, run_one, summarise
+from heldout_range import markdown, read_labels, run_one, summarise
 from silhouette_api import (DataError, RunError, git_commit, labelled_box, machine,
                             read_pcd_points, write_report)
 
@@ -39,15 +39,7 @@ class GeneratedScan:
         self.pcd = os.path.join(folder, name + ".pcd")
         self.positive = True
         points, self.width, self.height = read_pcd_points(self.pcd)
-        labels_path = os.path.join(folder, name + ".labels")
-        try:
-            with open(labels_path) as f:
-                labels = [int(tok) for tok in f.read().split()]
-        except (OSError, ValueError) as e:
-            raise DataError(f"{labels_path}: {e}") from None
-        if len(labels) != self.width * self.height:
-            raise DataError(f"{labels_path}: {len(labels)} labels for "
-                            f"{self.width * self.height} points")
+        labels = read_labels(os.path.join(folder, name + ".labels"), self.width * self.height)
         indices = [i for i, v in enumerate(labels) if v == 1]
         box = labelled_box(points, indices)
         # A person the scanner does not see at all (hidden) keeps a box that holds

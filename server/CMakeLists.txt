@@ -7,7 +7,7 @@ find_package(prometheus-cpp CONFIG REQUIRED)
 add_library(silhouette_service_core STATIC service_core.cc class_fitting.cc stereo_service.cc
             seed_class.cc)
 target_include_directories(silhouette_service_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(silhouette_service_core PUBLIC silhouette_detect silhouette_synth
+target_link_libraries(silhouette_service_core PUBLIC silhouette_detect
   silhouette_stereo_recognise silhouette_model_store spdlog::spdlog)
 
 add_library(silhouette_grpc_front STATIC grpc_services.cc status_mapping.cc request_log.cc
