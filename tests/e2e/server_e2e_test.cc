@@ -90,6 +90,11 @@ class ServerE2eTest : public ::testing::Test {
     return reader->Finish();
   }
 
+  static grpc::Status ListClasses(v1::Models::Stub* stub, v1::ListClassesResponse* list) {
+    return Call([&](grpc::ClientContext* ctx) {
+      return stub->ListClasses(ctx, v1::ListClassesRequest(), list);
+    });
+  }
   static grpc::Status Recognize(v1::Recognition::Stub* stub, const Scan& scan,
                                 v1::RecognizeScanResponse* resp) {
     v1::RecognizeScanRequest req;
@@ -459,9 +464,7 @@ TEST_F(ServerE2eTest, BadInputsGetClearErrorsAndChangeNothing) {
 
   // Nothing was stored by any of the refused calls, and the server still serves.
   v1::ListClassesResponse list;
-  ASSERT_TRUE(Call([&](grpc::ClientContext* ctx) {
-                return models->ListClasses(ctx, v1::ListClassesRequest(), &list);
-              }).ok());
+  ASSERT_TRUE(ListClasses(models.get(), &list).ok());
   ASSERT_EQ(list.classes_size(), 1);
   EXPECT_EQ(list.classes(0).name(), "thing");
   EXPECT_EQ(list.classes(0).num_examples(), 0);
@@ -481,9 +484,7 @@ TEST_F(ServerE2eTest, FirstStartImportsTheShippedPersonModelThatFindsTheSample) 
   std::unique_ptr<v1::Recognition::Stub> recognition;
   Connect(server, &models, &recognition);
   v1::ListClassesResponse list;
-  ASSERT_TRUE(Call([&](grpc::ClientContext* ctx) {
-                return models->ListClasses(ctx, v1::ListClassesRequest(), &list);
-              }).ok());
+  ASSERT_TRUE(ListClasses(models.get(), &list).ok());
   ASSERT_EQ(list.classes_size(), 1);
   EXPECT_EQ(list.classes(0).name(), "person");
   EXPECT_EQ(list.classes(0).active_version(), 1);
@@ -507,9 +508,7 @@ TEST_F(ServerE2eTest, MissingSeedClassFileLeavesAnEmptyStoreThatServes) {
   std::unique_ptr<v1::Recognition::Stub> recognition;
   Connect(server, &models, &recognition);
   v1::ListClassesResponse list;
-  ASSERT_TRUE(Call([&](grpc::ClientContext* ctx) {
-                return models->ListClasses(ctx, v1::ListClassesRequest(), &list);
-              }).ok());
+  ASSERT_TRUE(ListClasses(models.get(), &list).ok());
   EXPECT_EQ(list.classes_size(), 0);
   EXPECT_NE(server.log().find("seed_class_failed"), std::string::npos) << server.log();
   EXPECT_NE(server.log().find("does not exist"), std::string::npos) << server.log();
