@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "server/request_convert.h"
+#include "server/scratch_file.h"
 #include "server/status_mapping.h"
 
 namespace silhouette {
@@ -317,29 +318,6 @@ grpc::Status ModelsService::AddStereoExamples(grpc::ServerContext* ctx,
 
 namespace silhouette {
 namespace {
-
-// A file name in `dir` (empty: the temp folder) no other call uses; removed on scope exit.
-class ScratchFile {
- public:
-  ScratchFile(const std::string& dir, const char* what) {
-    static std::atomic<uint64_t> counter{0};
-    const std::filesystem::path base =
-        dir.empty() ? std::filesystem::temp_directory_path() : std::filesystem::path(dir);
-    path_ = (base / ("silhouette-" + std::string(what) + "-" + std::to_string(::getpid()) + "-" +
-                     std::to_string(counter++) + ".db"))
-                .string();
-  }
-  ~ScratchFile() {
-    std::error_code ec;
-    for (const char* suffix : {"", "-wal", "-shm", "-journal"}) {
-      std::filesystem::remove(path_ + suffix, ec);
-    }
-  }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
 
 // Streams the file at `path` to the client in 1 MiB chunks.
 grpc::Status SendFile(grpc::ServerContext* ctx, const std::string& path,

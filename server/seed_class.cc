@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "server/request_log.h"
+#include "server/scratch_file.h"
 
 namespace silhouette {
 
@@ -16,7 +17,15 @@ Status ImportSeedClassIfEmpty(ServiceCore& core, const std::string& class_file) 
     return Status::NotFound("seed class file " + class_file + " does not exist");
   }
   const auto start = std::chrono::steady_clock::now();
-  SILHOUETTE_ASSIGN_OR_RETURN(ClassInfo info, core.ImportClass(class_file, ""));
+  // Imported from a private copy: opening a store sets up (or migrates) its file, and the
+  // shipped file may sit where the server cannot write (an image's /usr/local/share).
+  const ScratchFile copy("", "seed");
+  std::error_code ec;
+  if (!std::filesystem::copy_file(class_file, copy.path(), ec)) {
+    return Status::FailedPrecondition("seed class file " + class_file + " cannot be copied to " +
+                                      copy.path() + ": " + ec.message());
+  }
+  SILHOUETTE_ASSIGN_OR_RETURN(ClassInfo info, core.ImportClass(copy.path(), ""));
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   spdlog::info(

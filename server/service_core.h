@@ -151,7 +151,9 @@ class ServiceCore {
   // `path` exists; NotFound for an unknown class.
   Status ExportClass(const std::string& name, const std::string& path);
   // Adds the only class of the file at `path` (one ExportClass wrote) under `rename`
-  // (empty: its name in the file), all or nothing, and serves its model at once.
+  // (empty: its name in the file), all or nothing, and serves its model at once. Opening
+  // the file may write to it (schema setup, migration of an older file): pass a copy the
+  // caller owns (a ScratchFile), never a user's or an installed file.
   // InvalidArgument naming the file when it is not a store or holds not exactly one
   // class; AlreadyExists when the name is taken.
   Result<ClassInfo> ImportClass(const std::string& path, const std::string& rename);

@@ -498,6 +498,36 @@ TEST_F(ServerE2eTest, FirstStartImportsTheShippedPersonModelThatFindsTheSample) 
   EXPECT_EQ(persons, 1) << resp.DebugString().substr(0, 2000);
 }
 
+// The seed class file is left exactly as it was, with no SQLite side files beside it.
+// (That the server needs no write access to it, as in the container image's
+// /usr/local/share, is checked by deploy/container-check.sh: this test runs as whoever
+// runs the suite, often root, for whom no file is read-only.)
+TEST_F(ServerE2eTest, FirstStartLeavesTheSeedClassFileUntouched) {
+  const std::filesystem::path seed = TempStore("seed.class");
+  std::filesystem::copy_file(std::string(SILHOUETTE_SOURCE_DIR) + "/models/person.class", seed);
+  auto bytes = [](const std::filesystem::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string before = bytes(seed);
+  const auto mtime = std::filesystem::last_write_time(seed);
+  {
+    ServerProcess server(TempStore("seeded.db"), {"--seed-class", seed.string()});
+    ASSERT_TRUE(server.ok()) << server.log();
+    std::unique_ptr<v1::Models::Stub> models;
+    std::unique_ptr<v1::Recognition::Stub> recognition;
+    Connect(server, &models, &recognition);
+    v1::ListClassesResponse list;
+    ASSERT_TRUE(ListClasses(models.get(), &list).ok());
+    ASSERT_EQ(list.classes_size(), 1) << server.log();
+    for (const char* side : {"-wal", "-shm", "-journal"}) {
+      EXPECT_FALSE(std::filesystem::exists(seed.string() + side)) << side;
+    }
+  }
+  EXPECT_EQ(std::filesystem::last_write_time(seed), mtime);
+  EXPECT_TRUE(bytes(seed) == before) << "the seed class file was changed";
+}
+
 // A seed class file that is missing costs the first start its class, not the service:
 // the server serves an empty store and says why in its log.
 TEST_F(ServerE2eTest, MissingSeedClassFileLeavesAnEmptyStoreThatServes) {
