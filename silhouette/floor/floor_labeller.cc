@@ -250,6 +250,11 @@ Status FloorLabeller::Params::Validate() const {
         "FloorLabeller.Params.max_foot_rise_m: must be >= 0 (infinity: off), got " +
         std::to_string(max_foot_rise_m));
   }
+  if (noise_window < 0) {
+    return Status::InvalidArgument(
+        "FloorLabeller.Params.noise_window: must be >= 0 (0: off), got " +
+        std::to_string(noise_window));
+  }
   const GroundPlanes& g = ground_planes;
   if (g.tile_rows < 0) {
     return Status::InvalidArgument(
@@ -288,6 +293,7 @@ FloorLabeller::Params FloorLabeller::Params::KittiHdl64() {
   p.ground_planes.tile_rows = 4;
   p.ground_planes.tile_cols = 32;
   p.ground_planes.max_residual_m = 0.3;
+  p.noise_window = 0;
   return p;
 }
 
@@ -344,6 +350,7 @@ Result<LabelGrid> FloorLabeller::LabelLevelled(const Scan& scan,
   if (params_.ground_planes.tile_rows > 0) {
     internal::RejectAboveGroundPlanes(s, params_.ground_planes, labels);
   }
+  if (params_.noise_window > 0) internal::RejectNoiseLabels(scan, params_.noise_window, labels);
   return labels;
 }
 

@@ -72,6 +72,19 @@ class FloorLabeller {
     };
     GroundPlanes ground_planes;
 
+    // Noise labels (ours). A floor or ceiling point becomes object when most of the
+    // nearest noise_window valid points below it in its sweep, and most of those above
+    // it, are object: on a wall or a person the neighbour at min_step is often picked
+    // because range noise put it there, and its slope then falls into the floor or
+    // ceiling sector by chance (a point pushed back reads as floor, the one above it,
+    // sloping back down to it, as ceiling; mixed pixels along an object's edges do the
+    // same), and the renderer would punch a hole into the object for each. Only this
+    // direction: an object point amid floor (a tilted floor's noise, a small object
+    // far out) stays object. Floor seen between two parts of one object (under a
+    // chair's seat) for fewer than noise_window points lies behind the object, where
+    // the renderer's jump rule separates it anyway. 0: off (the paper's labels).
+    int noise_window = 8;
+
     // OK, or InvalidArgument naming the bad field.
     Status Validate() const;
 
@@ -81,7 +94,8 @@ class FloorLabeller {
     // car are 5 cm apart on the ground and their heights differ by +-2 cm (per-laser
     // calibration), so the paper's 5 cm step makes the slope noise; max_foot_rise
     // 0.15 m (a kerb); ground planes of 4 rows x 32 columns (about 1.7 x 5.7 deg) and
-    // 0.3 m.
+    // 0.3 m; no noise labels (noise_window 0: the ground seen between two cars by a
+    // sweep is a few rings, which the rule would lose).
     static Params KittiHdl64();
   };
 

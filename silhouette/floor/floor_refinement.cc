@@ -223,4 +223,34 @@ void RejectAboveGroundPlanes(const SweepSetup& s, const FloorLabeller::Params::G
   for (int i : rejected) labels[i] = PointLabel::kObject;
 }
 
+void RejectNoiseLabels(const Scan& scan, int window, LabelGrid& labels) {
+  const int width = scan.width, height = scan.height;
+  std::vector<size_t> cells;      // the valid cells of a sweep, bottom first
+  std::vector<int> objects_upto;  // objects among cells[0, t)
+  std::vector<size_t> flip;
+  for (int col = 0; col < width; ++col) {
+    cells.clear();
+    for (int row = 0; row < height; ++row) {
+      const size_t i = static_cast<size_t>(row) * width + col;
+      if (labels[i] != PointLabel::kInvalid) cells.push_back(i);
+    }
+    const int n = static_cast<int>(cells.size());
+    objects_upto.assign(static_cast<size_t>(n) + 1, 0);
+    for (int t = 0; t < n; ++t) {
+      objects_upto[t + 1] = objects_upto[t] + (labels[cells[t]] == PointLabel::kObject);
+    }
+    flip.clear();
+    for (int t = 0; t < n; ++t) {
+      if (labels[cells[t]] == PointLabel::kObject) continue;
+      const int lo = std::max(0, t - window), hi = std::min(n, t + 1 + window);
+      const int below = t - lo, above = hi - (t + 1);
+      const int objects_below = objects_upto[t] - objects_upto[lo];
+      const int objects_above = objects_upto[hi] - objects_upto[t + 1];
+      if (2 * objects_below > below && 2 * objects_above > above) flip.push_back(cells[t]);
+    }
+    // Decided on the labels before any flip, so a flip does not spread along the sweep.
+    for (const size_t i : flip) labels[i] = PointLabel::kObject;
+  }
+}
+
 }  // namespace silhouette::internal

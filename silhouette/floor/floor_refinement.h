@@ -22,4 +22,9 @@ void RejectFeetOfObjects(const SweepSetup& s, const std::vector<int>& candidates
 void RejectAboveGroundPlanes(const SweepSetup& s, const FloorLabeller::Params::GroundPlanes& p,
                              LabelGrid& labels);
 
+// A floor or ceiling point becomes object when most of the `window` valid points below
+// it in its sweep and most of the `window` above it (fewer at the sweep's ends, at least
+// one) are object (the noise_window comment in floor_labeller.h). Requires window > 0.
+void RejectNoiseLabels(const Scan& scan, int window, LabelGrid& labels);
+
 }  // namespace silhouette::internal

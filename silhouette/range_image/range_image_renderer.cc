@@ -251,6 +251,85 @@ void ToPixels(const SphericalProjection& proj, Vertices* v) {
   }
 }
 
+// Whether two vertices are one surface under the mesh's jump rule (false when either
+// is not drawable: NaN compares false).
+bool Joined(const Vertices& v, const RangeImageRenderer::Params& params, int i, int j) {
+  const float ri = v.jump_range[i], rj = v.jump_range[j];
+  return std::fabs(ri - rj) <=
+         static_cast<float>(params.max_jump_m + params.max_jump_fraction * std::min(ri, rj));
+}
+
+// The first drawable cell from i in steps of `stride`, at most `steps` away, passing
+// only cells without a return (a removed floor point or an out-of-range one ends the
+// search: its hole is not a dropout); -1 when there is none.
+int NearestDrawable(const Vertices& v, const uint8_t* valid, int i, int stride, int steps) {
+  for (int k = 1; k <= steps; ++k) {
+    const int j = i + k * stride;
+    if (v.drawable[j]) return j;
+    if (valid[j]) return -1;
+  }
+  return -1;
+}
+
+// Gives each cell without a return that lies in a run of at most max_dropout_cells such
+// cells, along its row or else its column, between two drawable cells joined by the
+// jump rule, a vertex interpolated between them (pixel position and ranges), so that
+// the mesh closes over it as over any other cell. Decided on the scan's own cells only
+// (a filled cell bridges nothing). Returns, per cell, the real cell a filled one stands
+// for in the point index (the nearer end of its run), or an empty vector when no cell
+// was filled. REQUIRES: ToPixels ran.
+std::vector<int> FillDropouts(const Scan& scan, const RangeImageRenderer::Params& params,
+                              const SphericalProjection& proj, Vertices* v) {
+  const int w = scan.width, h = scan.height, reach = params.max_dropout_cells;
+  const uint8_t* valid = scan.valid.data();
+  const float half_turn = static_cast<float>(kPi / proj.rad_per_px);
+  struct Fill {
+    int cell, from, to;
+    float t;
+  };
+  std::vector<Fill> fills;
+  const auto between = [&](int i, int stride, int room_back, int room_ahead, Fill* f) {
+    const int a = NearestDrawable(*v, valid, i, -stride, std::min(reach, room_back));
+    const int b = NearestDrawable(*v, valid, i, stride, std::min(reach, room_ahead));
+    if (a < 0 || b < 0 || (b - a) / stride > reach + 1 || !Joined(*v, params, a, b)) return false;
+    if (std::fabs(v->a[a] - v->a[b]) > half_turn) return false;  // across the image seam
+    *f = {i, a, b, static_cast<float>(i - a) / static_cast<float>(b - a)};
+    return true;
+  };
+  for (int r = 0; r < h; ++r) {
+    for (int c = 0; c < w; ++c) {
+      const int i = r * w + c;
+      if (valid[i]) continue;
+      Fill f;
+      if (between(i, 1, c, w - 1 - c, &f) || between(i, w, r, h - 1 - r, &f)) fills.push_back(f);
+    }
+  }
+  if (fills.empty()) return {};
+  std::vector<int> stand_in(v->n);
+  for (int i = 0; i < v->n; ++i) stand_in[i] = i;
+  const bool separate_jump = v->jump_range != v->range;
+  for (const Fill& f : fills) {
+    const auto lerp = [&](const float* x) { return x[f.from] + f.t * (x[f.to] - x[f.from]); };
+    v->a[f.cell] = lerp(v->a);
+    v->b[f.cell] = lerp(v->b);
+    v->range[f.cell] = lerp(v->range);
+    if (separate_jump) v->jump_range[f.cell] = lerp(v->jump_range);
+    v->drawable[f.cell] = 1;
+    stand_in[f.cell] = f.t <= 0.5f ? f.from : f.to;
+  }
+  return stand_in;
+}
+
+// Replaces the filled cells in a rendered point index by the real cells they stand for.
+void PointToStandIns(const std::vector<int>& stand_in, cv::Mat1i* point_index) {
+  for (int r = 0; r < point_index->rows; ++r) {
+    int* idx = (*point_index)[r];
+    for (int c = 0; c < point_index->cols; ++c) {
+      if (idx[c] >= 0) idx[c] = stand_in[idx[c]];
+    }
+  }
+}
+
 // floor() / ceil() of the finite, moderate pixel coordinates here (|x| < 2^31) by integer
 // conversion: the baseline x86-64 build has no SSE4.1 rounding instruction.
 inline int FloorInt(float x) {
@@ -444,6 +523,10 @@ Status RangeImageRenderer::Params::Validate() const {
     return Status::InvalidArgument("max_jump_fraction: must be finite and >= 0, got " +
                                    Num(max_jump_fraction));
   }
+  if (max_dropout_cells < 0 || max_dropout_cells > 64) {
+    return Status::InvalidArgument("max_dropout_cells: must be in [0, 64] (0: off), got " +
+                                   std::to_string(max_dropout_cells));
+  }
   if (!(std::isfinite(min_range_m) && min_range_m >= 0)) {
     return Status::InvalidArgument("min_range_m: must be finite and >= 0, got " + Num(min_range_m));
   }
@@ -533,10 +616,15 @@ Result<RangeImage> RangeImageRenderer::Render(const Scan& scan, const LabelGrid&
     return Status::ResourceExhausted("range image " + std::to_string(w) + "x" + std::to_string(h) +
                                      ": " + e.what());
   }
+  std::vector<int> stand_in;
+  if (params_.max_dropout_cells > 0) {
+    stand_in = internal::FillDropouts(scan, params_, image.projection, &v);
+  }
   internal::MeshRasteriser raster(v, image.projection, params_, image.range_m[0],
                                   image.point_index[0]);
   raster.DrawGrid(scan.width, scan.height);
   raster.SplatLoosePoints();
+  if (!stand_in.empty()) internal::PointToStandIns(stand_in, &image.point_index);
 
   // The mesh leaves a gap where the scan jumps, but it may be narrower than a pixel
   // (rows 0.24 deg apart at 0.25 deg per pixel) and, seen from a virtual view, the near

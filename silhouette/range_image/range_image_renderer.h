@@ -42,6 +42,15 @@ class RangeImageRenderer {
     // ... plus this fraction of the nearer range, so grazing surfaces far away stay
     // connected. 0 = the paper's fixed threshold.
     double max_jump_fraction = 0.0;
+    // A run of up to this many cells without a return, along a row or a column, whose
+    // drawable neighbours on both sides agree within the jump threshold is a dropout
+    // inside one surface (a dark or specular patch, a beam lost), not an edge: its
+    // hole is covered from those neighbours. Ours: without it each lost return of a
+    // 3DLS-like scan leaves a hole of about 2 x 2 px at 4 px/deg, which perforates thin
+    // limbs and lets a person's outline leak into the wall behind it; a spinning
+    // lidar's ring grid has single empty columns where a ring fired fewer times than
+    // the grid has columns. 0: missing returns leave holes (the paper's mesh).
+    int max_dropout_cells = 2;
     // Ranges mapped to gray 255 (nearest) .. 1 (farthest); beyond: not drawn.
     double min_range_m = 0.0;
     double max_range_m = 20.0;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -129,8 +130,12 @@ Reference ReferenceLabels(const Scan& scan, const FloorLabeller::Params& p) {
 }
 
 // Labels must equal the reference except at ambiguous points, which must be rare.
-void ExpectMatchesReference(const Scan& scan, const FloorLabeller::Params& p,
+// The reference transcribes the slope rule and the foot refinement; the noise runs,
+// which only turn floor and ceiling into object afterwards, are tested apart.
+void ExpectMatchesReference(const Scan& scan, const FloorLabeller::Params& params,
                             const std::string& what) {
+  FloorLabeller::Params p = params;
+  p.noise_window = 0;
   Result<LabelGrid> labels = FloorLabeller(p).Label(scan);
   ASSERT_TRUE(labels.ok()) << what << ": " << labels.status().ToString();
   const Reference ref = ReferenceLabels(scan, p);
@@ -163,6 +168,34 @@ Scan TwoPointColumn(double alpha, double step_m = 0.1) {
   return s;
 }
 
+// The paper's rule alone: the default Params without the noise runs.
+FloorLabeller::Params PaperRule() {
+  FloorLabeller::Params p;
+  p.noise_window = 0;
+  return p;
+}
+
+// A grid of `cols` sweeps: `floor_rows` rows of floor (z = -0.5 m, 0.3 m farther per
+// row), then a wall 6 m away rising 6 cm per row, with the wall cells `pushed` (row,
+// col) 0.5 m farther: range noise that turns their slopes flat.
+Scan FloorAndWall(int cols, int floor_rows, int wall_rows,
+                  const std::vector<std::pair<int, int>>& pushed) {
+  Scan s;
+  s.width = cols;
+  s.height = floor_rows + wall_rows;
+  for (int row = 0; row < s.height; ++row) {
+    for (int col = 0; col < cols; ++col) {
+      const float y = 0.1f * (col - cols / 2);
+      s.points.push_back(row < floor_rows
+                             ? Eigen::Vector3f(2.0f + 0.3f * row, y, -0.5f)
+                             : Eigen::Vector3f(6.0f, y, -0.5f + 0.06f * (row - floor_rows + 1)));
+      s.valid.push_back(1);
+    }
+  }
+  for (const auto& [row, col] : pushed) s.points[static_cast<size_t>(row) * cols + col].x() += 0.5f;
+  return s;
+}
+
 Scan DemoScan(int index, uint64_t seed, double dropout = 0.0, int cols = 361, int rows = 500) {
   const DemoScene demo = MakeDemoScene(index, seed);
   SyntheticScanner::Params p;
@@ -172,6 +205,47 @@ Scan DemoScan(int index, uint64_t seed, double dropout = 0.0, int cols = 361, in
   Result<SyntheticScan> s = SyntheticScanner(p).Capture(demo.scene, demo.scanner_pose, seed + 1);
   EXPECT_TRUE(s.ok());
   return std::move(s->scan);
+}
+
+// A point of a wall that range noise pushed back reads as floor, the one above it as
+// ceiling: with noise_window they become object, since the wall's points around them
+// are; with 0 they stay the paper's. The floor below the wall, floor on its side below,
+// stays floor.
+TEST(FloorLabellerTest, FloorAndCeilingAmidObjectPointsOfTheSweepBecomeObject) {
+  constexpr int kCols = 20;
+  const Scan scan = FloorAndWall(kCols, 10, 30, {{20, 5}, {30, 15}, {31, 15}});
+  const auto labels = [&](int noise_window) {
+    FloorLabeller::Params p;
+    p.noise_window = noise_window;
+    Result<LabelGrid> l = FloorLabeller(p).Label(scan);
+    EXPECT_TRUE(l.ok()) << l.status().ToString();
+    return l.ok() ? *l : LabelGrid{};
+  };
+  const auto count = [](const LabelGrid& l, PointLabel label) {
+    return std::count(l.begin(), l.end(), label);
+  };
+  const auto at = [](const LabelGrid& l, int row, int col) { return l[row * kCols + col]; };
+  ASSERT_EQ(FloorLabeller::Params{}.noise_window, 8);
+  const LabelGrid paper = labels(0);
+  const int floor_cells = kCols * 11;  // the floor rows and the wall's foot, sloping down to them
+  ASSERT_EQ(at(paper, 20, 5), PointLabel::kFloor);
+  ASSERT_EQ(at(paper, 21, 5), PointLabel::kCeiling);
+  ASSERT_EQ(at(paper, 30, 15), PointLabel::kFloor);
+  ASSERT_EQ(at(paper, 31, 15), PointLabel::kObject);
+  ASSERT_EQ(at(paper, 32, 15), PointLabel::kCeiling);
+  ASSERT_EQ(count(paper, PointLabel::kFloor), floor_cells + 2);
+  const LabelGrid cleaned = labels(8);
+  EXPECT_EQ(count(cleaned, PointLabel::kFloor), floor_cells);
+  EXPECT_EQ(count(cleaned, PointLabel::kCeiling), 0);
+  EXPECT_EQ(count(cleaned, PointLabel::kObject), scan.size() - floor_cells);
+  // With a window of one point each way, a lone label between two object points goes;
+  // the floor and ceiling pair does not (each has the other as its neighbour).
+  const LabelGrid ones = labels(1);
+  EXPECT_EQ(at(ones, 20, 5), PointLabel::kFloor);
+  EXPECT_EQ(at(ones, 21, 5), PointLabel::kCeiling);
+  EXPECT_EQ(at(ones, 30, 15), PointLabel::kObject);
+  EXPECT_EQ(at(ones, 32, 15), PointLabel::kObject);
+  EXPECT_EQ(count(ones, PointLabel::kFloor), floor_cells + 1);
 }
 
 TEST(FloorLabellerParamsTest, DefaultsAreThePapersAndValidateNamesTheField) {
@@ -192,6 +266,7 @@ TEST(FloorLabellerParamsTest, DefaultsAreThePapersAndValidateNamesTheField) {
   EXPECT_NE(message([](auto& q) { q.min_step_m = std::nan(""); }).find("min_step_m"),
             std::string::npos);
   EXPECT_NE(message([](auto& q) { q.max_step_rows = 0; }).find("max_step_rows"), std::string::npos);
+  EXPECT_NE(message([](auto& q) { q.noise_window = -1; }).find("noise_window"), std::string::npos);
   FloorLabeller::Params bad;
   bad.max_step_rows = 0;
   EXPECT_EQ(FloorLabeller(bad).Label(TwoPointColumn(0)).status().code(),
@@ -261,7 +336,7 @@ TEST(FloorLabellerTest, RejectsScansThatFailValidateWithItsMessage) {
 
 TEST(FloorLabellerTest, SlopeSectorsAreThePapers) {
   // alpha in [-pi/2, 3pi/2): floor below tau, ceiling above pi - tau, object between.
-  const FloorLabeller labeller{FloorLabeller::Params{}};
+  const FloorLabeller labeller{PaperRule()};
   const struct {
     double alpha_deg;
     PointLabel expected;
@@ -278,7 +353,7 @@ TEST(FloorLabellerTest, SlopeSectorsAreThePapers) {
     EXPECT_EQ((*labels)[1], c.expected) << c.alpha_deg;
     EXPECT_EQ((*labels)[0], c.expected) << c.alpha_deg;
   }
-  FloorLabeller::Params wide;
+  FloorLabeller::Params wide = PaperRule();
   wide.tau = Degrees(30);
   EXPECT_EQ((*FloorLabeller(wide).Label(TwoPointColumn(25 * kPi / 180)))[1], PointLabel::kFloor);
 }
@@ -292,7 +367,7 @@ TEST(FloorLabellerTest, ShortStepsAreSkippedUntilMinStep) {
   s.points = {Eigen::Vector3f(2.0f, 0.0f, -0.5f), Eigen::Vector3f(2.3f, 0.0f, -0.5f),
               Eigen::Vector3f(2.3f, 0.0f, -0.48f)};
   s.valid = {1, 1, 1};
-  FloorLabeller::Params p;
+  FloorLabeller::Params p = PaperRule();
   Result<LabelGrid> labels = FloorLabeller(p).Label(s);
   ASSERT_TRUE(labels.ok());
   EXPECT_EQ((*labels)[2], PointLabel::kFloor);  // slope to row 0: atan(0.02 / 0.3) = 3.8 deg
@@ -356,7 +431,7 @@ Scan FootColumns() {
 
 TEST(FloorLabellerTest, FootOfObjectsRisesAtMostMaxFootRise) {
   const Scan s = FootColumns();
-  FloorLabeller::Params p;
+  FloorLabeller::Params p = PaperRule();
   const LabelGrid paper = *FloorLabeller(p).Label(s);
   for (int col = 0; col < 3; ++col) EXPECT_EQ(paper[s.Index(1, col)], PointLabel::kFloor) << col;
   p.max_foot_rise_m = 0.15;
@@ -469,14 +544,16 @@ TEST(FloorLabellerTest, GroundPlanesRejectFloorHighAboveTheGround) {
   EXPECT_GT(fractions(p).first, 0.8);
 }
 
+// The foot and ground-plane refinements (the noise labels, which take ceiling away too,
+// are tested apart).
 TEST(FloorLabellerTest, RefinementsOnlyTakeFloorAway) {
-  FloorLabeller::Params refined;
+  FloorLabeller::Params refined = PaperRule();
   refined.max_foot_rise_m = 0.05;
   refined.ground_planes.tile_rows = 8;
   refined.ground_planes.tile_cols = 16;
   refined.ground_planes.max_residual_m = 0.05;
   for (const Scan& s : {DemoScan(0, 2006), DemoScan(3, 7, 0.2), MakeBoxScene().scan}) {
-    const LabelGrid paper = *FloorLabeller(FloorLabeller::Params{}).Label(s);
+    const LabelGrid paper = *FloorLabeller(PaperRule()).Label(s);
     const LabelGrid labels = *FloorLabeller(refined).Label(s);
     int changed = 0;
     for (int i = 0; i < s.size(); ++i) {

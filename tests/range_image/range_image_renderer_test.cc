@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 #include <vector>
@@ -152,6 +153,80 @@ TEST(RangeImageRendererTest, ContinuousSurfaceIsFilledWithoutHolesAndTrueRanges)
       EXPECT_LT(worst, 0.02);
     }
   }
+}
+
+// Returns lost inside one surface leave no hole, singly or two in a row; a run longer
+// than max_dropout_cells does, and so does every one with the fill off.
+TEST(RangeImageRendererTest, DropoutsInsideASurfaceLeaveNoHole) {
+  FixtureScene wall;
+  wall.planes.push_back({Eigen::Vector3d::UnitX(), 6.0, PointLabel::kObject});
+  FixtureGrid fine;  // the 3DLS's spacing, 0.5 deg x 0.24 deg
+  fine.width = 61;
+  fine.height = 126;
+  fine.azimuth_first_deg = -15;
+  fine.azimuth_last_deg = 15;
+  fine.elevation_first_deg = -15;
+  fine.elevation_last_deg = 15;
+  FixtureScan f = MakeFixtureScan(wall, fine);
+  const auto drop = [&](int row, int col) {
+    const int i = row * f.scan.width + col;
+    f.scan.valid[i] = 0;
+    f.scan.points[i] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+    f.labels[i] = PointLabel::kInvalid;
+  };
+  drop(30, 20);                  // alone
+  drop(60, 30), drop(60, 31);    // two in a row
+  drop(90, 40), drop(91, 40);    // two in a column
+  drop(100, 10), drop(101, 11);  // two diagonally
+  RangeImageRenderer::Params off;
+  off.max_dropout_cells = 0;
+  EXPECT_GT(CountHoles(RenderOk(f, off).gray), 8);
+  EXPECT_EQ(CountHoles(RenderOk(f).gray), 0);
+  for (const Eigen::Isometry3d& view : {CameraAt({0.3, 0.5, 0.2})}) {
+    EXPECT_EQ(CountHoles(RenderOk(f, {}, view).gray), 0);
+  }
+  // Three in a row are more than the default two: a hole stays.
+  drop(20, 45), drop(20, 46), drop(20, 47);
+  drop(19, 46), drop(21, 46);  // and its column neighbours, so no column run bridges it
+  EXPECT_GT(CountHoles(RenderOk(f).gray), 0);
+}
+
+// A lost return at the edge of an object before a wall fills from the object's side
+// only: the border between them stays.
+TEST(RangeImageRendererTest, DropoutAtADepthStepKeepsTheBorder) {
+  FixtureScan f = MakeFixtureScan(testing::WallFloorBoxScene());
+  // Lose every box point that has a wall neighbour in its row, and the wall points
+  // next to the box: the worst case for a bridge across the step.
+  const int w = f.scan.width, h = f.scan.height;
+  std::vector<int> lost;
+  for (int r = 0; r < h; ++r) {
+    for (int c = 0; c + 1 < w; ++c) {
+      const int a = r * w + c, b = a + 1;
+      if ((f.surface[a] == kBox) != (f.surface[b] == kBox) && f.surface[a] >= 0 &&
+          f.surface[b] >= 0) {
+        lost.push_back(f.surface[a] == kBox ? a : b);
+      }
+    }
+  }
+  ASSERT_GT(lost.size(), 20u);
+  for (const int i : lost) {
+    f.scan.valid[i] = 0;
+    f.scan.points[i] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+    f.labels[i] = PointLabel::kInvalid;
+  }
+  const RangeImage image = RenderOk(f);
+  int box_next_to_wall = 0;
+  for (int r = 1; r + 1 < image.gray.rows; ++r) {
+    for (int c = 1; c + 1 < image.gray.cols; ++c) {
+      if (SurfaceAt(f, image, r, c) != kBox) continue;
+      for (int dr = -1; dr <= 1; ++dr)
+        for (int dc = -1; dc <= 1; ++dc)
+          box_next_to_wall += SurfaceAt(f, image, r + dr, c + dc) == kWall;
+    }
+  }
+  EXPECT_EQ(box_next_to_wall, 0);
+  const cv::Mat1b between = (image.range_m > 3.7f) & (image.range_m < 5.95f);
+  EXPECT_EQ(cv::countNonZero(between), 0);
 }
 
 TEST(RangeImageRendererTest, EachPixelMapsToAPointProjectingNearIt) {
