@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numbers>
 #include <set>
 #include <sstream>
 #include <string>
@@ -59,7 +60,54 @@ std::map<int, int64_t> InstancePixels(const RangeImage& image, const std::vector
   return n;
 }
 
+// The centroid of instance k's valid points (scanner frame).
+Eigen::Vector3d MarkedCentroid(const Scan& scan, const std::vector<uint8_t>& marked, int k) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (int i = 0; i < scan.size(); ++i) {
+    if (marked[i] != k || !scan.IsValid(i)) continue;
+    sum += scan.points[i].cast<double>();
+    ++n;
+  }
+  return n > 0 ? Eigen::Vector3d(sum / n) : sum;
+}
+
+// Up in the scanner frame: the pose's, or the scanner's own z axis without one (a
+// small tilt only turns the virtual cameras about a slightly leaning axis).
+Eigen::Vector3d ScannerUp(const Scan& scan) {
+  const Eigen::Quaterniond& q = scan.pose.orientation;
+  if (HasNoPose(scan) || !q.coeffs().allFinite() || q.norm() < 1e-6)
+    return Eigen::Vector3d::UnitZ();
+  return q.normalized().inverse() * Eigen::Vector3d::UnitZ();
+}
+
 }  // namespace
+
+std::vector<Eigen::Isometry3d> ObjectViewsAround(const Eigen::Vector3d& centre,
+                                                 const Eigen::Vector3d& up,
+                                                 const ExampleLabeller::ObjectViews& views) {
+  // A camera at position p with orientation R (scanner frame) sees x at R^T (x - p).
+  const auto view_from = [](const Eigen::Matrix3d& r, const Eigen::Vector3d& p) {
+    Eigen::Isometry3d camera = Eigen::Isometry3d::Identity();
+    camera.linear() = r;
+    camera.translation() = p;
+    return Eigen::Isometry3d(camera.inverse());
+  };
+  std::vector<Eigen::Isometry3d> out;
+  if (!centre.allFinite() || centre.norm() < 1e-6) return out;
+  const Eigen::Vector3d axis = up.normalized();
+  for (const double yaw : views.yaw_deg) {
+    const Eigen::Matrix3d r = Eigen::AngleAxisd(yaw * std::numbers::pi / 180.0, axis).matrix();
+    out.push_back(view_from(r, centre - r * centre));
+  }
+  for (const double f : views.distance_factors) {
+    out.push_back(view_from(Eigen::Matrix3d::Identity(), centre - f * centre));
+  }
+  for (const double h : views.heights_m) {
+    out.push_back(view_from(Eigen::Matrix3d::Identity(), h * axis));
+  }
+  return out;
+}
 
 Status ExampleLabeller::Params::Validate() const {
   Status s = segment.Validate();
@@ -81,9 +129,92 @@ Status ExampleLabeller::Params::Validate() const {
         "negative_max_fraction: must be in [0, positive_min_fraction = " +
         Num(positive_min_fraction) + "), got " + Num(negative_max_fraction));
   }
+  for (const double yaw : object_views.yaw_deg) {
+    if (!(std::fabs(yaw) <= 90)) {
+      return Status::InvalidArgument("object_views.yaw_deg: each must be in [-90, 90], got " +
+                                     Num(yaw));
+    }
+  }
+  for (const double f : object_views.distance_factors) {
+    if (!(f > 0 && f <= 10)) {
+      return Status::InvalidArgument(
+          "object_views.distance_factors: each must be in (0, 10], got " + Num(f));
+    }
+  }
+  for (const double h : object_views.heights_m) {
+    if (!(std::isfinite(h) && std::fabs(h) <= 10)) {
+      return Status::InvalidArgument("object_views.heights_m: each must be in [-10, 10], got " +
+                                     Num(h));
+    }
+  }
   if (!(positive_min_coverage >= 0 && positive_min_coverage <= 1)) {
     return Status::InvalidArgument("positive_min_coverage: must be in [0, 1], got " +
                                    Num(positive_min_coverage));
+  }
+  return Status::Ok();
+}
+
+Status ExampleLabeller::LabelView(const Scan& scan, const LabelGrid& labels,
+                                  const std::vector<uint8_t>& marked, const Eigen::Isometry3d& view,
+                                  int view_index, int only_instance,
+                                  std::map<int, InstanceCoverage>* instances,
+                                  std::vector<LabelledContour>* out) const {
+  const std::string where = "view " + std::to_string(view_index);
+  Result<ViewSegmentation> seg = segmenter_.SegmentView(scan, labels, view);
+  if (!seg.ok()) return seg.status().WithPrefix(where);
+  Result<ViewCandidates> candidates = candidates_.Generate(scan, *seg);
+  if (!candidates.ok()) return candidates.status().WithPrefix(where);
+  const std::map<int, int64_t> object_pixels = InstancePixels(seg->image, marked);
+  std::vector<LabelledContour> labelled;
+  std::set<int> whole_in_one_contour;  // instances a single contour holds as a positive
+  for (Candidate& candidate : candidates->candidates) {
+    const MarkedCount count = CountMarked(candidate.contour, seg->image, marked);
+    if (count.with_point == 0) continue;
+    const bool single = candidate.parts.size() == 1;
+    // The instance the candidate shows most of.
+    int instance = 0;
+    int64_t on_instance = 0;
+    for (const auto& [k, n] : count.on_instance) {
+      if (n > on_instance) instance = k, on_instance = n;
+    }
+    const double with_point = static_cast<double>(count.with_point);
+    const double fraction = static_cast<double>(count.on_marked()) / with_point;
+    bool positive = false;
+    if (instance != 0) {
+      // "Stored as positive example in case of correct segmentation" (sec. 5): the
+      // candidate must be mostly that object AND hold most of it; a fragment (one
+      // leg) is neither a positive nor a negative.
+      const double purity = static_cast<double>(on_instance) / with_point;
+      const auto rendered = object_pixels.find(instance);
+      const double held =
+          rendered == object_pixels.end()
+              ? 0.0
+              : static_cast<double>(on_instance) / static_cast<double>(rendered->second);
+      positive = purity >= params_.positive_min_fraction && held >= params_.positive_min_coverage;
+      if (positive && single) whole_in_one_contour.insert(instance);
+      if (instances != nullptr) {
+        InstanceCoverage& best = (*instances)[instance];
+        if (held > best.coverage) best.coverage = held, best.purity = purity;
+      }
+    }
+    if (only_instance != 0 && !(positive && instance == only_instance)) continue;
+    if (!positive && fraction > params_.negative_max_fraction) continue;  // ambiguous
+    if (!positive && !single && !params_.union_negatives) continue;
+    LabelledContour lc;
+    lc.view_index = view_index;
+    lc.positive = positive;
+    lc.marked_fraction = fraction;
+    lc.instance = positive ? instance : 0;
+    lc.parts = static_cast<int>(candidate.parts.size());
+    lc.contour = std::move(candidate.contour);
+    labelled.push_back(std::move(lc));
+  }
+  for (LabelledContour& lc : labelled) {
+    // A union is the object's positive only where no single contour holds it: the
+    // object's own outline is the better example wherever the cascade kept it whole.
+    if (lc.positive && lc.parts > 1 && whole_in_one_contour.count(lc.instance) != 0) continue;
+    if (lc.positive && instances != nullptr) ++(*instances)[lc.instance].positives;
+    out->push_back(std::move(lc));
   }
   return Status::Ok();
 }
@@ -112,58 +243,18 @@ Result<std::vector<LabelledContour>> ExampleLabeller::Label(
   SILHOUETTE_ASSIGN_OR_RETURN(const LabelGrid labels, segmenter_.Label(scan));
   std::vector<LabelledContour> out;
   for (size_t v = 0; v < params_.views.size(); ++v) {
-    Result<ViewSegmentation> seg = segmenter_.SegmentView(scan, labels, params_.views[v]);
-    if (!seg.ok()) return seg.status().WithPrefix("view " + std::to_string(v));
-    Result<ViewCandidates> candidates = candidates_.Generate(scan, *seg);
-    if (!candidates.ok()) return candidates.status().WithPrefix("view " + std::to_string(v));
-    const std::map<int, int64_t> object_pixels = InstancePixels(seg->image, marked);
-    std::vector<LabelledContour> labelled;
-    std::set<int> whole_in_one_contour;  // instances a single contour holds as a positive
-    for (Candidate& candidate : candidates->candidates) {
-      const MarkedCount count = CountMarked(candidate.contour, seg->image, marked);
-      if (count.with_point == 0) continue;
-      const bool single = candidate.parts.size() == 1;
-      // The instance the candidate shows most of.
-      int instance = 0;
-      int64_t on_instance = 0;
-      for (const auto& [k, n] : count.on_instance) {
-        if (n > on_instance) instance = k, on_instance = n;
-      }
-      const double with_point = static_cast<double>(count.with_point);
-      const double fraction = static_cast<double>(count.on_marked()) / with_point;
-      bool positive = false;
-      if (instance != 0) {
-        // "Stored as positive example in case of correct segmentation" (sec. 5): the
-        // candidate must be mostly that object AND hold most of it; a fragment (one
-        // leg) is neither a positive nor a negative.
-        const double purity = static_cast<double>(on_instance) / with_point;
-        const auto rendered = object_pixels.find(instance);
-        const double held = rendered == object_pixels.end()
-                                ? 0.0
-                                : static_cast<double>(on_instance) /
-                                      static_cast<double>(rendered->second);
-        positive = purity >= params_.positive_min_fraction && held >= params_.positive_min_coverage;
-        if (positive && single) whole_in_one_contour.insert(instance);
-        InstanceCoverage& best = instances[instance];
-        if (held > best.coverage) best.coverage = held, best.purity = purity;
-      }
-      if (!positive && fraction > params_.negative_max_fraction) continue;  // ambiguous
-      if (!positive && !single && !params_.union_negatives) continue;
-      LabelledContour lc;
-      lc.view_index = static_cast<int>(v);
-      lc.positive = positive;
-      lc.marked_fraction = fraction;
-      lc.instance = positive ? instance : 0;
-      lc.parts = static_cast<int>(candidate.parts.size());
-      lc.contour = std::move(candidate.contour);
-      labelled.push_back(std::move(lc));
-    }
-    for (LabelledContour& lc : labelled) {
-      // A union is the object's positive only where no single contour holds it: the
-      // object's own outline is the better example wherever the cascade kept it whole.
-      if (lc.positive && lc.parts > 1 && whole_in_one_contour.count(lc.instance) != 0) continue;
-      if (lc.positive) ++instances[lc.instance].positives;
-      out.push_back(std::move(lc));
+    SILHOUETTE_RETURN_IF_ERROR(LabelView(scan, labels, marked, params_.views[v],
+                                         static_cast<int>(v), 0, &instances, &out));
+  }
+  // Views around each instance (ObjectViews): its positives only, after the training
+  // views' so that those keep their indices.
+  int view_index = static_cast<int>(params_.views.size());
+  for (const auto& [instance, unused] : std::map<int, InstanceCoverage>(instances)) {
+    const Eigen::Vector3d centre = MarkedCentroid(scan, marked, instance);
+    for (const Eigen::Isometry3d& view :
+         ObjectViewsAround(centre, ScannerUp(scan), params_.object_views)) {
+      SILHOUETTE_RETURN_IF_ERROR(
+          LabelView(scan, labels, marked, view, view_index++, instance, nullptr, &out));
     }
   }
   if (coverage != nullptr) {

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <map>
+#include <numbers>
 
 #include "tests/testing/scan_fixtures.h"
 
@@ -44,6 +45,69 @@ TEST(ExampleLabellerTest, OnePositivePerViewForTheMarkedObject) {
     EXPECT_EQ(positives[v], 1) << "view " << v;
     EXPECT_GE(negatives[v], 2) << "view " << v << ": the other box and the wall";
   }
+}
+
+// Views around the marked box add its positives, one per view, after the training
+// views' indices; no negative comes from them; and the training views' labels stay.
+TEST(ExampleLabellerTest, ObjectViewsAddPositivesOfTheMarkedObjectOnly) {
+  const FixtureScan f = MakeFixtureScan(testing::WallFloorTwoBoxesScene());
+  const std::vector<uint8_t> marked = MarkBox(f.scan);
+  ExampleLabeller::Params params;
+  ASSERT_TRUE(params.object_views.yaw_deg.empty());  // off by default
+  const Result<std::vector<LabelledContour>> plain = ExampleLabeller(params).Label(f.scan, marked);
+  ASSERT_TRUE(plain.ok()) << plain.status().ToString();
+  params.object_views.yaw_deg = {-20, 20};
+  params.object_views.distance_factors = {0.8};
+  params.object_views.heights_m = {0.2};
+  const Result<std::vector<LabelledContour>> more = ExampleLabeller(params).Label(f.scan, marked);
+  ASSERT_TRUE(more.ok()) << more.status().ToString();
+  ASSERT_EQ(more->size(), plain->size() + 4);
+  std::map<int, int> extra_positives;
+  for (size_t i = 0; i < more->size(); ++i) {
+    const LabelledContour& e = (*more)[i];
+    if (i < plain->size()) {
+      EXPECT_EQ(e.view_index, (*plain)[i].view_index);
+      EXPECT_EQ(e.positive, (*plain)[i].positive);
+      continue;
+    }
+    EXPECT_TRUE(e.positive);
+    EXPECT_EQ(e.instance, 1);
+    EXPECT_GT(e.marked_fraction, 0.9);
+    ++extra_positives[e.view_index];
+  }
+  for (int v = 3; v < 7; ++v) EXPECT_EQ(extra_positives[v], 1) << "view " << v;
+  params.object_views.yaw_deg = {120};
+  EXPECT_EQ(ExampleLabeller(params).Label(f.scan, marked).status().code(),
+            StatusCode::kInvalidArgument);
+}
+
+// A camera orbiting the centre by yaw keeps its distance to it and sees the centre
+// where the scanner saw it (straight ahead along the same bearing, turned by yaw).
+TEST(ObjectViewsAroundTest, OrbitsDistancesAndHeights) {
+  const Eigen::Vector3d centre(4, 1, 0.2), up = Eigen::Vector3d::UnitZ();
+  ExampleLabeller::ObjectViews views;
+  views.yaw_deg = {30};
+  views.distance_factors = {0.5};
+  views.heights_m = {-0.4};
+  const std::vector<Eigen::Isometry3d> t = ObjectViewsAround(centre, up, views);
+  ASSERT_EQ(t.size(), 3u);
+  // Orbit: the centre stays as far from the camera, its bearing in the camera frame is
+  // the scanner's.
+  const Eigen::Vector3d seen = t[0] * centre;
+  EXPECT_NEAR(seen.norm(), centre.norm(), 1e-9);
+  EXPECT_NEAR((seen - centre).norm(), 0.0, 1e-9);
+  const Eigen::Vector3d camera = t[0].inverse().translation();
+  EXPECT_NEAR((camera - centre).norm(), centre.norm(), 1e-9);
+  EXPECT_NEAR(camera.z(), 0.0, 1e-9);
+  const double turned = std::atan2(-(camera - centre).y(), -(camera - centre).x()) -
+                        std::atan2(centre.y(), centre.x());
+  EXPECT_NEAR(turned * 180 / std::numbers::pi, 30.0, 1e-9);
+  // Half the distance, looking the same way.
+  EXPECT_NEAR((t[1] * centre).norm(), 0.5 * centre.norm(), 1e-9);
+  EXPECT_TRUE(t[1].linear().isIdentity(1e-12));
+  // 0.4 m lower.
+  EXPECT_NEAR(t[2].inverse().translation().z(), -0.4, 1e-12);
+  EXPECT_TRUE(ObjectViewsAround(Eigen::Vector3d::Zero(), up, views).empty());
 }
 
 TEST(ExampleLabellerTest, EveryMarkedInstanceIsAPositiveAndNoneANegative) {
