@@ -225,31 +225,43 @@ void RejectAboveGroundPlanes(const SweepSetup& s, const FloorLabeller::Params::G
 
 void RejectNoiseLabels(const Scan& scan, int window, LabelGrid& labels) {
   const int width = scan.width, height = scan.height;
-  std::vector<size_t> cells;      // the valid cells of a sweep, bottom first
-  std::vector<int> objects_upto;  // objects among cells[0, t)
-  std::vector<size_t> flip;
-  for (int col = 0; col < width; ++col) {
-    cells.clear();
+  // Sweeps are columns of a row-major grid: they are gathered kBlock at a time, a row of
+  // the block per cache line, each into its valid cells (bottom first) and their
+  // object flags; a sweep is then decided on its own, on the labels before any flip.
+  constexpr int kBlock = 32;
+  std::vector<int> cells(static_cast<size_t>(kBlock) * height);
+  std::vector<uint8_t> object(cells.size());
+  std::vector<int> count(kBlock), objects_upto(static_cast<size_t>(height) + 1);
+  std::vector<int> flip;
+  for (int c0 = 0; c0 < width; c0 += kBlock) {
+    const int block = std::min(kBlock, width - c0);
+    std::fill(count.begin(), count.begin() + block, 0);
     for (int row = 0; row < height; ++row) {
-      const size_t i = static_cast<size_t>(row) * width + col;
-      if (labels[i] != PointLabel::kInvalid) cells.push_back(i);
-    }
-    const int n = static_cast<int>(cells.size());
-    objects_upto.assign(static_cast<size_t>(n) + 1, 0);
-    for (int t = 0; t < n; ++t) {
-      objects_upto[t + 1] = objects_upto[t] + (labels[cells[t]] == PointLabel::kObject);
+      const int row_start = row * width + c0;
+      const PointLabel* l = &labels[static_cast<size_t>(row_start)];
+      for (int k = 0; k < block; ++k) {
+        if (l[k] == PointLabel::kInvalid) continue;
+        const size_t slot = static_cast<size_t>(k) * height + count[k]++;
+        cells[slot] = row_start + k;
+        object[slot] = l[k] == PointLabel::kObject;
+      }
     }
     flip.clear();
-    for (int t = 0; t < n; ++t) {
-      if (labels[cells[t]] == PointLabel::kObject) continue;
-      const int lo = std::max(0, t - window), hi = std::min(n, t + 1 + window);
-      const int below = t - lo, above = hi - (t + 1);
-      const int objects_below = objects_upto[t] - objects_upto[lo];
-      const int objects_above = objects_upto[hi] - objects_upto[t + 1];
-      if (2 * objects_below > below && 2 * objects_above > above) flip.push_back(cells[t]);
+    for (int k = 0; k < block; ++k) {
+      const int n = count[k];
+      const int* cell = &cells[static_cast<size_t>(k) * height];
+      const uint8_t* is_object = &object[static_cast<size_t>(k) * height];
+      objects_upto[0] = 0;
+      for (int t = 0; t < n; ++t) objects_upto[t + 1] = objects_upto[t] + is_object[t];
+      for (int t = 0; t < n; ++t) {
+        if (is_object[t]) continue;
+        const int lo = std::max(0, t - window), hi = std::min(n, t + 1 + window);
+        const int objects_below = objects_upto[t] - objects_upto[lo];
+        const int objects_above = objects_upto[hi] - objects_upto[t + 1];
+        if (2 * objects_below > t - lo && 2 * objects_above > hi - (t + 1)) flip.push_back(cell[t]);
+      }
     }
-    // Decided on the labels before any flip, so a flip does not spread along the sweep.
-    for (const size_t i : flip) labels[i] = PointLabel::kObject;
+    for (const int i : flip) labels[static_cast<size_t>(i)] = PointLabel::kObject;
   }
 }
 

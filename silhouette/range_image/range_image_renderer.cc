@@ -259,25 +259,15 @@ bool Joined(const Vertices& v, const RangeImageRenderer::Params& params, int i, 
          static_cast<float>(params.max_jump_m + params.max_jump_fraction * std::min(ri, rj));
 }
 
-// The first drawable cell from i in steps of `stride`, at most `steps` away, passing
-// only cells without a return (a removed floor point or an out-of-range one ends the
-// search: its hole is not a dropout); -1 when there is none.
-int NearestDrawable(const Vertices& v, const uint8_t* valid, int i, int stride, int steps) {
-  for (int k = 1; k <= steps; ++k) {
-    const int j = i + k * stride;
-    if (v.drawable[j]) return j;
-    if (valid[j]) return -1;
-  }
-  return -1;
-}
-
 // Gives each cell without a return that lies in a run of at most max_dropout_cells such
 // cells, along its row or else its column, between two drawable cells joined by the
 // jump rule, a vertex interpolated between them (pixel position and ranges), so that
-// the mesh closes over it as over any other cell. Decided on the scan's own cells only
-// (a filled cell bridges nothing). Returns, per cell, the real cell a filled one stands
-// for in the point index (the nearer end of its run), or an empty vector when no cell
-// was filled. REQUIRES: ToPixels ran.
+// the mesh closes over it as over any other cell. A run ended by a cell that has a
+// return but is not drawable (a removed floor point, one out of range) is not a
+// dropout. Decided on the scan's own cells only (a filled cell bridges nothing); rows
+// first, then columns for the cells the rows left. Returns, per cell, the real cell a
+// filled one stands for in the point index (the nearer end of its run), or an empty
+// vector when no cell was filled. REQUIRES: ToPixels ran.
 std::vector<int> FillDropouts(const Scan& scan, const RangeImageRenderer::Params& params,
                               const SphericalProjection& proj, Vertices* v) {
   const int w = scan.width, h = scan.height, reach = params.max_dropout_cells;
@@ -287,21 +277,51 @@ std::vector<int> FillDropouts(const Scan& scan, const RangeImageRenderer::Params
     int cell, from, to;
     float t;
   };
-  std::vector<Fill> fills;
-  const auto between = [&](int i, int stride, int room_back, int room_ahead, Fill* f) {
-    const int a = NearestDrawable(*v, valid, i, -stride, std::min(reach, room_back));
-    const int b = NearestDrawable(*v, valid, i, stride, std::min(reach, room_ahead));
-    if (a < 0 || b < 0 || (b - a) / stride > reach + 1 || !Joined(*v, params, a, b)) return false;
-    if (std::fabs(v->a[a] - v->a[b]) > half_turn) return false;  // across the image seam
-    *f = {i, a, b, static_cast<float>(i - a) / static_cast<float>(b - a)};
-    return true;
+  thread_local std::vector<Fill> fills;
+  thread_local std::vector<uint8_t> filled;
+  fills.clear();
+  // The run of cells first, first + stride, ... (count of them) between the cells a
+  // and b: filled when a and b are one surface.
+  const auto bridge = [&](int a, int b, int first, int stride, int count) {
+    if (!v->drawable[a] || !v->drawable[b] || !Joined(*v, params, a, b)) return;
+    if (std::fabs(v->a[a] - v->a[b]) > half_turn) return;  // across the image seam
+    if (filled.empty()) filled.assign(static_cast<size_t>(v->n), 0);
+    for (int k = 0; k < count; ++k) {
+      const int cell = first + k * stride;
+      if (filled[cell]) continue;
+      filled[cell] = 1;
+      fills.push_back({cell, a, b, static_cast<float>(k + 1) / static_cast<float>(count + 1)});
+    }
   };
+  filled.clear();
   for (int r = 0; r < h; ++r) {
+    const uint8_t* row = valid + static_cast<ptrdiff_t>(r) * w;
+    for (int c = 0; c < w;) {
+      if (row[c]) {
+        ++c;
+        continue;
+      }
+      const int start = c;
+      while (c < w && !row[c]) ++c;
+      if (start > 0 && c < w && c - start <= reach) {
+        bridge(r * w + start - 1, r * w + c, r * w + start, 1, c - start);
+      }
+    }
+  }
+  thread_local std::vector<int> run_start;  // per column, the first row of its open run
+  run_start.assign(static_cast<size_t>(w), -1);
+  for (int r = 0; r < h; ++r) {
+    const uint8_t* row = valid + static_cast<ptrdiff_t>(r) * w;
     for (int c = 0; c < w; ++c) {
-      const int i = r * w + c;
-      if (valid[i]) continue;
-      Fill f;
-      if (between(i, 1, c, w - 1 - c, &f) || between(i, w, r, h - 1 - r, &f)) fills.push_back(f);
+      if (!row[c]) {
+        if (run_start[c] < 0) run_start[c] = r;
+        continue;
+      }
+      const int start = run_start[c];
+      run_start[c] = -1;
+      if (start > 0 && r - start <= reach) {
+        bridge((start - 1) * w + c, r * w + c, start * w + c, w, r - start);
+      }
     }
   }
   if (fills.empty()) return {};
