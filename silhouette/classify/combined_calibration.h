@@ -29,10 +29,16 @@ struct CombinedCalibrationParams {
   // has 20-60 candidates: 0.2 % is about one false alarm in ten to twenty scans.
   double target_fp_rate = 0.002;
   // The threshold is never placed above this margin: calibration only lowers it from
-  // the paper's 0 where the held-out negatives leave room. Unbounded, it followed a
-  // training set's few highest negatives up and down: on the heldout_dev scans 1 of 20
-  // unseen persons was found instead of 8 (docs/EVALUATION_HELDOUT.md).
-  double max_threshold = 0.0;
+  // here where the held-out negatives leave room. Unbounded, it followed a training
+  // set's few highest negatives up and down: on the heldout_dev scans 1 of 20 unseen
+  // persons was found instead of 8 (docs/EVALUATION_HELDOUT.md). Ours, -1 rather than
+  // the paper's 0, chosen on the development data through the API: the shipped person
+  // model's 0.2 % quantile of cross-validated negatives lies above 0, so its threshold
+  // sat on the cap, while unseen persons fall just below it; between 0 and -1 the wild
+  // dev scans gain 3 persons (16 -> 19 of 40) and heldout_dev 2 (13 -> 15 of 20) with
+  // no false positive more, a class from 10 wild dev scans 4 (11 -> 15) with one more;
+  // below -1.5 false positives rise on both (docs/EVALUATION_RANGE.md).
+  double max_threshold = -1.0;
   Status Validate() const;
 };
 

@@ -27,6 +27,7 @@ TEST(CombinedCalibrationTest, ThresholdLetsTheTargetShareOfNegativesThrough) {
   for (int i = 0; i < 100; ++i) positives.push_back(-2.0 + 0.02 * i);
   CombinedCalibrationParams p;
   p.target_fp_rate = 0.005;  // 5 of 1000 may pass: -0.01 .. -0.05
+  p.max_threshold = 0.0;     // the paper's margin as the bound
   Result<CombinedCalibration> c = CalibrateCombined(positives, negatives, p);
   ASSERT_TRUE(c.ok()) << c.status().ToString();
   EXPECT_NEAR(c->threshold, -0.055, 1e-9);  // midway between the 5th and 6th highest
@@ -45,11 +46,18 @@ TEST(CombinedCalibrationTest, FewNegativesPutItJustAboveTheHighestAndNeverAboveT
   EXPECT_LT(c->threshold, -1.4999);
   EXPECT_DOUBLE_EQ(c->cv_fp_rate, 0.0);
   EXPECT_DOUBLE_EQ(c->expected_recall, 1.0);
-  // A negative above the paper's 0: the bound keeps the threshold at 0.
+  // A negative above the bound (-1 by default): the bound keeps the threshold there.
+  ASSERT_EQ(p.max_threshold, -1.0);
+  c = CalibrateCombined({-0.5, 1.0}, {-3, 0.4}, p);
+  ASSERT_TRUE(c.ok());
+  EXPECT_DOUBLE_EQ(c->threshold, -1.0);
+  EXPECT_DOUBLE_EQ(c->cv_fp_rate, 0.5);
+  EXPECT_DOUBLE_EQ(c->expected_recall, 1.0);
+  // At the paper's 0 the positive at -0.5 falls below it.
+  p.max_threshold = 0.0;
   c = CalibrateCombined({-0.5, 1.0}, {-3, 0.4}, p);
   ASSERT_TRUE(c.ok());
   EXPECT_DOUBLE_EQ(c->threshold, 0.0);
-  EXPECT_DOUBLE_EQ(c->cv_fp_rate, 0.5);
   EXPECT_DOUBLE_EQ(c->expected_recall, 0.5);
 }
 
