@@ -58,6 +58,37 @@ double PixelElevation(const RangeImage& image, double row) {
   return image.projection.elevation_max_rad - (row + 0.5) * image.projection.rad_per_px;
 }
 
+// A wall 6 m ahead, and a grid of the 3DLS's 361 x 500 spacing (0.5 deg x 0.24 deg)
+// over 30 x 30 deg of it.
+FixtureScene WallAhead() {
+  FixtureScene wall;
+  wall.planes.push_back({Eigen::Vector3d::UnitX(), 6.0, PointLabel::kObject});
+  return wall;
+}
+FixtureGrid ThreeDlsGrid() {
+  FixtureGrid fine;
+  fine.width = 61;
+  fine.height = 126;
+  fine.azimuth_first_deg = -15;
+  fine.azimuth_last_deg = 15;
+  fine.elevation_first_deg = -15;
+  fine.elevation_last_deg = 15;
+  return fine;
+}
+
+// Wall pixels among the 8-neighbours of box pixels, counted once per box pixel.
+int WallPixelsTouchingTheBox(const FixtureScan& f, const RangeImage& image) {
+  int n = 0;
+  for (int r = 1; r + 1 < image.gray.rows; ++r) {
+    for (int c = 1; c + 1 < image.gray.cols; ++c) {
+      if (SurfaceAt(f, image, r, c) != kBox) continue;
+      for (int dr = -1; dr <= 1; ++dr)
+        for (int dc = -1; dc <= 1; ++dc) n += SurfaceAt(f, image, r + dr, c + dc) == kWall;
+    }
+  }
+  return n;
+}
+
 // Zero pixels not connected to the image border (holes in the rendered surfaces).
 int CountHoles(const cv::Mat1b& gray) {
   cv::Mat1b empty = gray == 0;
@@ -79,17 +110,8 @@ TEST(RangeImageRendererTest, ObjectBeforeWallIsEnclosedByEmptyPixels) {
       const RangeImage image = RenderOk(f, {}, view);
       ASSERT_GT(CountSurface(f, image, kBox), 1000);
       ASSERT_GT(CountSurface(f, image, kWall), 1000);
-      int box_next_to_wall = 0;
-      for (int r = 1; r + 1 < image.gray.rows; ++r) {
-        for (int c = 1; c + 1 < image.gray.cols; ++c) {
-          if (SurfaceAt(f, image, r, c) != kBox) continue;
-          for (int dr = -1; dr <= 1; ++dr)
-            for (int dc = -1; dc <= 1; ++dc)
-              box_next_to_wall += SurfaceAt(f, image, r + dr, c + dc) == kWall;
-        }
-      }
       // findContours links 8-neighbours: not one wall pixel may touch the box.
-      EXPECT_EQ(box_next_to_wall, 0)
+      EXPECT_EQ(WallPixelsTouchingTheBox(f, image), 0)
           << "rows " << grid.height << ", view " << view.translation().transpose();
     }
   }
@@ -110,16 +132,8 @@ TEST(RangeImageRendererTest, NoTriangleBridgesAJump) {
 }
 
 TEST(RangeImageRendererTest, ContinuousSurfaceIsFilledWithoutHolesAndTrueRanges) {
-  FixtureScene wall;
-  wall.planes.push_back({Eigen::Vector3d::UnitX(), 6.0, PointLabel::kObject});
-  FixtureGrid fine;  // the 3DLS's 361 x 500 spacing: 0.5 deg x 0.24 deg
-  fine.width = 61;
-  fine.height = 126;
-  fine.azimuth_first_deg = -15;
-  fine.azimuth_last_deg = 15;
-  fine.elevation_first_deg = -15;
-  fine.elevation_last_deg = 15;
-  for (const FixtureGrid& grid : {FixtureGrid{}, fine}) {
+  const FixtureScene wall = WallAhead();
+  for (const FixtureGrid& grid : {FixtureGrid{}, ThreeDlsGrid()}) {
     const FixtureScan f = MakeFixtureScan(wall, grid);
     for (const Eigen::Isometry3d& view :
          {Eigen::Isometry3d::Identity(), CameraAt({0.3, 0.5, 0.2})}) {
@@ -158,16 +172,7 @@ TEST(RangeImageRendererTest, ContinuousSurfaceIsFilledWithoutHolesAndTrueRanges)
 // Returns lost inside one surface leave no hole, singly or two in a row; a run longer
 // than max_dropout_cells does, and so does every one with the fill off.
 TEST(RangeImageRendererTest, DropoutsInsideASurfaceLeaveNoHole) {
-  FixtureScene wall;
-  wall.planes.push_back({Eigen::Vector3d::UnitX(), 6.0, PointLabel::kObject});
-  FixtureGrid fine;  // the 3DLS's spacing, 0.5 deg x 0.24 deg
-  fine.width = 61;
-  fine.height = 126;
-  fine.azimuth_first_deg = -15;
-  fine.azimuth_last_deg = 15;
-  fine.elevation_first_deg = -15;
-  fine.elevation_last_deg = 15;
-  FixtureScan f = MakeFixtureScan(wall, fine);
+  FixtureScan f = MakeFixtureScan(WallAhead(), ThreeDlsGrid());
   const auto drop = [&](int row, int col) {
     const int i = row * f.scan.width + col;
     f.scan.valid[i] = 0;
@@ -215,16 +220,7 @@ TEST(RangeImageRendererTest, DropoutAtADepthStepKeepsTheBorder) {
     f.labels[i] = PointLabel::kInvalid;
   }
   const RangeImage image = RenderOk(f);
-  int box_next_to_wall = 0;
-  for (int r = 1; r + 1 < image.gray.rows; ++r) {
-    for (int c = 1; c + 1 < image.gray.cols; ++c) {
-      if (SurfaceAt(f, image, r, c) != kBox) continue;
-      for (int dr = -1; dr <= 1; ++dr)
-        for (int dc = -1; dc <= 1; ++dc)
-          box_next_to_wall += SurfaceAt(f, image, r + dr, c + dc) == kWall;
-    }
-  }
-  EXPECT_EQ(box_next_to_wall, 0);
+  EXPECT_EQ(WallPixelsTouchingTheBox(f, image), 0);
   const cv::Mat1b between = (image.range_m > 3.7f) & (image.range_m < 5.95f);
   EXPECT_EQ(cv::countNonZero(between), 0);
 }
