@@ -95,6 +95,10 @@ class ServerE2eTest : public ::testing::Test {
       return stub->ListClasses(ctx, v1::ListClassesRequest(), list);
     });
   }
+  // The classes of `server`, over a channel of its own.
+  static grpc::Status ListClasses(const ServerProcess& server, v1::ListClassesResponse* list) {
+    return ListClasses(v1::Models::NewStub(server.Channel()).get(), list);
+  }
   static grpc::Status Recognize(v1::Recognition::Stub* stub, const Scan& scan,
                                 v1::RecognizeScanResponse* resp) {
     v1::RecognizeScanRequest req;
@@ -514,11 +518,8 @@ TEST_F(ServerE2eTest, FirstStartLeavesTheSeedClassFileUntouched) {
   {
     ServerProcess server(TempStore("seeded.db"), {"--seed-class", seed.string()});
     ASSERT_TRUE(server.ok()) << server.log();
-    std::unique_ptr<v1::Models::Stub> models;
-    std::unique_ptr<v1::Recognition::Stub> recognition;
-    Connect(server, &models, &recognition);
     v1::ListClassesResponse list;
-    ASSERT_TRUE(ListClasses(models.get(), &list).ok());
+    ASSERT_TRUE(ListClasses(server, &list).ok());
     ASSERT_EQ(list.classes_size(), 1) << server.log();
     for (const char* side : {"-wal", "-shm", "-journal"}) {
       EXPECT_FALSE(std::filesystem::exists(seed.string() + side)) << side;
@@ -534,11 +535,8 @@ TEST_F(ServerE2eTest, MissingSeedClassFileLeavesAnEmptyStoreThatServes) {
   const std::string missing = TempStore("no_such.class");
   ServerProcess server(TempStore("unseeded.db"), {"--seed-class", missing});
   ASSERT_TRUE(server.ok()) << server.log();
-  std::unique_ptr<v1::Models::Stub> models;
-  std::unique_ptr<v1::Recognition::Stub> recognition;
-  Connect(server, &models, &recognition);
   v1::ListClassesResponse list;
-  ASSERT_TRUE(ListClasses(models.get(), &list).ok());
+  ASSERT_TRUE(ListClasses(server, &list).ok());
   EXPECT_EQ(list.classes_size(), 0);
   EXPECT_NE(server.log().find("seed_class_failed"), std::string::npos) << server.log();
   EXPECT_NE(server.log().find("does not exist"), std::string::npos) << server.log();
