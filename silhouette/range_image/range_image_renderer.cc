@@ -251,13 +251,18 @@ void ToPixels(const SphericalProjection& proj, Vertices* v) {
   }
 }
 
-// Whether two vertices are one surface under the mesh's jump rule (false when either
-// is not drawable: NaN compares false).
-bool Joined(const Vertices& v, const RangeImageRenderer::Params& params, int i, int j) {
-  const float ri = v.jump_range[i], rj = v.jump_range[j];
-  return std::fabs(ri - rj) <=
-         static_cast<float>(params.max_jump_m + params.max_jump_fraction * std::min(ri, rj));
-}
+// The mesh's jump rule: two vertices are one surface when their ranges from the scanner
+// differ by at most max_jump_m + max_jump_fraction x the nearer (false when either is
+// not drawable: NaN compares false).
+struct JumpRule {
+  explicit JumpRule(const RangeImageRenderer::Params& params)
+      : jump_m(static_cast<float>(params.max_jump_m)),
+        jump_frac(static_cast<float>(params.max_jump_fraction)) {}
+  bool Joins(float ri, float rj) const {
+    return std::fabs(ri - rj) <= jump_m + jump_frac * std::min(ri, rj);
+  }
+  float jump_m, jump_frac;
+};
 
 // Gives each cell without a return that lies in a run of at most max_dropout_cells such
 // cells, along its row or else its column, between two drawable cells joined by the
@@ -273,6 +278,7 @@ std::vector<int> FillDropouts(const Scan& scan, const RangeImageRenderer::Params
   const int w = scan.width, h = scan.height, reach = params.max_dropout_cells;
   const uint8_t* valid = scan.valid.data();
   const float half_turn = static_cast<float>(kPi / proj.rad_per_px);
+  const JumpRule jump(params);
   struct Fill {
     int cell, from, to;
     float t;
@@ -283,7 +289,8 @@ std::vector<int> FillDropouts(const Scan& scan, const RangeImageRenderer::Params
   // The run of cells first, first + stride, ... (count of them) between the cells a
   // and b: filled when a and b are one surface.
   const auto bridge = [&](int a, int b, int first, int stride, int count) {
-    if (!v->drawable[a] || !v->drawable[b] || !Joined(*v, params, a, b)) return;
+    if (!v->drawable[a] || !v->drawable[b] || !jump.Joins(v->jump_range[a], v->jump_range[b]))
+      return;
     if (std::fabs(v->a[a] - v->a[b]) > half_turn) return;  // across the image seam
     if (filled.empty()) filled.assign(static_cast<size_t>(v->n), 0);
     for (int k = 0; k < count; ++k) {
@@ -377,8 +384,7 @@ class MeshRasteriser {
         h_(proj.height),
         turn_(static_cast<float>(kTwoPi / proj.rad_per_px)),
         centre_(0.5f * proj.width),
-        jump_m_(static_cast<float>(params.max_jump_m)),
-        jump_frac_(static_cast<float>(params.max_jump_fraction)),
+        jump_(params),
         zbuf_(zbuf),
         index_(index) {}
 
@@ -429,10 +435,7 @@ class MeshRasteriser {
 
  private:
   // False when either end is not drawable (NaN range) or the ranges jump.
-  bool Edge(int i, int j) const {
-    const float ri = jr_[i], rj = jr_[j];
-    return std::fabs(ri - rj) <= jump_m_ + jump_frac_ * std::min(ri, rj);
-  }
+  bool Edge(int i, int j) const { return jump_.Joins(jr_[i], jr_[j]); }
 
   void Triangle(int i0, int i1, int i2) {
     used_[i0] = used_[i1] = used_[i2] = 1;
@@ -512,7 +515,7 @@ class MeshRasteriser {
   int n_;
   int w_, h_;
   float turn_, centre_;
-  float jump_m_, jump_frac_;
+  JumpRule jump_;
   float* zbuf_;
   int* index_;
 };
