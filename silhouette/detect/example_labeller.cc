@@ -247,14 +247,16 @@ Result<std::vector<LabelledContour>> ExampleLabeller::Label(
                                          static_cast<int>(v), 0, &instances, &out));
   }
   // Views around each instance (ObjectViews): its positives only, after the training
-  // views' so that those keep their indices.
+  // views' so that those keep their indices. Off (the default): no pass for centroids.
+  const ObjectViews& around = params_.object_views;
   int view_index = static_cast<int>(params_.views.size());
-  for (const auto& [instance, unused] : std::map<int, InstanceCoverage>(instances)) {
-    const Eigen::Vector3d centre = MarkedCentroid(scan, marked, instance);
-    for (const Eigen::Isometry3d& view :
-         ObjectViewsAround(centre, ScannerUp(scan), params_.object_views)) {
-      SILHOUETTE_RETURN_IF_ERROR(
-          LabelView(scan, labels, marked, view, view_index++, instance, nullptr, &out));
+  if (!around.yaw_deg.empty() || !around.distance_factors.empty() || !around.heights_m.empty()) {
+    for (const auto& [instance, unused] : instances) {
+      const Eigen::Vector3d centre = MarkedCentroid(scan, marked, instance);
+      for (const Eigen::Isometry3d& view : ObjectViewsAround(centre, ScannerUp(scan), around)) {
+        SILHOUETTE_RETURN_IF_ERROR(
+            LabelView(scan, labels, marked, view, view_index++, instance, nullptr, &out));
+      }
     }
   }
   if (coverage != nullptr) {
