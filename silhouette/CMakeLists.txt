@@ -14,6 +14,7 @@ target_include_directories(silhouette_scan PRIVATE ${LZF_INCLUDE_DIR})
 silhouette_library(silhouette_floor
   SOURCES floor/floor_labeller.cc floor/floor_sweep.cc floor/floor_refinement.cc
           floor/cloud_floor_labeller.cc floor/floor_metrics.cc floor/support_plane.cc
+          floor/wall_labeller.cc
   DEPS silhouette_scan)
 
 silhouette_library(silhouette_range_image

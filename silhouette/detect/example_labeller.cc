@@ -322,10 +322,7 @@ Result<std::vector<uint8_t>> MarkPointsUnderMask(const Scan& scan, const cv::Mat
   const RangeImageRenderer::Params& rp = segmenter.params().render;
   for (int i = 0; i < scan.size(); ++i) {
     if (marked[i] || !scan.valid[i]) continue;
-    if ((rp.remove_floor && labels[i] == PointLabel::kFloor) ||
-        (rp.remove_ceiling && labels[i] == PointLabel::kCeiling)) {
-      continue;
-    }
+    if (rp.Removes(labels[i])) continue;
     const Eigen::Vector3d p = scan.points[i].cast<double>();
     const Eigen::Vector2d px = image.projection.Project(p);
     const int c = static_cast<int>(std::floor(px.x())), r = static_cast<int>(std::floor(px.y()));

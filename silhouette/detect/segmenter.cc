@@ -46,6 +46,7 @@ Status CheckSupportParams(const Segmenter::Params& p) {
 
 Status Segmenter::Params::Validate() const {
   SILHOUETTE_RETURN_IF_ERROR(Prefixed(floor.Validate(), "floor"));
+  SILHOUETTE_RETURN_IF_ERROR(Prefixed(walls.Validate(), "walls"));
   if (level_by_support_plane) SILHOUETTE_RETURN_IF_ERROR(CheckSupportParams(*this));
   SILHOUETTE_RETURN_IF_ERROR(Prefixed(render.Validate(), "render"));
   SILHOUETTE_RETURN_IF_ERROR(CheckReference(reference_pixels_per_degree));
@@ -58,12 +59,30 @@ Status Segmenter::Params::Validate() const {
 Segmenter::Segmenter(const Params& params)
     : params_(params),
       labeller_(params.floor),
+      walls_(params.walls),
       support_(params.support),
       renderer_(params.render) {}
 
 Result<LabelGrid> Segmenter::Label(const Scan& scan, StageTimes* times) const {
   SILHOUETTE_RETURN_IF_ERROR(Prefixed(params_.floor.Validate(), "floor"));
+  SILHOUETTE_RETURN_IF_ERROR(Prefixed(params_.walls.Validate(), "walls"));
   ScopedStageTimer timer(times, kStageLabelling);
+  Eigen::Quaterniond levelled_from_scanner = Eigen::Quaterniond::Identity();
+  SILHOUETTE_ASSIGN_OR_RETURN(LabelGrid labels, LabelFloor(scan, &levelled_from_scanner));
+  if (params_.walls.enabled) {
+    const Eigen::Vector3f up =
+        (levelled_from_scanner.normalized().inverse() * Eigen::Vector3d::UnitZ()).cast<float>();
+    SILHOUETTE_RETURN_IF_ERROR(walls_.Label(scan, up, labels).status());
+  }
+  return labels;
+}
+
+Result<LabelGrid> Segmenter::LabelFloor(const Scan& scan,
+                                        Eigen::Quaterniond* levelled_from_scanner) const {
+  // The levelling of FloorLabeller::Label(scan): by the pose when it asks for it.
+  const Eigen::Quaterniond& q = scan.pose.orientation;
+  const bool bad_pose = !q.coeffs().allFinite() || q.norm() < 1e-6;  // the labeller words it
+  if (params_.floor.level_with_pose && !bad_pose) *levelled_from_scanner = q.normalized();
   if (!params_.level_by_support_plane) return labeller_.Label(scan);
   SILHOUETTE_RETURN_IF_ERROR(CheckSupportParams(params_));
   // A pose is kept (the paper's levelling) when the support plane searched around its up
@@ -71,8 +90,6 @@ Result<LabelGrid> Segmenter::Label(const Scan& scan, StageTimes* times) const {
   // a pose, the plane searched around the scanner's own z axis levels the scan (or, with
   // a pose and none there, the plane found around the pose's up).
   const bool posed = !HasNoPose(scan);
-  const Eigen::Quaterniond& q = scan.pose.orientation;
-  const bool bad_pose = !q.coeffs().allFinite() || q.norm() < 1e-6;  // the labeller words it
   if (posed &&
       (bad_pose || !params_.floor.level_with_pose || params_.pose_check_tilt.radians() == 0)) {
     return labeller_.Label(scan);
@@ -91,6 +108,7 @@ Result<LabelGrid> Segmenter::Label(const Scan& scan, StageTimes* times) const {
   if (!plane.ok() && plane.status().code() != StatusCode::kNotFound) return plane.status();
   if (!plane.ok()) plane = std::move(around_pose);
   if (plane.ok()) {
+    *levelled_from_scanner = plane->LevelledFromScanner();
     SILHOUETTE_ASSIGN_OR_RETURN(LabelGrid labels,
                                 labeller_.Label(scan, plane->LevelledFromScanner()));
     if (std::isfinite(params_.max_height_above_support_m)) {

@@ -20,6 +20,7 @@
 #include "silhouette/core/stage_timer.h"
 #include "silhouette/floor/floor_labeller.h"
 #include "silhouette/floor/support_plane.h"
+#include "silhouette/floor/wall_labeller.h"
 #include "silhouette/range_image/range_image_renderer.h"
 #include "silhouette/scan/scan.h"
 
@@ -74,6 +75,11 @@ class Segmenter {
     // rising slowly away from the scanner (outdoors; a plane fitted to a floor that is
     // not quite one) stays floor. Ours: a 2 % grade, 0.2 m more at 10 m.
     double support_grade = 0.02;
+    // After the floor labelling, in the same levelled frame: walls, large vertical
+    // planes, become PointLabel::kWall, which render.remove_walls takes out of the range
+    // image like the floor, so that what stands against a wall is a contour of its own
+    // (wall_labeller.h; ours, measured in docs/EVALUATION_RANGE.md).
+    WallLabeller::Params walls;
     RangeImageRenderer::Params render;
     // binarise and contours give their sizes in pixels at this many pixels per degree
     // (their defaults were chosen at 4); each range image scales them to its own
@@ -93,8 +99,8 @@ class Segmenter {
   explicit Segmenter(const Params& params);
 
   // Labelling alone (done once per scan, shared by all views), including the support
-  // plane search (for a scan without a pose, and to check a pose; timed as part of
-  // kStageLabelling).
+  // plane search (for a scan without a pose, and to check a pose) and the walls (timed
+  // as part of kStageLabelling).
   Result<LabelGrid> Label(const Scan& scan, StageTimes* times = nullptr) const;
   // Rendering to contours for one view; binarisation and contour filtering with their
   // pixel sizes scaled to the image's resolution. With split.enabled the depth split is
@@ -106,8 +112,12 @@ class Segmenter {
   const Params& params() const { return params_; }
 
  private:
+  // The floor labelling and the rotation it levelled the scan by.
+  Result<LabelGrid> LabelFloor(const Scan& scan, Eigen::Quaterniond* levelled_from_scanner) const;
+
   Params params_;
   FloorLabeller labeller_;
+  WallLabeller walls_;
   SupportPlaneFinder support_;
   RangeImageRenderer renderer_;
 };

@@ -250,6 +250,11 @@ Status FloorLabeller::Params::Validate() const {
         "FloorLabeller.Params.max_foot_rise_m: must be >= 0 (infinity: off), got " +
         std::to_string(max_foot_rise_m));
   }
+  if (!(min_ceiling_height_m >= 0.0 && std::isfinite(min_ceiling_height_m))) {
+    return Status::InvalidArgument(
+        "FloorLabeller.Params.min_ceiling_height_m: must be finite and >= 0 (0: off), got " +
+        std::to_string(min_ceiling_height_m));
+  }
   if (noise_window < 0) {
     return Status::InvalidArgument(
         "FloorLabeller.Params.noise_window: must be >= 0 (0: off), got " +
@@ -349,6 +354,9 @@ Result<LabelGrid> FloorLabeller::LabelLevelled(const Scan& scan,
   if (feet) internal::RejectFeetOfObjects(s, candidates, labels);
   if (params_.ground_planes.tile_rows > 0) {
     internal::RejectAboveGroundPlanes(s, params_.ground_planes, labels);
+  }
+  if (params_.min_ceiling_height_m > 0) {
+    internal::RejectLowCeiling(s, params_.min_ceiling_height_m, labels);
   }
   if (params_.noise_window > 0) internal::RejectNoiseLabels(scan, params_.noise_window, labels);
   return labels;

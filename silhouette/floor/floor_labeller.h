@@ -34,10 +34,10 @@ class FloorLabeller {
 
     // Two refinements beyond the paper, ours, off by default (the labels are then the
     // paper's rule above). They run after it, in this order, and only turn floor into
-    // object. Measured on the SemanticKITTI scan with min_step 0.3 m, every point
-    // scored (tests/floor/floor_labeller_kitti_test.cc): floor F1 0.980 without them,
-    // 0.983 with either, 0.986 with both; on the generated 3DLS scans of tests/floor
-    // (paper's min_step) floor precision rises slightly and recall stays (F1 0.9933 to
+    // object; the low-ceiling and noise rules below follow them. Measured on the SemanticKITTI scan
+    // with min_step 0.3 m, every point scored (tests/floor/floor_labeller_kitti_test.cc): floor F1
+    // 0.980 without them, 0.983 with either, 0.986 with both; on the generated 3DLS scans of
+    // tests/floor (paper's min_step) floor precision rises slightly and recall stays (F1 0.9933 to
     // 0.9936 over 20 demo scans).
     //
     // Foot of objects. A floor point whose slope up to its neighbour above (the
@@ -71,6 +71,17 @@ class FloorLabeller {
       double max_gradient = 0.5;
     };
     GroundPlanes ground_planes;
+
+    // Low ceilings (ours). A ceiling point lower than this above the floor (the median
+    // levelled height of the scan's floor points), or not above the scanner, becomes
+    // object: where a beam straddles an object's edge its return lands between the
+    // object and what lies behind (a mixed pixel), consecutive returns of a sweep then
+    // jump back and forth by up to metres in range and little in height, and the slope
+    // between them falls into the floor and ceiling sectors; the floor's are caught by
+    // the support plane (Segmenter::Params::max_height_above_support_m), the ceiling's
+    // by this. 2 m: a door's height, above any standing person, under any room's
+    // ceiling. 0: off.
+    double min_ceiling_height_m = 2.0;
 
     // Noise labels (ours). A floor or ceiling point becomes object when most of the
     // nearest noise_window valid points below it in its sweep, and most of those above

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 #include "silhouette/core/simd.h"
 
@@ -221,6 +222,30 @@ void RejectAboveGroundPlanes(const SweepSetup& s, const FloorLabeller::Params::G
   std::vector<int> rejected;
   PlanePass(s, labels, tr, col_tile, tx, 2, acc, planes, band, &rejected);
   for (int i : rejected) labels[i] = PointLabel::kObject;
+}
+
+void RejectLowCeiling(const SweepSetup& s, double min_height_m, LabelGrid& labels) {
+  const Scan& scan = *s.scan;
+  const int n = scan.size();
+  // The floor's height: the median over every 8th floor point (a few thousand of them).
+  std::vector<float> floor_heights;
+  int seen = 0;
+  for (int i = 0; i < n; ++i) {
+    if (labels[i] == PointLabel::kFloor && (seen++ & 7) == 0) {
+      floor_heights.push_back(Height(s, scan.points[i]));
+    }
+  }
+  float lowest = 0.0f;  // a ceiling lies above the scanner
+  if (!floor_heights.empty()) {
+    auto mid = floor_heights.begin() + static_cast<std::ptrdiff_t>(floor_heights.size() / 2);
+    std::nth_element(floor_heights.begin(), mid, floor_heights.end());
+    lowest = std::max(lowest, *mid + static_cast<float>(min_height_m));
+  }
+  for (int i = 0; i < n; ++i) {
+    if (labels[i] == PointLabel::kCeiling && Height(s, scan.points[i]) < lowest) {
+      labels[i] = PointLabel::kObject;
+    }
+  }
 }
 
 void RejectNoiseLabels(const Scan& scan, int window, LabelGrid& labels) {

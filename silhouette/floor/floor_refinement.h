@@ -22,6 +22,11 @@ void RejectFeetOfObjects(const SweepSetup& s, const std::vector<int>& candidates
 void RejectAboveGroundPlanes(const SweepSetup& s, const FloorLabeller::Params::GroundPlanes& p,
                              LabelGrid& labels);
 
+// Ceiling points lower than min_height_m above the floor (the median levelled height of
+// the floor points; without any, the scanner) or not above the scanner become object
+// (the min_ceiling_height_m comment in floor_labeller.h). Requires min_height_m > 0.
+void RejectLowCeiling(const SweepSetup& s, double min_height_m, LabelGrid& labels);
+
 // A floor or ceiling point becomes object when most of the `window` valid points below
 // it in its sweep and most of the `window` above it (fewer at the sweep's ends, at least
 // one) are object (the noise_window comment in floor_labeller.h). Requires window > 0.

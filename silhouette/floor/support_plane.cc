@@ -1,6 +1,5 @@
 #include "silhouette/floor/support_plane.h"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -10,6 +9,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "silhouette/floor/point_moments.h"
 
 namespace silhouette {
 namespace {
@@ -37,29 +38,15 @@ std::optional<Plane> ThroughThree(const Eigen::Vector3d& a, const Eigen::Vector3
   return TowardsScanner(p);
 }
 
-// Sums for the least-squares plane: the normal is the eigenvector of the scatter
-// matrix's smallest eigenvalue.
-struct Moments {
-  double count = 0;
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
-  void Add(const Eigen::Vector3d& p) {
-    count += 1;
-    sum += p;
-    outer.noalias() += p * p.transpose();
-  }
-  std::optional<Plane> Fit() const {
-    if (count < 3) return std::nullopt;
-    const Eigen::Vector3d centroid = sum / count;
-    const Eigen::Matrix3d scatter = outer / count - centroid * centroid.transpose();
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(scatter);
-    if (solver.info() != Eigen::Success) return std::nullopt;
-    Plane p;
-    p.n = solver.eigenvectors().col(0).normalized();  // eigenvalues ascending
-    p.d = -p.n.dot(centroid);
-    return TowardsScanner(p);
-  }
-};
+// The least-squares plane of the points summed in `mo`, facing the scanner.
+std::optional<Plane> FitPlane(const PointMoments& mo) {
+  const std::optional<PointMoments::Fit> fit = mo.PlaneFit();
+  if (!fit) return std::nullopt;
+  Plane p;
+  p.n = fit->normal;
+  p.d = -p.n.dot(fit->centroid);
+  return TowardsScanner(p);
+}
 
 struct Candidate {
   Plane plane;
@@ -227,13 +214,13 @@ Result<SupportPlane> SupportPlaneFinder::Find(const Scan& scan,
     // Least squares on the sample's inliers sharpens the three-point plane before the
     // inliers are set aside.
     for (int r = 0; r < p.refits; ++r) {
-      Moments mo;
+      PointMoments mo;
       for (int k = 0; k < m; ++k) {
         if (std::fabs(best.n.dot(sample[rest[k]]) + best.d) <= p.inlier_distance_m) {
           mo.Add(sample[rest[k]]);
         }
       }
-      const std::optional<Plane> fit = mo.Fit();
+      const std::optional<Plane> fit = FitPlane(mo);
       if (!fit || !admissible(*fit)) break;
       best = *fit;
     }
@@ -270,7 +257,7 @@ Result<SupportPlane> SupportPlaneFinder::Find(const Scan& scan,
 
   // Refit to every scan point near the chosen plane.
   Plane plane = chosen->plane;
-  const auto inliers_of = [&](const Plane& q, Moments* mo, size_t stride) {
+  const auto inliers_of = [&](const Plane& q, PointMoments* mo, size_t stride) {
     int hits = 0;
     for (size_t k = 0; k < valid.size(); k += stride) {
       const Eigen::Vector3d x = scan.points[valid[k]].cast<double>();
@@ -283,9 +270,9 @@ Result<SupportPlane> SupportPlaneFinder::Find(const Scan& scan,
   const size_t refit_stride =
       std::max<size_t>(1, valid.size() / static_cast<size_t>(std::max(1, p.refit_points)));
   for (int r = 0; r < p.refits; ++r) {
-    Moments mo;
+    PointMoments mo;
     inliers_of(plane, &mo, refit_stride);
-    const std::optional<Plane> fit = mo.Fit();
+    const std::optional<Plane> fit = FitPlane(mo);
     if (!fit || !admissible(*fit)) break;
     plane = *fit;
   }

@@ -95,8 +95,8 @@ Status ProjectVertices(const Scan& scan, const LabelGrid& labels,
   const Eigen::Matrix3f rot = view_from_scanner.linear().cast<float>();
   const Eigen::Vector3f trans = view_from_scanner.translation().cast<float>();
   const bool have_labels = !labels.empty();
-  const bool remove_floor = have_labels && params.remove_floor;
-  const bool remove_ceiling = have_labels && params.remove_ceiling;
+  const bool remove_any =
+      have_labels && (params.remove_floor || params.remove_ceiling || params.remove_walls);
   const float min_r = static_cast<float>(params.min_range_m);
   const float max_r = static_cast<float>(params.max_range_m);
   const float nan = std::numeric_limits<float>::quiet_NaN();
@@ -114,13 +114,9 @@ Status ProjectVertices(const Scan& scan, const LabelGrid& labels,
         return Status::InvalidArgument("scan.points[" + std::to_string(i) +
                                        "]: marked valid but not finite");
       }
-      if (ok && (remove_floor || remove_ceiling)) {
-        const PointLabel l = labels[i];
-        if ((remove_floor && l == PointLabel::kFloor) ||
-            (remove_ceiling && l == PointLabel::kCeiling)) {
-          ok = false;
-          ++v->num_removed;
-        }
+      if (ok && remove_any && params.Removes(labels[i])) {
+        ok = false;
+        ++v->num_removed;
       }
       v->drawable[i] = ok;
       // Non-drawable cells get a harmless direction so no NaN enters the conversion.
@@ -263,6 +259,74 @@ struct JumpRule {
   }
   float jump_m, jump_frac;
 };
+
+// Moves each flying pixel onto the nearer surface beside it: a drawable cell whose
+// scanner range lies between those of its two row neighbours, or of its two column
+// neighbours, and which the jump rule joins to neither (the neighbours drawable), unless
+// it is joined to both of its neighbours the other way (a thin object). Decided
+// on the ranges as projected (a snapped cell decides none of its neighbours); the cell
+// keeps its direction from the scanner and takes the nearer neighbour's range, and its
+// vertex is projected again for the view. REQUIRES: ProjectVertices ran, before ToPixels.
+void SnapFlyingPixels(const Scan& scan, const RangeImageRenderer::Params& params,
+                      const Eigen::Isometry3d& view_from_scanner, Vertices* v) {
+  const int w = scan.width, h = scan.height;
+  const JumpRule jump(params);
+  const float* jr = v->jump_range;
+  const uint8_t* ok = v->drawable;
+  struct Snap {
+    int cell;
+    float range;
+  };
+  thread_local std::vector<Snap> snaps;
+  snaps.clear();
+  // The nearer range of the pair (x, y) when cell i flies between them, else +inf.
+  const auto between = [&](int i, int x, int y) {
+    if (!ok[x] || !ok[y]) return std::numeric_limits<float>::infinity();
+    const float near = std::min(jr[x], jr[y]), far = std::max(jr[x], jr[y]);
+    const float r = jr[i];
+    if (!(near < r && r < far) || jump.Joins(r, near) || jump.Joins(r, far)) {
+      return std::numeric_limits<float>::infinity();
+    }
+    return near;
+  };
+  const auto joined = [&](int i, int x) { return ok[x] && jump.Joins(jr[i], jr[x]); };
+  for (int row = 1; row + 1 < h; ++row) {
+    for (int col = 1; col + 1 < w; ++col) {
+      const int i = row * w + col;
+      if (!ok[i]) continue;
+      // A thin object (a pole, a chair leg one cell wide) lies between its neighbours
+      // across it but continues along it: joined to both of those, it stays.
+      const bool along_column = joined(i, i - w) && joined(i, i + w);
+      const bool along_row = joined(i, i - 1) && joined(i, i + 1);
+      const float inf = std::numeric_limits<float>::infinity();
+      const float target = std::min(along_column ? inf : between(i, i - 1, i + 1),
+                                    along_row ? inf : between(i, i - w, i + w));
+      if (target < std::numeric_limits<float>::infinity()) snaps.push_back({i, target});
+    }
+  }
+  if (snaps.empty()) return;
+  const bool identity = v->jump_range == v->range;
+  const Eigen::Matrix3f rot = view_from_scanner.linear().cast<float>();
+  const Eigen::Vector3f trans = view_from_scanner.translation().cast<float>();
+  const float min_r = static_cast<float>(params.min_range_m);
+  const float max_r = static_cast<float>(params.max_range_m);
+  for (const Snap& sn : snaps) {
+    if (identity) {
+      v->range[sn.cell] = sn.range;  // same direction, nearer
+      continue;
+    }
+    const Eigen::Vector3f& p = scan.points[sn.cell];
+    const Eigen::Vector3f q = rot * (p * (sn.range / p.norm())) + trans;
+    const float range = q.norm();
+    if (!(range >= min_r && range <= max_r)) continue;
+    float az = std::atan2(q.y(), q.x());
+    if (az < 0.f) az += static_cast<float>(kTwoPi);
+    v->a[sn.cell] = az;
+    v->b[sn.cell] = std::atan2(q.z(), std::hypot(q.x(), q.y()));
+    v->range[sn.cell] = range;
+    v->jump_range[sn.cell] = sn.range;
+  }
+}
 
 // Gives each cell without a return that lies in a run of at most max_dropout_cells such
 // cells, along its row or else its column, between two drawable cells joined by the
@@ -620,9 +684,10 @@ Result<RangeImage> RangeImageRenderer::Render(const Scan& scan, const LabelGrid&
   if (v.num_drawable == 0) {
     return Status::FailedPrecondition(
         "no point left to draw: " + std::to_string(scan.CountValid()) + " valid, " +
-        std::to_string(v.num_removed) + " removed as floor/ceiling, " +
+        std::to_string(v.num_removed) + " removed as floor/ceiling/wall, " +
         std::to_string(v.num_out_of_range) + " outside [min_range_m, max_range_m]");
   }
+  if (params_.snap_flying_pixels) internal::SnapFlyingPixels(scan, params_, view_from_scanner, &v);
   RangeImage image;
   image.view_from_scanner = view_from_scanner;
   image.projection = internal::FitProjection(v, params_, PixelsPerDegree(scan));

@@ -51,6 +51,15 @@ class RangeImageRenderer {
     // lidar's ring grid has single empty columns where a ring fired fewer times than
     // the grid has columns. 0: missing returns leave holes (the paper's mesh).
     int max_dropout_cells = 2;
+    // Flying pixels (mixed pixels): where a beam straddles an object's edge, the sensor
+    // returns a range between the object and what lies behind it, joined by the jump
+    // rule to neither, so the object's outermost cells fall out of the mesh and a thin
+    // or distant object (a person side-on at 6 m is 4 cells of a 3DLS wide) breaks into
+    // specks. A drawable cell whose range lies between those of its two row (or column)
+    // neighbours, joined to neither, is drawn at the nearer neighbour's range, along its
+    // own ray: the object covered part of the beam, so its edge lies within the cell.
+    // Ours. false: every return is drawn where it was measured.
+    bool snap_flying_pixels = true;
     // Ranges mapped to gray 255 (nearest) .. 1 (farthest); beyond: not drawn.
     double min_range_m = 0.0;
     double max_range_m = 20.0;
@@ -60,9 +69,17 @@ class RangeImageRenderer {
     // Image size cap, protecting memory against absurd extents.
     int max_width_px = 4096;
     int max_height_px = 2048;
-    // Remove labelled floor / ceiling points before rendering (paper sec. 2).
+    // Remove labelled floor / ceiling points before rendering (paper sec. 2), and wall
+    // points (ours, wall_labeller.h) like them.
     bool remove_floor = true;
     bool remove_ceiling = true;
+    bool remove_walls = true;
+    // Whether points labelled `l` are removed before rendering.
+    bool Removes(PointLabel l) const {
+      return (remove_floor && l == PointLabel::kFloor) ||
+             (remove_ceiling && l == PointLabel::kCeiling) ||
+             (remove_walls && l == PointLabel::kWall);
+    }
     Status Validate() const;
   };
 

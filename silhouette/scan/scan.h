@@ -6,11 +6,10 @@
 // A plain value type: copyable, no invariants beyond those Validate() checks.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "silhouette/core/status.h"
 
@@ -43,9 +42,9 @@ struct Scan {
   Status Validate(double max_range_m = 1000.0) const;
 };
 
-// Per-point class from the floor labeller (Stiene 2006 sec. 2). Stored in SQLite
-// as integers: never renumber.
-enum class PointLabel : uint8_t { kInvalid = 0, kFloor = 1, kObject = 2, kCeiling = 3 };
+// Per-point class from the floor labeller (Stiene 2006 sec. 2) and the wall labeller
+// (ours: large vertical planes). Kept as integers: never renumber.
+enum class PointLabel : uint8_t { kInvalid = 0, kFloor = 1, kObject = 2, kCeiling = 3, kWall = 4 };
 
 // One label per scan cell, same indexing as Scan::points.
 using LabelGrid = std::vector<PointLabel>;

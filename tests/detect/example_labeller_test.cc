@@ -43,7 +43,8 @@ TEST(ExampleLabellerTest, OnePositivePerViewForTheMarkedObject) {
   }
   for (int v = 0; v < 3; ++v) {
     EXPECT_EQ(positives[v], 1) << "view " << v;
-    EXPECT_GE(negatives[v], 2) << "view " << v << ": the other box and the wall";
+    // The other box; the wall is labelled wall and not drawn.
+    EXPECT_GE(negatives[v], 1) << "view " << v << ": the other box";
   }
 }
 

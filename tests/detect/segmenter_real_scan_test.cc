@@ -230,5 +230,41 @@ TEST(SegmenterRealScanTest, WildHeldoutScansWithoutPoseGetTheirFloorFromTheSuppo
   EXPECT_GT(total_with.recall(), total_without.recall() - 0.005);
 }
 
+// The wall labels against the scans' own (3 = wall, 100 + i = object instance i): what
+// becomes wall is wall, and almost nothing of a person or of the furniture does. Half of
+// the walls' points are found (0.53 measured): most of the rest are the walls beside the
+// scanner, where the tilting scanner's rows converge and a tile of 8 x 8 cells is nearly
+// a line, which fits no plane.
+TEST(SegmenterRealScanTest, WildHeldoutWallLabelsAreTheRoomsWalls) {
+  std::string skip;
+  const std::vector<WildScan> scans = ReadWildScans(&skip);
+  if (!skip.empty()) GTEST_SKIP() << skip;
+  ASSERT_EQ(scans.size(), 17u);
+  const Segmenter segmenter({});
+  long true_walls = 0, found_walls = 0, right_walls = 0, object_points = 0, object_as_wall = 0;
+  for (const WildScan& w : scans) {
+    Result<LabelGrid> labels = segmenter.Label(w.scan);
+    ASSERT_TRUE(labels.ok()) << w.name << ": " << labels.status().ToString();
+    for (int i = 0; i < w.scan.size(); ++i) {
+      const bool wall = (*labels)[i] == PointLabel::kWall;
+      true_walls += w.truth[i] == 3;
+      found_walls += wall;
+      right_walls += wall && w.truth[i] == 3;
+      object_points += w.truth[i] >= 100;
+      object_as_wall += wall && w.truth[i] >= 100;
+    }
+  }
+  const double precision = static_cast<double>(right_walls) / std::max(1L, found_walls);
+  const double recall = static_cast<double>(right_walls) / std::max(1L, true_walls);
+  const double objects_lost = static_cast<double>(object_as_wall) / std::max(1L, object_points);
+  std::printf(
+      "wild heldout_dev, %zu scans, wall labels: precision %.4f, recall %.4f; %.4f of the "
+      "object points (%ld of %ld) labelled wall\n",
+      scans.size(), precision, recall, objects_lost, object_as_wall, object_points);
+  EXPECT_GT(precision, 0.97);
+  EXPECT_GT(recall, 0.5);
+  EXPECT_LT(objects_lost, 0.02);
+}
+
 }  // namespace
 }  // namespace silhouette

@@ -127,38 +127,66 @@ TEST(SegmenterTest, RecordsEachStage) {
   }
 }
 
-// A box standing against a wall 3.3 m ahead, its front 0.2 m before it: within the
-// renderer's max_jump_m and too shallow a step for the adaptive threshold, so box and
-// wall are one binarised region; the depth split makes the box a contour of its own.
-TEST(SegmenterTest, TheDepthSplitSeparatesABoxFromTheWallItTouches) {
+// A box standing against a wall 3.3 m ahead, its front 0.2 m before it.
+testing::FixtureScene BoxAgainstTheWall() {
   testing::FixtureScene scene = testing::WallFloorBoxScene();
   scene.planes[kWall].offset_m = 3.3;
   scene.boxes[0].min_m.x() = 3.1;
   scene.boxes[0].max_m.x() = 3.3;
+  return scene;
+}
+
+// The areas of the contours that show the box (> 95 % of their pixels) in the scanner's
+// view, segmented with `p` from `labels`; when there is one, it is checked against the
+// box's projected area.
+std::vector<int> BoxContourAreas(const testing::FixtureScene& scene, const FixtureScan& f,
+                                 const Segmenter::Params& p, const LabelGrid& labels) {
+  std::vector<int> areas;
+  Result<ViewSegmentation> seg =
+      Segmenter(p).SegmentView(f.scan, labels, Eigen::Isometry3d::Identity());
+  EXPECT_TRUE(seg.ok()) << seg.status().ToString();
+  if (!seg.ok()) return areas;
+  for (const Contour& c : seg->contours) {
+    const auto [surface, share] = MajoritySurface(c, seg->image, f);
+    if (surface == kBox && share > 0.95) {
+      areas.push_back(cv::countNonZero(ContourMask(c, seg->image.gray.size())));
+    }
+  }
+  if (areas.size() == 1) {
+    const int expected = ProjectedArea(scene, seg->image, kBox);
+    EXPECT_GT(expected, 500);
+    EXPECT_NEAR(areas[0], expected, 0.15 * expected);
+  }
+  return areas;
+}
+
+// The box's front is within the renderer's max_jump_m of the wall and too shallow a step
+// for the adaptive threshold, so box and wall are one binarised region (with the
+// fixture's labels, which call the wall object); the depth split makes the box a contour
+// of its own.
+TEST(SegmenterTest, TheDepthSplitSeparatesABoxFromTheWallItTouches) {
+  const testing::FixtureScene scene = BoxAgainstTheWall();
   const FixtureScan f = MakeFixtureScan(scene);
-  const auto box_contours = [&](bool split) {
+  Segmenter::Params p;
+  EXPECT_EQ(BoxContourAreas(scene, f, p, f.labels).size(), 0u)
+      << "without the split the box merges with the wall";
+  p.split.enabled = true;
+  EXPECT_EQ(BoxContourAreas(scene, f, p, f.labels).size(), 1u);
+}
+
+// The same box, labelled by the segmenter itself: the wall's points become wall and are
+// removed like the floor's, and the box is a contour of its own without the depth split.
+TEST(SegmenterTest, TheWallLabelsSeparateABoxFromTheWallItTouches) {
+  const testing::FixtureScene scene = BoxAgainstTheWall();
+  const FixtureScan f = MakeFixtureScan(scene);
+  for (const bool walls : {false, true}) {
     Segmenter::Params p;
-    p.split.enabled = split;
-    Result<ViewSegmentation> seg =
-        Segmenter(p).SegmentView(f.scan, f.labels, Eigen::Isometry3d::Identity());
-    EXPECT_TRUE(seg.ok()) << seg.status().ToString();
-    std::vector<int> areas;
-    if (!seg.ok()) return areas;
-    for (const Contour& c : seg->contours) {
-      const auto [surface, share] = MajoritySurface(c, seg->image, f);
-      if (surface == kBox && share > 0.95) {
-        areas.push_back(cv::countNonZero(ContourMask(c, seg->image.gray.size())));
-      }
-    }
-    if (areas.size() == 1) {
-      const int expected = ProjectedArea(scene, seg->image, kBox);
-      EXPECT_GT(expected, 500);
-      EXPECT_NEAR(areas[0], expected, 0.15 * expected);
-    }
-    return areas;
-  };
-  EXPECT_EQ(box_contours(false).size(), 0u) << "without the split the box merges with the wall";
-  EXPECT_EQ(box_contours(true).size(), 1u);
+    p.walls.enabled = walls;
+    Result<LabelGrid> labels = Segmenter(p).Label(f.scan);
+    ASSERT_TRUE(labels.ok()) << labels.status().ToString();
+    EXPECT_EQ(BoxContourAreas(scene, f, p, *labels).size(), walls ? 1u : 0u)
+        << (walls ? "with" : "without") << " wall labels";
+  }
 }
 
 TEST(SegmenterTest, RejectsBadInput) {
@@ -243,10 +271,23 @@ TEST(SegmenterTest, AScanWithAPoseThePointsBearOutKeepsThePapersLabels) {
   FixtureScan f = MakeFixtureScan(testing::WallFloorTwoBoxesScene());
   f.scan.pose.position = Eigen::Vector3d(2, 1, 1);
   f.scan.pose.orientation = Eigen::AngleAxisd(0.1, Eigen::Vector3d(1, 1, 0).normalized());
-  const Segmenter::Params p;
+  Segmenter::Params p;
   Result<LabelGrid> labels = Segmenter(p).Label(f.scan);
   ASSERT_TRUE(labels.ok()) << labels.status().ToString();
-  EXPECT_EQ(*labels, *FloorLabeller(p.floor).Label(f.scan));
+  const LabelGrid paper = *FloorLabeller(p.floor).Label(f.scan);
+  // The wall labels follow the floor's, on its object points only.
+  int walls = 0;
+  for (size_t i = 0; i < paper.size(); ++i) {
+    if ((*labels)[i] == PointLabel::kWall) {
+      ++walls;
+      EXPECT_EQ(paper[i], PointLabel::kObject);
+    } else {
+      EXPECT_EQ((*labels)[i], paper[i]);
+    }
+  }
+  EXPECT_GT(walls, 0);
+  p.walls.enabled = false;
+  EXPECT_EQ(*Segmenter(p).Label(f.scan), paper);
 }
 
 TEST(SegmenterTest, AScanWithoutPoseOrWithAPoseThePointsContradictIsLevelledByItsSupport) {

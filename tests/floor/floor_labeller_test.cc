@@ -130,11 +130,12 @@ Reference ReferenceLabels(const Scan& scan, const FloorLabeller::Params& p) {
 }
 
 // Labels must equal the reference except at ambiguous points, which must be rare.
-// The reference transcribes the slope rule and the foot refinement; the noise runs,
-// which only turn floor and ceiling into object afterwards, are tested apart.
+// The reference transcribes the slope rule and the foot refinement; the low-ceiling and
+// noise rules, which only turn floor and ceiling into object afterwards, are tested apart.
 void ExpectMatchesReference(const Scan& scan, const FloorLabeller::Params& params,
                             const std::string& what) {
   FloorLabeller::Params p = params;
+  p.min_ceiling_height_m = 0;
   p.noise_window = 0;
   Result<LabelGrid> labels = FloorLabeller(p).Label(scan);
   ASSERT_TRUE(labels.ok()) << what << ": " << labels.status().ToString();
@@ -168,9 +169,10 @@ Scan TwoPointColumn(double alpha, double step_m = 0.1) {
   return s;
 }
 
-// The paper's rule alone: the default Params without the noise runs.
+// The paper's rule alone: the default Params without the low-ceiling and noise rules.
 FloorLabeller::Params PaperRule() {
   FloorLabeller::Params p;
+  p.min_ceiling_height_m = 0;
   p.noise_window = 0;
   return p;
 }
@@ -216,6 +218,7 @@ TEST(FloorLabellerTest, FloorAndCeilingAmidObjectPointsOfTheSweepBecomeObject) {
   const Scan scan = FloorAndWall(kCols, 10, 30, {{20, 5}, {30, 15}, {31, 15}});
   const auto labels = [&](int noise_window) {
     FloorLabeller::Params p;
+    p.min_ceiling_height_m = 0;  // the wall is 1.8 m high: its ceiling labels are all low
     p.noise_window = noise_window;
     Result<LabelGrid> l = FloorLabeller(p).Label(scan);
     EXPECT_TRUE(l.ok()) << l.status().ToString();
@@ -248,6 +251,69 @@ TEST(FloorLabellerTest, FloorAndCeilingAmidObjectPointsOfTheSweepBecomeObject) {
   EXPECT_EQ(count(ones, PointLabel::kFloor), floor_cells + 1);
 }
 
+// A sweep over floor, a wall 3 m high and a ceiling 3.1 m above the floor, with one wall
+// point 1 m up pushed back by range noise: its slope reads floor, the next one's ceiling.
+// The low-ceiling rule turns that ceiling point into object (the floor one is the
+// support plane's and the noise window's), and keeps the real ceiling.
+TEST(FloorLabellerTest, CeilingLowerThanMinCeilingHeightAboveTheFloorBecomesObject) {
+  constexpr int kCols = 10, kFloorRows = 10, kWallRows = 50, kCeilingRows = 10;
+  Scan scan;
+  scan.width = kCols;
+  scan.height = kFloorRows + kWallRows + kCeilingRows;
+  for (int row = 0; row < scan.height; ++row) {
+    for (int col = 0; col < kCols; ++col) {
+      const float y = 0.1f * (col - kCols / 2);
+      Eigen::Vector3f p(2.0f + 0.3f * row, y, -0.5f);  // floor
+      if (row >= kFloorRows + kWallRows) {
+        p = Eigen::Vector3f(5.8f - 0.3f * (row - kFloorRows - kWallRows), y, 2.6f);
+      } else if (row >= kFloorRows) {
+        p = Eigen::Vector3f(6.0f, y, -0.5f + 0.06f * (row - kFloorRows + 1));
+      }
+      scan.points.push_back(p);
+      scan.valid.push_back(1);
+    }
+  }
+  constexpr int kPushedRow = 25, kCol = 4;
+  scan.points[kPushedRow * kCols + kCol].x() += 0.5f;
+  const auto labels = [&](double min_ceiling_height_m) {
+    FloorLabeller::Params p;
+    p.noise_window = 0;
+    p.min_ceiling_height_m = min_ceiling_height_m;
+    Result<LabelGrid> l = FloorLabeller(p).Label(scan);
+    EXPECT_TRUE(l.ok()) << l.status().ToString();
+    return l.ok() ? *l : LabelGrid(scan.size(), PointLabel::kInvalid);
+  };
+  const auto at = [](const LabelGrid& l, int row, int col) { return l[row * kCols + col]; };
+  const auto count = [](const LabelGrid& l, PointLabel label) {
+    return std::count(l.begin(), l.end(), label);
+  };
+  ASSERT_DOUBLE_EQ(FloorLabeller::Params{}.min_ceiling_height_m, 2.0);
+  const LabelGrid paper = labels(0);
+  ASSERT_EQ(at(paper, kPushedRow, kCol), PointLabel::kFloor);
+  ASSERT_EQ(at(paper, kPushedRow + 1, kCol), PointLabel::kCeiling);
+  const int real_ceiling = static_cast<int>(count(paper, PointLabel::kCeiling)) - 1;
+  ASSERT_GE(real_ceiling, kCols * (kCeilingRows - 2));
+  const LabelGrid low_ceiling = labels(2.0);
+  EXPECT_EQ(at(low_ceiling, kPushedRow + 1, kCol), PointLabel::kObject);
+  EXPECT_EQ(at(low_ceiling, kPushedRow, kCol), PointLabel::kFloor);
+  EXPECT_EQ(count(low_ceiling, PointLabel::kCeiling), real_ceiling);
+  EXPECT_EQ(count(low_ceiling, PointLabel::kFloor), count(paper, PointLabel::kFloor));
+  // A ceiling 3.1 m above the floor is "low" under a 3.5 m bound: every ceiling point goes.
+  EXPECT_EQ(count(labels(3.5), PointLabel::kCeiling), 0);
+  // Without floor points the bound is the scanner's own height: the ceiling, above it,
+  // stays; the pushed pair, at the scanner's height, 0.46 m up, stays too (above it).
+  Scan no_floor = scan;
+  for (int i = 0; i < kFloorRows * kCols; ++i) {
+    no_floor.valid[i] = 0;
+    no_floor.points[i] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+  }
+  FloorLabeller::Params p;
+  p.noise_window = 0;
+  Result<LabelGrid> without_floor = FloorLabeller(p).Label(no_floor);
+  ASSERT_TRUE(without_floor.ok());
+  EXPECT_GE(count(*without_floor, PointLabel::kCeiling), real_ceiling);
+}
+
 TEST(FloorLabellerParamsTest, DefaultsAreThePapersAndValidateNamesTheField) {
   const FloorLabeller::Params p;
   EXPECT_DOUBLE_EQ(p.tau.degrees(), 20.0);
@@ -267,6 +333,8 @@ TEST(FloorLabellerParamsTest, DefaultsAreThePapersAndValidateNamesTheField) {
             std::string::npos);
   EXPECT_NE(message([](auto& q) { q.max_step_rows = 0; }).find("max_step_rows"), std::string::npos);
   EXPECT_NE(message([](auto& q) { q.noise_window = -1; }).find("noise_window"), std::string::npos);
+  EXPECT_NE(message([](auto& q) { q.min_ceiling_height_m = -1; }).find("min_ceiling_height_m"),
+            std::string::npos);
   FloorLabeller::Params bad;
   bad.max_step_rows = 0;
   EXPECT_EQ(FloorLabeller(bad).Label(TwoPointColumn(0)).status().code(),

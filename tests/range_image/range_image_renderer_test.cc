@@ -225,6 +225,58 @@ TEST(RangeImageRendererTest, DropoutAtADepthStepKeepsTheBorder) {
   EXPECT_EQ(cv::countNonZero(between), 0);
 }
 
+// A box 3-3.4 m ahead of the wall at 6 m whose outermost column on the right is flying:
+// its returns landed between box and wall (4.6 / 5.2 m, alternating, as mixed pixels'
+// shares vary), joined to neither. Snapped, they are drawn at the box's range and the box
+// is as wide as without them; unsnapped they fall out of the mesh. The same column at one
+// range along its length is a thin object (a pole) and is drawn where it is.
+TEST(RangeImageRendererTest, FlyingPixelsAtAnEdgeAreDrawnOnTheNearerSurface) {
+  const FixtureScan clean = MakeFixtureScan(testing::WallFloorBoxScene());
+  const int w = clean.scan.width, h = clean.scan.height;
+  std::vector<int> edge;  // per row, the box's rightmost cell (the wall beyond it)
+  for (int r = 0; r < h; ++r) {
+    for (int c = 1; c + 1 < w; ++c) {
+      const int i = r * w + c;
+      if (clean.surface[i] == kBox && clean.surface[i + 1] == kWall &&
+          clean.surface[i - 1] == kBox) {
+        edge.push_back(i);
+      }
+    }
+  }
+  ASSERT_GT(edge.size(), 20u);
+  const auto with_edge_at = [&](auto range_of) {
+    FixtureScan f = clean;
+    for (size_t k = 0; k < edge.size(); ++k) {
+      Eigen::Vector3f& p = f.scan.points[edge[k]];
+      p *= range_of(k) / p.norm();
+    }
+    return f;
+  };
+  const FixtureScan flying = with_edge_at([](size_t k) { return k % 2 ? 4.6f : 5.2f; });
+  const FixtureScan pole = with_edge_at([](size_t) { return 4.9f; });
+  const auto box_pixels = [](const RangeImage& image) {
+    return cv::countNonZero(image.range_m < 3.6f);
+  };
+  const auto between_pixels = [](const RangeImage& image) {
+    return cv::countNonZero((image.range_m > 3.7f) & (image.range_m < 5.95f));
+  };
+  RangeImageRenderer::Params off;
+  off.snap_flying_pixels = false;
+  const int clean_box = box_pixels(RenderOk(clean));
+  const RangeImage snapped = RenderOk(flying);
+  EXPECT_GE(box_pixels(snapped), clean_box - static_cast<int>(edge.size()) / 4);
+  EXPECT_EQ(between_pixels(snapped), 0);
+  EXPECT_LT(box_pixels(RenderOk(flying, off)), clean_box - static_cast<int>(edge.size()) / 2);
+  // The pole: drawn at its range, its ends aside (a cell at an end continues one way).
+  const RangeImage pole_image = RenderOk(pole);
+  EXPECT_GT(between_pixels(pole_image), static_cast<int>(edge.size()) * 3 / 4);
+  EXPECT_NEAR(box_pixels(pole_image), box_pixels(RenderOk(pole, off)), 4);
+  // A virtual view moves the snapped vertices with the rest of the box.
+  const Eigen::Isometry3d view = CameraAt({0.0, 0.5, 0.2});
+  EXPECT_GE(box_pixels(RenderOk(flying, {}, view)),
+            box_pixels(RenderOk(clean, {}, view)) - static_cast<int>(edge.size()) / 4);
+}
+
 TEST(RangeImageRendererTest, EachPixelMapsToAPointProjectingNearIt) {
   const FixtureScan f = MakeFixtureScan(testing::WallFloorBoxScene());
   for (const Eigen::Isometry3d& view : {Eigen::Isometry3d::Identity(), CameraAt({0, 0.5, 0.2})}) {

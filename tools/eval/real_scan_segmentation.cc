@@ -34,6 +34,7 @@ cv::Mat3b LabelPanel(const Scan& scan, const LabelGrid& labels) {
       cv::Vec3b c(g, g, g);
       if (labels[i] == PointLabel::kFloor) c = cv::Vec3b(0, g, 0);
       if (labels[i] == PointLabel::kCeiling) c = cv::Vec3b(g, 0, 0);
+      if (labels[i] == PointLabel::kWall) c = cv::Vec3b(0, g / 2, g);  // orange
       panel(scan.height - 1 - row, col) = c;
     }
   }
@@ -80,6 +81,7 @@ Result<RealScanSegmentation> SegmentRealScan(const std::string& path,
   for (PointLabel l : *labels) {
     out.floor_points += l == PointLabel::kFloor;
     out.ceiling_points += l == PointLabel::kCeiling;
+    out.wall_points += l == PointLabel::kWall;
     out.object_points += l == PointLabel::kObject;
   }
   Result<ViewSegmentation> view =
@@ -93,19 +95,19 @@ Result<RealScanSegmentation> SegmentRealScan(const std::string& path,
 
 std::string SegmentationTable(const std::vector<RealScanSegmentation>& rows) {
   std::string s =
-      "| scan | grid | valid points | floor % | ceiling % | range image | contours | "
+      "| scan | grid | valid points | floor % | ceiling % | wall % | range image | contours | "
       "labelling ms | rendering ms | binarisation ms | contours ms |\n"
-      "|---|---|---:|---:|---:|---|---:|---:|---:|---:|---:|\n";
+      "|---|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|\n";
   char line[512];
   for (const RealScanSegmentation& r : rows) {
     const double valid = std::max(1, r.valid_points);
     std::snprintf(
         line, sizeof(line),
-        "| %s | %d x %d | %d | %.1f | %.1f | %d x %d | %d | %.2f | %.2f | %.2f | %.2f |\n",
+        "| %s | %d x %d | %d | %.1f | %.1f | %.1f | %d x %d | %d | %.2f | %.2f | %.2f | %.2f |\n",
         r.name.c_str(), r.width, r.height, r.valid_points, 100.0 * r.floor_points / valid,
-        100.0 * r.ceiling_points / valid, r.image_size.width, r.image_size.height, r.contours,
-        r.times.Get(kStageLabelling), r.times.Get(kStageRendering), r.times.Get(kStageBinarisation),
-        r.times.Get(kStageContours));
+        100.0 * r.ceiling_points / valid, 100.0 * r.wall_points / valid, r.image_size.width,
+        r.image_size.height, r.contours, r.times.Get(kStageLabelling), r.times.Get(kStageRendering),
+        r.times.Get(kStageBinarisation), r.times.Get(kStageContours));
     s += line;
   }
   return s;

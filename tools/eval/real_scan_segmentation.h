@@ -17,12 +17,12 @@ struct RealScanSegmentation {
   std::string name;  // file name
   int width = 0, height = 0;
   int valid_points = 0;
-  int floor_points = 0, ceiling_points = 0, object_points = 0;
+  int floor_points = 0, ceiling_points = 0, wall_points = 0, object_points = 0;
   cv::Size image_size;
   int contours = 0;
   StageTimes times;
   // Four panels, top to bottom: the scan's own grid coloured by label (floor green,
-  // ceiling blue, objects gray by range; the range image leaves floor and ceiling out,
+  // ceiling blue, walls orange, objects gray by range; the range image leaves those out,
   // so this is where the labelling shows), the range image, the binary image after
   // opening, and the contours (one colour each) over the range image.
   cv::Mat3b picture;

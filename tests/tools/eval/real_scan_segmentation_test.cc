@@ -32,7 +32,8 @@ TEST(RealScanSegmentationTest, GeneratedRoomHasFloorContoursAndThreePanels) {
   int true_floor = 0;
   for (SurfaceKind k : scan->kind) true_floor += k == SurfaceKind::kFloor;
   EXPECT_NEAR(r->floor_points, true_floor, 0.05 * true_floor);
-  EXPECT_EQ(r->floor_points + r->ceiling_points + r->object_points, r->valid_points);
+  EXPECT_EQ(r->floor_points + r->ceiling_points + r->wall_points + r->object_points,
+            r->valid_points);
   EXPECT_GE(r->contours, 2);  // the person and the box at least
   EXPECT_EQ(r->picture.cols, r->image_size.width);
   EXPECT_GT(r->picture.rows, 3 * r->image_size.height);  // label grid + three image panels
