@@ -1,10 +1,11 @@
 // The contour extraction cascade of Stiene 2006 Fig. 2: floor/ceiling labelling, range
 // image rendering without interpolation across jumps, adaptive binarisation, opening,
-// contour following. Three additions of ours: a scan without a pose (depth cameras,
-// hand-held scanners) is levelled by its support plane before the labelling, the pixel
-// sizes of binarisation and contour filtering follow the range image's resolution
-// (which by default follows the sensor's), and the binarised regions are split where
-// their surface breaks in depth before their contours are followed (split.enabled).
+// contour following. Four additions of ours: a scan without a pose (depth cameras,
+// hand-held scanners) is levelled by its support plane before the labelling, walls are
+// labelled after the floor and removed with it, the pixel sizes of binarisation and
+// contour filtering follow the range image's resolution (which by default follows the
+// sensor's), and the binarised regions are split where their surface breaks in depth
+// before their contours are followed (split.enabled).
 // Immutable: thread-safe.
 #pragma once
 
