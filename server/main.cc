@@ -44,6 +44,7 @@ struct Flags {
   std::string replica_id;  // empty: the host name
   int store_poll_ms = 250;
   bool candidate_unions = silhouette::CandidateGenerator::Params().unions;
+  bool wall_labels = silhouette::WallLabeller::Params().enabled;
   double target_fp_rate = silhouette::CombinedCalibrationParams().target_fp_rate;
   bool augment = silhouette::ContourAugmentationParams().enabled;
 };
@@ -125,6 +126,10 @@ int main(int argc, char** argv) {
   app.add_flag("--candidate-unions,!--no-candidate-unions", flags.candidate_unions,
                "Classify unions of contours connected in 3D beside single contours (off: the "
                "paper's single contours)");
+  app.add_flag("--wall-labels,!--no-wall-labels", flags.wall_labels,
+               "Label walls (vertical planes >= 1.5 x 1.5 m) and leave them out of the range "
+               "image like the floor (off: they are objects, as for a class of large flat "
+               "things); training and recognition alike");
   app.add_flag("--augment,!--no-augment", flags.augment,
                "Train each positive's variants (mirrored, cut from below and above) beside it");
   app.add_option("--target-fp-rate", flags.target_fp_rate,
@@ -166,6 +171,8 @@ int main(int argc, char** argv) {
   ServiceCore::Params core_params;
   core_params.detector.candidates.unions = flags.candidate_unions;
   core_params.labeller.candidates.unions = flags.candidate_unions;
+  core_params.detector.segment.walls.enabled = flags.wall_labels;
+  core_params.labeller.segment.walls.enabled = flags.wall_labels;
   core_params.calibration.target_fp_rate = flags.target_fp_rate;
   core_params.augmentation.enabled = flags.augment;
   core_params.replica_id = flags.replica_id.empty() ? DefaultReplicaId() : flags.replica_id;

@@ -1,6 +1,6 @@
 silhouette_test(server_e2e_test
   SOURCES server_e2e_test.cc server_process.cc ../testing/child_process.cc ../testing/built_binary.cc
-  DEPS silhouette_proto_convert silhouette_synth silhouette_scan)
+  DEPS silhouette_proto_convert silhouette_synth silhouette_scan opencv_imgcodecs)
 target_include_directories(server_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
 # The tests start these binaries.
 add_dependencies(server_e2e_test silhouette-server silhouette)

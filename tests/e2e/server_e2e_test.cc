@@ -5,9 +5,11 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <opencv2/imgcodecs.hpp>
 
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "proto/convert.h"
@@ -500,6 +502,40 @@ TEST_F(ServerE2eTest, FirstStartImportsTheShippedPersonModelThatFindsTheSample) 
   int persons = 0;
   for (const auto& d : resp.detections()) persons += d.class_name() == "person";
   EXPECT_EQ(persons, 1) << resp.DebugString().substr(0, 2000);
+}
+
+// The sample room's walls (19 % of its points) are labelled and left out of the range
+// image by default; --no-wall-labels draws them as objects again.
+TEST_F(ServerE2eTest, NoWallLabelsDrawsTheWallsAsObjects) {
+  const std::string sample = std::string(SILHOUETTE_SOURCE_DIR) + "/samples/person_scene.pcd";
+  Result<Scan> scan = ReadScanFile(sample);
+  ASSERT_TRUE(scan.ok()) << scan.status().ToString();
+  const auto drawn_pixels = [&](const std::vector<std::string>& args, const char* store) {
+    ServerProcess server(TempStore(store), args);
+    EXPECT_TRUE(server.ok()) << server.log();
+    if (!server.ok()) return -1;
+    v1::RecognizeScanRequest req;
+    ScanToProto(*scan, req.mutable_scan());
+    req.mutable_options()->set_return_range_image(true);
+    v1::RecognizeScanResponse resp;
+    const auto stub = v1::Recognition::NewStub(server.Channel());
+    const grpc::Status st =
+        Call([&](grpc::ClientContext* ctx) { return stub->RecognizeScan(ctx, req, &resp); });
+    EXPECT_TRUE(st.ok()) << st.error_message();
+    if (!st.ok() || resp.views_size() == 0) return -1;
+    const std::string& png = resp.views(0).range_image().png();
+    const cv::Mat gray =
+        cv::imdecode(std::vector<uchar>(png.begin(), png.end()), cv::IMREAD_GRAYSCALE);
+    EXPECT_FALSE(gray.empty());
+    return gray.empty() ? -1 : cv::countNonZero(gray);
+  };
+  const int with_walls_removed = drawn_pixels({}, "walls_removed.db");
+  const int with_walls_drawn = drawn_pixels({"--no-wall-labels"}, "walls_drawn.db");
+  std::printf("range image pixels drawn: %d with the wall labels, %d without\n",
+              with_walls_removed, with_walls_drawn);
+  ASSERT_GT(with_walls_removed, 1000);
+  EXPECT_GT(with_walls_drawn, with_walls_removed + with_walls_removed / 5)
+      << with_walls_drawn << " vs " << with_walls_removed << " pixels";
 }
 
 // The seed class file is left exactly as it was, with no SQLite side files beside it.
