@@ -109,8 +109,7 @@ Result<LabelGrid> Segmenter::LabelFloor(const Scan& scan,
   if (!plane.ok()) plane = std::move(around_pose);
   if (plane.ok()) {
     *levelled_from_scanner = plane->LevelledFromScanner();
-    SILHOUETTE_ASSIGN_OR_RETURN(LabelGrid labels,
-                                labeller_.Label(scan, plane->LevelledFromScanner()));
+    SILHOUETTE_ASSIGN_OR_RETURN(LabelGrid labels, labeller_.Label(scan, *levelled_from_scanner));
     if (std::isfinite(params_.max_height_above_support_m)) {
       RejectFloorAboveSupport(scan, *plane, params_.max_height_above_support_m,
                               params_.support_grade, labels);

@@ -95,8 +95,6 @@ Status ProjectVertices(const Scan& scan, const LabelGrid& labels,
   const Eigen::Matrix3f rot = view_from_scanner.linear().cast<float>();
   const Eigen::Vector3f trans = view_from_scanner.translation().cast<float>();
   const bool have_labels = !labels.empty();
-  const bool remove_any =
-      have_labels && (params.remove_floor || params.remove_ceiling || params.remove_walls);
   const float min_r = static_cast<float>(params.min_range_m);
   const float max_r = static_cast<float>(params.max_range_m);
   const float nan = std::numeric_limits<float>::quiet_NaN();
@@ -114,7 +112,7 @@ Status ProjectVertices(const Scan& scan, const LabelGrid& labels,
         return Status::InvalidArgument("scan.points[" + std::to_string(i) +
                                        "]: marked valid but not finite");
       }
-      if (ok && remove_any && params.Removes(labels[i])) {
+      if (ok && have_labels && params.Removes(labels[i])) {
         ok = false;
         ++v->num_removed;
       }
@@ -279,14 +277,13 @@ void SnapFlyingPixels(const Scan& scan, const RangeImageRenderer::Params& params
   };
   thread_local std::vector<Snap> snaps;
   snaps.clear();
-  // The nearer range of the pair (x, y) when cell i flies between them, else +inf.
+  constexpr float kNone = std::numeric_limits<float>::infinity();
+  // The nearer range of the pair (x, y) when cell i flies between them, else kNone.
   const auto between = [&](int i, int x, int y) {
-    if (!ok[x] || !ok[y]) return std::numeric_limits<float>::infinity();
+    if (!ok[x] || !ok[y]) return kNone;
     const float near = std::min(jr[x], jr[y]), far = std::max(jr[x], jr[y]);
     const float r = jr[i];
-    if (!(near < r && r < far) || jump.Joins(r, near) || jump.Joins(r, far)) {
-      return std::numeric_limits<float>::infinity();
-    }
+    if (!(near < r && r < far) || jump.Joins(r, near) || jump.Joins(r, far)) return kNone;
     return near;
   };
   const auto joined = [&](int i, int x) { return ok[x] && jump.Joins(jr[i], jr[x]); };
@@ -298,10 +295,9 @@ void SnapFlyingPixels(const Scan& scan, const RangeImageRenderer::Params& params
       // across it but continues along it: joined to both of those, it stays.
       const bool along_column = joined(i, i - w) && joined(i, i + w);
       const bool along_row = joined(i, i - 1) && joined(i, i + 1);
-      const float inf = std::numeric_limits<float>::infinity();
-      const float target = std::min(along_column ? inf : between(i, i - 1, i + 1),
-                                    along_row ? inf : between(i, i - w, i + w));
-      if (target < std::numeric_limits<float>::infinity()) snaps.push_back({i, target});
+      const float target = std::min(along_column ? kNone : between(i, i - 1, i + 1),
+                                    along_row ? kNone : between(i, i - w, i + w));
+      if (target < kNone) snaps.push_back({i, target});
     }
   }
   if (snaps.empty()) return;

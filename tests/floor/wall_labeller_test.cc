@@ -13,7 +13,6 @@
 namespace silhouette {
 namespace {
 
-using testing::FixtureBox;
 using testing::FixtureScan;
 using testing::FixtureScene;
 using testing::MakeFixtureScan;
@@ -21,11 +20,11 @@ using testing::MakeFixtureScan;
 const Eigen::Vector3f kUp = Eigen::Vector3f::UnitZ();
 
 // The wall 6 m ahead (x = 6, 6.9 m wide and 3.2 m tall in the default grid) and the
-// floor 1 m below the scanner, both kObject / kFloor as the floor labeller leaves them.
+// floor 1 m below the scanner, both kObject / kFloor as the floor labeller leaves them:
+// WallFloorBoxScene without its box.
 FixtureScene WallAndFloor() {
-  FixtureScene s;
-  s.planes.push_back({Eigen::Vector3d::UnitX(), 6.0, PointLabel::kObject});
-  s.planes.push_back({-Eigen::Vector3d::UnitZ(), 1.0, PointLabel::kFloor});
+  FixtureScene s = testing::WallFloorBoxScene();
+  s.boxes.clear();
   return s;
 }
 
@@ -64,9 +63,7 @@ int Count(const LabelGrid& labels, PointLabel l) {
 }
 
 TEST(WallLabellerTest, TheWallBecomesWallAndTheBoxBeforeItAndTheFloorStay) {
-  FixtureScene scene = WallAndFloor();
-  scene.boxes.push_back({Eigen::Vector3d(3.0, -0.4, -1.0), Eigen::Vector3d(3.4, 0.4, 0.2)});
-  const FixtureScan f = MakeFixtureScan(scene);
+  const FixtureScan f = MakeFixtureScan(testing::WallFloorBoxScene());  // box 3-3.4 m ahead
   const WallLabeller labeller({});
   LabelGrid labels = f.labels;
   Result<int> n = labeller.Label(f.scan, kUp, labels);
