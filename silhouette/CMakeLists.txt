@@ -4,7 +4,7 @@ silhouette_library(silhouette_core
   DEPS Eigen3::Eigen)
 
 silhouette_library(silhouette_scan
-  SOURCES scan/scan.cc scan/organizer.cc scan/organizer_analysis.cc scan/ring_organizer.cc
+  SOURCES scan/scan.cc scan/organizer.cc scan/organizer_analysis.cc scan/ring_organizer.cc scan/ring_viewpoint.cc
           scan/readers/threedtk_reader.cc scan/readers/pcd_reader.cc
           scan/readers/ply_reader.cc scan/readers/kitti_reader.cc
           scan/readers/scan_reader.cc scan/readers/scan_writer.cc

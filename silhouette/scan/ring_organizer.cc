@@ -12,6 +12,7 @@
 
 #include "silhouette/scan/organizer.h"
 #include "silhouette/scan/organizer_analysis.h"
+#include "silhouette/scan/ring_viewpoint.h"
 
 namespace silhouette {
 namespace {
@@ -122,6 +123,9 @@ Status RingOrganizer::Params::Validate() const {
   if (!viewpoint.allFinite()) {
     return Status::InvalidArgument("RingOrganizer.viewpoint: must be finite");
   }
+  if (Status fit = viewpoint_fit.Validate(); !fit.ok()) {
+    return Status(fit.code(), "RingOrganizer.viewpoint_fit." + fit.message());
+  }
   return Status::Ok();
 }
 
@@ -138,6 +142,12 @@ Result<Scan> RingOrganizer::Organize(const std::vector<Eigen::Vector3f>& points,
                                    " points exceed the int index range");
   }
   if (cell_of_point) cell_of_point->assign(points.size(), -1);
+  Eigen::Vector3f viewpoint = params_.viewpoint;
+  if (params_.estimate_viewpoint && viewpoint.isZero()) {
+    SILHOUETTE_ASSIGN_OR_RETURN(const RingViewpoint fit,
+                                EstimateRingViewpoint(points, rings, params_.viewpoint_fit));
+    viewpoint = fit.centre;
+  }
 
   // Three passes, so that each point is written once (fresh memory costs page faults
   // that outweigh the arithmetic): count the usable points of each ring id, file them
@@ -145,7 +155,7 @@ Result<Scan> RingOrganizer::Organize(const std::vector<Eigen::Vector3f>& points,
   auto usable_offset = [&](size_t i, Eigen::Vector3f* q) {
     const Eigen::Vector3f& p = points[i];
     if (!p.allFinite() || p.squaredNorm() == 0.0f) return false;
-    *q = p - params_.viewpoint;
+    *q = p - viewpoint;
     return q->allFinite();  // else overflowed: no angle to file it under
   };
   std::vector<int> count_of_id;  // grown to the largest id seen
@@ -295,8 +305,8 @@ Result<Scan> RingOrganizer::Organize(const std::vector<Eigen::Vector3f>& points,
       const Eigen::Vector3f& p = points[ring[k].index];
       if (cell_of_point) (*cell_of_point)[ring[k].index] = cell;
       // Only with too few columns can a cell be taken: the nearer point occludes.
-      if (!s.valid[cell] || (p - params_.viewpoint).squaredNorm() <
-                                (s.points[cell] - params_.viewpoint).squaredNorm()) {
+      if (!s.valid[cell] || (p - viewpoint).squaredNorm() <
+                                (s.points[cell] - viewpoint).squaredNorm()) {
         s.points[cell] = p;
         s.valid[cell] = 1;
       }

@@ -15,6 +15,7 @@
 #include "silhouette/scan/organizer.h"
 #include "silhouette/scan/readers/scan_reader.h"
 #include "silhouette/scan/ring_organizer.h"
+#include "silhouette/scan/ring_viewpoint.h"
 #include "tests/scan/scan_test_util.h"
 
 namespace silhouette {
@@ -78,9 +79,25 @@ TEST_P(ArgoverseRingTest, EveryPointKeptInSixtyFourRowsByRisingElevation) {
   EXPECT_EQ(read->height, 64);
   EXPECT_EQ(read->CountValid(), usable);
   EXPECT_EQ(usable, static_cast<int>(points->size()));  // PROVENANCE: no empty returns
+  // The rings' centre, found from the points (the sweep is in the vehicle frame): near
+  // the upper unit (PROVENANCE.md: about (1.35, 0, 1.64)), the lower one just below it.
+  Result<RingViewpoint> centre = EstimateRingViewpoint(*points, *rings);
+  ASSERT_TRUE(centre.ok()) << centre.status().ToString();
+  EXPECT_TRUE(centre->moved);
+  EXPECT_NEAR(centre->centre.x(), 1.35, 0.1);
+  EXPECT_NEAR(centre->centre.y(), 0.0, 0.1);
+  EXPECT_NEAR(centre->centre.z(), 1.64, 0.15);
+  EXPECT_LT(centre->spread_at_centre_deg, 0.25 * centre->spread_at_origin_deg);
+  std::printf("[ figures ] %s: ring centre (%.3f, %.3f, %.3f), elevation spread %.3f -> %.3f deg\n",
+              GetParam(), centre->centre.x(), centre->centre.y(), centre->centre.z(),
+              centre->spread_at_origin_deg, centre->spread_at_centre_deg);
+  // Rows rise in elevation seen from there; one column per firing (0.2 deg) within 2 %.
   for (int row = 1; row < read->height; ++row) {
-    EXPECT_LE(RowMedianElevation(*read, row - 1), RowMedianElevation(*read, row)) << row;
+    EXPECT_LE(RowMedianElevation(*read, row - 1, centre->centre),
+              RowMedianElevation(*read, row, centre->centre))
+        << row;
   }
+  EXPECT_NEAR(read->width, 1800, 36);
   // What the elevation-table path made of it (ScanOrganizer, no beam ids).
   Result<Scan> guessed = ScanOrganizer(ScanOrganizer::Params{}).Organize(*points);
   ASSERT_TRUE(guessed.ok()) << guessed.status().ToString();
@@ -114,8 +131,17 @@ TEST_P(ArgoverseRingTest, EveryPointKeptInSixtyFourRowsByRisingElevation) {
   EXPECT_EQ(ids.size(), 64u);
   EXPECT_EQ(*ids.begin(), 0);
   EXPECT_EQ(*ids.rbegin(), 63);
-  PrintColumnShifts(GetParam(), "angles from the origin", *points, *scan, cell, {0, 0, 0});
-  // Measured from the upper unit (PROVENANCE.md), for comparison.
+  PrintColumnShifts(GetParam(), "angles from the fitted centre", *points, *scan, cell,
+                    centre->centre);
+  // Measured from the origin and from the upper unit (PROVENANCE.md), for comparison.
+  RingOrganizer::Params from_origin;
+  from_origin.estimate_viewpoint = false;
+  Result<Scan> origin_scan = RingOrganizer(from_origin).Organize(*points, *rings, &cell);
+  ASSERT_TRUE(origin_scan.ok()) << origin_scan.status().ToString();
+  EXPECT_EQ(origin_scan->CountValid(), usable);
+  EXPECT_GT(origin_scan->width, read->width);  // the crowded near returns
+  PrintColumnShifts(GetParam(), "angles from the origin", *points, *origin_scan, cell,
+                    {0, 0, 0});
   RingOrganizer::Params from_sensor;
   from_sensor.viewpoint = Eigen::Vector3f(1.35f, 0.0f, 1.64f);
   Result<Scan> sensor_scan = RingOrganizer(from_sensor).Organize(*points, *rings, &cell);

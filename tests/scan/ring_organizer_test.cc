@@ -1,4 +1,5 @@
 #include "silhouette/scan/ring_organizer.h"
+#include "silhouette/scan/ring_viewpoint.h"
 
 #include <gtest/gtest.h>
 
@@ -303,13 +304,62 @@ TEST(RingOrganizerTest, ViewpointMeasuresAnglesFromTheSensor) {
   std::sort(by_elevation.begin(), by_elevation.end(),
             [&](int a, int b) { return sweep.beam_elevation[a] < sweep.beam_elevation[b]; });
   EXPECT_EQ(ring_of_row, by_elevation);
-  // Without the viewpoint every point is still kept: the near returns crowd ahead of
-  // the origin, so the grid gets more columns (at most twice the firings).
-  Result<Scan> from_origin = RingOrganizer({}).Organize(sweep.points, sweep.rings, &cell);
+  // Angles from the origin: every point is still kept, but the near returns crowd
+  // ahead of it, so the grid gets more columns (at most twice the firings).
+  RingOrganizer::Params origin;
+  origin.estimate_viewpoint = false;
+  Result<Scan> from_origin = RingOrganizer(origin).Organize(sweep.points, sweep.rings, &cell);
   ASSERT_TRUE(from_origin.ok());
   ExpectEveryPointInItsOwnCell(*from_origin, sweep.points, sweep.rings, cell);
   EXPECT_GT(from_origin->width, 1850);
   EXPECT_LE(from_origin->width, 3602);
+  // With no viewpoint given it is found from the rings: the sensor's grid again.
+  Result<Scan> found = RingOrganizer({}).Organize(sweep.points, sweep.rings, &cell);
+  ASSERT_TRUE(found.ok()) << found.status().ToString();
+  EXPECT_EQ(found->width, r->width);
+  EXPECT_EQ(ExpectEveryPointInItsOwnCell(*found, sweep.points, sweep.rings, cell), by_elevation);
+}
+
+TEST(RingViewpointTest, FindsTheSensorOfAListInAnotherFrame) {
+  const double tilt[2] = {0.0, 0.0};
+  TwoUnitSweep sweep = MakeTwoUnitSweep(1800, tilt, 0.1);
+  const Eigen::Vector3f sensor(1.35f, -0.4f, 1.64f);
+  for (Eigen::Vector3f& p : sweep.points) p += sensor;
+  Result<RingViewpoint> fit = EstimateRingViewpoint(sweep.points, sweep.rings);
+  ASSERT_TRUE(fit.ok()) << fit.status().ToString();
+  EXPECT_TRUE(fit->moved);
+  EXPECT_LT((fit->centre - sensor).norm(), 0.02) << fit->centre.transpose();
+  EXPECT_LT(fit->spread_at_centre_deg, 0.1 * fit->spread_at_origin_deg);
+}
+
+TEST(RingViewpointTest, AListInTheSensorsFrameKeepsTheOrigin) {
+  const double tilt[2] = {0.0, 0.0};
+  const TwoUnitSweep sweep = MakeTwoUnitSweep(1800, tilt, 0.1);
+  Result<RingViewpoint> fit = EstimateRingViewpoint(sweep.points, sweep.rings);
+  ASSERT_TRUE(fit.ok()) << fit.status().ToString();
+  EXPECT_FALSE(fit->moved);
+  EXPECT_EQ(fit->centre, Eigen::Vector3f::Zero());
+}
+
+TEST(RingViewpointTest, TooFewRingsKeepTheOriginAndBadInputIsNamed) {
+  const std::vector<Eigen::Vector3f> one_ring = {{5, 0, 1}, {0, 5, 1}, {-5, 0, 1}, {0, -5, 1}};
+  Result<RingViewpoint> fit = EstimateRingViewpoint(one_ring, {7, 7, 7, 7});
+  ASSERT_TRUE(fit.ok()) << fit.status().ToString();
+  EXPECT_FALSE(fit->moved);
+  Result<RingViewpoint> sizes = EstimateRingViewpoint(one_ring, {7, 7});
+  EXPECT_EQ(sizes.status().code(), StatusCode::kInvalidArgument);
+  RingViewpointParams bad;
+  bad.huber_deg = 0;
+  Result<RingViewpoint> params = EstimateRingViewpoint(one_ring, {7, 7, 7, 7}, bad);
+  EXPECT_EQ(params.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(params.status().message().find("huber_deg"), std::string::npos);
+  RingOrganizer::Params organizer;
+  organizer.viewpoint_fit.max_spread_ratio = 2;
+  const Status named = organizer.Validate();
+  EXPECT_EQ(named.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(named.message().find("RingOrganizer.viewpoint_fit.max_spread_ratio"),
+            std::string::npos)
+      << named.message();
 }
 
 }  // namespace

@@ -151,12 +151,13 @@ inline TwoUnitSweep MakeTwoUnitSweep(int firings, const double tilt_deg[2], doub
 }
 
 // Median elevation (radians) of the valid points of one grid row; NaN when empty.
-inline double RowMedianElevation(const Scan& s, int row) {
+inline double RowMedianElevation(const Scan& s, int row,
+                                 const Eigen::Vector3f& from = Eigen::Vector3f::Zero()) {
   std::vector<double> el;
   for (int c = 0; c < s.width; ++c) {
     const int i = s.Index(row, c);
     if (!s.IsValid(i)) continue;
-    const Eigen::Vector3f& p = s.points[i];
+    const Eigen::Vector3f p = s.points[i] - from;
     el.push_back(std::atan2(p.z(), std::hypot(p.x(), p.y())));
   }
   if (el.empty()) return std::nan("");

@@ -84,8 +84,10 @@ std::vector<std::string> ClutterModels(const sim::MeshCatalog& catalog,
 }
 
 uint64_t StreamSeed(uint64_t seed, EvalSplit split, bool train, int index) {
+  // The test split's evaluation stream is in its second draw (tag ...7E58): the first
+  // (...7E57) had its misses looked at, so its scans no longer report (docs/EVALUATION_RANGE.md).
   const uint64_t tag = split == EvalSplit::kDev ? (train ? 0xDE7A11ull : 0xDE7E57ull)
-                                                : (train ? 0x7E57A11ull : 0x7E577E57ull);
+                                                : (train ? 0x7E57A11ull : 0x7E577E58ull);
   return sim::SplitMix64(sim::SplitMix64(seed ^ sim::SplitMix64(tag)) +
                          static_cast<uint64_t>(index));
 }
