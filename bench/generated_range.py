@@ -6,7 +6,7 @@ seeds of docs/EVALUATION_RANGE.md), a silhouette-server with a throw-away store,
 detection's centroid lies in its labelled points' box grown by 0.15 m).
 
     /usr/bin/python3 bench/generated_range.py --build-dir build --split dev --protocol wild \
-        [--train-scans N] [--json-out FILE]
+        [--sensor lidar64] [--train-scans N [--export-class FILE]] [--json-out FILE]
 
 The test scans are the evaluation's detection scans (the test stream of the split from
 index 1,000,000). Without --train-scans the server's first-start class is measured (the
@@ -53,10 +53,10 @@ class GeneratedScan:
         return [self.persons[0]["mesh_id"]]
 
 
-def write_scans(eval_bin, data, split, stream, protocol, first, count, folder):
+def write_scans(eval_bin, data, split, stream, protocol, first, count, folder, sensor="3dls"):
     """Runs `silhouette-eval range-scans`; returns the scans it wrote, in order."""
-    cmd = [eval_bin, "range-scans", "--split", split, "--stream", stream, "--protocol",
-           protocol, "--first", str(first), "--count", str(count), "--out", folder]
+    cmd = [eval_bin, "range-scans", "--sensor", sensor, "--split", split, "--stream", stream,
+           "--protocol", protocol, "--first", str(first), "--count", str(count), "--out", folder]
     if data:
         cmd += ["--data", data]
     proc = subprocess.run(cmd, capture_output=True, text=True)
@@ -79,6 +79,11 @@ def main(argv=None):
     parser.add_argument("--train-scans", type=int, default=0,
                         help="register the class from this many training scans (0: the "
                              "server's first-start class)")
+    parser.add_argument("--sensor", choices=("3dls", "lidar64"), default="3dls",
+                        help="the scans' sensor (silhouette-eval range-scans --sensor)")
+    parser.add_argument("--export-class",
+                        help="with --train-scans: export the trained class to this file "
+                             "(for bench/real_range.py --class-file)")
     parser.add_argument("--server-arg", action="append", default=[],
                         help="an extra silhouette-server flag (repeatable)")
     parser.add_argument("--json-out", help="write the full report as JSON here")
@@ -91,16 +96,21 @@ def main(argv=None):
     for b in (server_bin, client, eval_bin):
         if not os.access(b, os.X_OK):
             parser.error(f"--build-dir: {b} is not an executable")
+    if args.export_class and not args.train_scans:
+        parser.error("--export-class needs --train-scans")
     name = "shipped" if args.train_scans == 0 else f"few-shot-{args.train_scans}"
     workdir = tempfile.mkdtemp(prefix="generated_range.")
     try:
         test = write_scans(eval_bin, args.data, args.split, "test", args.protocol,
-                           DETECTION_FIRST_INDEX, count, os.path.join(workdir, "test"))
+                           DETECTION_FIRST_INDEX, count, os.path.join(workdir, "test"),
+                           args.sensor)
         train = []
         if args.train_scans:
             train = write_scans(eval_bin, args.data, args.split, "train", args.protocol, 0,
-                                args.train_scans, os.path.join(workdir, "train"))
-        run, rows = run_one((server_bin, client, False), not train, train, test, workdir)
+                                args.train_scans, os.path.join(workdir, "train"), args.sensor)
+        export = os.path.abspath(args.export_class) if args.export_class else None
+        run, rows = run_one((server_bin, client, False), not train, train, test, workdir,
+                            export_class=export)
     except (RunError, DataError, subprocess.SubprocessError, OSError, ValueError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
@@ -108,13 +118,15 @@ def main(argv=None):
         shutil.rmtree(workdir, ignore_errors=True)
     report = {
         "format": "silhouette generated_range v1",
-        "split": args.split, "protocol_conditions": args.protocol, "test_scans": count,
+        "split": args.split, "protocol_conditions": args.protocol, "sensor": args.sensor,
+        "test_scans": count,
         "commit": git_commit(os.path.dirname(os.path.abspath(__file__))),
         "machine": machine(), "server_args": args.server_arg,
         "protocols": [{"protocol": name, "runs": [run], "rows": rows,
                        "summary": summarise(rows, [run])}],
     }
-    print(f"split {args.split}, {args.protocol} conditions, {count} test scans\n")
+    print(f"split {args.split}, {args.protocol} conditions, sensor {args.sensor}, "
+          f"{count} test scans\n")
     write_report(markdown(report), report, args.json_out)
     return 0
 

@@ -255,7 +255,9 @@ def summarise(rows, runs):
 SERVER_ARGS = []
 
 
-def run_one(bins, seed_class, train_scans, test_scans, workdir, fold=None):
+def run_one(bins, seed_class, train_scans, test_scans, workdir, fold=None, export_class=None):
+    """Registers and trains the class from `train_scans` (or keeps the first-start class),
+    recognises `test_scans`; with `export_class`, the trained class is exported there."""
     server_bin, client, rows_reversed = bins
     server = Server(server_bin, client, seed_class, workdir, SERVER_ARGS)
     try:
@@ -266,6 +268,8 @@ def run_one(bins, seed_class, train_scans, test_scans, workdir, fold=None):
              run["negative_contours"]) = register(client, server.address, train_scans, workdir,
                                                    rows_reversed)
             run["training"] = train(client, server.address)
+            if export_class and "error" not in run["training"]:
+                run_cli(client, server.address, ["class", "export", CLASS, export_class])
         else:
             _, out, _ = run_cli(client, server.address, ["class", "get", CLASS])
             info = json.loads(out)

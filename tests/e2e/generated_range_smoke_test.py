@@ -4,7 +4,8 @@ of the range evaluation's training scans, tested on 2 of its detection scans) th
 silhouette-eval range-scans, silhouette-server and the silhouette CLI. It checks the
 report's structure and counts, that the person box and the found flag agree with the
 labels read here independently, and that the default-margin detections are a subset of
-the ranking pass. It asserts nothing on recognition quality.
+the ranking pass; and a tiny lidar64 run whose trained class is exported. It asserts
+nothing on recognition quality.
 
     generated_range_smoke_test.py --build-dir BUILD --data SHARED_DATA
 
@@ -108,6 +109,37 @@ class TinyFewShotRun(unittest.TestCase):
             self.assertEqual(person["found"], bool(hits))
             self.assertEqual(row["fp"], len(row["decided"]) - (1 if hits else 0))
             self.assertGreaterEqual(row["contours_scored"], row["detections"])
+
+
+class TinyLidarRunExportsItsClass(unittest.TestCase):
+    def test_lidar_scans_train_a_class_that_is_exported(self):
+        tmp = tempfile.mkdtemp(prefix="generated_lidar.")
+        try:
+            out, exported = os.path.join(tmp, "report.json"), os.path.join(tmp, "l.class")
+            proc = run_script("--split", "dev", "--protocol", "paper", "--sensor", "lidar64",
+                              "--count", "1", "--train-scans", "2", "--export-class",
+                              exported, "--json-out", out)
+            self.assertEqual(proc.returncode, 0, proc.stderr)
+            with open(out) as f:
+                r = json.load(f)
+            self.assertEqual((r["sensor"], r["test_scans"]), ("lidar64", 1))
+            p = r["protocols"][0]
+            self.assertEqual([row["scan"] for row in p["rows"]],
+                             ["dev-test-lidar64-paper-1000000"])
+            run = p["runs"][0]
+            # Seeded scans: the first training person gives no contour of its own (too
+            # small in its views), the second one trains the class that is exported.
+            self.assertEqual((len(run["train"]), len(run["refused"])), (1, 1))
+            self.assertNotIn("error", run["training"])
+            with open(exported, "rb") as f:
+                self.assertEqual(f.read(16), b"SQLite format 3\x00")
+        finally:
+            shutil.rmtree(tmp)
+
+    def test_export_without_training_is_refused(self):
+        proc = run_script("--count", "1", "--export-class", "/nonexistent/x.class")
+        self.assertEqual(proc.returncode, 2)
+        self.assertIn("--export-class needs --train-scans", proc.stderr)
 
 
 class BrokenData(unittest.TestCase):

@@ -22,6 +22,7 @@ struct RangeScansFlags {
   std::string protocol = "paper";
   std::string split = "dev";
   std::string stream = "test";
+  std::string sensor = "3dls";
   double heading_spread_deg = 30;
   int first = kDetectionScanOffset;
   int count = 40;
@@ -62,6 +63,11 @@ CLI::App* AddRangeScansCommand(CLI::App& app) {
   cmd->add_option("--split", f.split, "Meshes and seeds: dev or test")
       ->check(CLI::IsMember({"dev", "test"}))
       ->capture_default_str();
+  cmd->add_option("--sensor", f.sensor,
+                  "3dls (the paper's tilting line scanner) or lidar64 (the 64-beam spinning "
+                  "lidar of `range --sensor lidar64`)")
+      ->check(CLI::IsMember({"3dls", "lidar64"}))
+      ->capture_default_str();
   cmd->add_option("--stream", f.stream,
                   "train (the training meshes) or test (the split's evaluation meshes)")
       ->check(CLI::IsMember({"train", "test"}))
@@ -88,6 +94,7 @@ int RunRangeScansCommand() {
   RangeScansFlags& f = Flags();
   f.scenes.protocol = *ParseProtocol(f.protocol);  // checked by CLI11
   f.scenes.split = *ParseSplit(f.split);
+  f.scenes.sensor = *ParseSensor(f.sensor);
   f.scenes.heading_spread = Degrees(f.heading_spread_deg);
   if (Status st = f.scenes.Validate(); !st.ok()) return sim::FailWith(st);
   std::error_code ec;
@@ -107,9 +114,12 @@ int RunRangeScansCommand() {
       errors[k] = scan.status();
       return;
     }
+    // The 3DLS scans keep their names; a lidar scan says so.
+    const std::string protocol =
+        f.sensor == "3dls" ? f.protocol : f.sensor + "-" + f.protocol;
     char name[96];
     std::snprintf(name, sizeof(name), "%s-%s-%s-%07d", f.split.c_str(), f.stream.c_str(),
-                  f.protocol.c_str(), index);
+                  protocol.c_str(), index);
     const std::string base = (std::filesystem::path(f.out_dir) / name).string();
     if (Status st = WritePcdBinary(scan->scan.scan, base + ".pcd"); !st.ok()) {
       errors[k] = st;
