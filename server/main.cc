@@ -45,6 +45,7 @@ struct Flags {
   int store_poll_ms = 250;
   bool candidate_unions = silhouette::CandidateGenerator::Params().unions;
   bool wall_labels = silhouette::WallLabeller::Params().enabled;
+  double min_contour_area_px = silhouette::ContourExtractor::Params().min_area_px;
   double target_fp_rate = silhouette::CombinedCalibrationParams().target_fp_rate;
   bool augment = silhouette::ContourAugmentationParams().enabled;
 };
@@ -130,6 +131,13 @@ int main(int argc, char** argv) {
                "Label walls (vertical planes >= 1.5 x 1.5 m) and leave them out of the range "
                "image like the floor (off: they are objects, as for a class of large flat "
                "things); training and recognition alike");
+  app.add_option("--min-contour-area-px", flags.min_contour_area_px,
+                 "Least contour area (px at 4 px/deg, scaled to each range image) that becomes "
+                 "a candidate; training and recognition alike. The default suits persons "
+                 "within about 6 m of a 3DLS-like scanner; a spinning lidar with persons to "
+                 "15 m wants 60 (the lidar evaluation's)")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 100000.0));
   app.add_flag("--augment,!--no-augment", flags.augment,
                "Train each positive's variants (mirrored, cut from below and above) beside it");
   app.add_option("--target-fp-rate", flags.target_fp_rate,
@@ -173,6 +181,8 @@ int main(int argc, char** argv) {
   core_params.labeller.candidates.unions = flags.candidate_unions;
   core_params.detector.segment.walls.enabled = flags.wall_labels;
   core_params.labeller.segment.walls.enabled = flags.wall_labels;
+  core_params.detector.segment.contours.min_area_px = flags.min_contour_area_px;
+  core_params.labeller.segment.contours.min_area_px = flags.min_contour_area_px;
   core_params.calibration.target_fp_rate = flags.target_fp_rate;
   core_params.augmentation.enabled = flags.augment;
   core_params.replica_id = flags.replica_id.empty() ? DefaultReplicaId() : flags.replica_id;

@@ -538,6 +538,35 @@ TEST_F(ServerE2eTest, NoWallLabelsDrawsTheWallsAsObjects) {
       << with_walls_drawn << " vs " << with_walls_removed << " pixels";
 }
 
+// --min-contour-area-px reaches the segmentation: a least area larger than any range
+// image leaves no candidate, a small one more than the default.
+TEST_F(ServerE2eTest, MinContourAreaSetsWhichContoursAreCandidates) {
+  const std::string sample = std::string(SILHOUETTE_SOURCE_DIR) + "/samples/person_scene.pcd";
+  Result<Scan> scan = ReadScanFile(sample);
+  ASSERT_TRUE(scan.ok()) << scan.status().ToString();
+  const auto considered = [&](const std::vector<std::string>& args, const char* store) {
+    ServerProcess server(TempStore(store), args);
+    EXPECT_TRUE(server.ok()) << server.log();
+    if (!server.ok()) return -1;
+    v1::RecognizeScanRequest req;
+    ScanToProto(*scan, req.mutable_scan());
+    v1::RecognizeScanResponse resp;
+    const auto stub = v1::Recognition::NewStub(server.Channel());
+    const grpc::Status st =
+        Call([&](grpc::ClientContext* ctx) { return stub->RecognizeScan(ctx, req, &resp); });
+    EXPECT_TRUE(st.ok()) << st.error_message();
+    return st.ok() ? static_cast<int>(resp.contours_considered()) : -1;
+  };
+  const int by_default = considered({}, "area_default.db");
+  const int small = considered({"--min-contour-area-px=20"}, "area_small.db");
+  const int huge = considered({"--min-contour-area-px=100000"}, "area_huge.db");
+  std::printf("contours considered: %d by default, %d at 20 px, %d at 100000 px\n", by_default,
+              small, huge);
+  ASSERT_GT(by_default, 0);
+  EXPECT_GT(small, by_default);
+  EXPECT_EQ(huge, 0);
+}
+
 // The seed class file is left exactly as it was, with no SQLite side files beside it.
 // (That the server needs no write access to it, as in the container image's
 // /usr/local/share, is checked by deploy/container-check.sh: this test runs as whoever
