@@ -6,7 +6,7 @@ seeds of docs/EVALUATION_RANGE.md), a silhouette-server with a throw-away store,
 detection's centroid lies in its labelled points' box grown by 0.15 m).
 
     /usr/bin/python3 bench/generated_range.py --build-dir build --split dev --protocol wild \
-        [--sensor lidar64] [--train-scans N [--export-class FILE]] [--json-out FILE]
+        [--sensor lidar64|depthcam] [--train-scans N [--export-class FILE]] [--json-out FILE]
 
 The test scans are the evaluation's detection scans (the test stream of the split from
 index 1,000,000). Without --train-scans the server's first-start class is measured (the
@@ -79,7 +79,7 @@ def main(argv=None):
     parser.add_argument("--train-scans", type=int, default=0,
                         help="register the class from this many training scans (0: the "
                              "server's first-start class)")
-    parser.add_argument("--sensor", choices=("3dls", "lidar64"), default="3dls",
+    parser.add_argument("--sensor", choices=("3dls", "lidar64", "depthcam"), default="3dls",
                         help="the scans' sensor (silhouette-eval range-scans --sensor)")
     parser.add_argument("--export-class",
                         help="with --train-scans: export the trained class to this file "

@@ -34,6 +34,10 @@ Status DepthSplitter::Params::Validate() const {
     return Status::InvalidArgument("min_step_m: must be finite and >= 0, got " +
                                    std::to_string(min_step_m));
   }
+  if (!(enable_from_pixels_per_degree >= 0 && std::isfinite(enable_from_pixels_per_degree))) {
+    return Status::InvalidArgument("enable_from_pixels_per_degree: must be finite and >= 0, got " +
+                                   std::to_string(enable_from_pixels_per_degree));
+  }
   return Status::Ok();
 }
 

@@ -39,6 +39,21 @@ class DepthSplitter {
     // without, with c7 finding 14/40 (15/40) at 4 (5) false positives and AUC 0.9230
     // (0.9270); on the paper protocol 5 false positives (4) and AUC 0.9911 (0.9922).
     bool enabled = false;
+    // With `enabled` false the split still runs on a range image drawn at this many
+    // pixels per degree or more: the resolution follows the sensor
+    // (RangeImageRenderer::Params::resolution_from_sensor), so a depth camera's frame is
+    // drawn at about 10 px/deg while 3DLS and lidar scans stay at 4. Ours, measured on the
+    // dev split's depth camera frames (docs/EVALUATION_RANGE.md, "A depth camera"): on
+    // the paper protocol, persons found 18/30 -> 29/30 at 0 false positives, c7 AUC
+    // 0.938 -> 0.995, persons that come out as one candidate 24/30 -> 30/30; the
+    // renderer's fixed 0.3 m jump keeps a person and the chair just behind it in one
+    // region, where the beams' angle tells them apart. 0: `enabled` alone decides.
+    double enable_from_pixels_per_degree = 6.0;
+    // Whether the split runs on an image drawn at `pixels_per_degree`.
+    bool EnabledAt(double pixels_per_degree) const {
+      return enabled ||
+             (enable_from_pixels_per_degree > 0 && pixels_per_degree >= enable_from_pixels_per_degree);
+    }
     // Least beta of one object: the 10 deg Bogoslavskyi & Stachniss 2016 use.
     // At 3 m and 0.25 deg per pixel it cuts depth steps above ~7 cm between neighbouring
     // pixels (15 cm between the 0.5 deg cells of a 3DLS scan), and keeps any surface

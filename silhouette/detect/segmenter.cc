@@ -135,8 +135,8 @@ Result<ViewSegmentation> Segmenter::SegmentView(const Scan& scan, const LabelGri
   }
   // The pixel sizes at this image's resolution (cheap: the stages are their Params).
   const double reference = params_.reference_pixels_per_degree;
-  const double factor =
-      reference > 0 ? std::numbers::pi / 180.0 / out.image.projection.rad_per_px / reference : 1.0;
+  const double pixels_per_degree = std::numbers::pi / 180.0 / out.image.projection.rad_per_px;
+  const double factor = reference > 0 ? pixels_per_degree / reference : 1.0;
   const Binariser binariser(params_.binarise.Scaled(factor));
   const ContourExtractor extractor(params_.contours.Scaled(factor));
   cv::Mat1b thresholded;
@@ -148,7 +148,10 @@ Result<ViewSegmentation> Segmenter::SegmentView(const Scan& scan, const LabelGri
     ScopedStageTimer timer(times, kStageOpening);
     SILHOUETTE_ASSIGN_OR_RETURN(out.binary, binariser.Open(thresholded));
   }
-  if (!params_.split.enabled) {
+  // The depth split as configured, or because the image is drawn finely enough.
+  DepthSplitter::Params split = params_.split;
+  split.enabled = split.EnabledAt(pixels_per_degree);
+  if (!split.enabled) {
     ScopedStageTimer timer(times, kStageContours);
     SILHOUETTE_ASSIGN_OR_RETURN(out.contours, extractor.Extract(out.binary));
     return out;
@@ -156,7 +159,7 @@ Result<ViewSegmentation> Segmenter::SegmentView(const Scan& scan, const LabelGri
   RegionParts parts;
   {
     ScopedStageTimer timer(times, kStageSplitting);
-    SILHOUETTE_ASSIGN_OR_RETURN(parts, DepthSplitter(params_.split).Split(out.image, out.binary));
+    SILHOUETTE_ASSIGN_OR_RETURN(parts, DepthSplitter(split).Split(out.image, out.binary));
   }
   {
     ScopedStageTimer timer(times, kStageContours);

@@ -451,6 +451,11 @@ Status SyntheticScanner::Params::Validate() const {
         "SyntheticScanner.Params.horizontal_fov: must lie in (0, 360] deg, got " +
         std::to_string(horizontal_fov.degrees()));
   }
+  if (geometry == Geometry::kPinholeCamera && !(horizontal_fov.degrees() < 170.0)) {
+    return Status::InvalidArgument(
+        "SyntheticScanner.Params.horizontal_fov: a pinhole camera's must be below 170 deg, "
+        "got " + std::to_string(horizontal_fov.degrees()));
+  }
   if (!(min_elevation.degrees() >= -90.0 && max_elevation.degrees() <= 90.0 &&
         min_elevation.radians() < max_elevation.radians())) {
     return Status::InvalidArgument(
@@ -518,9 +523,32 @@ SyntheticScanner::Params SyntheticScanner::Params::Hdl64e() {
   return p;
 }
 
+SyntheticScanner::Params SyntheticScanner::Params::DepthCamera() {
+  Params p;
+  p.geometry = Geometry::kPinholeCamera;
+  p.points_per_line = 640;
+  p.lines = 480;
+  p.horizontal_fov = Radians(2.0 * std::atan(320.0 / 525.0));
+  p.range_noise_sigma_m = 0.002;
+  p.range_noise_per_m = 0.005;
+  p.max_range_m = 4.5;
+  p.dropout_probability = 0.02;
+  p.mixed_pixel_max_share = 0.5;
+  return p;
+}
+
 SyntheticScanner::SyntheticScanner(const Params& params) : params_(params) {
   const int cols = std::max(params_.points_per_line, 0);
   const int rows = std::max(params_.lines, 0);
+  if (params_.geometry == Geometry::kPinholeCamera) {
+    // Image-plane offsets at unit depth: col_sin_ holds y, row_sin_ z (cos unused).
+    const double f = 0.5 * cols / std::tan(0.5 * params_.horizontal_fov.radians());
+    for (int c = 0; c < cols; ++c) col_sin_.push_back((c + 0.5 - 0.5 * cols) / f);
+    for (int r = 0; r < rows; ++r) row_sin_.push_back((r + 0.5 - 0.5 * rows) / f);
+    col_cos_.assign(cols, 1.0);
+    row_cos_.assign(rows, 1.0);
+    return;
+  }
   const double half_fov = 0.5 * params_.horizontal_fov.radians();
   const bool spinning = params_.geometry == Geometry::kSpinningLidar;
   for (int c = 0; c < cols; ++c) {
@@ -542,6 +570,9 @@ SyntheticScanner::SyntheticScanner(const Params& params) : params_(params) {
 Eigen::Vector3d SyntheticScanner::RayDirection(int row, int col) const {
   const double ce = row_cos_[row], se = row_sin_[row];
   const double cp = col_cos_[col], sp = col_sin_[col];
+  if (params_.geometry == Geometry::kPinholeCamera) {
+    return Eigen::Vector3d(1.0, col_sin_[col], row_sin_[row]).normalized();
+  }
   if (params_.geometry == Geometry::kNoddingLine) {
     // Fan direction (cos b, sin b, 0) turned about y so that its x axis rises by e.
     return Eigen::Vector3d(cp * ce, sp, cp * se);

@@ -173,6 +173,12 @@ class SyntheticScanner {
     // the firing at azimuth -fov/2 + (c + 1/2) fov / points_per_line, so a full turn
     // repeats no column. What RingOrganizer makes of a real sweep with beam ids.
     kSpinningLidar,
+    // A depth camera (structured light, time of flight): a pinhole with square pixels,
+    // its focal length f = (points_per_line / 2) / tan(horizontal_fov / 2); column c
+    // looks along (1, (c + 1/2 - W/2) / f, (r + 1/2 - H/2) / f) (row 0 lowest, column 0
+    // rightmost), so the rows are lines of the image, not of constant elevation.
+    // min_elevation / max_elevation and row_elevations are not used.
+    kPinholeCamera,
   };
 
   struct Params {
@@ -218,6 +224,14 @@ class SyntheticScanner {
     // about 2080; KITTI's sweeps about 2000), 2 cm range sigma (datasheet: accuracy
     // < 2 cm), 120 m range (datasheet: 120 m on cars and foliage), no dropouts.
     static Params Hdl64e();
+
+    // A Kinect-class depth camera: kPinholeCamera, 640 x 480, f = 525 px (horizontal
+    // field of view 62.7 deg), 4.5 m range (Khoshelham and Elberink, Accuracy and
+    // resolution of Kinect depth data, Sensors 2012: the recommended 1-3 m, data to about
+    // 5 m), depth noise growing with range, 2 mm + 0.5 % of range (their random error rises
+    // from a few mm at 1 m to about 4 cm at 5 m, quadratically; linear here, 2.7 cm at
+    // 5 m), 2 % of the returns lost, mixed pixels at depth edges (up to half way).
+    static Params DepthCamera();
 
     // OK, or InvalidArgument naming the bad field.
     Status Validate() const;

@@ -72,8 +72,9 @@ CLI::App* AddRangeCommand(CLI::App& app) {
   cmd->add_option("--sensor", f.sensor,
                   "3dls (the paper's tilting line scanner, 180 deg) or lidar64 (a 64-beam "
                   "spinning lidar, 360 deg, 1.73 m high, in rooms and open outdoor spaces; "
-                  "persons 2-15 m away; no floor section)")
-      ->check(CLI::IsMember({"3dls", "lidar64"}))
+                  "persons 2-15 m away; no floor section) or depthcam (a Kinect-class depth "
+                  "camera, 640 x 480, 1 m high, persons 1.5-4.3 m away)")
+      ->check(CLI::IsMember({"3dls", "lidar64", "depthcam"}))
       ->capture_default_str();
   cmd->add_option("--outdoor-share", o.scenes.lidar.outdoor_share,
                   "lidar64: share of the scans in open outdoor spaces (the rest in rooms)")

@@ -66,6 +66,11 @@ Status RangeSceneOptions::Validate() const {
     if (!(lidar.min_contour_area_px >= 0 && std::isfinite(lidar.min_contour_area_px))) {
       return Status::InvalidArgument("lidar.min_contour_area_px: must be finite and >= 0");
     }
+  } else if (sensor == Sensor::kDepthCamera) {
+    if (!(depth_camera.min_range_m > 0 && depth_camera.max_range_m > depth_camera.min_range_m)) {
+      return Status::InvalidArgument(
+          "depth_camera.max_range_m: must exceed depth_camera.min_range_m > 0");
+    }
   } else if (points_per_line != 181 && points_per_line != 361 && points_per_line != 721) {
     return Status::InvalidArgument("points_per_line: must be 181, 361 or 721, got " +
                                    std::to_string(points_per_line));
@@ -116,7 +121,8 @@ Result<RangeScan> MakeRangeScan(const sim::MeshCatalog& catalog, const RangeScen
       options.sensor == Sensor::kLidar64 &&
       static_cast<double>(sim::SplitMix64(stream_seed ^ kOutdoorTag) >> 11) * 0x1.0p-53 <
           options.lidar.outdoor_share;
-  ApplySensor(options.sensor, options.lidar, outdoor, &params, &scanner_params);
+  ApplySensor(options.sensor, options.lidar, options.depth_camera, outdoor, &params,
+              &scanner_params);
   ApplyProtocol(options.protocol, options.heading_spread, options.wild, &params, &scanner_params);
   const SyntheticScanner scanner(scanner_params);
   const bool wild = options.protocol == Protocol::kWild;

@@ -22,10 +22,12 @@
 namespace silhouette::eval {
 
 struct RangeSceneOptions {
-  // The sensor (range_protocol.h): the 3DLS, or the 64-beam lidar with its conditions
-  // (then points_per_line, lines, min_range_m and max_range_m are not used).
+  // The sensor (range_protocol.h): the 3DLS, the 64-beam lidar or the depth camera, with
+  // their conditions (then points_per_line, lines, min_range_m and max_range_m are not
+  // used).
   Sensor sensor = Sensor::k3dls;
   LidarConditions lidar;
+  DepthCameraConditions depth_camera;
   // Scanner resolution (sec. 1.2: 181/361/721 points per line, 250/500 lines). Smaller
   // grids make quick runs and tests.
   int points_per_line = 361;

@@ -350,7 +350,7 @@ Result<RangeReport> RunRangeEvaluation(const RangeOptions& options, std::ostream
   }
 
   // ---- Floor labelling against ground truth ----
-  if (options.run_floor && options.scenes.sensor == Sensor::kLidar64) {
+  if (options.run_floor && options.scenes.sensor != Sensor::k3dls) {
     report.notes.push_back(
         "Floor section left out: it measures the 3DLS's scans (the lidar's floor labelling is "
         "the SemanticKITTI row of a 3DLS run).");

@@ -97,9 +97,12 @@ std::string FormatRangeMarkdown(const RangeReport& r, const RangeOptions& o) {
   std::ostringstream md;
   const bool wild = o.scenes.protocol == Protocol::kWild;
   const bool lidar = o.scenes.sensor == Sensor::kLidar64;
+  const bool camera = o.scenes.sensor == Sensor::kDepthCamera;
   md << "## Range scans: class person (Stiene 2006 sec. 5), protocol "
      << ProtocolName(o.scenes.protocol) << ", split " << SplitName(o.scenes.split)
-     << (lidar ? ", sensor lidar64" : "") << "\n\n";
+     << (o.scenes.sensor == Sensor::k3dls ? "" : std::string(", sensor ") +
+                                                    SensorName(o.scenes.sensor))
+     << "\n\n";
   md << Headline(r, o);
   if (lidar) {
     const LidarConditions& l = o.scenes.lidar;
@@ -111,6 +114,14 @@ std::string FormatRangeMarkdown(const RangeReport& r, const RangeOptions& o) {
        << " objects), the rest in the rooms (" << o.scenes.objects
        << " objects) centred on the sensor; objects " << F(l.min_range_m, 0) << "-"
        << F(l.max_range_m, 0) << " m away all around, one person ";
+  } else if (camera) {
+    const DepthCameraConditions& d = o.scenes.depth_camera;
+    md << "Data: depth camera frames (SyntheticScanner::Params::DepthCamera(): 640 x 480, "
+          "f 525 px, "
+       << F(d.mount_height_m, 2) << " m above the floor, level) in the generated mesh rooms ("
+       << o.scenes.objects << " objects each, within " << F(d.min_range_m, 1) << "-"
+       << F(d.max_range_m, 1) << " m and " << F(d.max_azimuth.degrees(), 0)
+       << " deg of the optical axis), one person ";
   } else {
     md << "Data: generated mesh rooms (" << o.scenes.points_per_line << " x " << o.scenes.lines
        << " scans, " << o.scenes.objects << " objects each, one person ";

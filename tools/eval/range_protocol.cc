@@ -12,11 +12,22 @@ std::optional<Protocol> ParseProtocol(const std::string& name) {
   return std::nullopt;
 }
 
-const char* SensorName(Sensor sensor) { return sensor == Sensor::k3dls ? "3dls" : "lidar64"; }
+const char* SensorName(Sensor sensor) {
+  switch (sensor) {
+    case Sensor::k3dls:
+      return "3dls";
+    case Sensor::kLidar64:
+      return "lidar64";
+    case Sensor::kDepthCamera:
+      return "depthcam";
+  }
+  return "?";
+}
 
 std::optional<Sensor> ParseSensor(const std::string& name) {
   if (name == "3dls") return Sensor::k3dls;
   if (name == "lidar64") return Sensor::kLidar64;
+  if (name == "depthcam") return Sensor::kDepthCamera;
   return std::nullopt;
 }
 
@@ -26,9 +37,17 @@ Segmenter::Params SegmenterParamsFor(Sensor sensor, const LidarConditions& lidar
   return params;
 }
 
-void ApplySensor(Sensor sensor, const LidarConditions& lidar, bool outdoor,
-                 sim::MeshSceneParams* scene, SyntheticScanner::Params* scanner) {
+void ApplySensor(Sensor sensor, const LidarConditions& lidar, const DepthCameraConditions& camera,
+                 bool outdoor, sim::MeshSceneParams* scene, SyntheticScanner::Params* scanner) {
   if (sensor == Sensor::k3dls) return;
+  if (sensor == Sensor::kDepthCamera) {
+    *scanner = SyntheticScanner::Params::DepthCamera();
+    scene->scanner_height_m = camera.mount_height_m;
+    scene->min_range_m = camera.min_range_m;
+    scene->max_range_m = camera.max_range_m;
+    scene->max_azimuth = camera.max_azimuth;
+    return;
+  }
   *scanner = SyntheticScanner::Params::Hdl64e();
   scene->scanner_height_m = lidar.mount_height_m;
   scene->scanner_at_room_centre = true;

@@ -51,8 +51,8 @@ struct WildConditions {
 // defaults, 0.5 m above the floor, 180 deg ahead), or a 64-beam spinning lidar
 // (SyntheticScanner::Params::Hdl64e(), 360 deg) on a car roof, in the same rooms and in
 // open outdoor spaces.
-enum class Sensor { k3dls, kLidar64 };
-const char* SensorName(Sensor sensor);  // "3dls", "lidar64"
+enum class Sensor { k3dls, kLidar64, kDepthCamera };
+const char* SensorName(Sensor sensor);  // "3dls", "lidar64", "depthcam"
 std::optional<Sensor> ParseSensor(const std::string& name);
 
 struct LidarConditions {
@@ -83,6 +83,24 @@ struct LidarConditions {
   double min_contour_area_px = 60;
 };
 
+// A Kinect-class depth camera (SyntheticScanner::Params::DepthCamera(), 640 x 480,
+// 62.7 x 49 deg) on a mobile robot, level, in the 3DLS rooms: what a robot's head camera
+// or a fixed depth camera in a room gives, a frame in the optical layout of PCL's Kinect
+// clouds once converted to the scanner frame.
+struct DepthCameraConditions {
+  // About a service robot's head camera (a TurtleBot's sits at 0.4-0.5 m, a PR2's at
+  // 1.2-1.6 m): from 1 m a standing adult is whole in the 49 deg tall image from about
+  // 2.2 m out; nearer, the feet or the head leave the frame.
+  double mount_height_m = 1.0;
+  // Persons from 1.5 m (a cut person, as a camera near people sees them) to 4.5 m, the
+  // camera's range.
+  double min_range_m = 1.5;
+  double max_range_m = 4.3;
+  // Object centres within this of the optical axis (the image's half-width is 31 deg),
+  // so the person is mostly in the frame.
+  Angle max_azimuth = Degrees(24);
+};
+
 // The segmentation cascade's parameters for scans of `sensor` (training, test contours
 // and the detector alike): the library's defaults for the 3DLS; for kLidar64 the least
 // contour area of `lidar`.
@@ -96,8 +114,11 @@ void ApplyProtocol(Protocol protocol, Angle paper_heading_spread, const WildCond
 // kLidar64: `scanner` becomes Params::Hdl64e() (call before ApplyProtocol, which adds
 // the wild protocol's sensor effects to it), the scene is centred on it at lidar.mount_height_m,
 // objects all around within lidar.min_range_m..max_range_m; `outdoor`: an open space of
-// lidar.outdoor_objects objects, no walls, no ceiling. k3dls: nothing changes.
-void ApplySensor(Sensor sensor, const LidarConditions& lidar, bool outdoor,
-                 sim::MeshSceneParams* scene, SyntheticScanner::Params* scanner);
+// lidar.outdoor_objects objects, no walls, no ceiling. kDepthCamera: `scanner` becomes
+// Params::DepthCamera() at camera.mount_height_m, objects within camera's ranges and
+// azimuth (the wild protocol then sets its own dropouts, mixed pixels and range noise).
+// k3dls: nothing changes.
+void ApplySensor(Sensor sensor, const LidarConditions& lidar, const DepthCameraConditions& camera,
+                 bool outdoor, sim::MeshSceneParams* scene, SyntheticScanner::Params* scanner);
 
 }  // namespace silhouette::eval

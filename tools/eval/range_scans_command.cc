@@ -64,9 +64,9 @@ CLI::App* AddRangeScansCommand(CLI::App& app) {
       ->check(CLI::IsMember({"dev", "test"}))
       ->capture_default_str();
   cmd->add_option("--sensor", f.sensor,
-                  "3dls (the paper's tilting line scanner) or lidar64 (the 64-beam spinning "
-                  "lidar of `range --sensor lidar64`)")
-      ->check(CLI::IsMember({"3dls", "lidar64"}))
+                  "3dls (the paper's tilting line scanner), lidar64 or depthcam (the sensors "
+                  "of `range --sensor`)")
+      ->check(CLI::IsMember({"3dls", "lidar64", "depthcam"}))
       ->capture_default_str();
   cmd->add_option("--stream", f.stream,
                   "train (the training meshes) or test (the split's evaluation meshes)")
