@@ -182,6 +182,23 @@ TEST(DepthSplitterTest, RejectsBadInput) {
   Result<RegionParts> bad = DepthSplitter(negative_step).Split(image, binary);
   EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument);
   EXPECT_NE(bad.status().message().find("min_step_m"), std::string::npos);
+  DepthSplitter::Params bad_threshold = On();
+  bad_threshold.enable_from_pixels_per_degree = -1;
+  Result<RegionParts> bad_auto = DepthSplitter(bad_threshold).Split(image, binary);
+  EXPECT_EQ(bad_auto.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(bad_auto.status().message().find("enable_from_pixels_per_degree"), std::string::npos);
+}
+
+TEST(DepthSplitterTest, EnabledAtTheConfiguredResolutionOrAbove) {
+  DepthSplitter::Params p;
+  ASSERT_FALSE(p.enabled);
+  EXPECT_FALSE(p.EnabledAt(4.0));
+  EXPECT_TRUE(p.EnabledAt(p.enable_from_pixels_per_degree));
+  EXPECT_TRUE(p.EnabledAt(10.0));
+  p.enable_from_pixels_per_degree = 0;
+  EXPECT_FALSE(p.EnabledAt(20.0));
+  p.enabled = true;
+  EXPECT_TRUE(p.EnabledAt(1.0));
 }
 
 TEST(ContourExtractorPartsTest, DropsSmallPartsAndRejectsBadLabels) {

@@ -174,6 +174,30 @@ TEST(SegmenterTest, TheDepthSplitSeparatesABoxFromTheWallItTouches) {
   EXPECT_EQ(BoxContourAreas(scene, f, p, f.labels).size(), 1u);
 }
 
+// The same scene seen by a depth-camera-like grid (0.1 deg cells): its range image is
+// drawn at 10 px/deg, over DepthSplitter::Params::enable_from_pixels_per_degree, so the
+// split runs without being enabled and the box is a contour of its own; with the
+// automatic rule off it merges with the wall as on the coarse grid.
+TEST(SegmenterTest, TheDepthSplitRunsOnFinelyDrawnImages) {
+  const testing::FixtureScene scene = BoxAgainstTheWall();
+  testing::FixtureGrid fine;
+  fine.width = 601;
+  fine.height = 401;
+  const FixtureScan f = MakeFixtureScan(scene, fine);
+  Segmenter::Params p;
+  ASSERT_FALSE(p.split.enabled);
+  EXPECT_GE(RangeImageRenderer(p.render).PixelsPerDegree(f.scan),
+            p.split.enable_from_pixels_per_degree);
+  EXPECT_EQ(BoxContourAreas(scene, f, p, f.labels).size(), 1u);
+  p.split.enable_from_pixels_per_degree = 0;
+  EXPECT_EQ(BoxContourAreas(scene, f, p, f.labels).size(), 0u)
+      << "without the split the box merges with the wall";
+  // The coarse grid (0.5 deg cells, drawn at 4 px/deg) is left to `enabled`.
+  const FixtureScan coarse = MakeFixtureScan(scene);
+  EXPECT_LT(RangeImageRenderer(Segmenter::Params().render).PixelsPerDegree(coarse.scan),
+            Segmenter::Params().split.enable_from_pixels_per_degree);
+}
+
 // The same box, labelled by the segmenter itself: the wall's points become wall and are
 // removed like the floor's, and the box is a contour of its own without the depth split.
 TEST(SegmenterTest, TheWallLabelsSeparateABoxFromTheWallItTouches) {

@@ -66,6 +66,53 @@ TEST(SyntheticScannerTest, RaysFollowTheSweepGrid) {
   EXPECT_NEAR(std::asin(scanner.RayDirection(499, 180).z()), kPi / 3, 1e-12);
 }
 
+// The depth camera: a pinhole of square pixels, f = 525 px for 640 columns (62.7 deg).
+TEST(SyntheticScannerTest, PinholeRaysFollowTheImagePlane) {
+  SyntheticScanner::Params p = SyntheticScanner::Params::DepthCamera();
+  ASSERT_TRUE(p.Validate().ok());
+  EXPECT_EQ(p.points_per_line, 640);
+  EXPECT_EQ(p.lines, 480);
+  const SyntheticScanner scanner(p);
+  const double f = 525.0;
+  for (int row : {0, 100, 239, 479}) {
+    for (int col : {0, 200, 320, 639}) {
+      const Eigen::Vector3d d = scanner.RayDirection(row, col);
+      const Eigen::Vector3d expected =
+          Eigen::Vector3d(1.0, (col + 0.5 - 320) / f, (row + 0.5 - 240) / f).normalized();
+      EXPECT_LT((d - expected).norm(), 1e-9) << row << "," << col;
+    }
+  }
+  // Column 0 looks right (-y), row 0 down; the field of view is 2 atan(320 / 525).
+  EXPECT_LT(scanner.RayDirection(240, 0).y(), 0);
+  EXPECT_LT(scanner.RayDirection(0, 320).z(), 0);
+  const Eigen::Vector3d left = scanner.RayDirection(240, 0), right = scanner.RayDirection(240, 639);
+  EXPECT_NEAR(std::acos(left.dot(right)), 2 * std::atan(319.5 / f), 1e-6);  // row 240 is 0.5 px up
+  p.horizontal_fov = Degrees(175);
+  EXPECT_NE(p.Validate().message().find("horizontal_fov"), std::string::npos);
+}
+
+// A wall faced square-on lies at one depth (x) in every pixel, not at one range.
+TEST(SyntheticScannerTest, PinholeSeesAWallAtOneDepth) {
+  SyntheticScene scene;
+  scene.objects.push_back(
+      {"wall", {OrientedBox{{3.05, 0.0, 1.5}, {0.05, 5.0, 1.5}, Eigen::Quaterniond::Identity()}}});
+  SyntheticScanner::Params p = SyntheticScanner::Params::DepthCamera();
+  p.range_noise_sigma_m = 0;
+  p.range_noise_per_m = 0;
+  p.dropout_probability = 0;
+  p.mixed_pixel_max_share = 0;
+  const Pose pose = ScannerPoseOnFloor(scene.floor, {0.0, 0.0}, 1.0, Degrees(0));
+  Result<SyntheticScan> s = SyntheticScanner(p).Capture(scene, pose, 1);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  int on_wall = 0;
+  for (int i = 0; i < s->scan.size(); ++i) {
+    if (s->kind[i] != SurfaceKind::kObject) continue;
+    EXPECT_NEAR(s->scan.points[i].x(), 3.0, 1e-4) << i;
+    ++on_wall;
+  }
+  EXPECT_GT(on_wall, 640 * 200);  // the upper image, above the floor's horizon
+}
+
 TEST(SyntheticScannerTest, NoddingGeometryTiltsTheFan) {
   SyntheticScanner::Params p = ExactScannerParams(181, 250);
   p.geometry = SyntheticScanner::Geometry::kNoddingLine;

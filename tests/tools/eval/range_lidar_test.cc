@@ -18,6 +18,30 @@ TEST(SensorNamesTest, ParseAndName) {
   EXPECT_EQ(ParseSensor("lidar64"), Sensor::kLidar64);
   EXPECT_FALSE(ParseSensor("hdl64").has_value());
   EXPECT_STREQ(SensorName(Sensor::kLidar64), "lidar64");
+  EXPECT_EQ(ParseSensor("depthcam"), Sensor::kDepthCamera);
+  EXPECT_STREQ(SensorName(Sensor::kDepthCamera), "depthcam");
+}
+
+// The depth camera's scans: 640 x 480 frames from 1 m up, the person within the
+// camera's ranges and in its field of view.
+TEST_F(RangeLidarTest, DepthCameraScansAreFramesWithThePersonInView) {
+  RangeSceneOptions options;
+  options.sensor = Sensor::kDepthCamera;
+  ASSERT_TRUE(options.Validate().ok());
+  for (int i = 0; i < 3; ++i) {
+    Result<RangeScan> scan = MakeRangeScan(catalog_, options, true, i, 1);
+    ASSERT_TRUE(scan.ok()) << scan.status().ToString();
+    EXPECT_EQ(scan->scan.scan.width, 640);
+    EXPECT_EQ(scan->scan.scan.height, 480);
+    EXPECT_NEAR(scan->scan.scan.pose.position.z(), options.depth_camera.mount_height_m, 0.05);
+    int person = 0;
+    for (uint8_t m : scan->marked) person += m != 0;
+    EXPECT_GT(person, 1000) << i;
+    EXPECT_GE(scan->person_range_m, options.depth_camera.min_range_m - 0.5);
+    EXPECT_LE(scan->person_range_m, options.depth_camera.max_range_m + 0.5);
+  }
+  options.depth_camera.max_range_m = options.depth_camera.min_range_m;
+  EXPECT_NE(options.Validate().message().find("depth_camera.max_range_m"), std::string::npos);
 }
 
 TEST_F(RangeLidarTest, ScansAreRingsWithPersonsAllAroundInRoomsAndOutdoors) {
