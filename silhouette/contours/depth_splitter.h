@@ -51,8 +51,8 @@ class DepthSplitter {
     double enable_from_pixels_per_degree = 6.0;
     // Whether the split runs on an image drawn at `pixels_per_degree`.
     bool EnabledAt(double pixels_per_degree) const {
-      return enabled ||
-             (enable_from_pixels_per_degree > 0 && pixels_per_degree >= enable_from_pixels_per_degree);
+      return enabled || (enable_from_pixels_per_degree > 0 &&
+                         pixels_per_degree >= enable_from_pixels_per_degree);
     }
     // Least beta of one object: the 10 deg Bogoslavskyi & Stachniss 2016 use.
     // At 3 m and 0.25 deg per pixel it cuts depth steps above ~7 cm between neighbouring

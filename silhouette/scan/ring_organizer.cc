@@ -305,8 +305,8 @@ Result<Scan> RingOrganizer::Organize(const std::vector<Eigen::Vector3f>& points,
       const Eigen::Vector3f& p = points[ring[k].index];
       if (cell_of_point) (*cell_of_point)[ring[k].index] = cell;
       // Only with too few columns can a cell be taken: the nearer point occludes.
-      if (!s.valid[cell] || (p - viewpoint).squaredNorm() <
-                                (s.points[cell] - viewpoint).squaredNorm()) {
+      if (!s.valid[cell] ||
+          (p - viewpoint).squaredNorm() < (s.points[cell] - viewpoint).squaredNorm()) {
         s.points[cell] = p;
         s.valid[cell] = 1;
       }

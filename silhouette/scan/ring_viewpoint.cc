@@ -84,16 +84,14 @@ Status RingViewpointParams::Validate() const {
     return Status::InvalidArgument("max_iterations: must be >= 1");
   }
   if (!positive(step_tolerance_m)) {
-    return Status::InvalidArgument(
-        "step_tolerance_m: must be finite and > 0");
+    return Status::InvalidArgument("step_tolerance_m: must be finite and > 0");
   }
   if (!(max_spread_ratio > 0 && max_spread_ratio <= 1)) {
     return Status::InvalidArgument("max_spread_ratio: must be in (0, 1]");
   }
   if (!(std::isfinite(min_offset_m) && min_offset_m >= 0 && positive(max_offset_m) &&
         min_offset_m < max_offset_m)) {
-    return Status::InvalidArgument(
-        "min_offset_m, max_offset_m: need 0 <= min < max, both finite");
+    return Status::InvalidArgument("min_offset_m, max_offset_m: need 0 <= min < max, both finite");
   }
   return Status::Ok();
 }
@@ -167,8 +165,7 @@ Result<RingViewpoint> EstimateRingViewpoint(const std::vector<Eigen::Vector3f>& 
   std::vector<double> final_weights(samples.size(), 1.0);
   Evaluate(samples, static_cast<int>(per_ring.size()), centre, huber, &final_weights, nullptr);
   out.spread_at_centre_deg =
-      Evaluate(samples, static_cast<int>(per_ring.size()), centre, huber, &final_weights,
-               nullptr) *
+      Evaluate(samples, static_cast<int>(per_ring.size()), centre, huber, &final_weights, nullptr) *
       kDegPerRad;
   const double offset = centre.norm();
   if (offset > params.min_offset_m && offset < params.max_offset_m &&

@@ -43,7 +43,7 @@ struct RingViewpointParams {
 
 struct RingViewpoint {
   Eigen::Vector3f centre = Eigen::Vector3f::Zero();  // in the list's frame
-  bool moved = false;            // centre differs from the origin (the fit was kept)
+  bool moved = false;               // centre differs from the origin (the fit was kept)
   double spread_at_origin_deg = 0;  // robust RMS of elevation residuals from the origin
   double spread_at_centre_deg = 0;  // ... from the fitted centre
 };

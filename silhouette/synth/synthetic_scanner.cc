@@ -454,7 +454,8 @@ Status SyntheticScanner::Params::Validate() const {
   if (geometry == Geometry::kPinholeCamera && !(horizontal_fov.degrees() < 170.0)) {
     return Status::InvalidArgument(
         "SyntheticScanner.Params.horizontal_fov: a pinhole camera's must be below 170 deg, "
-        "got " + std::to_string(horizontal_fov.degrees()));
+        "got " +
+        std::to_string(horizontal_fov.degrees()));
   }
   if (!(min_elevation.degrees() >= -90.0 && max_elevation.degrees() <= 90.0 &&
         min_elevation.radians() < max_elevation.radians())) {

@@ -531,8 +531,8 @@ TEST_F(ServerE2eTest, NoWallLabelsDrawsTheWallsAsObjects) {
   };
   const int with_walls_removed = drawn_pixels({}, "walls_removed.db");
   const int with_walls_drawn = drawn_pixels({"--no-wall-labels"}, "walls_drawn.db");
-  std::printf("range image pixels drawn: %d with the wall labels, %d without\n",
-              with_walls_removed, with_walls_drawn);
+  std::printf("range image pixels drawn: %d with the wall labels, %d without\n", with_walls_removed,
+              with_walls_drawn);
   ASSERT_GT(with_walls_removed, 1000);
   EXPECT_GT(with_walls_drawn, with_walls_removed + with_walls_removed / 5)
       << with_walls_drawn << " vs " << with_walls_removed << " pixels";

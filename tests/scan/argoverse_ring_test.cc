@@ -140,8 +140,7 @@ TEST_P(ArgoverseRingTest, EveryPointKeptInSixtyFourRowsByRisingElevation) {
   ASSERT_TRUE(origin_scan.ok()) << origin_scan.status().ToString();
   EXPECT_EQ(origin_scan->CountValid(), usable);
   EXPECT_GT(origin_scan->width, read->width);  // the crowded near returns
-  PrintColumnShifts(GetParam(), "angles from the origin", *points, *origin_scan, cell,
-                    {0, 0, 0});
+  PrintColumnShifts(GetParam(), "angles from the origin", *points, *origin_scan, cell, {0, 0, 0});
   RingOrganizer::Params from_sensor;
   from_sensor.viewpoint = Eigen::Vector3f(1.35f, 0.0f, 1.64f);
   Result<Scan> sensor_scan = RingOrganizer(from_sensor).Organize(*points, *rings, &cell);

@@ -1,5 +1,4 @@
 #include "silhouette/scan/ring_organizer.h"
-#include "silhouette/scan/ring_viewpoint.h"
 
 #include <gtest/gtest.h>
 
@@ -11,6 +10,7 @@
 #include <set>
 
 #include "silhouette/scan/organizer.h"
+#include "silhouette/scan/ring_viewpoint.h"
 #include "tests/scan/scan_test_util.h"
 
 namespace silhouette {
@@ -357,8 +357,7 @@ TEST(RingViewpointTest, TooFewRingsKeepTheOriginAndBadInputIsNamed) {
   organizer.viewpoint_fit.max_spread_ratio = 2;
   const Status named = organizer.Validate();
   EXPECT_EQ(named.code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(named.message().find("RingOrganizer.viewpoint_fit.max_spread_ratio"),
-            std::string::npos)
+  EXPECT_NE(named.message().find("RingOrganizer.viewpoint_fit.max_spread_ratio"), std::string::npos)
       << named.message();
 }
 

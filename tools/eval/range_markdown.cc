@@ -100,8 +100,8 @@ std::string FormatRangeMarkdown(const RangeReport& r, const RangeOptions& o) {
   const bool camera = o.scenes.sensor == Sensor::kDepthCamera;
   md << "## Range scans: class person (Stiene 2006 sec. 5), protocol "
      << ProtocolName(o.scenes.protocol) << ", split " << SplitName(o.scenes.split)
-     << (o.scenes.sensor == Sensor::k3dls ? "" : std::string(", sensor ") +
-                                                    SensorName(o.scenes.sensor))
+     << (o.scenes.sensor == Sensor::k3dls ? ""
+                                          : std::string(", sensor ") + SensorName(o.scenes.sensor))
      << "\n\n";
   md << Headline(r, o);
   if (lidar) {

@@ -115,8 +115,7 @@ int RunRangeScansCommand() {
       return;
     }
     // The 3DLS scans keep their names; a lidar scan says so.
-    const std::string protocol =
-        f.sensor == "3dls" ? f.protocol : f.sensor + "-" + f.protocol;
+    const std::string protocol = f.sensor == "3dls" ? f.protocol : f.sensor + "-" + f.protocol;
     char name[96];
     std::snprintf(name, sizeof(name), "%s-%s-%s-%07d", f.split.c_str(), f.stream.c_str(),
                   protocol.c_str(), index);
