@@ -122,8 +122,11 @@ CLI::App* AddSceneCommand(CLI::App& app) {
                   "3dls (the paper's scanner: --points-per-line, --lines) or lidar64 (a 64-beam "
                   "spinning lidar, HDL-64E: 64 x 2048 over 360 deg, 2 cm noise, 120 m range, "
                   "1.73 m high unless --height, the room centred on it, objects 2-15 m away all "
-                  "around; a .pcd gets a ring field)")
-      ->check(CLI::IsMember({"3dls", "lidar64"}))
+                  "around; a .pcd gets a ring field) or depthcam (a Kinect-class depth camera: "
+                  "640 x 480, f 525 px, 4.5 m range, depth noise 2 mm + 0.5 % of range, 2 % "
+                  "dropouts, mixed pixels; 1 m high unless --height, objects 1.5-4.3 m away "
+                  "within 24 deg of the optical axis)")
+      ->check(CLI::IsMember({"3dls", "lidar64", "depthcam"}))
       ->capture_default_str();
   cmd->add_flag("--outdoor", o.outdoor,
                 "An open outdoor space: no walls, no ceiling, --outdoor-size a side");
@@ -185,9 +188,21 @@ int RunSceneCommand() {
     params.min_range_m = 2.0;
     params.max_range_m = 15.0;
   }
-  scanner_params.dropout_probability = o.dropout;
-  scanner_params.range_noise_per_m = o.noise_per_m;
-  scanner_params.mixed_pixel_max_share = o.mixed_pixels;
+  const bool camera = o.sensor == "depthcam";
+  if (camera) {
+    // The camera's own model unless given; the eval's mount and ranges
+    // (range_protocol.h DepthCameraConditions).
+    scanner_params = SyntheticScanner::Params::DepthCamera();
+    if (given("--noise")) scanner_params.range_noise_sigma_m = o.noise;
+    if (given("--max-range")) scanner_params.max_range_m = o.max_range;
+    if (!given("--height")) params.scanner_height_m = 1.0;
+    params.min_range_m = 1.5;
+    params.max_range_m = 4.3;
+    params.max_azimuth = Degrees(24);
+  }
+  if (!camera || given("--dropout")) scanner_params.dropout_probability = o.dropout;
+  if (!camera || given("--noise-per-m")) scanner_params.range_noise_per_m = o.noise_per_m;
+  if (!camera || given("--mixed-pixels")) scanner_params.mixed_pixel_max_share = o.mixed_pixels;
   if (Status st = scanner_params.Validate(); !st.ok()) return FailWith(st);
 
   Result<MeshCatalog> catalog = MeshCatalog::LoadSharedData(o.data);
