@@ -97,6 +97,27 @@ class ServerE2eTest : public ::testing::Test {
       return stub->ListClasses(ctx, v1::ListClassesRequest(), list);
     });
   }
+  // The sample room recognised by a fresh server started with `args`; false when the server
+  // or the call failed (reported).
+  static bool RecognizeSampleWith(const std::vector<std::string>& args, const std::string& store,
+                                  bool range_image, v1::RecognizeScanResponse* resp) {
+    const std::string sample = std::string(SILHOUETTE_SOURCE_DIR) + "/samples/person_scene.pcd";
+    Result<Scan> scan = ReadScanFile(sample);
+    EXPECT_TRUE(scan.ok()) << scan.status().ToString();
+    if (!scan.ok()) return false;
+    ServerProcess server(store, args);
+    EXPECT_TRUE(server.ok()) << server.log();
+    if (!server.ok()) return false;
+    v1::RecognizeScanRequest req;
+    ScanToProto(*scan, req.mutable_scan());
+    req.mutable_options()->set_return_range_image(range_image);
+    const auto stub = v1::Recognition::NewStub(server.Channel());
+    const grpc::Status st =
+        Call([&](grpc::ClientContext* ctx) { return stub->RecognizeScan(ctx, req, resp); });
+    EXPECT_TRUE(st.ok()) << st.error_message();
+    return st.ok();
+  }
+
   // The classes of `server`, over a channel of its own.
   static grpc::Status ListClasses(const ServerProcess& server, v1::ListClassesResponse* list) {
     return ListClasses(v1::Models::NewStub(server.Channel()).get(), list);
@@ -507,22 +528,11 @@ TEST_F(ServerE2eTest, FirstStartImportsTheShippedPersonModelThatFindsTheSample) 
 // The sample room's walls (19 % of its points) are labelled and left out of the range
 // image by default; --no-wall-labels draws them as objects again.
 TEST_F(ServerE2eTest, NoWallLabelsDrawsTheWallsAsObjects) {
-  const std::string sample = std::string(SILHOUETTE_SOURCE_DIR) + "/samples/person_scene.pcd";
-  Result<Scan> scan = ReadScanFile(sample);
-  ASSERT_TRUE(scan.ok()) << scan.status().ToString();
   const auto drawn_pixels = [&](const std::vector<std::string>& args, const char* store) {
-    ServerProcess server(TempStore(store), args);
-    EXPECT_TRUE(server.ok()) << server.log();
-    if (!server.ok()) return -1;
-    v1::RecognizeScanRequest req;
-    ScanToProto(*scan, req.mutable_scan());
-    req.mutable_options()->set_return_range_image(true);
     v1::RecognizeScanResponse resp;
-    const auto stub = v1::Recognition::NewStub(server.Channel());
-    const grpc::Status st =
-        Call([&](grpc::ClientContext* ctx) { return stub->RecognizeScan(ctx, req, &resp); });
-    EXPECT_TRUE(st.ok()) << st.error_message();
-    if (!st.ok() || resp.views_size() == 0) return -1;
+    if (!RecognizeSampleWith(args, TempStore(store), true, &resp) || resp.views_size() == 0) {
+      return -1;
+    }
     const std::string& png = resp.views(0).range_image().png();
     const cv::Mat gray =
         cv::imdecode(std::vector<uchar>(png.begin(), png.end()), cv::IMREAD_GRAYSCALE);
@@ -541,21 +551,11 @@ TEST_F(ServerE2eTest, NoWallLabelsDrawsTheWallsAsObjects) {
 // --min-contour-area-px reaches the segmentation: a least area larger than any range
 // image leaves no candidate, a small one more than the default.
 TEST_F(ServerE2eTest, MinContourAreaSetsWhichContoursAreCandidates) {
-  const std::string sample = std::string(SILHOUETTE_SOURCE_DIR) + "/samples/person_scene.pcd";
-  Result<Scan> scan = ReadScanFile(sample);
-  ASSERT_TRUE(scan.ok()) << scan.status().ToString();
   const auto considered = [&](const std::vector<std::string>& args, const char* store) {
-    ServerProcess server(TempStore(store), args);
-    EXPECT_TRUE(server.ok()) << server.log();
-    if (!server.ok()) return -1;
-    v1::RecognizeScanRequest req;
-    ScanToProto(*scan, req.mutable_scan());
     v1::RecognizeScanResponse resp;
-    const auto stub = v1::Recognition::NewStub(server.Channel());
-    const grpc::Status st =
-        Call([&](grpc::ClientContext* ctx) { return stub->RecognizeScan(ctx, req, &resp); });
-    EXPECT_TRUE(st.ok()) << st.error_message();
-    return st.ok() ? static_cast<int>(resp.contours_considered()) : -1;
+    return RecognizeSampleWith(args, TempStore(store), false, &resp)
+               ? static_cast<int>(resp.contours_considered())
+               : -1;
   };
   const int by_default = considered({}, "area_default.db");
   const int small = considered({"--min-contour-area-px=20"}, "area_small.db");
