@@ -68,4 +68,11 @@ if(SILHOUETTE_PYTHON3)
                    --build-dir ${CMAKE_BINARY_DIR}
                    --data ${SILHOUETTE_SHARED_DATA})
   set_tests_properties(generated_range_smoke_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+  # bench/heldout_stereo.py on the heldout_dev stereo pairs (skipped, exit 77, when they
+  # are missing).
+  add_test(NAME heldout_stereo_smoke_test
+           COMMAND ${SILHOUETTE_PYTHON3} -B ${CMAKE_CURRENT_SOURCE_DIR}/heldout_stereo_smoke_test.py
+                   --build-dir ${CMAKE_BINARY_DIR}
+                   --data ${SILHOUETTE_SHARED_DATA})
+  set_tests_properties(heldout_stereo_smoke_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 endif()
