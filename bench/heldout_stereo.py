@@ -2,8 +2,9 @@
 """Stereo recognition on ../shared/data/heldout_dev/stereo (pairs of an independent
 renderer, development data), measured the way a user gets it: a silhouette-server with a
 throw-away store and the `silhouette` client. Each object is registered from its train
-pairs (`stereo add` with the left mask, one call per pair so that each refusal is seen),
-then every test pair is recognised against all registered classes.
+pairs (`stereo add` with the left mask, one call per pair so that each refusal is seen; the
+registered silhouette scale is compared with the truth), then every test pair is
+recognised against all registered classes.
 
     /usr/bin/python3 bench/heldout_stereo.py --build-dir build [--data DIR]
         [--rule fused|thesis] [--json-out FILE]
@@ -102,7 +103,7 @@ def run(bins, train, test, rule, workdir):
         registered = {}
         for cls in sorted({p.cls for p in train}):
             run_cli(client, server.address, ["class", "create", cls])
-            registered[cls] = {"pairs": 0, "refused": []}
+            registered[cls] = {"pairs": 0, "refused": [], "examples": []}
         for p in train:
             code, out, err = run_cli(client, server.address,
                                      ["stereo", "add", "--class", p.cls, "--mask",
@@ -110,6 +111,15 @@ def run(bins, train, test, rule, workdir):
                                      ok_codes=range(256))
             if code == 0:
                 registered[p.cls]["pairs"] += 1
+                try:
+                    example = json.loads(out)["examples"][0]
+                except (ValueError, KeyError, IndexError) as e:
+                    raise RunError(f"stereo add {p.name}: no example in the answer ({e})") from None
+                silhouette = example.get("silhouette_scale_m")
+                registered[p.cls]["examples"].append({
+                    "pair": p.name, "true_scale_m": p.true_scale_m,
+                    "silhouette_scale_m": silhouette, "scale_m": example.get("scale_m"),
+                    "silhouette_error": relative_error(silhouette, p.true_scale_m)})
             elif "INVALID_ARGUMENT" in err or "FAILED_PRECONDITION" in err:
                 registered[p.cls]["refused"].append({"pair": p.name, "error": err.strip()})
             else:  # not a refusal of the pair: the server or the client failed
@@ -148,6 +158,8 @@ def summarise(registered, rows):
     n = len(rows)
     sil = [r["silhouette_error"] for r in rows if r["silhouette_error"] is not None]
     d = [r["scale_error"] for r in rows if r["scale_error"] is not None]
+    train = [e["silhouette_error"] for v in registered.values() for e in v["examples"]
+             if e["silhouette_error"] is not None]
     return {
         "classes": len(registered),
         "classes_fully_registered": sum(1 for v in registered.values() if not v["refused"]),
@@ -160,6 +172,9 @@ def summarise(registered, rows):
         "silhouette_error_p90": percentile(sil, 0.9),
         "scale_measured": len(d),
         "scale_error_median": statistics.median(d) if d else None,
+        "train_silhouette_measured": len(train),
+        "train_silhouette_error_median": statistics.median(train) if train else None,
+        "train_silhouette_error_p90": percentile(train, 0.9),
     }
 
 
@@ -179,7 +194,10 @@ def markdown(report):
         f"| {s['test_pairs']} | {s['correct']} | {s['false_positives']} | {s['misses']} | "
         f"{pct(s['silhouette_error_median'])} / {pct(s['silhouette_error_p90'])} "
         f"({s['silhouette_scale_measured']}) | {pct(s['scale_error_median'])} "
-        f"({s['scale_measured']}) |", ""]
+        f"({s['scale_measured']}) |", "",
+        f"Registered pairs' silhouette scale against the truth: median error "
+        f"{pct(s['train_silhouette_error_median'])}, 90th percentile "
+        f"{pct(s['train_silhouette_error_p90'])} ({s['train_silhouette_measured']} pairs).", ""]
     for cls, v in report["registered"].items():
         for r in v["refused"]:
             lines.append(f"- refused: {r['pair']}: {r['error']}")

@@ -66,7 +66,7 @@ silhouette_library(silhouette_stereo_match
   SOURCES stereo/match/stereo_matcher.cc
   DEPS silhouette_stereo_calibration)
 silhouette_library(silhouette_stereo_scale
-  SOURCES stereo/scale/object_scale.cc stereo/scale/silhouette_scale.cc
+  SOURCES stereo/scale/object_scale.cc stereo/scale/silhouette_scale.cc stereo/scale/marked_object_match.cc
   DEPS silhouette_core silhouette_stereo_calibration Eigen3::Eigen opencv_core)
 silhouette_library(silhouette_stereo_curves
   SOURCES stereo/curves/curve_feature_detector.cc

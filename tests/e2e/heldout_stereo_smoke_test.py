@@ -70,6 +70,11 @@ class WholeSet(unittest.TestCase):
             self.assertEqual(row["class"], truth["class"])
             self.assertAlmostEqual(row["true_scale_m"], truth["max_pairwise_distance_visible_m"])
             self.assertEqual(row["correct"], row["answer"] == row["class"])
+        for v in self.report["registered"].values():
+            for e in v["examples"]:
+                with open(os.path.join(stereo, e["pair"], "truth.json")) as f:
+                    truth = json.load(f)
+                self.assertAlmostEqual(e["true_scale_m"], truth["max_pairwise_distance_visible_m"])
             self.assertEqual(row["false_positive"],
                              bool(row["answer"]) and row["answer"] != row["class"])
             if row["silhouette_scale_m"]:
@@ -80,7 +85,9 @@ class WholeSet(unittest.TestCase):
     def test_figures_of_the_current_pipeline(self):
         s = self.report["summary"]
         self.assertEqual((s["train_pairs_refused"], s["correct"], s["false_positives"],
-                          s["misses"]), (2, 2, 3, 16))
+                          s["misses"]), (0, 3, 3, 15))
+        self.assertEqual(s["train_silhouette_measured"], 21)
+        self.assertLess(s["train_silhouette_error_median"], 0.1)
 
 
 class BrokenData(unittest.TestCase):

@@ -12,7 +12,8 @@ silhouette_test(stereo_match_test
   SOURCES stereo_matcher_test.cc
   DEPS silhouette_stereo_match silhouette_stereo_scale)
 silhouette_test(stereo_scale_test
-  SOURCES object_scale_test.cc silhouette_scale_test.cc ../testing/stereo_fixtures.cc
+  SOURCES object_scale_test.cc silhouette_scale_test.cc marked_object_match_test.cc
+          ../testing/stereo_fixtures.cc
   DEPS silhouette_stereo_scale silhouette_stereo_recognise opencv_imgproc)
 silhouette_test(stereo_recognise_test
   SOURCES stereo_recogniser_test.cc ../testing/stereo_fixtures.cc

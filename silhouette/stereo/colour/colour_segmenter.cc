@@ -20,7 +20,8 @@ Status FieldError(const char* field, const std::string& rule, double got) {
 }
 
 double SegmentDistance(const Rgb& x, const Rgb& mean, const ColourSegmenter::Params& p) {
-  const internal::ShadedRegion m = internal::MakeShadedRegion(mean, p.gain_min, p.gain_max, p.tolerance_floor);
+  const internal::ShadedRegion m =
+      internal::MakeShadedRegion(mean, p.gain_min, p.gain_max, p.tolerance_floor);
   return std::sqrt(internal::SegmentDistance2(static_cast<float>(x.z()), static_cast<float>(x.y()),
                                               static_cast<float>(x.x()), m));
 }
@@ -66,7 +67,8 @@ cv::Mat MatchLabels(const cv::Mat& smoothed, const ColourDescriptor& d,
   }
   std::vector<internal::ShadedRegion> regions;
   for (const ColourDescriptor::Region& r : d.regions) {
-    regions.push_back(internal::MakeShadedRegion(r.mean, p.gain_min, p.gain_max, p.tolerance_floor));
+    regions.push_back(
+        internal::MakeShadedRegion(r.mean, p.gain_min, p.gain_max, p.tolerance_floor));
   }
   return internal::ShadedMatchLabels(smoothed, regions, p.colour_tolerance);
 }
@@ -154,20 +156,26 @@ Result<ColourSegmentation> SegmentChecked(const ColourSegmenter& segmenter,
   }
   out.colour_similarity = segmenter.ColourSimilarity(descriptor, out.found);
 
+  out.boundary = LargestOuterBoundary(out.mask);
+  return out;
+}
+
+}  // namespace
+
+std::vector<cv::Point> LargestOuterBoundary(const cv::Mat& mask) {
   std::vector<std::vector<cv::Point>> contours;
-  cv::findContours(out.mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  std::vector<cv::Point> boundary;
   double best_contour_area = -1;
   for (std::vector<cv::Point>& c : contours) {
     const double a = cv::contourArea(c);
     if (a > best_contour_area) {
       best_contour_area = a;
-      out.boundary = std::move(c);
+      boundary = std::move(c);
     }
   }
-  return out;
+  return boundary;
 }
-
-}  // namespace
 
 Status ColourSegmenter::Params::Validate() const {
   if (rule != MatchRule::kShadedMean && rule != MatchRule::kPaletteIndex) {

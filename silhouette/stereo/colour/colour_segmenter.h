@@ -51,6 +51,10 @@ struct ColourSegmentation {
   ColourDescriptor found;
 };
 
+// The outer boundary of the largest region of `mask` (CV_8UC1, nonzero inside), every
+// pixel in findContours order; empty for an empty mask.
+std::vector<cv::Point> LargestOuterBoundary(const cv::Mat& mask);
+
 class ColourSegmenter {
  public:
   enum class MatchRule { kShadedMean = 0, kPaletteIndex = 1 };

@@ -33,7 +33,11 @@ Result<StereoExample> StereoExampleMaker::Make(const StereoPair& pair,
   SILHOUETTE_RETURN_IF_ERROR(ValidateStereoPair(pair));
   Result<ColourClustering> clustering = clusterer_.Cluster(pair.left, object_mask);
   if (!clustering.ok()) return clustering.status().WithPrefix("colour clustering");
-  Result<StereoMeasurement> m = measurer_.Measure(pair, clustering->descriptor);
+  // A marked object is measured from its mask (and the mask's match in the right
+  // image); without one, from the colours as at recognition.
+  Result<StereoMeasurement> m =
+      object_mask.empty() ? measurer_.Measure(pair, clustering->descriptor)
+                          : measurer_.MeasureMarked(pair, clustering->descriptor, object_mask);
   if (!m.ok()) return m.status();
   StereoExample example;
   example.colour = std::move(clustering->descriptor);

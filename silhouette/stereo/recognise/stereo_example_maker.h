@@ -1,8 +1,8 @@
 // What a labelled training pair gives a class (Byeon 2010 sec. 3, training side): the
 // colour descriptor of the marked object (ColourClusterer over the mask in the left
-// image), then the pair measured with that descriptor as at recognition
-// (StereoMeasurer), so trainD comes from the same segmentation, features and matches a
-// test pair will get. Immutable after construction: Make() is thread-safe.
+// image), then the pair measured: from the marked mask and its match in the right image
+// when a mask is given, else with that descriptor as at recognition (StereoMeasurer). Immutable
+// after construction: Make() is thread-safe.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -25,8 +25,11 @@ class StereoExampleMaker {
   explicit StereoExampleMaker(const Params& params);
 
   // `object_mask`: CV_8UC1 over the left image, nonzero on the object; empty = the
-  // clusterer's background rule (the object is what does not touch the border).
-  // Errors of the stages, prefixed ("colour clustering: ...", "silhouette scale: ...").
+  // clusterer's background rule (the object is what does not touch the border). With a
+  // mask, the object is that mask and its match in the right image
+  // (StereoMeasurer::MeasureMarked), not a fresh colour segmentation of both views.
+  // Errors of the stages, prefixed ("colour clustering: ...", "silhouette scale: ...",
+  // "right image: ..." when the marked object is not found there).
   // A pair on which the thesis's chain finds no D still gives an example, with
   // scale_m 0 and its silhouette scale.
   Result<StereoExample> Make(const StereoPair& pair, const cv::Mat& object_mask) const;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 #include <string>
 #include <utility>
 
@@ -45,6 +46,9 @@ Status StereoMeasurer::Params::Validate() const {
   SILHOUETTE_RETURN_IF_ERROR(curves.Validate());
   SILHOUETTE_RETURN_IF_ERROR(matcher.Validate());
   SILHOUETTE_RETURN_IF_ERROR(silhouette.Validate());
+  if (Status st = marked.Validate(); !st.ok()) {
+    return Status(st.code(), "marked." + st.message());
+  }
   return scale.Validate();
 }
 
@@ -67,7 +71,8 @@ Result<ColourSegmentation> StereoMeasurer::SegmentIn(const cv::Mat& image,
   // The same smallest object, in pixels, as on the whole image.
   p.min_object_fraction =
       std::min(0.999, p.min_object_fraction * static_cast<double>(image.total()) / r.area());
-  Result<ColourSegmentation> s = ColourSegmenter(p, segmenter_.palette()).Segment(image(r).clone(), colour);
+  Result<ColourSegmentation> s =
+      ColourSegmenter(p, segmenter_.palette()).Segment(image(r).clone(), colour);
   if (!s.ok()) return s;
   // Back to whole-image coordinates.
   cv::Mat mask = cv::Mat::zeros(image.size(), CV_8UC1);
@@ -104,8 +109,7 @@ Status StereoMeasurer::MeasureThesisScale(const StereoCalibration& calibration,
 }
 
 Result<StereoMeasurement> StereoMeasurer::Measure(const StereoPair& pair,
-                                                  const ColourDescriptor& colour,
-                                                  StageTimes* times,
+                                                  const ColourDescriptor& colour, StageTimes* times,
                                                   std::optional<cv::Rect> left_region) const {
   SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
   SILHOUETTE_RETURN_IF_ERROR(ValidateStereoPair(pair));
@@ -132,6 +136,41 @@ Result<StereoMeasurement> StereoMeasurer::Measure(const StereoPair& pair,
   }
   {
     ScopedStageTimer timer(times, "silhouette_scale");  // ours
+    Result<SilhouetteScaleMeasurement> silhouette =
+        silhouette_.Measure(m.left.mask, m.right.mask, pair.calibration);
+    if (!silhouette.ok()) return silhouette.status().WithPrefix("silhouette scale");
+    m.silhouette = *silhouette;
+  }
+  m.thesis_status = MeasureThesisScale(pair.calibration, &m, times);
+  return m;
+}
+
+Result<StereoMeasurement> StereoMeasurer::MeasureMarked(const StereoPair& pair,
+                                                        const ColourDescriptor& colour,
+                                                        const cv::Mat& left_mask,
+                                                        StageTimes* times) const {
+  SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
+  SILHOUETTE_RETURN_IF_ERROR(ValidateStereoPair(pair));
+  StereoMeasurement m;
+  {
+    ScopedStageTimer timer(times, "colour");
+    Result<MarkedObjectMatch> match =
+        MatchMarkedObject(pair.left, pair.right, left_mask, params_.marked);
+    if (!match.ok()) return match.status();
+    const auto segmentation = [&](cv::Mat mask) {
+      ColourSegmentation s;
+      s.mask = std::move(mask);
+      s.box = cv::boundingRect(s.mask);
+      s.boundary = LargestOuterBoundary(s.mask);
+      s.colour_similarity = 1.0;
+      s.found = colour;
+      return s;
+    };
+    m.left = segmentation(cv::Mat(left_mask != 0));
+    m.right = segmentation(std::move(match->right_mask));
+  }
+  {
+    ScopedStageTimer timer(times, "silhouette_scale");
     Result<SilhouetteScaleMeasurement> silhouette =
         silhouette_.Measure(m.left.mask, m.right.mask, pair.calibration);
     if (!silhouette.ok()) return silhouette.status().WithPrefix("silhouette scale");

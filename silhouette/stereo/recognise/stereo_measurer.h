@@ -20,6 +20,7 @@
 #include "silhouette/stereo/colour/colour_segmenter.h"
 #include "silhouette/stereo/curves/curve_feature_detector.h"
 #include "silhouette/stereo/match/stereo_matcher.h"
+#include "silhouette/stereo/scale/marked_object_match.h"
 #include "silhouette/stereo/scale/object_scale.h"
 #include "silhouette/stereo/scale/silhouette_scale.h"
 #include "silhouette/stereo/stereo_calibration.h"
@@ -61,6 +62,8 @@ class StereoMeasurer {
     // every match (0).
     ObjectScale::Params scale = {.max_depth_from_median_m = 0.75};
     SilhouetteScale::Params silhouette;
+    // Registration with a marked object (MeasureMarked).
+    MarkedObjectMatchParams marked;
     Status Validate() const;
   };
 
@@ -78,6 +81,16 @@ class StereoMeasurer {
                                     StageTimes* times = nullptr,
                                     std::optional<cv::Rect> left_region = std::nullopt) const;
 
+  // The object a user marked with `left_mask` (CV_8UC1 over the left image, nonzero on
+  // it): the mask is the left segmentation, its match along the rows of the right image
+  // (MatchMarkedObject) the right one, and from them the silhouette scale and the
+  // thesis's chain as in Measure(); no colour segmentation. The segmentations' `found`
+  // is `colour` and their colour_similarity 1. Errors as Measure()'s, and
+  // FailedPrecondition ("right image: ...") when the marked object is not found in the
+  // right image.
+  Result<StereoMeasurement> MeasureMarked(const StereoPair& pair, const ColourDescriptor& colour,
+                                          const cv::Mat& left_mask,
+                                          StageTimes* times = nullptr) const;
   const Params& params() const { return params_; }
 
  private:
