@@ -11,6 +11,8 @@ constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
 // Nearer than this (horizontally) to the centre being tried, a point's elevation is
 // ill-conditioned in the centre: left out of that step.
 constexpr double kMinHorizontalM = 1.0;
+// Beam ids beyond this are left out (RingOrganizer refuses them; drivers publish uint16).
+constexpr int kMaxBeamId = 65535;
 
 struct Sample {
   Eigen::Vector3d p;
@@ -106,7 +108,7 @@ Result<RingViewpoint> EstimateRingViewpoint(const std::vector<Eigen::Vector3f>& 
   }
   const auto usable = [&](size_t i) {
     const Eigen::Vector3f& p = points[i];
-    return rings[i] >= 0 && p.allFinite() && p.squaredNorm() > 0.0f &&
+    return rings[i] >= 0 && rings[i] <= kMaxBeamId && p.allFinite() && p.squaredNorm() > 0.0f &&
            p.head<2>().norm() <= params.max_distance_m;
   };
   size_t total = 0;

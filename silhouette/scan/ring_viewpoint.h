@@ -48,8 +48,9 @@ struct RingViewpoint {
   double spread_at_centre_deg = 0;  // ... from the fitted centre
 };
 
-// The centre of the rings of `points` (rings[i] the beam id of points[i]; ids < 0 and
-// non-finite or (0,0,0) points are left out), or the origin when the fit is not kept.
+// The centre of the rings of `points` (rings[i] the beam id of points[i]; ids outside
+// [0, 65535] and non-finite or (0,0,0) points are left out), or the origin when the fit
+// is not kept.
 // InvalidArgument when the sizes differ or params are bad; the origin (moved = false)
 // when fewer than two rings have three usable points.
 Result<RingViewpoint> EstimateRingViewpoint(const std::vector<Eigen::Vector3f>& points,

@@ -80,6 +80,10 @@ TEST(RingOrganizerTest, BadInputIsInvalidArgument) {
   EXPECT_NE(r.status().message().find("rings[1]: beam id -1"), std::string::npos);
   r = org.Organize(two, {RingOrganizer::kMaxRingId + 1, 0});
   EXPECT_NE(r.status().message().find("rings[0]: beam id 65536"), std::string::npos);
+  // An id near INT_MAX is refused as well (the ring centre fit leaves it out rather than
+  // sizing a table by it).
+  r = org.Organize(two, {2147483647, 0});
+  EXPECT_NE(r.status().message().find("rings[0]: beam id 2147483647"), std::string::npos);
   r = org.Organize({Eigen::Vector3f::Constant(kNaN), Eigen::Vector3f::Zero()}, {0, 1});
   EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
   EXPECT_NE(r.status().message().find("no finite non-zero point"), std::string::npos);
