@@ -26,7 +26,8 @@ import subprocess
 import sys
 import tempfile
 
-from silhouette_api import DataError, RunError, Server, git_commit, machine, run_cli, write_report
+from silhouette_api import (DataError, RunError, Server, fmt, git_commit, machine, run_cli,
+                            write_report)
 
 
 def opencv_calibration(calib_json, path):
@@ -204,10 +205,9 @@ def markdown(report):
     lines += ["", "| pair | answer | best candidate | distance m | true scale m | silhouette "
               "scale m | D m |", "|---|---|---|---|---|---|---|"]
     for r in report["rows"]:
-        f = lambda v: "-" if v is None else f"{v:.3f}"  # noqa: E731
         lines.append(f"| {r['pair']} | {r['answer'] or '-'} | {r['best_candidate'] or '-'} | "
-                     f"{f(r['distance_m'])} | {f(r['true_scale_m'])} | "
-                     f"{f(r['silhouette_scale_m'])} | {f(r['scale_m'])} |")
+                     f"{fmt(r['distance_m'])} | {fmt(r['true_scale_m'])} | "
+                     f"{fmt(r['silhouette_scale_m'])} | {fmt(r['scale_m'])} |")
     return "\n".join(lines) + "\n"
 
 

@@ -108,6 +108,19 @@ Status StereoMeasurer::MeasureThesisScale(const StereoCalibration& calibration,
   return Status::Ok();
 }
 
+Status StereoMeasurer::MeasureScales(const StereoCalibration& calibration, StereoMeasurement* m,
+                                     StageTimes* times) const {
+  {
+    ScopedStageTimer timer(times, "silhouette_scale");  // ours
+    Result<SilhouetteScaleMeasurement> silhouette =
+        silhouette_.Measure(m->left.mask, m->right.mask, calibration);
+    if (!silhouette.ok()) return silhouette.status().WithPrefix("silhouette scale");
+    m->silhouette = *silhouette;
+  }
+  m->thesis_status = MeasureThesisScale(calibration, m, times);
+  return Status::Ok();
+}
+
 Result<StereoMeasurement> StereoMeasurer::Measure(const StereoPair& pair,
                                                   const ColourDescriptor& colour, StageTimes* times,
                                                   std::optional<cv::Rect> left_region) const {
@@ -134,14 +147,7 @@ Result<StereoMeasurement> StereoMeasurer::Measure(const StereoPair& pair,
     m.left = std::move(*left);
     m.right = std::move(*right);
   }
-  {
-    ScopedStageTimer timer(times, "silhouette_scale");  // ours
-    Result<SilhouetteScaleMeasurement> silhouette =
-        silhouette_.Measure(m.left.mask, m.right.mask, pair.calibration);
-    if (!silhouette.ok()) return silhouette.status().WithPrefix("silhouette scale");
-    m.silhouette = *silhouette;
-  }
-  m.thesis_status = MeasureThesisScale(pair.calibration, &m, times);
+  SILHOUETTE_RETURN_IF_ERROR(MeasureScales(pair.calibration, &m, times));
   return m;
 }
 
@@ -169,14 +175,7 @@ Result<StereoMeasurement> StereoMeasurer::MeasureMarked(const StereoPair& pair,
     m.left = segmentation(cv::Mat(left_mask != 0));
     m.right = segmentation(std::move(match->right_mask));
   }
-  {
-    ScopedStageTimer timer(times, "silhouette_scale");
-    Result<SilhouetteScaleMeasurement> silhouette =
-        silhouette_.Measure(m.left.mask, m.right.mask, pair.calibration);
-    if (!silhouette.ok()) return silhouette.status().WithPrefix("silhouette scale");
-    m.silhouette = *silhouette;
-  }
-  m.thesis_status = MeasureThesisScale(pair.calibration, &m, times);
+  SILHOUETTE_RETURN_IF_ERROR(MeasureScales(pair.calibration, &m, times));
   return m;
 }
 

@@ -98,6 +98,10 @@ class StereoMeasurer {
   // it), in whole-image coordinates, with the whole image's smallest-object size.
   Result<ColourSegmentation> SegmentIn(const cv::Mat& image, std::optional<cv::Rect> region,
                                        const ColourDescriptor& colour) const;
+  // From the two segmentations of `m`: the silhouette scale (its error is returned) and
+  // the thesis's chain (its outcome in m->thesis_status).
+  Status MeasureScales(const StereoCalibration& calibration, StereoMeasurement* m,
+                       StageTimes* times) const;
   // The thesis's curve features, matches and D into `m` (segmented already).
   Status MeasureThesisScale(const StereoCalibration& calibration, StereoMeasurement* m,
                             StageTimes* times) const;
