@@ -24,6 +24,12 @@ Status CheckScene(const StereoScene& scene) {
       return Status::InvalidArgument("scene.paint[" + std::to_string(k) +
                                      "].colours: " + std::to_string(c) + " colours, need 1 or 2");
     }
+    const FlatPaint& paint = scene.paint[k];
+    if (!(paint.texture_amplitude >= 0 && paint.texture_amplitude <= 1) ||
+        !(paint.texture_cell_m > 0) || !std::isfinite(paint.texture_cell_m)) {
+      return Status::InvalidArgument("scene.paint[" + std::to_string(k) +
+                                     "]: texture_amplitude must be in [0, 1], texture_cell_m > 0");
+    }
   }
   if (scene.target_object < -1 || scene.target_object >= n) {
     return Status::InvalidArgument("scene.target_object: " + std::to_string(scene.target_object) +
@@ -93,10 +99,25 @@ struct CameraView {
   uint64_t noise_stream = 0;
 };
 
+// In [-1, 1], fixed per cube of `cell` metres around `p`.
+double CellNoise(const Eigen::Vector3d& p, double cell) {
+  uint64_t h = 0;
+  for (int k = 0; k < 3; ++k) {
+    h = SplitMix64(h ^ static_cast<uint64_t>(static_cast<int64_t>(std::floor(p[k] / cell))));
+  }
+  return static_cast<double>(h >> 11) * (2.0 / 9007199254740992.0) - 1.0;
+}
+
 Eigen::Vector3d Albedo(const FlatPaint& paint, const Eigen::Vector3d& world_point) {
-  if (paint.colours.size() < 2) return paint.colours[0];
-  const double height = (paint.object_from_world * world_point).z();
-  return height >= paint.split_height_m ? paint.colours[1] : paint.colours[0];
+  Eigen::Vector3d albedo = paint.colours[0];
+  if (paint.colours.size() >= 2) {
+    const double height = (paint.object_from_world * world_point).z();
+    if (height >= paint.split_height_m) albedo = paint.colours[1];
+  }
+  if (paint.texture_amplitude > 0) {
+    albedo *= 1.0 + paint.texture_amplitude * CellNoise(world_point, paint.texture_cell_m);
+  }
+  return albedo;
 }
 
 void RenderView(const StereoRenderer& renderer, const StereoScene& scene, const CameraView& view) {

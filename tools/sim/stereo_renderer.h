@@ -43,6 +43,12 @@ struct FlatPaint {
   double split_height_m = 0.0;
   // The object's frame, for the split (identity for one colour).
   Eigen::Isometry3d object_from_world = Eigen::Isometry3d::Identity();
+  // A random-noise texture (walls, floors, carpets): the albedo of every world-space
+  // cube of texture_cell_m is scaled by 1 + texture_amplitude u, u uniform in [-1, 1]
+  // from a hash of the cube (so both views see the same texture). 0: flat paint, as the
+  // thesis's non-textured objects are.
+  double texture_amplitude = 0.0;
+  double texture_cell_m = 0.01;
 };
 
 // One directional light plus ambient; `factor` scales both (the illumination

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <functional>
 #include <numbers>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "silhouette/stereo/colour/shaded_match.h"
@@ -27,37 +28,6 @@ enum : uint64_t {
   kNoiseStream = 5,
 };
 
-struct BackgroundColour {
-  Rgb rgb;
-  bool neutral;  // a wall or floor colour
-};
-
-// The background colours (RGB albedo): greys and wood tones for walls and floors,
-// middle-saturation colours for the clutter.
-const std::vector<BackgroundColour>& BackgroundColours() {
-  static const std::vector<BackgroundColour> colours = {
-      {Rgb(90, 90, 90), true},      // dark grey
-      {Rgb(150, 150, 150), true},   // grey
-      {Rgb(200, 200, 200), true},   // light grey
-      {Rgb(235, 235, 228), true},   // off-white
-      {Rgb(205, 190, 160), true},   // beige
-      {Rgb(165, 130, 95), true},    // tan
-      {Rgb(105, 75, 55), true},     // dark wood
-      {Rgb(200, 60, 60), false},    // red
-      {Rgb(225, 135, 45), false},   // orange
-      {Rgb(225, 210, 75), false},   // yellow
-      {Rgb(95, 170, 75), false},    // green
-      {Rgb(60, 150, 150), false},   // teal
-      {Rgb(70, 100, 195), false},   // blue
-      {Rgb(135, 80, 170), false},   // purple
-      {Rgb(215, 115, 165), false},  // pink
-      {Rgb(145, 175, 215), false},  // light blue
-      {Rgb(175, 205, 125), false},  // light green
-      {Rgb(125, 40, 45), false},    // maroon
-  };
-  return colours;
-}
-
 // FNV-1a: a hash of a name that is the same on every platform (std::hash is not).
 uint64_t NameHash(const std::string& name) {
   uint64_t h = 0xCBF29CE484222325ull;
@@ -68,6 +38,12 @@ uint64_t NameHash(const std::string& name) {
 template <typename T>
 const T& Pick(std::mt19937_64& rng, const std::vector<T>& items) {
   return items[std::uniform_int_distribution<size_t>(0, items.size() - 1)(rng)];
+}
+
+FlatPaint FlatPaintOf(const Rgb& colour) {
+  FlatPaint flat;
+  flat.colours = {colour};
+  return flat;
 }
 
 // The instances and paint of a scene under construction.
@@ -81,13 +57,11 @@ struct SceneParts {
     instances.push_back({std::move(mesh), Eigen::Affine3d(world_from_object.matrix()), class_name});
     paint.push_back(std::move(flat));
   }
-  // The axis-aligned box [lo, hi] in one colour.
-  void AddBox(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Rgb& colour,
+  // The axis-aligned box [lo, hi] painted `flat`.
+  void AddBox(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const FlatPaint& flat,
               const std::string& class_name) {
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
     pose.translation() = 0.5 * (lo + hi);
-    FlatPaint flat;
-    flat.colours = {colour};
     Add(std::make_shared<const TriangleMesh>(MakeBoxMesh(0.5 * (hi - lo))), pose, class_name, flat);
   }
 };
@@ -167,8 +141,9 @@ bool TouchesBorder(const cv::Mat& mask) {
 
 }  // namespace
 
-const std::vector<StereoObject>& StereoObjects() {
-  static const std::vector<StereoObject> objects = {
+const std::vector<StereoObject>& StereoObjects(StereoSplit split) {
+  // Development: the objects the pipeline was built and tuned on.
+  static const std::vector<StereoObject> development = {
       {"cup", "cup/KatorLegaz__coffee-mug/coffee-mug.obj", {Rgb(200, 40, 40)}, 0.5},
       {"bottle",
        "bottle/KatorLegaz__red-wine-bottle-01/red-wine-bottle-01.obj",
@@ -196,14 +171,46 @@ const std::vector<StereoObject>& StereoObjects() {
        0.52},
       {"robot", "robot/RobotExpressive_bindpose.obj", {Rgb(230, 190, 40), Rgb(80, 80, 88)}, 0.72},
   };
-  return objects;
+  // Test: other instances of the same classes, in other colours (more of them
+  // unsaturated: white, grey, black), never looked at while tuning. The catalogue has
+  // one robot, so the test robot is the same mesh in other colours.
+  static const std::vector<StereoObject> test = {
+      {"cup", "cup/Scopia__cup/cup.obj", {Rgb(235, 235, 228)}, 0.5},
+      {"bottle",
+       "bottle/BlendSwap-CC-BY__beer_bottle/beer_bottle.obj",
+       {Rgb(110, 60, 25), Rgb(200, 185, 140)},
+       0.8},
+      {"lamp",
+       "lamp/Scopia__desk_lamp1/desk_lamp1.obj",
+       {Rgb(30, 30, 32), Rgb(165, 165, 170)},
+       0.5},
+      {"tv", "monitor_tv/Scopia__tv/tv.obj", {Rgb(25, 25, 28)}, 0.5},
+      {"chair", "chair/Scopia__chair4/chair4.obj", {Rgb(120, 80, 50)}, 0.5},
+      {"table", "table/KatorLegaz__cafe-table/cafe-table.obj", {Rgb(190, 190, 195)}, 0.5},
+      {"desk", "desk/BlendSwap-CC-BY__simpleDesk/simpleDesk.obj", {Rgb(225, 215, 190)}, 0.5},
+      {"door", "door/KatorLegaz__exterior-door-02/exterior-door-02.obj", {Rgb(240, 240, 235)}, 0.5},
+      {"bookshelf",
+       "bookshelf/KatorLegaz__utility-shelving/utility-shelving.obj",
+       {Rgb(90, 95, 100)},
+       0.5},
+      {"person",
+       "person/Reallusion__girlStanding/girlStanding.obj",
+       {Rgb(40, 40, 60), Rgb(180, 40, 60)},
+       0.5},
+      {"robot", "robot/RobotExpressive_bindpose.obj", {Rgb(200, 200, 205), Rgb(40, 90, 160)}, 0.72},
+  };
+  return split == StereoSplit::kTest ? test : development;
 }
 
-const StereoObject* FindStereoObject(const std::string& name) {
-  for (const StereoObject& o : StereoObjects()) {
+const StereoObject* FindStereoObject(const std::string& name, StereoSplit split) {
+  for (const StereoObject& o : StereoObjects(split)) {
     if (o.name == name) return &o;
   }
   return nullptr;
+}
+
+const char* StereoSplitName(StereoSplit split) {
+  return split == StereoSplit::kTest ? "test" : "development";
 }
 
 Status StereoSceneParams::Validate() const {
@@ -225,6 +232,22 @@ Status StereoSceneParams::Validate() const {
     return bad("distractor_min_size_ratio/distractor_max_size_ratio", "need 0 < min <= max");
   }
   if (max_wall_rectangles < 0) return bad("max_wall_rectangles", "must be >= 0");
+  if (!(wall_max_saturation >= 0 && wall_max_saturation <= 1)) {
+    return bad("wall_max_saturation", "must be in [0, 1]");
+  }
+  if (!(min_value >= 0 && max_value >= min_value && max_value <= 1)) {
+    return bad("min_value/max_value", "need 0 <= min <= max <= 1");
+  }
+  if (!(object_shade_probability >= 0 && object_shade_probability <= 1)) {
+    return bad("object_shade_probability", "must be in [0, 1]");
+  }
+  if (!(shade_jitter >= 0 && shade_jitter <= 255))
+    return bad("shade_jitter", "must be in [0, 255]");
+  if (!(min_texture_amplitude >= 0 && max_texture_amplitude >= min_texture_amplitude &&
+        max_texture_amplitude <= 1)) {
+    return bad("min_texture_amplitude/max_texture_amplitude", "need 0 <= min <= max <= 1");
+  }
+  if (!(texture_cell_m > 0)) return bad("texture_cell_m", "must be positive");
   if (!(min_background_colour_distance >= 0)) {
     return bad("min_background_colour_distance", "must be >= 0");
   }
@@ -321,14 +344,14 @@ Result<StereoSample> MakeStereoSample(const StereoObject& object,
   // The object's own rooms: the same seed gives each object different clutter.
   const uint64_t room_seed = SplitMix64(seed) ^ NameHash(object.name);
 
-  // ---- Colours: the set minus the object's ----
-  // Whether `c` is a shade of one of `colours` (the header's two criteria).
+  // ---- Colours: a real room's (header) ----
+  // Whether `c` is a shade of one of `colours` (the distractor rule of the header).
   auto shade_of = [&params](const Rgb& c, const std::vector<Rgb>& colours) {
     for (const Rgb& o : colours) {
       const internal::ShadedRegion shades =
           internal::MakeShadedRegion(o, params.shade_min, params.shade_max);
-      const double distance = std::sqrt(static_cast<double>(
-          internal::SegmentDistance2(c.z(), c.y(), c.x(), shades)));
+      const double distance =
+          std::sqrt(static_cast<double>(internal::SegmentDistance2(c.z(), c.y(), c.x(), shades)));
       const double cosine = c.dot(o) / std::max(1e-9, c.norm() * o.norm());
       if (distance < params.min_background_colour_distance ||
           std::acos(std::clamp(cosine, -1.0, 1.0)) <
@@ -338,25 +361,37 @@ Result<StereoSample> MakeStereoSample(const StereoObject& object,
     }
     return false;
   };
-  std::vector<Rgb> allowed, neutral;
-  for (const BackgroundColour& c : BackgroundColours()) {
-    if (shade_of(c.rgb, object.colours)) continue;
-    allowed.push_back(c.rgb);
-    if (c.neutral) neutral.push_back(c.rgb);
-  }
-  if (allowed.empty()) {
-    return Status::InvalidArgument(
-        "StereoSceneParams.min_background_colour_distance: leaves no background colour for " +
-        object.name);
-  }
-  if (neutral.empty()) neutral = allowed;
+  // A surface's colour: a shade of one of the object's (object_shade_probability), or
+  // any hue at up to `max_saturation`.
+  auto room_colour = [&params, &object](std::mt19937_64& rng, double max_saturation) {
+    if (std::bernoulli_distribution(params.object_shade_probability)(rng)) {
+      Rgb c = Pick(rng, object.colours) * Uniform(rng, 0.6, 1.4);
+      for (int k = 0; k < 3; ++k) {
+        c[k] =
+            std::clamp(c[k] + Uniform(rng, -params.shade_jitter, params.shade_jitter), 0.0, 255.0);
+      }
+      return c;
+    }
+    cv::Mat3f hsv(1, 1,
+                  cv::Vec3f(static_cast<float>(Uniform(rng, 0, 360)),
+                            static_cast<float>(Uniform(rng, 0, max_saturation)),
+                            static_cast<float>(Uniform(rng, params.min_value, params.max_value))));
+    cv::Mat3f rgb;
+    cv::cvtColor(hsv, rgb, cv::COLOR_HSV2RGB);
+    const cv::Vec3f v = rgb(0, 0);
+    return Rgb(255.0 * v[0], 255.0 * v[1], 255.0 * v[2]);
+  };
   std::mt19937_64 colour_rng = Stream(room_seed, kColourStream);
-  const Rgb wall_colour = Pick(colour_rng, neutral);
-  std::vector<Rgb> floor_choices;
-  for (const Rgb& c : neutral) {
-    if (c != wall_colour) floor_choices.push_back(c);
-  }
-  const Rgb floor_colour = floor_choices.empty() ? wall_colour : Pick(colour_rng, floor_choices);
+  auto textured = [&](Rgb colour) {
+    FlatPaint flat;
+    flat.colours = {colour};
+    flat.texture_amplitude =
+        Uniform(colour_rng, params.min_texture_amplitude, params.max_texture_amplitude);
+    flat.texture_cell_m = params.texture_cell_m;
+    return flat;
+  };
+  const FlatPaint wall_paint = textured(room_colour(colour_rng, params.wall_max_saturation));
+  const FlatPaint floor_paint = textured(room_colour(colour_rng, params.wall_max_saturation));
 
   // ---- The object, the wall, the floor ----
   SceneParts parts;
@@ -365,7 +400,7 @@ Result<StereoSample> MakeStereoSample(const StereoObject& object,
   FlatPaint object_paint;
   object_paint.colours = object.colours;
   object_paint.split_height_m = object.split_height_fraction * size.z();
-  parts.Add(mesh, world_from_object, model->class_name, object_paint);
+  if (!params.omit_object) parts.Add(mesh, world_from_object, model->class_name, object_paint);
   // Big enough for the farthest rig (scale 0.5) at any roll: the image's half diagonal
   // is 0.76 of the distance at 640x480, fx 525.
   const double half_diagonal =
@@ -373,9 +408,9 @@ Result<StereoSample> MakeStereoSample(const StereoObject& object,
   const double far = std::max(2.0 * base_distance, distance) + wall_x;
   const double reach = camera_height + half_diagonal * far + 1.0;
   parts.AddBox(Eigen::Vector3d(wall_x, -reach, -1.0), Eigen::Vector3d(wall_x + 0.05, reach, reach),
-               wall_colour, "wall");
+               wall_paint, "wall");
   parts.AddBox(Eigen::Vector3d(-far - 1.0, -reach, -0.05), Eigen::Vector3d(wall_x, reach, 0.0),
-               floor_colour, "floor");
+               floor_paint, "floor");
 
   // ---- Rectangles on the wall, within its part seen at scale 1 ----
   std::mt19937_64 rect_rng = Stream(room_seed, kRectangleStream);
@@ -393,8 +428,8 @@ Result<StereoSample> MakeStereoSample(const StereoObject& object,
     // Each a little before the last: no two coincide in depth.
     const double front = wall_x - 0.002 * (i + 1);
     parts.AddBox(Eigen::Vector3d(front, y - 0.5 * w, z - 0.5 * h),
-                 Eigen::Vector3d(front + 0.001, y + 0.5 * w, z + 0.5 * h), Pick(rect_rng, allowed),
-                 "wall_rectangle");
+                 Eigen::Vector3d(front + 0.001, y + 0.5 * w, z + 0.5 * h),
+                 FlatPaintOf(room_colour(rect_rng, 1.0)), "wall_rectangle");
   }
 
   // ---- Distractors: beside (clear of the view of the object from either camera) or
@@ -422,18 +457,20 @@ Result<StereoSample> MakeStereoSample(const StereoObject& object,
     // Not in the colours of the evaluation object of its own class: a distractor chair
     // in the chair's blue would be a second evaluation object in the room, which the
     // recogniser may rightly name.
-    std::vector<Rgb> distractor_colours;
-    for (const Rgb& c : allowed) {
+    Rgb colour = room_colour(distractor_rng, 1.0);
+    for (int draw = 0; draw < 20; ++draw) {
       bool look_alike = false;
-      for (const StereoObject& o : StereoObjects()) {
-        const MeshModel* om = catalog.Find(o.model_id);
-        if (om != nullptr && om->class_name == m->class_name && shade_of(c, o.colours)) {
-          look_alike = true;
+      for (StereoSplit split : {StereoSplit::kDevelopment, StereoSplit::kTest}) {
+        for (const StereoObject& o : StereoObjects(split)) {
+          const MeshModel* om = catalog.Find(o.model_id);
+          if (om != nullptr && om->class_name == m->class_name && shade_of(colour, o.colours)) {
+            look_alike = true;
+          }
         }
       }
-      if (!look_alike) distractor_colours.push_back(c);
+      if (!look_alike) break;
+      colour = room_colour(distractor_rng, 1.0);
     }
-    const Rgb colour = Pick(distractor_rng, distractor_colours.empty() ? allowed : distractor_colours);
     for (int attempt = 0; attempt < 50; ++attempt) {
       const double x_lo = -radius + r, x_hi = wall_x - r - 0.01;
       if (x_hi < x_lo) break;
@@ -472,11 +509,11 @@ Result<StereoSample> MakeStereoSample(const StereoObject& object,
       rig_centre + rig_rotation * Eigen::Vector3d(-0.5 * baseline, 0.0, 0.0);
   scene.light = params.light;
   scene.light.factor = params.light.factor * conditions.light_factor;
-  scene.target_object = 0;
+  scene.target_object = params.omit_object ? -1 : 0;
 
   // ---- The occluder: a board before the object, slid in until `fraction` is hidden ----
   int unoccluded_pixels = 0;
-  if (conditions.occlusion_fraction > 0) {
+  if (conditions.occlusion_fraction > 0 && !params.omit_object) {
     scene.paint = parts.paint;
     const auto build_start = std::chrono::steady_clock::now();
     SILHOUETTE_ASSIGN_OR_RETURN(scene.geometry,
@@ -498,7 +535,7 @@ Result<StereoSample> MakeStereoSample(const StereoObject& object,
     unoccluded_pixels = static_cast<int>(dirs.size());
     std::mt19937_64 occluder_rng = Stream(room_seed, kOccluderStream);
     const int side = std::bernoulli_distribution(0.5)(occluder_rng) ? 1 : -1;
-    const Rgb colour = Pick(occluder_rng, allowed);
+    const Rgb colour = room_colour(occluder_rng, 1.0);
     const double near_face = -0.5 * size.x();  // yaw 0 in the occlusion condition
     const Eigen::Vector3d origin = scene.world_from_left_camera.translation();
     const double x0 = origin.x() + params.occluder_depth_fraction * (near_face - origin.x());

@@ -17,18 +17,15 @@
 // their largest scale steps (door from 1.47x, person from 1.71x, robot at 2x) are cut
 // by the image border (StereoSample::target_clipped), which the thesis also met: "the
 // large objects need a long distance between the camera and the object" (sec. 4.2).
-// Background: a back wall behind the object and a floor (neutral colours), with wall
-// rectangles and distractor meshes from the catalogue of comparable size (other
-// classes, on the floor beside or behind the object, never in front of it). Every
-// background colour (wall, floor, rectangles, distractors, occluder) is drawn from a
-// fixed set of 18 after dropping those within min_background_colour_distance of any
-// shade of one of the object's colours (the segment { k o : k in [shade_min,
-// shade_max] }, the distance ColourSegmenter's shading-tolerant match uses): the
-// clutter is busy but never wears the object's own colours under any light (our
-// choice: the thesis segments by the stored colours, and a look-alike region would
-// test the segmentation, not the 3D scale). It may wear another evaluation object's,
-// except that a distractor never wears the colours of the evaluation object of its own
-// class (that would put a second evaluation object in the room).
+// Background: a back wall behind the object and a floor, with wall rectangles and
+// distractor meshes from the catalogue of comparable size (other classes, on the floor
+// beside or behind the object, never in front of it). Colours are a real room's: walls
+// and floors of any hue at low saturation, with a random-noise texture; rectangles,
+// distractors and the occluder of any colour; and any surface may wear a shade of one of
+// the object's colours (a grey chair before a grey wall, a beige cup on a beige floor),
+// which the recogniser must cope with. One exception: a distractor never wears a shade
+// of the evaluation object of its own class (that would put a second evaluation object
+// in the room, which the recogniser may rightly name).
 // The occluder (occlusion condition) is a long plank in front of the object, its
 // straight inner edge leaning occluder_lean from the vertical, slid in from one side
 // (seeded) until the wanted share of the object's left-image pixels is hidden (to the
@@ -68,11 +65,18 @@ struct StereoObject {
   double split_height_fraction = 0.5;
 };
 
-// The 11 objects of the evaluation (the thesis's count; classes of the catalogue plus
-// the robot), in a fixed order; stereo_scenes.cc lists the models and colours.
-const std::vector<StereoObject>& StereoObjects();
+// The evaluation's two object sets: development (the objects the pipeline is built and
+// tuned on) and test (other meshes of the same classes in other colours, only ever run
+// to report).
+enum class StereoSplit { kDevelopment = 0, kTest = 1 };
+const char* StereoSplitName(StereoSplit split);  // "development", "test"
+
+// The 11 objects of a split (the thesis's count; classes of the catalogue plus the
+// robot), in a fixed order; stereo_scenes.cc lists the models and colours.
+const std::vector<StereoObject>& StereoObjects(StereoSplit split = StereoSplit::kDevelopment);
 // nullptr when unknown.
-const StereoObject* FindStereoObject(const std::string& name);
+const StereoObject* FindStereoObject(const std::string& name,
+                                     StereoSplit split = StereoSplit::kDevelopment);
 
 struct StereoSceneParams {
   // ---- Framing (see the file comment) ----
@@ -108,23 +112,32 @@ struct StereoSceneParams {
   double distractor_max_size_ratio = 2.0;
   // Up to this many flat coloured rectangles on the back wall (posters, frames).
   int max_wall_rectangles = 4;
-  // Background colours this near (RGB albedo units) to a shade k o of an object colour
-  // o, k in [shade_min, shade_max], are not used. A surface and the object differ in
-  // light by their orientation as well as by the segmenter's gain range (0.4-1.6): a
-  // floor under grazing light renders at ~0.43 of its albedo where the object's front
-  // renders at ~0.8, so an off-white floor looked like a 1.55x shade of a dark grey
-  // robot (albedo ratio ~2.8); hence 0.25-4. 45 is the segmenter's tolerance (30) with
-  // room for noise. Plain RGB distance let a tan wall pass as a shade of a cream
-  // lampshade, and a grey one as a shade of a light grey bookshelf.
+
+  // ---- Colours (HSV, see the file comment) ----
+  // Walls and floors: saturation up to this (painted plaster, wood, carpet); clutter
+  // takes any saturation. Values of every surface within [min_value, max_value].
+  double wall_max_saturation = 0.35;
+  double min_value = 0.2;
+  double max_value = 0.95;
+  // The chance that a surface instead wears a shade of one of the object's colours:
+  // the colour times U[0.6, 1.4], each channel then moved by up to shade_jitter (RGB
+  // units). Ours: one surface in five, so most rooms hold one look-alike.
+  double object_shade_probability = 0.2;
+  double shade_jitter = 20;
+  // Walls and floors carry a noise texture (FlatPaint) of an amplitude drawn in [min,
+  // max], in cells of texture_cell_m: from a smooth painted wall to a speckled carpet.
+  double min_texture_amplitude = 0.05;
+  double max_texture_amplitude = 0.3;
+  double texture_cell_m = 0.01;
+  // The distractor rule: colours within min_background_colour_distance (RGB albedo
+  // units) of a shade k o of its class's evaluation object colour o, k in [shade_min,
+  // shade_max], or within min_background_colour_angle_deg of o, are redrawn. A surface
+  // and the object differ in light by their orientation as well as by the segmenter's
+  // gain range, hence the wide 0.25-4; 45 is the segmenter's tolerance (30) with room
+  // for noise; 15 degrees is about that tolerance seen from a mid-grey.
   double min_background_colour_distance = 45.0;
   double shade_min = 0.25;
   double shade_max = 4.0;
-  // Also not used: background colours within this angle (degrees, RGB vectors) of an
-  // object colour, whatever their brightness. A dim surface's small absolute
-  // differences fall inside the segmenter's tolerance: a tan floor under grazing light
-  // rendered as the dark grey of the robot's head. 15 degrees is about the segmenter's
-  // tolerance (30) seen from a mid-grey (|m| ~ 110). An object whose colours leave no
-  // neutral wall or floor colour gets chromatic ones.
   double min_background_colour_angle_deg = 15.0;
 
   // ---- Occluder ----
@@ -134,6 +147,10 @@ struct StereoSceneParams {
   // Its inner edge leans this much from the vertical (a vertical edge hides whole image
   // columns, too coarse to meet the wanted share on a thin object).
   Angle occluder_lean = Degrees(15);
+
+  // The room without its object (placed for the layout, not rendered; empty masks, no
+  // occluder): a pair that shows none of the registered objects.
+  bool omit_object = false;
 
   StereoLight light;  // its factor is multiplied by the conditions' light_factor
   EmbreeGeometry::Params embree;

@@ -44,11 +44,12 @@ class StereoScenesTest : public ::testing::Test {
     if (catalog_ == nullptr) GTEST_SKIP() << "shared meshes not present";
   }
   StereoSample Sample(const std::string& object, StereoCondition condition, int step, uint64_t seed,
-                      const StereoRenderer& renderer) {
-    const StereoObject* o = FindStereoObject(object);
+                      const StereoRenderer& renderer, StereoSplit split = StereoSplit::kDevelopment,
+                      const StereoSceneParams& params = {}) {
+    const StereoObject* o = FindStereoObject(object, split);
     EXPECT_NE(o, nullptr) << object;
-    Result<StereoSample> s =
-        MakeStereoSample(*o, *StereoConditions::Step(condition, step), *catalog_, renderer, seed);
+    Result<StereoSample> s = MakeStereoSample(*o, *StereoConditions::Step(condition, step),
+                                              *catalog_, renderer, seed, params);
     EXPECT_TRUE(s.ok()) << s.status().ToString();
     return s.ok() ? std::move(*s) : StereoSample{};
   }
@@ -80,33 +81,71 @@ TEST(StereoSceneParamsTest, BaseDistanceFitsTheFrontalBox) {
 }
 
 TEST_F(StereoScenesTest, ElevenObjectsAllSeenWholeAtTheBaseStep) {
-  const std::vector<StereoObject>& objects = StereoObjects();
-  ASSERT_EQ(objects.size(), 11u);
-  std::set<std::string> names, classes;
-  const StereoRenderer renderer = QuarterRenderer();
-  for (const StereoObject& o : objects) {
-    names.insert(o.name);
-    ASSERT_GE(o.colours.size(), 1u);
-    ASSERT_LE(o.colours.size(), 2u);
-    const StereoSample s = Sample(o.name, StereoCondition::kBase, 0, 1, renderer);
-    classes.insert(s.class_name);
-    SCOPED_TRACE(o.name);
-    EXPECT_GT(s.target_pixels, 300);
-    EXPECT_FALSE(s.target_clipped);
-    EXPECT_GT(cv::countNonZero(s.frame.right_mask), 300);
-    EXPECT_GT(s.true_scale_m, 0.05);
-    EXPECT_LT(s.true_scale_m, 3.0);
-    EXPECT_LE(s.distance_m, 3.0);
-    // The truth is the placed mesh's: its box diagonal bounds it from above.
-    const MeshModel* model = catalog_->Find(o.model_id);
-    ASSERT_NE(model, nullptr);
-    Result<std::shared_ptr<const TriangleMesh>> mesh = catalog_->Mesh(*model);
-    ASSERT_TRUE(mesh.ok());
-    EXPECT_LE(s.true_scale_m, (*mesh)->Bounds().sizes().norm() + 1e-9);
-    EXPECT_DOUBLE_EQ(s.true_scale_m, MaxVertexDistance(**mesh));
+  for (StereoSplit split : {StereoSplit::kDevelopment, StereoSplit::kTest}) {
+    SCOPED_TRACE(StereoSplitName(split));
+    const std::vector<StereoObject>& objects = StereoObjects(split);
+    ASSERT_EQ(objects.size(), 11u);
+    std::set<std::string> names, classes;
+    const StereoRenderer renderer = QuarterRenderer();
+    for (const StereoObject& o : objects) {
+      names.insert(o.name);
+      ASSERT_GE(o.colours.size(), 1u);
+      ASSERT_LE(o.colours.size(), 2u);
+      const StereoSample s = Sample(o.name, StereoCondition::kBase, 0, 1, renderer, split);
+      classes.insert(s.class_name);
+      SCOPED_TRACE(o.name);
+      EXPECT_GT(s.target_pixels, 300);
+      EXPECT_FALSE(s.target_clipped);
+      EXPECT_GT(cv::countNonZero(s.frame.right_mask), 300);
+      EXPECT_GT(s.true_scale_m, 0.05);
+      EXPECT_LT(s.true_scale_m, 3.0);
+      EXPECT_LE(s.distance_m, 3.0);
+      // The truth is the placed mesh's: its box diagonal bounds it from above.
+      const MeshModel* model = catalog_->Find(o.model_id);
+      ASSERT_NE(model, nullptr);
+      Result<std::shared_ptr<const TriangleMesh>> mesh = catalog_->Mesh(*model);
+      ASSERT_TRUE(mesh.ok());
+      EXPECT_LE(s.true_scale_m, (*mesh)->Bounds().sizes().norm() + 1e-9);
+      EXPECT_DOUBLE_EQ(s.true_scale_m, MaxVertexDistance(**mesh));
+    }
+    EXPECT_EQ(names.size(), 11u);
+    EXPECT_EQ(classes.size(), 11u);  // the catalogue's ten classes and the robot
   }
-  EXPECT_EQ(names.size(), 11u);
-  EXPECT_EQ(classes.size(), 11u);  // the catalogue's ten classes and the robot
+  // The test split's objects are other meshes than development's (but the one robot).
+  for (size_t i = 0; i < 10; ++i) {
+    EXPECT_NE(StereoObjects(StereoSplit::kTest)[i].model_id,
+              StereoObjects(StereoSplit::kDevelopment)[i].model_id);
+  }
+}
+
+TEST_F(StereoScenesTest, RoomWithoutItsObjectHasEmptyMasks) {
+  const StereoRenderer renderer = QuarterRenderer();
+  StereoSceneParams p;
+  p.omit_object = true;
+  const StereoSample empty =
+      Sample("cup", StereoCondition::kOcclusion, 5, 3, renderer, StereoSplit::kDevelopment, p);
+  const StereoSample full = Sample("cup", StereoCondition::kOcclusion, 5, 3, renderer);
+  EXPECT_EQ(empty.target_pixels, 0);
+  EXPECT_EQ(cv::countNonZero(empty.frame.right_mask), 0);
+  EXPECT_GT(full.target_pixels, 300);
+  EXPECT_EQ(empty.occlusion_fraction, 0.0);
+  // The same room: the images differ where the object (and its occluder) stood.
+  cv::Mat diff;
+  cv::absdiff(empty.frame.left, full.frame.left, diff);
+  cv::cvtColor(diff, diff, cv::COLOR_BGR2GRAY);
+  EXPECT_LT(cv::countNonZero(diff > 40), 2 * full.target_pixels + 20000);
+}
+
+TEST_F(StereoScenesTest, WallsAndFloorsAreTextured) {
+  const StereoRenderer renderer = QuarterRenderer();
+  const StereoSample s = Sample("cup", StereoCondition::kBase, 0, 1, renderer);
+  // The noise texture's spread over the wall's pixels exceeds the sensor noise (2).
+  cv::Mat grey;
+  cv::cvtColor(s.frame.left, grey, cv::COLOR_BGR2GRAY);
+  cv::Mat row = grey(cv::Rect(0, 0, grey.cols, 4));
+  cv::Scalar mean, sd;
+  cv::meanStdDev(row, mean, sd);
+  EXPECT_GT(sd[0], 2.5);
 }
 
 TEST_F(StereoScenesTest, SeedReproducesTheImages) {
