@@ -7,9 +7,9 @@
 #include <thread>
 
 #include "tools/eval/report_output.h"
-#include "tools/sim/command_support.h"
 #include "tools/eval/stereo_evaluation.h"
 #include "tools/eval/stereo_middlebury.h"
+#include "tools/sim/command_support.h"
 
 namespace silhouette::eval {
 namespace {
@@ -43,6 +43,13 @@ CLI::App* AddStereoCommand(CLI::App& app) {
                   "Shared data folder (default: $SILHOUETTE_SHARED_DATA or the build's)")
       ->capture_default_str()
       ->check(CLI::ExistingDirectory);
+  cmd->add_option("--split", o.split,
+                  "Object set and rooms: development (decide on it) or test (report only)")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, sim::StereoSplit>{{"development", sim::StereoSplit::kDevelopment},
+                                                  {"dev", sim::StereoSplit::kDevelopment},
+                                                  {"test", sim::StereoSplit::kTest}},
+          CLI::ignore_case));
   cmd->add_option("--object", o.objects, "Only these objects (repeatable; default all 11)");
   cmd->add_option("--condition", o.conditions,
                   "Only these conditions: illumination occlusion scale roll yaw (repeatable)");
@@ -52,8 +59,9 @@ CLI::App* AddStereoCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--steps", o.steps, "Steps per condition (1-10, spread over the 10)")
       ->capture_default_str();
-  cmd->add_option("--threads", o.threads, "Worker threads")->capture_default_str()->check(
-      CLI::PositiveNumber);
+  cmd->add_option("--threads", o.threads, "Worker threads")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--seed", o.seed, "Seeds every room")->capture_default_str();
   cmd->add_flag("--no-rendered", f.no_rendered, "Skip the rendered pairs (Table 4.1)");
   cmd->add_flag("--no-middlebury", f.no_middlebury, "Skip the Middlebury 3D-scale check");
@@ -61,6 +69,12 @@ CLI::App* AddStereoCommand(CLI::App& app) {
   cmd->add_option("--fit-rooms", o.fit_rooms,
                   "Also fit the fused rule's weights on this many validation rooms per test step")
       ->capture_default_str();
+  cmd->add_option("--negatives", o.negatives_per_object,
+                  "Rooms per object shown without it (right answer: none)")
+      ->capture_default_str();
+  cmd->add_option("--write-fit", o.write_fit,
+                  "With --fit-rooms: write the fit as the fused rule's defaults header "
+                  "(silhouette/stereo/recognise/fused_rule_fit.h)");
   cmd->add_option("--candidates-csv", o.candidates_csv,
                   "Write the fused rule's candidates of every test pair to this CSV file");
   return cmd;

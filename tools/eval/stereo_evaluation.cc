@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <mutex>
 #include <ostream>
 #include <sstream>
@@ -21,10 +22,18 @@
 namespace silhouette::eval {
 namespace {
 
-// Seeds of the training rooms and of the test rooms never meet.
-constexpr uint64_t kTrainSeedOffset = 0;
-constexpr uint64_t kTestSeedOffset = 50000;
-constexpr uint64_t kValidationSeedOffset = 80000;
+// One seed per room; the splits' rooms, and the training, test, negative and validation
+// rooms of a split, never meet.
+enum RoomKind : uint64_t {
+  kTrainRoom = 0,
+  kTestRoom = 1,
+  kNegativeRoom = 2,
+  kValidationRoom = 3,
+  kValidationNegativeRoom = 4,
+};
+uint64_t RoomSeed(const StereoEvalOptions& o, RoomKind kind, uint64_t index) {
+  return ((o.seed * 2 + static_cast<uint64_t>(o.split)) * 8 + kind) * 1000000 + index;
+}
 
 enum Answerer { kThesisRule = 0, kFusedRule = 1, kShapeContext = 2, kAnswerers = 3 };
 const char* const kAnswererNames[kAnswerers] = {"thesis", "fused", "shape context"};
@@ -33,6 +42,8 @@ struct TestJob {
   int object = 0;
   sim::StereoConditions conditions;
   int pair = 0;
+  uint64_t room = 0;      // the seed of its room
+  bool negative = false;  // the room without its object
 };
 
 struct TestResult {
@@ -41,13 +52,13 @@ struct TestResult {
   double ms[kAnswerers] = {0, 0, 0};
   double render_ms = 0;
   bool scale_measured = false;
-  double d = 0, truth_d = 0, distance_m = 0, extent_m = 0;
+  double d = 0, distance_m = 0, extent_m = 0;
   bool silhouette_measured = false;
-  double silhouette = 0, truth_silhouette = 0;
-  std::string fused_status;                   // Recognise()'s error, if any
+  double silhouette = 0;
+  double truth_scale = 0;    // VisibleExtent of the object
+  std::string fused_status;  // Recognise()'s error, if any
   std::vector<StereoCandidate> fused_candidates;
 };
-
 
 std::vector<cv::Point2f> ToFloat(const std::vector<cv::Point>& points) {
   return std::vector<cv::Point2f>(points.begin(), points.end());
@@ -64,31 +75,37 @@ double Percentile(std::vector<double> v, double q) {
   return v[i];
 }
 
-// `silhouette`: the silhouette scale against its truth, else the thesis's D.
+// `silhouette`: the silhouette scale against the truth, else the thesis's D; every
+// positive pair within 2 m, an unmeasured one as an infinite error.
 ScaleError Summarise(const std::string& name, const std::vector<const TestResult*>& results,
                      bool silhouette) {
   ScaleError e;
   e.object = name;
-  std::vector<double> errors;
+  std::vector<double> errors, measured;
   for (const TestResult* r : results) {
-    const bool measured = silhouette ? r->silhouette_measured : r->scale_measured;
+    if (r->truth_scale <= 0 || r->distance_m > 2.0) continue;
+    const bool ok = silhouette ? r->silhouette_measured : r->scale_measured;
     const double d = silhouette ? r->silhouette : r->d;
-    const double truth = silhouette ? r->truth_silhouette : r->truth_d;
-    if (!measured || truth <= 0 || r->distance_m > 2.0) continue;
-    errors.push_back(100 * std::abs(d - truth) / truth);
+    errors.push_back(ok ? 100 * std::abs(d - r->truth_scale) / r->truth_scale
+                        : std::numeric_limits<double>::infinity());
     e.mean_distance_m += r->distance_m;
-    e.mean_d_m += d;
-    e.mean_truth_d_m += truth;
+    e.mean_truth_d_m += r->truth_scale;
     e.true_extent_m += r->extent_m;
+    if (!ok) continue;
+    measured.push_back(errors.back());
+    e.mean_d_m += d;
   }
   e.pairs = static_cast<int>(errors.size());
+  e.measured = static_cast<int>(measured.size());
   if (e.pairs == 0) return e;
   e.mean_distance_m /= e.pairs;
-  e.mean_d_m /= e.pairs;
   e.mean_truth_d_m /= e.pairs;
   e.true_extent_m /= e.pairs;
+  if (e.measured > 0) e.mean_d_m /= e.measured;
   e.median_percent = Percentile(errors, 0.5);
   e.p90_percent = Percentile(errors, 0.9);
+  e.measured_median_percent = Percentile(measured, 0.5);
+  e.measured_p90_percent = Percentile(measured, 0.9);
   e.within_3_percent =
       std::count_if(errors.begin(), errors.end(), [](double x) { return x <= 3.0; }) /
       static_cast<double>(e.pairs);
@@ -115,23 +132,21 @@ Status WriteCandidatesCsv(const std::string& path, const std::vector<TestJob>& j
          "colour_similarity,shape_similarity,score,accepted,why_not\n";
   for (size_t i = 0; i < jobs.size(); ++i) {
     const TestResult& r = results[i];
-    const std::string head = std::to_string(i) + "," + objects[jobs[i].object]->name + "," +
-                             sim::StereoConditionName(jobs[i].conditions.condition) + "," +
-                             std::to_string(jobs[i].conditions.step) + "," +
-                             std::to_string(jobs[i].pair) + "," +
-                             (r.answer[kFusedRule] < 0 ? std::string("none")
-                                                       : objects[r.answer[kFusedRule]]->name);
+    const std::string head =
+        std::to_string(i) + "," + objects[jobs[i].object]->name + "," +
+        sim::StereoConditionName(jobs[i].conditions.condition) + "," +
+        std::to_string(jobs[i].conditions.step) + "," + std::to_string(jobs[i].pair) + "," +
+        (r.answer[kFusedRule] < 0 ? std::string("none") : objects[r.answer[kFusedRule]]->name);
     if (!r.fused_status.empty()) {
       out << head << ",,0,0,0,100,0,0,100,0,0,0,0," << CsvText(r.fused_status) << "\n";
     }
     for (const StereoCandidate& c : r.fused_candidates) {
       const StereoClassModel& m = models[c.model];
       out << head << "," << objects[object_of_model[c.model]]->name << "," << c.measured << ","
-          << c.scale_m << "," << m.train_scale_m << "," << c.error_p << ","
-          << c.silhouette_scale_m << "," << m.train_silhouette_scale_m << ","
-          << c.silhouette_error_p << "," << c.colour_similarity
-          << "," << c.shape_similarity << "," << c.score << "," << c.accepted << ","
-          << CsvText(c.why_not) << "\n";
+          << c.scale_m << "," << m.train_scale_m << "," << c.error_p << "," << c.silhouette_scale_m
+          << "," << m.train_silhouette_scale_m << "," << c.silhouette_error_p << ","
+          << c.colour_similarity << "," << c.shape_similarity << "," << c.score << "," << c.accepted
+          << "," << CsvText(c.why_not) << "\n";
     }
   }
   return out.good() ? Status::Ok()
@@ -142,6 +157,9 @@ Status WriteCandidatesCsv(const std::string& path, const std::vector<TestJob>& j
 
 Status StereoEvalOptions::Validate() const {
   if (data_dir.empty()) return Status::InvalidArgument("data_dir: empty");
+  if (split != sim::StereoSplit::kDevelopment && split != sim::StereoSplit::kTest) {
+    return Status::InvalidArgument("split: unknown value");
+  }
   if (train_pairs < 1) return Status::InvalidArgument("train_pairs: must be >= 1");
   if (pairs_per_step < 1) return Status::InvalidArgument("pairs_per_step: must be >= 1");
   if (steps < 1 || steps > sim::kStereoConditionSteps) {
@@ -151,9 +169,52 @@ Status StereoEvalOptions::Validate() const {
     return Status::InvalidArgument("shape_context_samples: must be >= 10");
   }
   if (threads < 1) return Status::InvalidArgument("threads: must be >= 1");
-  if (fit_rooms < 0 || fit_rooms > 20) return Status::InvalidArgument("fit_rooms: must be in [0, 20]");
+  if (negatives_per_object < 0 || negatives_per_object > 100) {
+    return Status::InvalidArgument("negatives_per_object: must be in [0, 100]");
+  }
+  if (fit_rooms < 0 || fit_rooms > 20)
+    return Status::InvalidArgument("fit_rooms: must be in [0, 20]");
+  if (fit_rooms > 0 && split != sim::StereoSplit::kDevelopment) {
+    return Status::InvalidArgument(
+        "fit_rooms: the fused weights are fitted on the development split only");
+  }
+  if (!write_fit.empty() && fit_rooms == 0) {
+    return Status::InvalidArgument("write_fit: needs fit_rooms > 0");
+  }
   if (pairs_per_step > 20) return Status::InvalidArgument("pairs_per_step: must be <= 20");
   return Status::Ok();
+}
+
+std::string FusedRuleFitHeader(const FusedFit& fit, const StereoEvalOptions& o) {
+  char buf[512];
+  std::string command_line = "silhouette-eval stereo --split development --seed " +
+                             std::to_string(o.seed) + " --train-pairs " +
+                             std::to_string(o.train_pairs) + " --steps " + std::to_string(o.steps) +
+                             " --negatives " + std::to_string(o.negatives_per_object) +
+                             " --fit-rooms " + std::to_string(o.fit_rooms);
+  for (const std::string& name : o.objects) command_line += " --object " + name;
+  for (const std::string& name : o.conditions) command_line += " --condition " + name;
+  command_line += " --write-fit " + o.write_fit;
+  std::ostringstream h;
+  h << "// The fused rule's fitted weights (StereoRecogniser::Params), written by\n"
+       "//   "
+    << command_line
+    << "\n"
+       "// from recognitions of the development split's validation rooms (neither training\n"
+       "// nor test rooms; tools/eval/stereo_evaluation.h). Do not edit by hand: rerun the\n"
+       "// command and commit this file with its report (docs/results/stereo_fit.md).\n";
+  std::snprintf(buf, sizeof(buf),
+                "// Validation: %d of %d pairs correct (%d with the weights before the fit).\n",
+                fit.correct, fit.pairs, fit.base_correct);
+  h << buf << "#pragma once\n\nnamespace silhouette::fitted {\n\n"
+    << "struct FusedRuleWeights {\n"
+       "  double weight_scale, weight_colour, weight_shape, error_p_scale, min_score;\n};\n\n";
+  std::snprintf(buf, sizeof(buf),
+                "inline constexpr FusedRuleWeights kFusedRule = {%.2f, %.2f, %.2f, %.1f, %.2f};\n",
+                fit.params.weight_scale, fit.params.weight_colour, fit.params.weight_shape,
+                fit.params.error_p_scale, fit.params.min_score);
+  h << buf << "\n}  // namespace silhouette::fitted\n";
+  return h.str();
 }
 
 Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
@@ -165,10 +226,10 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
                               sim::MeshCatalog::LoadSharedData(options.data_dir));
   std::vector<const sim::StereoObject*> objects;
   if (options.objects.empty()) {
-    for (const sim::StereoObject& o : sim::StereoObjects()) objects.push_back(&o);
+    for (const sim::StereoObject& o : sim::StereoObjects(options.split)) objects.push_back(&o);
   } else {
     for (const std::string& name : options.objects) {
-      const sim::StereoObject* o = sim::FindStereoObject(name);
+      const sim::StereoObject* o = sim::FindStereoObject(name, options.split);
       if (o == nullptr) return Status::InvalidArgument("objects: unknown object '" + name + "'");
       objects.push_back(o);
     }
@@ -185,12 +246,19 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
   }
   StereoEvalReport report;
   for (const auto* o : objects) report.objects.push_back(o->name);
-  for (sim::StereoCondition c : conditions) report.conditions.push_back(sim::StereoConditionName(c));
+  for (sim::StereoCondition c : conditions)
+    report.conditions.push_back(sim::StereoConditionName(c));
 
   const sim::StereoRenderer renderer((sim::StereoRenderer::Params()));
   const StereoExampleMaker maker((StereoExampleMaker::Params()));
   SILHOUETTE_ASSIGN_OR_RETURN(const sim::StereoConditions base,
                               sim::StereoConditions::Step(sim::StereoCondition::kBase, 0));
+  auto render = [&](const TestJob& job) {
+    sim::StereoSceneParams scene;
+    scene.omit_object = job.negative;
+    return sim::MakeStereoSample(*objects[job.object], job.conditions, catalog, renderer, job.room,
+                                 scene);
+  };
 
   // Training: labelled pairs at the base condition, in their own rooms.
   const int n_train = static_cast<int>(objects.size()) * options.train_pairs;
@@ -198,10 +266,10 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
   std::vector<double> extent(objects.size(), 0);
   ParallelFor(n_train, options.threads, [&](int i) {
     const int o = i / options.train_pairs, k = i % options.train_pairs;
-    Result<sim::StereoSample> s = sim::MakeStereoSample(
-        *objects[o], base, catalog, renderer, options.seed * 100000 + kTrainSeedOffset + k);
-    trained[i] = s.ok() ? maker.Make(PairOf(*s), s->frame.left_mask)
-                        : Result<StereoExample>(s.status());
+    Result<sim::StereoSample> s =
+        render(TestJob{o, base, k, RoomSeed(options, kTrainRoom, static_cast<uint64_t>(i))});
+    trained[i] =
+        s.ok() ? maker.Make(PairOf(*s), s->frame.left_mask) : Result<StereoExample>(s.status());
     if (s.ok() && k == 0) extent[o] = s->true_scale_m;
   });
   std::vector<StereoSignature> signatures(objects.size());
@@ -214,8 +282,8 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
         report.training_scales[objects[o]->name].emplace_back(e->scale_m, e->silhouette_scale_m);
         signatures[o].examples.push_back(std::move(e).value());
       } else {
-        report.training_failures.push_back(objects[o]->name + " pair " + std::to_string(k) +
-                                           ": " + e.status().ToString());
+        report.training_failures.push_back(objects[o]->name + " pair " + std::to_string(k) + ": " +
+                                           e.status().ToString());
       }
     }
     report.training_examples[objects[o]->name] = static_cast<int>(signatures[o].examples.size());
@@ -236,43 +304,61 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
   if (models.empty()) return Status::FailedPrecondition("no object gave a training example");
   progress.Line("trained " + std::to_string(models.size()) + " of " +
                 std::to_string(objects.size()) + " objects");
+  auto model_of_object = [&](int object) {
+    for (size_t m = 0; m < models.size(); ++m) {
+      if (object_of_model[m] == object) return static_cast<int>(m);
+    }
+    return -1;
+  };
 
-  // Tests: every condition's chosen steps, pairs_per_step rooms each.
+  // Tests: every condition's chosen steps, pairs_per_step rooms each; then the rooms
+  // without their object, under the object's test conditions in turn.
   std::vector<TestJob> jobs;
   for (size_t o = 0; o < objects.size(); ++o) {
+    const size_t first = jobs.size();
     for (sim::StereoCondition c : conditions) {
       const std::vector<sim::StereoConditions> steps = sim::StereoConditions::Steps(c);
       for (int s = 0; s < options.steps; ++s) {
-        const int step = options.steps == 1
-                             ? 0
-                             : s * (static_cast<int>(steps.size()) - 1) / (options.steps - 1);
+        const int step =
+            options.steps == 1 ? 0 : s * (static_cast<int>(steps.size()) - 1) / (options.steps - 1);
         for (int j = 0; j < options.pairs_per_step; ++j) {
-          jobs.push_back(TestJob{static_cast<int>(o), steps[step], j});
+          jobs.push_back(TestJob{static_cast<int>(o), steps[step], j,
+                                 RoomSeed(options, kTestRoom, jobs.size())});
         }
       }
     }
+    const size_t positives = jobs.size() - first;
+    for (int k = 0; k < options.negatives_per_object && positives > 0; ++k) {
+      TestJob job = jobs[first + (k * positives) / options.negatives_per_object];
+      job.pair = k;
+      job.negative = true;
+      job.room = RoomSeed(options, kNegativeRoom, o * 1000 + k);
+      jobs.push_back(job);
+    }
   }
   if (options.fit_rooms > 0) {
-    // Validation pairs: the test steps in rooms of their own (seed offset), recognised
-    // by the fused rule once; the weights are fitted on their candidates.
+    // Validation pairs: the test steps (and the negatives) in rooms of their own,
+    // recognised by the fused rule once; the weights are fitted on their candidates.
     std::vector<TestJob> fit_jobs;
     for (const TestJob& job : jobs) {
-      if (job.pair != 0) continue;
-      for (int j = 0; j < options.fit_rooms; ++j) fit_jobs.push_back(TestJob{job.object, job.conditions, j});
+      if (job.pair != 0 && !job.negative) continue;
+      for (int j = 0; j < options.fit_rooms; ++j) {
+        TestJob f = job;
+        f.pair = j;
+        f.room = RoomSeed(options, job.negative ? kValidationNegativeRoom : kValidationRoom,
+                          fit_jobs.size());
+        fit_jobs.push_back(f);
+      }
     }
     std::vector<FitPair> fit_pairs(fit_jobs.size());
     std::vector<Status> fit_status(fit_jobs.size());
     ParallelFor(static_cast<int>(fit_jobs.size()), options.threads, [&](int i) {
-      Result<sim::StereoSample> s = sim::MakeStereoSample(
-          *objects[fit_jobs[i].object], fit_jobs[i].conditions, catalog, renderer,
-          options.seed * 100000 + kValidationSeedOffset + fit_jobs[i].pair);
+      Result<sim::StereoSample> s = render(fit_jobs[i]);
       if (!s.ok()) {
         fit_status[i] = s.status();
         return;
       }
-      for (size_t m = 0; m < models.size(); ++m) {
-        if (object_of_model[m] == fit_jobs[i].object) fit_pairs[i].true_model = static_cast<int>(m);
-      }
+      fit_pairs[i].true_model = fit_jobs[i].negative ? -1 : model_of_object(fit_jobs[i].object);
       Result<StereoRecognition> rec = fused.Recognise(PairOf(*s), models);
       if (rec.ok()) fit_pairs[i].candidates = std::move(rec->candidates);
     });
@@ -283,6 +369,13 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
     report.fitted = true;
     progress.Line("fitted the fused rule on " + std::to_string(fit_pairs.size()) +
                   " validation pairs");
+    if (!options.write_fit.empty()) {
+      std::ofstream out(options.write_fit);
+      out << FusedRuleFitHeader(report.fused_fit, options);
+      if (!out.good()) {
+        return Status::InvalidArgument("write_fit: cannot write '" + options.write_fit + "'");
+      }
+    }
   }
   const ShapeContextMatcher::Params sc_params{.samples = options.shape_context_samples};
   const ShapeContextMatcher shape_context(sc_params);
@@ -295,9 +388,7 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
     const TestJob& job = jobs[i];
     TestResult& r = results[i];
     const double t0 = ThreadCpuMs();
-    Result<sim::StereoSample> s =
-        sim::MakeStereoSample(*objects[job.object], job.conditions, catalog, renderer,
-                              options.seed * 100000 + kTestSeedOffset + job.pair);
+    Result<sim::StereoSample> s = render(job);
     r.render_ms = ThreadCpuMs() - t0;
     if (!s.ok()) {
       r.status = s.status();
@@ -338,23 +429,22 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
       }
       r.ms[kShapeContext] = ThreadCpuMs() - t;
     }
-    // The 3D scale under the true class's colours, against the true disparities.
-    for (size_t m = 0; m < models.size(); ++m) {
-      if (object_of_model[m] != job.object) continue;
-      Result<StereoMeasurement> mm = measurer.Measure(pair, models[m].colour);
-      if (!mm.ok()) break;
-      const cv::Mat1f truth_disparity(s->frame.left_disparity);
+    // The 3D scale under the true class's colours, against the visible object's truth.
+    const int m = job.negative ? -1 : model_of_object(job.object);
+    if (m >= 0) {
       r.distance_m = s->distance_m;
       r.extent_m = s->true_scale_m;
-      r.silhouette_measured = true;
-      r.silhouette = mm->silhouette.scale_m;
-      r.truth_silhouette = TruthSilhouetteScale(mm->left.mask, s->frame.left_mask, truth_disparity,
-                                                pair.calibration);
-      if (!mm->thesis_status.ok()) break;
-      r.scale_measured = true;
-      r.d = mm->scale.scale_m;
-      r.truth_d = TruthScaleOfMatches(mm->matches, mm->left_features, truth_disparity,
-                                      pair.calibration);
+      r.truth_scale =
+          VisibleExtent(s->frame.left_mask, cv::Mat1f(s->frame.left_disparity), pair.calibration);
+      Result<StereoMeasurement> mm = measurer.Measure(pair, models[m].colour);
+      if (mm.ok()) {
+        r.silhouette_measured = true;
+        r.silhouette = mm->silhouette.scale_m;
+        if (mm->thesis_status.ok()) {
+          r.scale_measured = true;
+          r.d = mm->scale.scale_m;
+        }
+      }
     }
     std::lock_guard<std::mutex> lock(done_mu);
     if (++done % 100 == 0) {
@@ -365,7 +455,7 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
   report.tables.resize(kAnswerers);
   for (int a = 0; a < kAnswerers; ++a) report.tables[a].rule = kAnswererNames[a];
   std::map<std::string, std::vector<const TestResult*>> by_object;
-  double render = 0, ms[kAnswerers] = {0, 0, 0};
+  double render_ms = 0, ms[kAnswerers] = {0, 0, 0};
   for (size_t i = 0; i < jobs.size(); ++i) {
     const TestResult& r = results[i];
     if (!r.status.ok()) return r.status.WithPrefix("test pair " + std::to_string(i));
@@ -373,23 +463,29 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
     const std::string condition = sim::StereoConditionName(jobs[i].conditions.condition);
     for (int a = 0; a < kAnswerers; ++a) {
       Outcome o;
-      if (r.answer[a] < 0) {
-        o.false_negative = 1;
-      } else if (r.answer[a] == jobs[i].object) {
-        o.correct = 1;
+      if (jobs[i].negative) {
+        (r.answer[a] < 0 ? o.correct : o.false_positive) = 1;
+        report.tables[a].negatives.Add(o);
       } else {
-        o.false_positive = 1;
+        if (r.answer[a] < 0) {
+          o.false_negative = 1;
+        } else if (r.answer[a] == jobs[i].object) {
+          o.correct = 1;
+        } else {
+          o.false_positive = 1;
+        }
+        report.tables[a].cells[object][condition].Add(o);
+        report.tables[a].overall.Add(o);
       }
-      report.tables[a].cells[object][condition].Add(o);
-      report.tables[a].overall.Add(o);
       ms[a] += r.ms[a];
     }
-    render += r.render_ms;
-    by_object[object].push_back(&r);
+    render_ms += r.render_ms;
+    if (!jobs[i].negative) by_object[object].push_back(&r);
   }
-  report.test_pairs = static_cast<int>(jobs.size());
+  report.negative_pairs = report.tables[0].negatives.total();
+  report.test_pairs = static_cast<int>(jobs.size()) - report.negative_pairs;
   const double n = std::max<double>(1, jobs.size());
-  report.render_ms = render / n;
+  report.render_ms = render_ms / n;
   report.recognise_ms_thesis = ms[kThesisRule] / n;
   report.recognise_ms_fused = ms[kFusedRule] / n;
   report.shape_context_ms = ms[kShapeContext] / n;
@@ -402,8 +498,8 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
   report.scale_overall = Summarise("all", all, false);
   report.silhouette_scale_overall = Summarise("all", all, true);
   if (!options.candidates_csv.empty()) {
-    SILHOUETTE_RETURN_IF_ERROR(
-        WriteCandidatesCsv(options.candidates_csv, jobs, results, objects, models, object_of_model));
+    SILHOUETTE_RETURN_IF_ERROR(WriteCandidatesCsv(options.candidates_csv, jobs, results, objects,
+                                                  models, object_of_model));
   }
   report.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -417,11 +513,13 @@ std::string FormatStereoMarkdown(const StereoEvalReport& r, const StereoEvalOpti
     std::snprintf(buf, sizeof(buf), "%.1f", total > 0 ? 100.0 * part / total : 0.0);
     return std::string(buf);
   };
-  md << "### Table 4.1 on rendered pairs\n\n";
-  md << r.test_pairs << " test pairs: " << r.objects.size() << " objects x "
-     << r.conditions.size() << " conditions x " << options.steps << " steps x "
-     << options.pairs_per_step << " rooms; training " << options.train_pairs
-     << " labelled pairs per object at the base condition, in other rooms.\n\n";
+  md << "### Table 4.1 on rendered pairs, " << sim::StereoSplitName(options.split) << " split\n\n";
+  md << r.test_pairs << " test pairs: " << r.objects.size() << " objects x " << r.conditions.size()
+     << " conditions x " << options.steps << " steps x " << options.pairs_per_step
+     << " pairs, each in its own room; training " << options.train_pairs
+     << " labelled pairs per object at the base condition, in other rooms; and " << r.negative_pairs
+     << " pairs of rooms without their object (" << options.negatives_per_object
+     << " per object; right when no class is answered).\n\n";
   for (const RuleTable& t : r.tables) {
     md << "#### " << t.rule << "\n\n| object |";
     for (const std::string& c : r.conditions) md << " " << c << " correct / fp / fn (%) |";
@@ -433,9 +531,12 @@ std::string FormatStereoMarkdown(const StereoEvalReport& r, const StereoEvalOpti
       Outcome sum;
       for (const std::string& c : r.conditions) {
         auto it = t.cells.find(o);
-        const Outcome cell = it == t.cells.end() ? Outcome{} : it->second.count(c) ? it->second.at(c) : Outcome{};
-        md << " " << pct(cell.correct, cell.total()) << " / " << pct(cell.false_positive, cell.total())
-           << " / " << pct(cell.false_negative, cell.total()) << " |";
+        const Outcome cell = it == t.cells.end()   ? Outcome{}
+                             : it->second.count(c) ? it->second.at(c)
+                                                   : Outcome{};
+        md << " " << pct(cell.correct, cell.total()) << " / "
+           << pct(cell.false_positive, cell.total()) << " / "
+           << pct(cell.false_negative, cell.total()) << " |";
         sum.Add(cell);
       }
       md << " " << pct(sum.correct, sum.total()) << " |\n";
@@ -446,20 +547,24 @@ std::string FormatStereoMarkdown(const StereoEvalReport& r, const StereoEvalOpti
       for (const auto& [o, row] : t.cells) {
         if (row.count(c)) cond.Add(row.at(c));
       }
-      md << " " << pct(cond.correct, cond.total()) << " / " << pct(cond.false_positive, cond.total())
-         << " / " << pct(cond.false_negative, cond.total()) << " |";
+      md << " " << pct(cond.correct, cond.total()) << " / "
+         << pct(cond.false_positive, cond.total()) << " / "
+         << pct(cond.false_negative, cond.total()) << " |";
     }
     md << " **" << pct(t.overall.correct, t.overall.total()) << "** |\n\n";
   }
-  md << "| recogniser | overall correct | false positive | false negative | CPU ms per pair |\n";
-  md << "|---|---|---|---|---|\n";
+  md << "| recogniser | overall correct | false positive | false negative | no object: answered "
+        "none | CPU ms per pair |\n";
+  md << "|---|---|---|---|---|---|\n";
   const double ms[3] = {r.recognise_ms_thesis, r.recognise_ms_fused, r.shape_context_ms};
   for (size_t a = 0; a < r.tables.size(); ++a) {
     const Outcome& o = r.tables[a].overall;
-    std::snprintf(buf, sizeof(buf), "| %s | %s %% | %s %% | %s %% | %.1f |\n",
+    const Outcome& neg = r.tables[a].negatives;
+    std::snprintf(buf, sizeof(buf), "| %s | %s %% | %s %% | %s %% | %s %% (%d) | %.1f |\n",
                   r.tables[a].rule.c_str(), pct(o.correct, o.total()).c_str(),
                   pct(o.false_positive, o.total()).c_str(),
-                  pct(o.false_negative, o.total()).c_str(), ms[a]);
+                  pct(o.false_negative, o.total()).c_str(), pct(neg.correct, neg.total()).c_str(),
+                  neg.total(), ms[a]);
     md << buf;
   }
   md << "\nThesis (its own photographs, its rule): about 93.6 % overall; target for the fused "
@@ -468,8 +573,9 @@ std::string FormatStereoMarkdown(const StereoEvalReport& r, const StereoEvalOpti
     const FusedFit& f = r.fused_fit;
     const StereoRecogniser::Params d;
     md << "### Fused-rule weights fitted on validation rooms\n\n";
-    md << f.pairs << " validation pairs (the test steps in rooms that are neither training nor "
-                     "test rooms), grid search:\n\n";
+    md << f.pairs
+       << " validation pairs (the test steps, and rooms without their object, in "
+          "rooms that are neither training nor test rooms), grid search:\n\n";
     md << "| | weight scale | weight colour | weight shape | errorP scale | min score | "
           "validation correct |\n|---|---|---|---|---|---|---|\n";
     std::snprintf(buf, sizeof(buf), "| defaults | %.1f | %.1f | %.1f | %.0f | %.2f | %s %% |\n",
@@ -482,24 +588,28 @@ std::string FormatStereoMarkdown(const StereoEvalReport& r, const StereoEvalOpti
     md << buf;
   }
   auto scale_table = [&](const std::vector<ScaleError>& per_object, const ScaleError& overall) {
-    md << "| object | pairs | mean distance | median error | 90th percentile | within 3 % | mean "
-          "measured | mean truth | mesh extent |\n|---|---|---|---|---|---|---|---|---|\n";
+    md << "| object | pairs | measured | mean distance | median error | 90th percentile | within "
+          "3 % | measured: median / 90th pct | mean measured | mean truth | mesh extent |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|\n";
     std::vector<ScaleError> rows = per_object;
     rows.push_back(overall);
     for (const ScaleError& e : rows) {
       std::snprintf(buf, sizeof(buf),
-                    "| %s | %d | %.2f m | %.2f %% | %.2f %% | %.0f %% | %.3f m | %.3f m | %.3f m |\n",
-                    e.object.c_str(), e.pairs, e.mean_distance_m, e.median_percent, e.p90_percent,
-                    100 * e.within_3_percent, e.mean_d_m, e.mean_truth_d_m, e.true_extent_m);
+                    "| %s | %d | %d | %.2f m | %.2f %% | %.2f %% | %.0f %% | %.2f / %.2f %% | %.3f "
+                    "m | %.3f m | %.3f m |\n",
+                    e.object.c_str(), e.pairs, e.measured, e.mean_distance_m, e.median_percent,
+                    e.p90_percent, 100 * e.within_3_percent, e.measured_median_percent,
+                    e.measured_p90_percent, e.mean_d_m, e.mean_truth_d_m, e.true_extent_m);
       md << buf;
     }
   };
   md << "### 3D scale within 2 m (12 cm baseline)\n\n";
-  md << "The thesis's D of the true class's measurement against the same matched features at "
-        "the renderer's true disparity:\n\n";
+  md << "Against the renderer's truth: the largest distance between two of the object's visible "
+        "3D points. Every test pair within 2 m counts; one where the true class's colours found "
+        "no object (or the thesis's chain no D) counts as an infinite error (inf).\n\n"
+        "The thesis's D of the true class's measurement:\n\n";
   scale_table(r.scale_errors, r.scale_overall);
-  md << "\nThe silhouette scale (ours, used by the fused rule) against the same silhouette "
-        "edges at the renderer's true disparity:\n\n";
+  md << "\nThe silhouette scale (ours, used by the fused rule):\n\n";
   scale_table(r.silhouette_scale_errors, r.silhouette_scale_overall);
   md << "\n### Training examples\n\nD and silhouette scale of each labelled training pair, "
         "against the mesh's extent (largest vertex distance).\n\n"

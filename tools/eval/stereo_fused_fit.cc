@@ -2,24 +2,26 @@
 
 namespace silhouette::eval {
 
+int FusedAnswer(const FitPair& pair, const StereoRecogniser::Params& params) {
+  const StereoCandidate* best = nullptr;
+  double best_score = 0;
+  for (const StereoCandidate& c : pair.candidates) {
+    if (!c.measured) continue;
+    const double score = StereoRecogniser::FusedScore(params, c.rule_error_p, c.colour_similarity,
+                                                      c.shape_similarity);
+    if (best == nullptr || score > best_score) {
+      best = &c;
+      best_score = score;
+    }
+  }
+  return best != nullptr && StereoRecogniser::FusedAccepted(params, best_score, best->rule_error_p)
+             ? best->model
+             : -1;
+}
+
 int CorrectAnswers(const std::vector<FitPair>& pairs, const StereoRecogniser::Params& params) {
   int correct = 0;
-  for (const FitPair& p : pairs) {
-    // The rule's answer: the best-scoring measured candidate, if it is accepted.
-    const StereoCandidate* best = nullptr;
-    double best_score = 0;
-    for (const StereoCandidate& c : p.candidates) {
-      if (!c.measured) continue;
-      const double score = StereoRecogniser::FusedScore(params, c.rule_error_p, c.colour_similarity,
-                                                        c.shape_similarity);
-      if (best == nullptr || score > best_score) {
-        best = &c;
-        best_score = score;
-      }
-    }
-    correct += best != nullptr && best->model == p.true_model &&
-               StereoRecogniser::FusedAccepted(params, best_score, best->rule_error_p);
-  }
+  for (const FitPair& p : pairs) correct += FusedAnswer(p, params) == p.true_model;
   return correct;
 }
 

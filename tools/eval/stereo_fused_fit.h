@@ -13,7 +13,7 @@
 namespace silhouette::eval {
 
 // One validation pair: the fused rule's candidates and the index (into the models) of
-// the true class.
+// the true class; -1 for a pair that shows none of them (right when nothing is answered).
 struct FitPair {
   int true_model = -1;
   std::vector<StereoCandidate> candidates;
@@ -29,8 +29,12 @@ struct FusedFit {
 // order (weights, then errorP scale, then threshold, each ascending).
 FusedFit FitFusedWeights(const std::vector<FitPair>& pairs, const StereoRecogniser::Params& base);
 
-// How many of `pairs` `params` answers correctly (the best-scoring measured candidate,
-// accepted, is the true class).
+// The model `params` answers for `pair`: the best-scoring measured candidate when it is
+// accepted, else -1 (none).
+int FusedAnswer(const FitPair& pair, const StereoRecogniser::Params& params);
+
+// How many of `pairs` `params` answers correctly (FusedAnswer is the true model, -1 for
+// a pair without one).
 int CorrectAnswers(const std::vector<FitPair>& pairs, const StereoRecogniser::Params& params);
 
 }  // namespace silhouette::eval

@@ -1,6 +1,8 @@
 #include "tools/eval/stereo_truth.h"
 
 #include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
 
 #include "silhouette/stereo/scale/object_scale.h"
 
@@ -64,6 +66,30 @@ double TruthSilhouetteScale(const cv::Mat& left_mask, const cv::Mat& truth_mask,
     }
   }
   return FarthestPair(truth).distance;
+}
+
+double VisibleExtent(const cv::Mat& mask, const cv::Mat1f& disparity,
+                     const StereoCalibration& calibration, int max_points) {
+  const int pixels = cv::countNonZero(mask);
+  if (pixels == 0) return 0;
+  const int stride = std::max(1, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(pixels) /
+                                                                      std::max(1, max_points)))));
+  std::vector<Eigen::Vector3d> points;
+  auto add = [&](int u, int v) {
+    const float d = disparity(v, u);
+    if (d > 0) points.push_back(TriangulateDisparity(calibration, u, v, d));
+  };
+  for (int v = 0; v < mask.rows; v += stride) {
+    for (int u = 0; u < mask.cols; u += stride) {
+      if (mask.at<uint8_t>(v, u) != 0) add(u, v);
+    }
+  }
+  std::vector<std::vector<cv::Point>> outlines;
+  cv::findContours(mask.clone(), outlines, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  for (const std::vector<cv::Point>& outline : outlines) {
+    for (const cv::Point& p : outline) add(p.x, p.y);
+  }
+  return FarthestPair(points).distance;
 }
 
 }  // namespace silhouette::eval

@@ -35,4 +35,13 @@ double TruthScaleOfMatches(const std::vector<StereoMatch>& matches,
 double TruthSilhouetteScale(const cv::Mat& left_mask, const cv::Mat& truth_mask,
                             const cv::Mat1f& disparity, const StereoCalibration& calibration);
 
+// The renderer's truth of an object's 3D scale: the largest distance between two of its
+// visible 3D points, every pixel of `mask` (CV_8UC1, the object's true left mask) with
+// a true disparity, triangulated. Pixels are taken on a grid of the stride that keeps
+// at most `max_points` of them, plus every pixel of the mask's outline (where the
+// farthest pair lies when the object does not face the camera with a concave front).
+// 0 when no pixel has a disparity.
+double VisibleExtent(const cv::Mat& mask, const cv::Mat1f& disparity,
+                     const StereoCalibration& calibration, int max_points = 2500);
+
 }  // namespace silhouette::eval

@@ -6,11 +6,11 @@
 //   two classes have similar sizes (the thesis's TV and bookcase) it cannot tell them
 //   apart: its own weakness (sec. 4.2).
 // - kFused (ours): compares 3D scales by the silhouette scale (SilhouetteScale,
-//   far steadier than D; D where a class has no silhouette scale stored), also compares the segmented silhouette with the class's
-//   training silhouettes by the range pipeline's contour descriptors (rotation-invariant
-//   ones: Zernike and ART magnitudes, so the thesis's roll condition does not change
-//   them), and ranks by a weighted sum of the scale agreement exp(-errorP / scale), the
-//   colour similarity and the shape similarity.
+//   far steadier than D; D where a class has no silhouette scale stored), also compares the
+//   segmented silhouette with the class's training silhouettes by the range pipeline's contour
+//   descriptors (rotation-invariant ones: Zernike and ART magnitudes, so the thesis's roll
+//   condition does not change them), and ranks by a weighted sum of the scale agreement exp(-errorP
+//   / scale), the colour similarity and the shape similarity.
 // Immutable after construction: Recognise() is thread-safe.
 #pragma once
 
@@ -22,6 +22,7 @@
 #include "silhouette/core/result.h"
 #include "silhouette/core/stage_timer.h"
 #include "silhouette/descriptors/contour_descriptors.h"
+#include "silhouette/stereo/recognise/fused_rule_fit.h"
 #include "silhouette/stereo/recognise/stereo_measurer.h"
 #include "silhouette/stereo/stereo_types.h"
 
@@ -31,8 +32,8 @@ namespace silhouette {
 struct StereoClassModel {
   int64_t class_id = 0;
   std::string class_name;
-  ColourDescriptor colour;    // the first example's: what segments the object
-  double train_scale_m = 0;   // trainD: the median of the examples' D (0: none has one)
+  ColourDescriptor colour;   // the first example's: what segments the object
+  double train_scale_m = 0;  // trainD: the median of the examples' D (0: none has one)
   // The median of the examples' silhouette scales (0: none has one, older examples).
   double train_silhouette_scale_m = 0;
   std::vector<ContourFeatures> shapes;  // per example with usable features, its outline's
@@ -42,13 +43,13 @@ enum class StereoRule : int { kThesis = 1, kFused = 2 };
 const char* StereoRuleName(StereoRule rule);  // "thesis", "fused"
 
 struct StereoCandidate {
-  int model = -1;               // index into the models passed to Recognise()
-  bool measured = false;        // colours found and a 3D scale measured
-  std::string why_not;          // when not measured: the stage's message
-  double scale_m = 0;           // testD under this class's colours (0: no D measured)
-  double error_p = 100;         // eq. 3.6 on D; 100 when not measured
-  double silhouette_scale_m = 0;   // the silhouette scale under this class's colours
-  double silhouette_error_p = 100; // eq. 3.6 on the silhouette scales; 100 when either is 0
+  int model = -1;                   // index into the models passed to Recognise()
+  bool measured = false;            // colours found and a 3D scale measured
+  std::string why_not;              // when not measured: the stage's message
+  double scale_m = 0;               // testD under this class's colours (0: no D measured)
+  double error_p = 100;             // eq. 3.6 on D; 100 when not measured
+  double silhouette_scale_m = 0;    // the silhouette scale under this class's colours
+  double silhouette_error_p = 100;  // eq. 3.6 on the silhouette scales; 100 when either is 0
   // The errorP the rule compared: error_p (kThesis); silhouette_error_p, or error_p for
   // a class without a silhouette scale (kFused).
   double rule_error_p = 100;
@@ -75,19 +76,15 @@ class StereoRecogniser {
     // 10 % is trainD and testD differing by a factor 1.22, beyond the 3 % measurement
     // target and the scale jitter of matched corners.
     double max_error_p = 10;
-    // kFused: scale agreement exp(-errorP / error_p_scale); 20 gives 0.61 at errorP 10.
-    // The kFused weights of scale, colour and shape agreement (each in [0, 1]) and the
-    // lowest score accepted. Ours: fitted by `silhouette-eval stereo --fit-rooms 1` (a
-    // grid search on 550 rendered validation pairs in rooms that are neither training
-    // nor test rooms: 95.1 % correct there, against 92.7 % for the hand-set 0.4 / 0.3 /
-    // 0.3, scale 10, threshold 0.5). Colour separates the classes best (the true
-    // class's similarity is ~1.0, others' median 0.6); errorP still vetoes a wrong size
-    // through max_error_p_fused.
-    double error_p_scale = 20;
-    double weight_scale = 0.1;
-    double weight_colour = 0.7;
-    double weight_shape = 0.2;
-    double min_score = 0.3;
+    // kFused: scale agreement exp(-errorP / error_p_scale), and the weights of scale,
+    // colour and shape agreement (each in [0, 1]) and the lowest score accepted. Ours:
+    // fitted by the command in fused_rule_fit.h (a grid search on recognitions of the
+    // development split's validation rooms; docs/results/stereo_fit.md), never by hand.
+    double error_p_scale = fitted::kFusedRule.error_p_scale;
+    double weight_scale = fitted::kFusedRule.weight_scale;
+    double weight_colour = fitted::kFusedRule.weight_colour;
+    double weight_shape = fitted::kFusedRule.weight_shape;
+    double min_score = fitted::kFusedRule.min_score;
     // kFused: the largest errorP accepted whatever the score, so that a class of the
     // right colour and shape but the wrong size is not taken (colour and shape alone
     // reach ~0.6). Ours: three times the thesis's bound, as colour and shape confirm.

@@ -27,3 +27,7 @@ add_dependencies(eval_segment_command_test silhouette-eval)
 silhouette_test(eval_cuboid_test
   SOURCES cuboid_points_test.cc
   DEPS silhouette_eval_cuboids silhouette_scan)
+# silhouette-eval stereo's own code: the fit, the scale truth, a tiny run.
+silhouette_test(eval_stereo_test
+  SOURCES stereo_evaluation_test.cc
+  DEPS silhouette_eval_stereo opencv_imgproc)

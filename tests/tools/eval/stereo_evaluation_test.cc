@@ -1,0 +1,154 @@
+// The stereo evaluation's own code: the fused rule's fit on hand-made candidates,
+// VisibleExtent on a drawn square, the options' refusals, and RunStereoEvaluation on a
+// tiny set of the shared catalogue (two objects, one condition step, one room each).
+#include "tools/eval/stereo_evaluation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "tools/eval/stereo_fused_fit.h"
+#include "tools/eval/stereo_truth.h"
+
+namespace silhouette::eval {
+namespace {
+
+StereoCandidate Candidate(int model, double error_p, double colour, double shape) {
+  StereoCandidate c;
+  c.model = model;
+  c.measured = true;
+  c.rule_error_p = error_p;
+  c.colour_similarity = colour;
+  c.shape_similarity = shape;
+  return c;
+}
+
+// Colour names the true class; scale and shape point to the other one; the object-free
+// pair's best candidate agrees in colour only half.
+std::vector<FitPair> ColourDecidesPairs() {
+  std::vector<FitPair> pairs;
+  for (int k = 0; k < 4; ++k) {
+    FitPair p;
+    p.true_model = k % 2;
+    p.candidates = {Candidate(p.true_model, 25, 0.98, 0.3),
+                    Candidate(1 - p.true_model, 0, 0.55, 0.9)};
+    pairs.push_back(p);
+  }
+  FitPair none;
+  none.true_model = -1;
+  none.candidates = {Candidate(0, 20, 0.5, 0.5)};
+  pairs.push_back(none);
+  return pairs;
+}
+
+TEST(FitFusedWeightsTest, FindsTheWeightsThatAnswerEveryPairRight) {
+  StereoRecogniser::Params base;
+  base.rule = StereoRule::kFused;
+  base.weight_scale = 0.6;
+  base.weight_colour = 0.2;
+  base.weight_shape = 0.2;
+  base.min_score = 0.3;
+  const std::vector<FitPair> pairs = ColourDecidesPairs();
+  const FusedFit fit = FitFusedWeights(pairs, base);
+  EXPECT_EQ(fit.pairs, 5);
+  EXPECT_EQ(fit.base_correct, 0);  // scale-heavy: the wrong class, and the empty pair answered
+  EXPECT_EQ(fit.correct, 5);
+  EXPECT_EQ(CorrectAnswers(pairs, fit.params), 5);
+  EXPECT_GT(fit.params.weight_colour, fit.params.weight_scale);
+  for (const FitPair& p : pairs) EXPECT_EQ(FusedAnswer(p, fit.params), p.true_model);
+  // The fields outside the grid are the base's.
+  EXPECT_EQ(fit.params.max_error_p_fused, base.max_error_p_fused);
+}
+
+TEST(FitFusedWeightsTest, UnmeasuredCandidatesAreNeverTheAnswer) {
+  FitPair p;
+  p.true_model = -1;
+  StereoCandidate c = Candidate(0, 0, 1, 1);
+  c.measured = false;
+  p.candidates = {c};
+  EXPECT_EQ(FusedAnswer(p, StereoRecogniser::Params{}), -1);
+}
+
+TEST(VisibleExtentTest, FrontoParallelSquareIsItsDiagonal) {
+  StereoCalibration c;
+  c.fx = c.fy = 500;
+  c.cx = 320;
+  c.cy = 240;
+  c.baseline_m = 0.1;
+  cv::Mat mask = cv::Mat::zeros(480, 640, CV_8UC1);
+  mask(cv::Rect(100, 100, 101, 101)).setTo(255);
+  cv::Mat1f disparity(480, 640, 25.0f);  // Z = 500 * 0.1 / 25 = 2 m
+  // 100 px at 2 m and f 500: 0.4 m a side.
+  EXPECT_NEAR(VisibleExtent(mask, disparity, c), 0.4 * std::sqrt(2.0), 1e-9);
+  EXPECT_NEAR(VisibleExtent(mask, disparity, c, 50), 0.4 * std::sqrt(2.0), 1e-9);  // outline kept
+  EXPECT_EQ(VisibleExtent(cv::Mat::zeros(480, 640, CV_8UC1), disparity, c), 0.0);
+  EXPECT_EQ(VisibleExtent(mask, cv::Mat1f(480, 640, 0.0f), c), 0.0);
+}
+
+TEST(StereoEvalOptionsTest, RefusesAFitOnTheTestSplit) {
+  StereoEvalOptions o;
+  o.data_dir = "/nonexistent";
+  EXPECT_TRUE(o.Validate().ok());
+  o.split = sim::StereoSplit::kTest;
+  o.fit_rooms = 1;
+  EXPECT_NE(o.Validate().message().find("development split only"), std::string::npos);
+  o.split = sim::StereoSplit::kDevelopment;
+  o.fit_rooms = 0;
+  o.write_fit = "x.h";
+  EXPECT_NE(o.Validate().message().find("write_fit"), std::string::npos);
+  o.write_fit.clear();
+  o.negatives_per_object = -1;
+  EXPECT_NE(o.Validate().message().find("negatives_per_object"), std::string::npos);
+}
+
+TEST(RunStereoEvaluationTest, TinySetCountsEveryPairOnce) {
+  const std::string data = SILHOUETTE_SHARED_DATA;
+  if (!std::filesystem::exists(data + "/meshes_sweethome3d/catalog.tsv")) {
+    GTEST_SKIP() << "no shared data at " << data;
+  }
+  StereoEvalOptions o;
+  o.data_dir = data;
+  o.objects = {"cup", "bottle"};
+  o.conditions = {"illumination"};
+  o.steps = 1;
+  o.pairs_per_step = 1;
+  o.train_pairs = 2;
+  o.negatives_per_object = 1;
+  o.fit_rooms = 1;
+  o.threads = 2;
+  o.write_fit = testing::TempDir() + "/fused_rule_fit.h";
+  Result<StereoEvalReport> r = RunStereoEvaluation(o, nullptr);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();  // data present: it must load and run
+  EXPECT_EQ(r->test_pairs, 2);
+  EXPECT_EQ(r->negative_pairs, 2);
+  ASSERT_EQ(r->tables.size(), 3u);
+  for (const RuleTable& t : r->tables) {
+    SCOPED_TRACE(t.rule);
+    EXPECT_EQ(t.overall.total(), 2);
+    EXPECT_EQ(t.negatives.total(), 2);
+    EXPECT_EQ(t.cells.size(), 2u);
+  }
+  EXPECT_EQ(r->training_examples.at("cup"), 2);
+  EXPECT_EQ(r->training_examples.at("bottle"), 2);
+  // Both objects stand within 2 m at the base step: every pair counts for the scale.
+  EXPECT_EQ(r->silhouette_scale_overall.pairs, 2);
+  EXPECT_EQ(r->scale_overall.pairs, 2);
+  EXPECT_LE(r->silhouette_scale_overall.measured, 2);
+  ASSERT_TRUE(r->fitted);
+  EXPECT_EQ(r->fused_fit.pairs, 4);  // one validation room per positive and per negative
+  EXPECT_GE(r->fused_fit.correct, r->fused_fit.base_correct);
+  std::ifstream header(o.write_fit);
+  std::stringstream text;
+  text << header.rdbuf();
+  EXPECT_NE(text.str().find("inline constexpr FusedRuleWeights kFusedRule = {"), std::string::npos);
+  EXPECT_NE(text.str().find("--fit-rooms 1"), std::string::npos);
+  const std::string md = FormatStereoMarkdown(*r, o);
+  EXPECT_NE(md.find("development split"), std::string::npos);
+  EXPECT_NE(md.find("rooms without their object"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace silhouette::eval
