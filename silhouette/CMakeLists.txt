@@ -57,7 +57,7 @@ silhouette_library(silhouette_synth
 silhouette_library(silhouette_stereo_colour
   SOURCES stereo/colour/model_palette.cc stereo/colour/colour_image.cc
           stereo/colour/colour_clusterer.cc stereo/colour/shaded_match.cc
-          stereo/colour/colour_segmenter.cc
+          stereo/colour/colour_segmenter.cc stereo/colour/image_noise.cc
   DEPS silhouette_core Eigen3::Eigen opencv_core opencv_imgproc)
 silhouette_library(silhouette_stereo_calibration
   SOURCES stereo/stereo_calibration.cc

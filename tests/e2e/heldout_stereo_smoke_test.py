@@ -85,7 +85,7 @@ class WholeSet(unittest.TestCase):
     def test_figures_of_the_current_pipeline(self):
         s = self.report["summary"]
         self.assertEqual((s["train_pairs_refused"], s["correct"], s["false_positives"],
-                          s["misses"]), (0, 3, 3, 15))
+                          s["misses"]), (0, 11, 2, 8))
         self.assertEqual(s["train_silhouette_measured"], 21)
         self.assertLess(s["train_silhouette_error_median"], 0.1)
 

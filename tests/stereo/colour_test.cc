@@ -4,8 +4,6 @@
 // the clutter, the illumination (the whole image scaled by a gain) and occludes it.
 #include <gtest/gtest.h>
 
-#include "silhouette/stereo/colour/shaded_match.h"
-
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <string>
@@ -13,6 +11,8 @@
 
 #include "silhouette/stereo/colour/colour_clusterer.h"
 #include "silhouette/stereo/colour/colour_segmenter.h"
+#include "silhouette/stereo/colour/image_noise.h"
+#include "silhouette/stereo/colour/shaded_match.h"
 
 namespace silhouette {
 namespace {
@@ -336,16 +336,64 @@ TEST(ColourSegmenterTest, SurvivesTwentyPercentOcclusion) {
 
 TEST(ColourSegmenterTest, SimilarityFallsForAnotherColour) {
   // The body painted a bluer green (30, 160, 60): 19.4 from the trained colour's gain
-  // segment, inside the tolerance (30), so still found, but scored exp(-19.4^2 / 800)
-  // = 0.62 on the body and 1 on the cap: ~0.67 overall (the body is 93 % of the area).
+  // segment. At a fixed tolerance of 30 (a noisy camera's) still found, but scored
+  // exp(-19.4^2 / 800) = 0.62 on the body and 1 on the cap: ~0.67 overall (the body is
+  // 93 % of the area).
   const ColourDescriptor d = TrainedDescriptor();
   SceneSpec spec = TestSpec();
   spec.body = Rgb(30, 160, 60);
-  const Found f = SegmentTestScene(d, spec);
+  ColourSegmenter::Params fixed;
+  fixed.noise_tolerance_factor = 0;
+  const Found f = SegmentTestScene(d, spec, fixed);
   ASSERT_TRUE(f.status.ok()) << f.status.ToString();
   EXPECT_GT(f.iou, 0.9);
   EXPECT_GT(f.similarity, 0.55);
   EXPECT_LT(f.similarity, 0.75);
+  // At the tolerance this image's noise sets, 19.4 is another colour: the body is not
+  // the trained object (only the cap, or nothing, matches).
+  const Found adaptive = SegmentTestScene(d, spec);
+  EXPECT_LT(adaptive.iou, 0.5);
+}
+
+TEST(ColourSegmenterTest, ToleranceFollowsTheImageNoise) {
+  const ColourSegmenter segmenter((ColourSegmenter::Params()));
+  EXPECT_DOUBLE_EQ(segmenter.Tolerance(0.5), 6.0);    // the floor
+  EXPECT_DOUBLE_EQ(segmenter.Tolerance(4.0), 14.0);   // 3.5 sigma
+  EXPECT_DOUBLE_EQ(segmenter.Tolerance(20.0), 30.0);  // the cap
+  ColourSegmenter::Params fixed;
+  fixed.noise_tolerance_factor = 0;
+  EXPECT_DOUBLE_EQ(ColourSegmenter(fixed).Tolerance(0.5), 30.0);
+  ColourSegmenter::Params bad;
+  bad.min_colour_tolerance = 40;
+  EXPECT_NE(bad.Validate().message().find("min_colour_tolerance"), std::string::npos);
+}
+
+TEST(ImageNoiseTest, EstimatesTheNoiseOfAFlatImageAndIgnoresTexture) {
+  cv::Mat flat(240, 320, CV_8UC3, cv::Scalar(100, 120, 140));
+  cv::Mat noise(flat.size(), CV_16SC3);
+  cv::theRNG().state = 7;
+  cv::randn(noise, 0, 4.0);
+  cv::Mat noisy;
+  flat.convertTo(noisy, CV_16SC3);
+  noisy += noise;
+  noisy.convertTo(noisy, CV_8UC3);
+  Result<double> sigma = EstimateImageNoise(noisy);
+  ASSERT_TRUE(sigma.ok());
+  // The smoothest tenth of the blocks: a little below the true 4.
+  EXPECT_GT(*sigma, 3.0);
+  EXPECT_LT(*sigma, 4.5);
+  // A strongly textured left half does not move it: the right half is still smooth.
+  cv::Mat textured = noisy.clone();
+  cv::Mat texture(240, 160, CV_8UC3);
+  cv::randu(texture, 0, 255);
+  texture.copyTo(textured(cv::Rect(0, 0, 160, 240)));
+  Result<double> with_texture = EstimateImageNoise(textured);
+  ASSERT_TRUE(with_texture.ok());
+  EXPECT_NEAR(*with_texture, *sigma, 0.5);
+  EXPECT_EQ(EstimateImageNoise(cv::Mat(4, 4, CV_8UC3)).status().code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(EstimateImageNoise(cv::Mat(20, 20, CV_8UC1)).status().code(),
+            StatusCode::kInvalidArgument);
 }
 
 TEST(ColourSegmenterTest, NotFoundWhenTheColourIsAbsent) {

@@ -40,11 +40,17 @@ DrawnStereoScene DrawStereoScene(const std::vector<cv::Point2d>& outline_m, doub
   for (const cv::Point2d& p : outline_m) {
     const double u = 320 + kRigFx * p.x / z_m, v = 240 + kRigFx * p.y / z_m;
     left.emplace_back(cvRound(u), cvRound(v));
-    right.emplace_back(cvRound(u - d), cvRound(v) + right_row_shift);
+    right.emplace_back(cvRound(u - d), cvRound(v));
   }
   const cv::Scalar shaded = bgr * gain;
   cv::fillPoly(s.pair.left, std::vector<std::vector<cv::Point>>{left}, shaded);
   cv::fillPoly(s.pair.right, std::vector<std::vector<cv::Point>>{right}, shaded);
+  if (right_row_shift != 0) {
+    // An unrectified rig: the whole right view lower, the clutter with the object.
+    const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, 0, 0, 1, right_row_shift);
+    cv::warpAffine(s.pair.right, s.pair.right, shift, s.pair.right.size(), cv::INTER_NEAREST,
+                   cv::BORDER_REPLICATE);
+  }
   s.mask = cv::Mat::zeros(480, 640, CV_8UC1);
   cv::fillPoly(s.mask, std::vector<std::vector<cv::Point>>{left}, cv::Scalar(255));
   for (size_t i = 0; i < outline_m.size(); ++i) {

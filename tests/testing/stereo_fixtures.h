@@ -28,7 +28,8 @@ struct DrawnStereoScene {
 
 // The polygon `outline_m` (metres, centred on the optical axis, y down) at depth `z_m`
 // in colour `bgr` scaled by `gain` (illumination), clutter from `seed`; the right
-// view's polygon moved down by `right_row_shift` px (an unrectified pair when nonzero).
+// view (object and clutter) moved down by `right_row_shift` px (an unrectified pair
+// when nonzero).
 DrawnStereoScene DrawStereoScene(const std::vector<cv::Point2d>& outline_m, double z_m,
                                  const cv::Scalar& bgr, uint64_t seed, double gain = 1.0,
                                  int right_row_shift = 0);

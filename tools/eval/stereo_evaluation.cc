@@ -127,7 +127,8 @@ Status WriteCandidatesCsv(const std::string& path, const std::vector<TestJob>& j
                           const std::vector<int>& object_of_model) {
   std::ofstream out(path);
   if (!out) return Status::InvalidArgument("candidates_csv: cannot write '" + path + "'");
-  out << "pair,object,condition,step,room,answer,class,measured,scale_m,train_scale_m,error_p,"
+  out << "pair,object,negative,condition,step,room,answer,class,measured,scale_m,train_scale_m,"
+         "error_p,"
          "silhouette_scale_m,train_silhouette_scale_m,silhouette_error_p,"
          "colour_similarity,shape_similarity,score,accepted,why_not\n";
   for (size_t i = 0; i < jobs.size(); ++i) {

@@ -42,9 +42,9 @@ void MergeShades(double tolerance, std::vector<ColourArea>* areas) {
       const double m = static_cast<double>(into.area);
       const internal::ShadedRegion shades = internal::MakeShadedRegion(
           Rgb(into.bgr_sum[2], into.bgr_sum[1], into.bgr_sum[0]) / m, 1.0 / 3, 3.0, 1.0 / 3);
-      const float d2 = internal::SegmentDistance2(
-          static_cast<float>(a.bgr_sum[0] / n), static_cast<float>(a.bgr_sum[1] / n),
-          static_cast<float>(a.bgr_sum[2] / n), shades);
+      const float d2 = internal::SegmentDistance2(static_cast<float>(a.bgr_sum[0] / n),
+                                                  static_cast<float>(a.bgr_sum[1] / n),
+                                                  static_cast<float>(a.bgr_sum[2] / n), shades);
       if (d2 <= tolerance * tolerance) {
         into.area += a.area;
         for (int c = 0; c < 3; ++c) into.bgr_sum[c] += a.bgr_sum[c];

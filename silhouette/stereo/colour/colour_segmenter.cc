@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "silhouette/stereo/colour/colour_image.h"
+#include "silhouette/stereo/colour/image_noise.h"
 #include "silhouette/stereo/colour/shaded_match.h"
 
 namespace silhouette {
@@ -52,7 +53,8 @@ Status CheckDescriptor(const ColourDescriptor& d, int palette_size) {
 
 // 0 = no match, 1 + r = matches region r (the nearer when both do).
 cv::Mat MatchLabels(const cv::Mat& smoothed, const ColourDescriptor& d,
-                    const ColourSegmenter::Params& p, const ModelPalette& palette) {
+                    const ColourSegmenter::Params& p, const ModelPalette& palette,
+                    double tolerance) {
   if (p.rule == ColourSegmenter::MatchRule::kPaletteIndex) {
     cv::Mat labels(smoothed.size(), CV_8UC1);
     const cv::Mat index = *palette.AssignImage(smoothed);  // checked by the caller
@@ -70,16 +72,16 @@ cv::Mat MatchLabels(const cv::Mat& smoothed, const ColourDescriptor& d,
     regions.push_back(
         internal::MakeShadedRegion(r.mean, p.gain_min, p.gain_max, p.tolerance_floor));
   }
-  return internal::ShadedMatchLabels(smoothed, regions, p.colour_tolerance);
+  return internal::ShadedMatchLabels(smoothed, regions, tolerance);
 }
 
 // Segment() after its checks.
 Result<ColourSegmentation> SegmentChecked(const ColourSegmenter& segmenter,
                                           const ModelPalette& palette, const cv::Mat& bgr,
-                                          const ColourDescriptor& descriptor) {
+                                          const ColourDescriptor& descriptor, double tolerance) {
   const ColourSegmenter::Params& p = segmenter.params();
-  const cv::Mat labels =
-      MatchLabels(internal::MedianSmoothed(bgr, p.median_blur_px), descriptor, p, palette);
+  const cv::Mat labels = MatchLabels(internal::MedianSmoothed(bgr, p.median_blur_px), descriptor, p,
+                                     palette, tolerance);
 
   // Connected regions of matching pixels (either colour) with their areas and counts of
   // first-colour pixels. (connectedComponents and one pass of ours: ~9x faster than
@@ -192,6 +194,13 @@ Status ColourSegmenter::Params::Validate() const {
   if (!(colour_tolerance > 0 && colour_tolerance <= 442)) {
     return FieldError("colour_tolerance", "must be in (0, 442]", colour_tolerance);
   }
+  if (!(noise_tolerance_factor >= 0 && std::isfinite(noise_tolerance_factor))) {
+    return FieldError("noise_tolerance_factor", "must be finite and >= 0", noise_tolerance_factor);
+  }
+  if (!(min_colour_tolerance > 0 && min_colour_tolerance <= colour_tolerance)) {
+    return FieldError("min_colour_tolerance", "must be in (0, colour_tolerance]",
+                      min_colour_tolerance);
+  }
   SILHOUETTE_RETURN_IF_ERROR(
       internal::CheckMedianAperture(median_blur_px, "colour_segmenter.median_blur_px"));
   if (!(min_object_fraction >= 0 && min_object_fraction < 1)) {
@@ -218,13 +227,28 @@ double ColourSegmenter::ColourSimilarity(const ColourDescriptor& stored,
   return weights > 0 ? std::clamp(weighted / weights, 0.0, 1.0) : 0.0;
 }
 
+double ColourSegmenter::Tolerance(double noise_sigma) const {
+  if (params_.noise_tolerance_factor == 0) return params_.colour_tolerance;
+  return std::clamp(params_.noise_tolerance_factor * noise_sigma, params_.min_colour_tolerance,
+                    params_.colour_tolerance);
+}
+
 Result<ColourSegmentation> ColourSegmenter::Segment(const cv::Mat& bgr,
-                                                    const ColourDescriptor& descriptor) const {
+                                                    const ColourDescriptor& descriptor,
+                                                    double noise_sigma) const {
   SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
   SILHOUETTE_RETURN_IF_ERROR(internal::CheckBgrImage(bgr, "colour_segmenter"));
   SILHOUETTE_RETURN_IF_ERROR(CheckDescriptor(descriptor, palette_.size()));
+  if (!std::isfinite(noise_sigma)) {
+    return Status::InvalidArgument("colour_segmenter: noise_sigma must be finite");
+  }
   try {
-    return SegmentChecked(*this, palette_, bgr, descriptor);
+    if (noise_sigma < 0 && params_.noise_tolerance_factor > 0) {
+      Result<double> estimated = EstimateImageNoise(bgr);
+      // An image below 8 x 8 has no noise estimate: the largest tolerance.
+      noise_sigma = estimated.ok() ? *estimated : params_.colour_tolerance;
+    }
+    return SegmentChecked(*this, palette_, bgr, descriptor, Tolerance(noise_sigma));
   } catch (const cv::Exception& e) {
     return Status::Internal(std::string("colour_segmenter: OpenCV: ") + e.what());
   } catch (const std::exception& e) {

@@ -70,9 +70,18 @@ class ColourSegmenter {
     double gain_min = 0.3;
     double gain_max = 1.6;
     // Distance (RGB units, 0-255 per channel) from the segment still matched at full
-    // gain. Ours: sensor noise of sigma 8 per channel stays within 30 in 99.7 % of
-    // pixels (before the median); larger admits background of a nearby hue.
+    // gain: noise_tolerance_factor times the image's noise sigma (EstimateImageNoise,
+    // or the caller's), within [min_colour_tolerance, colour_tolerance]. A non-textured
+    // Lambertian object under white light lies on its segment but for the noise, so
+    // the tolerance need only take the noise: a fixed 30 (sigma 8's 99.7 %) let dark
+    // walls pass for a dark chair and a grey wall for a glass (mean overlap with the
+    // true mask 0.32 on the development renders, 0.20 on heldout_dev; 0.79 and 0.51 at
+    // 6-7). Ours: 3.5 sigma (after the median, the noise is ~0.6 sigma per channel:
+    // 3.5 sigma leaves ~6 of them); 6 at least, for JPEG and rendering steps; 30 at
+    // most, a noisy webcam's. noise_tolerance_factor 0: always colour_tolerance.
     double colour_tolerance = 30;
+    double noise_tolerance_factor = 3.5;
+    double min_colour_tolerance = 6;
     // The tolerance scales with the gain k* below 1, down to this fraction: a surface
     // in a third of the light has a third of the colour differences, and a fixed 30
     // there let a maroon wall pass for a dim red cup. Ours: 1/3 keeps 10 at 100 lux
@@ -101,7 +110,13 @@ class ColourSegmenter {
   // non-finite or out-of-range mean or palette index; NotFound (saying how large the
   // best match was) when no connected region of at least min_object_fraction of the
   // image matches the descriptor's first colour.
-  Result<ColourSegmentation> Segment(const cv::Mat& bgr, const ColourDescriptor& descriptor) const;
+  // `noise_sigma`: the image's noise (EstimateImageNoise of the whole image, when `bgr`
+  // is a crop of it); negative: estimated from `bgr`.
+  Result<ColourSegmentation> Segment(const cv::Mat& bgr, const ColourDescriptor& descriptor,
+                                     double noise_sigma = -1) const;
+
+  // The colour tolerance at `noise_sigma` (see Params). REQUIRES: valid Params.
+  double Tolerance(double noise_sigma) const;
 
   // The similarity above of two descriptors' region means (regions paired in order;
   // `found` regions with palette_index -1 count 0). REQUIRES: valid Params.

@@ -6,6 +6,8 @@
 #include <string>
 #include <utility>
 
+#include "silhouette/stereo/colour/image_noise.h"
+
 namespace silhouette {
 namespace {
 
@@ -60,19 +62,27 @@ StereoMeasurer::StereoMeasurer(const Params& params)
       scale_(params.scale),
       silhouette_(params.silhouette) {}
 
+StereoPairNoise StereoMeasurer::EstimateNoise(const StereoPair& pair) {
+  // Below 8 x 8 there is no estimate: the segmenter's largest tolerance (negative).
+  const Result<double> left = EstimateImageNoise(pair.left);
+  const Result<double> right = EstimateImageNoise(pair.right);
+  return StereoPairNoise{left.ok() ? *left : -1, right.ok() ? *right : -1};
+}
+
 Result<ColourSegmentation> StereoMeasurer::SegmentIn(const cv::Mat& image,
                                                      std::optional<cv::Rect> region,
-                                                     const ColourDescriptor& colour) const {
+                                                     const ColourDescriptor& colour,
+                                                     double noise_sigma) const {
   const cv::Rect whole(0, 0, image.cols, image.rows);
   const cv::Rect r = region ? (*region & whole) : whole;
-  if (r == whole) return segmenter_.Segment(image, colour);
+  if (r == whole) return segmenter_.Segment(image, colour, noise_sigma);
   if (r.area() == 0) return Status::NotFound("the region to search is outside the image");
   ColourSegmenter::Params p = params_.segmenter;
   // The same smallest object, in pixels, as on the whole image.
   p.min_object_fraction =
       std::min(0.999, p.min_object_fraction * static_cast<double>(image.total()) / r.area());
   Result<ColourSegmentation> s =
-      ColourSegmenter(p, segmenter_.palette()).Segment(image(r).clone(), colour);
+      ColourSegmenter(p, segmenter_.palette()).Segment(image(r).clone(), colour, noise_sigma);
   if (!s.ok()) return s;
   // Back to whole-image coordinates.
   cv::Mat mask = cv::Mat::zeros(image.size(), CV_8UC1);
@@ -123,18 +133,20 @@ Status StereoMeasurer::MeasureScales(const StereoCalibration& calibration, Stere
 
 Result<StereoMeasurement> StereoMeasurer::Measure(const StereoPair& pair,
                                                   const ColourDescriptor& colour, StageTimes* times,
-                                                  std::optional<cv::Rect> left_region) const {
+                                                  std::optional<cv::Rect> left_region,
+                                                  std::optional<StereoPairNoise> noise) const {
   SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
   SILHOUETTE_RETURN_IF_ERROR(ValidateStereoPair(pair));
   StereoMeasurement m;
   {
     // Sec. 3.1: the stored colours separate the object from the background, in each view.
     ScopedStageTimer timer(times, "colour");
-    Result<ColourSegmentation> left = SegmentIn(pair.left, left_region, colour);
+    if (!noise) noise = EstimateNoise(pair);
+    Result<ColourSegmentation> left = SegmentIn(pair.left, left_region, colour, noise->left_sigma);
     if (left.ok() && left_region && TouchesInnerEdge(left->box, *left_region, pair.left.size())) {
       // The coarse box cut the object (its coarse view missed a thin or dim part):
       // the whole image decides.
-      left = SegmentIn(pair.left, std::nullopt, colour);
+      left = SegmentIn(pair.left, std::nullopt, colour, noise->left_sigma);
     }
     if (!left.ok()) return left.status().WithPrefix("left image");
     // Rectified: the object lies on the same rows, at most max_disparity_px to the left.
@@ -142,7 +154,7 @@ Result<StereoMeasurement> StereoMeasurer::Measure(const StereoPair& pair,
     const cv::Rect& b = left->box;
     const int x0 = b.x - static_cast<int>(std::ceil(params_.matcher.max_disparity_px)) - margin;
     const cv::Rect band(x0, b.y - margin, b.x + b.width + margin - x0, b.height + 2 * margin);
-    Result<ColourSegmentation> right = SegmentIn(pair.right, band, colour);
+    Result<ColourSegmentation> right = SegmentIn(pair.right, band, colour, noise->right_sigma);
     if (!right.ok()) return right.status().WithPrefix("right image");
     m.left = std::move(*left);
     m.right = std::move(*right);

@@ -37,6 +37,12 @@ struct StereoPair {
 // 320x240") or the calibration field; also when the calibration is for another size.
 Status ValidateStereoPair(const StereoPair& pair);
 
+// The sensor noise of each image of a pair (EstimateImageNoise; negative: none), which
+// sets the colour segmenter's tolerance.
+struct StereoPairNoise {
+  double left_sigma = -1, right_sigma = -1;
+};
+
 struct StereoMeasurement {
   ColourSegmentation left, right;
   SilhouetteScaleMeasurement silhouette;  // always measured
@@ -74,12 +80,17 @@ class StereoMeasurer {
   // image; FailedPrecondition when the silhouettes say the pair is unrectified or give
   // no scale. A failure of the thesis's chain is not an error: see thesis_status. Stage
   // times go to `times` (may be null) under "colour", "silhouette_scale",
-  // "curve_features", "matching" and "scale".
   // "curve_features", "matching" and "scale". `left_region`: where in the left image
   // the object is known to lie (a coarse search's box, with room); nullopt: anywhere.
+  // `noise`: the pair's EstimateNoise (once per pair when several classes are
+  // measured); nullopt: estimated here.
   Result<StereoMeasurement> Measure(const StereoPair& pair, const ColourDescriptor& colour,
                                     StageTimes* times = nullptr,
-                                    std::optional<cv::Rect> left_region = std::nullopt) const;
+                                    std::optional<cv::Rect> left_region = std::nullopt,
+                                    std::optional<StereoPairNoise> noise = std::nullopt) const;
+
+  // The noise of both images (EstimateImageNoise), for Measure().
+  static StereoPairNoise EstimateNoise(const StereoPair& pair);
 
   // The object a user marked with `left_mask` (CV_8UC1 over the left image, nonzero on
   // it): the mask is the left segmentation, its match along the rows of the right image
@@ -97,7 +108,7 @@ class StereoMeasurer {
   // The segmentation of `colour` within `region` of `image` (clipped; nullopt: all of
   // it), in whole-image coordinates, with the whole image's smallest-object size.
   Result<ColourSegmentation> SegmentIn(const cv::Mat& image, std::optional<cv::Rect> region,
-                                       const ColourDescriptor& colour) const;
+                                       const ColourDescriptor& colour, double noise_sigma) const;
   // From the two segmentations of `m`: the silhouette scale (its error is returned) and
   // the thesis's chain (its outcome in m->thesis_status).
   Status MeasureScales(const StereoCalibration& calibration, StereoMeasurement* m,

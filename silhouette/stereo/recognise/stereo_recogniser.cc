@@ -12,6 +12,21 @@ namespace {
 
 bool InUnitRange(double v) { return std::isfinite(v) && v >= 0 && v <= 1; }
 
+// The vertical shift (px) of the right image against the left, by phase correlation of
+// the grey images at half size: the whole scene's, where one object's silhouettes may
+// disagree because the colours found different things in the two views.
+double VerticalShift(const StereoPair& pair) {
+  cv::Mat left, right;
+  cv::cvtColor(pair.left, left, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(pair.right, right, cv::COLOR_BGR2GRAY);
+  cv::resize(left, left, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
+  cv::resize(right, right, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
+  left.convertTo(left, CV_64F);
+  right.convertTo(right, CV_64F);
+  cv::Mat window;
+  cv::createHanningWindow(window, left.size(), CV_64F);
+  return 2.0 * cv::phaseCorrelate(left, right, window).y;
+}
 
 }  // namespace
 
@@ -156,6 +171,11 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
                         std::max(1, pair.left.rows / params_.prefilter_shrink)),
                0, 0, cv::INTER_AREA);
   }
+  StereoPairNoise noise;
+  {
+    ScopedStageTimer timer(&out.times, "noise");
+    noise = StereoMeasurer::EstimateNoise(pair);
+  }
   std::vector<std::optional<StereoMeasurement>> measurements(models.size());
   int colours_found = 0, unrectified = 0;
   Status last_unrectified;
@@ -165,7 +185,9 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
     std::optional<cv::Rect> region;
     if (!shrunk.empty()) {
       ScopedStageTimer timer(&out.times, "prefilter");
-      Result<ColourSegmentation> found = prefilter_.Segment(shrunk, models[i].colour);
+      // The full image's tolerance: averaging only lowers the noise.
+      Result<ColourSegmentation> found =
+          prefilter_.Segment(shrunk, models[i].colour, noise.left_sigma);
       if (found.status().code() == StatusCode::kNotFound) {
         c.why_not = "colours not in the image (pre-filter): " + found.status().message();
         out.candidates.push_back(std::move(c));
@@ -178,7 +200,8 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
         region = cv::Rect((b.x - 2) * k, (b.y - 2) * k, (b.width + 4) * k, (b.height + 4) * k);
       }
     }
-    Result<StereoMeasurement> m = measurer_.Measure(pair, models[i].colour, &out.times, region);
+    Result<StereoMeasurement> m =
+        measurer_.Measure(pair, models[i].colour, &out.times, region, noise);
     if (!m.ok()) {
       if (m.status().code() == StatusCode::kInvalidArgument) return m.status();
       c.why_not = m.status().ToString();
@@ -207,7 +230,7 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
     if (params_.rule == StereoRule::kThesis) {
       if (!m->thesis_status.ok() || model.train_scale_m == 0) {
         c.why_not = !m->thesis_status.ok() ? m->thesis_status.ToString()
-                                            : "the class has no D stored (thesis rule)";
+                                           : "the class has no D stored (thesis rule)";
         out.candidates.push_back(std::move(c));
         continue;
       }
@@ -219,9 +242,8 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
       const double error_p = model.train_silhouette_scale_m > 0 ? c.silhouette_error_p : c.error_p;
       c.rule_error_p = error_p;
       ScopedStageTimer timer(&out.times, "shape");
-      c.shape_similarity = params_.weight_shape > 0
-                               ? ShapeSimilarity(ShapeFeatures(m->left.boundary), model)
-                               : 0;
+      c.shape_similarity =
+          params_.weight_shape > 0 ? ShapeSimilarity(ShapeFeatures(m->left.boundary), model) : 0;
       c.score = FusedScore(params_, error_p, c.colour_similarity, c.shape_similarity);
       c.accepted = FusedAccepted(params_, c.score, error_p);
     }
@@ -233,7 +255,13 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
     return Status::NotFound("no class's colours were found in the pair (tried " +
                             std::to_string(models.size()) + " classes)");
   }
-  if (unrectified == colours_found) return last_unrectified;
+  // Every class whose colours were found saw silhouettes on different rows: the pair
+  // is unrectified if the whole scene says so too; else the colours found different
+  // things in the two views, and those classes are merely unmeasured.
+  if (unrectified == colours_found &&
+      std::abs(VerticalShift(pair)) > params_.measurer.silhouette.max_row_offset_px) {
+    return last_unrectified;
+  }
 
   std::stable_sort(out.candidates.begin(), out.candidates.end(),
                    [](const StereoCandidate& a, const StereoCandidate& b) {

@@ -110,8 +110,9 @@ class StereoRecogniser {
 
   // Errors: InvalidArgument for a bad pair, bad Params or no models; NotFound when no
   // model's colours are in the images; FailedPrecondition when every model whose colours
-  // were found failed at matching because the pair looks unrectified. Otherwise OK, with
-  // every model as a candidate (unmeasured ones say why).
+  // were found failed at matching because the pair looks unrectified and the whole
+  // scene (phase correlation of the two views) is shifted vertically too. Otherwise
+  // OK, with every model as a candidate (unmeasured ones say why).
   Result<StereoRecognition> Recognise(const StereoPair& pair,
                                       const std::vector<StereoClassModel>& models) const;
 
