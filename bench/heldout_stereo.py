@@ -4,10 +4,12 @@ renderer, development data), measured the way a user gets it: a silhouette-serve
 throw-away store and the `silhouette` client. Each object is registered from its train
 pairs (`stereo add` with the left mask, one call per pair so that each refusal is seen; the
 registered silhouette scale is compared with the truth), then every test pair is
-recognised against all registered classes.
+recognised against all registered classes. `--mark box` registers with a box instead of
+the mask: the truth's bbox_left_px grown by 4 px on every side (a user's box is not
+tight), which the server turns into a mask itself.
 
     /usr/bin/python3 bench/heldout_stereo.py --build-dir build [--data DIR]
-        [--rule fused|thesis] [--json-out FILE]
+        [--rule fused|thesis] [--mark mask|box] [--json-out FILE]
 
 A test pair is correct when the answer is its object's class; a wrong class is a false
 positive, no answer a miss. The 3D scale D and the silhouette scale of the answer (or of
@@ -63,10 +65,19 @@ class Pair:
         self.cls = truth.get("class")
         self.true_scale_m = truth.get("max_pairwise_distance_visible_m")
         self.distance_m = truth.get("distance_m")
+        self.bbox = truth.get("bbox_left_px")
         if not self.cls or not isinstance(self.true_scale_m, (int, float)):
             raise DataError(f"{folder}/truth.json: no class or max_pairwise_distance_visible_m")
         self.calibration = os.path.join(workdir, self.name.replace("/", "_") + ".yaml")
         opencv_calibration(os.path.join(folder, "calib.json"), self.calibration)
+
+    def box_arg(self, width=640, height=480):
+        """The truth's box [x0, y0, x1, y1] (inclusive) grown by 4 px, as x,y,w,h."""
+        if not (isinstance(self.bbox, list) and len(self.bbox) == 4):
+            raise DataError(f"{self.folder}/truth.json: no bbox_left_px")
+        x0, y0 = max(0, self.bbox[0] - 4), max(0, self.bbox[1] - 4)
+        x1, y1 = min(width - 1, self.bbox[2] + 4), min(height - 1, self.bbox[3] + 4)
+        return f"{x0},{y0},{x1 - x0 + 1},{y1 - y0 + 1}"
 
     def args(self):
         return ["--left", os.path.join(self.folder, "left.png"),
@@ -97,7 +108,7 @@ def percentile(values, q):
     return s[min(len(s) - 1, int(round(q * (len(s) - 1))))]
 
 
-def run(bins, train, test, rule, workdir):
+def run(bins, train, test, rule, workdir, mark="mask"):
     server_bin, client = bins
     server = Server(server_bin, client, False, workdir)
     try:
@@ -107,8 +118,10 @@ def run(bins, train, test, rule, workdir):
             registered[cls] = {"pairs": 0, "refused": [], "examples": []}
         for p in train:
             code, out, err = run_cli(client, server.address,
-                                     ["stereo", "add", "--class", p.cls, "--mask",
-                                      os.path.join(p.folder, "mask_left.png")] + p.args(),
+                                     ["stereo", "add", "--class", p.cls] +
+                                     (["--box", p.box_arg()] if mark == "box" else
+                                      ["--mask", os.path.join(p.folder, "mask_left.png")]) +
+                                     p.args(),
                                      ok_codes=range(256))
             if code == 0:
                 registered[p.cls]["pairs"] += 1
@@ -186,7 +199,8 @@ def pct(v):
 def markdown(report):
     s = report["summary"]
     lines = [
-        f"Rule: {report['rule'] or 'the server default'}; {s['classes']} objects, "
+        f"Rule: {report['rule'] or 'the server default'}; train pairs marked by "
+        f"{report.get('mark', 'mask')}; {s['classes']} objects, "
         f"{s['classes_fully_registered']} registered from every train pair "
         f"({s['train_pairs_refused']} pairs refused).", "",
         "| test pairs | correct | false positives | no answer | silhouette scale error, "
@@ -218,6 +232,8 @@ def main(argv=None):
     parser.add_argument("--data", default=os.path.join(here, "..", "..", "shared", "data"),
                         help="shared data folder with heldout_dev/stereo")
     parser.add_argument("--rule", choices=("fused", "thesis"), help="decision rule")
+    parser.add_argument("--mark", choices=("mask", "box"), default="mask",
+                        help="how the train pairs' object is marked")
     parser.add_argument("--json-out", help="write the full report as JSON here")
     args = parser.parse_args(argv)
     server_bin = os.path.join(args.build_dir, "bin", "silhouette-server")
@@ -230,13 +246,13 @@ def main(argv=None):
         root = os.path.join(args.data, "heldout_dev", "stereo")
         train = pairs_of(os.path.join(root, "train"), workdir)
         test = pairs_of(os.path.join(root, "test"), workdir)
-        registered, rows = run((server_bin, client), train, test, args.rule, workdir)
+        registered, rows = run((server_bin, client), train, test, args.rule, workdir, args.mark)
     except (RunError, DataError, subprocess.SubprocessError, OSError, ValueError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
     finally:
         shutil.rmtree(workdir, ignore_errors=True)
-    report = {"format": "silhouette heldout_stereo v1", "rule": args.rule,
+    report = {"format": "silhouette heldout_stereo v1", "rule": args.rule, "mark": args.mark,
               "commit": git_commit(here), "machine": machine(), "registered": registered,
               "rows": rows, "summary": summarise(registered, rows)}
     write_report(markdown(report), report, args.json_out)

@@ -71,7 +71,7 @@ Result<StereoService::AddSummary> StereoService::AddExamples(
     const TrainingPair& p = pairs[i];
     cv::Mat mask = p.mask;
     if (p.box) {
-      Result<cv::Mat> boxed = StereoExampleMaker::MaskOfBox(p.pair.left.size(), *p.box);
+      Result<cv::Mat> boxed = StereoExampleMaker::MaskOfBox(p.pair.left, *p.box);
       if (!boxed.ok()) return boxed.status().WithPrefix(field);
       mask = std::move(boxed).value();
     }

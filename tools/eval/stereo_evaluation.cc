@@ -135,8 +135,8 @@ Status WriteCandidatesCsv(const std::string& path, const std::vector<TestJob>& j
     const TestResult& r = results[i];
     const std::string head =
         std::to_string(i) + "," + objects[jobs[i].object]->name + "," +
-        sim::StereoConditionName(jobs[i].conditions.condition) + "," +
-        std::to_string(jobs[i].conditions.step) + "," + std::to_string(jobs[i].pair) + "," +
+        (jobs[i].negative ? "1," : "0,") + sim::StereoConditionName(jobs[i].conditions.condition) +
+        "," + std::to_string(jobs[i].conditions.step) + "," + std::to_string(jobs[i].pair) + "," +
         (r.answer[kFusedRule] < 0 ? std::string("none") : objects[r.answer[kFusedRule]]->name);
     if (!r.fused_status.empty()) {
       out << head << ",,0,0,0,100,0,0,100,0,0,0,0," << CsvText(r.fused_status) << "\n";
@@ -209,11 +209,13 @@ std::string FusedRuleFitHeader(const FusedFit& fit, const StereoEvalOptions& o) 
                 fit.correct, fit.pairs, fit.base_correct);
   h << buf << "#pragma once\n\nnamespace silhouette::fitted {\n\n"
     << "struct FusedRuleWeights {\n"
-       "  double weight_scale, weight_colour, weight_shape, error_p_scale, min_score;\n};\n\n";
+       "  double weight_scale, weight_colour, weight_shape, error_p_scale, max_error_p, "
+       "min_score;\n};\n\n";
   std::snprintf(buf, sizeof(buf),
-                "inline constexpr FusedRuleWeights kFusedRule = {%.2f, %.2f, %.2f, %.1f, %.2f};\n",
+                "inline constexpr FusedRuleWeights kFusedRule = {%.2f, %.2f, %.2f, %.1f, %.1f, "
+                "%.2f};\n",
                 fit.params.weight_scale, fit.params.weight_colour, fit.params.weight_shape,
-                fit.params.error_p_scale, fit.params.min_score);
+                fit.params.error_p_scale, fit.params.max_error_p_fused, fit.params.min_score);
   h << buf << "\n}  // namespace silhouette::fitted\n";
   return h.str();
 }
@@ -577,15 +579,18 @@ std::string FormatStereoMarkdown(const StereoEvalReport& r, const StereoEvalOpti
     md << f.pairs
        << " validation pairs (the test steps, and rooms without their object, in "
           "rooms that are neither training nor test rooms), grid search:\n\n";
-    md << "| | weight scale | weight colour | weight shape | errorP scale | min score | "
-          "validation correct |\n|---|---|---|---|---|---|---|\n";
-    std::snprintf(buf, sizeof(buf), "| defaults | %.1f | %.1f | %.1f | %.0f | %.2f | %s %% |\n",
-                  d.weight_scale, d.weight_colour, d.weight_shape, d.error_p_scale, d.min_score,
-                  pct(f.base_correct, f.pairs).c_str());
+    md << "| | weight scale | weight colour | weight shape | errorP scale | largest errorP | min "
+          "score | validation correct |\n|---|---|---|---|---|---|---|---|\n";
+    std::snprintf(buf, sizeof(buf),
+                  "| defaults | %.1f | %.1f | %.1f | %.0f | %.0f | %.2f | %s %% |\n",
+                  d.weight_scale, d.weight_colour, d.weight_shape, d.error_p_scale,
+                  d.max_error_p_fused, d.min_score, pct(f.base_correct, f.pairs).c_str());
     md << buf;
-    std::snprintf(buf, sizeof(buf), "| fitted | %.1f | %.1f | %.1f | %.0f | %.2f | %s %% |\n\n",
+    std::snprintf(buf, sizeof(buf),
+                  "| fitted | %.1f | %.1f | %.1f | %.0f | %.0f | %.2f | %s %% |\n\n",
                   f.params.weight_scale, f.params.weight_colour, f.params.weight_shape,
-                  f.params.error_p_scale, f.params.min_score, pct(f.correct, f.pairs).c_str());
+                  f.params.error_p_scale, f.params.max_error_p_fused, f.params.min_score,
+                  pct(f.correct, f.pairs).c_str());
     md << buf;
   }
   auto scale_table = [&](const std::vector<ScaleError>& per_object, const ScaleError& overall) {

@@ -40,12 +40,15 @@ FusedFit FitFusedWeights(const std::vector<FitPair>& pairs, const StereoRecognis
       p.weight_shape = h / 10.0;
       for (double scale : {3.0, 5.0, 10.0, 20.0}) {
         p.error_p_scale = scale;
-        for (int t = 30; t <= 80; t += 5) {
-          p.min_score = t / 100.0;
-          const int correct = CorrectAnswers(pairs, p);
-          if (correct > fit.correct) {
-            fit.correct = correct;
-            fit.params = p;
+        for (double max_error_p : {10.0, 15.0, 20.0, 30.0}) {
+          p.max_error_p_fused = max_error_p;
+          for (int t = 30; t <= 95; t += 5) {
+            p.min_score = t / 100.0;
+            const int correct = CorrectAnswers(pairs, p);
+            if (correct > fit.correct) {
+              fit.correct = correct;
+              fit.params = p;
+            }
           }
         }
       }

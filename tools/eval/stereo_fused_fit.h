@@ -1,9 +1,10 @@
 // Fits the fused rule's weights (StereoRecogniser::Params: weight_scale, weight_colour,
-// weight_shape, error_p_scale, min_score) to recognitions of validation pairs: rendered
-// rooms that are neither training nor test rooms, so the test table is not tuned on
-// itself. A grid search over the weights (steps of 0.1 on the simplex), four errorP
-// scales and the acceptance threshold, maximising the pairs answered correctly. Pure
-// function: thread-safe.
+// weight_shape, error_p_scale, max_error_p_fused, min_score) to recognitions of
+// validation pairs: rendered rooms that are neither training nor test rooms, so the test
+// table is not tuned on itself. A grid search over the weights (steps of 0.1 on the
+// simplex), four errorP scales, four errorP bounds and the acceptance threshold (0.30 to
+// 0.95), maximising the pairs answered correctly (a pair without a registered object:
+// no answer). Pure function: thread-safe.
 #pragma once
 
 #include <vector>
@@ -26,7 +27,7 @@ struct FusedFit {
 };
 
 // REQUIRES: base.rule == StereoRule::kFused. Ties go to the first combination in grid
-// order (weights, then errorP scale, then threshold, each ascending).
+// order (weights, then errorP scale, errorP bound, threshold, each ascending).
 FusedFit FitFusedWeights(const std::vector<FitPair>& pairs, const StereoRecogniser::Params& base);
 
 // The model `params` answers for `pair`: the best-scoring measured candidate when it is

@@ -11,9 +11,9 @@
 #include "silhouette/stereo/colour/colour_clusterer.h"
 #include "silhouette/stereo/curves/curve_feature_detector.h"
 #include "silhouette/stereo/match/stereo_matcher.h"
+#include "silhouette/stereo/recognise/stereo_measurer.h"
 #include "silhouette/stereo/scale/object_scale.h"
 #include "tools/eval/stereo_truth.h"
-#include "silhouette/stereo/recognise/stereo_measurer.h"
 
 namespace silhouette::eval {
 namespace {
@@ -148,10 +148,9 @@ Result<std::vector<MiddleburyObject>> RunMiddleburyScale(const MiddleburyOptions
     c.baseline_m = options.baseline_m;
     c.width = pair.left.cols;
     c.height = pair.left.rows;
-    const int min_pixels =
-        static_cast<int>(options.min_object_fraction * pair.left.total() + 0.5);
-    const std::vector<cv::Mat> masks = ObjectsOf(disparity, options.join_disparity_px, min_pixels,
-                                                 options.max_objects_per_scene);
+    const int min_pixels = static_cast<int>(options.min_object_fraction * pair.left.total() + 0.5);
+    const std::vector<cv::Mat> masks =
+        ObjectsOf(disparity, options.join_disparity_px, min_pixels, options.max_objects_per_scene);
     for (size_t k = 0; k < masks.size(); ++k) {
       MiddleburyObject o;
       o.scene = scene.name;
@@ -177,8 +176,9 @@ Result<std::vector<MiddleburyObject>> RunMiddleburyScale(const MiddleburyOptions
         Result<std::vector<CurveFeature>> rf =
             CurveFeatureDetector(p.curves).Detect(OuterBoundary(WarpToRight(masks[k], disparity)));
         Result<std::vector<StereoMatch>> matches =
-            lf.ok() && rf.ok() ? StereoMatcher(p.matcher).Match(*lf, *rf, c)
-                               : Result<std::vector<StereoMatch>>(lf.ok() ? rf.status() : lf.status());
+            lf.ok() && rf.ok()
+                ? StereoMatcher(p.matcher).Match(*lf, *rf, c)
+                : Result<std::vector<StereoMatch>>(lf.ok() ? rf.status() : lf.status());
         Result<ObjectScaleMeasurement> scale =
             matches.ok() ? ObjectScale(p.scale).Measure(*matches)
                          : Result<ObjectScaleMeasurement>(matches.status());
@@ -197,8 +197,9 @@ Result<std::vector<MiddleburyObject>> RunMiddleburyScale(const MiddleburyOptions
       }
       Result<ColourClustering> colours = clusterer.Cluster(pair.left, masks[k]);
       Result<StereoMeasurement> m =
-          colours.ok() ? measurer.Measure(pair, colours->descriptor)
-                       : Result<StereoMeasurement>(colours.status().WithPrefix("colour clustering"));
+          colours.ok()
+              ? measurer.Measure(pair, colours->descriptor)
+              : Result<StereoMeasurement>(colours.status().WithPrefix("colour clustering"));
       if (!m.ok()) {
         o.why_not = m.status().ToString();
         out.push_back(std::move(o));
@@ -248,8 +249,8 @@ std::string FormatMiddleburyMarkdown(const std::vector<MiddleburyObject>& object
   };
   std::vector<std::string> notes;
   for (const MiddleburyObject& o : objects) {
-    std::snprintf(buf, sizeof(buf), "| %s | %d | %d | %.1f px ", o.scene.c_str(), o.index,
-                  o.pixels, o.mean_disparity);
+    std::snprintf(buf, sizeof(buf), "| %s | %d | %d | %.1f px ", o.scene.c_str(), o.index, o.pixels,
+                  o.mean_disparity);
     md << buf
        << cells(o.mask_measured, o.mask_matches, o.mask_scale_m, o.mask_truth_scale_m,
                 o.mask_error_percent)

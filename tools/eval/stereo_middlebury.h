@@ -6,11 +6,11 @@
 // ground-truth mask in the left image (ColourClusterer), then the pair is measured as at
 // recognition (StereoMeasurer: colour segmentation of both views, curve features,
 // matching, D), and again from the ground-truth masks of both views, which separates
-// the segmentation's error from that of the features and the matching. The truth is the same matched left features triangulated with the
-// ground-truth disparity (what D should have been), and the object's full extent from
-// its ground-truth outline. The scenes ship no calibration: a nominal one is used for
-// both sides of the comparison, and the relative error does not depend on the baseline.
-// Not thread-safe in itself.
+// the segmentation's error from that of the features and the matching. The truth is the same
+// matched left features triangulated with the ground-truth disparity (what D should have been), and
+// the object's full extent from its ground-truth outline. The scenes ship no calibration: a nominal
+// one is used for both sides of the comparison, and the relative error does not depend on the
+// baseline. Not thread-safe in itself.
 #pragma once
 
 #include <string>
@@ -38,16 +38,16 @@ struct MiddleburyOptions {
 
 struct MiddleburyObject {
   std::string scene;
-  int index = 0;     // per scene, largest first
-  int pixels = 0;    // of its ground-truth mask
+  int index = 0;   // per scene, largest first
+  int pixels = 0;  // of its ground-truth mask
   double mean_disparity = 0;
   bool measured = false;
-  std::string why_not;        // when not measured: the stage's message
+  std::string why_not;  // when not measured: the stage's message
   int matches = 0;
-  double scale_m = 0;         // D measured
-  double truth_scale_m = 0;   // the same matched features with ground-truth disparity
-  double extent_m = 0;        // the ground-truth outline's largest 3D distance
-  double error_percent = 0;   // |scale - truth| / truth * 100
+  double scale_m = 0;        // D measured
+  double truth_scale_m = 0;  // the same matched features with ground-truth disparity
+  double extent_m = 0;       // the ground-truth outline's largest 3D distance
+  double error_percent = 0;  // |scale - truth| / truth * 100
   // The same measurement from the ground-truth masks (left: the object's; right: it
   // warped by the ground-truth disparity) instead of colour segmentation: what curve
   // features, matching and triangulation give when the segmentation is right.

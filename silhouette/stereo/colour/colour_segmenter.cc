@@ -156,7 +156,7 @@ Result<ColourSegmentation> SegmentChecked(const ColourSegmenter& segmenter,
     }
     out.found.regions.push_back(f);
   }
-  out.colour_similarity = segmenter.ColourSimilarity(descriptor, out.found);
+  out.colour_similarity = segmenter.ColourSimilarity(descriptor, out.found, tolerance);
 
   out.boundary = LargestOuterBoundary(out.mask);
   return out;
@@ -213,7 +213,9 @@ Status ColourSegmenter::Params::Validate() const {
 }
 
 double ColourSegmenter::ColourSimilarity(const ColourDescriptor& stored,
-                                         const ColourDescriptor& found) const {
+                                         const ColourDescriptor& found, double tolerance) const {
+  const double sigma =
+      params_.similarity_sigma * (tolerance > 0 ? tolerance / params_.colour_tolerance : 1.0);
   double total = 0;
   for (const ColourDescriptor::Region& r : stored.regions) total += r.area_fraction;
   double weighted = 0, weights = 0;
@@ -222,7 +224,7 @@ double ColourSegmenter::ColourSimilarity(const ColourDescriptor& stored,
     weights += f;
     if (r >= found.regions.size() || found.regions[r].palette_index < 0) continue;
     const double d = SegmentDistance(found.regions[r].mean, stored.regions[r].mean, params_);
-    weighted += f * std::exp(-d * d / (2 * params_.similarity_sigma * params_.similarity_sigma));
+    weighted += f * std::exp(-d * d / (2 * sigma * sigma));
   }
   return weights > 0 ? std::clamp(weighted / weights, 0.0, 1.0) : 0.0;
 }

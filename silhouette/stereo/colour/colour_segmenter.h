@@ -93,8 +93,12 @@ class ColourSegmenter {
     // image are removed (sec. 3.1.2 step 4 applied to the test image). Ours: 0.1 %
     // (307 px at 640x480) drops background speckle, keeps objects down to ~18x18 px.
     double min_object_fraction = 0.001;
-    // Width (RGB units) of the colour similarity's Gaussian. Ours: a residual of 20
-    // (a clear hue shift at mid brightness) scores 0.61, of 40 0.14.
+    // Width (RGB units) of the colour similarity's Gaussian at the largest tolerance,
+    // scaled with the tolerance the image's noise sets (a region's mean colour is far
+    // less noisy than a pixel: at tolerance 6 a look-alike 5 off scored 0.97 with a fixed
+    // 20, and every match looked like the object). Ours: at tolerance 30 a residual of
+    // 20 (a clear hue shift at mid brightness) scores 0.61, of 40 0.14; at tolerance 6,
+    // residuals of 4 and 8.
     double similarity_sigma = 20;
 
     // OK, or InvalidArgument naming the bad field.
@@ -119,8 +123,11 @@ class ColourSegmenter {
   double Tolerance(double noise_sigma) const;
 
   // The similarity above of two descriptors' region means (regions paired in order;
-  // `found` regions with palette_index -1 count 0). REQUIRES: valid Params.
-  double ColourSimilarity(const ColourDescriptor& stored, const ColourDescriptor& found) const;
+  // `found` regions with palette_index -1 count 0), its width similarity_sigma scaled by
+  // tolerance / colour_tolerance (the match's tolerance; <= 0: unscaled).
+  // REQUIRES: valid Params.
+  double ColourSimilarity(const ColourDescriptor& stored, const ColourDescriptor& found,
+                          double tolerance = -1) const;
 
   const Params& params() const { return params_; }
   const ModelPalette& palette() const { return palette_; }

@@ -7,9 +7,9 @@
 namespace silhouette::fitted {
 
 struct FusedRuleWeights {
-  double weight_scale, weight_colour, weight_shape, error_p_scale, min_score;
+  double weight_scale, weight_colour, weight_shape, error_p_scale, max_error_p, min_score;
 };
 
-inline constexpr FusedRuleWeights kFusedRule = {0.10, 0.70, 0.20, 20.0, 0.30};
+inline constexpr FusedRuleWeights kFusedRule = {0.10, 0.70, 0.20, 20.0, 30.0, 0.30};
 
 }  // namespace silhouette::fitted

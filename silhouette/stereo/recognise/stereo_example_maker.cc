@@ -1,7 +1,11 @@
 #include "silhouette/stereo/recognise/stereo_example_maker.h"
 
+#include <algorithm>
+#include <opencv2/imgproc.hpp>
 #include <string>
 #include <utility>
+
+#include "silhouette/stereo/colour/colour_image.h"
 
 namespace silhouette {
 
@@ -13,17 +17,54 @@ Status StereoExampleMaker::Params::Validate() const {
 StereoExampleMaker::StereoExampleMaker(const Params& params)
     : params_(params), clusterer_(params.clusterer), measurer_(params.measurer) {}
 
-Result<cv::Mat> StereoExampleMaker::MaskOfBox(const cv::Size& image_size, const cv::Rect& box) {
+Result<cv::Mat> StereoExampleMaker::MaskOfBox(const cv::Mat& left, const cv::Rect& box) {
+  SILHOUETTE_RETURN_IF_ERROR(internal::CheckBgrImage(left, "bbox image"));
+  const cv::Rect image(cv::Point(0, 0), left.size());
   if (box.width <= 0 || box.height <= 0) {
     return Status::InvalidArgument("bbox: empty (" + std::to_string(box.width) + "x" +
                                    std::to_string(box.height) + ")");
   }
-  if ((box & cv::Rect(cv::Point(0, 0), image_size)) != box) {
-    return Status::InvalidArgument("bbox: leaves the " + std::to_string(image_size.width) + "x" +
-                                   std::to_string(image_size.height) + " image");
+  if ((box & image) != box) {
+    return Status::InvalidArgument("bbox: leaves the " + std::to_string(left.cols) + "x" +
+                                   std::to_string(left.rows) + " image");
   }
-  cv::Mat mask = cv::Mat::zeros(image_size, CV_8UC1);
-  mask(box).setTo(255);
+  // GrabCut on the box and a margin of half its size (at least 16 px) around it: the
+  // background's colours are learnt there, not from the whole room.
+  const int mx = std::max(16, box.width / 2), my = std::max(16, box.height / 2);
+  const cv::Rect roi =
+      cv::Rect(box.x - mx, box.y - my, box.width + 2 * mx, box.height + 2 * my) & image;
+  if (roi.area() - box.area() < box.area() / 10) {
+    return Status::InvalidArgument(
+        "bbox: covers (nearly) the whole image, leaving no background to tell the object "
+        "from; give a smaller box or a mask");
+  }
+  // Ours: 5 iterations; the mask stops changing after 3-4 on our renders.
+  constexpr int kGrabCutIterations = 5;
+  cv::Mat labels(roi.size(), CV_8UC1, cv::Scalar(cv::GC_BGD));
+  cv::Mat bgd_model, fgd_model;
+  try {
+    cv::grabCut(left(roi), labels, box - roi.tl(), bgd_model, fgd_model, kGrabCutIterations,
+                cv::GC_INIT_WITH_RECT);
+  } catch (const cv::Exception& e) {
+    return Status::FailedPrecondition(std::string("bbox: GrabCut failed: ") + e.what());
+  }
+  const cv::Mat object = (labels == cv::GC_FGD) | (labels == cv::GC_PR_FGD);
+  // The largest connected region: specks of a look-alike background are not the object.
+  cv::Mat components, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(object, components, stats, centroids, 8, CV_32S);
+  int best = 0;
+  for (int c = 1; c < n; ++c) {
+    if (best == 0 || stats.at<int>(c, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) {
+      best = c;
+    }
+  }
+  if (best == 0) {
+    return Status::FailedPrecondition(
+        "bbox: GrabCut found no object in the box (its colours match the surroundings); give "
+        "a mask");
+  }
+  cv::Mat mask = cv::Mat::zeros(left.size(), CV_8UC1);
+  mask(roi).setTo(255, components == best);
   return mask;
 }
 

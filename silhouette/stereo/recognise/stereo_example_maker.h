@@ -34,9 +34,15 @@ class StereoExampleMaker {
   // scale_m 0 and its silhouette scale.
   Result<StereoExample> Make(const StereoPair& pair, const cv::Mat& object_mask) const;
 
-  // The mask of a box (the client's other way of marking the object), for Make().
-  // InvalidArgument when the box is empty or leaves the image.
-  static Result<cv::Mat> MaskOfBox(const cv::Size& image_size, const cv::Rect& box);
+  // The mask of the object in a box of `left` (the client's other way of marking it),
+  // for Make(): OpenCV's GrabCut (Rother, Kolmogorov and Blake 2004), its colour models
+  // learnt from the box (probable object) and a margin around it (background), then the
+  // largest connected region. A box is rarely tight, and its corners are background:
+  // taken whole, it made the silhouette the box and put the wall's colour in the
+  // descriptor. InvalidArgument when the box is empty, leaves the image or leaves no
+  // background around it (give a mask then); FailedPrecondition when GrabCut keeps
+  // nothing of the box.
+  static Result<cv::Mat> MaskOfBox(const cv::Mat& left, const cv::Rect& box);
 
  private:
   Params params_;

@@ -87,8 +87,8 @@ class StereoRecogniser {
     double min_score = fitted::kFusedRule.min_score;
     // kFused: the largest errorP accepted whatever the score, so that a class of the
     // right colour and shape but the wrong size is not taken (colour and shape alone
-    // reach ~0.6). Ours: three times the thesis's bound, as colour and shape confirm.
-    double max_error_p_fused = 30;
+    // reach ~0.6). Fitted with the weights.
+    double max_error_p_fused = fitted::kFusedRule.max_error_p;
     // Pre-filter (ours, for the 20 ms budget): the left image shrunk by this factor
     // (area averaging) is segmented first with every class's colours, and the full
     // measurement runs only for the classes found there; most classes' colours are
