@@ -160,3 +160,51 @@ TEST(StereoRecogniserTest, PrefilterSkipsAbsentColoursAndChangesNothingElse) {
 
 }  // namespace
 }  // namespace silhouette
+
+namespace silhouette {
+namespace {
+
+double MaskIoU(const cv::Mat& a, const cv::Mat& b) {
+  return static_cast<double>(cv::countNonZero(a & b)) / std::max(1, cv::countNonZero(a | b));
+}
+
+TEST(StereoExampleMakerTest, BoxBecomesTheObjectsMaskNotTheBox) {
+  const testing::DrawnStereoScene s =
+      DrawStereoScene(testing::LShapeOutline(0.5), 1.2, testing::kDrawnRed, 11);
+  const cv::Rect tight = cv::boundingRect(s.mask);
+  // A loose box, as a user draws one: 15 px of background on every side, and the L's
+  // empty corner inside it.
+  const cv::Rect loose(tight.x - 15, tight.y - 15, tight.width + 30, tight.height + 30);
+  Result<cv::Mat> mask = StereoExampleMaker::MaskOfBox(s.pair.left, loose);
+  ASSERT_TRUE(mask.ok()) << mask.status().ToString();
+  cv::Mat box_mask = cv::Mat::zeros(s.mask.size(), CV_8UC1);
+  box_mask(loose).setTo(255);
+  EXPECT_GT(MaskIoU(*mask, s.mask), 0.95);
+  EXPECT_LT(MaskIoU(box_mask, s.mask), 0.6);  // the box itself would be far off
+  // Registered from the box, the pair measures the L's scale.
+  const StereoExampleMaker maker((StereoExampleMaker::Params()));
+  Result<StereoExample> e = maker.Make(s.pair, *mask);
+  ASSERT_TRUE(e.ok()) << e.status().ToString();
+  EXPECT_NEAR(e->silhouette_scale_m, s.true_scale, 0.05 * s.true_scale);
+}
+
+TEST(StereoExampleMakerTest, BadBoxesAreRefusedByName) {
+  const testing::DrawnStereoScene s =
+      DrawStereoScene(testing::SquareOutline(0.3), 1.2, testing::kDrawnRed, 12);
+  EXPECT_NE(StereoExampleMaker::MaskOfBox(s.pair.left, cv::Rect(10, 10, 0, 5))
+                .status()
+                .message()
+                .find("bbox: empty"),
+            std::string::npos);
+  EXPECT_NE(StereoExampleMaker::MaskOfBox(s.pair.left, cv::Rect(600, 10, 80, 50))
+                .status()
+                .message()
+                .find("bbox: leaves"),
+            std::string::npos);
+  const Result<cv::Mat> whole = StereoExampleMaker::MaskOfBox(s.pair.left, cv::Rect(0, 0, 640, 480));
+  EXPECT_EQ(whole.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(whole.status().message().find("no background"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace silhouette
