@@ -12,7 +12,9 @@ tight), which the server turns into a mask itself.
         [--rule fused|thesis] [--mark mask|box] [--json-out FILE]
 
 A test pair is correct when the answer is its object's class; a wrong class is a false
-positive, no answer a miss. The 3D scale D and the silhouette scale of the answer (or of
+positive, no answer a miss. Then every test pair is recognised once more against the
+other classes only (its own left out): a pair without a registered object, where the
+right answer is none. The 3D scale D and the silhouette scale of the answer (or of
 the best candidate when there is none) are compared with the renderer's truth
 (truth.json: max_pairwise_distance_visible_m). The calibration is the pair's calib.json
 (P of both cameras), written as an OpenCV FileStorage file for `--calibration`. Prints a
@@ -163,12 +165,29 @@ def run(bins, train, test, rule, workdir, mark="mask"):
                 "silhouette_scale_m": silhouette,
                 "silhouette_error": relative_error(silhouette, p.true_scale_m),
             })
-        return registered, rows
+        # Pairs without a registered object: each test pair against the other classes
+        # only (its own left out); the right answer is none.
+        classes = sorted(registered)
+        negatives = []
+        for p in test:
+            args = ["stereo", "recognize"] + p.args()
+            for c in classes:
+                if c != p.cls:
+                    args += ["--class", c]
+            if rule:
+                args += ["--rule", rule]
+            code, out, err = run_cli(client, server.address, args, ok_codes=range(256))
+            if code != 0 and "NOT_FOUND" not in err:
+                raise RunError(f"stereo recognize {p.name} without its class: exit {code}: "
+                               f"{err.strip()}")
+            said = json.loads(out).get("class_name", "") if code == 0 else ""
+            negatives.append({"pair": p.name, "left_out": p.cls, "answer": said})
+        return registered, rows, negatives
     finally:
         server.stop()
 
 
-def summarise(registered, rows):
+def summarise(registered, rows, negatives):
     n = len(rows)
     sil = [r["silhouette_error"] for r in rows if r["silhouette_error"] is not None]
     d = [r["scale_error"] for r in rows if r["scale_error"] is not None]
@@ -189,6 +208,8 @@ def summarise(registered, rows):
         "train_silhouette_measured": len(train),
         "train_silhouette_error_median": statistics.median(train) if train else None,
         "train_silhouette_error_p90": percentile(train, 0.9),
+        "negative_pairs": len(negatives),
+        "negatives_answered_none": sum(1 for r in negatives if not r["answer"]),
     }
 
 
@@ -210,6 +231,8 @@ def markdown(report):
         f"{pct(s['silhouette_error_median'])} / {pct(s['silhouette_error_p90'])} "
         f"({s['silhouette_scale_measured']}) | {pct(s['scale_error_median'])} "
         f"({s['scale_measured']}) |", "",
+        f"Test pairs recognised without their own class (the right answer is none): "
+        f"{s['negatives_answered_none']} of {s['negative_pairs']} answered none.", "",
         f"Registered pairs' silhouette scale against the truth: median error "
         f"{pct(s['train_silhouette_error_median'])}, 90th percentile "
         f"{pct(s['train_silhouette_error_p90'])} ({s['train_silhouette_measured']} pairs).", ""]
@@ -246,7 +269,8 @@ def main(argv=None):
         root = os.path.join(args.data, "heldout_dev", "stereo")
         train = pairs_of(os.path.join(root, "train"), workdir)
         test = pairs_of(os.path.join(root, "test"), workdir)
-        registered, rows = run((server_bin, client), train, test, args.rule, workdir, args.mark)
+        registered, rows, negatives = run((server_bin, client), train, test, args.rule, workdir,
+                                          args.mark)
     except (RunError, DataError, subprocess.SubprocessError, OSError, ValueError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
@@ -254,7 +278,8 @@ def main(argv=None):
         shutil.rmtree(workdir, ignore_errors=True)
     report = {"format": "silhouette heldout_stereo v1", "rule": args.rule, "mark": args.mark,
               "commit": git_commit(here), "machine": machine(), "registered": registered,
-              "rows": rows, "summary": summarise(registered, rows)}
+              "rows": rows, "negatives": negatives,
+              "summary": summarise(registered, rows, negatives)}
     write_report(markdown(report), report, args.json_out)
     return 0
 

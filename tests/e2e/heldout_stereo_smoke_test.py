@@ -70,22 +70,27 @@ class WholeSet(unittest.TestCase):
             self.assertEqual(row["class"], truth["class"])
             self.assertAlmostEqual(row["true_scale_m"], truth["max_pairwise_distance_visible_m"])
             self.assertEqual(row["correct"], row["answer"] == row["class"])
-        for v in self.report["registered"].values():
-            for e in v["examples"]:
-                with open(os.path.join(stereo, e["pair"], "truth.json")) as f:
-                    truth = json.load(f)
-                self.assertAlmostEqual(e["true_scale_m"], truth["max_pairwise_distance_visible_m"])
             self.assertEqual(row["false_positive"],
                              bool(row["answer"]) and row["answer"] != row["class"])
             if row["silhouette_scale_m"]:
                 self.assertAlmostEqual(
                     row["silhouette_error"],
                     abs(row["silhouette_scale_m"] - row["true_scale_m"]) / row["true_scale_m"])
+        # The pairs without their own class: never answered with the left-out class.
+        self.assertEqual(len(self.report["negatives"]), 21)
+        for row in self.report["negatives"]:
+            self.assertNotEqual(row["answer"], row["left_out"])
+        for v in self.report["registered"].values():
+            for e in v["examples"]:
+                with open(os.path.join(stereo, e["pair"], "truth.json")) as f:
+                    truth = json.load(f)
+                self.assertAlmostEqual(e["true_scale_m"], truth["max_pairwise_distance_visible_m"])
 
     def test_figures_of_the_current_pipeline(self):
         s = self.report["summary"]
         self.assertEqual((s["train_pairs_refused"], s["correct"], s["false_positives"],
-                          s["misses"]), (0, 11, 2, 8))
+                          s["misses"]), (0, 10, 0, 11))
+        self.assertEqual((s["negative_pairs"], s["negatives_answered_none"]), (21, 21))
         self.assertEqual(s["train_silhouette_measured"], 21)
         self.assertLess(s["train_silhouette_error_median"], 0.1)
 
