@@ -135,7 +135,8 @@ TEST(StereoRecogniserTest, BadPairsGetClearStatuses) {
 // of the classes it keeps are those of the full measurement.
 TEST(StereoRecogniserTest, PrefilterSkipsAbsentColoursAndChangesNothingElse) {
   const Scene red = DrawStereoScene(SquareOutline(0.3), 1.2, kRed, 12);
-  const Scene green = DrawStereoScene(LShapeOutline(0.4), 1.2, cv::Scalar(200, 40, 200), 13);  // magenta: not in the clutter
+  const Scene green = DrawStereoScene(LShapeOutline(0.4), 1.2, cv::Scalar(200, 40, 200),
+                                      13);  // magenta: not in the clutter
   const Scene test = DrawStereoScene(SquareOutline(0.3), 1.0, kRed, 14, 0.9);
   StereoRecogniser::Params off;
   off.prefilter_shrink = 1;
@@ -201,7 +202,8 @@ TEST(StereoExampleMakerTest, BadBoxesAreRefusedByName) {
                 .message()
                 .find("bbox: leaves"),
             std::string::npos);
-  const Result<cv::Mat> whole = StereoExampleMaker::MaskOfBox(s.pair.left, cv::Rect(0, 0, 640, 480));
+  const Result<cv::Mat> whole =
+      StereoExampleMaker::MaskOfBox(s.pair.left, cv::Rect(0, 0, 640, 480));
   EXPECT_EQ(whole.status().code(), StatusCode::kInvalidArgument);
   EXPECT_NE(whole.status().message().find("no background"), std::string::npos);
 }

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "tools/eval/stereo_fused_fit.h"
 #include "tools/eval/stereo_truth.h"
@@ -131,6 +132,18 @@ TEST(RunStereoEvaluationTest, TinySetCountsEveryPairOnce) {
     EXPECT_EQ(t.negatives.total(), 2);
     EXPECT_EQ(t.cells.size(), 2u);
   }
+  // This pipeline's figures on this tiny set (rendering and recognition are seeded): a
+  // change of either shows here. Fused: both objects right, both empty rooms "none";
+  // the thesis rule answers neither object; shape context answers every pair.
+  auto outcome = [&](int table) {
+    const RuleTable& t = r->tables[table];
+    return std::vector<int>{t.overall.correct, t.overall.false_positive, t.overall.false_negative,
+                            t.negatives.correct, t.negatives.false_positive};
+  };
+  EXPECT_EQ(outcome(0), (std::vector<int>{0, 0, 2, 2, 0}));  // thesis
+  EXPECT_EQ(outcome(1), (std::vector<int>{2, 0, 0, 2, 0}));  // fused
+  EXPECT_EQ(outcome(2), (std::vector<int>{2, 0, 0, 1, 1}));  // shape context
+  EXPECT_NEAR(r->silhouette_scale_overall.median_percent, 4.74, 0.05);
   EXPECT_EQ(r->training_examples.at("cup"), 2);
   EXPECT_EQ(r->training_examples.at("bottle"), 2);
   // Both objects stand within 2 m at the base step: every pair counts for the scale.
