@@ -34,6 +34,15 @@ Result<StereoConditions> StereoConditions::Step(StereoCondition condition, int s
     case StereoCondition::kYaw:
       c.yaw = Degrees(-30.0 + 60.0 * k / last);
       break;
+    case StereoCondition::kWideLight:
+      c.light_factor = 30.0 * std::pow(1000.0 / 30.0, k / last) / 300.0;
+      break;
+    case StereoCondition::kHeavyOcclusion:
+      c.occlusion_fraction = 0.22 + 0.02 * k;
+      break;
+    case StereoCondition::kSmall:
+      c.scale = 0.5 * std::pow(0.5, k / last);
+      break;
   }
   return c;
 }
@@ -50,6 +59,10 @@ std::vector<StereoCondition> ThesisStereoConditions() {
           StereoCondition::kRoll, StereoCondition::kYaw};
 }
 
+std::vector<StereoCondition> ExtendedStereoConditions() {
+  return {StereoCondition::kWideLight, StereoCondition::kHeavyOcclusion, StereoCondition::kSmall};
+}
+
 std::string StereoConditionName(StereoCondition condition) {
   switch (condition) {
     case StereoCondition::kBase:
@@ -64,6 +77,12 @@ std::string StereoConditionName(StereoCondition condition) {
       return "roll";
     case StereoCondition::kYaw:
       return "yaw";
+    case StereoCondition::kWideLight:
+      return "wide_light";
+    case StereoCondition::kHeavyOcclusion:
+      return "heavy_occlusion";
+    case StereoCondition::kSmall:
+      return "small";
   }
   return "unknown";
 }
@@ -71,11 +90,13 @@ std::string StereoConditionName(StereoCondition condition) {
 Result<StereoCondition> ParseStereoCondition(const std::string& name) {
   for (StereoCondition c :
        {StereoCondition::kBase, StereoCondition::kIllumination, StereoCondition::kOcclusion,
-        StereoCondition::kScale, StereoCondition::kRoll, StereoCondition::kYaw}) {
+        StereoCondition::kScale, StereoCondition::kRoll, StereoCondition::kYaw,
+        StereoCondition::kWideLight, StereoCondition::kHeavyOcclusion, StereoCondition::kSmall}) {
     if (StereoConditionName(c) == name) return c;
   }
   return Status::InvalidArgument("condition: unknown \"" + name +
-                                 "\" (base, illumination, occlusion, scale, roll or yaw)");
+                                 "\" (base, illumination, occlusion, scale, roll, yaw, wide_light, "
+                                 "heavy_occlusion or small)");
 }
 
 }  // namespace silhouette::sim

@@ -11,6 +11,12 @@
 //                 base distance / scale
 //   roll          -180 + 36 k deg (the full turn in equal steps; +180 would repeat -180)
 //   yaw           -30 + 60 k / 9 deg
+// Beyond the thesis (ours, the ranges a robot meets; not in its Table 4.1):
+//   wide_light    lux = 30 (1000 / 30)^(k / 9) (geometric, 30 to 1000 lux), light factor
+//                 lux / 300 (above 1: brighter than the training, colours clip at 255)
+//   heavy_occlusion  fraction hidden = 0.22 + 0.02 k (22 % to 40 %)
+//   small         scale 0.5 * 0.5^(k / 9) (0.5x to 0.25x: an object of 200 px at base
+//                 distance down to 50 px)
 // Values; thread-safe.
 #pragma once
 
@@ -22,7 +28,17 @@
 
 namespace silhouette::sim {
 
-enum class StereoCondition { kBase, kIllumination, kOcclusion, kScale, kRoll, kYaw };
+enum class StereoCondition {
+  kBase,
+  kIllumination,
+  kOcclusion,
+  kScale,
+  kRoll,
+  kYaw,
+  kWideLight,
+  kHeavyOcclusion,
+  kSmall,
+};
 
 inline constexpr int kStereoConditionSteps = 10;
 
@@ -52,7 +68,11 @@ struct StereoConditions {
 // The five conditions of the thesis in the order it lists them (sec. 4.1; REFERENCE.md
 // D.5 names them A-E in this order).
 std::vector<StereoCondition> ThesisStereoConditions();
-// "base", "illumination", "occlusion", "scale", "roll", "yaw".
+// The three conditions beyond the thesis (file comment), in that order.
+std::vector<StereoCondition> ExtendedStereoConditions();
+
+// "base", "illumination", "occlusion", "scale", "roll", "yaw", "wide_light",
+// "heavy_occlusion", "small".
 std::string StereoConditionName(StereoCondition condition);
 // The inverse; InvalidArgument naming the known names.
 Result<StereoCondition> ParseStereoCondition(const std::string& name);

@@ -285,6 +285,28 @@ TEST(MeshExtentTest, MaxVertexDistanceIsExact) {
   }
 }
 
+TEST(StereoConditionsTest, ExtendedConditionsSpanTheirRanges) {
+  const std::vector<StereoCondition> conditions = ExtendedStereoConditions();
+  ASSERT_EQ(conditions.size(), 3u);
+  const auto step = [](StereoCondition c, int k) { return *StereoConditions::Step(c, k); };
+  EXPECT_NEAR(step(StereoCondition::kWideLight, 0).light_factor, 0.1, 1e-12);       // 30 lux
+  EXPECT_NEAR(step(StereoCondition::kWideLight, 9).light_factor, 10.0 / 3, 1e-12);  // 1000
+  EXPECT_NEAR(step(StereoCondition::kHeavyOcclusion, 0).occlusion_fraction, 0.22, 1e-12);
+  EXPECT_NEAR(step(StereoCondition::kHeavyOcclusion, 9).occlusion_fraction, 0.40, 1e-12);
+  EXPECT_NEAR(step(StereoCondition::kSmall, 0).scale, 0.5, 1e-12);
+  EXPECT_NEAR(step(StereoCondition::kSmall, 9).scale, 0.25, 1e-12);
+  for (StereoCondition c : conditions) {
+    EXPECT_EQ(*ParseStereoCondition(StereoConditionName(c)), c);
+    for (int k = 1; k < 10; ++k) {
+      const StereoConditions a = step(c, k - 1), b = step(c, k);
+      // Each step moves its one value on, monotonically.
+      EXPECT_TRUE(a.light_factor < b.light_factor || a.occlusion_fraction < b.occlusion_fraction ||
+                  a.scale > b.scale)
+          << StereoConditionName(c) << " step " << k;
+    }
+  }
+}
+
 TEST(StereoConditionsTest, TenDistinctStepsInTheThesisRanges) {
   const std::vector<StereoCondition> conditions = ThesisStereoConditions();
   ASSERT_EQ(conditions.size(), 5u);
@@ -327,6 +349,9 @@ TEST(StereoConditionsTest, TenDistinctStepsInTheThesisRanges) {
           values.insert(s.yaw.degrees());
           break;
         case StereoCondition::kBase:
+        case StereoCondition::kWideLight:
+        case StereoCondition::kHeavyOcclusion:
+        case StereoCondition::kSmall:
           break;
       }
     }
