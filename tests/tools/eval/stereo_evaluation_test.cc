@@ -145,7 +145,8 @@ TEST(RunStereoEvaluationTest, TinySetCountsEveryPairOnce) {
   // Shape context answers whenever some class's colours segment anything, and whether a
   // speck in an empty room does depends on the build's floating point: its positives
   // only.
-  EXPECT_EQ(std::vector<int>(outcome(2).begin(), outcome(2).begin() + 3),
+  const std::vector<int> shape_context = outcome(2);
+  EXPECT_EQ(std::vector<int>(shape_context.begin(), shape_context.begin() + 3),
             (std::vector<int>{2, 0, 0}));
   EXPECT_NEAR(r->silhouette_scale_overall.median_percent, 4.74, 0.05);
   EXPECT_EQ(r->training_examples.at("cup"), 2);
