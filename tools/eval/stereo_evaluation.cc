@@ -398,6 +398,9 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
       return;
     }
     const StereoPair pair = PairOf(*s);
+    // The image noise, once per pair for the shape-context baseline (timed with it) and
+    // the scale truth below; the recognisers estimate it themselves, as the server does.
+    StereoPairNoise noise;
     const StereoRecogniser* rules[2] = {&thesis, &fused};
     for (int a = 0; a < 2; ++a) {
       const double t = ThreadCpuMs();
@@ -418,9 +421,11 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
       // Shape context: the nearest training outline among the classes whose colours
       // segment an object.
       const double t = ThreadCpuMs();
+      noise = StereoMeasurer::EstimateNoise(pair);
       double best = 0;
       for (size_t m = 0; m < models.size(); ++m) {
-        Result<ColourSegmentation> seg = segmenter.Segment(pair.left, models[m].colour);
+        Result<ColourSegmentation> seg =
+            segmenter.Segment(pair.left, models[m].colour, noise.left_sigma);
         if (!seg.ok()) continue;
         for (const StereoExample& e : signatures[object_of_model[m]].examples) {
           Result<double> d = shape_context.Distance(ToFloat(seg->boundary), ToFloat(e.boundary));
@@ -439,7 +444,8 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
       r.extent_m = s->true_scale_m;
       r.truth_scale =
           VisibleExtent(s->frame.left_mask, cv::Mat1f(s->frame.left_disparity), pair.calibration);
-      Result<StereoMeasurement> mm = measurer.Measure(pair, models[m].colour);
+      Result<StereoMeasurement> mm =
+          measurer.Measure(pair, models[m].colour, nullptr, std::nullopt, noise);
       if (mm.ok()) {
         r.silhouette_measured = true;
         r.silhouette = mm->silhouette.scale_m;

@@ -245,12 +245,13 @@ Result<ColourSegmentation> ColourSegmenter::Segment(const cv::Mat& bgr,
     return Status::InvalidArgument("colour_segmenter: noise_sigma must be finite");
   }
   try {
+    double tolerance = Tolerance(noise_sigma);
     if (noise_sigma < 0 && params_.noise_tolerance_factor > 0) {
-      Result<double> estimated = EstimateImageNoise(bgr);
       // An image below 8 x 8 has no noise estimate: the largest tolerance.
-      noise_sigma = estimated.ok() ? *estimated : params_.colour_tolerance;
+      const Result<double> estimated = EstimateImageNoise(bgr);
+      tolerance = estimated.ok() ? Tolerance(*estimated) : params_.colour_tolerance;
     }
-    return SegmentChecked(*this, palette_, bgr, descriptor, Tolerance(noise_sigma));
+    return SegmentChecked(*this, palette_, bgr, descriptor, tolerance);
   } catch (const cv::Exception& e) {
     return Status::Internal(std::string("colour_segmenter: OpenCV: ") + e.what());
   } catch (const std::exception& e) {

@@ -38,7 +38,7 @@ Result<cv::Mat> StereoExampleMaker::MaskOfBox(const cv::Mat& left, const cv::Rec
         "bbox: covers (nearly) the whole image, leaving no background to tell the object "
         "from; give a smaller box or a mask");
   }
-  // Ours: 5 iterations; the mask stops changing after 3-4 on our renders.
+  // Ours, not tuned: 5 iterations.
   constexpr int kGrabCutIterations = 5;
   cv::Mat labels(roi.size(), CV_8UC1, cv::Scalar(cv::GC_BGD));
   cv::Mat bgd_model, fgd_model;
