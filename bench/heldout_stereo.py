@@ -176,11 +176,8 @@ def run(bins, train, test, rule, workdir, mark="mask"):
                     args += ["--class", c]
             if rule:
                 args += ["--rule", rule]
-            code, out, err = run_cli(client, server.address, args, ok_codes=range(256))
-            if code != 0 and "NOT_FOUND" not in err:
-                raise RunError(f"stereo recognize {p.name} without its class: exit {code}: "
-                               f"{err.strip()}")
-            said = json.loads(out).get("class_name", "") if code == 0 else ""
+            _, out, _ = run_cli(client, server.address, args)
+            said = json.loads(out).get("class_name", "")
             negatives.append({"pair": p.name, "left_out": p.cls, "answer": said})
         return registered, rows, negatives
     finally:

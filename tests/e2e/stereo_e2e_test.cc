@@ -240,7 +240,11 @@ TEST_F(StereoE2eTest, BadInputsGetClearStatuses) {
                "pair.calibration: missing");
 
   const DrawnStereoScene blue = DrawStereoScene(SquareOutline(0.4), 1.3, kDrawnBlue, 6);
-  ExpectStatus(Recognize(Wire(blue.pair), &resp), grpc::StatusCode::NOT_FOUND, "");
+  // No registered object in the pair: an answer of none, not an error.
+  ExpectStatus(Recognize(Wire(blue.pair), &resp), grpc::StatusCode::OK, "");
+  EXPECT_EQ(resp.class_name(), "");
+  ASSERT_GT(resp.candidates_size(), 0);
+  EXPECT_FALSE(resp.candidates(0).measured());
 
   v1::StereoPair short_raw = Wire(TestPair().pair);
   v1::RawImage* raw = short_raw.mutable_left()->mutable_raw();

@@ -145,7 +145,9 @@ TEST(StereoServiceTest, UnknownClassesMissingModelsAndAbsentColours) {
       << r.status().message();
 
   const DrawnStereoScene blue = DrawStereoScene(SquareOutline(0.4), 1.6, kDrawnBlue, 5);
-  EXPECT_EQ(core->stereo().Recognize(blue.pair, {}, {}).status().code(), StatusCode::kNotFound);
+  const Result<StereoService::Recognition> none = core->stereo().Recognize(blue.pair, {}, {});
+  ASSERT_TRUE(none.ok()) << none.status().ToString();
+  EXPECT_EQ(none->result.answer, -1);
   const DrawnStereoScene unrectified =
       DrawStereoScene(SquareOutline(0.4), 1.6, kDrawnRed, 5, 1.0, /*right_row_shift=*/40);
   EXPECT_EQ(core->stereo().Recognize(unrectified.pair, {}, {}).status().code(),

@@ -187,6 +187,55 @@ TEST(ColourClustererTest, FoldsTwoShadesOfOneColourIntoOne) {
   EXPECT_EQ(hues->descriptor.regions.size(), 2u);
 }
 
+// A table with a grey top and wooden legs (heldout_dev's colours as rendered): both
+// paints fall into one model colour, whose mean is neither. The shading-line refit
+// gives each paint its own region, and the segmenter, whose tolerance follows the
+// noise, then finds the whole table in dimmer light; with the palette's mean it finds
+// little of it.
+TEST(ColourClustererTest, SplitsTwoPaintsThatShareAModelColour) {
+  const Rgb grey(103, 103, 102), wood(164, 133, 84);
+  ASSERT_EQ(ModelPalette::Default().Assign(grey), ModelPalette::Default().Assign(wood));
+  auto draw = [&](double gain) {
+    cv::Mat img(240, 320, CV_8UC3, Bgr(Rgb(60, 90, 140)));
+    img(cv::Rect(60, 50, 200, 40)).setTo(Bgr(gain * grey));
+    img(cv::Rect(70, 90, 30, 100)).setTo(Bgr(gain * wood));
+    img(cv::Rect(220, 90, 30, 100)).setTo(Bgr(gain * wood));
+    cv::Mat noise(img.size(), CV_16SC3), wide;
+    cv::RNG rng(5);
+    rng.fill(noise, cv::RNG::NORMAL, 0, 1.5);
+    img.convertTo(wide, CV_16SC3);
+    cv::Mat(wide + noise).convertTo(img, CV_8UC3);
+    return img;
+  };
+  cv::Mat mask = cv::Mat::zeros(240, 320, CV_8UC1);
+  mask(cv::Rect(60, 50, 200, 40)).setTo(255);
+  mask(cv::Rect(70, 90, 30, 100)).setTo(255);
+  mask(cv::Rect(220, 90, 30, 100)).setTo(255);
+  const cv::Mat train = draw(1.0);
+
+  ColourClusterer::Params thesis;
+  thesis.refit_shading_lines = false;
+  const Result<ColourClustering> mixed = ColourClusterer(thesis).Cluster(train, mask);
+  ASSERT_TRUE(mixed.ok()) << mixed.status().ToString();
+  ASSERT_EQ(mixed->descriptor.regions.size(), 1u);
+
+  const Result<ColourClustering> split = ColourClusterer({}).Cluster(train, mask);
+  ASSERT_TRUE(split.ok()) << split.status().ToString();
+  ASSERT_EQ(split->descriptor.regions.size(), 2u);
+  EXPECT_LT((split->descriptor.regions[0].mean - grey).norm(), 2.0);  // 8000 px against 6000
+  EXPECT_LT((split->descriptor.regions[1].mean - wood).norm(), 2.0);
+  EXPECT_NEAR(split->descriptor.regions[0].area_fraction, 8000.0 / 14000, 0.01);
+  EXPECT_GT(IoU(split->mask, mask), 0.99);
+
+  const cv::Mat dim = draw(0.6);
+  const ColourSegmenter segmenter({});
+  const Result<ColourSegmentation> found = segmenter.Segment(dim, split->descriptor);
+  ASSERT_TRUE(found.ok()) << found.status().ToString();
+  EXPECT_GT(IoU(found->mask, mask), 0.95);
+  const Result<ColourSegmentation> lost = segmenter.Segment(dim, mixed->descriptor);
+  EXPECT_TRUE(!lost.ok() || IoU(lost->mask, mask) < 0.5);
+}
+
 TEST(ColourClustererTest, BadInputsAreInvalidArgument) {
   const Scene scene = MakeScene({});
   const ColourClusterer clusterer({});

@@ -120,8 +120,15 @@ TEST(StereoRecogniserTest, BadPairsGetClearStatuses) {
   EXPECT_NE(r.status().message().find("unrectified"), std::string::npos) << r.status().message();
 
   const Scene blue = DrawStereoScene(SquareOutline(0.3), 1.2, testing::kDrawnBlue, 8);
+  // No class's colours: the answer is none, every candidate saying why.
   r = recogniser.Recognise(blue.pair, models);
-  EXPECT_EQ(r.status().code(), StatusCode::kNotFound) << r.status().ToString();
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->answer, -1);
+  ASSERT_EQ(r->candidates.size(), models.size());
+  for (const StereoCandidate& c : r->candidates) {
+    EXPECT_FALSE(c.measured);
+    EXPECT_NE(c.why_not.find("colour"), std::string::npos) << c.why_not;
+  }
 
   EXPECT_EQ(recogniser.Recognise(train.pair, {}).status().code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(recogniser.Prepare({3, "empty", {}}).status().code(), StatusCode::kInvalidArgument);

@@ -1,5 +1,6 @@
 #include "silhouette/stereo/colour/colour_clusterer.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -14,7 +15,8 @@
 namespace silhouette {
 namespace {
 
-constexpr uint8_t kNone = 255;  // "no kept colour" in the kept-colour image
+constexpr uint8_t kNone = 255;     // "no kept colour" in the kept-colour image
+constexpr uint8_t kDropped = 255;  // a pixel of no shading line (RefitShadingLines)
 
 Status FieldError(const char* field, const std::string& rule, double got) {
   return Status::InvalidArgument(std::string("colour_clusterer.") + field + ": " + rule + ", got " +
@@ -29,6 +31,12 @@ struct ColourArea {
   std::vector<int> folded;  // model colours merged into this one (MergeShades)
 };
 
+// The shades { k mean : k in [1/3, 3] } of a colour, the tolerance scaled with k as
+// ColourSegmenter does: what folding and the shading lines compare with.
+internal::ShadedRegion LineShades(const Rgb& mean) {
+  return internal::MakeShadedRegion(mean, 1.0 / 3, 3.0, 1.0 / 3);
+}
+
 // Folds every colour whose mean is a shade of a larger colour's (within `tolerance`
 // of { k m : k in [1/3, 3] }, the tolerance scaled with k as ColourSegmenter does) into
 // that colour; 0: none. `areas` is sorted by area, largest first, and stays so.
@@ -40,8 +48,8 @@ void MergeShades(double tolerance, std::vector<ColourArea>* areas) {
     bool folded = false;
     for (ColourArea& into : merged) {
       const double m = static_cast<double>(into.area);
-      const internal::ShadedRegion shades = internal::MakeShadedRegion(
-          Rgb(into.bgr_sum[2], into.bgr_sum[1], into.bgr_sum[0]) / m, 1.0 / 3, 3.0, 1.0 / 3);
+      const internal::ShadedRegion shades =
+          LineShades(Rgb(into.bgr_sum[2], into.bgr_sum[1], into.bgr_sum[0]) / m);
       const float d2 = internal::SegmentDistance2(static_cast<float>(a.bgr_sum[0] / n),
                                                   static_cast<float>(a.bgr_sum[1] / n),
                                                   static_cast<float>(a.bgr_sum[2] / n), shades);
@@ -59,6 +67,103 @@ void MergeShades(double tolerance, std::vector<ColourArea>* areas) {
   std::stable_sort(merged.begin(), merged.end(),
                    [](const ColourArea& a, const ColourArea& b) { return a.area > b.area; });
   areas->swap(merged);
+}
+
+// One colour of the descriptor after RefitShadingLines: its mean and pixel count.
+struct ShadingLine {
+  Rgb mean = Rgb::Zero();  // R, G, B
+  long long count = 0;
+};
+
+float LineDistance2(const cv::Vec3f& bgr, const internal::ShadedRegion& shades) {
+  return internal::SegmentDistance2(bgr[0], bgr[1], bgr[2], shades);
+}
+
+// The kept pixels re-split into at most two shading lines (see the header): k-means
+// under the segmenter's distance to { k m }, started from `start` (one or two means),
+// one mean first split in two along its pixels' main chromaticity axis. `smoothed` are
+// the pixels' median-smoothed colours (assignment), `raw` their colours (means).
+std::vector<ShadingLine> RefitShadingLines(const std::vector<cv::Vec3f>& smoothed,
+                                           const std::vector<cv::Vec3f>& raw,
+                                           std::vector<Rgb> start, double merge_tolerance,
+                                           double second_min_ratio,
+                                           std::vector<uint8_t>* assigned) {
+  const size_t n = smoothed.size();
+  std::vector<uint8_t>& line = *assigned;
+  line.assign(n, 0);
+  if (start.size() == 1) {
+    // Chromaticities c = x / sum(x); their covariance's main axis.
+    Eigen::Vector3d mean_c = Eigen::Vector3d::Zero();
+    std::vector<Eigen::Vector3d> chroma(n);
+    for (size_t i = 0; i < n; ++i) {
+      const cv::Vec3f& x = smoothed[i];
+      const double sum = std::max(1.0, double(x[0]) + x[1] + x[2]);
+      chroma[i] = Eigen::Vector3d(x[0], x[1], x[2]) / sum;
+      mean_c += chroma[i];
+    }
+    mean_c /= static_cast<double>(n);
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const Eigen::Vector3d& c : chroma) cov += (c - mean_c) * (c - mean_c).transpose();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(cov);
+    const Eigen::Vector3d axis = eigen.eigenvectors().col(2);
+    Rgb sum[2] = {Rgb::Zero(), Rgb::Zero()};
+    long long count[2] = {0, 0};
+    for (size_t i = 0; i < n; ++i) {
+      const int side = (chroma[i] - mean_c).dot(axis) > 0 ? 1 : 0;
+      sum[side] += Rgb(raw[i][2], raw[i][1], raw[i][0]);
+      ++count[side];
+    }
+    if (count[0] == 0 || count[1] == 0) return {{start[0], static_cast<long long>(n)}};
+    start = {sum[0] / double(count[0]), sum[1] / double(count[1])};
+  }
+  std::vector<ShadingLine> lines(start.size());
+  for (size_t j = 0; j < start.size(); ++j) lines[j].mean = start[j];
+  constexpr int kIterations = 10;
+  for (int it = 0; it < kIterations; ++it) {
+    std::vector<internal::ShadedRegion> shades;
+    for (const ShadingLine& l : lines) shades.push_back(LineShades(l.mean));
+    bool changed = it == 0;
+    std::vector<Rgb> sum(lines.size(), Rgb::Zero());
+    std::vector<long long> count(lines.size(), 0);
+    for (size_t i = 0; i < n; ++i) {
+      uint8_t best = 0;
+      float best_d2 = LineDistance2(smoothed[i], shades[0]);
+      for (size_t j = 1; j < shades.size(); ++j) {
+        const float d2 = LineDistance2(smoothed[i], shades[j]);
+        if (d2 < best_d2) best_d2 = d2, best = static_cast<uint8_t>(j);
+      }
+      changed = changed || best != line[i];
+      line[i] = best;
+      sum[best] += Rgb(raw[i][2], raw[i][1], raw[i][0]);
+      ++count[best];
+    }
+    for (size_t j = 0; j < lines.size(); ++j) {
+      lines[j].count = count[j];
+      if (count[j] > 0) lines[j].mean = sum[j] / static_cast<double>(count[j]);
+    }
+    if (!changed) break;
+  }
+  if (lines.size() == 2 && lines[1].count > lines[0].count) {
+    std::swap(lines[0], lines[1]);
+    for (uint8_t& l : line) l = static_cast<uint8_t>(1 - l);
+  }
+  if (lines.size() == 2) {
+    const Rgb& m = lines[1].mean;
+    const float d2 =
+        internal::SegmentDistance2(static_cast<float>(m[2]), static_cast<float>(m[1]),
+                                   static_cast<float>(m[0]), LineShades(lines[0].mean));
+    const bool merge = d2 <= merge_tolerance * merge_tolerance;
+    if (merge) {
+      const double total = static_cast<double>(lines[0].count + lines[1].count);
+      lines[0].mean = (lines[0].mean * lines[0].count + m * lines[1].count) / total;
+      lines[0].count += lines[1].count;
+    }
+    if (merge || lines[1].count < second_min_ratio * lines[0].count) {
+      lines.resize(1);
+      for (uint8_t& l : line) l = l == 0 || merge ? 0 : kDropped;
+    }
+  }
+  return lines;
 }
 
 // The background rule of the header: 255 on every pixel whose model-colour region does
@@ -98,8 +203,8 @@ Result<ColourClustering> ClusterChecked(const ColourClusterer::Params& params,
                                         const ModelPalette& palette, const cv::Mat& bgr,
                                         const cv::Mat& given_mask) {
   ColourClustering out;
-  SILHOUETTE_ASSIGN_OR_RETURN(
-      out.palette_index, palette.AssignImage(internal::MedianSmoothed(bgr, params.median_blur_px)));
+  const cv::Mat smoothed = internal::MedianSmoothed(bgr, params.median_blur_px);
+  SILHOUETTE_ASSIGN_OR_RETURN(out.palette_index, palette.AssignImage(smoothed));
   const cv::Mat object_mask =
       given_mask.empty() ? AwayFromBorder(out.palette_index, palette.size()) : given_mask;
   const long long object_pixels = cv::countNonZero(object_mask);
@@ -168,18 +273,57 @@ Result<ColourClustering> ClusterChecked(const ColourClusterer::Params& params,
     areas.resize(1);
   }
   if (areas.size() > 2) areas.resize(2);
-  long long kept_area = 0;
-  for (const ColourArea& a : areas) kept_area += a.area;
   out.mask = cv::Mat::zeros(bgr.size(), CV_8UC1);
   cv::Mat mask_roi = out.mask(roi);
   for (const ColourArea& a : areas) {
-    ColourDescriptor::Region r;
-    r.palette_index = a.palette_index;
-    r.mean = Rgb(a.bgr_sum[2], a.bgr_sum[1], a.bgr_sum[0]) / static_cast<double>(a.area);
-    r.area_fraction = static_cast<double>(a.area) / kept_area;
-    out.descriptor.regions.push_back(r);
     mask_roi.setTo(255, kept == a.palette_index);
     for (int f : a.folded) mask_roi.setTo(255, kept == f);
+  }
+  if (!params.refit_shading_lines) {
+    long long kept_area = 0;
+    for (const ColourArea& a : areas) kept_area += a.area;
+    for (const ColourArea& a : areas) {
+      ColourDescriptor::Region r;
+      r.palette_index = a.palette_index;
+      r.mean = Rgb(a.bgr_sum[2], a.bgr_sum[1], a.bgr_sum[0]) / static_cast<double>(a.area);
+      r.area_fraction = static_cast<double>(a.area) / kept_area;
+      out.descriptor.regions.push_back(r);
+    }
+    return out;
+  }
+
+  std::vector<cv::Point> where;
+  std::vector<cv::Vec3f> smoothed_px, raw_px;
+  for (int y = 0; y < roi.height; ++y) {
+    const uint8_t* m = mask_roi.ptr<uint8_t>(y);
+    const uint8_t* sm = smoothed.ptr<uint8_t>(y + roi.y) + 3 * roi.x;
+    const uint8_t* src = bgr.ptr<uint8_t>(y + roi.y) + 3 * roi.x;
+    for (int x = 0; x < roi.width; ++x) {
+      if (!m[x]) continue;
+      where.emplace_back(x, y);
+      smoothed_px.emplace_back(sm[3 * x], sm[3 * x + 1], sm[3 * x + 2]);
+      raw_px.emplace_back(src[3 * x], src[3 * x + 1], src[3 * x + 2]);
+    }
+  }
+  std::vector<Rgb> start;
+  for (const ColourArea& a : areas) {
+    start.push_back(Rgb(a.bgr_sum[2], a.bgr_sum[1], a.bgr_sum[0]) / static_cast<double>(a.area));
+  }
+  std::vector<uint8_t> assigned;
+  const std::vector<ShadingLine> lines =
+      RefitShadingLines(smoothed_px, raw_px, start, params.shade_merge_tolerance,
+                        params.second_region_min_ratio, &assigned);
+  long long kept_area = 0;
+  for (const ShadingLine& l : lines) kept_area += l.count;
+  for (const ShadingLine& l : lines) {
+    ColourDescriptor::Region r;
+    r.mean = l.mean;
+    r.palette_index = palette.Assign(l.mean);
+    r.area_fraction = static_cast<double>(l.count) / kept_area;
+    out.descriptor.regions.push_back(r);
+  }
+  for (size_t i = 0; i < where.size(); ++i) {
+    if (assigned[i] == kDropped) mask_roi.at<uint8_t>(where[i]) = 0;
   }
   return out;
 }

@@ -8,6 +8,12 @@
 //   connected regions (8-connected) that survive the size rule. Two parts of one colour
 //   (a handle, a part cut off by a shadow line) add to one region instead of filling the
 //   second slot with the same colour twice.
+// - The kept pixels are then re-split into one or two shading lines { k m } (k-means
+//   under the segmenter's distance to the line, from the kept colours' means; one kept
+//   colour is first split in two along its pixels' main chromaticity axis). Lines that
+//   are shades of each other are one colour (shade_merge_tolerance), and a line below
+//   second_region_min_ratio of the first is dropped. The descriptor's means are the
+//   lines', so each lies on one paint's shading line, as the segmenter matches colours.
 // - Without an object mask (the labelled region of a training pair) the object is the
 //   whole image minus the background, and the background is every connected region
 //   that touches the image border: a training shot frames the object with a margin, as
@@ -54,6 +60,12 @@ class ColourClusterer {
     // nearer shade, so under dimmer light the whole table took the second colour and
     // was lost. 20 is below the segmenter's tolerance (30); 0: the thesis's regions.
     double shade_merge_tolerance = 20;
+    // Ours: the kept pixels are re-split into one or two shading lines { k m }, the
+    // colours the segmenter matches (see the header). A model colour can hold two
+    // paints (a grey table top and its wooden legs fall into one), and its mean is then
+    // neither: the segmenter, whose tolerance is the sensor noise, matched neither, and
+    // heldout_dev's table and lamp were never found. false: the thesis's means.
+    bool refit_shading_lines = true;
 
     // OK, or InvalidArgument naming the bad field.
     Status Validate() const;

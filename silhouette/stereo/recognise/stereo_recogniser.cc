@@ -251,14 +251,10 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
     measurements[i] = std::move(m).value();
     out.candidates.push_back(std::move(c));
   }
-  if (colours_found == 0) {
-    return Status::NotFound("no class's colours were found in the pair (tried " +
-                            std::to_string(models.size()) + " classes)");
-  }
   // Every class whose colours were found saw silhouettes on different rows: the pair
   // is unrectified if the whole scene says so too; else the colours found different
   // things in the two views, and those classes are merely unmeasured.
-  if (unrectified == colours_found &&
+  if (colours_found > 0 && unrectified == colours_found &&
       std::abs(VerticalShift(pair)) > params_.measurer.silhouette.max_row_offset_px) {
     return last_unrectified;
   }

@@ -108,11 +108,12 @@ class StereoRecogniser {
   // an example with a negative or non-finite scale, or with neither scale.
   Result<StereoClassModel> Prepare(const StereoSignature& signature) const;
 
-  // Errors: InvalidArgument for a bad pair, bad Params or no models; NotFound when no
-  // model's colours are in the images; FailedPrecondition when every model whose colours
-  // were found failed at matching because the pair looks unrectified and the whole
-  // scene (phase correlation of the two views) is shifted vertically too. Otherwise
-  // OK, with every model as a candidate (unmeasured ones say why).
+  // Errors: InvalidArgument for a bad pair, bad Params or no models; FailedPrecondition
+  // when every model whose colours were found failed at matching because the pair looks
+  // unrectified and the whole scene (phase correlation of the two views) is shifted
+  // vertically too. Otherwise OK, with every model as a candidate (unmeasured ones say
+  // why): when no model's colours are in the images, that is the answer "none of them",
+  // as a robot asks for it, not an error.
   Result<StereoRecognition> Recognise(const StereoPair& pair,
                                       const std::vector<StereoClassModel>& models) const;
 
