@@ -444,8 +444,7 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
       r.extent_m = s->true_scale_m;
       r.truth_scale =
           VisibleExtent(s->frame.left_mask, cv::Mat1f(s->frame.left_disparity), pair.calibration);
-      Result<StereoMeasurement> mm =
-          measurer.Measure(pair, models[m].colour, nullptr, std::nullopt, noise);
+      Result<StereoMeasurement> mm = measurer.Measure(pair, models[m].colour, nullptr, noise);
       if (mm.ok()) {
         r.silhouette_measured = true;
         r.silhouette = mm->silhouette.scale_m;

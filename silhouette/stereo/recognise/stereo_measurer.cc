@@ -15,14 +15,6 @@ std::string SizeText(const cv::Mat& m) {
   return std::to_string(m.cols) + "x" + std::to_string(m.rows);
 }
 
-// Whether `box` reaches a side of `region` that is not also a side of the image.
-bool TouchesInnerEdge(const cv::Rect& box, const cv::Rect& region, const cv::Size& image) {
-  const cv::Rect r = region & cv::Rect(0, 0, image.width, image.height);
-  return (box.x <= r.x && r.x > 0) || (box.y <= r.y && r.y > 0) ||
-         (box.x + box.width >= r.x + r.width && r.x + r.width < image.width) ||
-         (box.y + box.height >= r.y + r.height && r.y + r.height < image.height);
-}
-
 }  // namespace
 
 Status ValidateStereoPair(const StereoPair& pair) {
@@ -133,7 +125,6 @@ Status StereoMeasurer::MeasureScales(const StereoCalibration& calibration, Stere
 
 Result<StereoMeasurement> StereoMeasurer::Measure(const StereoPair& pair,
                                                   const ColourDescriptor& colour, StageTimes* times,
-                                                  std::optional<cv::Rect> left_region,
                                                   std::optional<StereoPairNoise> noise) const {
   SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
   SILHOUETTE_RETURN_IF_ERROR(ValidateStereoPair(pair));
@@ -142,12 +133,7 @@ Result<StereoMeasurement> StereoMeasurer::Measure(const StereoPair& pair,
     // Sec. 3.1: the stored colours separate the object from the background, in each view.
     ScopedStageTimer timer(times, "colour");
     if (!noise) noise = EstimateNoise(pair);
-    Result<ColourSegmentation> left = SegmentIn(pair.left, left_region, colour, noise->left_sigma);
-    if (left.ok() && left_region && TouchesInnerEdge(left->box, *left_region, pair.left.size())) {
-      // The coarse box cut the object (its coarse view missed a thin or dim part):
-      // the whole image decides.
-      left = SegmentIn(pair.left, std::nullopt, colour, noise->left_sigma);
-    }
+    Result<ColourSegmentation> left = SegmentIn(pair.left, std::nullopt, colour, noise->left_sigma);
     if (!left.ok()) return left.status().WithPrefix("left image");
     // Rectified: the object lies on the same rows, at most max_disparity_px to the left.
     const int margin = static_cast<int>(std::ceil(params_.matcher.row_tolerance_px)) + 8;

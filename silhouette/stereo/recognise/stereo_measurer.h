@@ -80,13 +80,10 @@ class StereoMeasurer {
   // image; FailedPrecondition when the silhouettes say the pair is unrectified or give
   // no scale. A failure of the thesis's chain is not an error: see thesis_status. Stage
   // times go to `times` (may be null) under "colour", "silhouette_scale",
-  // "curve_features", "matching" and "scale". `left_region`: where in the left image
-  // the object is known to lie (a coarse search's box, with room); nullopt: anywhere.
-  // `noise`: the pair's EstimateNoise (once per pair when several classes are
-  // measured); nullopt: estimated here.
+  // "curve_features", "matching" and "scale". `noise`: the pair's EstimateNoise (once per pair when
+  // several classes are measured); nullopt: estimated here.
   Result<StereoMeasurement> Measure(const StereoPair& pair, const ColourDescriptor& colour,
                                     StageTimes* times = nullptr,
-                                    std::optional<cv::Rect> left_region = std::nullopt,
                                     std::optional<StereoPairNoise> noise = std::nullopt) const;
 
   // The noise of both images (EstimateImageNoise), for Measure().

@@ -77,10 +77,21 @@ Status StereoRecogniser::Params::Validate() const {
   return Status::Ok();
 }
 
+namespace {
+// The pre-filter's segmenter: the measurement's, with a quarter of its smallest object.
+// Shrinking blends a thin part's colour with what is behind it, and a desk 8 m away kept
+// 4-18 of the 20 shrunk pixels of the full rule, though the full image holds 400-800 px of
+// it: a pre-filter must not miss what the measurement would find.
+ColourSegmenter::Params PrefilterParams(ColourSegmenter::Params p) {
+  p.min_object_fraction /= 4;
+  return p;
+}
+}  // namespace
+
 StereoRecogniser::StereoRecogniser(const Params& params)
     : params_(params),
       measurer_(params.measurer),
-      prefilter_(params.measurer.segmenter),
+      prefilter_(PrefilterParams(params.measurer.segmenter)),
       descriptors_(params.descriptors) {}
 
 ContourFeatures StereoRecogniser::ShapeFeatures(const std::vector<cv::Point>& outline) const {
@@ -182,7 +193,6 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
   for (size_t i = 0; i < models.size(); ++i) {
     StereoCandidate c;
     c.model = static_cast<int>(i);
-    std::optional<cv::Rect> region;
     if (!shrunk.empty()) {
       ScopedStageTimer timer(&out.times, "prefilter");
       // The full image's tolerance: averaging only lowers the noise.
@@ -193,15 +203,8 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
         out.candidates.push_back(std::move(c));
         continue;
       }
-      if (found.ok()) {
-        // The coarse box at full size, with two coarse pixels of room on every side.
-        const int k = params_.prefilter_shrink;
-        const cv::Rect& b = found->box;
-        region = cv::Rect((b.x - 2) * k, (b.y - 2) * k, (b.width + 4) * k, (b.height + 4) * k);
-      }
     }
-    Result<StereoMeasurement> m =
-        measurer_.Measure(pair, models[i].colour, &out.times, region, noise);
+    Result<StereoMeasurement> m = measurer_.Measure(pair, models[i].colour, &out.times, noise);
     if (!m.ok()) {
       if (m.status().code() == StatusCode::kInvalidArgument) return m.status();
       c.why_not = m.status().ToString();

@@ -92,8 +92,12 @@ class StereoRecogniser {
     // Pre-filter (ours, for the 20 ms budget): the left image shrunk by this factor
     // (area averaging) is segmented first with every class's colours, and the full
     // measurement runs only for the classes found there; most classes' colours are
-    // absent from a scene, and a shrunk image costs 1/factor^2. 1: off. At 4 an object
-    // at the segmenter's smallest size (0.1 % of the image) still keeps ~19 pixels.
+    // absent from a scene, and a shrunk image costs 1/factor^2. 1: off. Its smallest
+    // object is a quarter of the measurement's (shrinking blends thin parts with what
+    // is behind them). It only says whether the colours are there: the measurement
+    // then searches the whole image, since the coarse match can be another thing of the
+    // object's colours (restricted to its box: 78.8 % of a quick development run, 80.6 %
+    // with the whole image).
     int prefilter_shrink = 4;
     // The contour descriptors compared by kFused (rotation-invariant ones).
     std::vector<DescriptorKind> shape_descriptors = {DescriptorKind::kZernike,
