@@ -78,6 +78,23 @@ TEST(SilhouetteScaleTest, RowShiftedRightViewIsUnrectified) {
   EXPECT_TRUE(SilhouetteScale({}).Measure(small.left, small.right, Rig()).ok());
 }
 
+// Masks that disagree on a rectified pair (an occluder hiding more of the object in one
+// view, a region found in one view only) can line up best at a row shift. When the
+// caller knows the pair is rectified (the whole scene lines up), the masks are measured
+// as they are and the shift only reported.
+TEST(SilhouetteScaleTest, KnownRectifiedPairIsMeasuredDespiteShiftedMasks) {
+  const Masks m = Rectangle(0.4, 0.3, 1.5, /*row_shift=*/6);
+  const Result<SilhouetteScaleMeasurement> refused =
+      SilhouetteScale({}).Measure(m.left, m.right, Rig());
+  ASSERT_EQ(refused.status().code(), StatusCode::kFailedPrecondition);
+  const Result<SilhouetteScaleMeasurement> s =
+      SilhouetteScale({}).Measure(m.left, m.right, Rig(), /*known_rectified=*/true);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_EQ(s->row_offset_px, 6);
+  // The rows both masks hold: 6 of ~105 fewer than the whole rectangle's.
+  EXPECT_NEAR(s->scale_m, 0.5, 0.04 * 0.5);
+}
+
 TEST(SilhouetteScaleTest, DisjointViewsAndBadInputAreErrors) {
   const Masks m = Rectangle(0.4, 0.3, 1.5);
   const cv::Mat empty = cv::Mat::zeros(480, 640, CV_8UC1);

@@ -110,12 +110,12 @@ Status StereoMeasurer::MeasureThesisScale(const StereoCalibration& calibration,
   return Status::Ok();
 }
 
-Status StereoMeasurer::MeasureScales(const StereoCalibration& calibration, StereoMeasurement* m,
-                                     StageTimes* times) const {
+Status StereoMeasurer::MeasureScales(const StereoCalibration& calibration, bool known_rectified,
+                                     StereoMeasurement* m, StageTimes* times) const {
   {
     ScopedStageTimer timer(times, "silhouette_scale");  // ours
     Result<SilhouetteScaleMeasurement> silhouette =
-        silhouette_.Measure(m->left.mask, m->right.mask, calibration);
+        silhouette_.Measure(m->left.mask, m->right.mask, calibration, known_rectified);
     if (!silhouette.ok()) return silhouette.status().WithPrefix("silhouette scale");
     m->silhouette = *silhouette;
   }
@@ -125,7 +125,8 @@ Status StereoMeasurer::MeasureScales(const StereoCalibration& calibration, Stere
 
 Result<StereoMeasurement> StereoMeasurer::Measure(const StereoPair& pair,
                                                   const ColourDescriptor& colour, StageTimes* times,
-                                                  std::optional<StereoPairNoise> noise) const {
+                                                  std::optional<StereoPairNoise> noise,
+                                                  bool known_rectified) const {
   SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
   SILHOUETTE_RETURN_IF_ERROR(ValidateStereoPair(pair));
   StereoMeasurement m;
@@ -145,7 +146,7 @@ Result<StereoMeasurement> StereoMeasurer::Measure(const StereoPair& pair,
     m.left = std::move(*left);
     m.right = std::move(*right);
   }
-  SILHOUETTE_RETURN_IF_ERROR(MeasureScales(pair.calibration, &m, times));
+  SILHOUETTE_RETURN_IF_ERROR(MeasureScales(pair.calibration, known_rectified, &m, times));
   return m;
 }
 
@@ -173,7 +174,7 @@ Result<StereoMeasurement> StereoMeasurer::MeasureMarked(const StereoPair& pair,
     m.left = segmentation(cv::Mat(left_mask != 0));
     m.right = segmentation(std::move(match->right_mask));
   }
-  SILHOUETTE_RETURN_IF_ERROR(MeasureScales(pair.calibration, &m, times));
+  SILHOUETTE_RETURN_IF_ERROR(MeasureScales(pair.calibration, false, &m, times));
   return m;
 }
 

@@ -28,6 +28,12 @@ double VerticalShift(const StereoPair& pair) {
   return 2.0 * cv::phaseCorrelate(left, right, window).y;
 }
 
+// A measurement refused because the silhouettes do not line up row for row.
+bool IsUnrectified(const Status& s) {
+  return s.code() == StatusCode::kFailedPrecondition &&
+         s.message().find("unrectified") != std::string::npos;
+}
+
 }  // namespace
 
 const char* StereoRuleName(StereoRule rule) {
@@ -187,6 +193,16 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
     ScopedStageTimer timer(&out.times, "noise");
     noise = StereoMeasurer::EstimateNoise(pair);
   }
+  // Whether the whole scene lines up row for row (phase correlation), computed when
+  // first asked.
+  std::optional<bool> rectified;
+  auto scene_rectified = [&]() {
+    if (!rectified) {
+      ScopedStageTimer timer(&out.times, "scene_rows");
+      rectified = std::abs(VerticalShift(pair)) <= params_.measurer.silhouette.max_row_offset_px;
+    }
+    return *rectified;
+  };
   std::vector<std::optional<StereoMeasurement>> measurements(models.size());
   int colours_found = 0, unrectified = 0;
   Status last_unrectified;
@@ -205,11 +221,16 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
       }
     }
     Result<StereoMeasurement> m = measurer_.Measure(pair, models[i].colour, &out.times, noise);
+    if (!m.ok() && IsUnrectified(m.status()) && scene_rectified()) {
+      // The whole scene lines up row for row: this class's two masks disagree (an
+      // occluder hides more of it in one view), and they are measured as they are.
+      m = measurer_.Measure(pair, models[i].colour, &out.times, noise, /*known_rectified=*/true);
+    }
     if (!m.ok()) {
       if (m.status().code() == StatusCode::kInvalidArgument) return m.status();
       c.why_not = m.status().ToString();
       if (m.status().code() != StatusCode::kNotFound) ++colours_found;
-      if (m.status().message().find("unrectified") != std::string::npos) {
+      if (IsUnrectified(m.status())) {
         ++unrectified;
         last_unrectified = m.status();
       }
@@ -257,8 +278,7 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
   // Every class whose colours were found saw silhouettes on different rows: the pair
   // is unrectified if the whole scene says so too; else the colours found different
   // things in the two views, and those classes are merely unmeasured.
-  if (colours_found > 0 && unrectified == colours_found &&
-      std::abs(VerticalShift(pair)) > params_.measurer.silhouette.max_row_offset_px) {
+  if (colours_found > 0 && unrectified == colours_found && !scene_rectified()) {
     return last_unrectified;
   }
 

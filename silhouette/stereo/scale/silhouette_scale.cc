@@ -108,9 +108,10 @@ Status SilhouetteScale::Params::Validate() const {
   return Status::Ok();
 }
 
-Result<SilhouetteScaleMeasurement> SilhouetteScale::Measure(
-    const cv::Mat& left_mask, const cv::Mat& right_mask,
-    const StereoCalibration& calibration) const {
+Result<SilhouetteScaleMeasurement> SilhouetteScale::Measure(const cv::Mat& left_mask,
+                                                            const cv::Mat& right_mask,
+                                                            const StereoCalibration& calibration,
+                                                            bool known_rectified) const {
   SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
   SILHOUETTE_RETURN_IF_ERROR(calibration.Validate());
   if (left_mask.empty() || left_mask.type() != CV_8UC1) {
@@ -123,7 +124,7 @@ Result<SilhouetteScaleMeasurement> SilhouetteScale::Measure(
   const std::vector<int> left_profile = RowProfile(left_mask),
                          right_profile = RowProfile(right_mask);
   out.row_offset_px = BestRowOffset(left_profile, right_profile, params_.row_offset_search_px);
-  if (std::abs(out.row_offset_px) > params_.max_row_offset_px) {
+  if (!known_rectified && std::abs(out.row_offset_px) > params_.max_row_offset_px) {
     return Status::FailedPrecondition(
         "the stereo pair looks unrectified (rectify both images with the calibration first): the "
         "object's silhouette lines up best " +

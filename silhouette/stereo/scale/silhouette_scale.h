@@ -71,9 +71,14 @@ class SilhouetteScale {
   // calibration; FailedPrecondition when the silhouettes line up best at a row shift
   // beyond max_row_offset_px (the message says "unrectified" and gives the shift), or
   // when fewer than min_rows rows hold the object in both masks with a disparity in
-  // range (the views show different things).
+  // range (the views show different things). `known_rectified`: the caller has found
+  // the pair rectified from the whole scene, so a shifted profile is the masks'
+  // disagreement (an occluder that hides more of the object in one view, a region
+  // found in one view only), not the pair's: the shift is reported, not refused, and
+  // the rows are taken as they are.
   Result<SilhouetteScaleMeasurement> Measure(const cv::Mat& left_mask, const cv::Mat& right_mask,
-                                             const StereoCalibration& calibration) const;
+                                             const StereoCalibration& calibration,
+                                             bool known_rectified = false) const;
 
   const Params& params() const { return params_; }
 
