@@ -3,7 +3,7 @@
 // from recognitions of the development split's validation rooms (neither training
 // nor test rooms; tools/eval/stereo_evaluation.h). Do not edit by hand: rerun the
 // command and commit this file with its report (docs/results/stereo_fit.md).
-// Validation: 520 of 660 pairs correct (506 with the weights before the fit).
+// Validation: 553 of 660 pairs correct (552 with the weights before the fit).
 #pragma once
 
 namespace silhouette::fitted {
@@ -12,6 +12,6 @@ struct FusedRuleWeights {
   double weight_scale, weight_colour, weight_shape, error_p_scale, max_error_p, min_score;
 };
 
-inline constexpr FusedRuleWeights kFusedRule = {0.10, 0.60, 0.30, 20.0, 30.0, 0.70};
+inline constexpr FusedRuleWeights kFusedRule = {0.10, 0.80, 0.10, 20.0, 30.0, 0.75};
 
 }  // namespace silhouette::fitted
