@@ -53,7 +53,7 @@ CLI::App* AddStereoCommand(CLI::App& app) {
   cmd->add_option("--object", o.objects, "Only these objects (repeatable; default all 11)");
   cmd->add_option("--condition", o.conditions,
                   "Only these conditions (repeatable): illumination occlusion scale roll yaw (the "
-                  "thesis's, the default), wide_light heavy_occlusion small (beyond it)");
+                  "thesis's, the default), wide_light heavy_occlusion small close (beyond it)");
   cmd->add_option("--train-pairs", o.train_pairs, "Labelled training pairs per object")
       ->capture_default_str();
   cmd->add_option("--pairs-per-step", o.pairs_per_step, "Test rooms per condition step")

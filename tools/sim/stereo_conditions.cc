@@ -43,6 +43,9 @@ Result<StereoConditions> StereoConditions::Step(StereoCondition condition, int s
     case StereoCondition::kSmall:
       c.scale = 0.5 * std::pow(0.5, k / last);
       break;
+    case StereoCondition::kClose:
+      c.scale = 2.0 * std::pow(2.0, k / last);
+      break;
   }
   return c;
 }
@@ -60,7 +63,8 @@ std::vector<StereoCondition> ThesisStereoConditions() {
 }
 
 std::vector<StereoCondition> ExtendedStereoConditions() {
-  return {StereoCondition::kWideLight, StereoCondition::kHeavyOcclusion, StereoCondition::kSmall};
+  return {StereoCondition::kWideLight, StereoCondition::kHeavyOcclusion, StereoCondition::kSmall,
+          StereoCondition::kClose};
 }
 
 std::string StereoConditionName(StereoCondition condition) {
@@ -83,6 +87,8 @@ std::string StereoConditionName(StereoCondition condition) {
       return "heavy_occlusion";
     case StereoCondition::kSmall:
       return "small";
+    case StereoCondition::kClose:
+      return "close";
   }
   return "unknown";
 }
@@ -91,12 +97,13 @@ Result<StereoCondition> ParseStereoCondition(const std::string& name) {
   for (StereoCondition c :
        {StereoCondition::kBase, StereoCondition::kIllumination, StereoCondition::kOcclusion,
         StereoCondition::kScale, StereoCondition::kRoll, StereoCondition::kYaw,
-        StereoCondition::kWideLight, StereoCondition::kHeavyOcclusion, StereoCondition::kSmall}) {
+        StereoCondition::kWideLight, StereoCondition::kHeavyOcclusion, StereoCondition::kSmall,
+        StereoCondition::kClose}) {
     if (StereoConditionName(c) == name) return c;
   }
   return Status::InvalidArgument("condition: unknown \"" + name +
                                  "\" (base, illumination, occlusion, scale, roll, yaw, wide_light, "
-                                 "heavy_occlusion or small)");
+                                 "heavy_occlusion, small or close)");
 }
 
 }  // namespace silhouette::sim

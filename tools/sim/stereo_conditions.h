@@ -17,6 +17,10 @@
 //   heavy_occlusion  fraction hidden = 0.22 + 0.02 k (22 % to 40 %)
 //   small         scale 0.5 * 0.5^(k / 9) (0.5x to 0.25x: an object of 200 px at base
 //                 distance down to 50 px)
+//   close         scale 2 * 2^(k / 9) (2x to 4x), the rig no nearer than a disparity of
+//                 half the image width at the object's base centre
+//                 (StereoSceneParams::max_disparity_width_fraction); a
+//                 large object then runs out of the image, as when a robot comes close
 // Values; thread-safe.
 #pragma once
 
@@ -38,6 +42,7 @@ enum class StereoCondition {
   kWideLight,
   kHeavyOcclusion,
   kSmall,
+  kClose,
 };
 
 inline constexpr int kStereoConditionSteps = 10;
@@ -68,11 +73,11 @@ struct StereoConditions {
 // The five conditions of the thesis in the order it lists them (sec. 4.1; REFERENCE.md
 // D.5 names them A-E in this order).
 std::vector<StereoCondition> ThesisStereoConditions();
-// The three conditions beyond the thesis (file comment), in that order.
+// The four conditions beyond the thesis (file comment), in that order.
 std::vector<StereoCondition> ExtendedStereoConditions();
 
 // "base", "illumination", "occlusion", "scale", "roll", "yaw", "wide_light",
-// "heavy_occlusion", "small".
+// "heavy_occlusion", "small", "close".
 std::string StereoConditionName(StereoCondition condition);
 // The inverse; InvalidArgument naming the known names.
 Result<StereoCondition> ParseStereoCondition(const std::string& name);

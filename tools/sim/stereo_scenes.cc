@@ -223,6 +223,9 @@ Status StereoSceneParams::Validate() const {
   if (!(max_base_distance_m >= min_base_distance_m)) {
     return bad("max_base_distance_m", "must be >= min_base_distance_m");
   }
+  if (!(max_disparity_width_fraction > 0)) {
+    return bad("max_disparity_width_fraction", "must be positive");
+  }
   if (!(min_wall_gap_m > 0)) return bad("min_wall_gap_m", "must be positive");
   if (!(wall_gap_fraction >= 0)) return bad("wall_gap_fraction", "must be >= 0");
   if (min_distractors < 0 || max_distractors < min_distractors) {
@@ -325,7 +328,9 @@ Result<StereoSample> MakeStereoSample(const StereoObject& object,
   const Eigen::Vector3d size = mesh->Bounds().sizes();
   const double radius = 0.5 * std::hypot(size.x(), size.y());  // footprint, any heading
   const double base_distance = StereoBaseDistance(*mesh, calibration, params);
-  const double distance = base_distance / conditions.scale;
+  const double distance = std::max(base_distance / conditions.scale,
+                                   calibration.fx * calibration.baseline_m /
+                                       (params.max_disparity_width_fraction * calibration.width));
   // Above the object's base (z = 0 of its frame).
   const double camera_height = model->elevation_m + RigHeight(size.z(), calibration.baseline_m);
   const double wall_x =

@@ -93,6 +93,11 @@ struct StereoSceneParams {
   double min_base_distance_m = 0.6;
   // Large objects go no farther (a room's depth); the 0.5x step doubles it.
   double max_base_distance_m = 3.0;
+  // The rig comes no nearer than the distance at which the object's base centre has a
+  // disparity (fx B / Z) of this share of the image width: half, the nearest the
+  // library's matcher searches at 640 px (StereoMatcher::Params::max_disparity_px 320).
+  // Only the close condition's steps reach it.
+  double max_disparity_width_fraction = 0.5;
 
   // ---- Room ----
   // The back wall stands max(min_wall_gap_m, wall_gap_fraction * base distance) behind
@@ -168,7 +173,7 @@ struct StereoSample {
   // (MaxVertexDistance, tools/sim/mesh_extent.h), metres.
   double true_scale_m = 0.0;
   double base_distance_m = 0.0;  // rig centre to the object's base centre at scale 1
-  double distance_m = 0.0;       // this sample's: base_distance_m / scale
+  double distance_m = 0.0;  // this sample's: base_distance_m / scale (max_disparity_width_fraction)
   // Measured share of the object's left-image pixels hidden by the occluder: 1 - mask
   // pixels / mask pixels of the same view without it (0 without an occluder).
   double occlusion_fraction = 0.0;

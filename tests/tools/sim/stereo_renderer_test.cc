@@ -287,7 +287,7 @@ TEST(MeshExtentTest, MaxVertexDistanceIsExact) {
 
 TEST(StereoConditionsTest, ExtendedConditionsSpanTheirRanges) {
   const std::vector<StereoCondition> conditions = ExtendedStereoConditions();
-  ASSERT_EQ(conditions.size(), 3u);
+  ASSERT_EQ(conditions.size(), 4u);
   const auto step = [](StereoCondition c, int k) { return *StereoConditions::Step(c, k); };
   EXPECT_NEAR(step(StereoCondition::kWideLight, 0).light_factor, 0.1, 1e-12);       // 30 lux
   EXPECT_NEAR(step(StereoCondition::kWideLight, 9).light_factor, 10.0 / 3, 1e-12);  // 1000
@@ -295,13 +295,15 @@ TEST(StereoConditionsTest, ExtendedConditionsSpanTheirRanges) {
   EXPECT_NEAR(step(StereoCondition::kHeavyOcclusion, 9).occlusion_fraction, 0.40, 1e-12);
   EXPECT_NEAR(step(StereoCondition::kSmall, 0).scale, 0.5, 1e-12);
   EXPECT_NEAR(step(StereoCondition::kSmall, 9).scale, 0.25, 1e-12);
+  EXPECT_NEAR(step(StereoCondition::kClose, 0).scale, 2.0, 1e-12);
+  EXPECT_NEAR(step(StereoCondition::kClose, 9).scale, 4.0, 1e-12);
   for (StereoCondition c : conditions) {
     EXPECT_EQ(*ParseStereoCondition(StereoConditionName(c)), c);
     for (int k = 1; k < 10; ++k) {
       const StereoConditions a = step(c, k - 1), b = step(c, k);
       // Each step moves its one value on, monotonically.
       EXPECT_TRUE(a.light_factor < b.light_factor || a.occlusion_fraction < b.occlusion_fraction ||
-                  a.scale > b.scale)
+                  (c == StereoCondition::kSmall ? a.scale > b.scale : a.scale < b.scale))
           << StereoConditionName(c) << " step " << k;
     }
   }
@@ -352,6 +354,7 @@ TEST(StereoConditionsTest, TenDistinctStepsInTheThesisRanges) {
         case StereoCondition::kWideLight:
         case StereoCondition::kHeavyOcclusion:
         case StereoCondition::kSmall:
+        case StereoCondition::kClose:
           break;
       }
     }

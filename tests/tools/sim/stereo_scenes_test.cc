@@ -245,6 +245,21 @@ TEST_F(StereoScenesTest, DistractorsNeverHideTheObject) {
   }
 }
 
+// The close condition brings the rig to 2x-4x the base distance, but no nearer than a
+// disparity of half the image width at the object's base centre.
+TEST_F(StereoScenesTest, CloseStepsStopAtHalfTheImageWidthOfDisparity) {
+  const StereoRenderer renderer = QuarterRenderer();
+  const StereoCalibration c = renderer.calibration();
+  const double nearest = c.fx * c.baseline_m / (0.5 * c.width);
+  const StereoSample first = Sample("cup", StereoCondition::kClose, 0, 1, renderer);
+  const StereoSample last = Sample("cup", StereoCondition::kClose, 9, 1, renderer);
+  EXPECT_NEAR(first.distance_m, first.base_distance_m / 2, 1e-9);
+  EXPECT_GT(first.distance_m, nearest);
+  EXPECT_NEAR(last.distance_m, nearest, 1e-9);  // 4x would be nearer
+  EXPECT_GT(cv::countNonZero(last.frame.left_mask), 0);
+  EXPECT_GT(cv::countNonZero(last.frame.right_mask), 0);
+}
+
 TEST_F(StereoScenesTest, UnknownModelIsAnError) {
   StereoObject o = *FindStereoObject("cup");
   o.model_id = "cup/none.obj";
