@@ -41,7 +41,7 @@ Result<StereoConditions> StereoConditions::Step(StereoCondition condition, int s
       c.occlusion_fraction = 0.22 + 0.02 * k;
       break;
     case StereoCondition::kSmall:
-      c.scale = 0.5 * std::pow(0.5, k / last);
+      c.scale = 0.5 * std::pow(0.4, k / last);
       break;
     case StereoCondition::kClose:
       c.scale = 2.0 * std::pow(2.0, k / last);

@@ -15,8 +15,8 @@
 //   wide_light    lux = 30 (1000 / 30)^(k / 9) (geometric, 30 to 1000 lux), light factor
 //                 lux / 300 (above 1: brighter than the training, colours clip at 255)
 //   heavy_occlusion  fraction hidden = 0.22 + 0.02 k (22 % to 40 %)
-//   small         scale 0.5 * 0.5^(k / 9) (0.5x to 0.25x: an object of 200 px at base
-//                 distance down to 50 px)
+//   small         scale 0.5 * 0.4^(k / 9) (0.5x to 0.2x: an object of ~210 px at base
+//                 distance down to ~40 px)
 //   close         scale 2 * 2^(k / 9) (2x to 4x), the rig no nearer than a disparity of
 //                 half the image width at the object's base centre
 //                 (StereoSceneParams::max_disparity_width_fraction); a

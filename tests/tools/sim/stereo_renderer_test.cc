@@ -294,7 +294,7 @@ TEST(StereoConditionsTest, ExtendedConditionsSpanTheirRanges) {
   EXPECT_NEAR(step(StereoCondition::kHeavyOcclusion, 0).occlusion_fraction, 0.22, 1e-12);
   EXPECT_NEAR(step(StereoCondition::kHeavyOcclusion, 9).occlusion_fraction, 0.40, 1e-12);
   EXPECT_NEAR(step(StereoCondition::kSmall, 0).scale, 0.5, 1e-12);
-  EXPECT_NEAR(step(StereoCondition::kSmall, 9).scale, 0.25, 1e-12);
+  EXPECT_NEAR(step(StereoCondition::kSmall, 9).scale, 0.2, 1e-12);
   EXPECT_NEAR(step(StereoCondition::kClose, 0).scale, 2.0, 1e-12);
   EXPECT_NEAR(step(StereoCondition::kClose, 9).scale, 4.0, 1e-12);
   for (StereoCondition c : conditions) {
