@@ -110,12 +110,17 @@ Status StereoMeasurer::MeasureThesisScale(const StereoCalibration& calibration,
   return Status::Ok();
 }
 
-Status StereoMeasurer::MeasureScales(const StereoCalibration& calibration, bool known_rectified,
+Status StereoMeasurer::MeasureScales(const StereoCalibration& calibration,
+                                     const std::function<bool()>& scene_rectified,
                                      StereoMeasurement* m, StageTimes* times) const {
   {
     ScopedStageTimer timer(times, "silhouette_scale");  // ours
     Result<SilhouetteScaleMeasurement> silhouette =
-        silhouette_.Measure(m->left.mask, m->right.mask, calibration, known_rectified);
+        silhouette_.Measure(m->left.mask, m->right.mask, calibration);
+    if (IsUnrectifiedRefusal(silhouette.status()) && scene_rectified && scene_rectified()) {
+      silhouette = silhouette_.Measure(m->left.mask, m->right.mask, calibration,
+                                       /*known_rectified=*/true);
+    }
     if (!silhouette.ok()) return silhouette.status().WithPrefix("silhouette scale");
     m->silhouette = *silhouette;
   }
@@ -123,10 +128,9 @@ Status StereoMeasurer::MeasureScales(const StereoCalibration& calibration, bool 
   return Status::Ok();
 }
 
-Result<StereoMeasurement> StereoMeasurer::Measure(const StereoPair& pair,
-                                                  const ColourDescriptor& colour, StageTimes* times,
-                                                  std::optional<StereoPairNoise> noise,
-                                                  bool known_rectified) const {
+Result<StereoMeasurement> StereoMeasurer::Measure(
+    const StereoPair& pair, const ColourDescriptor& colour, StageTimes* times,
+    std::optional<StereoPairNoise> noise, const std::function<bool()>& scene_rectified) const {
   SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
   SILHOUETTE_RETURN_IF_ERROR(ValidateStereoPair(pair));
   StereoMeasurement m;
@@ -146,7 +150,7 @@ Result<StereoMeasurement> StereoMeasurer::Measure(const StereoPair& pair,
     m.left = std::move(*left);
     m.right = std::move(*right);
   }
-  SILHOUETTE_RETURN_IF_ERROR(MeasureScales(pair.calibration, known_rectified, &m, times));
+  SILHOUETTE_RETURN_IF_ERROR(MeasureScales(pair.calibration, scene_rectified, &m, times));
   return m;
 }
 
@@ -174,7 +178,7 @@ Result<StereoMeasurement> StereoMeasurer::MeasureMarked(const StereoPair& pair,
     m.left = segmentation(cv::Mat(left_mask != 0));
     m.right = segmentation(std::move(match->right_mask));
   }
-  SILHOUETTE_RETURN_IF_ERROR(MeasureScales(pair.calibration, false, &m, times));
+  SILHOUETTE_RETURN_IF_ERROR(MeasureScales(pair.calibration, {}, &m, times));
   return m;
 }
 

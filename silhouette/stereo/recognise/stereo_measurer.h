@@ -11,6 +11,7 @@
 // the whole image. Immutable after construction: Measure() is thread-safe.
 #pragma once
 
+#include <functional>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <vector>
@@ -80,13 +81,16 @@ class StereoMeasurer {
   // image; FailedPrecondition when the silhouettes say the pair is unrectified or give
   // no scale. A failure of the thesis's chain is not an error: see thesis_status. Stage
   // times go to `times` (may be null) under "colour", "silhouette_scale",
-  // "curve_features", "matching" and "scale". `known_rectified`: as
-  // SilhouetteScale::Measure's (the caller checked the whole scene). `noise`: the pair's
-  // EstimateNoise (once per pair when several classes are measured); nullopt: estimated here.
+  // "curve_features", "matching" and "scale". `noise`: the pair's EstimateNoise (once
+  // per pair when several classes are measured); nullopt: estimated here.
+  // `scene_rectified`: asked only when the two masks do not line up row for row; when
+  // it answers true (the caller found the whole scene rectified), the masks are
+  // measured as they are (SilhouetteScale::Measure's known_rectified) instead of
+  // refusing the pair. Empty: refused.
   Result<StereoMeasurement> Measure(const StereoPair& pair, const ColourDescriptor& colour,
                                     StageTimes* times = nullptr,
                                     std::optional<StereoPairNoise> noise = std::nullopt,
-                                    bool known_rectified = false) const;
+                                    const std::function<bool()>& scene_rectified = {}) const;
 
   // The noise of both images (EstimateImageNoise), for Measure().
   static StereoPairNoise EstimateNoise(const StereoPair& pair);
@@ -110,8 +114,9 @@ class StereoMeasurer {
                                        const ColourDescriptor& colour, double noise_sigma) const;
   // From the two segmentations of `m`: the silhouette scale (its error is returned) and
   // the thesis's chain (its outcome in m->thesis_status).
-  Status MeasureScales(const StereoCalibration& calibration, bool known_rectified,
-                       StereoMeasurement* m, StageTimes* times) const;
+  Status MeasureScales(const StereoCalibration& calibration,
+                       const std::function<bool()>& scene_rectified, StereoMeasurement* m,
+                       StageTimes* times) const;
   // The thesis's curve features, matches and D into `m` (segmented already).
   Status MeasureThesisScale(const StereoCalibration& calibration, StereoMeasurement* m,
                             StageTimes* times) const;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <opencv2/imgproc.hpp>
 #include <utility>
 
@@ -26,12 +27,6 @@ double VerticalShift(const StereoPair& pair) {
   cv::Mat window;
   cv::createHanningWindow(window, left.size(), CV_64F);
   return 2.0 * cv::phaseCorrelate(left, right, window).y;
-}
-
-// A measurement refused because the silhouettes do not line up row for row.
-bool IsUnrectified(const Status& s) {
-  return s.code() == StatusCode::kFailedPrecondition &&
-         s.message().find("unrectified") != std::string::npos;
 }
 
 }  // namespace
@@ -196,7 +191,7 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
   // Whether the whole scene lines up row for row (phase correlation), computed when
   // first asked.
   std::optional<bool> rectified;
-  auto scene_rectified = [&]() {
+  const std::function<bool()> scene_rectified = [&]() {
     if (!rectified) {
       ScopedStageTimer timer(&out.times, "scene_rows");
       rectified = std::abs(VerticalShift(pair)) <= params_.measurer.silhouette.max_row_offset_px;
@@ -220,17 +215,15 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
         continue;
       }
     }
-    Result<StereoMeasurement> m = measurer_.Measure(pair, models[i].colour, &out.times, noise);
-    if (!m.ok() && IsUnrectified(m.status()) && scene_rectified()) {
-      // The whole scene lines up row for row: this class's two masks disagree (an
-      // occluder hides more of it in one view), and they are measured as they are.
-      m = measurer_.Measure(pair, models[i].colour, &out.times, noise, /*known_rectified=*/true);
-    }
+    // Where the whole scene lines up row for row, a class whose two masks do not (an
+    // occluder hides more of it in one view) is measured as its masks are.
+    Result<StereoMeasurement> m =
+        measurer_.Measure(pair, models[i].colour, &out.times, noise, scene_rectified);
     if (!m.ok()) {
       if (m.status().code() == StatusCode::kInvalidArgument) return m.status();
       c.why_not = m.status().ToString();
       if (m.status().code() != StatusCode::kNotFound) ++colours_found;
-      if (IsUnrectified(m.status())) {
+      if (IsUnrectifiedRefusal(m.status())) {
         ++unrectified;
         last_unrectified = m.status();
       }

@@ -108,6 +108,11 @@ Status SilhouetteScale::Params::Validate() const {
   return Status::Ok();
 }
 
+bool IsUnrectifiedRefusal(const Status& status) {
+  return status.code() == StatusCode::kFailedPrecondition &&
+         status.message().find("unrectified") != std::string::npos;
+}
+
 Result<SilhouetteScaleMeasurement> SilhouetteScale::Measure(const cv::Mat& left_mask,
                                                             const cv::Mat& right_mask,
                                                             const StereoCalibration& calibration,

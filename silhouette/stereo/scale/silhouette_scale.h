@@ -34,6 +34,10 @@ struct SilhouetteScaleMeasurement {
   int row_offset_px = 0;          // right profile's best shift against the left's
 };
 
+// Whether `status` is Measure()'s refusal of silhouettes that line up only at a row
+// shift ("unrectified"), as the stages above it receive it (prefixed or not).
+bool IsUnrectifiedRefusal(const Status& status);
+
 class SilhouetteScale {
  public:
   struct Params {
