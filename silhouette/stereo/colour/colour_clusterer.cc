@@ -37,6 +37,14 @@ internal::ShadedRegion LineShades(const Rgb& mean) {
   return internal::MakeShadedRegion(mean, 1.0 / 3, 3.0, 1.0 / 3);
 }
 
+// Whether `colour` (R, G, B) is a shade of `of`: within `tolerance` of LineShades(of).
+bool IsShadeOf(const Rgb& colour, const Rgb& of, double tolerance) {
+  const float d2 =
+      internal::SegmentDistance2(static_cast<float>(colour[2]), static_cast<float>(colour[1]),
+                                 static_cast<float>(colour[0]), LineShades(of));
+  return d2 <= tolerance * tolerance;
+}
+
 // Folds every colour whose mean is a shade of a larger colour's (within `tolerance`
 // of { k m : k in [1/3, 3] }, the tolerance scaled with k as ColourSegmenter does) into
 // that colour; 0: none. `areas` is sorted by area, largest first, and stays so.
@@ -48,12 +56,8 @@ void MergeShades(double tolerance, std::vector<ColourArea>* areas) {
     bool folded = false;
     for (ColourArea& into : merged) {
       const double m = static_cast<double>(into.area);
-      const internal::ShadedRegion shades =
-          LineShades(Rgb(into.bgr_sum[2], into.bgr_sum[1], into.bgr_sum[0]) / m);
-      const float d2 = internal::SegmentDistance2(static_cast<float>(a.bgr_sum[0] / n),
-                                                  static_cast<float>(a.bgr_sum[1] / n),
-                                                  static_cast<float>(a.bgr_sum[2] / n), shades);
-      if (d2 <= tolerance * tolerance) {
+      if (IsShadeOf(Rgb(a.bgr_sum[2], a.bgr_sum[1], a.bgr_sum[0]) / n,
+                    Rgb(into.bgr_sum[2], into.bgr_sum[1], into.bgr_sum[0]) / m, tolerance)) {
         into.area += a.area;
         for (int c = 0; c < 3; ++c) into.bgr_sum[c] += a.bgr_sum[c];
         into.folded.push_back(a.palette_index);
@@ -149,10 +153,7 @@ std::vector<ShadingLine> RefitShadingLines(const std::vector<cv::Vec3f>& smoothe
   }
   if (lines.size() == 2) {
     const Rgb& m = lines[1].mean;
-    const float d2 =
-        internal::SegmentDistance2(static_cast<float>(m[2]), static_cast<float>(m[1]),
-                                   static_cast<float>(m[0]), LineShades(lines[0].mean));
-    const bool merge = d2 <= merge_tolerance * merge_tolerance;
+    const bool merge = IsShadeOf(m, lines[0].mean, merge_tolerance);
     if (merge) {
       const double total = static_cast<double>(lines[0].count + lines[1].count);
       lines[0].mean = (lines[0].mean * lines[0].count + m * lines[1].count) / total;
