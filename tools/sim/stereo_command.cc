@@ -72,10 +72,7 @@ CLI::App* AddStereoCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "stereo", "Render a stereo pair of a flat-painted object under one evaluation condition");
   cmd->add_option("--object", o.object, "One of: " + ObjectNames())->required();
-  cmd->add_option("--condition", o.condition,
-                  "base, illumination, occlusion, scale, roll, yaw, wide_light, heavy_occlusion, "
-                  "small or close")
-      ->capture_default_str();
+  cmd->add_option("--condition", o.condition, StereoConditionNames())->capture_default_str();
   cmd->add_option("--step", o.step, "Step of the condition, 0..9")->capture_default_str();
   cmd->add_option("--seed", o.seed, "Random seed (fixes the room and clutter)")
       ->capture_default_str();

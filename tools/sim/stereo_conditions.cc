@@ -93,17 +93,32 @@ std::string StereoConditionName(StereoCondition condition) {
   return "unknown";
 }
 
+namespace {
+// Every condition, in enum order.
+std::vector<StereoCondition> AllStereoConditions() {
+  std::vector<StereoCondition> all = {StereoCondition::kBase};
+  for (StereoCondition c : ThesisStereoConditions()) all.push_back(c);
+  for (StereoCondition c : ExtendedStereoConditions()) all.push_back(c);
+  return all;
+}
+}  // namespace
+
+std::string StereoConditionNames() {
+  const std::vector<StereoCondition> all = AllStereoConditions();
+  std::string out;
+  for (size_t i = 0; i < all.size(); ++i) {
+    if (i > 0) out += i + 1 == all.size() ? " or " : ", ";
+    out += StereoConditionName(all[i]);
+  }
+  return out;
+}
+
 Result<StereoCondition> ParseStereoCondition(const std::string& name) {
-  for (StereoCondition c :
-       {StereoCondition::kBase, StereoCondition::kIllumination, StereoCondition::kOcclusion,
-        StereoCondition::kScale, StereoCondition::kRoll, StereoCondition::kYaw,
-        StereoCondition::kWideLight, StereoCondition::kHeavyOcclusion, StereoCondition::kSmall,
-        StereoCondition::kClose}) {
+  for (StereoCondition c : AllStereoConditions()) {
     if (StereoConditionName(c) == name) return c;
   }
-  return Status::InvalidArgument("condition: unknown \"" + name +
-                                 "\" (base, illumination, occlusion, scale, roll, yaw, wide_light, "
-                                 "heavy_occlusion, small or close)");
+  return Status::InvalidArgument("condition: unknown \"" + name + "\" (" + StereoConditionNames() +
+                                 ")");
 }
 
 }  // namespace silhouette::sim

@@ -79,6 +79,9 @@ std::vector<StereoCondition> ExtendedStereoConditions();
 // "base", "illumination", "occlusion", "scale", "roll", "yaw", "wide_light",
 // "heavy_occlusion", "small", "close".
 std::string StereoConditionName(StereoCondition condition);
+// Every condition's name in enum order, "base, illumination, ... or close" (for help
+// texts and errors).
+std::string StereoConditionNames();
 // The inverse; InvalidArgument naming the known names.
 Result<StereoCondition> ParseStereoCondition(const std::string& name);
 
