@@ -35,7 +35,7 @@ if(SILHOUETTE_BUILD_FUZZERS AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc ml imgcodecs shape)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc ml imgcodecs shape calib3d)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 find_library(LZF_LIBRARY NAMES lzf REQUIRED)

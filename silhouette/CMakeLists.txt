@@ -68,6 +68,9 @@ silhouette_library(silhouette_stereo_match
 silhouette_library(silhouette_stereo_scale
   SOURCES stereo/scale/object_scale.cc stereo/scale/silhouette_scale.cc stereo/scale/marked_object_match.cc
   DEPS silhouette_core silhouette_stereo_calibration Eigen3::Eigen opencv_core)
+silhouette_library(silhouette_stereo_depth
+  SOURCES stereo/depth/scene_disparity.cc stereo/depth/background_cut.cc
+  DEPS silhouette_core opencv_core opencv_imgproc opencv_calib3d)
 silhouette_library(silhouette_stereo_curves
   SOURCES stereo/curves/curve_feature_detector.cc
   DEPS silhouette_core Eigen3::Eigen opencv_core opencv_imgproc)
@@ -76,7 +79,7 @@ silhouette_library(silhouette_stereo_recognise
   SOURCES stereo/recognise/stereo_measurer.cc stereo/recognise/stereo_example_maker.cc
           stereo/recognise/stereo_recogniser.cc
   DEPS silhouette_stereo_colour silhouette_stereo_curves silhouette_stereo_match
-       silhouette_stereo_scale silhouette_descriptors)
+       silhouette_stereo_scale silhouette_stereo_depth silhouette_descriptors)
 
 add_library(silhouette_lib INTERFACE)
 target_link_libraries(silhouette_lib INTERFACE silhouette_detect silhouette_synth

@@ -15,6 +15,17 @@ std::string SizeText(const cv::Mat& m) {
   return std::to_string(m.cols) + "x" + std::to_string(m.rows);
 }
 
+// The segmentation that `mask` (CV_8UC1, 255 inside) is, of colours `found`.
+ColourSegmentation SegmentationOf(cv::Mat mask, ColourDescriptor found, double similarity) {
+  ColourSegmentation s;
+  s.mask = std::move(mask);
+  s.box = cv::boundingRect(s.mask);
+  s.boundary = LargestOuterBoundary(s.mask);
+  s.colour_similarity = similarity;
+  s.found = std::move(found);
+  return s;
+}
+
 }  // namespace
 
 Status ValidateStereoPair(const StereoPair& pair) {
@@ -166,20 +177,27 @@ Result<StereoMeasurement> StereoMeasurer::MeasureMarked(const StereoPair& pair,
     Result<MarkedObjectMatch> match =
         MatchMarkedObject(pair.left, pair.right, left_mask, params_.marked);
     if (!match.ok()) return match.status();
-    const auto segmentation = [&](cv::Mat mask) {
-      ColourSegmentation s;
-      s.mask = std::move(mask);
-      s.box = cv::boundingRect(s.mask);
-      s.boundary = LargestOuterBoundary(s.mask);
-      s.colour_similarity = 1.0;
-      s.found = colour;
-      return s;
-    };
-    m.left = segmentation(cv::Mat(left_mask != 0));
-    m.right = segmentation(std::move(match->right_mask));
+    m.left = SegmentationOf(cv::Mat(left_mask != 0), colour, 1.0);
+    m.right = SegmentationOf(std::move(match->right_mask), colour, 1.0);
   }
   SILHOUETTE_RETURN_IF_ERROR(MeasureScales(pair.calibration, {}, &m, times));
   return m;
+}
+
+Result<StereoMeasurement> StereoMeasurer::Remeasure(
+    const StereoPair& pair, const StereoMeasurement& m, cv::Mat left_mask, cv::Mat right_mask,
+    StageTimes* times, const std::function<bool()>& scene_rectified) const {
+  SILHOUETTE_RETURN_IF_ERROR(ValidateStereoPair(pair));
+  for (const cv::Mat* mask : {&left_mask, &right_mask}) {
+    if (mask->type() != CV_8UC1 || mask->size() != pair.left.size()) {
+      return Status::InvalidArgument("masks: need 8-bit single-channel masks of the pair's size");
+    }
+  }
+  StereoMeasurement out;
+  out.left = SegmentationOf(std::move(left_mask), m.left.found, m.left.colour_similarity);
+  out.right = SegmentationOf(std::move(right_mask), m.right.found, m.right.colour_similarity);
+  SILHOUETTE_RETURN_IF_ERROR(MeasureScales(pair.calibration, scene_rectified, &out, times));
+  return out;
 }
 
 }  // namespace silhouette

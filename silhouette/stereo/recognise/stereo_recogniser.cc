@@ -44,6 +44,12 @@ const char* StereoRuleName(StereoRule rule) {
 Status StereoRecogniser::Params::Validate() const {
   SILHOUETTE_RETURN_IF_ERROR(measurer.Validate());
   SILHOUETTE_RETURN_IF_ERROR(descriptors.Validate());
+  if (Status st = disparity.Validate(); !st.ok()) {
+    return Status(st.code(), "stereo.disparity." + st.message());
+  }
+  if (Status st = background_cut.Validate(); !st.ok()) {
+    return Status(st.code(), "stereo.background_cut." + st.message());
+  }
   if (rule != StereoRule::kThesis && rule != StereoRule::kFused) {
     return Status::InvalidArgument("stereo.rule: unknown value " +
                                    std::to_string(static_cast<int>(rule)));
@@ -169,6 +175,54 @@ Result<StereoClassModel> StereoRecogniser::Prepare(const StereoSignature& signat
   return model;
 }
 
+bool StereoRecogniser::LeakSuspected(const StereoClassModel& model,
+                                     const StereoCandidate& c) const {
+  // Only where a cut could make the class accepted: its colours and a perfect scale and
+  // shape reach the threshold.
+  return params_.rule == StereoRule::kFused && params_.cut_background &&
+         model.train_silhouette_scale_m > 0 && c.silhouette_error_p > params_.max_error_p_fused &&
+         c.silhouette_scale_m > model.train_silhouette_scale_m &&
+         FusedScore(params_, 0, c.colour_similarity, 1) >= params_.min_score;
+}
+
+Status StereoRecogniser::Score(const StereoClassModel& model, const StereoMeasurement& m,
+                               StereoCandidate* c, StageTimes* times) const {
+  c->silhouette_scale_m = m.silhouette.scale_m;
+  if (model.train_silhouette_scale_m > 0) {
+    SILHOUETTE_ASSIGN_OR_RETURN(c->silhouette_error_p,
+                                ErrorP(model.train_silhouette_scale_m, c->silhouette_scale_m));
+  }
+  if (m.thesis_status.ok()) {
+    c->scale_m = m.scale.scale_m;
+    if (model.train_scale_m > 0) {
+      SILHOUETTE_ASSIGN_OR_RETURN(c->error_p, ErrorP(model.train_scale_m, c->scale_m));
+    }
+  }
+  c->colour_similarity = m.left.colour_similarity;
+  if (params_.rule == StereoRule::kThesis) {
+    if (!m.thesis_status.ok() || model.train_scale_m == 0) {
+      c->why_not = !m.thesis_status.ok() ? m.thesis_status.ToString()
+                                         : "the class has no D stored (thesis rule)";
+      c->measured = false;
+      return Status::Ok();
+    }
+    c->rule_error_p = c->error_p;
+    c->score = -c->error_p;  // eq. 3.6: the smallest error names the object
+    c->accepted = c->error_p <= params_.max_error_p;
+  } else {
+    // The silhouette scale where the class has one; D for classes stored before it.
+    const double error_p = model.train_silhouette_scale_m > 0 ? c->silhouette_error_p : c->error_p;
+    c->rule_error_p = error_p;
+    ScopedStageTimer timer(times, "shape");
+    c->shape_similarity =
+        params_.weight_shape > 0 ? ShapeSimilarity(ShapeFeatures(m.left.boundary), model) : 0;
+    c->score = FusedScore(params_, error_p, c->colour_similarity, c->shape_similarity);
+    c->accepted = FusedAccepted(params_, c->score, error_p);
+  }
+  c->measured = true;
+  return Status::Ok();
+}
+
 Result<StereoRecognition> StereoRecogniser::Recognise(
     const StereoPair& pair, const std::vector<StereoClassModel>& models) const {
   SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
@@ -198,6 +252,8 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
     }
     return *rectified;
   };
+  // The whole pair's disparities, computed when a class first looks leaked.
+  std::optional<Result<SceneDisparity>> disparity;
   std::vector<std::optional<StereoMeasurement>> measurements(models.size());
   int colours_found = 0, unrectified = 0;
   Status last_unrectified;
@@ -231,41 +287,35 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
       continue;
     }
     ++colours_found;
-    const StereoClassModel& model = models[i];
-    c.silhouette_scale_m = m->silhouette.scale_m;
-    if (model.train_silhouette_scale_m > 0) {
-      SILHOUETTE_ASSIGN_OR_RETURN(c.silhouette_error_p,
-                                  ErrorP(model.train_silhouette_scale_m, c.silhouette_scale_m));
-    }
-    if (m->thesis_status.ok()) {
-      c.scale_m = m->scale.scale_m;
-      if (model.train_scale_m > 0) {
-        SILHOUETTE_ASSIGN_OR_RETURN(c.error_p, ErrorP(model.train_scale_m, c.scale_m));
+    SILHOUETTE_RETURN_IF_ERROR(Score(models[i], *m, &c, &out.times));
+    if (c.measured && LeakSuspected(models[i], c)) {
+      if (!disparity) {
+        ScopedStageTimer timer(&out.times, "background_cut");
+        disparity = ComputeSceneDisparity(pair.left, pair.right, params_.disparity);
+      }
+      if (!disparity->ok()) return disparity->status().WithPrefix("scene disparity");
+      ScopedStageTimer timer(&out.times, "background_cut");
+      const SceneDisparity& d = **disparity;
+      SILHOUETTE_ASSIGN_OR_RETURN(const BackgroundCut left,
+                                  CutBackground(m->left.mask, d.left, d.left_texture, d.shrink,
+                                                noise.left_sigma, params_.background_cut));
+      SILHOUETTE_ASSIGN_OR_RETURN(const BackgroundCut right,
+                                  CutBackground(m->right.mask, d.right, d.right_texture, d.shrink,
+                                                noise.right_sigma, params_.background_cut));
+      if (left.planes > 0 || right.planes > 0) {
+        Result<StereoMeasurement> cut =
+            measurer_.Remeasure(pair, *m, left.mask, right.mask, &out.times, scene_rectified);
+        StereoCandidate with_cut;
+        with_cut.model = c.model;
+        if (cut.ok()) SILHOUETTE_RETURN_IF_ERROR(Score(models[i], *cut, &with_cut, &out.times));
+        if (with_cut.measured && with_cut.score > c.score) {
+          with_cut.background_cut = true;
+          c = std::move(with_cut);
+          m = std::move(cut);
+        }
       }
     }
-    c.colour_similarity = m->left.colour_similarity;
-    if (params_.rule == StereoRule::kThesis) {
-      if (!m->thesis_status.ok() || model.train_scale_m == 0) {
-        c.why_not = !m->thesis_status.ok() ? m->thesis_status.ToString()
-                                           : "the class has no D stored (thesis rule)";
-        out.candidates.push_back(std::move(c));
-        continue;
-      }
-      c.rule_error_p = c.error_p;
-      c.score = -c.error_p;  // eq. 3.6: the smallest error names the object
-      c.accepted = c.error_p <= params_.max_error_p;
-    } else {
-      // The silhouette scale where the class has one; D for classes stored before it.
-      const double error_p = model.train_silhouette_scale_m > 0 ? c.silhouette_error_p : c.error_p;
-      c.rule_error_p = error_p;
-      ScopedStageTimer timer(&out.times, "shape");
-      c.shape_similarity =
-          params_.weight_shape > 0 ? ShapeSimilarity(ShapeFeatures(m->left.boundary), model) : 0;
-      c.score = FusedScore(params_, error_p, c.colour_similarity, c.shape_similarity);
-      c.accepted = FusedAccepted(params_, c.score, error_p);
-    }
-    c.measured = true;
-    measurements[i] = std::move(m).value();
+    if (c.measured) measurements[i] = std::move(m).value();
     out.candidates.push_back(std::move(c));
   }
   // Every class whose colours were found saw silhouettes on different rows: the pair

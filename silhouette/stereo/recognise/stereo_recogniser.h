@@ -22,6 +22,8 @@
 #include "silhouette/core/result.h"
 #include "silhouette/core/stage_timer.h"
 #include "silhouette/descriptors/contour_descriptors.h"
+#include "silhouette/stereo/depth/background_cut.h"
+#include "silhouette/stereo/depth/scene_disparity.h"
 #include "silhouette/stereo/recognise/fused_rule_fit.h"
 #include "silhouette/stereo/recognise/stereo_measurer.h"
 #include "silhouette/stereo/stereo_types.h"
@@ -57,6 +59,7 @@ struct StereoCandidate {
   double shape_similarity = 0;  // fused rule only
   double score = 0;             // the rule's ranking value, higher = better
   bool accepted = false;        // passes the rule's threshold
+  bool background_cut = false;  // measured on masks cut free of their background (kFused)
 };
 
 struct StereoRecognition {
@@ -99,6 +102,15 @@ class StereoRecogniser {
     // object's colours (restricted to its box: 78.8 % of a quick development run, 80.6 %
     // with the whole image).
     int prefilter_shrink = 4;
+    // kFused (ours): a class whose silhouette scale comes out larger than trained, beyond
+    // max_error_p_fused, is measured once more on its masks cut free of the textured wall
+    // or floor they joined (SceneDisparity of the whole pair, computed once when first
+    // needed; BackgroundCut), and the better scoring of the two measurements stands.
+    // A room surface in a shade of the object's colours that touches it makes such a
+    // leak (docs/EVALUATION_STEREO.md, "Where it is lost").
+    bool cut_background = true;
+    SceneDisparityParams disparity;
+    BackgroundCutParams background_cut;
     // The contour descriptors compared by kFused (rotation-invariant ones).
     std::vector<DescriptorKind> shape_descriptors = {DescriptorKind::kZernike,
                                                      DescriptorKind::kArt};
@@ -131,6 +143,13 @@ class StereoRecogniser {
   static bool FusedAccepted(const Params& params, double score, double error_p);
 
  private:
+  // The candidate's figures from `m`, the measurement of `model` (c->model set): its
+  // errorPs, similarities, score and acceptance under the rule; c->measured false with
+  // c->why_not when the rule has nothing to compare (the thesis rule without a D).
+  Status Score(const StereoClassModel& model, const StereoMeasurement& m, StereoCandidate* c,
+               StageTimes* times) const;
+  // Whether `c`'s region may have joined its background (see cut_background).
+  bool LeakSuspected(const StereoClassModel& model, const StereoCandidate& c) const;
   // The shape features of an outline; kinds that are degenerate for it are left out.
   ContourFeatures ShapeFeatures(const std::vector<cv::Point>& outline) const;
   // Mean over shape_descriptors of the best agreement with any of `model`'s shapes,

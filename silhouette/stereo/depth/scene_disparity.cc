@@ -1,0 +1,108 @@
+#include "silhouette/stereo/depth/scene_disparity.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
+
+namespace silhouette {
+namespace {
+
+// The brightest of the three channels, shrunk.
+cv::Mat BrightestChannel(const cv::Mat& bgr, int shrink) {
+  std::vector<cv::Mat> c;
+  cv::split(bgr, c);
+  cv::Mat v = cv::max(cv::max(c[0], c[1]), c[2]);
+  if (shrink > 1) {
+    cv::resize(v, v, cv::Size(std::max(1, v.cols / shrink), std::max(1, v.rows / shrink)), 0, 0,
+               cv::INTER_AREA);
+  }
+  return v;
+}
+
+cv::Mat Texture(const cv::Mat& v, int block) {
+  cv::Mat gx;
+  cv::Sobel(v, gx, CV_32F, 1, 0, 3);
+  gx = cv::abs(gx);
+  cv::blur(gx, gx, cv::Size(block, block));
+  return gx;
+}
+
+// Disparities of `reference`'s pixels (CV_32F, <= 0: none). The reference is padded on
+// the left by the search range, so that its leftmost columns get a disparity too.
+cv::Mat Disparities(const cv::Mat& reference, const cv::Mat& other, int disparities,
+                    const SceneDisparityParams& p) {
+  cv::Mat a, b;
+  cv::copyMakeBorder(reference, a, 0, 0, disparities, 0, cv::BORDER_REPLICATE);
+  cv::copyMakeBorder(other, b, 0, 0, disparities, 0, cv::BORDER_REPLICATE);
+  const int area = p.block_px * p.block_px;
+  // P1, P2: OpenCV's suggested smoothness penalties for one channel.
+  cv::Ptr<cv::StereoSGBM> sgbm =
+      cv::StereoSGBM::create(0, disparities, p.block_px, 8 * area, 32 * area, 1, 31,
+                             p.uniqueness_percent, 0, 0, cv::StereoSGBM::MODE_SGBM);
+  cv::Mat d16;
+  sgbm->compute(a, b, d16);
+  cv::Mat d;
+  d16(cv::Rect(disparities, 0, reference.cols, reference.rows)).convertTo(d, CV_32F, 1.0 / 16);
+  return d;
+}
+
+// The right view's disparities from the left's: each left pixel lands d to the left; where
+// several land, the nearest (largest d) is seen; where none lands, the right view sees
+// what the left does not (beside an object's right side), and has none.
+cv::Mat WarpToRight(const cv::Mat& left) {
+  cv::Mat right = cv::Mat::zeros(left.size(), CV_32F);
+  for (int y = 0; y < left.rows; ++y) {
+    const float* l = left.ptr<float>(y);
+    float* r = right.ptr<float>(y);
+    for (int x = 0; x < left.cols; ++x) {
+      if (!(l[x] > 0)) continue;
+      const int xr = static_cast<int>(std::lround(x - l[x]));
+      if (xr >= 0 && xr < left.cols) r[xr] = std::max(r[xr], l[x]);
+    }
+  }
+  return right;
+}
+
+}  // namespace
+
+Status SceneDisparityParams::Validate() const {
+  if (shrink < 1 || shrink > 8) return Status::InvalidArgument("shrink: must be in [1, 8]");
+  if (max_disparity_px < 16 || max_disparity_px > 2048) {
+    return Status::InvalidArgument("max_disparity_px: must be in [16, 2048]");
+  }
+  if (block_px < 3 || block_px > 21 || block_px % 2 == 0) {
+    return Status::InvalidArgument("block_px: must be odd, in [3, 21]");
+  }
+  if (texture_window_px < 1 || texture_window_px > 31 || texture_window_px % 2 == 0) {
+    return Status::InvalidArgument("texture_window_px: must be odd, in [1, 31]");
+  }
+  if (uniqueness_percent < 0 || uniqueness_percent > 100) {
+    return Status::InvalidArgument("uniqueness_percent: must be in [0, 100]");
+  }
+  return Status::Ok();
+}
+
+Result<SceneDisparity> ComputeSceneDisparity(const cv::Mat& left, const cv::Mat& right,
+                                             const SceneDisparityParams& params) {
+  SILHOUETTE_RETURN_IF_ERROR(params.Validate());
+  if (left.empty() || left.type() != CV_8UC3 || right.type() != CV_8UC3 ||
+      left.size() != right.size()) {
+    return Status::InvalidArgument("left, right: need two 8-bit BGR images of one size");
+  }
+  const cv::Mat l = BrightestChannel(left, params.shrink);
+  const cv::Mat r = BrightestChannel(right, params.shrink);
+  // SGBM's range is a multiple of 16.
+  const int disparities = (params.max_disparity_px / params.shrink + 15) / 16 * 16;
+  SceneDisparity out;
+  out.shrink = params.shrink;
+  out.left = Disparities(l, r, disparities, params);
+  out.right = WarpToRight(out.left);
+  out.left_texture = Texture(l, params.texture_window_px);
+  out.right_texture = Texture(r, params.texture_window_px);
+  return out;
+}
+
+}  // namespace silhouette

@@ -1,0 +1,55 @@
+// Dense disparities of a whole rectified pair at reduced size, for both views (ours):
+// what BackgroundCut needs to tell a textured wall or floor behind an object from the
+// object. OpenCV's semi-global matcher (H. Hirschmueller, "Stereo processing by
+// semiglobal matching and mutual information", PAMI 30(2), 2008) on each image's
+// brightest channel: on a red floor the grey image keeps little of the red channel's
+// texture. The right view's disparities are the left's carried to where their pixels
+// land (one matcher run, not two), positive as the left's. A non-textured object gets few reliable
+// disparities of its own; the texture map says where a disparity can be trusted.
+// Pure function: thread-safe.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include "silhouette/core/result.h"
+
+namespace silhouette {
+
+struct SceneDisparityParams {
+  // The images are shrunk by this factor first. Ours: SGBM over 320 disparities at full
+  // size costs ~150 ms; at half size ~13 ms, and a wall's 1 cm texture still
+  // gives most of its pixels a disparity (at a third, the leaks cut fell from 45 to 35
+  // of 93 development pairs).
+  int shrink = 2;
+  // Full-size disparity range searched, px. It must hold the wall and floor behind an
+  // object, not the object (untextured, it has few disparities of its own). Ours: 192 px
+  // is a surface 0.33 m from a 12 cm / 525 px rig; on the development split's leaks it
+  // cut as many as 320 px (46 and 45 of 93) at 2/3 of the time.
+  int max_disparity_px = 192;
+  // SGBM's matching block, px (odd, at the shrunk size). Ours: 5 keeps an object's edge
+  // within ~2 px; larger blocks smear the wall's disparity onto the object.
+  int block_px = 5;
+  // SGBM's uniqueness margin, percent: 5 kept 45 of 93 leaks cut, 10-15 kept 44.
+  int uniqueness_percent = 5;
+  // Window (px, odd, shrunk size) of the texture map's mean gradient. Ours: 9 spans two
+  // or three of a wall's 1 cm texture cells at 2-3 m.
+  int texture_window_px = 9;
+  Status Validate() const;
+};
+
+struct SceneDisparity {
+  int shrink = 1;
+  // CV_32F at the shrunk size: the disparity (shrunk px) of each pixel of the left and of
+  // the right view, <= 0 where the matcher found none.
+  cv::Mat left, right;
+  // CV_32F at the shrunk size: the mean |horizontal gradient| (Sobel, grey levels) over
+  // texture_window_px of each view's brightest channel: where a disparity can be trusted.
+  cv::Mat left_texture, right_texture;
+};
+
+// `left`, `right`: the pair's CV_8UC3 images of one size. InvalidArgument for bad params
+// or images.
+Result<SceneDisparity> ComputeSceneDisparity(const cv::Mat& left, const cv::Mat& right,
+                                             const SceneDisparityParams& params = {});
+
+}  // namespace silhouette
