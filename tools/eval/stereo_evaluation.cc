@@ -444,10 +444,16 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
       r.extent_m = s->true_scale_m;
       r.truth_scale =
           VisibleExtent(s->frame.left_mask, cv::Mat1f(s->frame.left_disparity), pair.calibration);
+      // The silhouette scale as the fused rule measured the true class (cut free of its
+      // background where it looked leaked); D as the thesis's chain measures it.
+      for (const StereoCandidate& c : r.fused_candidates) {
+        if (c.model == m && c.measured) {
+          r.silhouette_measured = true;
+          r.silhouette = c.silhouette_scale_m;
+        }
+      }
       Result<StereoMeasurement> mm = measurer.Measure(pair, models[m].colour, nullptr, noise);
       if (mm.ok()) {
-        r.silhouette_measured = true;
-        r.silhouette = mm->silhouette.scale_m;
         if (mm->thesis_status.ok()) {
           r.scale_measured = true;
           r.d = mm->scale.scale_m;

@@ -51,6 +51,7 @@ Status BackgroundCutParams::Validate() const {
   }
   if (max_planes < 1 || max_planes > 8) return Status::InvalidArgument("max_planes: in [1, 8]");
   if (ransac_iterations < 1) return Status::InvalidArgument("ransac_iterations: must be >= 1");
+  if (max_ransac_samples < 3) return Status::InvalidArgument("max_ransac_samples: must be >= 3");
   if (!(min_texture >= 0) || !(texture_noise_factor >= 0) || !std::isfinite(min_texture) ||
       !std::isfinite(texture_noise_factor)) {
     return Status::InvalidArgument("min_texture, texture_noise_factor: must be >= 0");
@@ -95,9 +96,15 @@ Result<BackgroundCut> CutBackground(const cv::Mat& mask, const cv::Mat& disparit
   std::mt19937 rng(params.seed);
   std::vector<Plane> planes;
   for (int k = 0; k < params.max_planes; ++k) {
+    // Scored on an evenly spread subset; its share of inliers stands for all samples'.
+    const size_t stride = std::max<size_t>(1, samples.size() / params.max_ransac_samples);
+    std::vector<Sample> subset;
+    for (size_t i = 0; i < samples.size(); i += stride) subset.push_back(samples[i]);
     const auto [plane, count] =
-        FitPlane(samples, params.plane_tolerance_px, params.ransac_iterations, rng);
-    if (count < params.min_plane_fraction * area) break;
+        FitPlane(subset, params.plane_tolerance_px, params.ransac_iterations, rng);
+    const double explained =
+        subset.empty() ? 0 : static_cast<double>(count) * samples.size() / subset.size();
+    if (explained < params.min_plane_fraction * area) break;
     planes.push_back(plane);
     std::erase_if(samples, [&, p = plane](const Sample& u) {
       return std::abs(p.At(u.x, u.y) - u.d) < params.plane_tolerance_px;
@@ -151,7 +158,7 @@ Result<BackgroundCut> CutBackground(const cv::Mat& mask, const cv::Mat& disparit
   cv::Mat kept = cv::Mat::zeros(region.size(), CV_8UC1);
   if (best > 0) {
     kept = labels == best;
-    cv::dilate(kept, kept, margin);
+    cv::dilate(kept, kept, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * params.margin_px + 3, 2 * params.margin_px + 3)));
     kept &= region;
   }
   cv::Mat full;

@@ -32,6 +32,9 @@ struct BackgroundCutParams {
   // RANSAC samples per plane, and their seed (fixed: one answer per input).
   int ransac_iterations = 200;
   uint32_t seed = 1;
+  // Samples a plane is scored on at most, spread evenly over the region's: a wall region
+  // holds ~50k; 2000 fix a plane's share within ~1 %, at 1/25 of the cost.
+  int max_ransac_samples = 2000;
   // A pixel is textured, and its disparity trusted, when its texture (SceneDisparity's
   // map) is at least max(min_texture, texture_noise_factor * the image's noise sigma).
   // Ours: at half size a sigma-2 sensor's noise alone gives a mean |Sobel| of ~2.8; 6 is

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,22 +31,24 @@ cv::Mat Texture(const cv::Mat& v, int block) {
   return gx;
 }
 
-// Disparities of `reference`'s pixels (CV_32F, <= 0: none). The reference is padded on
-// the left by the search range, so that its leftmost columns get a disparity too.
-cv::Mat Disparities(const cv::Mat& reference, const cv::Mat& other, int disparities,
+// Disparities of the left view's pixels (CV_32F, <= 0: none) from shrunk brightest
+// channels, padded on the left by `pad` columns. SGBM leaves the first `disparities`
+// columns of its input without one: the caller starts the input that far left of the
+// first column it wants, padding where the image ends.
+cv::Mat Disparities(const cv::Mat& left, const cv::Mat& right, int disparities, int pad,
                     const SceneDisparityParams& p) {
   cv::Mat a, b;
-  cv::copyMakeBorder(reference, a, 0, 0, disparities, 0, cv::BORDER_REPLICATE);
-  cv::copyMakeBorder(other, b, 0, 0, disparities, 0, cv::BORDER_REPLICATE);
+  cv::copyMakeBorder(left, a, 0, 0, pad, 0, cv::BORDER_REPLICATE);
+  cv::copyMakeBorder(right, b, 0, 0, pad, 0, cv::BORDER_REPLICATE);
   const int area = p.block_px * p.block_px;
   // P1, P2: OpenCV's suggested smoothness penalties for one channel.
   cv::Ptr<cv::StereoSGBM> sgbm =
       cv::StereoSGBM::create(0, disparities, p.block_px, 8 * area, 32 * area, 1, 31,
-                             p.uniqueness_percent, 0, 0, cv::StereoSGBM::MODE_SGBM);
+                             p.uniqueness_percent, 0, 0, cv::StereoSGBM::MODE_SGBM_3WAY);
   cv::Mat d16;
   sgbm->compute(a, b, d16);
   cv::Mat d;
-  d16(cv::Rect(disparities, 0, reference.cols, reference.rows)).convertTo(d, CV_32F, 1.0 / 16);
+  d16(cv::Rect(pad, 0, left.cols, left.rows)).convertTo(d, CV_32F, 1.0 / 16);
   return d;
 }
 
@@ -86,7 +89,8 @@ Status SceneDisparityParams::Validate() const {
 }
 
 Result<SceneDisparity> ComputeSceneDisparity(const cv::Mat& left, const cv::Mat& right,
-                                             const SceneDisparityParams& params) {
+                                             const SceneDisparityParams& params,
+                                             std::optional<cv::Rect> region) {
   SILHOUETTE_RETURN_IF_ERROR(params.Validate());
   if (left.empty() || left.type() != CV_8UC3 || right.type() != CV_8UC3 ||
       left.size() != right.size()) {
@@ -96,9 +100,27 @@ Result<SceneDisparity> ComputeSceneDisparity(const cv::Mat& left, const cv::Mat&
   const cv::Mat r = BrightestChannel(right, params.shrink);
   // SGBM's range is a multiple of 16.
   const int disparities = (params.max_disparity_px / params.shrink + 15) / 16 * 16;
+  const cv::Rect all(0, 0, l.cols, l.rows);
+  cv::Rect wanted = all;
+  if (region) {
+    // The region at the shrunk size, with the matching block's margin.
+    const int s = params.shrink, m = params.block_px;
+    wanted = cv::Rect(cv::Point(region->x / s - m, region->y / s - m),
+                      cv::Point((region->br().x + s - 1) / s + m, (region->br().y + s - 1) / s + m)) &
+             all;
+  }
   SceneDisparity out;
   out.shrink = params.shrink;
-  out.left = Disparities(l, r, disparities, params);
+  out.left = cv::Mat::zeros(l.size(), CV_32F);
+  if (!wanted.empty()) {
+    // The right view shows the region's pixels up to `disparities` further left.
+    const int x0 = std::max(0, wanted.x - disparities);
+    const cv::Rect input(x0, wanted.y, wanted.br().x - x0, wanted.height);
+    const int pad = disparities - (wanted.x - x0);
+    const cv::Mat d = Disparities(l(input), r(input), disparities, pad, params);
+    const cv::Rect inside(wanted.x - x0, 0, wanted.width, wanted.height);
+    d(inside).copyTo(out.left(wanted));
+  }
   out.right = WarpToRight(out.left);
   out.left_texture = Texture(l, params.texture_window_px);
   out.right_texture = Texture(r, params.texture_window_px);

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <optional>
 
 #include "silhouette/core/result.h"
 
@@ -33,7 +34,7 @@ struct SceneDisparityParams {
   int uniqueness_percent = 5;
   // Window (px, odd, shrunk size) of the texture map's mean gradient. Ours: 9 spans two
   // or three of a wall's 1 cm texture cells at 2-3 m.
-  int texture_window_px = 9;
+  int texture_window_px = 3;
   Status Validate() const;
 };
 
@@ -47,9 +48,12 @@ struct SceneDisparity {
   cv::Mat left_texture, right_texture;
 };
 
-// `left`, `right`: the pair's CV_8UC3 images of one size. InvalidArgument for bad params
-// or images.
+// `left`, `right`: the pair's CV_8UC3 images of one size. `region` (full-size left-image
+// pixels; nullopt: all): only its pixels of the left view get disparities, and the right
+// view's pixels they land on; the rest of both maps is 0 (none). The cost follows the
+// region's rows and columns. InvalidArgument for bad params or images.
 Result<SceneDisparity> ComputeSceneDisparity(const cv::Mat& left, const cv::Mat& right,
-                                             const SceneDisparityParams& params = {});
+                                             const SceneDisparityParams& params = {},
+                                             std::optional<cv::Rect> region = std::nullopt);
 
 }  // namespace silhouette

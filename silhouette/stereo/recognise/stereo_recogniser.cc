@@ -182,7 +182,43 @@ bool StereoRecogniser::LeakSuspected(const StereoClassModel& model,
   return params_.rule == StereoRule::kFused && params_.cut_background &&
          model.train_silhouette_scale_m > 0 && c.silhouette_error_p > params_.max_error_p_fused &&
          c.silhouette_scale_m > model.train_silhouette_scale_m &&
-         FusedScore(params_, 0, c.colour_similarity, 1) >= params_.min_score;
+         CutScoreBound(c) >= params_.min_score;
+}
+
+double StereoRecogniser::CutScoreBound(const StereoCandidate& c) const {
+  return FusedScore(params_, 0, c.colour_similarity, 1);
+}
+
+Status StereoRecogniser::CutBackgroundAndRescore(const StereoPair& pair,
+                                                 const StereoPairNoise& noise,
+                                                 const StereoClassModel& model,
+                                                 const std::function<bool()>& scene_rectified,
+                                                 StereoCandidate* c, StereoMeasurement* m,
+                                                 StageTimes* times) const {
+  ScopedStageTimer timer(times, "background_cut");
+  // Where the region lies in either view.
+  SILHOUETTE_ASSIGN_OR_RETURN(
+      const SceneDisparity d,
+      ComputeSceneDisparity(pair.left, pair.right, params_.disparity, m->left.box | m->right.box));
+  SILHOUETTE_ASSIGN_OR_RETURN(const BackgroundCut left,
+                              CutBackground(m->left.mask, d.left, d.left_texture, d.shrink,
+                                            noise.left_sigma, params_.background_cut));
+  SILHOUETTE_ASSIGN_OR_RETURN(const BackgroundCut right,
+                              CutBackground(m->right.mask, d.right, d.right_texture, d.shrink,
+                                            noise.right_sigma, params_.background_cut));
+  if (left.planes == 0 && right.planes == 0) return Status::Ok();
+  Result<StereoMeasurement> cut =
+      measurer_.Remeasure(pair, *m, left.mask, right.mask, times, scene_rectified);
+  if (!cut.ok()) return Status::Ok();  // nothing measurable left: the region stands
+  StereoCandidate with_cut;
+  with_cut.model = c->model;
+  SILHOUETTE_RETURN_IF_ERROR(Score(model, *cut, &with_cut, times));
+  if (with_cut.measured && with_cut.score > c->score) {
+    with_cut.background_cut = true;
+    *c = std::move(with_cut);
+    *m = std::move(cut).value();
+  }
+  return Status::Ok();
 }
 
 Status StereoRecogniser::Score(const StereoClassModel& model, const StereoMeasurement& m,
@@ -252,8 +288,6 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
     }
     return *rectified;
   };
-  // The whole pair's disparities, computed when a class first looks leaked.
-  std::optional<Result<SceneDisparity>> disparity;
   std::vector<std::optional<StereoMeasurement>> measurements(models.size());
   int colours_found = 0, unrectified = 0;
   Status last_unrectified;
@@ -288,33 +322,6 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
     }
     ++colours_found;
     SILHOUETTE_RETURN_IF_ERROR(Score(models[i], *m, &c, &out.times));
-    if (c.measured && LeakSuspected(models[i], c)) {
-      if (!disparity) {
-        ScopedStageTimer timer(&out.times, "background_cut");
-        disparity = ComputeSceneDisparity(pair.left, pair.right, params_.disparity);
-      }
-      if (!disparity->ok()) return disparity->status().WithPrefix("scene disparity");
-      ScopedStageTimer timer(&out.times, "background_cut");
-      const SceneDisparity& d = **disparity;
-      SILHOUETTE_ASSIGN_OR_RETURN(const BackgroundCut left,
-                                  CutBackground(m->left.mask, d.left, d.left_texture, d.shrink,
-                                                noise.left_sigma, params_.background_cut));
-      SILHOUETTE_ASSIGN_OR_RETURN(const BackgroundCut right,
-                                  CutBackground(m->right.mask, d.right, d.right_texture, d.shrink,
-                                                noise.right_sigma, params_.background_cut));
-      if (left.planes > 0 || right.planes > 0) {
-        Result<StereoMeasurement> cut =
-            measurer_.Remeasure(pair, *m, left.mask, right.mask, &out.times, scene_rectified);
-        StereoCandidate with_cut;
-        with_cut.model = c.model;
-        if (cut.ok()) SILHOUETTE_RETURN_IF_ERROR(Score(models[i], *cut, &with_cut, &out.times));
-        if (with_cut.measured && with_cut.score > c.score) {
-          with_cut.background_cut = true;
-          c = std::move(with_cut);
-          m = std::move(cut);
-        }
-      }
-    }
     if (c.measured) measurements[i] = std::move(m).value();
     out.candidates.push_back(std::move(c));
   }
@@ -323,6 +330,26 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
   // things in the two views, and those classes are merely unmeasured.
   if (colours_found > 0 && unrectified == colours_found && !scene_rectified()) {
     return last_unrectified;
+  }
+  if (params_.rule == StereoRule::kFused && params_.cut_background) {
+    // Suspected leaks, the most promising first, while a cut could still give an
+    // answer better than the best accepted one: the cut never changes an answer it skips.
+    double best_accepted = -1;
+    std::vector<StereoCandidate*> suspects;
+    for (StereoCandidate& c : out.candidates) {
+      if (c.accepted) best_accepted = std::max(best_accepted, c.score);
+      if (c.measured && LeakSuspected(models[c.model], c)) suspects.push_back(&c);
+    }
+    const auto bound = [&](const StereoCandidate* c) { return CutScoreBound(*c); };
+    std::stable_sort(suspects.begin(), suspects.end(),
+                     [&](auto* a, auto* b) { return bound(a) > bound(b); });
+    for (StereoCandidate* c : suspects) {
+      if (bound(c) <= best_accepted) break;
+      SILHOUETTE_RETURN_IF_ERROR(CutBackgroundAndRescore(pair, noise, models[c->model],
+                                                         scene_rectified, c,
+                                                         &*measurements[c->model], &out.times));
+      if (c->accepted) best_accepted = std::max(best_accepted, c->score);
+    }
   }
 
   std::stable_sort(out.candidates.begin(), out.candidates.end(),

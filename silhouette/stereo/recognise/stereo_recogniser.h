@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -104,8 +105,8 @@ class StereoRecogniser {
     int prefilter_shrink = 4;
     // kFused (ours): a class whose silhouette scale comes out larger than trained, beyond
     // max_error_p_fused, is measured once more on its masks cut free of the textured wall
-    // or floor they joined (SceneDisparity of the whole pair, computed once when first
-    // needed; BackgroundCut), and the better scoring of the two measurements stands.
+    // or floor they joined (SceneDisparity where the region lies, BackgroundCut), and the
+    // better scoring of the two measurements stands.
     // A room surface in a shade of the object's colours that touches it makes such a
     // leak (docs/EVALUATION_STEREO.md, "Where it is lost").
     bool cut_background = true;
@@ -148,8 +149,18 @@ class StereoRecogniser {
   // c->why_not when the rule has nothing to compare (the thesis rule without a D).
   Status Score(const StereoClassModel& model, const StereoMeasurement& m, StereoCandidate* c,
                StageTimes* times) const;
-  // Whether `c`'s region may have joined its background (see cut_background).
+  // Whether `c`'s region may have joined its background (see cut_background), and the
+  // best score a cut could give it (its colours, a perfect scale and shape).
   bool LeakSuspected(const StereoClassModel& model, const StereoCandidate& c) const;
+  double CutScoreBound(const StereoCandidate& c) const;
+  // `c` and its measurement `m` of `model` replaced by those on masks cut free of their
+  // background, when that scores better; unchanged when no background is found or
+  // nothing measurable is left.
+  Status CutBackgroundAndRescore(const StereoPair& pair, const StereoPairNoise& noise,
+                                 const StereoClassModel& model,
+                                 const std::function<bool()>& scene_rectified,
+                                 StereoCandidate* c, StereoMeasurement* m,
+                                 StageTimes* times) const;
   // The shape features of an outline; kinds that are degenerate for it are left out.
   ContourFeatures ShapeFeatures(const std::vector<cv::Point>& outline) const;
   // Mean over shape_descriptors of the best agreement with any of `model`'s shapes,
