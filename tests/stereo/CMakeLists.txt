@@ -20,4 +20,4 @@ silhouette_test(stereo_recognise_test
   DEPS silhouette_stereo_recognise opencv_imgproc)
 silhouette_test(stereo_depth_test
   SOURCES background_cut_test.cc
-  DEPS silhouette_stereo_depth opencv_imgproc opencv_imgcodecs)
+  DEPS silhouette_stereo_depth opencv_imgproc)

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "silhouette/stereo/depth/scene_disparity.h"
 
@@ -17,8 +16,8 @@ constexpr int kWallDisparity = 20, kBoxDisparity = 60;
 // and in front of it a flat box of the same red, kBoxDisparity px further left.
 struct Scene {
   cv::Mat left, right;
-  cv::Mat left_box, right_box;  // CV_8UC1, 255 on the box in each view
-  cv::Mat region;               // the box and the wall around it, as the colours find them
+  cv::Mat left_box;  // CV_8UC1, 255 on the box in the left view
+  cv::Mat region;    // the box and the wall around it, as the colours find them
 };
 
 Scene WallAndBox() {
@@ -34,9 +33,9 @@ Scene WallAndBox() {
     for (int y = 0; y < size.height; ++y) {
       for (int x = 0; x < size.width; ++x) {
         const float g = shade.at<float>(y, x + x0);
-        w(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(red[0] * g),
-                            cv::saturate_cast<uchar>(red[1] * g),
-                            cv::saturate_cast<uchar>(red[2] * g));
+        w(y, x) =
+            cv::Vec3b(cv::saturate_cast<uchar>(red[0] * g), cv::saturate_cast<uchar>(red[1] * g),
+                      cv::saturate_cast<uchar>(red[2] * g));
       }
     }
     return cv::Mat(w);
@@ -47,11 +46,9 @@ Scene WallAndBox() {
   const cv::Rect box(300, 180, 90, 140);
   const cv::Scalar box_red(27, 27, 180);
   s.left_box = cv::Mat::zeros(size, CV_8UC1);
-  s.right_box = cv::Mat::zeros(size, CV_8UC1);
   s.left_box(box).setTo(255);
-  s.right_box(box - cv::Point(kBoxDisparity, 0)).setTo(255);
   s.left.setTo(box_red, s.left_box);
-  s.right.setTo(box_red, s.right_box);
+  s.right(box - cv::Point(kBoxDisparity, 0)).setTo(box_red);
   s.region = cv::Mat::zeros(size, CV_8UC1);
   s.region(cv::Rect(120, 60, 400, 300)).setTo(255);
   return s;
@@ -61,43 +58,47 @@ double IoU(const cv::Mat& a, const cv::Mat& b) {
   return static_cast<double>(cv::countNonZero(a & b)) / cv::countNonZero(a | b);
 }
 
-TEST(SceneDisparityTest, TheTexturedWallGetsItsDisparityInBothViews) {
+TEST(SceneDisparityTest, TheTexturedWallGetsItsDisparityAndTheRegionBoundsTheWork) {
   const Scene s = WallAndBox();
   Result<SceneDisparity> d = ComputeSceneDisparity(s.left, s.right);
   ASSERT_TRUE(d.ok()) << d.status().ToString();
   ASSERT_EQ(d->shrink, 2);
-  ASSERT_EQ(d->left.size(), cv::Size(320, 240));
-  // Away from the box, most of the wall within 1 px of its disparity (shrunk: 10).
-  for (const cv::Mat* map : {&d->left, &d->right}) {
-    const cv::Mat wall = (*map)(cv::Rect(20, 20, 100, 200));
-    const cv::Mat right = cv::abs(wall - kWallDisparity / 2.0) < 1.0;
-    EXPECT_GT(cv::countNonZero(right), 0.8 * wall.total());
-  }
+  ASSERT_EQ(d->disparity.size(), cv::Size(320, 240));
+  // Away from the box (and from the left border), most of the wall within 1 px of its
+  // disparity (shrunk: 10).
+  const cv::Mat wall = d->disparity(cv::Rect(20, 20, 100, 200));
+  EXPECT_GT(cv::countNonZero(cv::abs(wall - kWallDisparity / 2.0) < 1.0), 0.8 * wall.total());
   // The box's inside has no texture; the wall has.
-  EXPECT_LT(d->left_texture.at<float>(125, 172), 1.0f);
-  EXPECT_GT(cv::mean(d->left_texture(cv::Rect(20, 20, 100, 200)))[0], 6.0);
+  EXPECT_LT(d->texture.at<float>(125, 172), 1.0f);
+  EXPECT_GT(cv::mean(d->texture(cv::Rect(20, 20, 100, 200)))[0], 6.0);
+
+  // Only a region: the same disparities inside it, none outside.
+  const cv::Rect region(100, 100, 200, 100);
+  Result<SceneDisparity> part = ComputeSceneDisparity(s.left, s.right, {}, region);
+  ASSERT_TRUE(part.ok()) << part.status().ToString();
+  const cv::Rect inside(region.x / 2, region.y / 2, region.width / 2, region.height / 2);
+  const cv::Mat same = cv::abs(part->disparity(inside) - d->disparity(inside)) < 0.5;
+  EXPECT_GT(cv::countNonZero(same), 0.95 * inside.area());
+  EXPECT_EQ(cv::countNonZero(part->disparity(cv::Rect(0, 0, 320, 30))), 0);
 }
 
-TEST(BackgroundCutTest, CutsTheWallOffTheBoxInEachView) {
+TEST(BackgroundCutTest, CutsTheWallOffTheBox) {
   const Scene s = WallAndBox();
   Result<SceneDisparity> d = ComputeSceneDisparity(s.left, s.right);
   ASSERT_TRUE(d.ok()) << d.status().ToString();
-  Result<BackgroundCut> left = CutBackground(s.region, d->left, d->left_texture, d->shrink, 2.0);
-  ASSERT_TRUE(left.ok()) << left.status().ToString();
-  EXPECT_GE(left->planes, 1);
-  EXPECT_GT(IoU(left->mask, s.left_box), 0.9);
-  { cv::Mat v = s.left.clone(); v.setTo(cv::Scalar(0,255,0), left->mask); cv::Mat dv; d->left.convertTo(dv, CV_8U, 4); cv::imwrite("/tmp/lk/bc.png", v); cv::imwrite("/tmp/lk/bcd.png", dv);}
-  Result<BackgroundCut> right =
-      CutBackground(s.region, d->right, d->right_texture, d->shrink, 2.0);
-  ASSERT_TRUE(right.ok()) << right.status().ToString();
-  EXPECT_GT(IoU(right->mask, s.right_box), 0.9);
+  Result<BackgroundCut> cut = CutBackground(s.region, *d, 2.0);
+  ASSERT_TRUE(cut.ok()) << cut.status().ToString();
+  EXPECT_GE(cut->planes, 1);
+  EXPECT_GT(IoU(cut->mask, s.left_box), 0.9);
+  // The cut is inside the region it was given.
+  EXPECT_EQ(cv::countNonZero(cut->mask & ~s.region), 0);
 }
 
 TEST(BackgroundCutTest, ARegionWithoutABackgroundPlaneIsLeftAsItIs) {
   const Scene s = WallAndBox();
   Result<SceneDisparity> d = ComputeSceneDisparity(s.left, s.right);
   ASSERT_TRUE(d.ok()) << d.status().ToString();
-  Result<BackgroundCut> cut = CutBackground(s.left_box, d->left, d->left_texture, d->shrink, 2.0);
+  Result<BackgroundCut> cut = CutBackground(s.left_box, *d, 2.0);
   ASSERT_TRUE(cut.ok()) << cut.status().ToString();
   EXPECT_EQ(cut->planes, 0);
   EXPECT_EQ(cv::countNonZero(cut->mask != s.left_box), 0);
@@ -105,24 +106,21 @@ TEST(BackgroundCutTest, ARegionWithoutABackgroundPlaneIsLeftAsItIs) {
 
 TEST(BackgroundCutTest, BadInputIsNamed) {
   const Scene s = WallAndBox();
-  EXPECT_EQ(ComputeSceneDisparity(s.left, cv::Mat()).status().code(),
-            StatusCode::kInvalidArgument);
+  EXPECT_EQ(ComputeSceneDisparity(s.left, cv::Mat()).status().code(), StatusCode::kInvalidArgument);
   SceneDisparityParams even_block;
   even_block.block_px = 4;
   EXPECT_NE(ComputeSceneDisparity(s.left, s.right, even_block).status().message().find("block_px"),
             std::string::npos);
-  const cv::Mat map = cv::Mat::zeros(240, 320, CV_32F);
-  EXPECT_NE(CutBackground(s.region, map(cv::Rect(0, 0, 100, 100)), map, 2, 2.0)
-                .status()
-                .message()
-                .find("disparity, texture"),
+  Result<SceneDisparity> d = ComputeSceneDisparity(s.left, s.right);
+  ASSERT_TRUE(d.ok()) << d.status().ToString();
+  SceneDisparity cropped = *d;
+  cropped.disparity = d->disparity(cv::Rect(0, 0, 100, 100));
+  EXPECT_NE(CutBackground(s.region, cropped, 2.0).status().message().find("scene: need"),
             std::string::npos);
-  EXPECT_EQ(CutBackground(cv::Mat(), map, map, 2, 2.0).status().code(),
-            StatusCode::kInvalidArgument);
+  EXPECT_EQ(CutBackground(cv::Mat(), *d, 2.0).status().code(), StatusCode::kInvalidArgument);
   BackgroundCutParams p;
   p.min_plane_fraction = 0;
-  EXPECT_NE(CutBackground(s.region, map, map, 2, 2.0, p).status().message().find(
-                "min_plane_fraction"),
+  EXPECT_NE(CutBackground(s.region, *d, 2.0, p).status().message().find("min_plane_fraction"),
             std::string::npos);
 }
 

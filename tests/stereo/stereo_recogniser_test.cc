@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "silhouette/stereo/recognise/stereo_example_maker.h"
+#include "silhouette/stereo/scale/marked_object_match.h"
 #include "tests/testing/stereo_fixtures.h"
 
 namespace silhouette {
@@ -164,6 +165,62 @@ TEST(StereoRecogniserTest, PrefilterSkipsAbsentColoursAndChangesNothingElse) {
   EXPECT_NE(b->candidates[1].why_not.find("pre-filter"), std::string::npos);
   EXPECT_GT(b->times.Get("prefilter"), 0);
   EXPECT_EQ(a->times.Get("prefilter"), 0);
+}
+
+// A wall panel in shades of the object's red (4 px cells of brightness 0.6-1.2), `wall_d`
+// px of disparity, beside the object and touching it in both views: the colours take
+// both, as a room surface in the object's shade does.
+void AddShadedPanel(Scene* s, const cv::Rect& panel, int wall_d) {
+  Result<MarkedObjectMatch> object = MatchMarkedObject(s->pair.left, s->pair.right, s->mask);
+  ASSERT_TRUE(object.ok()) << object.status().ToString();
+  cv::Mat cells(panel.height / 4 + 1, panel.width / 4 + 1, CV_32F);
+  cv::RNG rng(5);
+  rng.fill(cells, cv::RNG::UNIFORM, 0.6, 1.2);
+  for (int y = panel.y; y < panel.br().y; ++y) {
+    for (int x = panel.x; x < panel.br().x; ++x) {
+      const float g = cells.at<float>((y - panel.y) / 4, (x - panel.x) / 4);
+      const cv::Vec3b shade(cv::saturate_cast<uchar>(kRed[0] * g),
+                            cv::saturate_cast<uchar>(kRed[1] * g),
+                            cv::saturate_cast<uchar>(kRed[2] * g));
+      if (!s->mask.at<uchar>(y, x)) s->pair.left.at<cv::Vec3b>(y, x) = shade;
+      const int xr = x - wall_d;
+      if (xr >= 0 && !object->right_mask.at<uchar>(y, xr)) {
+        s->pair.right.at<cv::Vec3b>(y, xr) = shade;
+      }
+    }
+  }
+}
+
+// The object's colours join a textured wall panel of its shade: the silhouette is too
+// large for the class, and only the cut by depth finds the object again.
+TEST(StereoRecogniserTest, AnObjectWhoseColoursJoinAWallBehindItIsCutFreeByDepth) {
+  const Scene train = DrawStereoScene(SquareOutline(0.3), 1.2, kRed, 15);
+  Scene test = DrawStereoScene(SquareOutline(0.3), 1.2, kRed, 16);
+  const cv::Rect box = cv::boundingRect(test.mask);
+  AddShadedPanel(&test, cv::Rect(box.x + box.width / 2, box.y - 60, 260, box.height + 120), 12);
+
+  StereoRecogniser::Params off;
+  off.cut_background = false;
+  const StereoRecogniser plain(off), with_cut({});
+  ASSERT_TRUE(with_cut.params().cut_background);
+  const std::vector<StereoClassModel> models = {*plain.Prepare({1, "box", {MustMake(train)}})};
+
+  Result<StereoRecognition> before = plain.Recognise(test.pair, models);
+  ASSERT_TRUE(before.ok()) << before.status().ToString();
+  ASSERT_TRUE(before->candidates[0].measured) << before->candidates[0].why_not;
+  EXPECT_GT(before->candidates[0].silhouette_scale_m, 1.3 * test.true_scale);
+  EXPECT_EQ(before->answer, -1);
+
+  Result<StereoRecognition> after = with_cut.Recognise(test.pair, models);
+  ASSERT_TRUE(after.ok()) << after.status().ToString();
+  const StereoCandidate& c = after->candidates[0];
+  EXPECT_TRUE(c.background_cut);
+  EXPECT_NEAR(c.silhouette_scale_m, test.true_scale, 0.1 * test.true_scale);
+  EXPECT_EQ(after->answer, 0);
+  EXPECT_GT(after->times.Get("background_cut"), 0);
+  ASSERT_TRUE(after->measurement.has_value());
+  const cv::Mat& found = after->measurement->left.mask;
+  EXPECT_GT(cv::countNonZero(found & test.mask), 0.85 * cv::countNonZero(found | test.mask));
 }
 
 }  // namespace

@@ -60,19 +60,24 @@ Status BackgroundCutParams::Validate() const {
   return Status::Ok();
 }
 
-Result<BackgroundCut> CutBackground(const cv::Mat& mask, const cv::Mat& disparity,
-                                    const cv::Mat& texture, int shrink, double noise_sigma,
-                                    const BackgroundCutParams& params) {
+Result<BackgroundCut> CutBackground(const cv::Mat& mask, const SceneDisparity& scene,
+                                    double noise_sigma, const BackgroundCutParams& params) {
+  const cv::Mat& disparity = scene.disparity;
+  const cv::Mat& texture = scene.texture;
+  const cv::Mat& image = scene.left_image;
+  const cv::Mat& other = scene.right_image;
+  const int shrink = scene.shrink;
   SILHOUETTE_RETURN_IF_ERROR(params.Validate());
   if (mask.empty() || mask.type() != CV_8UC1) {
     return Status::InvalidArgument("mask: need a non-empty 8-bit single-channel mask");
   }
   if (disparity.type() != CV_32F || texture.type() != CV_32F ||
-      disparity.size() != texture.size() || shrink < 1 ||
+      disparity.size() != texture.size() || image.type() != CV_8UC1 || other.type() != CV_8UC1 ||
+      image.size() != disparity.size() || other.size() != disparity.size() || shrink < 1 ||
       disparity.cols != std::max(1, mask.cols / shrink) ||
       disparity.rows != std::max(1, mask.rows / shrink)) {
     return Status::InvalidArgument(
-        "disparity, texture: need CV_32F maps of the mask's size divided by shrink");
+        "scene: need disparity, texture and image maps of the mask's size divided by shrink");
   }
   BackgroundCut out;
   out.mask = mask != 0;
@@ -113,12 +118,30 @@ Result<BackgroundCut> CutBackground(const cv::Mat& mask, const cv::Mat& disparit
   out.planes = static_cast<int>(planes.size());
   if (planes.empty()) return out;
 
-  // Nearer than every background plane: the object's own (its edges, its paint borders).
+  // The 3 x 3 difference of the pixel's block from the right view's at disparity d.
+  const auto difference = [&](int x, int y, double d) {
+    const int shift = -static_cast<int>(std::lround(d));
+    int sum = 0;
+    for (int v = std::max(0, y - 1); v <= std::min(image.rows - 1, y + 1); ++v) {
+      for (int u = std::max(0, x - 1); u <= std::min(image.cols - 1, x + 1); ++u) {
+        const int w = std::clamp(u + shift, 0, image.cols - 1);
+        sum += std::abs(image.at<uchar>(v, u) - other.at<uchar>(v, w));
+      }
+    }
+    return sum;
+  };
+  // Nearer than every background plane, and matching better there than on the planes:
+  // the object's own (its edges, its paint borders).
   const auto nearer = [&](int x, int y) {
     const float d = disparity.at<float>(y, x);
     if (!(d > 0)) return false;
     for (const Plane& p : planes) {
       if (d <= p.At(x, y) + params.plane_tolerance_px) return false;
+    }
+    const int own = difference(x, y, d);
+    for (const Plane& p : planes) {
+      const double dp = p.At(x, y);
+      if (dp > 0 && difference(x, y, dp) <= own) return false;
     }
     return true;
   };
@@ -132,8 +155,9 @@ Result<BackgroundCut> CutBackground(const cv::Mat& mask, const cv::Mat& disparit
   }
   const cv::Mat margin = cv::getStructuringElement(
       cv::MORPH_ELLIPSE, cv::Size(2 * params.margin_px + 1, 2 * params.margin_px + 1));
-  cv::dilate(background, background, margin);
-  cv::Mat rest = region & ~background;
+  cv::Mat widened;
+  cv::dilate(background, widened, margin);
+  cv::Mat rest = region & ~widened;
   cv::morphologyEx(rest, rest, cv::MORPH_OPEN,
                    cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
   cv::Mat labels, stats, centroids;
@@ -158,7 +182,15 @@ Result<BackgroundCut> CutBackground(const cv::Mat& mask, const cv::Mat& disparit
   cv::Mat kept = cv::Mat::zeros(region.size(), CV_8UC1);
   if (best > 0) {
     kept = labels == best;
-    cv::dilate(kept, kept, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * params.margin_px + 3, 2 * params.margin_px + 3)));
+    // Grown back over what the margin took and was not background itself, then by one
+    // pixel: the matcher's block gives an edge's first pixel the wall's disparity.
+    const cv::Mat allowed = region & ~background;
+    const cv::Mat step = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
+    for (int i = 0; i < params.margin_px + 1; ++i) {
+      cv::dilate(kept, kept, step);
+      kept &= allowed;
+    }
+    cv::dilate(kept, kept, step);
     kept &= region;
   }
   cv::Mat full;

@@ -1,12 +1,14 @@
-// A colour region cut free of the textured wall or floor it joined (ours). Where a room
-// surface wears a shade of the object's colours and touches it in the image, the colour
+// A colour region of the left view cut free of the textured wall or floor it joined (ours). Where a
+// room surface wears a shade of the object's colours and touches it in the image, the colour
 // segmentation takes both (a "leak": on the development split, 98 of 1100 true classes
 // measured 1.9-5x too large). Colour, edges and texture alone cannot separate them;
 // depth can. The surface is textured and lies on a plane of disparities, the flat-painted
 // object stands in front of it with few disparities of its own. So: the disparity
 // planes (d = a x + b y + c, RANSAC) that explain enough of the region's textured
 // pixels are the background; every textured pixel not clearly nearer than them (on the
-// plane, or matched nowhere: the wall strip the object hides from the other camera) is
+// plane, or matched nowhere: the wall strip the object hides from the other camera, or
+// matching the other view better at the plane's disparity than at its own: the wall
+// beside an object's edge takes the edge's disparity in the matcher's block) is
 // dropped, with a margin; of what is left, the part with the most pixels nearer than the
 // planes (the object's own edges) is kept, grown back by the margin. Pure function:
 // thread-safe.
@@ -16,6 +18,7 @@
 #include <opencv2/core.hpp>
 
 #include "silhouette/core/result.h"
+#include "silhouette/stereo/depth/scene_disparity.h"
 
 namespace silhouette {
 
@@ -53,12 +56,11 @@ struct BackgroundCut {
   int planes = 0;  // background planes found (0: the region is returned as it is)
 };
 
-// `mask`: the region (CV_8UC1, nonzero inside) in full-size pixels; `disparity`,
-// `texture`: one view's SceneDisparity maps, `shrink` times smaller; `noise_sigma`: the
-// view's EstimateImageNoise (negative: unknown, min_texture alone). InvalidArgument for
-// bad params or maps that do not fit the mask.
-Result<BackgroundCut> CutBackground(const cv::Mat& mask, const cv::Mat& disparity,
-                                    const cv::Mat& texture, int shrink, double noise_sigma,
-                                    const BackgroundCutParams& params = {});
+// `mask`: the region (CV_8UC1, nonzero inside) in full-size left-image pixels; `scene`:
+// the pair's SceneDisparity; `noise_sigma`: the left image's EstimateImageNoise
+// (negative: unknown, min_texture alone). InvalidArgument for bad params or maps that do
+// not fit the mask.
+Result<BackgroundCut> CutBackground(const cv::Mat& mask, const SceneDisparity& scene,
+                                    double noise_sigma, const BackgroundCutParams& params = {});
 
 }  // namespace silhouette

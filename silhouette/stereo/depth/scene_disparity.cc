@@ -1,7 +1,6 @@
 #include "silhouette/stereo/depth/scene_disparity.h"
 
 #include <algorithm>
-#include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
@@ -52,23 +51,6 @@ cv::Mat Disparities(const cv::Mat& left, const cv::Mat& right, int disparities, 
   return d;
 }
 
-// The right view's disparities from the left's: each left pixel lands d to the left; where
-// several land, the nearest (largest d) is seen; where none lands, the right view sees
-// what the left does not (beside an object's right side), and has none.
-cv::Mat WarpToRight(const cv::Mat& left) {
-  cv::Mat right = cv::Mat::zeros(left.size(), CV_32F);
-  for (int y = 0; y < left.rows; ++y) {
-    const float* l = left.ptr<float>(y);
-    float* r = right.ptr<float>(y);
-    for (int x = 0; x < left.cols; ++x) {
-      if (!(l[x] > 0)) continue;
-      const int xr = static_cast<int>(std::lround(x - l[x]));
-      if (xr >= 0 && xr < left.cols) r[xr] = std::max(r[xr], l[x]);
-    }
-  }
-  return right;
-}
-
 }  // namespace
 
 Status SceneDisparityParams::Validate() const {
@@ -105,13 +87,14 @@ Result<SceneDisparity> ComputeSceneDisparity(const cv::Mat& left, const cv::Mat&
   if (region) {
     // The region at the shrunk size, with the matching block's margin.
     const int s = params.shrink, m = params.block_px;
-    wanted = cv::Rect(cv::Point(region->x / s - m, region->y / s - m),
-                      cv::Point((region->br().x + s - 1) / s + m, (region->br().y + s - 1) / s + m)) &
-             all;
+    wanted =
+        cv::Rect(cv::Point(region->x / s - m, region->y / s - m),
+                 cv::Point((region->br().x + s - 1) / s + m, (region->br().y + s - 1) / s + m)) &
+        all;
   }
   SceneDisparity out;
   out.shrink = params.shrink;
-  out.left = cv::Mat::zeros(l.size(), CV_32F);
+  out.disparity = cv::Mat::zeros(l.size(), CV_32F);
   if (!wanted.empty()) {
     // The right view shows the region's pixels up to `disparities` further left.
     const int x0 = std::max(0, wanted.x - disparities);
@@ -119,11 +102,11 @@ Result<SceneDisparity> ComputeSceneDisparity(const cv::Mat& left, const cv::Mat&
     const int pad = disparities - (wanted.x - x0);
     const cv::Mat d = Disparities(l(input), r(input), disparities, pad, params);
     const cv::Rect inside(wanted.x - x0, 0, wanted.width, wanted.height);
-    d(inside).copyTo(out.left(wanted));
+    d(inside).copyTo(out.disparity(wanted));
   }
-  out.right = WarpToRight(out.left);
-  out.left_texture = Texture(l, params.texture_window_px);
-  out.right_texture = Texture(r, params.texture_window_px);
+  out.left_image = l;
+  out.right_image = r;
+  out.texture = Texture(l, params.texture_window_px);
   return out;
 }
 

@@ -1,12 +1,10 @@
-// Dense disparities of a whole rectified pair at reduced size, for both views (ours):
-// what BackgroundCut needs to tell a textured wall or floor behind an object from the
-// object. OpenCV's semi-global matcher (H. Hirschmueller, "Stereo processing by
-// semiglobal matching and mutual information", PAMI 30(2), 2008) on each image's
-// brightest channel: on a red floor the grey image keeps little of the red channel's
-// texture. The right view's disparities are the left's carried to where their pixels
-// land (one matcher run, not two), positive as the left's. A non-textured object gets few reliable
-// disparities of its own; the texture map says where a disparity can be trusted.
-// Pure function: thread-safe.
+// Dense disparities of the left view of a rectified pair at reduced size (ours): what
+// BackgroundCut needs to tell a textured wall or floor behind an object from the object.
+// OpenCV's semi-global matcher (H. Hirschmueller, "Stereo processing by semiglobal
+// matching and mutual information", PAMI 30(2), 2008; its three-way variant) on each
+// image's brightest channel: on a red floor the grey image keeps little of the red
+// channel's texture. A non-textured object gets few reliable disparities of its own;
+// the texture map says where a disparity can be trusted. Pure function: thread-safe.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -40,18 +38,19 @@ struct SceneDisparityParams {
 
 struct SceneDisparity {
   int shrink = 1;
-  // CV_32F at the shrunk size: the disparity (shrunk px) of each pixel of the left and of
-  // the right view, <= 0 where the matcher found none.
-  cv::Mat left, right;
+  // CV_8UC1 at the shrunk size: the brightest channel of each view, as matched.
+  cv::Mat left_image, right_image;
+  // CV_32F at the shrunk size: the disparity (shrunk px) of each left pixel, <= 0 where
+  // the matcher found none.
+  cv::Mat disparity;
   // CV_32F at the shrunk size: the mean |horizontal gradient| (Sobel, grey levels) over
-  // texture_window_px of each view's brightest channel: where a disparity can be trusted.
-  cv::Mat left_texture, right_texture;
+  // texture_window_px of the left's brightest channel: where a disparity can be trusted.
+  cv::Mat texture;
 };
 
 // `left`, `right`: the pair's CV_8UC3 images of one size. `region` (full-size left-image
-// pixels; nullopt: all): only its pixels of the left view get disparities, and the right
-// view's pixels they land on; the rest of both maps is 0 (none). The cost follows the
-// region's rows and columns. InvalidArgument for bad params or images.
+// pixels; nullopt: all): only its pixels get disparities, the rest is 0 (none); the cost
+// follows the region's rows and columns. InvalidArgument for bad params or images.
 Result<SceneDisparity> ComputeSceneDisparity(const cv::Mat& left, const cv::Mat& right,
                                              const SceneDisparityParams& params = {},
                                              std::optional<cv::Rect> region = std::nullopt);

@@ -196,19 +196,22 @@ Status StereoRecogniser::CutBackgroundAndRescore(const StereoPair& pair,
                                                  StereoCandidate* c, StereoMeasurement* m,
                                                  StageTimes* times) const {
   ScopedStageTimer timer(times, "background_cut");
-  // Where the region lies in either view.
+  // Where the region lies.
   SILHOUETTE_ASSIGN_OR_RETURN(
       const SceneDisparity d,
-      ComputeSceneDisparity(pair.left, pair.right, params_.disparity, m->left.box | m->right.box));
-  SILHOUETTE_ASSIGN_OR_RETURN(const BackgroundCut left,
-                              CutBackground(m->left.mask, d.left, d.left_texture, d.shrink,
-                                            noise.left_sigma, params_.background_cut));
-  SILHOUETTE_ASSIGN_OR_RETURN(const BackgroundCut right,
-                              CutBackground(m->right.mask, d.right, d.right_texture, d.shrink,
-                                            noise.right_sigma, params_.background_cut));
-  if (left.planes == 0 && right.planes == 0) return Status::Ok();
+      ComputeSceneDisparity(pair.left, pair.right, params_.disparity, m->left.box));
+  SILHOUETTE_ASSIGN_OR_RETURN(
+      const BackgroundCut left,
+      CutBackground(m->left.mask, d, noise.left_sigma, params_.background_cut));
+  if (left.planes == 0 || cv::countNonZero(left.mask) == 0) return Status::Ok();
+  // The right view's object is the cut one found along its rows, as a marked object is:
+  // two masks cut apart independently disagree at the corners the cut rounds, and the
+  // silhouette scale takes their disagreement for depth.
+  Result<MarkedObjectMatch> right =
+      MatchMarkedObject(pair.left, pair.right, left.mask, params_.measurer.marked);
+  if (!right.ok()) return Status::Ok();  // not seen in the right view: the region stands
   Result<StereoMeasurement> cut =
-      measurer_.Remeasure(pair, *m, left.mask, right.mask, times, scene_rectified);
+      measurer_.Remeasure(pair, *m, left.mask, right->right_mask, times, scene_rectified);
   if (!cut.ok()) return Status::Ok();  // nothing measurable left: the region stands
   StereoCandidate with_cut;
   with_cut.model = c->model;
@@ -345,9 +348,8 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
                      [&](auto* a, auto* b) { return bound(a) > bound(b); });
     for (StereoCandidate* c : suspects) {
       if (bound(c) <= best_accepted) break;
-      SILHOUETTE_RETURN_IF_ERROR(CutBackgroundAndRescore(pair, noise, models[c->model],
-                                                         scene_rectified, c,
-                                                         &*measurements[c->model], &out.times));
+      SILHOUETTE_RETURN_IF_ERROR(CutBackgroundAndRescore(
+          pair, noise, models[c->model], scene_rectified, c, &*measurements[c->model], &out.times));
       if (c->accepted) best_accepted = std::max(best_accepted, c->score);
     }
   }

@@ -158,9 +158,8 @@ class StereoRecogniser {
   // nothing measurable is left.
   Status CutBackgroundAndRescore(const StereoPair& pair, const StereoPairNoise& noise,
                                  const StereoClassModel& model,
-                                 const std::function<bool()>& scene_rectified,
-                                 StereoCandidate* c, StereoMeasurement* m,
-                                 StageTimes* times) const;
+                                 const std::function<bool()>& scene_rectified, StereoCandidate* c,
+                                 StereoMeasurement* m, StageTimes* times) const;
   // The shape features of an outline; kinds that are degenerate for it are left out.
   ContourFeatures ShapeFeatures(const std::vector<cv::Point>& outline) const;
   // Mean over shape_descriptors of the best agreement with any of `model`'s shapes,
