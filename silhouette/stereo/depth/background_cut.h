@@ -10,7 +10,9 @@
 // matching the other view better at the plane's disparity than at its own: the wall
 // beside an object's edge takes the edge's disparity in the matcher's block) is
 // dropped, with a margin; of what is left, the part with the most pixels nearer than the
-// planes (the object's own edges) is kept, grown back by the margin. Pure function:
+// planes (the object's own edges) is kept and grown back over what the margin took that
+// was not background itself, and one pixel more. This is a plane of disparities in the
+// image (d = a x + b y + c), not SupportPlaneFinder's 3D floor of a scan. Pure function:
 // thread-safe.
 #pragma once
 

@@ -15,23 +15,24 @@
 namespace silhouette {
 
 struct SceneDisparityParams {
-  // The images are shrunk by this factor first. Ours: SGBM over 320 disparities at full
-  // size costs ~150 ms; at half size ~13 ms, and a wall's 1 cm texture still
-  // gives most of its pixels a disparity (at a third, the leaks cut fell from 45 to 35
-  // of 93 development pairs).
+  // The images are shrunk by this factor first. Ours, measured with a prototype on the 93
+  // measured development leaks (those it brought within errorP 30, and one view's cost
+  // on one core): half size 45-54 and 10-13 ms, a third 35 and 4-6 ms, a quarter 28.
   int shrink = 2;
   // Full-size disparity range searched, px. It must hold the wall and floor behind an
   // object, not the object (untextured, it has few disparities of its own). Ours: 192 px
-  // is a surface 0.33 m from a 12 cm / 525 px rig; on the development split's leaks it
-  // cut as many as 320 px (46 and 45 of 93) at 2/3 of the time.
+  // is a surface 0.33 m from a 12 cm / 525 px rig; the prototype cut 50 leaks with it,
+  // 54 with 160, 52 with 128 (three-way SGBM), and 320 px cost twice as much.
   int max_disparity_px = 192;
   // SGBM's matching block, px (odd, at the shrunk size). Ours: 5 keeps an object's edge
   // within ~2 px; larger blocks smear the wall's disparity onto the object.
   int block_px = 5;
-  // SGBM's uniqueness margin, percent: 5 kept 45 of 93 leaks cut, 10-15 kept 44.
+  // SGBM's uniqueness margin, percent: the prototype cut 45 leaks with 5, 44 with 10-15.
   int uniqueness_percent = 5;
-  // Window (px, odd, shrunk size) of the texture map's mean gradient. Ours: 9 spans two
-  // or three of a wall's 1 cm texture cells at 2-3 m.
+  // Window (px, odd, shrunk size) of the texture map's mean gradient. Ours: 3, so that
+  // only an edge's own pixels count as textured; with 9 the wall's disparity crept 4 px
+  // into an object's edge and the cut took it (development: 84.9 % correct with 3, 84.5 %
+  // with 9; a drawn box kept with IoU 0.77 with 9, above 0.9 with 3).
   int texture_window_px = 3;
   Status Validate() const;
 };
