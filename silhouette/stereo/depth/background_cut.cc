@@ -145,11 +145,13 @@ Result<BackgroundCut> CutBackground(const cv::Mat& mask, const SceneDisparity& s
     }
     return true;
   };
+  // Each textured pixel of the region is either background or nearer (the object's).
   cv::Mat background = cv::Mat::zeros(region.size(), CV_8UC1);
+  cv::Mat near = cv::Mat::zeros(region.size(), CV_8UC1);
   for (int y = 0; y < region.rows; ++y) {
     for (int x = 0; x < region.cols; ++x) {
-      if (region.at<uchar>(y, x) && texture.at<float>(y, x) >= min_texture && !nearer(x, y)) {
-        background.at<uchar>(y, x) = 255;
+      if (region.at<uchar>(y, x) && texture.at<float>(y, x) >= min_texture) {
+        (nearer(x, y) ? near : background).at<uchar>(y, x) = 255;
       }
     }
   }
@@ -166,9 +168,7 @@ Result<BackgroundCut> CutBackground(const cv::Mat& mask, const SceneDisparity& s
   for (int y = 0; y < region.rows; ++y) {
     for (int x = 0; x < region.cols; ++x) {
       const int label = labels.at<int>(y, x);
-      if (label > 0 && texture.at<float>(y, x) >= min_texture && nearer(x, y)) {
-        ++near_pixels[label];
-      }
+      if (label > 0 && near.at<uchar>(y, x)) ++near_pixels[label];
     }
   }
   int best = 0;

@@ -184,20 +184,4 @@ Result<StereoMeasurement> StereoMeasurer::MeasureMarked(const StereoPair& pair,
   return m;
 }
 
-Result<StereoMeasurement> StereoMeasurer::Remeasure(
-    const StereoPair& pair, const StereoMeasurement& m, cv::Mat left_mask, cv::Mat right_mask,
-    StageTimes* times, const std::function<bool()>& scene_rectified) const {
-  SILHOUETTE_RETURN_IF_ERROR(ValidateStereoPair(pair));
-  for (const cv::Mat* mask : {&left_mask, &right_mask}) {
-    if (mask->type() != CV_8UC1 || mask->size() != pair.left.size()) {
-      return Status::InvalidArgument("masks: need 8-bit single-channel masks of the pair's size");
-    }
-  }
-  StereoMeasurement out;
-  out.left = SegmentationOf(std::move(left_mask), m.left.found, m.left.colour_similarity);
-  out.right = SegmentationOf(std::move(right_mask), m.right.found, m.right.colour_similarity);
-  SILHOUETTE_RETURN_IF_ERROR(MeasureScales(pair.calibration, scene_rectified, &out, times));
-  return out;
-}
-
 }  // namespace silhouette

@@ -106,14 +106,6 @@ class StereoMeasurer {
                                           const cv::Mat& left_mask,
                                           StageTimes* times = nullptr) const;
 
-  // `m` measured again from other masks of its object (a BackgroundCut's): the
-  // segmentations keep their colours and similarity, their boxes and boundaries follow
-  // the masks, and both scales are measured anew. Errors as Measure()'s.
-  Result<StereoMeasurement> Remeasure(const StereoPair& pair, const StereoMeasurement& m,
-                                      cv::Mat left_mask, cv::Mat right_mask,
-                                      StageTimes* times = nullptr,
-                                      const std::function<bool()>& scene_rectified = {}) const;
-
   const Params& params() const { return params_; }
 
  private:

@@ -179,8 +179,7 @@ bool StereoRecogniser::LeakSuspected(const StereoClassModel& model,
                                      const StereoCandidate& c) const {
   // Only where a cut could make the class accepted: its colours and a perfect scale and
   // shape reach the threshold.
-  return params_.rule == StereoRule::kFused && params_.cut_background &&
-         model.train_silhouette_scale_m > 0 && c.silhouette_error_p > params_.max_error_p_fused &&
+  return model.train_silhouette_scale_m > 0 && c.silhouette_error_p > params_.max_error_p_fused &&
          c.silhouette_scale_m > model.train_silhouette_scale_m &&
          CutScoreBound(c) >= params_.min_score;
 }
@@ -191,10 +190,8 @@ double StereoRecogniser::CutScoreBound(const StereoCandidate& c) const {
 
 Status StereoRecogniser::CutBackgroundAndRescore(const StereoPair& pair,
                                                  const StereoPairNoise& noise,
-                                                 const StereoClassModel& model,
-                                                 const std::function<bool()>& scene_rectified,
-                                                 StereoCandidate* c, StereoMeasurement* m,
-                                                 StageTimes* times) const {
+                                                 const StereoClassModel& model, StereoCandidate* c,
+                                                 StereoMeasurement* m, StageTimes* times) const {
   ScopedStageTimer timer(times, "background_cut");
   // Where the region lies.
   SILHOUETTE_ASSIGN_OR_RETURN(
@@ -204,15 +201,18 @@ Status StereoRecogniser::CutBackgroundAndRescore(const StereoPair& pair,
       const BackgroundCut left,
       CutBackground(m->left.mask, d, noise.left_sigma, params_.background_cut));
   if (left.planes == 0 || cv::countNonZero(left.mask) == 0) return Status::Ok();
-  // The right view's object is the cut one found along its rows, as a marked object is:
-  // two masks cut apart independently disagree at the corners the cut rounds, and the
-  // silhouette scale takes their disagreement for depth.
-  Result<MarkedObjectMatch> right =
-      MatchMarkedObject(pair.left, pair.right, left.mask, params_.measurer.marked);
-  if (!right.ok()) return Status::Ok();  // not seen in the right view: the region stands
-  Result<StereoMeasurement> cut =
-      measurer_.Remeasure(pair, *m, left.mask, right->right_mask, times, scene_rectified);
-  if (!cut.ok()) return Status::Ok();  // nothing measurable left: the region stands
+  // The cut region is measured as a marked object is, its right view its match along the
+  // rows: two masks cut apart independently disagree at the corners the cut rounds, and
+  // the silhouette scale takes their disagreement for depth.
+  // Its stages count under background_cut alone.
+  Result<StereoMeasurement> cut = measurer_.MeasureMarked(pair, model.colour, left.mask);
+  // Not seen in the right view, or nothing measurable left: the region stands.
+  if (!cut.ok()) return Status::Ok();
+  // Its colours are those the segmentation found.
+  cut->left.found = m->left.found;
+  cut->left.colour_similarity = m->left.colour_similarity;
+  cut->right.found = m->right.found;
+  cut->right.colour_similarity = m->right.colour_similarity;
   StereoCandidate with_cut;
   with_cut.model = c->model;
   SILHOUETTE_RETURN_IF_ERROR(Score(model, *cut, &with_cut, times));
@@ -348,8 +348,8 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
                      [&](auto* a, auto* b) { return bound(a) > bound(b); });
     for (StereoCandidate* c : suspects) {
       if (bound(c) <= best_accepted) break;
-      SILHOUETTE_RETURN_IF_ERROR(CutBackgroundAndRescore(
-          pair, noise, models[c->model], scene_rectified, c, &*measurements[c->model], &out.times));
+      SILHOUETTE_RETURN_IF_ERROR(CutBackgroundAndRescore(pair, noise, models[c->model], c,
+                                                         &*measurements[c->model], &out.times));
       if (c->accepted) best_accepted = std::max(best_accepted, c->score);
     }
   }

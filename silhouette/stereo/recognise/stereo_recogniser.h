@@ -15,7 +15,6 @@
 #pragma once
 
 #include <cstdint>
-#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -149,16 +148,16 @@ class StereoRecogniser {
   // c->why_not when the rule has nothing to compare (the thesis rule without a D).
   Status Score(const StereoClassModel& model, const StereoMeasurement& m, StereoCandidate* c,
                StageTimes* times) const;
-  // Whether `c`'s region may have joined its background (see cut_background), and the
-  // best score a cut could give it (its colours, a perfect scale and shape).
+  // Whether `c`'s region may have joined its background (see cut_background; asked under
+  // kFused with it on), and the best score a cut could give it (its colours, a perfect
+  // scale and shape).
   bool LeakSuspected(const StereoClassModel& model, const StereoCandidate& c) const;
   double CutScoreBound(const StereoCandidate& c) const;
   // `c` and its measurement `m` of `model` replaced by those on masks cut free of their
   // background, when that scores better; unchanged when no background is found or
   // nothing measurable is left.
   Status CutBackgroundAndRescore(const StereoPair& pair, const StereoPairNoise& noise,
-                                 const StereoClassModel& model,
-                                 const std::function<bool()>& scene_rectified, StereoCandidate* c,
+                                 const StereoClassModel& model, StereoCandidate* c,
                                  StereoMeasurement* m, StageTimes* times) const;
   // The shape features of an outline; kinds that are degenerate for it are left out.
   ContourFeatures ShapeFeatures(const std::vector<cv::Point>& outline) const;
