@@ -329,6 +329,9 @@ void StereoRecognitionToProto(const StereoRecognition& recognition,
     p->set_accepted(c.accepted);
     p->set_measured(c.measured);
     p->set_why_not(c.why_not);
+    p->set_background_cut(c.background_cut);
+    p->set_relief_step_fraction(c.relief_step_fraction);
+    p->set_flat(c.flat);
   }
   if (recognition.answer >= 0 &&
       recognition.answer < static_cast<int>(recognition.candidates.size())) {

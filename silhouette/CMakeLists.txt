@@ -69,7 +69,8 @@ silhouette_library(silhouette_stereo_scale
   SOURCES stereo/scale/object_scale.cc stereo/scale/silhouette_scale.cc stereo/scale/marked_object_match.cc
   DEPS silhouette_core silhouette_stereo_calibration Eigen3::Eigen opencv_core)
 silhouette_library(silhouette_stereo_depth
-  SOURCES stereo/depth/scene_disparity.cc stereo/depth/background_cut.cc
+  SOURCES stereo/depth/scene_disparity.cc stereo/depth/disparity_planes.cc
+          stereo/depth/background_cut.cc stereo/depth/region_relief.cc
   DEPS silhouette_core opencv_core opencv_imgproc opencv_calib3d)
 silhouette_library(silhouette_stereo_curves
   SOURCES stereo/curves/curve_feature_detector.cc

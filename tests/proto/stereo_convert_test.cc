@@ -362,6 +362,21 @@ TEST(StereoConvertTest, RecognitionResponseCarriesCandidatesMatchesAndMask) {
   StereoRecognitionToProto(*r, models, /*include_mask=*/false, &no_mask);
   EXPECT_FALSE(no_mask.has_mask());
   EXPECT_EQ(no_mask.matches_size(), out.matches_size());
+
+  // What the fused rule says of its depth checks reaches the client.
+  StereoRecognition checked = *r;
+  checked.candidates[0].relief_step_fraction = 0.42;
+  checked.candidates[1].background_cut = true;
+  checked.candidates[1].flat = true;
+  checked.candidates[1].relief_step_fraction = 0.02;
+  v1::RecognizeStereoResponse depth;
+  StereoRecognitionToProto(checked, models, /*include_mask=*/false, &depth);
+  EXPECT_DOUBLE_EQ(depth.candidates(0).relief_step_fraction(), 0.42);
+  EXPECT_FALSE(depth.candidates(0).flat());
+  EXPECT_FALSE(depth.candidates(0).background_cut());
+  EXPECT_TRUE(depth.candidates(1).flat());
+  EXPECT_TRUE(depth.candidates(1).background_cut());
+  EXPECT_DOUBLE_EQ(depth.candidates(1).relief_step_fraction(), 0.02);
 }
 
 TEST(StereoConvertTest, MeasuredExample) {

@@ -19,5 +19,5 @@ silhouette_test(stereo_recognise_test
   SOURCES stereo_recogniser_test.cc ../testing/stereo_fixtures.cc
   DEPS silhouette_stereo_recognise opencv_imgproc)
 silhouette_test(stereo_depth_test
-  SOURCES background_cut_test.cc
-  DEPS silhouette_stereo_depth opencv_imgproc)
+  SOURCES background_cut_test.cc region_relief_test.cc ../testing/stereo_fixtures.cc
+  DEPS silhouette_stereo_depth silhouette_stereo_recognise opencv_imgproc)

@@ -223,15 +223,46 @@ TEST(StereoRecogniserTest, AnObjectWhoseColoursJoinAWallBehindItIsCutFreeByDepth
   EXPECT_GT(cv::countNonZero(found & test.mask), 0.85 * cv::countNonZero(found | test.mask));
 }
 
+// A poster of the class's colour, size and shape painted on a textured wall passes the
+// class's colour, scale and shape; only its relief tells it from the object, which
+// stands before the same wall.
+TEST(StereoRecogniserTest, APosterOnTheWallIsNoObjectButTheObjectBeforeItIs) {
+  const Scene train = DrawStereoScene(SquareOutline(0.3), 1.2, kRed, 15);
+  const Scene poster = testing::TexturedWallScene(SquareOutline(0.3), 2.4, 2.4, kRed, 21);
+  const Scene object = testing::TexturedWallScene(SquareOutline(0.3), 1.2, 2.4, kRed, 21);
+
+  StereoRecogniser::Params off;
+  off.check_relief = false;
+  const StereoRecogniser plain(off), with_relief({});
+  ASSERT_TRUE(with_relief.params().check_relief);
+  const std::vector<StereoClassModel> models = {*plain.Prepare({1, "box", {MustMake(train)}})};
+
+  Result<StereoRecognition> unchecked = plain.Recognise(poster.pair, models);
+  ASSERT_TRUE(unchecked.ok()) << unchecked.status().ToString();
+  ASSERT_EQ(unchecked->answer, 0) << unchecked->candidates[0].why_not;
+  EXPECT_NEAR(unchecked->candidates[0].silhouette_scale_m, poster.true_scale,
+              0.1 * poster.true_scale);
+
+  Result<StereoRecognition> refused = with_relief.Recognise(poster.pair, models);
+  ASSERT_TRUE(refused.ok()) << refused.status().ToString();
+  EXPECT_EQ(refused->answer, -1);
+  EXPECT_TRUE(refused->candidates[0].flat);
+  EXPECT_FALSE(refused->candidates[0].accepted);
+  EXPECT_LT(refused->candidates[0].relief_step_fraction, 0.05);
+  EXPECT_GT(refused->times.Get("relief"), 0);
+
+  Result<StereoRecognition> found = with_relief.Recognise(object.pair, models);
+  ASSERT_TRUE(found.ok()) << found.status().ToString();
+  EXPECT_EQ(found->answer, 0);
+  EXPECT_FALSE(found->candidates[0].flat);
+  EXPECT_GT(found->candidates[0].relief_step_fraction, 0.3);
+}
+
 }  // namespace
 }  // namespace silhouette
 
 namespace silhouette {
 namespace {
-
-double MaskIoU(const cv::Mat& a, const cv::Mat& b) {
-  return static_cast<double>(cv::countNonZero(a & b)) / std::max(1, cv::countNonZero(a | b));
-}
 
 TEST(StereoExampleMakerTest, BoxBecomesTheObjectsMaskNotTheBox) {
   const testing::DrawnStereoScene s =
@@ -244,8 +275,8 @@ TEST(StereoExampleMakerTest, BoxBecomesTheObjectsMaskNotTheBox) {
   ASSERT_TRUE(mask.ok()) << mask.status().ToString();
   cv::Mat box_mask = cv::Mat::zeros(s.mask.size(), CV_8UC1);
   box_mask(loose).setTo(255);
-  EXPECT_GT(MaskIoU(*mask, s.mask), 0.95);
-  EXPECT_LT(MaskIoU(box_mask, s.mask), 0.6);  // the box itself would be far off
+  EXPECT_GT(testing::MaskIoU(*mask, s.mask), 0.95);
+  EXPECT_LT(testing::MaskIoU(box_mask, s.mask), 0.6);  // the box itself would be far off
   // Registered from the box, the pair measures the L's scale.
   const StereoExampleMaker maker((StereoExampleMaker::Params()));
   Result<StereoExample> e = maker.Make(s.pair, *mask);

@@ -8,6 +8,36 @@
 
 namespace silhouette::testing {
 
+namespace {
+
+// The largest distance between two corners of a polygon.
+double CornerScale(const std::vector<cv::Point2d>& outline_m) {
+  double scale = 0;
+  for (size_t i = 0; i < outline_m.size(); ++i) {
+    for (size_t j = i + 1; j < outline_m.size(); ++j) {
+      scale = std::max(scale, cv::norm(outline_m[i] - outline_m[j]));
+    }
+  }
+  return scale;
+}
+
+// Brightness in 4 px cells of 0.6-1.2, for a view up to `extra` px further right.
+cv::Mat ShadeCells(cv::Size size, int extra, uint64_t seed) {
+  cv::Mat cells(size.height / 4 + 1, (size.width + extra) / 4 + 1, CV_32F);
+  cv::RNG rng(seed);
+  rng.fill(cells, cv::RNG::UNIFORM, 0.6, 1.2);
+  cv::Mat shade;
+  cv::resize(cells, shade, cv::Size(cells.cols * 4, cells.rows * 4), 0, 0, cv::INTER_NEAREST);
+  return shade;
+}
+
+cv::Vec3b Shaded(const cv::Scalar& bgr, float gain) {
+  return cv::Vec3b(cv::saturate_cast<uchar>(bgr[0] * gain), cv::saturate_cast<uchar>(bgr[1] * gain),
+                   cv::saturate_cast<uchar>(bgr[2] * gain));
+}
+
+}  // namespace
+
 StereoCalibration DrawnRig() {
   StereoCalibration c;
   c.fx = c.fy = kRigFx;
@@ -53,11 +83,77 @@ DrawnStereoScene DrawStereoScene(const std::vector<cv::Point2d>& outline_m, doub
   }
   s.mask = cv::Mat::zeros(480, 640, CV_8UC1);
   cv::fillPoly(s.mask, std::vector<std::vector<cv::Point>>{left}, cv::Scalar(255));
-  for (size_t i = 0; i < outline_m.size(); ++i) {
-    for (size_t j = i + 1; j < outline_m.size(); ++j) {
-      s.true_scale = std::max(s.true_scale, cv::norm(outline_m[i] - outline_m[j]));
-    }
+  s.true_scale = CornerScale(outline_m);
+  return s;
+}
+
+double MaskIoU(const cv::Mat& a, const cv::Mat& b) {
+  return static_cast<double>(cv::countNonZero(a & b)) / std::max(1, cv::countNonZero(a | b));
+}
+
+DrawnStereoScene TexturedWallScene(const std::vector<cv::Point2d>& outline_m, double object_z_m,
+                                   double wall_z_m, const cv::Scalar& bgr, uint64_t seed) {
+  const cv::Size size(640, 480);
+  const int wall_d = cvRound(kRigFx * kRigBaselineM / wall_z_m);
+  const double object_d = kRigFx * kRigBaselineM / object_z_m;
+  const bool on_wall = object_z_m == wall_z_m;
+  const cv::Mat shade = ShadeCells(size, wall_d, seed);
+  DrawnStereoScene s;
+  s.pair.calibration = DrawnRig();
+  std::vector<cv::Point> left, right;
+  for (const cv::Point2d& p : outline_m) {
+    const double u = 320 + kRigFx * p.x / object_z_m, v = 240 + kRigFx * p.y / object_z_m;
+    left.emplace_back(cvRound(u), cvRound(v));
+    right.emplace_back(cvRound(u) - (on_wall ? wall_d : cvRound(object_d)), cvRound(v));
   }
+  s.mask = cv::Mat::zeros(size, CV_8UC1);
+  cv::fillPoly(s.mask, std::vector<std::vector<cv::Point>>{left}, cv::Scalar(255));
+  cv::Mat right_mask = cv::Mat::zeros(size, CV_8UC1);
+  cv::fillPoly(right_mask, std::vector<std::vector<cv::Point>>{right}, cv::Scalar(255));
+  const cv::Scalar grey(150, 150, 150);
+  // A wall point at x in the left view is at x - wall_d in the right.
+  const auto wall = [&](const cv::Mat& poster, int shift) {
+    cv::Mat3b w(size);
+    for (int y = 0; y < size.height; ++y) {
+      for (int x = 0; x < size.width; ++x) {
+        const bool painted = on_wall && poster.at<uchar>(y, x);
+        w(y, x) = Shaded(painted ? bgr : grey, shade.at<float>(y, x + shift));
+      }
+    }
+    return cv::Mat(w);
+  };
+  s.pair.left = wall(s.mask, 0);
+  s.pair.right = wall(right_mask, wall_d);
+  if (!on_wall) {
+    cv::fillPoly(s.pair.left, std::vector<std::vector<cv::Point>>{left}, bgr);
+    cv::fillPoly(s.pair.right, std::vector<std::vector<cv::Point>>{right}, bgr);
+  }
+  s.true_scale = CornerScale(outline_m);
+  return s;
+}
+
+WallScene WallAndBox() {
+  const cv::Size size(640, 480);
+  const cv::Mat shade = ShadeCells(size, kWallDisparity, 3);
+  const cv::Scalar red(30, 30, 200);
+  const auto wall = [&](int x0) {
+    cv::Mat3b w(size);
+    for (int y = 0; y < size.height; ++y) {
+      for (int x = 0; x < size.width; ++x) w(y, x) = Shaded(red, shade.at<float>(y, x + x0));
+    }
+    return cv::Mat(w);
+  };
+  WallScene s;
+  s.left = wall(0);  // a wall point at x in the left is at x - d in the right
+  s.right = wall(kWallDisparity);
+  const cv::Rect box(300, 180, 90, 140);
+  const cv::Scalar box_red(27, 27, 180);
+  s.left_box = cv::Mat::zeros(size, CV_8UC1);
+  s.left_box(box).setTo(255);
+  s.left.setTo(box_red, s.left_box);
+  s.right(box - cv::Point(kBoxDisparity, 0)).setTo(box_red);
+  s.region = cv::Mat::zeros(size, CV_8UC1);
+  s.region(cv::Rect(120, 60, 400, 300)).setTo(255);
   return s;
 }
 

@@ -45,6 +45,28 @@ std::vector<cv::Point2d> LShapeOutline(double diagonal_m);
 std::string OpenCvRigYaml(const StereoCalibration& rig);
 std::string RosCameraInfoYaml(const StereoCalibration& rig, bool right_camera);
 
+// The share of the union of two masks that both cover (0 for two empty masks).
+double MaskIoU(const cv::Mat& a, const cv::Mat& b);
+
+// A drawn pair over a textured wall at `wall_z_m` (grey, brightness in 4 px cells of
+// 0.6-1.2, both views at the wall's disparity) instead of the untextured background:
+// the polygon `outline_m` in `bgr` either stands before it at `object_z_m` (flat
+// paint), or, with object_z_m == wall_z_m, is painted on the wall (the wall's texture in
+// shades of `bgr`: a poster, no object).
+DrawnStereoScene TexturedWallScene(const std::vector<cv::Point2d>& outline_m, double object_z_m,
+                                   double wall_z_m, const cv::Scalar& bgr, uint64_t seed);
+
+// A wall whose red paint varies in brightness in 4 px cells (shades of one colour, as a
+// colour segmentation takes them all), kWallDisparity px further left in the right view,
+// and in front of it a flat box of the same red, kBoxDisparity px further left.
+constexpr int kWallDisparity = 20, kBoxDisparity = 60;
+struct WallScene {
+  cv::Mat left, right;
+  cv::Mat left_box;  // CV_8UC1, 255 on the box in the left view
+  cv::Mat region;    // the box and the wall around it, as the colours find them
+};
+WallScene WallAndBox();
+
 // The object colours the tests use (BGR).
 inline const cv::Scalar kDrawnRed(30, 30, 200);
 inline const cv::Scalar kDrawnBlue(220, 120, 0);

@@ -21,6 +21,7 @@ struct Options {
   double focal = 525.0;
   double noise = 2.0;
   int threads = 1;
+  bool without_object = false;
   std::string data;
 };
 
@@ -81,6 +82,9 @@ CLI::App* AddStereoCommand(CLI::App& app) {
   cmd->add_option("--focal", o.focal, "Focal length fx = fy in pixels")->capture_default_str();
   cmd->add_option("--noise", o.noise, "Sensor noise sigma in grey levels")->capture_default_str();
   cmd->add_option("--threads", o.threads, "Render threads (0 = every core)")->capture_default_str();
+  cmd->add_flag("--without-object", o.without_object,
+                "Render the object's room with the object left out (an object-free pair; its "
+                "mask is empty)");
   cmd->add_option("--data", o.data,
                   "Shared data folder with meshes_sweethome3d/ and meshes_robot/ "
                   "(default: $SILHOUETTE_SHARED_DATA or the build's)")
@@ -108,8 +112,10 @@ int RunStereoCommand() {
   Result<MeshCatalog> catalog = MeshCatalog::LoadSharedData(o.data);
   if (!catalog.ok()) return FailWith(catalog.status());
 
+  StereoSceneParams scene;
+  scene.omit_object = o.without_object;
   Result<StereoSample> sample =
-      MakeStereoSample(*object, *conditions, *catalog, StereoRenderer(rp), o.seed);
+      MakeStereoSample(*object, *conditions, *catalog, StereoRenderer(rp), o.seed, scene);
   if (!sample.ok()) return FailWith(sample.status());
 
   std::error_code ec;

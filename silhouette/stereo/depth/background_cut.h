@@ -11,41 +11,21 @@
 // beside an object's edge takes the edge's disparity in the matcher's block) is
 // dropped, with a margin; of what is left, the part with the most pixels nearer than the
 // planes (the object's own edges) is kept and grown back over what the margin took that
-// was not background itself, and one pixel more. This is a plane of disparities in the
-// image (d = a x + b y + c), not SupportPlaneFinder's 3D floor of a scan. Pure function:
+// was not background itself, and one pixel more (DisparityPlanes). Pure function:
 // thread-safe.
 #pragma once
 
-#include <cstdint>
 #include <opencv2/core.hpp>
 
 #include "silhouette/core/result.h"
+#include "silhouette/stereo/depth/disparity_planes.h"
 #include "silhouette/stereo/depth/scene_disparity.h"
 
 namespace silhouette {
 
 struct BackgroundCutParams {
-  // A plane is background when it explains at least this share of the region's pixels.
-  // Ours: 0.2 leaves an object's own painted edges (a few percent) alone.
-  double min_plane_fraction = 0.2;
-  // Distance (px at the disparity map's size) within which a disparity lies on a plane,
-  // and by which it must be nearer to count as the object's. Ours: SGBM's sub-pixel
-  // error on a noise texture is ~0.3 px; 1 px is 3 of them.
-  double plane_tolerance_px = 1.0;
-  // Background planes fitted at most: a wall and the floor.
-  int max_planes = 2;
-  // RANSAC samples per plane, and their seed (fixed: one answer per input).
-  int ransac_iterations = 200;
-  uint32_t seed = 1;
-  // Samples a plane is scored on at most, spread evenly over the region's: a wall region
-  // holds ~50k; 2000 fix a plane's share within ~1 %, at 1/25 of the cost.
-  int max_ransac_samples = 2000;
-  // A pixel is textured, and its disparity trusted, when its texture (SceneDisparity's
-  // map) is at least max(min_texture, texture_noise_factor * the image's noise sigma).
-  // Ours: at half size a sigma-2 sensor's noise alone gives a mean |Sobel| of ~2.8; 6 is
-  // twice that, and the factor keeps the ratio for noisier cameras.
-  double min_texture = 6.0;
-  double texture_noise_factor = 3.0;
+  // The background planes, fitted on the region's own pixels.
+  DisparityPlaneParams planes;
   // The margin (px at the map's size) around dropped pixels, and by which the kept part
   // grows back within the region: SGBM's block smears the wall's disparity ~2 px onto
   // the object.
@@ -59,10 +39,9 @@ struct BackgroundCut {
 };
 
 // `mask`: the region (CV_8UC1, nonzero inside) in full-size left-image pixels; `scene`:
-// the pair's SceneDisparity; `noise_sigma`: the left image's EstimateImageNoise
-// (negative: unknown, min_texture alone). InvalidArgument for bad params or maps that do
+// the pair's SceneDisparity. InvalidArgument for bad params or maps that do
 // not fit the mask.
 Result<BackgroundCut> CutBackground(const cv::Mat& mask, const SceneDisparity& scene,
-                                    double noise_sigma, const BackgroundCutParams& params = {});
+                                    const BackgroundCutParams& params = {});
 
 }  // namespace silhouette

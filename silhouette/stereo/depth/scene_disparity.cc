@@ -1,6 +1,7 @@
 #include "silhouette/stereo/depth/scene_disparity.h"
 
 #include <algorithm>
+#include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
@@ -64,6 +65,10 @@ Status SceneDisparityParams::Validate() const {
   if (texture_window_px < 1 || texture_window_px > 31 || texture_window_px % 2 == 0) {
     return Status::InvalidArgument("texture_window_px: must be odd, in [1, 31]");
   }
+  if (!(min_texture >= 0) || !(texture_noise_factor >= 0) || !std::isfinite(min_texture) ||
+      !std::isfinite(texture_noise_factor)) {
+    return Status::InvalidArgument("min_texture, texture_noise_factor: must be >= 0");
+  }
   if (uniqueness_percent < 0 || uniqueness_percent > 100) {
     return Status::InvalidArgument("uniqueness_percent: must be in [0, 100]");
   }
@@ -71,7 +76,7 @@ Status SceneDisparityParams::Validate() const {
 }
 
 Result<SceneDisparity> ComputeSceneDisparity(const cv::Mat& left, const cv::Mat& right,
-                                             const SceneDisparityParams& params,
+                                             double noise_sigma, const SceneDisparityParams& params,
                                              std::optional<cv::Rect> region) {
   SILHOUETTE_RETURN_IF_ERROR(params.Validate());
   if (left.empty() || left.type() != CV_8UC3 || right.type() != CV_8UC3 ||
@@ -107,7 +112,28 @@ Result<SceneDisparity> ComputeSceneDisparity(const cv::Mat& left, const cv::Mat&
   out.left_image = l;
   out.right_image = r;
   out.texture = Texture(l, params.texture_window_px);
+  out.min_texture =
+      std::max(params.min_texture, noise_sigma > 0 ? params.texture_noise_factor * noise_sigma : 0);
   return out;
+}
+
+Status CheckSceneFits(const SceneDisparity& scene, cv::Size full_size) {
+  const cv::Mat& d = scene.disparity;
+  if (d.type() != CV_32F || scene.texture.type() != CV_32F || d.size() != scene.texture.size() ||
+      scene.left_image.type() != CV_8UC1 || scene.right_image.type() != CV_8UC1 ||
+      scene.left_image.size() != d.size() || scene.right_image.size() != d.size() ||
+      scene.shrink < 1 || d.cols != std::max(1, full_size.width / scene.shrink) ||
+      d.rows != std::max(1, full_size.height / scene.shrink)) {
+    return Status::InvalidArgument(
+        "scene: need disparity, texture and image maps of the mask's size divided by shrink");
+  }
+  return Status::Ok();
+}
+
+cv::Mat ShrinkToScene(const cv::Mat& mask, const SceneDisparity& scene) {
+  cv::Mat shrunk;
+  cv::resize(mask != 0, shrunk, scene.disparity.size(), 0, 0, cv::INTER_AREA);
+  return shrunk > 127;
 }
 
 }  // namespace silhouette

@@ -34,6 +34,12 @@ struct SceneDisparityParams {
   // into an object's edge and the cut took it (development: 84.9 % correct with 3, 84.5 %
   // with 9; a drawn box kept with IoU 0.77 with 9, above 0.9 with 3).
   int texture_window_px = 3;
+  // A pixel is textured, and its disparity trusted, when its texture is at least
+  // max(min_texture, texture_noise_factor * the image's noise sigma). Ours: at half size a
+  // sigma-2 sensor's noise alone gives a mean |Sobel| of ~2.8; 6 is twice that, and the
+  // factor keeps the ratio for noisier cameras.
+  double min_texture = 6.0;
+  double texture_noise_factor = 3.0;
   Status Validate() const;
 };
 
@@ -47,13 +53,28 @@ struct SceneDisparity {
   // CV_32F at the shrunk size: the mean |horizontal gradient| (Sobel, grey levels) over
   // texture_window_px of the left's brightest channel: where a disparity can be trusted.
   cv::Mat texture;
+  // The texture a pixel needs for its disparity to be trusted (see min_texture).
+  double min_texture = 0;
+  // Whether (x, y) at the shrunk size has a disparity that can be trusted.
+  bool Trusted(int x, int y) const {
+    return disparity.at<float>(y, x) > 0 && texture.at<float>(y, x) >= min_texture;
+  }
 };
 
-// `left`, `right`: the pair's CV_8UC3 images of one size. `region` (full-size left-image
+// `left`, `right`: the pair's CV_8UC3 images of one size; `noise_sigma`: the left image's
+// EstimateImageNoise (< 0: unknown, min_texture alone). `region` (full-size left-image
 // pixels; nullopt: all): only its pixels get disparities, the rest is 0 (none); the cost
 // follows the region's rows and columns. InvalidArgument for bad params or images.
 Result<SceneDisparity> ComputeSceneDisparity(const cv::Mat& left, const cv::Mat& right,
+                                             double noise_sigma,
                                              const SceneDisparityParams& params = {},
                                              std::optional<cv::Rect> region = std::nullopt);
+
+// InvalidArgument unless `scene`'s maps are consistent and of `full_size` divided by its
+// shrink (the full-size image a mask is given in).
+Status CheckSceneFits(const SceneDisparity& scene, cv::Size full_size);
+
+// `mask` (CV_8UC1, full size) at the scene's size, 255 inside.
+cv::Mat ShrinkToScene(const cv::Mat& mask, const SceneDisparity& scene);
 
 }  // namespace silhouette

@@ -50,6 +50,9 @@ Status StereoRecogniser::Params::Validate() const {
   if (Status st = background_cut.Validate(); !st.ok()) {
     return Status(st.code(), "stereo.background_cut." + st.message());
   }
+  if (Status st = relief.Validate(); !st.ok()) {
+    return Status(st.code(), "stereo.relief." + st.message());
+  }
   if (rule != StereoRule::kThesis && rule != StereoRule::kFused) {
     return Status::InvalidArgument("stereo.rule: unknown value " +
                                    std::to_string(static_cast<int>(rule)));
@@ -194,12 +197,11 @@ Status StereoRecogniser::CutBackgroundAndRescore(const StereoPair& pair,
                                                  StereoMeasurement* m, StageTimes* times) const {
   ScopedStageTimer timer(times, "background_cut");
   // Where the region lies.
-  SILHOUETTE_ASSIGN_OR_RETURN(
-      const SceneDisparity d,
-      ComputeSceneDisparity(pair.left, pair.right, params_.disparity, m->left.box));
-  SILHOUETTE_ASSIGN_OR_RETURN(
-      const BackgroundCut left,
-      CutBackground(m->left.mask, d, noise.left_sigma, params_.background_cut));
+  SILHOUETTE_ASSIGN_OR_RETURN(const SceneDisparity d,
+                              ComputeSceneDisparity(pair.left, pair.right, noise.left_sigma,
+                                                    params_.disparity, m->left.box));
+  SILHOUETTE_ASSIGN_OR_RETURN(const BackgroundCut left,
+                              CutBackground(m->left.mask, d, params_.background_cut));
   if (left.planes == 0 || cv::countNonZero(left.mask) == 0) return Status::Ok();
   // The cut region is measured as a marked object is, its right view its match along the
   // rows: two masks cut apart independently disagree at the corners the cut rounds, and
@@ -220,6 +222,24 @@ Status StereoRecogniser::CutBackgroundAndRescore(const StereoPair& pair,
     with_cut.background_cut = true;
     *c = std::move(with_cut);
     *m = std::move(cut).value();
+  }
+  return Status::Ok();
+}
+
+Status StereoRecogniser::CheckRelief(const StereoPair& pair, const StereoPairNoise& noise,
+                                     const StereoMeasurement& m, StereoCandidate* c,
+                                     StageTimes* times) const {
+  ScopedStageTimer timer(times, "relief");
+  SILHOUETTE_ASSIGN_OR_RETURN(
+      const SceneDisparity d,
+      ComputeSceneDisparity(pair.left, pair.right, noise.left_sigma, params_.disparity,
+                            ReliefBox(m.left.mask, params_.disparity.shrink, params_.relief)));
+  SILHOUETTE_ASSIGN_OR_RETURN(const RegionRelief relief,
+                              MeasureRegionRelief(m.left.mask, d, params_.relief));
+  c->relief_step_fraction = relief.step_fraction;
+  if (relief.flat) {
+    c->flat = true;
+    c->accepted = false;
   }
   return Status::Ok();
 }
@@ -359,9 +379,23 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
                      if (a.measured != b.measured) return a.measured;
                      return a.score > b.score;
                    });
-  if (!out.candidates.empty() && out.candidates.front().measured) {
-    if (out.candidates.front().accepted) out.answer = 0;
-    out.measurement = std::move(measurements[out.candidates.front().model]);
+  // The best candidate answers when it is accepted; under kFused, one refused for lying
+  // flat on its surroundings gives way to the next.
+  int best = 0;
+  for (int i = 0; i < static_cast<int>(out.candidates.size()); ++i) {
+    StereoCandidate& c = out.candidates[i];
+    if (!c.measured) break;
+    if (c.accepted && params_.rule == StereoRule::kFused && params_.check_relief) {
+      SILHOUETTE_RETURN_IF_ERROR(CheckRelief(pair, noise, *measurements[c.model], &c, &out.times));
+    }
+    if (!c.flat) {
+      best = i;
+      if (c.accepted) out.answer = i;
+      break;
+    }
+  }
+  if (!out.candidates.empty() && out.candidates[best].measured) {
+    out.measurement = std::move(measurements[out.candidates[best].model]);
   }
   return out;
 }

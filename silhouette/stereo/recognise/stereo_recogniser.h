@@ -23,6 +23,7 @@
 #include "silhouette/core/stage_timer.h"
 #include "silhouette/descriptors/contour_descriptors.h"
 #include "silhouette/stereo/depth/background_cut.h"
+#include "silhouette/stereo/depth/region_relief.h"
 #include "silhouette/stereo/depth/scene_disparity.h"
 #include "silhouette/stereo/recognise/fused_rule_fit.h"
 #include "silhouette/stereo/recognise/stereo_measurer.h"
@@ -60,12 +61,19 @@ struct StereoCandidate {
   double score = 0;             // the rule's ranking value, higher = better
   bool accepted = false;        // passes the rule's threshold
   bool background_cut = false;  // measured on masks cut free of their background (kFused)
+  // kFused, the answer's: the share of its region's outline that is a depth step
+  // (RegionRelief; -1: not measured), and whether it was refused for lying flat on what
+  // surrounds it.
+  double relief_step_fraction = -1;
+  bool flat = false;
 };
 
 struct StereoRecognition {
   std::vector<StereoCandidate> candidates;  // best first; measured before unmeasured
-  int answer = -1;                          // index into candidates; -1: none accepted
-  // The measurement of the best measured candidate (the answer when there is one).
+  // Index into candidates; -1: none accepted. The first candidate, or under kFused the
+  // first one not refused for lying flat on its surroundings (those before it are).
+  int answer = -1;
+  // The measurement of the answer, else of the candidate that would have been it.
   std::optional<StereoMeasurement> measurement;
   StageTimes times;
 };
@@ -111,6 +119,11 @@ class StereoRecogniser {
     bool cut_background = true;
     SceneDisparityParams disparity;
     BackgroundCutParams background_cut;
+    // kFused (ours): the answer is refused when its region lies on the wall or floor around
+    // it instead of standing before them (RegionRelief): a patch of a room surface in a
+    // class's shade is no object (docs/EVALUATION_STEREO.md, "Where it is lost").
+    bool check_relief = true;
+    RegionReliefParams relief;
     // The contour descriptors compared by kFused (rotation-invariant ones).
     std::vector<DescriptorKind> shape_descriptors = {DescriptorKind::kZernike,
                                                      DescriptorKind::kArt};
@@ -159,6 +172,10 @@ class StereoRecogniser {
   Status CutBackgroundAndRescore(const StereoPair& pair, const StereoPairNoise& noise,
                                  const StereoClassModel& model, StereoCandidate* c,
                                  StereoMeasurement* m, StageTimes* times) const;
+  // `c`, the answer, refused (accepted false, flat true) when its region `m` lies on the
+  // surfaces around it; its relief recorded either way.
+  Status CheckRelief(const StereoPair& pair, const StereoPairNoise& noise,
+                     const StereoMeasurement& m, StereoCandidate* c, StageTimes* times) const;
   // The shape features of an outline; kinds that are degenerate for it are left out.
   ContourFeatures ShapeFeatures(const std::vector<cv::Point>& outline) const;
   // Mean over shape_descriptors of the best agreement with any of `model`'s shapes,

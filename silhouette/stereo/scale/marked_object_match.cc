@@ -1,5 +1,7 @@
 #include "silhouette/stereo/scale/marked_object_match.h"
 
+#include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
@@ -40,22 +42,31 @@ Result<MarkedObjectMatch> MatchMarkedObject(const cv::Mat& left, const cv::Mat& 
   std::vector<cv::Point> samples;
   for (size_t i = 0; i < pixels.size(); i += stride) samples.push_back(pixels[i]);
 
+  // Each sample's differences at every disparity in turn: along one row of the right view,
+  // the order its memory is in (the same sums as disparity by disparity, a few times
+  // faster).
   const cv::Mat3b l = left, r = right;
+  const int lo = params.min_disparity_px, hi = params.max_disparity_px;
+  std::vector<int64_t> sums(hi - lo + 1, 0);
+  std::vector<int> counts(hi - lo + 1, 0);  // samples still in the right image at d
+  for (const cv::Point& p : samples) {
+    const cv::Vec3b a = l(p);
+    const cv::Vec3b* row = r[p.y];
+    const int last = std::min(hi, p.x);
+    for (int d = lo; d <= last; ++d) {
+      const cv::Vec3b b = row[p.x - d];
+      sums[d - lo] += std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) + std::abs(a[2] - b[2]);
+    }
+    if (last >= lo) ++counts[last - lo];
+  }
+  for (int i = hi - lo - 1; i >= 0; --i) counts[i] += counts[i + 1];
   int best_d = -1;
   double best = std::numeric_limits<double>::infinity();
-  for (int d = params.min_disparity_px; d <= params.max_disparity_px; ++d) {
-    long sum = 0;
-    int count = 0;
-    for (const cv::Point& p : samples) {
-      const int x = p.x - d;
-      if (x < 0) continue;
-      const cv::Vec3b a = l(p), b = r(p.y, x);
-      sum += std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) + std::abs(a[2] - b[2]);
-      ++count;
-    }
+  for (int d = lo; d <= hi; ++d) {
+    const int count = counts[d - lo];
     // At least half of the object must stay in the right image at this shift.
     if (2 * count < static_cast<int>(samples.size())) break;
-    const double mean = static_cast<double>(sum) / count;
+    const double mean = static_cast<double>(sums[d - lo]) / count;
     if (mean < best) best = mean, best_d = d;
   }
   if (best_d < 0) {
