@@ -49,6 +49,18 @@ TEST(RegionReliefTest, APosterOnTheWallLiesFlat) {
   EXPECT_TRUE(r->flat);
 }
 
+TEST(RegionReliefTest, FarAwayAPosterIsUndecided) {
+  // 1 m at 8 m: 8 px of disparity (4 at half size), where an object a fifth of its
+  // distance before the wall would make a step below the 1 px the relief can see.
+  const DrawnStereoScene s = TexturedWallScene(SquareOutline(1.0), 8, 8, kDrawnRed, 1);
+  Result<RegionRelief> r = ReliefOf(s);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_GE(r->points, 40);
+  EXPECT_LT(r->step_fraction, 0.05);
+  EXPECT_NEAR(r->median_disparity_px, 4, 0.5);
+  EXPECT_FALSE(r->flat);
+}
+
 TEST(RegionReliefTest, WithoutTextureAroundItNothingIsDecided) {
   // An untextured background: no trusted disparity outside the object.
   DrawnStereoScene s = testing::DrawStereoScene(SquareOutline(0.3), 1.2, kDrawnRed, 1);

@@ -131,6 +131,7 @@ Status WriteCandidatesCsv(const std::string& path, const std::vector<TestJob>& j
          "error_p,"
          "silhouette_scale_m,train_silhouette_scale_m,silhouette_error_p,"
          "colour_similarity,shape_similarity,score,accepted,background_cut,relief_step_fraction,"
+         "relief_disparity_px,"
          "flat,why_not\n";
   for (size_t i = 0; i < jobs.size(); ++i) {
     const TestResult& r = results[i];
@@ -140,7 +141,7 @@ Status WriteCandidatesCsv(const std::string& path, const std::vector<TestJob>& j
         "," + std::to_string(jobs[i].conditions.step) + "," + std::to_string(jobs[i].pair) + "," +
         (r.answer[kFusedRule] < 0 ? std::string("none") : objects[r.answer[kFusedRule]]->name);
     if (!r.fused_status.empty()) {
-      out << head << ",,0,0,0,100,0,0,100,0,0,0,0,0,-1,0," << CsvText(r.fused_status) << "\n";
+      out << head << ",,0,0,0,100,0,0,100,0,0,0,0,0,-1,0,0," << CsvText(r.fused_status) << "\n";
     }
     for (const StereoCandidate& c : r.fused_candidates) {
       const StereoClassModel& m = models[c.model];
@@ -148,8 +149,8 @@ Status WriteCandidatesCsv(const std::string& path, const std::vector<TestJob>& j
           << c.scale_m << "," << m.train_scale_m << "," << c.error_p << "," << c.silhouette_scale_m
           << "," << m.train_silhouette_scale_m << "," << c.silhouette_error_p << ","
           << c.colour_similarity << "," << c.shape_similarity << "," << c.score << "," << c.accepted
-          << "," << c.background_cut << "," << c.relief_step_fraction << "," << c.flat << ","
-          << CsvText(c.why_not) << "\n";
+          << "," << c.background_cut << "," << c.relief_step_fraction << ","
+          << c.relief_disparity_px << "," << c.flat << "," << CsvText(c.why_not) << "\n";
     }
   }
   return out.good() ? Status::Ok()

@@ -20,6 +20,9 @@ Status RegionReliefParams::Validate() const {
     return Status::InvalidArgument("step_px: must be positive");
   }
   if (min_points < 1) return Status::InvalidArgument("min_points: must be >= 1");
+  if (!(min_relative_gap > 0) || !std::isfinite(min_relative_gap)) {
+    return Status::InvalidArgument("min_relative_gap: must be positive");
+  }
   if (!(min_step_fraction >= 0 && min_step_fraction <= 1)) {
     return Status::InvalidArgument("min_step_fraction: must be in [0, 1]");
   }
@@ -77,7 +80,7 @@ Result<RegionRelief> MeasureRegionRelief(const cv::Mat& mask, const SceneDispari
   const size_t step =
       std::max<size_t>(params.sample_step_px, (length + params.max_points - 1) / params.max_points);
   const cv::Rect all(0, 0, region.cols, region.rows);
-  std::vector<double> inside, outside;
+  std::vector<double> inside, outside, point_disparities;
   for (const std::vector<cv::Point>& outline : outlines) {
     for (size_t i = 0; i < outline.size(); i += step) {
       const cv::Point p = outline[i];
@@ -96,12 +99,17 @@ Result<RegionRelief> MeasureRegionRelief(const cv::Mat& mask, const SceneDispari
       }
       if (inside.size() < 3 || outside.size() < 3) continue;
       ++out.points;
-      out.steps += Median(inside) > Median(outside) + params.step_px;
+      const double near = Median(inside);
+      out.steps += near > Median(outside) + params.step_px;
+      point_disparities.push_back(near);
     }
   }
+  out.median_disparity_px = Median(point_disparities);
   if (out.points < params.min_points) return out;
   out.step_fraction = static_cast<double>(out.steps) / out.points;
-  out.flat = out.step_fraction < params.min_step_fraction;
+  const double gap = params.min_relative_gap;
+  out.flat = out.step_fraction < params.min_step_fraction &&
+             out.median_disparity_px * gap / (1 + gap) >= params.step_px;
   return out;
 }
 

@@ -38,8 +38,18 @@ struct RegionReliefParams {
   double step_px = 1.0;
   // The region lies on its surroundings when at least min_points outline points could be
   // compared and fewer than min_step_fraction of them are steps.
+  // Ours, on the development split: 0.1 refused 9 of its 17 object-free answers and 12 of
+  // its 936 correct ones (most of those a wall patch of the right colour, right by luck).
   int min_points = 8;
   double min_step_fraction = 0.1;
+  // It decides only where an object standing min_relative_gap of its distance before a
+  // surface would make a step above step_px: d g / (1 + g) >= step_px at the inside's
+  // median disparity d. Beyond, stereo cannot see the step and the region is undecided.
+  // Ours: 0.2 is d >= 6 map px (5.3 m on a 12 cm, 525 px rig); without it, objects at
+  // 0.2-0.5x of their base scale with the wall half their base distance behind them were
+  // refused (development, beyond the thesis's ranges: 73 correct answers lost, 12 with it;
+  // 8 and 6 object-free answers refused).
+  double min_relative_gap = 0.2;
   Status Validate() const;
 };
 
@@ -47,7 +57,9 @@ struct RegionRelief {
   int points = 0;             // outline points with trusted disparities inside and outside
   int steps = 0;              // of them, nearer inside by more than step_px
   double step_fraction = -1;  // steps / points; -1 when fewer than min_points
-  bool flat = false;          // lies on its surroundings (see min_step_fraction)
+  // The median over the points of the inside's disparity (map px; 0 when no point).
+  double median_disparity_px = 0;
+  bool flat = false;  // lies on its surroundings (see min_step_fraction, min_relative_gap)
 };
 
 // `mask`: the region (CV_8UC1, nonzero inside) in full-size left-image pixels; `scene`:

@@ -237,6 +237,7 @@ Status StereoRecogniser::CheckRelief(const StereoPair& pair, const StereoPairNoi
   SILHOUETTE_ASSIGN_OR_RETURN(const RegionRelief relief,
                               MeasureRegionRelief(m.left.mask, d, params_.relief));
   c->relief_step_fraction = relief.step_fraction;
+  c->relief_disparity_px = relief.median_disparity_px;
   if (relief.flat) {
     c->flat = true;
     c->accepted = false;

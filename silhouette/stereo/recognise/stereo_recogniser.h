@@ -65,6 +65,7 @@ struct StereoCandidate {
   // (RegionRelief; -1: not measured), and whether it was refused for lying flat on what
   // surrounds it.
   double relief_step_fraction = -1;
+  double relief_disparity_px = 0;  // RegionRelief::median_disparity_px
   bool flat = false;
 };
 
