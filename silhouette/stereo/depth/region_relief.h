@@ -38,8 +38,9 @@ struct RegionReliefParams {
   double step_px = 1.0;
   // The region lies on its surroundings when at least min_points outline points could be
   // compared and fewer than min_step_fraction of them are steps.
-  // Ours, on the development split: 0.1 refused 9 of its 17 object-free answers and 12 of
-  // its 936 correct ones (most of those a wall patch of the right colour, right by luck).
+  // Ours, from the development split's answers (object-free answers refused / correct
+  // ones refused, of 17 / 936): 0.05: 9 / 9, 0.1: 10 / 11, 0.2: 10 / 33; most correct
+  // ones refused were a wall patch of the right colour, right by luck.
   int min_points = 8;
   double min_step_fraction = 0.1;
   // It decides only where an object standing min_relative_gap of its distance before a
