@@ -14,10 +14,7 @@ Status BackgroundCutParams::Validate() const {
 Result<BackgroundCut> CutBackground(const cv::Mat& mask, const SceneDisparity& scene,
                                     const BackgroundCutParams& params) {
   SILHOUETTE_RETURN_IF_ERROR(params.Validate());
-  if (mask.empty() || mask.type() != CV_8UC1) {
-    return Status::InvalidArgument("mask: need a non-empty 8-bit single-channel mask");
-  }
-  SILHOUETTE_RETURN_IF_ERROR(CheckSceneFits(scene, mask.size()));
+  SILHOUETTE_RETURN_IF_ERROR(CheckRegionFitsScene(mask, scene));
   BackgroundCut out;
   out.mask = mask != 0;
   const cv::Mat region = ShrinkToScene(mask, scene);

@@ -29,31 +29,33 @@ Status RegionReliefParams::Validate() const {
   return Status::Ok();
 }
 
-cv::Rect ReliefBox(const cv::Mat& mask, int shrink, const RegionReliefParams& params) {
-  // The bands read lie within gap_px + ring_px of the region.
-  const int grow = (params.gap_px + params.ring_px + 1) * std::max(1, shrink);
+namespace {
+
+// The box of `mask`'s nonzero pixels grown by `grow` on every side, within the mask.
+cv::Rect GrownBox(const cv::Mat& mask, int grow) {
   cv::Rect box = cv::boundingRect(mask);
   box -= cv::Point(grow, grow);
   box += cv::Size(2 * grow, 2 * grow);
   return box & cv::Rect(0, 0, mask.cols, mask.rows);
 }
 
+// The bands read lie within gap_px + ring_px of the region (map px).
+int BandReach(const RegionReliefParams& params) { return params.gap_px + params.ring_px + 1; }
+
+}  // namespace
+
+cv::Rect ReliefBox(const cv::Mat& mask, int shrink, const RegionReliefParams& params) {
+  return GrownBox(mask, BandReach(params) * std::max(1, shrink));
+}
+
 Result<RegionRelief> MeasureRegionRelief(const cv::Mat& mask, const SceneDisparity& scene,
                                          const RegionReliefParams& params) {
   SILHOUETTE_RETURN_IF_ERROR(params.Validate());
-  if (mask.empty() || mask.type() != CV_8UC1) {
-    return Status::InvalidArgument("mask: need a non-empty 8-bit single-channel mask");
-  }
-  SILHOUETTE_RETURN_IF_ERROR(CheckSceneFits(scene, mask.size()));
+  SILHOUETTE_RETURN_IF_ERROR(CheckRegionFitsScene(mask, scene));
   RegionRelief out;
   const cv::Mat whole = ShrinkToScene(mask, scene);
   if (cv::countNonZero(whole) == 0) return out;
-  // Everything read lies within gap_px + ring_px of the region.
-  const int grow = params.gap_px + params.ring_px + 1;
-  cv::Rect roi = cv::boundingRect(whole);
-  roi -= cv::Point(grow, grow);
-  roi += cv::Size(2 * grow, 2 * grow);
-  roi &= cv::Rect(0, 0, whole.cols, whole.rows);
+  const cv::Rect roi = GrownBox(whole, BandReach(params));
   const cv::Mat region = whole(roi);
   const cv::Mat disparity = scene.disparity(roi);
   // Distances to the outline from inside and from outside.

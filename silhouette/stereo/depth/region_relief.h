@@ -28,7 +28,7 @@ struct RegionReliefParams {
   int ring_px = 10;
   // Outline points sampled: every sample_step_px along the outline, at most max_points
   // spread evenly over it; each compares the pixels within window_px of it (at least the
-  // ring's outer edge). Ours: 128 points fix a step fraction near the 0.1 threshold
+  // ring's outer edge). Ours: 96 points fix a step fraction near the 0.1 threshold
   // within +-0.03 (one standard error), and bound the cost for large objects.
   int sample_step_px = 2;
   int max_points = 96;

@@ -117,7 +117,11 @@ Result<SceneDisparity> ComputeSceneDisparity(const cv::Mat& left, const cv::Mat&
   return out;
 }
 
-Status CheckSceneFits(const SceneDisparity& scene, cv::Size full_size) {
+Status CheckRegionFitsScene(const cv::Mat& mask, const SceneDisparity& scene) {
+  if (mask.empty() || mask.type() != CV_8UC1) {
+    return Status::InvalidArgument("mask: need a non-empty 8-bit single-channel mask");
+  }
+  const cv::Size full_size = mask.size();
   const cv::Mat& d = scene.disparity;
   if (d.type() != CV_32F || scene.texture.type() != CV_32F || d.size() != scene.texture.size() ||
       scene.left_image.type() != CV_8UC1 || scene.right_image.type() != CV_8UC1 ||

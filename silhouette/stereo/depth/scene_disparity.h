@@ -70,9 +70,9 @@ Result<SceneDisparity> ComputeSceneDisparity(const cv::Mat& left, const cv::Mat&
                                              const SceneDisparityParams& params = {},
                                              std::optional<cv::Rect> region = std::nullopt);
 
-// InvalidArgument unless `scene`'s maps are consistent and of `full_size` divided by its
-// shrink (the full-size image a mask is given in).
-Status CheckSceneFits(const SceneDisparity& scene, cv::Size full_size);
+// InvalidArgument unless `mask` is a non-empty CV_8UC1 region of the full-size left image
+// and `scene`'s maps are consistent and of the mask's size divided by its shrink.
+Status CheckRegionFitsScene(const cv::Mat& mask, const SceneDisparity& scene);
 
 // `mask` (CV_8UC1, full size) at the scene's size, 255 inside.
 cv::Mat ShrinkToScene(const cv::Mat& mask, const SceneDisparity& scene);
