@@ -89,7 +89,7 @@ class WholeSet(unittest.TestCase):
     def test_figures_of_the_current_pipeline(self):
         s = self.report["summary"]
         self.assertEqual((s["train_pairs_refused"], s["correct"], s["false_positives"],
-                          s["misses"]), (0, 17, 0, 4))
+                          s["misses"]), (0, 18, 0, 3))
         self.assertEqual((s["negative_pairs"], s["negatives_answered_none"]), (21, 21))
         self.assertEqual(s["train_silhouette_measured"], 21)
         self.assertLess(s["train_silhouette_error_median"], 0.1)

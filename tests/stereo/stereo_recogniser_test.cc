@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 
 #include "silhouette/stereo/recognise/stereo_example_maker.h"
@@ -165,6 +166,28 @@ TEST(StereoRecogniserTest, PrefilterSkipsAbsentColoursAndChangesNothingElse) {
   EXPECT_NE(b->candidates[1].why_not.find("pre-filter"), std::string::npos);
   EXPECT_GT(b->times.Get("prefilter"), 0);
   EXPECT_EQ(a->times.Get("prefilter"), 0);
+}
+
+// A bar `width_m` wide and `length_m` long, at 45 degrees, centred.
+std::vector<cv::Point2d> DiagonalBarOutline(double length_m, double width_m) {
+  const double a = length_m / 2 / std::sqrt(2.0), b = width_m / 2 / std::sqrt(2.0);
+  return {{-a - b, a - b}, {-a + b, a + b}, {a + b, -a + b}, {a - b, -a - b}};
+}
+
+// A thin part far away (a desk's edge at 8 m): a red bar 5 px wide on a grey background.
+// Averaging 4 x 4 pixels would blend it with the grey into a colour that is not the
+// class's; the pre-filter's samples keep it, and the measurement finds it.
+TEST(StereoRecogniserTest, PrefilterKeepsAThinFarPart) {
+  const Scene train = DrawStereoScene(DiagonalBarOutline(0.9, 0.04), 1.5, kRed, 17);
+  const Scene test = DrawStereoScene(DiagonalBarOutline(0.9, 0.04), 4.5, kRed, 18);
+  const StereoRecogniser recogniser({});
+  ASSERT_GT(recogniser.params().prefilter_shrink, 1);
+  const std::vector<StereoClassModel> models = {*recogniser.Prepare({1, "bar", {MustMake(train)}})};
+  Result<StereoRecognition> r = recogniser.Recognise(test.pair, models);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_TRUE(r->candidates[0].measured) << r->candidates[0].why_not;
+  EXPECT_NEAR(r->candidates[0].silhouette_scale_m, test.true_scale, 0.1 * test.true_scale);
+  EXPECT_EQ(r->answer, 0);
 }
 
 // A wall panel in shades of the object's red (4 px cells of brightness 0.6-1.2), `wall_d`

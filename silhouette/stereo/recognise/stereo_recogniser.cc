@@ -88,12 +88,13 @@ Status StereoRecogniser::Params::Validate() const {
 }
 
 namespace {
-// The pre-filter's segmenter: the measurement's, with a quarter of its smallest object.
-// Shrinking blends a thin part's colour with what is behind it, and a desk 8 m away kept
-// 4-18 of the 20 shrunk pixels of the full rule, though the full image holds 400-800 px of
-// it: a pre-filter must not miss what the measurement would find.
+// The pre-filter's segmenter: the measurement's, with a quarter of its smallest object and
+// no median. The shrunk image samples one pixel in every block (see Recognise), so a part
+// a few pixels wide (a desk's edge 8 m away) is a line of single samples, which a median
+// would erase; a pre-filter must not miss what the measurement would find.
 ColourSegmenter::Params PrefilterParams(ColourSegmenter::Params p) {
   p.min_object_fraction /= 4;
+  p.median_blur_px = 1;
   return p;
 }
 }  // namespace
@@ -292,10 +293,13 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
   cv::Mat shrunk;
   if (params_.prefilter_shrink > 1) {
     ScopedStageTimer timer(&out.times, "prefilter");
+    // Samples, not block means: a mean blends a thin part's colour with what lies behind
+    // it into a colour of neither (heldout_dev's desk at 8 m, its top edge ~5 px wide, was
+    // not found). A sample keeps the full image's noise, whose tolerance it is given.
     cv::resize(pair.left, shrunk,
                cv::Size(std::max(1, pair.left.cols / params_.prefilter_shrink),
                         std::max(1, pair.left.rows / params_.prefilter_shrink)),
-               0, 0, cv::INTER_AREA);
+               0, 0, cv::INTER_NEAREST);
   }
   StereoPairNoise noise;
   {
@@ -320,7 +324,7 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
     c.model = static_cast<int>(i);
     if (!shrunk.empty()) {
       ScopedStageTimer timer(&out.times, "prefilter");
-      // The full image's tolerance: averaging only lowers the noise.
+      // The full image's tolerance: its samples carry the full image's noise.
       Result<ColourSegmentation> found =
           prefilter_.Segment(shrunk, models[i].colour, noise.left_sigma);
       if (found.status().code() == StatusCode::kNotFound) {

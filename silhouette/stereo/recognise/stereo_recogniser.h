@@ -102,11 +102,12 @@ class StereoRecogniser {
     // reach ~0.6). Fitted with the weights.
     double max_error_p_fused = fitted::kFusedRule.max_error_p;
     // Pre-filter (ours, for the 20 ms budget): the left image shrunk by this factor
-    // (area averaging) is segmented first with every class's colours, and the full
-    // measurement runs only for the classes found there; most classes' colours are
-    // absent from a scene, and a shrunk image costs 1/factor^2. 1: off. Its smallest
-    // object is a quarter of the measurement's (shrinking blends thin parts with what
-    // is behind them). It only says whether the colours are there: the measurement
+    // (one pixel sampled per block, no median: a block mean blended a thin part with what
+    // is behind it, and heldout_dev's desk at 8 m was lost) is segmented first with every
+    // class's colours, and the full measurement runs only for the classes found there;
+    // most classes' colours are absent from a scene, and a shrunk image costs
+    // 1/factor^2. 1: off. Its smallest object is a quarter of the measurement's. It only
+    // says whether the colours are there: the measurement
     // then searches the whole image, since the coarse match can be another thing of the
     // object's colours (restricted to its box: 78.8 % of a quick development run, 80.6 %
     // with the whole image).
