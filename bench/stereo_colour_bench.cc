@@ -140,6 +140,10 @@ void BM_ColourSegment(benchmark::State& state) {
   }
   ColourSegmenter::Params params;
   params.rule = static_cast<ColourSegmenter::MatchRule>(state.range(1));
+  // The photograph at the largest tolerance (a noisy camera's): most of its textured
+  // image then matches, the segmenter's worst case. At the tolerance its own noise sets,
+  // no 0.1 % of it joins up under the box's colours.
+  if (state.range(0) == 0) params.noise_tolerance_factor = 0;
   const ColourSegmenter segmenter(params);
   double object_px = 0;
   for (auto _ : state) {

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,9 @@ struct SceneSpec {
   double occluded = 0;  // share of the object's area covered from the right
   Rgb body = kBody;
   Rgb cap = kCap;
+  // A panel of this colour filling the image right of the body from its top to its
+  // bottom, touching it: a wall in a shade of the object's colour.
+  std::optional<Rgb> panel;
 };
 
 Scene MakeScene(const SceneSpec& s) {
@@ -69,6 +73,10 @@ Scene MakeScene(const SceneSpec& s) {
   cv::fillPoly(out.body, std::vector<std::vector<cv::Point>>{body}, 255);
   out.cap = cv::Mat::zeros(img.size(), CV_8UC1);
   cv::rectangle(out.cap, a, a + cv::Point(49, 39), 255, cv::FILLED);
+  if (s.panel) {
+    const cv::Rect box = cv::boundingRect(out.body);
+    img(cv::Rect(box.br().x, box.y, img.cols - box.br().x, box.height)).setTo(Bgr(*s.panel));
+  }
   img.setTo(Bgr(s.body), out.body);
   img.setTo(Bgr(s.cap), out.cap);
   out.object = out.body | out.cap;
@@ -402,6 +410,51 @@ TEST(ColourSegmenterTest, SimilarityFallsForAnotherColour) {
   // the trained object (only the cap, or nothing, matches).
   const Found adaptive = SegmentTestScene(d, spec);
   EXPECT_LT(adaptive.iou, 0.5);
+}
+
+// Describe() gives a region the colours of its own pixels: the object is found joined to a
+// panel in a shade of its body colour (18 off its shading line, within the tolerance this
+// image's noise sets), whose pixels pull the found body colour off; the object's own
+// mask, as a cut by depth would give it, has the object's colours again.
+TEST(ColourSegmenterTest, DescribeGivesARegionTheColoursOfItsOwnPixels) {
+  const ColourDescriptor d = TrainedDescriptor();
+  SceneSpec spec = TestSpec();
+  spec.panel = kBody + Rgb(0, 0, 18);
+  const Scene scene = MakeScene(spec);
+  const ColourSegmenter segmenter((ColourSegmenter::Params()));
+  const Result<ColourSegmentation> joined = segmenter.Segment(scene.bgr, d);
+  ASSERT_TRUE(joined.ok()) << joined.status().ToString();
+  ASSERT_GT(cv::countNonZero(joined->mask), 1.5 * cv::countNonZero(scene.object));
+  EXPECT_LT(joined->colour_similarity, 0.85);
+
+  // The same region described again: the same colours.
+  const Result<ColourSegmentation> again = segmenter.Describe(scene.bgr, joined->mask, d);
+  ASSERT_TRUE(again.ok()) << again.status().ToString();
+  EXPECT_NEAR(again->colour_similarity, joined->colour_similarity, 1e-9);
+  ASSERT_EQ(again->found.regions.size(), 2u);
+  for (int r = 0; r < 2; ++r) {
+    EXPECT_LT((again->found.regions[r].mean - joined->found.regions[r].mean).norm(), 1e-9);
+    EXPECT_NEAR(again->found.regions[r].area_fraction, joined->found.regions[r].area_fraction,
+                1e-9);
+  }
+  EXPECT_EQ(again->box, joined->box);
+
+  // The object alone.
+  const Result<ColourSegmentation> object = segmenter.Describe(scene.bgr, scene.object, d);
+  ASSERT_TRUE(object.ok()) << object.status().ToString();
+  EXPECT_GT(object->colour_similarity, 0.95);
+  EXPECT_LT((object->found.regions[0].mean - kBody).norm(), 3.0);
+  EXPECT_EQ(object->box, cv::boundingRect(scene.object));
+
+  // An empty region has no colours; a mask of another size is refused by name.
+  const Result<ColourSegmentation> empty =
+      segmenter.Describe(scene.bgr, cv::Mat::zeros(scene.bgr.size(), CV_8UC1), d);
+  ASSERT_TRUE(empty.ok()) << empty.status().ToString();
+  EXPECT_EQ(empty->colour_similarity, 0);
+  const Result<ColourSegmentation> bad =
+      segmenter.Describe(scene.bgr, cv::Mat::zeros(10, 10, CV_8UC1), d);
+  EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(bad.status().message().find("mask"), std::string::npos);
 }
 
 TEST(ColourSegmenterTest, ToleranceFollowsTheImageNoise) {

@@ -190,10 +190,11 @@ TEST(StereoRecogniserTest, PrefilterKeepsAThinFarPart) {
   EXPECT_EQ(r->answer, 0);
 }
 
-// A wall panel in shades of the object's red (4 px cells of brightness 0.6-1.2), `wall_d`
-// px of disparity, beside the object and touching it in both views: the colours take
-// both, as a room surface in the object's shade does.
-void AddShadedPanel(Scene* s, const cv::Rect& panel, int wall_d) {
+// A wall panel in shades of the object's red (4 px cells of brightness 0.6-1.2, each
+// moved by `off_line`, BGR), `wall_d` px of disparity, beside the object and touching it
+// in both views: the colours take both, as a room surface in the object's shade does.
+void AddShadedPanel(Scene* s, const cv::Rect& panel, int wall_d,
+                    const cv::Scalar& off_line = cv::Scalar()) {
   Result<MarkedObjectMatch> object = MatchMarkedObject(s->pair.left, s->pair.right, s->mask);
   ASSERT_TRUE(object.ok()) << object.status().ToString();
   cv::Mat cells(panel.height / 4 + 1, panel.width / 4 + 1, CV_32F);
@@ -202,9 +203,9 @@ void AddShadedPanel(Scene* s, const cv::Rect& panel, int wall_d) {
   for (int y = panel.y; y < panel.br().y; ++y) {
     for (int x = panel.x; x < panel.br().x; ++x) {
       const float g = cells.at<float>((y - panel.y) / 4, (x - panel.x) / 4);
-      const cv::Vec3b shade(cv::saturate_cast<uchar>(kRed[0] * g),
-                            cv::saturate_cast<uchar>(kRed[1] * g),
-                            cv::saturate_cast<uchar>(kRed[2] * g));
+      const cv::Vec3b shade(cv::saturate_cast<uchar>(kRed[0] * g + off_line[0]),
+                            cv::saturate_cast<uchar>(kRed[1] * g + off_line[1]),
+                            cv::saturate_cast<uchar>(kRed[2] * g + off_line[2]));
       if (!s->mask.at<uchar>(y, x)) s->pair.left.at<cv::Vec3b>(y, x) = shade;
       const int xr = x - wall_d;
       if (xr >= 0 && !object->right_mask.at<uchar>(y, xr)) {
@@ -244,6 +245,37 @@ TEST(StereoRecogniserTest, AnObjectWhoseColoursJoinAWallBehindItIsCutFreeByDepth
   ASSERT_TRUE(after->measurement.has_value());
   const cv::Mat& found = after->measurement->left.mask;
   EXPECT_GT(cv::countNonZero(found & test.mask), 0.85 * cv::countNonZero(found | test.mask));
+}
+
+// The wall's shades lie a little off the object's colour (3 grey levels more green,
+// within the tolerance): joined to the wall, the region's colours are pulled off the
+// class's; cut free, it has the object's own colours again.
+TEST(StereoRecogniserTest, ARegionCutFreeOfTheWallHasItsOwnColours) {
+  const Scene train = DrawStereoScene(SquareOutline(0.3), 1.2, kRed, 15);
+  Scene test = DrawStereoScene(SquareOutline(0.3), 1.2, kRed, 16);
+  const cv::Rect box = cv::boundingRect(test.mask);
+  AddShadedPanel(&test, cv::Rect(box.x + box.width / 2, box.y - 60, 260, box.height + 120), 12,
+                 cv::Scalar(0, 3, 0));
+  StereoRecogniser::Params off;
+  off.cut_background = false;
+  const StereoRecogniser plain(off), with_cut({});
+  const std::vector<StereoClassModel> models = {*plain.Prepare({1, "box", {MustMake(train)}})};
+
+  Result<StereoRecognition> joined = plain.Recognise(test.pair, models);
+  ASSERT_TRUE(joined.ok()) << joined.status().ToString();
+  ASSERT_TRUE(joined->candidates[0].measured) << joined->candidates[0].why_not;
+  EXPECT_GT(joined->candidates[0].silhouette_scale_m, 1.3 * test.true_scale);
+  EXPECT_LT(joined->candidates[0].colour_similarity, 0.9);
+
+  Result<StereoRecognition> cut = with_cut.Recognise(test.pair, models);
+  ASSERT_TRUE(cut.ok()) << cut.status().ToString();
+  const StereoCandidate& c = cut->candidates[0];
+  ASSERT_TRUE(c.background_cut);
+  EXPECT_GT(c.colour_similarity, 0.95);
+  EXPECT_GT(c.colour_similarity, joined->candidates[0].colour_similarity + 0.05);
+  ASSERT_TRUE(cut->measurement.has_value());
+  EXPECT_GT(cut->measurement->right.colour_similarity, 0.95);
+  EXPECT_EQ(cut->answer, 0);
 }
 
 // A poster of the class's colour, size and shape painted on a textured wall passes the

@@ -75,6 +75,40 @@ cv::Mat MatchLabels(const cv::Mat& smoothed, const ColourDescriptor& d,
   return internal::ShadedMatchLabels(smoothed, regions, tolerance);
 }
 
+// The found colours and colour similarity of the matched pixels of `region` (CV_8UC1,
+// nonzero inside; `labels` from MatchLabels, all three the same size) into `out`.
+void DescribeRegion(const ColourSegmenter& segmenter, const ModelPalette& palette,
+                    const cv::Mat& bgr, const cv::Mat& labels, const cv::Mat& region,
+                    const ColourDescriptor& descriptor, double tolerance, ColourSegmentation* out) {
+  std::array<long long, 2> count = {0, 0};
+  std::array<std::array<long long, 3>, 2> sum = {};  // B, G, R
+  for (int y = 0; y < bgr.rows; ++y) {
+    const uint8_t* in = region.ptr<uint8_t>(y);
+    const uint8_t* lab = labels.ptr<uint8_t>(y);
+    const uint8_t* src = bgr.ptr<uint8_t>(y);
+    for (int x = 0; x < bgr.cols; ++x) {
+      if (!in[x] || lab[x] == 0) continue;
+      const int r = lab[x] - 1;
+      ++count[r];
+      for (int c = 0; c < 3; ++c) sum[r][c] += src[3 * x + c];
+    }
+  }
+  const long long matched = count[0] + count[1];
+  out->found.regions.clear();
+  for (size_t r = 0; r < descriptor.regions.size(); ++r) {
+    ColourDescriptor::Region f;
+    if (count[r] > 0) {
+      f.mean = Rgb(sum[r][2], sum[r][1], sum[r][0]) / static_cast<double>(count[r]);
+      f.palette_index = palette.Assign(f.mean);
+      f.area_fraction = static_cast<double>(count[r]) / matched;
+    } else {
+      f.mean = Rgb::Zero();
+    }
+    out->found.regions.push_back(f);
+  }
+  out->colour_similarity = segmenter.ColourSimilarity(descriptor, out->found, tolerance);
+}
+
 // Segment() after its checks.
 Result<ColourSegmentation> SegmentChecked(const ColourSegmenter& segmenter,
                                           const ModelPalette& palette, const cv::Mat& bgr,
@@ -128,36 +162,14 @@ Result<ColourSegmentation> SegmentChecked(const ColourSegmenter& segmenter,
 
   ColourSegmentation out;
   out.mask = cv::Mat::zeros(bgr.size(), CV_8UC1);
-  std::array<long long, 2> count = {0, 0};
-  std::array<std::array<long long, 3>, 2> sum = {};  // B, G, R
   for (int y = 0; y < bgr.rows; ++y) {
     const int* comp = components.ptr<int>(y);
-    const uint8_t* lab = labels.ptr<uint8_t>(y);
-    const uint8_t* src = bgr.ptr<uint8_t>(y);
     uint8_t* dst = out.mask.ptr<uint8_t>(y);
-    for (int x = 0; x < bgr.cols; ++x) {
-      if (comp[x] != best) continue;
-      dst[x] = 255;
-      const int r = lab[x] - 1;
-      ++count[r];
-      for (int c = 0; c < 3; ++c) sum[r][c] += src[3 * x + c];
-    }
+    for (int x = 0; x < bgr.cols; ++x) dst[x] = comp[x] == best ? 255 : 0;
   }
   out.box = cv::boundingRect(out.mask);
-  const long long best_area = area[best];
-  for (size_t r = 0; r < descriptor.regions.size(); ++r) {
-    ColourDescriptor::Region f;
-    if (count[r] > 0) {
-      f.mean = Rgb(sum[r][2], sum[r][1], sum[r][0]) / static_cast<double>(count[r]);
-      f.palette_index = palette.Assign(f.mean);
-      f.area_fraction = static_cast<double>(count[r]) / best_area;
-    } else {
-      f.mean = Rgb::Zero();
-    }
-    out.found.regions.push_back(f);
-  }
-  out.colour_similarity = segmenter.ColourSimilarity(descriptor, out.found, tolerance);
-
+  DescribeRegion(segmenter, palette, bgr(out.box), labels(out.box), out.mask(out.box), descriptor,
+                 tolerance, &out);
   out.boundary = LargestOuterBoundary(out.mask);
   return out;
 }
@@ -245,18 +257,54 @@ Result<ColourSegmentation> ColourSegmenter::Segment(const cv::Mat& bgr,
     return Status::InvalidArgument("colour_segmenter: noise_sigma must be finite");
   }
   try {
-    double tolerance = Tolerance(noise_sigma);
-    if (noise_sigma < 0 && params_.noise_tolerance_factor > 0) {
-      // An image below 8 x 8 has no noise estimate: the largest tolerance.
-      const Result<double> estimated = EstimateImageNoise(bgr);
-      tolerance = estimated.ok() ? Tolerance(*estimated) : params_.colour_tolerance;
-    }
-    return SegmentChecked(*this, palette_, bgr, descriptor, tolerance);
+    return SegmentChecked(*this, palette_, bgr, descriptor, ToleranceOf(bgr, noise_sigma));
   } catch (const cv::Exception& e) {
     return Status::Internal(std::string("colour_segmenter: OpenCV: ") + e.what());
   } catch (const std::exception& e) {
     return Status::Internal(std::string("colour_segmenter: ") + e.what());
   }
+}
+
+Result<ColourSegmentation> ColourSegmenter::Describe(const cv::Mat& bgr, const cv::Mat& mask,
+                                                     const ColourDescriptor& descriptor,
+                                                     double noise_sigma) const {
+  SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
+  SILHOUETTE_RETURN_IF_ERROR(internal::CheckBgrImage(bgr, "colour_segmenter"));
+  SILHOUETTE_RETURN_IF_ERROR(CheckDescriptor(descriptor, palette_.size()));
+  if (mask.type() != CV_8UC1 || mask.size() != bgr.size()) {
+    return Status::InvalidArgument("colour_segmenter: mask must be CV_8UC1 of the image's size");
+  }
+  if (!std::isfinite(noise_sigma)) {
+    return Status::InvalidArgument("colour_segmenter: noise_sigma must be finite");
+  }
+  try {
+    ColourSegmentation out;
+    out.mask = mask != 0;
+    out.box = cv::boundingRect(out.mask);
+    out.boundary = LargestOuterBoundary(out.mask);
+    // Only the mask's box, and the pixels the median reaches from it, are matched.
+    const int reach = params_.median_blur_px / 2;
+    const cv::Rect matched = (out.box + cv::Size(2 * reach, 2 * reach) - cv::Point(reach, reach)) &
+                             cv::Rect(0, 0, bgr.cols, bgr.rows);
+    const double tolerance = ToleranceOf(bgr, noise_sigma);
+    const cv::Mat labels =
+        MatchLabels(internal::MedianSmoothed(bgr(matched), params_.median_blur_px), descriptor,
+                    params_, palette_, tolerance);
+    DescribeRegion(*this, palette_, bgr(matched), labels, out.mask(matched), descriptor, tolerance,
+                   &out);
+    return out;
+  } catch (const cv::Exception& e) {
+    return Status::Internal(std::string("colour_segmenter: OpenCV: ") + e.what());
+  } catch (const std::exception& e) {
+    return Status::Internal(std::string("colour_segmenter: ") + e.what());
+  }
+}
+
+double ColourSegmenter::ToleranceOf(const cv::Mat& bgr, double noise_sigma) const {
+  if (noise_sigma >= 0 || params_.noise_tolerance_factor == 0) return Tolerance(noise_sigma);
+  // An image below 8 x 8 has no noise estimate: the largest tolerance.
+  const Result<double> estimated = EstimateImageNoise(bgr);
+  return estimated.ok() ? Tolerance(*estimated) : params_.colour_tolerance;
 }
 
 }  // namespace silhouette

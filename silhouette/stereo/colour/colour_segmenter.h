@@ -119,6 +119,16 @@ class ColourSegmenter {
   Result<ColourSegmentation> Segment(const cv::Mat& bgr, const ColourDescriptor& descriptor,
                                      double noise_sigma = -1) const;
 
+  // The region `mask` (CV_8UC1 of the image's size, nonzero inside) described as Segment()
+  // describes the object it finds: the mask, its box and outer boundary, the mean colour
+  // and share of its pixels that match each of the descriptor's colours, and their colour
+  // similarity. For a region found otherwise (a cut by depth), whose colours would
+  // otherwise be those of the region it came from. Errors as Segment()'s, and
+  // InvalidArgument for a mask of another type or size; an empty mask has similarity 0.
+  Result<ColourSegmentation> Describe(const cv::Mat& bgr, const cv::Mat& mask,
+                                      const ColourDescriptor& descriptor,
+                                      double noise_sigma = -1) const;
+
   // The colour tolerance at `noise_sigma` (see Params). REQUIRES: valid Params.
   double Tolerance(double noise_sigma) const;
 
@@ -133,6 +143,9 @@ class ColourSegmenter {
   const ModelPalette& palette() const { return palette_; }
 
  private:
+  // Tolerance() of `noise_sigma`, or of the noise estimated from `bgr` when it is negative.
+  double ToleranceOf(const cv::Mat& bgr, double noise_sigma) const;
+
   Params params_;
   ModelPalette palette_;
 };

@@ -184,4 +184,19 @@ Result<StereoMeasurement> StereoMeasurer::MeasureMarked(const StereoPair& pair,
   return m;
 }
 
+Status StereoMeasurer::DescribeColours(const StereoPair& pair, const ColourDescriptor& colour,
+                                       const StereoPairNoise& noise, StereoMeasurement* m) const {
+  SILHOUETTE_ASSIGN_OR_RETURN(
+      const ColourSegmentation left,
+      segmenter_.Describe(pair.left, m->left.mask, colour, noise.left_sigma));
+  SILHOUETTE_ASSIGN_OR_RETURN(
+      const ColourSegmentation right,
+      segmenter_.Describe(pair.right, m->right.mask, colour, noise.right_sigma));
+  m->left.found = left.found;
+  m->left.colour_similarity = left.colour_similarity;
+  m->right.found = right.found;
+  m->right.colour_similarity = right.colour_similarity;
+  return Status::Ok();
+}
+
 }  // namespace silhouette

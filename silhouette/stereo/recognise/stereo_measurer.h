@@ -106,6 +106,12 @@ class StereoMeasurer {
                                           const cv::Mat& left_mask,
                                           StageTimes* times = nullptr) const;
 
+  // The found colours and colour similarity of `m`'s two masks under `colour`
+  // (ColourSegmenter::Describe, with the pair's noise), for masks found otherwise than by
+  // the colours: MeasureMarked's, or a region cut by depth. Errors as Describe()'s.
+  Status DescribeColours(const StereoPair& pair, const ColourDescriptor& colour,
+                         const StereoPairNoise& noise, StereoMeasurement* m) const;
+
   const Params& params() const { return params_; }
 
  private:

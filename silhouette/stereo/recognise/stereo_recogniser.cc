@@ -181,8 +181,11 @@ Result<StereoClassModel> StereoRecogniser::Prepare(const StereoSignature& signat
 
 bool StereoRecogniser::LeakSuspected(const StereoClassModel& model,
                                      const StereoCandidate& c) const {
-  // Only where a cut could make the class accepted: its colours and a perfect scale and
-  // shape reach the threshold.
+  // Only where a cut could make the class accepted: the region's colours and a perfect
+  // scale and shape reach the threshold. The cut region is scored on its own colours,
+  // which can be better; trying every larger region too gained 10 pairs of 1100 on the
+  // development split, but cost ~1 ms and, on heldout_dev, a wrong class and an answer
+  // where none was right (docs/EVALUATION_STEREO.md).
   return model.train_silhouette_scale_m > 0 && c.silhouette_error_p > params_.max_error_p_fused &&
          c.silhouette_scale_m > model.train_silhouette_scale_m &&
          CutScoreBound(c) >= params_.min_score;
@@ -211,11 +214,9 @@ Status StereoRecogniser::CutBackgroundAndRescore(const StereoPair& pair,
   Result<StereoMeasurement> cut = measurer_.MeasureMarked(pair, model.colour, left.mask);
   // Not seen in the right view, or nothing measurable left: the region stands.
   if (!cut.ok()) return Status::Ok();
-  // Its colours are those the segmentation found.
-  cut->left.found = m->left.found;
-  cut->left.colour_similarity = m->left.colour_similarity;
-  cut->right.found = m->right.found;
-  cut->right.colour_similarity = m->right.colour_similarity;
+  // Its colours are those of its own pixels: the wall or floor it was cut from is in a
+  // shade of the object's colours, and its pixels pulled the region's colours off them.
+  SILHOUETTE_RETURN_IF_ERROR(measurer_.DescribeColours(pair, model.colour, noise, &*cut));
   StereoCandidate with_cut;
   with_cut.model = c->model;
   SILHOUETTE_RETURN_IF_ERROR(Score(model, *cut, &with_cut, times));

@@ -164,8 +164,8 @@ class StereoRecogniser {
   Status Score(const StereoClassModel& model, const StereoMeasurement& m, StereoCandidate* c,
                StageTimes* times) const;
   // Whether `c`'s region may have joined its background (see cut_background; asked under
-  // kFused with it on), and the best score a cut could give it (its colours, a perfect
-  // scale and shape).
+  // kFused with it on), and the score a cut could give it with the region's colours and a
+  // perfect scale and shape (the cut region's own colours can score higher: see the .cc).
   bool LeakSuspected(const StereoClassModel& model, const StereoCandidate& c) const;
   double CutScoreBound(const StereoCandidate& c) const;
   // `c` and its measurement `m` of `model` replaced by those on masks cut free of their
