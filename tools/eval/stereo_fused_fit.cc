@@ -54,6 +54,9 @@ FusedFit FitFusedWeights(const std::vector<FitPair>& pairs, const StereoRecognis
       }
     }
   }
+  // A tie with the weights in use keeps them: a refit after a change elsewhere moves the
+  // defaults only when it answers more pairs.
+  if (fit.correct == fit.base_correct) fit.params = base;
   return fit;
 }
 

@@ -26,8 +26,9 @@ struct FusedFit {
   int base_correct = 0;             // of `base` itself
 };
 
-// REQUIRES: base.rule == StereoRule::kFused. Ties go to the first combination in grid
-// order (weights, then errorP scale, errorP bound, threshold, each ascending).
+// REQUIRES: base.rule == StereoRule::kFused. A tie with `base` keeps `base`; other ties go
+// to the first combination in grid order (weights, then errorP scale, errorP bound,
+// threshold, each ascending).
 FusedFit FitFusedWeights(const std::vector<FitPair>& pairs, const StereoRecogniser::Params& base);
 
 // The model `params` answers for `pair`: the best-scoring measured candidate when it is

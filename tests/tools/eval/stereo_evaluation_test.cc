@@ -64,6 +64,29 @@ TEST(FitFusedWeightsTest, FindsTheWeightsThatAnswerEveryPairRight) {
   EXPECT_EQ(fit.params.max_error_p_fused, base.max_error_p_fused);
 }
 
+// Weights that already answer every pair are kept, though the grid meets others that do
+// (with no weight on the scale) first.
+TEST(FitFusedWeightsTest, ATieKeepsTheWeightsInUse) {
+  StereoRecogniser::Params base;
+  base.rule = StereoRule::kFused;
+  base.weight_scale = 0.1;
+  base.weight_colour = 0.8;
+  base.weight_shape = 0.1;
+  base.error_p_scale = 20;
+  base.min_score = 0.75;
+  base.max_error_p_fused = 30;
+  const std::vector<FitPair> pairs = ColourDecidesPairs();
+  ASSERT_EQ(CorrectAnswers(pairs, base), 5);
+  const FusedFit fit = FitFusedWeights(pairs, base);
+  EXPECT_EQ(fit.correct, 5);
+  EXPECT_EQ(fit.base_correct, 5);
+  EXPECT_EQ(fit.params.weight_scale, base.weight_scale);
+  EXPECT_EQ(fit.params.weight_colour, base.weight_colour);
+  EXPECT_EQ(fit.params.weight_shape, base.weight_shape);
+  EXPECT_EQ(fit.params.error_p_scale, base.error_p_scale);
+  EXPECT_EQ(fit.params.min_score, base.min_score);
+}
+
 TEST(FitFusedWeightsTest, UnmeasuredCandidatesAreNeverTheAnswer) {
   FitPair p;
   p.true_model = -1;
