@@ -161,12 +161,7 @@ Result<ColourSegmentation> SegmentChecked(const ColourSegmenter& segmenter,
   }
 
   ColourSegmentation out;
-  out.mask = cv::Mat::zeros(bgr.size(), CV_8UC1);
-  for (int y = 0; y < bgr.rows; ++y) {
-    const int* comp = components.ptr<int>(y);
-    uint8_t* dst = out.mask.ptr<uint8_t>(y);
-    for (int x = 0; x < bgr.cols; ++x) dst[x] = comp[x] == best ? 255 : 0;
-  }
+  out.mask = components == best;
   out.box = cv::boundingRect(out.mask);
   DescribeRegion(segmenter, palette, bgr(out.box), labels(out.box), out.mask(out.box), descriptor,
                  tolerance, &out);
@@ -247,17 +242,25 @@ double ColourSegmenter::Tolerance(double noise_sigma) const {
                     params_.colour_tolerance);
 }
 
-Result<ColourSegmentation> ColourSegmenter::Segment(const cv::Mat& bgr,
-                                                    const ColourDescriptor& descriptor,
-                                                    double noise_sigma) const {
-  SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
+namespace {
+
+// The checks Segment() and Describe() share: Params, image, descriptor, noise.
+Status CheckInputs(const ColourSegmenter& segmenter, const cv::Mat& bgr,
+                   const ColourDescriptor& descriptor, double noise_sigma) {
+  SILHOUETTE_RETURN_IF_ERROR(segmenter.params().Validate());
   SILHOUETTE_RETURN_IF_ERROR(internal::CheckBgrImage(bgr, "colour_segmenter"));
-  SILHOUETTE_RETURN_IF_ERROR(CheckDescriptor(descriptor, palette_.size()));
+  SILHOUETTE_RETURN_IF_ERROR(CheckDescriptor(descriptor, segmenter.palette().size()));
   if (!std::isfinite(noise_sigma)) {
     return Status::InvalidArgument("colour_segmenter: noise_sigma must be finite");
   }
+  return Status::Ok();
+}
+
+// `segment()`, with OpenCV's and the standard library's exceptions as Internal.
+template <typename F>
+Result<ColourSegmentation> Guarded(F segment) {
   try {
-    return SegmentChecked(*this, palette_, bgr, descriptor, ToleranceOf(bgr, noise_sigma));
+    return segment();
   } catch (const cv::Exception& e) {
     return Status::Internal(std::string("colour_segmenter: OpenCV: ") + e.what());
   } catch (const std::exception& e) {
@@ -265,19 +268,25 @@ Result<ColourSegmentation> ColourSegmenter::Segment(const cv::Mat& bgr,
   }
 }
 
+}  // namespace
+
+Result<ColourSegmentation> ColourSegmenter::Segment(const cv::Mat& bgr,
+                                                    const ColourDescriptor& descriptor,
+                                                    double noise_sigma) const {
+  SILHOUETTE_RETURN_IF_ERROR(CheckInputs(*this, bgr, descriptor, noise_sigma));
+  return Guarded([&]() -> Result<ColourSegmentation> {
+    return SegmentChecked(*this, palette_, bgr, descriptor, ToleranceOf(bgr, noise_sigma));
+  });
+}
+
 Result<ColourSegmentation> ColourSegmenter::Describe(const cv::Mat& bgr, const cv::Mat& mask,
                                                      const ColourDescriptor& descriptor,
                                                      double noise_sigma) const {
-  SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
-  SILHOUETTE_RETURN_IF_ERROR(internal::CheckBgrImage(bgr, "colour_segmenter"));
-  SILHOUETTE_RETURN_IF_ERROR(CheckDescriptor(descriptor, palette_.size()));
+  SILHOUETTE_RETURN_IF_ERROR(CheckInputs(*this, bgr, descriptor, noise_sigma));
   if (mask.type() != CV_8UC1 || mask.size() != bgr.size()) {
     return Status::InvalidArgument("colour_segmenter: mask must be CV_8UC1 of the image's size");
   }
-  if (!std::isfinite(noise_sigma)) {
-    return Status::InvalidArgument("colour_segmenter: noise_sigma must be finite");
-  }
-  try {
+  return Guarded([&]() -> Result<ColourSegmentation> {
     ColourSegmentation out;
     out.mask = mask != 0;
     out.box = cv::boundingRect(out.mask);
@@ -293,11 +302,7 @@ Result<ColourSegmentation> ColourSegmenter::Describe(const cv::Mat& bgr, const c
     DescribeRegion(*this, palette_, bgr(matched), labels, out.mask(matched), descriptor, tolerance,
                    &out);
     return out;
-  } catch (const cv::Exception& e) {
-    return Status::Internal(std::string("colour_segmenter: OpenCV: ") + e.what());
-  } catch (const std::exception& e) {
-    return Status::Internal(std::string("colour_segmenter: ") + e.what());
-  }
+  });
 }
 
 double ColourSegmenter::ToleranceOf(const cv::Mat& bgr, double noise_sigma) const {

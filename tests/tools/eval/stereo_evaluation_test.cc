@@ -45,13 +45,19 @@ std::vector<FitPair> ColourDecidesPairs() {
   return pairs;
 }
 
+// Fused-rule Params with these weights and threshold, the rest the defaults.
+StereoRecogniser::Params FusedParams(double scale, double colour, double shape, double min_score) {
+  StereoRecogniser::Params p;
+  p.rule = StereoRule::kFused;
+  p.weight_scale = scale;
+  p.weight_colour = colour;
+  p.weight_shape = shape;
+  p.min_score = min_score;
+  return p;
+}
+
 TEST(FitFusedWeightsTest, FindsTheWeightsThatAnswerEveryPairRight) {
-  StereoRecogniser::Params base;
-  base.rule = StereoRule::kFused;
-  base.weight_scale = 0.6;
-  base.weight_colour = 0.2;
-  base.weight_shape = 0.2;
-  base.min_score = 0.3;
+  const StereoRecogniser::Params base = FusedParams(0.6, 0.2, 0.2, 0.3);
   const std::vector<FitPair> pairs = ColourDecidesPairs();
   const FusedFit fit = FitFusedWeights(pairs, base);
   EXPECT_EQ(fit.pairs, 5);
@@ -67,13 +73,8 @@ TEST(FitFusedWeightsTest, FindsTheWeightsThatAnswerEveryPairRight) {
 // Weights that already answer every pair are kept, though the grid meets others that do
 // (with no weight on the scale) first.
 TEST(FitFusedWeightsTest, ATieKeepsTheWeightsInUse) {
-  StereoRecogniser::Params base;
-  base.rule = StereoRule::kFused;
-  base.weight_scale = 0.1;
-  base.weight_colour = 0.8;
-  base.weight_shape = 0.1;
+  StereoRecogniser::Params base = FusedParams(0.1, 0.8, 0.1, 0.75);
   base.error_p_scale = 20;
-  base.min_score = 0.75;
   base.max_error_p_fused = 30;
   const std::vector<FitPair> pairs = ColourDecidesPairs();
   ASSERT_EQ(CorrectAnswers(pairs, base), 5);
