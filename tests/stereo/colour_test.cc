@@ -47,6 +47,8 @@ struct SceneSpec {
   // A panel of this colour filling the image right of the body from its top to its
   // bottom, touching it: a wall in a shade of the object's colour.
   std::optional<Rgb> panel;
+  // A rectangle of the body's colour apart from the object: another thing of its colour.
+  std::optional<cv::Rect> patch;
 };
 
 Scene MakeScene(const SceneSpec& s) {
@@ -77,6 +79,7 @@ Scene MakeScene(const SceneSpec& s) {
     const cv::Rect box = cv::boundingRect(out.body);
     img(cv::Rect(box.br().x, box.y, img.cols - box.br().x, box.height)).setTo(Bgr(*s.panel));
   }
+  if (s.patch) img(*s.patch).setTo(Bgr(s.body));
   img.setTo(Bgr(s.body), out.body);
   img.setTo(Bgr(s.cap), out.cap);
   out.object = out.body | out.cap;
@@ -455,6 +458,41 @@ TEST(ColourSegmenterTest, DescribeGivesARegionTheColoursOfItsOwnPixels) {
       segmenter.Describe(scene.bgr, cv::Mat::zeros(10, 10, CV_8UC1), d);
   EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument);
   EXPECT_NE(bad.status().message().find("mask"), std::string::npos);
+}
+
+// A larger thing of the body's colour is the best region; the object comes next, described
+// as Segment() would describe it alone.
+TEST(ColourSegmenterTest, SegmentRegionsRanksTheRegionsBestFirst) {
+  const ColourDescriptor d = TrainedDescriptor();
+  SceneSpec spec = TestSpec();
+  spec.patch = cv::Rect(20, 100, 200, 330);
+  const Scene scene = MakeScene(spec);
+  cv::Mat patch = cv::Mat::zeros(scene.bgr.size(), CV_8UC1);
+  patch(*spec.patch).setTo(255);
+  const ColourSegmenter segmenter((ColourSegmenter::Params()));
+  const Result<std::vector<ColourSegmentation>> regions = segmenter.SegmentRegions(scene.bgr, d, 3);
+  ASSERT_TRUE(regions.ok()) << regions.status().ToString();
+  ASSERT_GE(regions->size(), 2u);
+  EXPECT_LE(regions->size(), 3u);
+  EXPECT_GT(IoU((*regions)[0].mask, patch), 0.9);
+  EXPECT_GT(IoU((*regions)[1].mask, scene.object), 0.95);
+  EXPECT_GT((*regions)[1].colour_similarity, 0.95);
+  EXPECT_EQ((*regions)[1].box, cv::boundingRect((*regions)[1].mask));
+  EXPECT_EQ(cv::boundingRect((*regions)[1].boundary), (*regions)[1].box);
+
+  // Segment() is the first of them.
+  const Result<ColourSegmentation> best = segmenter.Segment(scene.bgr, d);
+  ASSERT_TRUE(best.ok()) << best.status().ToString();
+  EXPECT_EQ(cv::countNonZero(best->mask != (*regions)[0].mask), 0);
+  EXPECT_EQ(best->colour_similarity, (*regions)[0].colour_similarity);
+  // One region asked for: the best alone.
+  const Result<std::vector<ColourSegmentation>> one = segmenter.SegmentRegions(scene.bgr, d, 1);
+  ASSERT_TRUE(one.ok()) << one.status().ToString();
+  EXPECT_EQ(one->size(), 1u);
+
+  const Result<std::vector<ColourSegmentation>> none = segmenter.SegmentRegions(scene.bgr, d, 0);
+  EXPECT_EQ(none.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(none.status().message().find("max_regions"), std::string::npos);
 }
 
 TEST(ColourSegmenterTest, ToleranceFollowsTheImageNoise) {

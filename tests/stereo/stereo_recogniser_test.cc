@@ -278,6 +278,35 @@ TEST(StereoRecogniserTest, ARegionCutFreeOfTheWallHasItsOwnColours) {
   EXPECT_EQ(cut->answer, 0);
 }
 
+// A wall panel in shades of the class's red, larger than the object and apart from it,
+// is the largest region of the class's colours; the object is the next one.
+TEST(StereoRecogniserTest, AnObjectSmallerThanAPanelOfItsColoursIsFound) {
+  const Scene train = DrawStereoScene(SquareOutline(0.3), 1.2, kRed, 15);
+  Scene test = DrawStereoScene(SquareOutline(0.3), 1.2, kRed, 16);
+  const cv::Rect box = cv::boundingRect(test.mask);
+  ASSERT_GT(box.x, 240);
+  AddShadedPanel(&test, cv::Rect(box.x - 240, box.y - 40, 200, box.height + 80), 12);
+
+  StereoRecogniser::Params largest_only;
+  largest_only.other_regions = 0;
+  const StereoRecogniser largest(largest_only), with_others({});
+  ASSERT_GT(with_others.params().other_regions, 0);
+  const std::vector<StereoClassModel> models = {*largest.Prepare({1, "box", {MustMake(train)}})};
+
+  Result<StereoRecognition> panel = largest.Recognise(test.pair, models);
+  ASSERT_TRUE(panel.ok()) << panel.status().ToString();
+  EXPECT_EQ(panel->answer, -1);
+  ASSERT_TRUE(panel->measurement.has_value());
+  EXPECT_LT(cv::countNonZero(panel->measurement->left.mask & test.mask), 10);
+
+  Result<StereoRecognition> found = with_others.Recognise(test.pair, models);
+  ASSERT_TRUE(found.ok()) << found.status().ToString();
+  ASSERT_EQ(found->answer, 0) << found->candidates[0].why_not;
+  EXPECT_NEAR(found->candidates[0].silhouette_scale_m, test.true_scale, 0.05 * test.true_scale);
+  ASSERT_TRUE(found->measurement.has_value());
+  EXPECT_GT(testing::MaskIoU(found->measurement->left.mask, test.mask), 0.9);
+}
+
 // A poster of the class's colour, size and shape painted on a textured wall passes the
 // class's colour, scale and shape; only its relief tells it from the object, which
 // stands before the same wall.

@@ -6,6 +6,7 @@
 #include <exception>
 #include <opencv2/imgproc.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "silhouette/stereo/colour/colour_image.h"
@@ -109,10 +110,12 @@ void DescribeRegion(const ColourSegmenter& segmenter, const ModelPalette& palett
   out->colour_similarity = segmenter.ColourSimilarity(descriptor, out->found, tolerance);
 }
 
-// Segment() after its checks.
-Result<ColourSegmentation> SegmentChecked(const ColourSegmenter& segmenter,
-                                          const ModelPalette& palette, const cv::Mat& bgr,
-                                          const ColourDescriptor& descriptor, double tolerance) {
+// SegmentRegions() after its checks.
+Result<std::vector<ColourSegmentation>> SegmentChecked(const ColourSegmenter& segmenter,
+                                                       const ModelPalette& palette,
+                                                       const cv::Mat& bgr,
+                                                       const ColourDescriptor& descriptor,
+                                                       double tolerance, int max_regions) {
   const ColourSegmenter::Params& p = segmenter.params();
   const cv::Mat labels = MatchLabels(internal::MedianSmoothed(bgr, p.median_blur_px), descriptor, p,
                                      palette, tolerance);
@@ -137,19 +140,14 @@ Result<ColourSegmentation> SegmentChecked(const ColourSegmenter& segmenter,
   // one-colour descriptor). Ours: the first colour's count alone took a grey floor
   // or distractor for a robot whose head is that grey.
   const double f0 = descriptor.regions.size() > 1 ? descriptor.regions[0].area_fraction : 1.0;
-  int best = 0;
-  double best_score = 0;
+  std::vector<std::pair<double, int>> ranked;  // (score, component)
   for (int c = 1; c < n; ++c) {
     if (area[c] < min_px || first[c] < min_px) continue;
     const double share = static_cast<double>(first[c]) / area[c];
     const double agreement = std::min(share, f0) + std::min(1 - share, 1 - f0);
-    const double score = agreement * static_cast<double>(area[c]);
-    if (score > best_score) {
-      best = c;
-      best_score = score;
-    }
+    ranked.emplace_back(agreement * static_cast<double>(area[c]), c);
   }
-  if (best == 0) {
+  if (ranked.empty()) {
     long long largest = 0;
     for (int c = 1; c < n; ++c) largest = std::max(largest, first[c]);
     return Status::NotFound(
@@ -159,21 +157,34 @@ Result<ColourSegmentation> SegmentChecked(const ColourSegmenter& segmenter,
         std::to_string(static_cast<long long>(std::ceil(min_px))) +
         " (min_object_fraction of the image)");
   }
-
-  ColourSegmentation out;
-  out.mask = components == best;
-  out.box = cv::boundingRect(out.mask);
-  DescribeRegion(segmenter, palette, bgr(out.box), labels(out.box), out.mask(out.box), descriptor,
-                 tolerance, &out);
-  out.boundary = LargestOuterBoundary(out.mask);
+  // Best first; equal scores in component order, as a single best was chosen before.
+  const size_t kept = std::min(ranked.size(), static_cast<size_t>(max_regions));
+  std::partial_sort(ranked.begin(), ranked.begin() + kept, ranked.end(),
+                    [](const auto& a, const auto& b) {
+                      return a.first != b.first ? a.first > b.first : a.second < b.second;
+                    });
+  std::vector<ColourSegmentation> out(kept);
+  for (size_t i = 0; i < kept; ++i) {
+    ColourSegmentation& s = out[i];
+    s.mask = components == ranked[i].second;
+    s.box = cv::boundingRect(s.mask);
+    DescribeRegion(segmenter, palette, bgr(s.box), labels(s.box), s.mask(s.box), descriptor,
+                   tolerance, &s);
+    s.boundary = LargestOuterBoundary(s.mask);
+  }
   return out;
 }
 
 }  // namespace
 
 std::vector<cv::Point> LargestOuterBoundary(const cv::Mat& mask) {
+  // Traced within the mask's box only (findContours pads its input with zeros, so the
+  // outline is the one of the whole mask): a small region of a 640 x 480 mask costs a
+  // fraction of the full trace.
+  const cv::Rect box = cv::boundingRect(mask);
   std::vector<std::vector<cv::Point>> contours;
-  cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  if (box.area() == 0) return {};
+  cv::findContours(mask(box), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE, box.tl());
   std::vector<cv::Point> boundary;
   double best_contour_area = -1;
   for (std::vector<cv::Point>& c : contours) {
@@ -258,7 +269,7 @@ Status CheckInputs(const ColourSegmenter& segmenter, const cv::Mat& bgr,
 
 // `segment()`, with OpenCV's and the standard library's exceptions as Internal.
 template <typename F>
-Result<ColourSegmentation> Guarded(F segment) {
+auto Guarded(F segment) -> decltype(segment()) {
   try {
     return segment();
   } catch (const cv::Exception& e) {
@@ -273,9 +284,22 @@ Result<ColourSegmentation> Guarded(F segment) {
 Result<ColourSegmentation> ColourSegmenter::Segment(const cv::Mat& bgr,
                                                     const ColourDescriptor& descriptor,
                                                     double noise_sigma) const {
+  SILHOUETTE_ASSIGN_OR_RETURN(std::vector<ColourSegmentation> regions,
+                              SegmentRegions(bgr, descriptor, 1, noise_sigma));
+  return std::move(regions.front());
+}
+
+Result<std::vector<ColourSegmentation>> ColourSegmenter::SegmentRegions(
+    const cv::Mat& bgr, const ColourDescriptor& descriptor, int max_regions,
+    double noise_sigma) const {
   SILHOUETTE_RETURN_IF_ERROR(CheckInputs(*this, bgr, descriptor, noise_sigma));
-  return Guarded([&]() -> Result<ColourSegmentation> {
-    return SegmentChecked(*this, palette_, bgr, descriptor, ToleranceOf(bgr, noise_sigma));
+  if (max_regions < 1) {
+    return Status::InvalidArgument("colour_segmenter: max_regions must be >= 1, got " +
+                                   std::to_string(max_regions));
+  }
+  return Guarded([&]() -> Result<std::vector<ColourSegmentation>> {
+    return SegmentChecked(*this, palette_, bgr, descriptor, ToleranceOf(bgr, noise_sigma),
+                          max_regions);
   });
 }
 

@@ -118,6 +118,16 @@ class ColourSegmenter {
   Result<ColourSegmentation> Segment(const cv::Mat& bgr, const ColourDescriptor& descriptor,
                                      double noise_sigma = -1) const;
 
+  // The up to `max_regions` best regions of `descriptor` in `bgr`, best first by the rule
+  // Segment() chooses its object by (the first is Segment()'s), each described as it.
+  // The next ones are for a caller that can tell the object apart by more than colour:
+  // a room surface or another thing in a shade of the object's colours can be the largest
+  // region (ours). Errors as Segment()'s, and InvalidArgument for max_regions < 1.
+  Result<std::vector<ColourSegmentation>> SegmentRegions(const cv::Mat& bgr,
+                                                         const ColourDescriptor& descriptor,
+                                                         int max_regions,
+                                                         double noise_sigma = -1) const;
+
   // The region `mask` (CV_8UC1 of the image's size, nonzero inside) described as Segment()
   // describes the object it finds: the mask, its box and outer boundary, the mean colour
   // and share of its pixels that match each of the descriptor's colours, and their colour

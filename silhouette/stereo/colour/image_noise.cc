@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 #include <string>
@@ -19,12 +20,13 @@ Result<double> EstimateImageNoise(const cv::Mat& bgr) {
     return Status::InvalidArgument("image_noise: image must be at least 8 x 8, got " +
                                    std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows));
   }
-  static const cv::Mat1f kMask = (cv::Mat1f(3, 3) << 1, -2, 1, -2, 4, -2, 1, -2, 1);
-  // |I * N| <= 16 * 255 and a block's sum <= 192 * 4080: exact in 16 and 32 bits, and
+  // N = [1 -2 1]^T [1 -2 1]: separable. |I * N| <= 16 * 255 and a block's sum <= 192 * 4080,
+  // exact in 16 and 32 bits: ~3 times faster than filter2D with the 3 x 3 kernel, itself
   // 2.5 times faster than in floats (the recogniser runs it on both views of every pair).
+  static const cv::Mat1f kSecondDifference = (cv::Mat1f(3, 1) << 1, -2, 1);
   cv::Mat response;
-  cv::filter2D(bgr, response, CV_16S, kMask, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
-  response = cv::abs(response);
+  cv::sepFilter2D(bgr, response, CV_16S, kSecondDifference, kSecondDifference, cv::Point(-1, -1),
+                  0, cv::BORDER_REPLICATE);
   // Block means of |I * N| over the three channels, whole 8 x 8 blocks.
   const int cols = bgr.cols / kBlock, rows = bgr.rows / kBlock;
   std::vector<int> sums(static_cast<size_t>(cols) * rows, 0);
@@ -33,7 +35,7 @@ Result<double> EstimateImageNoise(const cv::Mat& bgr) {
     int* block = &sums[static_cast<size_t>(y / kBlock) * cols];
     for (int x = 0; x < cols; ++x) {
       int sum = 0;
-      for (int k = 0; k < kBlock * 3; ++k) sum += row[x * kBlock * 3 + k];
+      for (int k = 0; k < kBlock * 3; ++k) sum += std::abs(row[x * kBlock * 3 + k]);
       block[x] += sum;
     }
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <opencv2/imgproc.hpp>
 #include <string>
 #include <utility>
@@ -144,21 +145,57 @@ Result<StereoMeasurement> StereoMeasurer::Measure(
     std::optional<StereoPairNoise> noise, const std::function<bool()>& scene_rectified) const {
   SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
   SILHOUETTE_RETURN_IF_ERROR(ValidateStereoPair(pair));
+  if (!noise) {
+    ScopedStageTimer timer(times, "colour");
+    noise = EstimateNoise(pair);
+  }
+  SILHOUETTE_ASSIGN_OR_RETURN(std::vector<ColourSegmentation> left,
+                              FindInLeft(pair, colour, 1, *noise, times));
+  return MeasureLeftRegion(pair, colour, std::move(left.front()), times, *noise, scene_rectified);
+}
+
+Result<std::vector<ColourSegmentation>> StereoMeasurer::FindInLeft(const StereoPair& pair,
+                                                                   const ColourDescriptor& colour,
+                                                                   int max_regions,
+                                                                   const StereoPairNoise& noise,
+                                                                   StageTimes* times) const {
+  // Sec. 3.1: the stored colours separate the object from the background, in each view.
+  ScopedStageTimer timer(times, "colour");
+  Result<std::vector<ColourSegmentation>> regions =
+      segmenter_.SegmentRegions(pair.left, colour, max_regions, noise.left_sigma);
+  if (!regions.ok()) return regions.status().WithPrefix("left image");
+  return regions;
+}
+
+Result<StereoMeasurement> StereoMeasurer::MeasureRegion(
+    const StereoPair& pair, const ColourDescriptor& colour, ColourSegmentation left,
+    StageTimes* times, const StereoPairNoise& noise,
+    const std::function<bool()>& scene_rectified) const {
+  SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
+  SILHOUETTE_RETURN_IF_ERROR(ValidateStereoPair(pair));
+  if (left.mask.type() != CV_8UC1 || left.mask.size() != pair.left.size() ||
+      left.box.area() == 0) {
+    return Status::InvalidArgument(
+        "left region: need a non-empty CV_8UC1 mask of the left image's size");
+  }
+  return MeasureLeftRegion(pair, colour, std::move(left), times, noise, scene_rectified);
+}
+
+Result<StereoMeasurement> StereoMeasurer::MeasureLeftRegion(
+    const StereoPair& pair, const ColourDescriptor& colour, ColourSegmentation left,
+    StageTimes* times, const StereoPairNoise& noise,
+    const std::function<bool()>& scene_rectified) const {
   StereoMeasurement m;
   {
-    // Sec. 3.1: the stored colours separate the object from the background, in each view.
     ScopedStageTimer timer(times, "colour");
-    if (!noise) noise = EstimateNoise(pair);
-    Result<ColourSegmentation> left = SegmentIn(pair.left, std::nullopt, colour, noise->left_sigma);
-    if (!left.ok()) return left.status().WithPrefix("left image");
     // Rectified: the object lies on the same rows, at most max_disparity_px to the left.
     const int margin = static_cast<int>(std::ceil(params_.matcher.row_tolerance_px)) + 8;
-    const cv::Rect& b = left->box;
+    const cv::Rect& b = left.box;
     const int x0 = b.x - static_cast<int>(std::ceil(params_.matcher.max_disparity_px)) - margin;
     const cv::Rect band(x0, b.y - margin, b.x + b.width + margin - x0, b.height + 2 * margin);
-    Result<ColourSegmentation> right = SegmentIn(pair.right, band, colour, noise->right_sigma);
+    Result<ColourSegmentation> right = SegmentIn(pair.right, band, colour, noise.right_sigma);
     if (!right.ok()) return right.status().WithPrefix("right image");
-    m.left = std::move(*left);
+    m.left = std::move(left);
     m.right = std::move(*right);
   }
   SILHOUETTE_RETURN_IF_ERROR(MeasureScales(pair.calibration, scene_rectified, &m, times));

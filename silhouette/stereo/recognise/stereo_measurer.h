@@ -95,6 +95,23 @@ class StereoMeasurer {
   // The noise of both images (EstimateImageNoise), for Measure().
   static StereoPairNoise EstimateNoise(const StereoPair& pair);
 
+  // The up to `max_regions` regions of `colour` in the left image, best first
+  // (ColourSegmenter::SegmentRegions; Measure() measures the first). Errors as
+  // SegmentRegions()'s, prefixed "left image".
+  Result<std::vector<ColourSegmentation>> FindInLeft(const StereoPair& pair,
+                                                     const ColourDescriptor& colour,
+                                                     int max_regions, const StereoPairNoise& noise,
+                                                     StageTimes* times = nullptr) const;
+
+  // A region `left` of the left image (one of FindInLeft()'s, or any region as the
+  // segmenter describes it) measured as Measure() measures its best one: the right view
+  // segmented in its band, then the scales. Errors as Measure()'s, and InvalidArgument
+  // for a mask that is empty or not of the left image's size.
+  Result<StereoMeasurement> MeasureRegion(const StereoPair& pair, const ColourDescriptor& colour,
+                                          ColourSegmentation left, StageTimes* times,
+                                          const StereoPairNoise& noise,
+                                          const std::function<bool()>& scene_rectified = {}) const;
+
   // The object a user marked with `left_mask` (CV_8UC1 over the left image, nonzero on
   // it): the mask is the left segmentation, its match along the rows of the right image
   // (MatchMarkedObject) the right one, and from them the silhouette scale and the
@@ -119,6 +136,12 @@ class StereoMeasurer {
   // it), in whole-image coordinates, with the whole image's smallest-object size.
   Result<ColourSegmentation> SegmentIn(const cv::Mat& image, std::optional<cv::Rect> region,
                                        const ColourDescriptor& colour, double noise_sigma) const;
+  // MeasureRegion() after its checks (Measure()'s best region too).
+  Result<StereoMeasurement> MeasureLeftRegion(const StereoPair& pair,
+                                              const ColourDescriptor& colour,
+                                              ColourSegmentation left, StageTimes* times,
+                                              const StereoPairNoise& noise,
+                                              const std::function<bool()>& scene_rectified) const;
   // From the two segmentations of `m`: the silhouette scale (its error is returned) and
   // the thesis's chain (its outcome in m->thesis_status).
   Status MeasureScales(const StereoCalibration& calibration,

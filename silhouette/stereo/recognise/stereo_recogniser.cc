@@ -71,6 +71,13 @@ Status StereoRecogniser::Params::Validate() const {
     return Status::InvalidArgument("stereo.weight_*: each in [0, 1], not all 0");
   }
   if (!InUnitRange(min_score)) return Status::InvalidArgument("stereo.min_score: not in [0, 1]");
+  if (other_regions < 0 || other_regions > 16) {
+    return Status::InvalidArgument("stereo.other_regions: must be in [0, 16], got " +
+                                   std::to_string(other_regions));
+  }
+  if (!InUnitRange(other_region_min_score)) {
+    return Status::InvalidArgument("stereo.other_region_min_score: not in [0, 1]");
+  }
   if (prefilter_shrink < 1 || prefilter_shrink > 16) {
     return Status::InvalidArgument("stereo.prefilter_shrink: must be in [1, 16]");
   }
@@ -188,11 +195,11 @@ bool StereoRecogniser::LeakSuspected(const StereoClassModel& model,
   // where none was right (docs/EVALUATION_STEREO.md).
   return model.train_silhouette_scale_m > 0 && c.silhouette_error_p > params_.max_error_p_fused &&
          c.silhouette_scale_m > model.train_silhouette_scale_m &&
-         CutScoreBound(c) >= params_.min_score;
+         CutScoreBound(c.colour_similarity) >= params_.min_score;
 }
 
-double StereoRecogniser::CutScoreBound(const StereoCandidate& c) const {
-  return FusedScore(params_, 0, c.colour_similarity, 1);
+double StereoRecogniser::CutScoreBound(double colour_similarity) const {
+  return FusedScore(params_, 0, colour_similarity, 1);
 }
 
 Status StereoRecogniser::CutBackgroundAndRescore(const StereoPair& pair,
@@ -226,6 +233,49 @@ Status StereoRecogniser::CutBackgroundAndRescore(const StereoPair& pair,
     *m = std::move(cut).value();
   }
   return Status::Ok();
+}
+
+Result<StereoMeasurement> StereoRecogniser::MeasureClass(
+    const StereoPair& pair, const StereoPairNoise& noise, const StereoClassModel& model,
+    const std::function<bool()>& scene_rectified, StereoCandidate* c, StageTimes* times) const {
+  const int max_regions = params_.rule == StereoRule::kFused ? 1 + params_.other_regions : 1;
+  SILHOUETTE_ASSIGN_OR_RETURN(std::vector<ColourSegmentation> regions,
+                              measurer_.FindInLeft(pair, model.colour, max_regions, noise, times));
+  // Where the whole scene lines up row for row, a region whose two masks do not (an
+  // occluder hides more of it in one view) is measured as its masks are.
+  Result<StereoMeasurement> best = measurer_.MeasureRegion(pair, model.colour,
+                                                           std::move(regions[0]), times, noise,
+                                                           scene_rectified);
+  if (best.ok()) SILHOUETTE_RETURN_IF_ERROR(Score(model, *best, c, times));
+  if (regions.size() == 1 || (best.ok() && c->accepted) ||
+      best.status().code() == StatusCode::kInvalidArgument) {
+    return best;
+  }
+  ScopedStageTimer timer(times, "other_regions");
+  for (size_t k = 1; k < regions.size(); ++k) {
+    // Only a region whose colours, with a perfect scale and shape, could reach the score
+    // it needs.
+    if (CutScoreBound(regions[k].colour_similarity) <
+        std::max(params_.min_score, params_.other_region_min_score)) {
+      continue;
+    }
+    // Its right view is its match along the rows, as a marked object's: a fresh colour
+    // segmentation of its band would find the larger region again.
+    Result<StereoMeasurement> other =
+        measurer_.MeasureMarked(pair, model.colour, regions[k].mask);
+    if (!other.ok()) continue;  // not seen in the right view, or no scale
+    SILHOUETTE_RETURN_IF_ERROR(measurer_.DescribeColours(pair, model.colour, noise, &*other));
+    StereoCandidate scored;
+    scored.model = c->model;
+    SILHOUETTE_RETURN_IF_ERROR(Score(model, *other, &scored, times));
+    if (scored.accepted && scored.score >= params_.other_region_min_score &&
+        (!best.ok() || scored.score > c->score)) {
+      *c = std::move(scored);
+      best = std::move(other);
+      break;
+    }
+  }
+  return best;
 }
 
 Status StereoRecogniser::CheckRelief(const StereoPair& pair, const StereoPairNoise& noise,
@@ -334,10 +384,8 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
         continue;
       }
     }
-    // Where the whole scene lines up row for row, a class whose two masks do not (an
-    // occluder hides more of it in one view) is measured as its masks are.
     Result<StereoMeasurement> m =
-        measurer_.Measure(pair, models[i].colour, &out.times, noise, scene_rectified);
+        MeasureClass(pair, noise, models[i], scene_rectified, &c, &out.times);
     if (!m.ok()) {
       if (m.status().code() == StatusCode::kInvalidArgument) return m.status();
       c.why_not = m.status().ToString();
@@ -350,7 +398,6 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
       continue;
     }
     ++colours_found;
-    SILHOUETTE_RETURN_IF_ERROR(Score(models[i], *m, &c, &out.times));
     if (c.measured) measurements[i] = std::move(m).value();
     out.candidates.push_back(std::move(c));
   }
@@ -369,7 +416,7 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
       if (c.accepted) best_accepted = std::max(best_accepted, c.score);
       if (c.measured && LeakSuspected(models[c.model], c)) suspects.push_back(&c);
     }
-    const auto bound = [&](const StereoCandidate* c) { return CutScoreBound(*c); };
+    const auto bound = [&](const StereoCandidate* c) { return CutScoreBound(c->colour_similarity); };
     std::stable_sort(suspects.begin(), suspects.end(),
                      [&](auto* a, auto* b) { return bound(a) > bound(b); });
     for (StereoCandidate* c : suspects) {

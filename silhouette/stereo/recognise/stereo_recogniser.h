@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -112,6 +113,21 @@ class StereoRecogniser {
     // object's colours (restricted to its box: 78.8 % of a quick development run, 80.6 %
     // with the whole image).
     int prefilter_shrink = 4;
+    // kFused (ours): a class not accepted on the best region of its colours is measured
+    // on up to this many next regions (ColourSegmenter::SegmentRegions; only those whose
+    // colours could still reach the score it needs), each as a marked object is; the first one
+    // accepted with at least other_region_min_score stands. A wall panel or another thing
+    // in a shade of the class's colours can be larger than the object (a blue panel
+    // beside a blue chair), and the thesis takes the largest. Ours: 2, development split
+    // 85.1 % -> 86.6 %, beyond the thesis's ranges 61.0 % -> 63.2 %. 0: off.
+    int other_regions = 2;
+    // A smaller region must be more convincing than the best one: another class's wall
+    // patch or distractor is then also measured, and at min_score alone answered more
+    // object-free pairs. Ours, on the development split (correct / object-free answered
+    // none / extended run): 0 (min_score alone): 86.5 / 89.1 / 63.2 %; 0.85: 86.6 / 90.0 /
+    // 63.3 %; 0.9: 86.6 / 90.0 / 63.2 % with the fewest false positives of these; 0.95:
+    // 86.5 / 90.9 / 62.6 %.
+    double other_region_min_score = 0.9;
     // kFused (ours): a class whose silhouette scale comes out larger than trained, beyond
     // max_error_p_fused, is measured once more on its masks cut free of the textured wall
     // or floor they joined (SceneDisparity where the region lies, BackgroundCut), and the
@@ -167,7 +183,16 @@ class StereoRecogniser {
   // kFused with it on), and the score a cut could give it with the region's colours and a
   // perfect scale and shape (the cut region's own colours can score higher: see the .cc).
   bool LeakSuspected(const StereoClassModel& model, const StereoCandidate& c) const;
-  double CutScoreBound(const StereoCandidate& c) const;
+  double CutScoreBound(double colour_similarity) const;
+  // `model` measured in `pair` and scored into `c` (c->model set): on the best region of
+  // its colours in the left image, or under kFused, when that is not accepted, on the
+  // first of the other_regions after it that is (see other_regions). Errors: the best
+  // region's refusal when no region stands (InvalidArgument for bad input). OK:
+  // c->measured may still be false (the thesis rule without a D).
+  Result<StereoMeasurement> MeasureClass(const StereoPair& pair, const StereoPairNoise& noise,
+                                         const StereoClassModel& model,
+                                         const std::function<bool()>& scene_rectified,
+                                         StereoCandidate* c, StageTimes* times) const;
   // `c` and its measurement `m` of `model` replaced by those on masks cut free of their
   // background, when that scores better; unchanged when no background is found or
   // nothing measurable is left.
