@@ -25,7 +25,7 @@
 // s_r = exp(-|c_r - k* m_r|^2 / (2 sigma^2)), k* from c_r; similarity = sum f_r s_r, a
 // region with no pixel in the object counting 0.
 // Cost at 640x480 on one core of a 2.1 GHz AMD EPYC (bench/stereo_colour_bench.cc):
-// 2.1 ms for a bottle in a drawn cluttered scene, 2.4 ms on a photograph at the largest
+// 1.5 ms for a bottle in a drawn cluttered scene, 2.3 ms on a photograph at the largest
 // tolerance, where 85 % of the image matches.
 // Immutable after construction: Segment() is thread-safe.
 #pragma once

@@ -25,8 +25,8 @@ Result<double> EstimateImageNoise(const cv::Mat& bgr) {
   // 2.5 times faster than in floats (the recogniser runs it on both views of every pair).
   static const cv::Mat1f kSecondDifference = (cv::Mat1f(3, 1) << 1, -2, 1);
   cv::Mat response;
-  cv::sepFilter2D(bgr, response, CV_16S, kSecondDifference, kSecondDifference, cv::Point(-1, -1),
-                  0, cv::BORDER_REPLICATE);
+  cv::sepFilter2D(bgr, response, CV_16S, kSecondDifference, kSecondDifference, cv::Point(-1, -1), 0,
+                  cv::BORDER_REPLICATE);
   // Block means of |I * N| over the three channels, whole 8 x 8 blocks.
   const int cols = bgr.cols / kBlock, rows = bgr.rows / kBlock;
   std::vector<int> sums(static_cast<size_t>(cols) * rows, 0);

@@ -173,8 +173,7 @@ Result<StereoMeasurement> StereoMeasurer::MeasureRegion(
     const std::function<bool()>& scene_rectified) const {
   SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
   SILHOUETTE_RETURN_IF_ERROR(ValidateStereoPair(pair));
-  if (left.mask.type() != CV_8UC1 || left.mask.size() != pair.left.size() ||
-      left.box.area() == 0) {
+  if (left.mask.type() != CV_8UC1 || left.mask.size() != pair.left.size() || left.box.area() == 0) {
     return Status::InvalidArgument(
         "left region: need a non-empty CV_8UC1 mask of the left image's size");
   }

@@ -243,9 +243,8 @@ Result<StereoMeasurement> StereoRecogniser::MeasureClass(
                               measurer_.FindInLeft(pair, model.colour, max_regions, noise, times));
   // Where the whole scene lines up row for row, a region whose two masks do not (an
   // occluder hides more of it in one view) is measured as its masks are.
-  Result<StereoMeasurement> best = measurer_.MeasureRegion(pair, model.colour,
-                                                           std::move(regions[0]), times, noise,
-                                                           scene_rectified);
+  Result<StereoMeasurement> best = measurer_.MeasureRegion(
+      pair, model.colour, std::move(regions[0]), times, noise, scene_rectified);
   if (best.ok()) SILHOUETTE_RETURN_IF_ERROR(Score(model, *best, c, times));
   if (regions.size() == 1 || (best.ok() && c->accepted) ||
       best.status().code() == StatusCode::kInvalidArgument) {
@@ -261,8 +260,7 @@ Result<StereoMeasurement> StereoRecogniser::MeasureClass(
     }
     // Its right view is its match along the rows, as a marked object's: a fresh colour
     // segmentation of its band would find the larger region again.
-    Result<StereoMeasurement> other =
-        measurer_.MeasureMarked(pair, model.colour, regions[k].mask);
+    Result<StereoMeasurement> other = measurer_.MeasureMarked(pair, model.colour, regions[k].mask);
     if (!other.ok()) continue;  // not seen in the right view, or no scale
     SILHOUETTE_RETURN_IF_ERROR(measurer_.DescribeColours(pair, model.colour, noise, &*other));
     StereoCandidate scored;
@@ -416,7 +414,9 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
       if (c.accepted) best_accepted = std::max(best_accepted, c.score);
       if (c.measured && LeakSuspected(models[c.model], c)) suspects.push_back(&c);
     }
-    const auto bound = [&](const StereoCandidate* c) { return CutScoreBound(c->colour_similarity); };
+    const auto bound = [&](const StereoCandidate* c) {
+      return CutScoreBound(c->colour_similarity);
+    };
     std::stable_sort(suspects.begin(), suspects.end(),
                      [&](auto* a, auto* b) { return bound(a) > bound(b); });
     for (StereoCandidate* c : suspects) {

@@ -115,8 +115,8 @@ class StereoRecogniser {
     int prefilter_shrink = 4;
     // kFused (ours): a class not accepted on the best region of its colours is measured
     // on up to this many next regions (ColourSegmenter::SegmentRegions; only those whose
-    // colours could still reach the score it needs), each as a marked object is; the first one
-    // accepted with at least other_region_min_score stands. A wall panel or another thing
+    // colours could still reach the score they need), each as a marked object is; the
+    // first one accepted with at least other_region_min_score stands. A wall panel or another thing
     // in a shade of the class's colours can be larger than the object (a blue panel
     // beside a blue chair), and the thesis takes the largest. Ours: 2, development split
     // 85.1 % -> 86.6 %, beyond the thesis's ranges 61.0 % -> 63.2 %. 0: off.
