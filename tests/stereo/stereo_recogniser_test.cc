@@ -278,6 +278,41 @@ TEST(StereoRecogniserTest, ARegionCutFreeOfTheWallHasItsOwnColours) {
   EXPECT_EQ(cut->answer, 0);
 }
 
+// The wall's shades lie further off the object's colour (still within the tolerance):
+// joined to the wall, the region's colours could not make the class accepted even at a
+// perfect scale and shape. It is cut all the same, and its cut, scored on its own colours,
+// must then pass the higher score a new hypothesis needs.
+TEST(StereoRecogniserTest, ARegionWhoseWallPulledItsColoursOffIsCutToo) {
+  const Scene train = DrawStereoScene(SquareOutline(0.3), 1.2, kRed, 15);
+  Scene test = DrawStereoScene(SquareOutline(0.3), 1.2, kRed, 16);
+  const cv::Rect box = cv::boundingRect(test.mask);
+  const cv::Rect wall = cv::Rect(box.x + box.width / 2, box.y - 120, 400, box.height + 240) &
+                        cv::Rect(0, 0, 640, 480);
+  AddShadedPanel(&test, wall, 12, cv::Scalar(0, 5, 0));
+  StereoRecogniser::Params off;
+  off.cut_background = false;
+  const StereoRecogniser plain(off), with_cut({});
+  const std::vector<StereoClassModel> models = {*plain.Prepare({1, "box", {MustMake(train)}})};
+
+  Result<StereoRecognition> joined = plain.Recognise(test.pair, models);
+  ASSERT_TRUE(joined.ok()) << joined.status().ToString();
+  ASSERT_TRUE(joined->candidates[0].measured) << joined->candidates[0].why_not;
+  const StereoCandidate& j = joined->candidates[0];
+  EXPECT_GT(j.silhouette_scale_m, 1.3 * test.true_scale);
+  // Its colours and a perfect scale and shape stay below the threshold.
+  EXPECT_LT(StereoRecogniser::FusedScore(plain.params(), 0, j.colour_similarity, 1),
+            plain.params().min_score)
+      << j.colour_similarity;
+
+  Result<StereoRecognition> cut = with_cut.Recognise(test.pair, models);
+  ASSERT_TRUE(cut.ok()) << cut.status().ToString();
+  const StereoCandidate& c = cut->candidates[0];
+  ASSERT_TRUE(c.background_cut);
+  EXPECT_GE(c.score, with_cut.params().other_region_min_score);
+  EXPECT_EQ(cut->answer, 0);
+  EXPECT_NEAR(c.silhouette_scale_m, test.true_scale, 0.1 * test.true_scale);
+}
+
 // A wall panel in shades of the class's red, larger than the object and apart from it,
 // is the largest region of the class's colours; the object is the next one.
 TEST(StereoRecogniserTest, AnObjectSmallerThanAPanelOfItsColoursIsFound) {

@@ -188,14 +188,13 @@ Result<StereoClassModel> StereoRecogniser::Prepare(const StereoSignature& signat
 
 bool StereoRecogniser::LeakSuspected(const StereoClassModel& model,
                                      const StereoCandidate& c) const {
-  // Only where a cut could make the class accepted: the region's colours and a perfect
-  // scale and shape reach the threshold. The cut region is scored on its own colours,
-  // which can be better; trying every larger region too gained 10 pairs of 1100 on the
-  // development split, but cost ~1 ms and, on heldout_dev, a wrong class and an answer
-  // where none was right (docs/EVALUATION_STEREO.md).
+  // Measured larger than trained. A region whose own colours could not make it accepted
+  // (a wall in a shade off the class's colours pulled them down) is cut too, but must then
+  // score other_region_min_score (CutBackgroundAndRescore): at min_score alone, on
+  // heldout_dev a dark grey class took a grey table top cut out of its region, a wrong
+  // class and an answer where none was right (docs/EVALUATION_STEREO.md).
   return model.train_silhouette_scale_m > 0 && c.silhouette_error_p > params_.max_error_p_fused &&
-         c.silhouette_scale_m > model.train_silhouette_scale_m &&
-         CutScoreBound(c.colour_similarity) >= params_.min_score;
+         c.silhouette_scale_m > model.train_silhouette_scale_m;
 }
 
 double StereoRecogniser::CutScoreBound(double colour_similarity) const {
@@ -227,6 +226,12 @@ Status StereoRecogniser::CutBackgroundAndRescore(const StereoPair& pair,
   StereoCandidate with_cut;
   with_cut.model = c->model;
   SILHOUETTE_RETURN_IF_ERROR(Score(model, *cut, &with_cut, times));
+  // A region whose colours could not have made it accepted is a new hypothesis, as a
+  // smaller region of the colours is: it must be as convincing (see LeakSuspected).
+  if (CutScoreBound(c->colour_similarity) < params_.min_score &&
+      !(with_cut.accepted && with_cut.score >= params_.other_region_min_score)) {
+    return Status::Ok();
+  }
   if (with_cut.measured && with_cut.score > c->score) {
     with_cut.background_cut = true;
     *c = std::move(with_cut);

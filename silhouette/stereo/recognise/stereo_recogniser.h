@@ -123,15 +123,18 @@ class StereoRecogniser {
     int other_regions = 2;
     // A smaller region must be more convincing than the best one: another class's wall
     // patch or distractor is then also measured, and at min_score alone answered more
-    // object-free pairs. Ours, on the development split (correct / object-free answered
-    // none / extended run): 0 (min_score alone): 86.5 / 89.1 / 63.2 %; 0.85: 86.6 / 90.0 /
+    // object-free pairs. So must a background cut of a region whose own colours could not
+    // reach min_score (see cut_background). Ours, on the development split (correct / object-free
+    // answered none / extended run): 0 (min_score alone): 86.5 / 89.1 / 63.2 %; 0.85: 86.6 / 90.0 /
     // 63.3 %; 0.9: 86.6 / 90.0 / 63.2 % with the fewest false positives of these; 0.95:
     // 86.5 / 90.9 / 62.6 %.
     double other_region_min_score = 0.9;
     // kFused (ours): a class whose silhouette scale comes out larger than trained, beyond
     // max_error_p_fused, is measured once more on its masks cut free of the textured wall
     // or floor they joined (SceneDisparity where the region lies, BackgroundCut), and the
-    // better scoring of the two measurements stands.
+    // better scoring of the two measurements stands; where the region's colours could not
+    // reach min_score (the wall's pixels pulled them off), the cut must score
+    // other_region_min_score (development 86.6 % -> 87.3 %, no pair lost).
     // A room surface in a shade of the object's colours that touches it makes such a
     // leak (docs/EVALUATION_STEREO.md, "Where it is lost").
     bool cut_background = true;
