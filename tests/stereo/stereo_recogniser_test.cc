@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <opencv2/imgproc.hpp>
 
 #include "silhouette/stereo/recognise/stereo_example_maker.h"
@@ -247,27 +248,46 @@ TEST(StereoRecogniserTest, AnObjectWhoseColoursJoinAWallBehindItIsCutFreeByDepth
   EXPECT_GT(cv::countNonZero(found & test.mask), 0.85 * cv::countNonZero(found | test.mask));
 }
 
+// A red square before a wall panel (`wall` of its box) in its shades moved by `off_line`,
+// recognised with the cut off (`joined`) and on (`cut`).
+struct CutComparison {
+  Scene test;
+  StereoRecogniser::Params cut_params;
+  Result<StereoRecognition> joined = Status::Internal("not run");
+  Result<StereoRecognition> cut = Status::Internal("not run");
+};
+
+CutComparison RecogniseBeforeAPanel(const std::function<cv::Rect(const cv::Rect&)>& wall,
+                                    const cv::Scalar& off_line) {
+  const Scene train = DrawStereoScene(SquareOutline(0.3), 1.2, kRed, 15);
+  CutComparison out;
+  out.test = DrawStereoScene(SquareOutline(0.3), 1.2, kRed, 16);
+  AddShadedPanel(&out.test, wall(cv::boundingRect(out.test.mask)), 12, off_line);
+  StereoRecogniser::Params off;
+  off.cut_background = false;
+  const StereoRecogniser plain(off), with_cut(out.cut_params);
+  const std::vector<StereoClassModel> models = {*plain.Prepare({1, "box", {MustMake(train)}})};
+  out.joined = plain.Recognise(out.test.pair, models);
+  out.cut = with_cut.Recognise(out.test.pair, models);
+  return out;
+}
+
 // The wall's shades lie a little off the object's colour (3 grey levels more green,
 // within the tolerance): joined to the wall, the region's colours are pulled off the
 // class's; cut free, it has the object's own colours again.
 TEST(StereoRecogniserTest, ARegionCutFreeOfTheWallHasItsOwnColours) {
-  const Scene train = DrawStereoScene(SquareOutline(0.3), 1.2, kRed, 15);
-  Scene test = DrawStereoScene(SquareOutline(0.3), 1.2, kRed, 16);
-  const cv::Rect box = cv::boundingRect(test.mask);
-  AddShadedPanel(&test, cv::Rect(box.x + box.width / 2, box.y - 60, 260, box.height + 120), 12,
-                 cv::Scalar(0, 3, 0));
-  StereoRecogniser::Params off;
-  off.cut_background = false;
-  const StereoRecogniser plain(off), with_cut({});
-  const std::vector<StereoClassModel> models = {*plain.Prepare({1, "box", {MustMake(train)}})};
-
-  Result<StereoRecognition> joined = plain.Recognise(test.pair, models);
+  const CutComparison r = RecogniseBeforeAPanel(
+      [](const cv::Rect& box) {
+        return cv::Rect(box.x + box.width / 2, box.y - 60, 260, box.height + 120);
+      },
+      cv::Scalar(0, 3, 0));
+  const Result<StereoRecognition>& joined = r.joined;
   ASSERT_TRUE(joined.ok()) << joined.status().ToString();
   ASSERT_TRUE(joined->candidates[0].measured) << joined->candidates[0].why_not;
-  EXPECT_GT(joined->candidates[0].silhouette_scale_m, 1.3 * test.true_scale);
+  EXPECT_GT(joined->candidates[0].silhouette_scale_m, 1.3 * r.test.true_scale);
   EXPECT_LT(joined->candidates[0].colour_similarity, 0.9);
 
-  Result<StereoRecognition> cut = with_cut.Recognise(test.pair, models);
+  const Result<StereoRecognition>& cut = r.cut;
   ASSERT_TRUE(cut.ok()) << cut.status().ToString();
   const StereoCandidate& c = cut->candidates[0];
   ASSERT_TRUE(c.background_cut);
@@ -283,34 +303,27 @@ TEST(StereoRecogniserTest, ARegionCutFreeOfTheWallHasItsOwnColours) {
 // perfect scale and shape. It is cut all the same, and its cut, scored on its own colours,
 // must then pass the higher score a new hypothesis needs.
 TEST(StereoRecogniserTest, ARegionWhoseWallPulledItsColoursOffIsCutToo) {
-  const Scene train = DrawStereoScene(SquareOutline(0.3), 1.2, kRed, 15);
-  Scene test = DrawStereoScene(SquareOutline(0.3), 1.2, kRed, 16);
-  const cv::Rect box = cv::boundingRect(test.mask);
-  const cv::Rect wall = cv::Rect(box.x + box.width / 2, box.y - 120, 400, box.height + 240) &
-                        cv::Rect(0, 0, 640, 480);
-  AddShadedPanel(&test, wall, 12, cv::Scalar(0, 5, 0));
-  StereoRecogniser::Params off;
-  off.cut_background = false;
-  const StereoRecogniser plain(off), with_cut({});
-  const std::vector<StereoClassModel> models = {*plain.Prepare({1, "box", {MustMake(train)}})};
-
-  Result<StereoRecognition> joined = plain.Recognise(test.pair, models);
-  ASSERT_TRUE(joined.ok()) << joined.status().ToString();
-  ASSERT_TRUE(joined->candidates[0].measured) << joined->candidates[0].why_not;
-  const StereoCandidate& j = joined->candidates[0];
-  EXPECT_GT(j.silhouette_scale_m, 1.3 * test.true_scale);
+  const CutComparison r = RecogniseBeforeAPanel(
+      [](const cv::Rect& box) {
+        return cv::Rect(box.x + box.width / 2, box.y - 120, 400, box.height + 240) &
+               cv::Rect(0, 0, 640, 480);
+      },
+      cv::Scalar(0, 5, 0));
+  ASSERT_TRUE(r.joined.ok()) << r.joined.status().ToString();
+  const StereoCandidate& j = r.joined->candidates[0];
+  ASSERT_TRUE(j.measured) << j.why_not;
+  EXPECT_GT(j.silhouette_scale_m, 1.3 * r.test.true_scale);
   // Its colours and a perfect scale and shape stay below the threshold.
-  EXPECT_LT(StereoRecogniser::FusedScore(plain.params(), 0, j.colour_similarity, 1),
-            plain.params().min_score)
+  EXPECT_LT(StereoRecogniser::FusedScore(r.cut_params, 0, j.colour_similarity, 1),
+            r.cut_params.min_score)
       << j.colour_similarity;
 
-  Result<StereoRecognition> cut = with_cut.Recognise(test.pair, models);
-  ASSERT_TRUE(cut.ok()) << cut.status().ToString();
-  const StereoCandidate& c = cut->candidates[0];
+  ASSERT_TRUE(r.cut.ok()) << r.cut.status().ToString();
+  const StereoCandidate& c = r.cut->candidates[0];
   ASSERT_TRUE(c.background_cut);
-  EXPECT_GE(c.score, with_cut.params().other_region_min_score);
-  EXPECT_EQ(cut->answer, 0);
-  EXPECT_NEAR(c.silhouette_scale_m, test.true_scale, 0.1 * test.true_scale);
+  EXPECT_GE(c.score, r.cut_params.other_region_min_score);
+  EXPECT_EQ(r.cut->answer, 0);
+  EXPECT_NEAR(c.silhouette_scale_m, r.test.true_scale, 0.1 * r.test.true_scale);
 }
 
 // A wall panel in shades of the class's red, larger than the object and apart from it,
