@@ -213,19 +213,17 @@ Status StereoRecogniser::CutBackgroundAndRescore(const StereoPair& pair,
   SILHOUETTE_ASSIGN_OR_RETURN(const BackgroundCut left,
                               CutBackground(m->left.mask, d, params_.background_cut));
   if (left.planes == 0 || cv::countNonZero(left.mask) == 0) return Status::Ok();
-  // The cut region is measured as a marked object is, its right view its match along the
-  // rows: two masks cut apart independently disagree at the corners the cut rounds, and
-  // the silhouette scale takes their disagreement for depth.
-  // Its stages count under background_cut alone.
-  Result<StereoMeasurement> cut = measurer_.MeasureMarked(pair, model.colour, left.mask);
-  // Not seen in the right view, or nothing measurable left: the region stands.
-  if (!cut.ok()) return Status::Ok();
-  // Its colours are those of its own pixels: the wall or floor it was cut from is in a
-  // shade of the object's colours, and its pixels pulled the region's colours off them.
-  SILHOUETTE_RETURN_IF_ERROR(measurer_.DescribeColours(pair, model.colour, noise, &*cut));
+  // Two masks cut apart independently disagree at the corners the cut rounds, and the
+  // silhouette scale takes their disagreement for depth: the cut region is measured as a
+  // marked object is. Its colours are those of its own pixels: the wall or floor it was
+  // cut from is in a shade of the object's colours, and its pixels pulled the region's
+  // colours off them. Its stages count under background_cut alone.
   StereoCandidate with_cut;
   with_cut.model = c->model;
-  SILHOUETTE_RETURN_IF_ERROR(Score(model, *cut, &with_cut, times));
+  SILHOUETTE_ASSIGN_OR_RETURN(std::optional<StereoMeasurement> cut,
+                              MeasureFoundRegion(pair, noise, model, left.mask, &with_cut, times));
+  // Not seen in the right view, or nothing measurable left: the region stands.
+  if (!cut) return Status::Ok();
   // A region whose colours could not have made it accepted is a new hypothesis, as a
   // smaller region of the colours is: it must be as convincing (see LeakSuspected).
   if (CutScoreBound(c->colour_similarity) < params_.min_score &&
@@ -235,9 +233,19 @@ Status StereoRecogniser::CutBackgroundAndRescore(const StereoPair& pair,
   if (with_cut.measured && with_cut.score > c->score) {
     with_cut.background_cut = true;
     *c = std::move(with_cut);
-    *m = std::move(cut).value();
+    *m = std::move(*cut);
   }
   return Status::Ok();
+}
+
+Result<std::optional<StereoMeasurement>> StereoRecogniser::MeasureFoundRegion(
+    const StereoPair& pair, const StereoPairNoise& noise, const StereoClassModel& model,
+    const cv::Mat& left_mask, StereoCandidate* scored, StageTimes* times) const {
+  Result<StereoMeasurement> m = measurer_.MeasureMarked(pair, model.colour, left_mask);
+  if (!m.ok()) return std::optional<StereoMeasurement>();
+  SILHOUETTE_RETURN_IF_ERROR(measurer_.DescribeColours(pair, model.colour, noise, &*m));
+  SILHOUETTE_RETURN_IF_ERROR(Score(model, *m, scored, times));
+  return std::optional<StereoMeasurement>(std::move(m).value());
 }
 
 Result<StereoMeasurement> StereoRecogniser::MeasureClass(
@@ -265,16 +273,16 @@ Result<StereoMeasurement> StereoRecogniser::MeasureClass(
     }
     // Its right view is its match along the rows, as a marked object's: a fresh colour
     // segmentation of its band would find the larger region again.
-    Result<StereoMeasurement> other = measurer_.MeasureMarked(pair, model.colour, regions[k].mask);
-    if (!other.ok()) continue;  // not seen in the right view, or no scale
-    SILHOUETTE_RETURN_IF_ERROR(measurer_.DescribeColours(pair, model.colour, noise, &*other));
     StereoCandidate scored;
     scored.model = c->model;
-    SILHOUETTE_RETURN_IF_ERROR(Score(model, *other, &scored, times));
+    SILHOUETTE_ASSIGN_OR_RETURN(
+        std::optional<StereoMeasurement> other,
+        MeasureFoundRegion(pair, noise, model, regions[k].mask, &scored, times));
+    if (!other) continue;  // not seen in the right view, or no scale
     if (scored.accepted && scored.score >= params_.other_region_min_score &&
         (!best.ok() || scored.score > c->score)) {
       *c = std::move(scored);
-      best = std::move(other);
+      best = std::move(*other);
       break;
     }
   }

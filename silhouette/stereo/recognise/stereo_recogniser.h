@@ -187,6 +187,13 @@ class StereoRecogniser {
   // perfect scale and shape (the cut region's own colours can score higher: see the .cc).
   bool LeakSuspected(const StereoClassModel& model, const StereoCandidate& c) const;
   double CutScoreBound(double colour_similarity) const;
+  // `left_mask`, a left region found otherwise than as the best of `model`'s colours (a
+  // cut by depth, a next region), measured as a marked object is, with its own pixels'
+  // colours, and scored into `scored` (scored->model set); nullopt when it is not seen in
+  // the right view or has no scale. Errors: describing or scoring it failed.
+  Result<std::optional<StereoMeasurement>> MeasureFoundRegion(
+      const StereoPair& pair, const StereoPairNoise& noise, const StereoClassModel& model,
+      const cv::Mat& left_mask, StereoCandidate* scored, StageTimes* times) const;
   // `model` measured in `pair` and scored into `c` (c->model set): on the best region of
   // its colours in the left image, or under kFused, when that is not accepted, on the
   // first of the other_regions after it that is (see other_regions). Errors: the best
