@@ -207,9 +207,11 @@ int StereoCommands::Add(const GlobalFlags& g, const std::shared_ptr<grpc::Channe
       resp.class_scale_m());
   for (int i = 0; i < resp.examples_size(); ++i) {
     const v1::MeasuredStereoExample& e = resp.examples(i);
-    std::printf("  %s: id %lld, silhouette scale %.3f m, D %.3f m from %d matches, colours",
-                add_left_[i].c_str(), static_cast<long long>(e.example_id()),
-                e.silhouette_scale_m(), e.scale_m(), e.matches());
+    std::printf(
+        "  %s: id %lld, silhouette scale %.3f m (of its colours' region %.3f m), D %.3f m from "
+        "%d matches, colours",
+        add_left_[i].c_str(), static_cast<long long>(e.example_id()), e.silhouette_scale_m(),
+        e.region_silhouette_scale_m(), e.scale_m(), e.matches());
     for (const v1::Rgb& c : e.colours()) {
       std::printf(" (%.0f,%.0f,%.0f) %.0f%%", c.r(), c.g(), c.b(), 100 * c.area_fraction());
     }

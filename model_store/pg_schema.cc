@@ -121,6 +121,11 @@ ALTER TABLE models
   ADD COLUMN calibration_positives BIGINT NOT NULL DEFAULT 0,
   ADD COLUMN calibration_negatives BIGINT NOT NULL DEFAULT 0;
 )sql",
+    // 2 -> 3: a stereo example's region silhouette scale (SqliteStore's 5 -> 6).
+    R"sql(
+ALTER TABLE stereo_examples ADD COLUMN region_silhouette_scale_m DOUBLE PRECISION NOT NULL
+  DEFAULT 0 CHECK (region_silhouette_scale_m >= 0);
+)sql",
 };
 constexpr int kNumMigrations = static_cast<int>(std::size(kMigrations));
 // schema_meta.application: marks the database as a silhouette store.

@@ -10,11 +10,13 @@ namespace silhouette::internal {
 
 const char kPgInsertStereoExampleSql[] =
     "INSERT INTO stereo_examples (class_id, colours, scale_m, matches, boundary, "
-    "created_unix_ms, silhouette_scale_m) VALUES ($1, $2, $3, $4, $5, $6, $7) RETURNING id";
+    "created_unix_ms, silhouette_scale_m, region_silhouette_scale_m) "
+    "VALUES ($1, $2, $3, $4, $5, $6, $7, $8) RETURNING id";
 
 const char kPgSelectStereoExamplesSql[] =
     "SELECT s.id, s.class_id, c.name, s.colours, s.scale_m, s.matches, s.boundary, "
-    "s.silhouette_scale_m FROM stereo_examples s JOIN classes c ON s.class_id = c.id "
+    "s.silhouette_scale_m, s.region_silhouette_scale_m FROM stereo_examples s "
+    "JOIN classes c ON s.class_id = c.id "
     "ORDER BY s.class_id, s.id";
 
 PgParams StereoExampleParams(int64_t class_id, const StereoExample& example,
@@ -27,6 +29,7 @@ PgParams StereoExampleParams(int64_t class_id, const StereoExample& example,
   row.AddBytes(EncodePoints(example.boundary));
   row.AddInt(created_unix_ms);
   row.AddDouble(example.silhouette_scale_m);
+  row.AddDouble(example.region_silhouette_scale_m);
   return row;
 }
 
@@ -44,6 +47,7 @@ Result<StereoExample> DecodeStereoRow(const PgResult& result, int row) {
   }
   e.matches = static_cast<int>(matches);
   e.silhouette_scale_m = result.Double(row, 7);
+  e.region_silhouette_scale_m = result.Double(row, 8);
   SILHOUETTE_ASSIGN_OR_RETURN(
       e.boundary, DecodePoints(result.Bytes(row, 6),
                                BlobLocation{"stereo_examples", std::to_string(id), "boundary"}));

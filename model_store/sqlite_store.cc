@@ -1,4 +1,4 @@
-// SqliteStore. The schema (version 5, PRAGMA user_version = 5, application_id 'SILH'):
+// SqliteStore. The schema (version 6, PRAGMA user_version = 6, application_id 'SILH'):
 //
 //   classes(id INTEGER PRIMARY KEY, name TEXT UNIQUE, description TEXT,
 //           created_unix_ms INTEGER, active_version INTEGER  -- 0: never trained)
@@ -26,7 +26,7 @@
 //                   colours BLOB (per region R, G, B, area fraction, palette index),
 //                   scale_m REAL (D, >= 0), matches INTEGER, boundary BLOB,
 //                   created_unix_ms INTEGER, silhouette_scale_m REAL (>= 0);
-//                   one of the two scales > 0)
+//                   one of the two scales > 0; region_silhouette_scale_m REAL (>= 0))
 //   store_generation(id INTEGER PRIMARY KEY (= 1), value INTEGER): bumped by every
 //                    content write (ChangeGeneration), not by leases
 //   training_leases(class_id INTEGER PRIMARY KEY -> classes ON DELETE CASCADE,
@@ -191,6 +191,12 @@ ALTER TABLE models ADD COLUMN calibration_cv_fp_rate REAL NOT NULL DEFAULT 0;
 ALTER TABLE models ADD COLUMN calibration_expected_recall REAL NOT NULL DEFAULT 0;
 ALTER TABLE models ADD COLUMN calibration_positives INTEGER NOT NULL DEFAULT 0;
 ALTER TABLE models ADD COLUMN calibration_negatives INTEGER NOT NULL DEFAULT 0;
+)sql",
+    // 5 -> 6: the silhouette scale of the region of a stereo example's colours within its
+    // mark (StereoExample::region_silhouette_scale_m); older rows 0 (not measured).
+    R"sql(
+ALTER TABLE stereo_examples ADD COLUMN region_silhouette_scale_m REAL NOT NULL DEFAULT 0
+  CHECK (region_silhouette_scale_m >= 0);
 )sql",
 };
 constexpr int kNumMigrations = static_cast<int>(std::size(kMigrations));
@@ -658,9 +664,8 @@ Result<int64_t> SqliteStore::SaveModelIn(const ClassModel& model,
   const int64_t now = NowUnixMs();
   for (size_t i = 0; i < model.descriptors.size(); ++i) {
     const DescriptorModel& d = model.descriptors[i];
-    SILHOUETTE_RETURN_IF_ERROR(
-        internal::BindModel(model.class_id, version, d, model.calibration, svm_yaml[i], now,
-                            &insert_model));
+    SILHOUETTE_RETURN_IF_ERROR(internal::BindModel(model.class_id, version, d, model.calibration,
+                                                   svm_yaml[i], now, &insert_model));
     SILHOUETTE_RETURN_IF_ERROR(insert_model.Run());
     if (!d.eigenspace) continue;
     SILHOUETTE_RETURN_IF_ERROR(
@@ -959,8 +964,8 @@ Status SqliteStore::AddStereoExamplesIn(int64_t class_id,
       Statement add,
       Statement::Prepare(db_,
                          "INSERT INTO stereo_examples (class_id, colours, scale_m, matches, "
-                         "boundary, created_unix_ms, silhouette_scale_m) "
-                         "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)"));
+                         "boundary, created_unix_ms, silhouette_scale_m, "
+                         "region_silhouette_scale_m) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)"));
   const int64_t now = NowUnixMs();
   for (const StereoExample& e : examples) {
     SILHOUETTE_RETURN_IF_ERROR(add.BindInt(1, class_id));
@@ -970,6 +975,7 @@ Status SqliteStore::AddStereoExamplesIn(int64_t class_id,
     SILHOUETTE_RETURN_IF_ERROR(add.BindBlob(5, internal::EncodePoints(e.boundary)));
     SILHOUETTE_RETURN_IF_ERROR(add.BindInt(6, now));
     SILHOUETTE_RETURN_IF_ERROR(add.BindDouble(7, e.silhouette_scale_m));
+    SILHOUETTE_RETURN_IF_ERROR(add.BindDouble(8, e.region_silhouette_scale_m));
     SILHOUETTE_RETURN_IF_ERROR(add.Run());
     ids->push_back(sqlite3_last_insert_rowid(db_));
   }
@@ -992,7 +998,8 @@ Result<std::vector<StereoSignature>> SqliteStore::LoadStereoSignaturesIn() {
       Statement select,
       Statement::Prepare(db_,
                          "SELECT s.id, s.class_id, c.name, s.colours, s.scale_m, s.matches, "
-                         "s.boundary, s.silhouette_scale_m FROM stereo_examples s "
+                         "s.boundary, s.silhouette_scale_m, s.region_silhouette_scale_m "
+                         "FROM stereo_examples s "
                          "JOIN classes c ON s.class_id = c.id ORDER BY s.class_id, s.id"));
   while (true) {
     SILHOUETTE_ASSIGN_OR_RETURN(const bool row, select.Step());
@@ -1011,6 +1018,7 @@ Result<std::vector<StereoSignature>> SqliteStore::LoadStereoSignaturesIn() {
     e.scale_m = select.ColumnDouble(4);
     e.matches = static_cast<int>(select.ColumnInt(5));
     e.silhouette_scale_m = select.ColumnDouble(7);
+    e.region_silhouette_scale_m = select.ColumnDouble(8);
     SILHOUETTE_ASSIGN_OR_RETURN(
         e.boundary, internal::DecodePoints(
                         select.ColumnBlob(6),

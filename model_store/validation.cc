@@ -215,6 +215,9 @@ Status ValidateStereoExamples(const std::vector<StereoExample>& examples) {
     if (!std::isfinite(e.silhouette_scale_m) || e.silhouette_scale_m < 0) {
       return Status::InvalidArgument(field + ".silhouette_scale_m: must be finite and >= 0");
     }
+    if (!std::isfinite(e.region_silhouette_scale_m) || e.region_silhouette_scale_m < 0) {
+      return Status::InvalidArgument(field + ".region_silhouette_scale_m: must be finite and >= 0");
+    }
     if (e.scale_m == 0 && e.silhouette_scale_m == 0) {
       return Status::InvalidArgument(field + ": neither scale_m nor silhouette_scale_m is set");
     }

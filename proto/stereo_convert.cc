@@ -318,6 +318,7 @@ void StereoRecognitionToProto(const StereoRecognition& recognition,
       p->set_class_name(m->class_name);
       p->set_train_scale_m(m->train_scale_m);
       p->set_train_silhouette_scale_m(m->train_silhouette_scale_m);
+      p->set_train_region_silhouette_scale_m(m->train_region_silhouette_scale_m);
     }
     p->set_silhouette_scale_m(c.silhouette_scale_m);
     p->set_silhouette_error_p(c.silhouette_error_p);
@@ -375,6 +376,7 @@ void MeasuredStereoExampleToProto(int64_t example_id, const StereoExample& examp
   out->set_scale_m(example.scale_m);
   out->set_matches(example.matches);
   out->set_silhouette_scale_m(example.silhouette_scale_m);
+  out->set_region_silhouette_scale_m(example.region_silhouette_scale_m);
   for (const ColourDescriptor::Region& r : example.colour.regions) {
     v1::Rgb* c = out->add_colours();
     c->set_r(r.mean(0));

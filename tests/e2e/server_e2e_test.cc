@@ -29,7 +29,9 @@ std::string TempStore(const std::string& name) {
       std::filesystem::temp_directory_path() / ("silhouette_e2e_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const auto path = dir / name;
-  std::filesystem::remove(path);
+  // remove_all: a folder of that name left by an earlier process of the same id is not
+  // empty, and remove() would throw.
+  std::filesystem::remove_all(path);
   std::filesystem::remove(path.string() + "-wal");
   std::filesystem::remove(path.string() + "-shm");
   return path.string();

@@ -168,7 +168,10 @@ TEST_F(PostgresStoreTest, BadInputIsRefusedNamingTheFieldAndStoresNothing) {
   StereoExample no_scale = MakeStereoExample(0, 1);
   StereoExample short_boundary = MakeStereoExample(0.1, 1);
   short_boundary.boundary.resize(2);
+  StereoExample negative_region = MakeStereoExample(0.1, 1);
+  negative_region.region_silhouette_scale_m = -0.1;
   for (const auto& [bad, field] : std::vector<std::pair<StereoExample, std::string>>{
+           {negative_region, "stereo_examples[1].region_silhouette_scale_m"},
            {three, "stereo_examples[1].colour.regions"},
            {bright, "stereo_examples[1].colour.regions[0].mean"},
            {MakeStereoExample(std::nan(""), 1), "stereo_examples[1].scale_m"},
@@ -376,6 +379,7 @@ TEST_F(PostgresStoreTest, StereoExamplesRoundTripBesideRangeExamples) {
   }
   EXPECT_EQ(c.examples[0].scale_m, 0.12);
   EXPECT_EQ(c.examples[0].silhouette_scale_m, 1.25 * 0.12);
+  EXPECT_EQ(c.examples[0].region_silhouette_scale_m, 1.1 * 0.12);
   EXPECT_EQ(c.examples[0].matches, 17);
   EXPECT_EQ(c.examples[0].boundary, want.boundary);
   EXPECT_EQ(c.examples[1].colour.regions.size(), 1u);
@@ -391,6 +395,32 @@ TEST_F(PostgresStoreTest, StereoExamplesRoundTripBesideRangeExamples) {
 
 // Each case damages one column through a plain connection, in a database of its own;
 // loading must report DataLoss naming table, row and column, never crash.
+// A database of schema 2 (before the region scale) migrates on open: its stereo rows keep
+// their scales, with region scale 0, and new rows keep theirs.
+TEST_F(PostgresStoreTest, MigratesASchemaTwoDatabaseKeepingItsStereoRows) {
+  const ClassInfo cup = MustCreate("cup");
+  ASSERT_TRUE(store_->AddStereoExamples(cup.id, {MakeStereoExample(0.12, 1)}).ok());
+  {
+    RawPg raw(conninfo_);
+    raw.Exec("ALTER TABLE stereo_examples DROP COLUMN region_silhouette_scale_m");
+    raw.Exec("UPDATE schema_meta SET version = 2");
+  }
+  std::unique_ptr<PostgresStore> migrated = MustOpenPostgres(conninfo_);
+  ASSERT_NE(migrated, nullptr);
+  StereoExample measured = MakeStereoExample(0.12, 1);
+  measured.region_silhouette_scale_m = 0.1;
+  ASSERT_TRUE(migrated->AddStereoExamples(cup.id, {measured}).ok());
+  Result<std::vector<StereoSignature>> sigs = migrated->LoadStereoSignatures();
+  ASSERT_TRUE(sigs.ok()) << sigs.status().ToString();
+  ASSERT_EQ(sigs->size(), 1u);
+  ASSERT_EQ((*sigs)[0].examples.size(), 2u);
+  EXPECT_EQ((*sigs)[0].examples[0].silhouette_scale_m, 1.25 * 0.12);
+  EXPECT_EQ((*sigs)[0].examples[0].region_silhouette_scale_m, 0);
+  EXPECT_EQ((*sigs)[0].examples[1].region_silhouette_scale_m, 0.1);
+  RawPg raw(conninfo_);
+  EXPECT_EQ(raw.Int("SELECT version FROM schema_meta"), PostgresStore::kSchemaVersion);
+}
+
 TEST_F(PostgresStoreTest, DamagedRowsAreDataLossNamingTableRowAndColumn) {
   enum class Load { kModels, kContours, kStereo };
   struct Case {

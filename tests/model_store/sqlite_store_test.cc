@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <ostream>
 #include <random>
 #include <string>
@@ -520,6 +521,7 @@ TEST_P(StoreTest, StereoExamplesRoundTripBesideRangeExamples) {
   }
   EXPECT_EQ(c.examples[0].scale_m, 0.12);
   EXPECT_EQ(c.examples[0].silhouette_scale_m, 1.25 * 0.12);
+  EXPECT_EQ(c.examples[0].region_silhouette_scale_m, 1.1 * 0.12);
   EXPECT_EQ(c.examples[0].matches, 17);
   EXPECT_EQ(c.examples[0].boundary, want.boundary);
   EXPECT_EQ(c.examples[1].colour.regions.size(), 1u);
@@ -555,6 +557,8 @@ TEST_P(StoreTest, BadStereoExamplesAreRefusedAndNothingIsStored) {
   short_boundary.boundary.resize(2);
   StereoExample negative_silhouette = MakeStereoExample(0.1, 1);
   negative_silhouette.silhouette_scale_m = -0.2;
+  StereoExample infinite_region = MakeStereoExample(0.1, 1);
+  infinite_region.region_silhouette_scale_m = std::numeric_limits<double>::infinity();
   for (const auto& [bad, field] : std::vector<std::pair<StereoExample, std::string>>{
            {three, "colour.regions"},
            {none, "colour.regions"},
@@ -562,6 +566,7 @@ TEST_P(StoreTest, BadStereoExamplesAreRefusedAndNothingIsStored) {
            {nan_scale, "scale_m"},
            {zero_scale, "neither scale_m nor silhouette_scale_m"},
            {negative_silhouette, "silhouette_scale_m"},
+           {infinite_region, "region_silhouette_scale_m"},
            {short_boundary, "boundary"}}) {
     const Status st = code_of(bad);
     EXPECT_EQ(st.code(), StatusCode::kInvalidArgument) << field;
@@ -639,8 +644,14 @@ TEST_F(FileStoreTest, MigratesAnEmptyDatabase) {
 
 // A store written before stereo examples existed (schema 1) opens, migrates, and keeps
 // Takes a current store back to schema 3 (before the change counter and the leases).
-// Takes a current store back to schema 4: without the models' calibration columns.
+// Takes a current store back to schema 5: without the stereo examples' region scale.
+void DropSchemaSixColumns(RawDb* raw) {
+  raw->Exec("ALTER TABLE stereo_examples DROP COLUMN region_silhouette_scale_m");
+}
+
+// ... and to schema 4: without the models' calibration columns.
 void DropSchemaFiveColumns(RawDb* raw) {
+  DropSchemaSixColumns(raw);
   for (const char* column :
        {"calibration_threshold", "calibration_target_fp_rate", "calibration_cv_fp_rate",
         "calibration_expected_recall", "calibration_positives", "calibration_negatives"}) {
@@ -715,6 +726,7 @@ TEST_F(FileStoreTest, MigratesASchemaTwoStoreKeepingItsStereoRows) {
   {
     // Back to the schema-2 table, as version 2 wrote it.
     RawDb raw(path());
+    DropSchemaFourTables(&raw);
     raw.Exec("ALTER TABLE stereo_examples RENAME TO new_rows");
     raw.Exec(
         "CREATE TABLE stereo_examples (id INTEGER PRIMARY KEY, class_id INTEGER NOT NULL "
@@ -725,7 +737,6 @@ TEST_F(FileStoreTest, MigratesASchemaTwoStoreKeepingItsStereoRows) {
         "INSERT INTO stereo_examples SELECT id, class_id, colours, scale_m, matches, boundary, "
         "created_unix_ms FROM new_rows");
     raw.Exec("DROP TABLE new_rows");
-    DropSchemaFourTables(&raw);
     raw.Exec("PRAGMA user_version = 2");
   }
   auto store = MustOpen(path());
@@ -1077,6 +1088,39 @@ TEST_F(FileStoreTest, MigratesASchemaFourStoreKeepingItsModelsUncalibrated) {
   calibrated.calibration.target_fp_rate = 0.002;
   ASSERT_TRUE(store->SaveModel(calibrated).ok());
   EXPECT_DOUBLE_EQ((*store->LoadActiveModels())[0].calibration.threshold, -0.5);
+  RawDb raw(path());
+  EXPECT_EQ(raw.Int("PRAGMA user_version"), SqliteStore::kSchemaVersion);
+}
+
+// A store written before the region scale (schema 5) migrates: its stereo rows keep
+// their scales, with region scale 0 (not measured), and new rows keep theirs.
+TEST_F(FileStoreTest, MigratesASchemaFiveStoreKeepingItsStereoRows) {
+  int64_t cup_id = 0;
+  {
+    auto store = MustOpen(path());
+    ASSERT_NE(store, nullptr);
+    cup_id = store->CreateClass("cup", "")->id;
+    ASSERT_TRUE(store->AddStereoExamples(cup_id, {MakeStereoExample(0.12, 1)}).ok());
+  }
+  {
+    RawDb raw(path());
+    DropSchemaSixColumns(&raw);
+    raw.Exec("PRAGMA user_version = 5");
+  }
+  auto store = MustOpen(path());
+  ASSERT_NE(store, nullptr);
+  StereoExample measured = MakeStereoExample(0.12, 2);
+  measured.region_silhouette_scale_m = 0.1;
+  ASSERT_TRUE(store->AddStereoExamples(cup_id, {measured}).ok());
+  Result<std::vector<StereoSignature>> sigs = store->LoadStereoSignatures();
+  ASSERT_TRUE(sigs.ok()) << sigs.status().ToString();
+  ASSERT_EQ(sigs->size(), 1u);
+  ASSERT_EQ((*sigs)[0].examples.size(), 2u);
+  EXPECT_EQ((*sigs)[0].examples[0].scale_m, 0.12);
+  EXPECT_EQ((*sigs)[0].examples[0].silhouette_scale_m, 1.25 * 0.12);
+  EXPECT_EQ((*sigs)[0].examples[0].region_silhouette_scale_m, 0);
+  EXPECT_EQ((*sigs)[0].examples[1].region_silhouette_scale_m, 0.1);
+  EXPECT_TRUE(store->CheckIntegrity().ok());
   RawDb raw(path());
   EXPECT_EQ(raw.Int("PRAGMA user_version"), SqliteStore::kSchemaVersion);
 }

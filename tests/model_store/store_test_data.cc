@@ -91,6 +91,7 @@ StereoExample MakeStereoExample(double scale, int regions) {
   }
   e.scale_m = scale;
   e.silhouette_scale_m = 1.25 * scale;
+  e.region_silhouette_scale_m = 1.1 * scale;
   e.matches = 17;
   e.boundary = {{10, 10}, {40, 12}, {35, 50}, {12, 44}};
   return e;

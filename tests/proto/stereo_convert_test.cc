@@ -337,6 +337,11 @@ TEST(StereoConvertTest, RecognitionResponseCarriesCandidatesMatchesAndMask) {
   EXPECT_DOUBLE_EQ(out.candidates(0).colour_similarity(), r->candidates[0].colour_similarity);
   EXPECT_DOUBLE_EQ(out.candidates(0).shape_similarity(), r->candidates[0].shape_similarity);
   EXPECT_DOUBLE_EQ(out.candidates(0).train_scale_m(), models[1].train_scale_m);
+  EXPECT_DOUBLE_EQ(out.candidates(0).train_silhouette_scale_m(),
+                   models[1].train_silhouette_scale_m);
+  EXPECT_GT(models[1].train_region_silhouette_scale_m, 0);
+  EXPECT_DOUBLE_EQ(out.candidates(0).train_region_silhouette_scale_m(),
+                   models[1].train_region_silhouette_scale_m);
   EXPECT_DOUBLE_EQ(out.scale_m(), r->measurement->scale.scale_m);
   const StereoMeasurement& m = *r->measurement;
   ASSERT_EQ(out.matches_size(), static_cast<int>(m.matches.size()));
@@ -382,6 +387,8 @@ TEST(StereoConvertTest, RecognitionResponseCarriesCandidatesMatchesAndMask) {
 TEST(StereoConvertTest, MeasuredExample) {
   StereoExample e;
   e.scale_m = 0.42;
+  e.silhouette_scale_m = 0.5;
+  e.region_silhouette_scale_m = 0.4;
   e.matches = 9;
   e.colour.regions.push_back({Rgb(200, 30, 40), 3, 0.75});
   e.colour.regions.push_back({Rgb(10, 20, 250), 12, 0.25});
@@ -389,6 +396,8 @@ TEST(StereoConvertTest, MeasuredExample) {
   MeasuredStereoExampleToProto(17, e, &out);
   EXPECT_EQ(out.example_id(), 17);
   EXPECT_DOUBLE_EQ(out.scale_m(), 0.42);
+  EXPECT_DOUBLE_EQ(out.silhouette_scale_m(), 0.5);
+  EXPECT_DOUBLE_EQ(out.region_silhouette_scale_m(), 0.4);
   EXPECT_EQ(out.matches(), 9);
   ASSERT_EQ(out.colours_size(), 2);
   EXPECT_DOUBLE_EQ(out.colours(0).r(), 200);

@@ -355,6 +355,50 @@ TEST(StereoRecogniserTest, AnObjectSmallerThanAPanelOfItsColoursIsFound) {
   EXPECT_GT(testing::MaskIoU(found->measurement->left.mask, test.mask), 0.9);
 }
 
+// A part of the object in its colour but apart from its body (an arm beside a robot),
+// `gap_px` right of the body and as tall, `width_px` wide, at the body's disparity, and
+// in the object's mask.
+void AddApartPart(Scene* s, int gap_px, int width_px, double z_m) {
+  const cv::Rect body = cv::boundingRect(s->mask);
+  const cv::Rect part(body.br().x + gap_px, body.y, width_px, body.height);
+  const int d = cvRound(testing::kRigFx * testing::kRigBaselineM / z_m);
+  cv::rectangle(s->pair.left, part, kRed, cv::FILLED);
+  cv::rectangle(s->pair.right, part - cv::Point(d, 0), kRed, cv::FILLED);
+  s->mask(part).setTo(255);
+}
+
+// A class registered with a part apart from its body: the mark's silhouette scale takes
+// the part, the largest region of the class's colours (what recognition measures) does
+// not. Compared with the region's scale, the body found in another pair is the class.
+TEST(StereoRecogniserTest, AClassWithAPartApartFromItsBodyIsFoundByTheBodysScale) {
+  Scene train = DrawStereoScene(SquareOutline(0.2), 1.2, kRed, 15);
+  Scene test = DrawStereoScene(SquareOutline(0.2), 1.2, kRed, 16);
+  AddApartPart(&train, 130, 20, 1.2);
+  AddApartPart(&test, 130, 20, 1.2);
+  const StereoExample e = MustMake(train);
+  EXPECT_GT(e.silhouette_scale_m, 1.8 * test.true_scale);
+  EXPECT_NEAR(e.region_silhouette_scale_m, test.true_scale, 0.05 * test.true_scale);
+
+  StereoRecogniser::Params mark_only;
+  mark_only.compare_region_scale = false;
+  const StereoRecogniser marked(mark_only), with_region({});
+  ASSERT_TRUE(with_region.params().compare_region_scale);
+  const std::vector<StereoClassModel> models = {*marked.Prepare({1, "robot", {e}})};
+  EXPECT_EQ(models[0].train_region_silhouette_scale_m, e.region_silhouette_scale_m);
+
+  Result<StereoRecognition> refused = marked.Recognise(test.pair, models);
+  ASSERT_TRUE(refused.ok()) << refused.status().ToString();
+  ASSERT_TRUE(refused->candidates[0].measured) << refused->candidates[0].why_not;
+  EXPECT_NEAR(refused->candidates[0].silhouette_scale_m, test.true_scale, 0.05 * test.true_scale);
+  EXPECT_GT(refused->candidates[0].silhouette_error_p, marked.params().max_error_p_fused);
+  EXPECT_EQ(refused->answer, -1);
+
+  Result<StereoRecognition> found = with_region.Recognise(test.pair, models);
+  ASSERT_TRUE(found.ok()) << found.status().ToString();
+  ASSERT_EQ(found->answer, 0) << found->candidates[0].why_not;
+  EXPECT_LT(found->candidates[0].silhouette_error_p, 3);
+}
+
 // A poster of the class's colour, size and shape painted on a textured wall passes the
 // class's colour, scale and shape; only its relief tells it from the object, which
 // stands before the same wall.
@@ -414,6 +458,49 @@ TEST(StereoExampleMakerTest, BoxBecomesTheObjectsMaskNotTheBox) {
   Result<StereoExample> e = maker.Make(s.pair, *mask);
   ASSERT_TRUE(e.ok()) << e.status().ToString();
   EXPECT_NEAR(e->silhouette_scale_m, s.true_scale, 0.05 * s.true_scale);
+}
+
+// The region of the colours within a mark: the body of an object with a part apart from
+// it, the whole of one without; refusals name the problem.
+TEST(StereoExampleMakerTest, TheRegionOfTheColoursInAMarkIsTheBody) {
+  const testing::DrawnStereoScene square =
+      DrawStereoScene(SquareOutline(0.3), 1.2, testing::kDrawnRed, 11);
+  testing::DrawnStereoScene two_parts = square;
+  two_parts.pair.left = square.pair.left.clone();
+  two_parts.pair.right = square.pair.right.clone();
+  two_parts.mask = square.mask.clone();
+  AddApartPart(&two_parts, 40, 24, 1.2);
+  const StereoExampleMaker maker((StereoExampleMaker::Params()));
+  const StereoMeasurer measurer((StereoMeasurer::Params()));
+  Result<StereoExample> whole = maker.Make(square.pair, square.mask);
+  ASSERT_TRUE(whole.ok()) << whole.status().ToString();
+  EXPECT_NEAR(whole->region_silhouette_scale_m, whole->silhouette_scale_m,
+              0.02 * whole->silhouette_scale_m);
+
+  const StereoPairNoise noise = StereoMeasurer::EstimateNoise(two_parts.pair);
+  Result<ColourSegmentation> body =
+      measurer.FindInMark(two_parts.pair, whole->colour, two_parts.mask, noise);
+  ASSERT_TRUE(body.ok()) << body.status().ToString();
+  EXPECT_GT(testing::MaskIoU(body->mask, square.mask), 0.95);
+  EXPECT_GT(body->colour_similarity, 0.9);
+  Result<StereoExample> parted = maker.Make(two_parts.pair, two_parts.mask);
+  ASSERT_TRUE(parted.ok()) << parted.status().ToString();
+  EXPECT_GT(parted->silhouette_scale_m, 1.15 * parted->region_silhouette_scale_m);
+  EXPECT_NEAR(parted->region_silhouette_scale_m, square.true_scale, 0.05 * square.true_scale);
+
+  cv::Mat background = cv::Mat::zeros(square.mask.size(), CV_8UC1);
+  background(cv::Rect(10, 400, 30, 30)).setTo(255);
+  background &= ~square.mask;
+  const Result<ColourSegmentation> nothing =
+      measurer.FindInMark(square.pair, whole->colour, background, noise);
+  EXPECT_EQ(nothing.status().code(), StatusCode::kNotFound) << nothing.status().ToString();
+  const Result<ColourSegmentation> empty = measurer.FindInMark(
+      square.pair, whole->colour, cv::Mat::zeros(square.mask.size(), CV_8UC1), noise);
+  EXPECT_EQ(empty.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(empty.status().message().find("mask: empty"), std::string::npos);
+  const Result<ColourSegmentation> small =
+      measurer.FindInMark(square.pair, whole->colour, cv::Mat::ones(10, 10, CV_8UC1), noise);
+  EXPECT_EQ(small.status().code(), StatusCode::kInvalidArgument);
 }
 
 TEST(StereoExampleMakerTest, BadBoxesAreRefusedByName) {

@@ -86,6 +86,16 @@ Result<StereoExample> StereoExampleMaker::Make(const StereoPair& pair,
   example.matches = m->thesis_status.ok() ? static_cast<int>(m->matches.size()) : 0;
   example.silhouette_scale_m = m->silhouette.scale_m;
   example.boundary = std::move(m->left.boundary);
+  if (!object_mask.empty()) {
+    // The object as recognition will find it, measured as marked (see
+    // region_silhouette_scale_m). Nothing of it found: the mark's scale stands alone.
+    Result<ColourSegmentation> region = measurer_.FindInMark(pair, example.colour, object_mask,
+                                                             StereoMeasurer::EstimateNoise(pair));
+    if (region.ok()) {
+      Result<StereoMeasurement> found = measurer_.MeasureMarked(pair, example.colour, region->mask);
+      if (found.ok()) example.region_silhouette_scale_m = found->silhouette.scale_m;
+    }
+  }
   return example;
 }
 

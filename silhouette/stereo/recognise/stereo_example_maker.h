@@ -27,7 +27,9 @@ class StereoExampleMaker {
   // `object_mask`: CV_8UC1 over the left image, nonzero on the object; empty = the
   // clusterer's background rule (the object is what does not touch the border). With a
   // mask, the object is that mask and its match in the right image
-  // (StereoMeasurer::MeasureMarked), not a fresh colour segmentation of both views.
+  // (StereoMeasurer::MeasureMarked), not a fresh colour segmentation of both views; the
+  // region of its colours within the mask (StereoMeasurer::FindInMark) gives
+  // region_silhouette_scale_m.
   // Errors of the stages, prefixed ("colour clustering: ...", "silhouette scale: ...",
   // "right image: ..." when the marked object is not found there).
   // A pair on which the thesis's chain finds no D still gives an example, with

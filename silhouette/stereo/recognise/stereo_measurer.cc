@@ -72,28 +72,32 @@ StereoPairNoise StereoMeasurer::EstimateNoise(const StereoPair& pair) {
   return StereoPairNoise{left.ok() ? *left : -1, right.ok() ? *right : -1};
 }
 
-Result<ColourSegmentation> StereoMeasurer::SegmentIn(const cv::Mat& image,
-                                                     std::optional<cv::Rect> region,
-                                                     const ColourDescriptor& colour,
-                                                     double noise_sigma) const {
+Result<std::vector<ColourSegmentation>> StereoMeasurer::SegmentIn(const cv::Mat& image,
+                                                                  const cv::Rect& region,
+                                                                  const ColourDescriptor& colour,
+                                                                  int max_regions,
+                                                                  double noise_sigma) const {
   const cv::Rect whole(0, 0, image.cols, image.rows);
-  const cv::Rect r = region ? (*region & whole) : whole;
-  if (r == whole) return segmenter_.Segment(image, colour, noise_sigma);
+  const cv::Rect r = region & whole;
+  if (r == whole) return segmenter_.SegmentRegions(image, colour, max_regions, noise_sigma);
   if (r.area() == 0) return Status::NotFound("the region to search is outside the image");
   ColourSegmenter::Params p = params_.segmenter;
   // The same smallest object, in pixels, as on the whole image.
   p.min_object_fraction =
       std::min(0.999, p.min_object_fraction * static_cast<double>(image.total()) / r.area());
-  Result<ColourSegmentation> s =
-      ColourSegmenter(p, segmenter_.palette()).Segment(image(r).clone(), colour, noise_sigma);
-  if (!s.ok()) return s;
+  SILHOUETTE_ASSIGN_OR_RETURN(
+      std::vector<ColourSegmentation> found,
+      ColourSegmenter(p, segmenter_.palette())
+          .SegmentRegions(image(r).clone(), colour, max_regions, noise_sigma));
   // Back to whole-image coordinates.
-  cv::Mat mask = cv::Mat::zeros(image.size(), CV_8UC1);
-  s->mask.copyTo(mask(r));
-  s->mask = mask;
-  s->box += r.tl();
-  for (cv::Point& q : s->boundary) q += r.tl();
-  return s;
+  for (ColourSegmentation& s : found) {
+    cv::Mat mask = cv::Mat::zeros(image.size(), CV_8UC1);
+    s.mask.copyTo(mask(r));
+    s.mask = mask;
+    s.box += r.tl();
+    for (cv::Point& q : s.boundary) q += r.tl();
+  }
+  return found;
 }
 
 Status StereoMeasurer::MeasureThesisScale(const StereoCalibration& calibration,
@@ -166,6 +170,46 @@ Result<std::vector<ColourSegmentation>> StereoMeasurer::FindInLeft(const StereoP
   return regions;
 }
 
+Result<ColourSegmentation> StereoMeasurer::FindInMark(const StereoPair& pair,
+                                                      const ColourDescriptor& colour,
+                                                      const cv::Mat& left_mask,
+                                                      const StereoPairNoise& noise) const {
+  SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
+  SILHOUETTE_RETURN_IF_ERROR(ValidateStereoPair(pair));
+  if (left_mask.type() != CV_8UC1 || left_mask.size() != pair.left.size()) {
+    return Status::InvalidArgument("mask: need CV_8UC1 of the left image's size");
+  }
+  const cv::Mat mark = left_mask != 0;
+  const cv::Rect box = cv::boundingRect(mark);
+  if (box.area() == 0) return Status::InvalidArgument("mask: empty");
+  // Ours: the body and up to three parts or background patches of the colours in the box.
+  constexpr int kRegionsInMark = 4;
+  Result<std::vector<ColourSegmentation>> regions =
+      SegmentIn(pair.left, box, colour, kRegionsInMark, noise.left_sigma);
+  if (!regions.ok()) return regions.status().WithPrefix("left image");
+  cv::Mat best;
+  int best_inside = 0;
+  for (const ColourSegmentation& r : *regions) {
+    cv::Mat inside = r.mask & mark;
+    const int n = cv::countNonZero(inside);
+    if (n > best_inside) best_inside = n, best = std::move(inside);
+  }
+  if (best_inside == 0) {
+    return Status::NotFound("left image: no region of the colours lies in the mask");
+  }
+  // The mark can split a region that left it (a wall patch joining the object).
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(best, labels, stats, centroids, 8, CV_32S);
+  int largest = 1;
+  for (int c = 2; c < n; ++c) {
+    if (stats.at<int>(c, cv::CC_STAT_AREA) > stats.at<int>(largest, cv::CC_STAT_AREA)) largest = c;
+  }
+  Result<ColourSegmentation> described =
+      segmenter_.Describe(pair.left, cv::Mat(labels == largest), colour, noise.left_sigma);
+  if (!described.ok()) return described.status().WithPrefix("left image");
+  return described;
+}
+
 Result<StereoMeasurement> StereoMeasurer::MeasureRegion(
     const StereoPair& pair, const ColourDescriptor& colour, ColourSegmentation left,
     StageTimes* times, const StereoPairNoise& noise,
@@ -191,10 +235,11 @@ Result<StereoMeasurement> StereoMeasurer::MeasureLeftRegion(
     const cv::Rect& b = left.box;
     const int x0 = b.x - static_cast<int>(std::ceil(params_.matcher.max_disparity_px)) - margin;
     const cv::Rect band(x0, b.y - margin, b.x + b.width + margin - x0, b.height + 2 * margin);
-    Result<ColourSegmentation> right = SegmentIn(pair.right, band, colour, noise.right_sigma);
+    Result<std::vector<ColourSegmentation>> right =
+        SegmentIn(pair.right, band, colour, 1, noise.right_sigma);
     if (!right.ok()) return right.status().WithPrefix("right image");
     m.left = std::move(left);
-    m.right = std::move(*right);
+    m.right = std::move(right->front());
   }
   SILHOUETTE_RETURN_IF_ERROR(MeasureScales(pair.calibration, scene_rectified, &m, times));
   return m;

@@ -103,6 +103,17 @@ class StereoMeasurer {
                                                      int max_regions, const StereoPairNoise& noise,
                                                      StageTimes* times = nullptr) const;
 
+  // The region of `colour` that recognition would find of the object `left_mask` marks
+  // (CV_8UC1 over the left image, nonzero on it): of the few best regions of the colours
+  // within the mark's box, the one that covers most of the mark, cut to the mark and to
+  // its largest connected part, described as FindInLeft() describes a region. For
+  // registration: parts of an object apart from that region are marked but never found.
+  // Errors: InvalidArgument for a bad pair, Params or mask; NotFound ("left image: ...")
+  // when no region of the colours lies in the mark.
+  Result<ColourSegmentation> FindInMark(const StereoPair& pair, const ColourDescriptor& colour,
+                                        const cv::Mat& left_mask,
+                                        const StereoPairNoise& noise) const;
+
   // A region `left` of the left image (one of FindInLeft()'s, or any region as the
   // segmenter describes it) measured as Measure() measures its best one: the right view
   // segmented in its band, then the scales. Errors as Measure()'s, and InvalidArgument
@@ -132,10 +143,11 @@ class StereoMeasurer {
   const Params& params() const { return params_; }
 
  private:
-  // The segmentation of `colour` within `region` of `image` (clipped; nullopt: all of
-  // it), in whole-image coordinates, with the whole image's smallest-object size.
-  Result<ColourSegmentation> SegmentIn(const cv::Mat& image, std::optional<cv::Rect> region,
-                                       const ColourDescriptor& colour, double noise_sigma) const;
+  // The up to `max_regions` best regions of `colour` within `region` of `image`
+  // (clipped), in whole-image coordinates, with the whole image's smallest-object size.
+  Result<std::vector<ColourSegmentation>> SegmentIn(const cv::Mat& image, const cv::Rect& region,
+                                                    const ColourDescriptor& colour, int max_regions,
+                                                    double noise_sigma) const;
   // MeasureRegion() after its checks (Measure()'s best region too).
   Result<StereoMeasurement> MeasureLeftRegion(const StereoPair& pair,
                                               const ColourDescriptor& colour,

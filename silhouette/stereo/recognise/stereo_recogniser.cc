@@ -162,12 +162,12 @@ Result<StereoClassModel> StereoRecogniser::Prepare(const StereoSignature& signat
   model.class_id = signature.class_id;
   model.class_name = signature.class_name;
   model.colour = signature.examples.front().colour;
-  std::vector<double> scales, silhouette_scales;
+  std::vector<double> scales, silhouette_scales, region_scales;
   for (size_t i = 0; i < signature.examples.size(); ++i) {
     const StereoExample& e = signature.examples[i];
     const std::string field =
         "class '" + signature.class_name + "' example " + std::to_string(i) + ": ";
-    for (double v : {e.scale_m, e.silhouette_scale_m}) {
+    for (double v : {e.scale_m, e.silhouette_scale_m, e.region_silhouette_scale_m}) {
       if (!(v >= 0) || !std::isfinite(v)) {
         return Status::InvalidArgument(field + "scales must be finite and >= 0");
       }
@@ -177,12 +177,14 @@ Result<StereoClassModel> StereoRecogniser::Prepare(const StereoSignature& signat
     }
     if (e.scale_m > 0) scales.push_back(e.scale_m);
     if (e.silhouette_scale_m > 0) silhouette_scales.push_back(e.silhouette_scale_m);
+    if (e.region_silhouette_scale_m > 0) region_scales.push_back(e.region_silhouette_scale_m);
     ContourFeatures shape = ShapeFeatures(e.boundary);
     if (!shape.empty()) model.shapes.push_back(std::move(shape));
   }
   // The median: one badly matched training pair does not move trainD.
   model.train_scale_m = Median(scales);
   model.train_silhouette_scale_m = Median(silhouette_scales);
+  model.train_region_silhouette_scale_m = Median(region_scales);
   return model;
 }
 
@@ -194,7 +196,8 @@ bool StereoRecogniser::LeakSuspected(const StereoClassModel& model,
   // heldout_dev a dark grey class took a grey table top cut out of its region, a wrong
   // class and an answer where none was right (docs/EVALUATION_STEREO.md).
   return model.train_silhouette_scale_m > 0 && c.silhouette_error_p > params_.max_error_p_fused &&
-         c.silhouette_scale_m > model.train_silhouette_scale_m;
+         c.silhouette_scale_m >
+             std::max(model.train_silhouette_scale_m, model.train_region_silhouette_scale_m);
 }
 
 double StereoRecogniser::CutScoreBound(double colour_similarity) const {
@@ -314,6 +317,13 @@ Status StereoRecogniser::Score(const StereoClassModel& model, const StereoMeasur
   if (model.train_silhouette_scale_m > 0) {
     SILHOUETTE_ASSIGN_OR_RETURN(c->silhouette_error_p,
                                 ErrorP(model.train_silhouette_scale_m, c->silhouette_scale_m));
+    if (params_.rule == StereoRule::kFused && params_.compare_region_scale &&
+        model.train_region_silhouette_scale_m > 0) {
+      SILHOUETTE_ASSIGN_OR_RETURN(
+          const double region_error_p,
+          ErrorP(model.train_region_silhouette_scale_m, c->silhouette_scale_m));
+      c->silhouette_error_p = std::min(c->silhouette_error_p, region_error_p);
+    }
   }
   if (m.thesis_status.ok()) {
     c->scale_m = m.scale.scale_m;

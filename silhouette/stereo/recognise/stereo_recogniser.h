@@ -40,6 +40,8 @@ struct StereoClassModel {
   double train_scale_m = 0;  // trainD: the median of the examples' D (0: none has one)
   // The median of the examples' silhouette scales (0: none has one, older examples).
   double train_silhouette_scale_m = 0;
+  // The median of their region_silhouette_scale_m (0: none has one).
+  double train_region_silhouette_scale_m = 0;
   std::vector<ContourFeatures> shapes;  // per example with usable features, its outline's
 };
 
@@ -47,13 +49,15 @@ enum class StereoRule : int { kThesis = 1, kFused = 2 };
 const char* StereoRuleName(StereoRule rule);  // "thesis", "fused"
 
 struct StereoCandidate {
-  int model = -1;                   // index into the models passed to Recognise()
-  bool measured = false;            // colours found and a 3D scale measured
-  std::string why_not;              // when not measured: the stage's message
-  double scale_m = 0;               // testD under this class's colours (0: no D measured)
-  double error_p = 100;             // eq. 3.6 on D; 100 when not measured
-  double silhouette_scale_m = 0;    // the silhouette scale under this class's colours
-  double silhouette_error_p = 100;  // eq. 3.6 on the silhouette scales; 100 when either is 0
+  int model = -1;                 // index into the models passed to Recognise()
+  bool measured = false;          // colours found and a 3D scale measured
+  std::string why_not;            // when not measured: the stage's message
+  double scale_m = 0;             // testD under this class's colours (0: no D measured)
+  double error_p = 100;           // eq. 3.6 on D; 100 when not measured
+  double silhouette_scale_m = 0;  // the silhouette scale under this class's colours
+  // Eq. 3.6 on the silhouette scales; 100 when either is 0. Under kFused with
+  // compare_region_scale, the smaller of those against the class's two scales.
+  double silhouette_error_p = 100;
   // The errorP the rule compared: error_p (kThesis); silhouette_error_p, or error_p for
   // a class without a silhouette scale (kFused).
   double rule_error_p = 100;
@@ -129,6 +133,13 @@ class StereoRecogniser {
     // 63.3 %; 0.9: 86.6 / 90.0 / 63.2 % with the fewest false positives of these; 0.95:
     // 86.5 / 90.9 / 62.6 %.
     double other_region_min_score = 0.9;
+    // kFused (ours): the silhouette scale is also compared with the class's region scale
+    // (StereoExample::region_silhouette_scale_m), and the closer of the two counts. The
+    // largest region of a class's colours is what recognition measures; a class with
+    // parts apart from it (the robot's arms) was registered larger than it is ever found
+    // (development split 87.3 % -> 88.2 %, robot 62 -> 72 %; beyond the thesis's ranges
+    // 63.6 % -> 65.7 %, no pair lost).
+    bool compare_region_scale = true;
     // kFused (ours): a class whose silhouette scale comes out larger than trained, beyond
     // max_error_p_fused, is measured once more on its masks cut free of the textured wall
     // or floor they joined (SceneDisparity where the region lies, BackgroundCut), and the
