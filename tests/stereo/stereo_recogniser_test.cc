@@ -258,12 +258,14 @@ struct CutComparison {
 };
 
 CutComparison RecogniseBeforeAPanel(const std::function<cv::Rect(const cv::Rect&)>& wall,
-                                    const cv::Scalar& off_line) {
+                                    const cv::Scalar& off_line,
+                                    const StereoRecogniser::Params& params = {}) {
   const Scene train = DrawStereoScene(SquareOutline(0.3), 1.2, kRed, 15);
   CutComparison out;
   out.test = DrawStereoScene(SquareOutline(0.3), 1.2, kRed, 16);
   AddShadedPanel(&out.test, wall(cv::boundingRect(out.test.mask)), 12, off_line);
-  StereoRecogniser::Params off;
+  out.cut_params = params;
+  StereoRecogniser::Params off = params;
   off.cut_background = false;
   const StereoRecogniser plain(off), with_cut(out.cut_params);
   const std::vector<StereoClassModel> models = {*plain.Prepare({1, "box", {MustMake(train)}})};
@@ -322,6 +324,29 @@ TEST(StereoRecogniserTest, ARegionWhoseWallPulledItsColoursOffIsCutToo) {
   const StereoCandidate& c = r.cut->candidates[0];
   ASSERT_TRUE(c.background_cut);
   EXPECT_GE(c.score, r.cut_params.other_region_min_score);
+  EXPECT_EQ(r.cut->answer, 0);
+  EXPECT_NEAR(c.silhouette_scale_m, r.test.true_scale, 0.1 * r.test.true_scale);
+}
+
+// A strip of wall in the object's shades joins it: the region is measured only a little
+// larger than trained (within max_error_p_fused), and is refused, here by a stricter
+// min_score. It is cut all the same, and its cut is accepted.
+TEST(StereoRecogniserTest, ARegionALittleLargerThanTrainedAndRefusedIsCut) {
+  StereoRecogniser::Params strict;
+  strict.min_score = 0.96;
+  const CutComparison r = RecogniseBeforeAPanel(
+      [](const cv::Rect& box) { return cv::Rect(box.br().x - 10, box.y, 60, box.height); },
+      cv::Scalar(0, 5, 0), strict);
+  ASSERT_TRUE(r.joined.ok()) << r.joined.status().ToString();
+  const StereoCandidate& j = r.joined->candidates[0];
+  ASSERT_TRUE(j.measured) << j.why_not;
+  EXPECT_GT(j.silhouette_scale_m, 1.2 * r.test.true_scale);
+  EXPECT_LE(j.silhouette_error_p, strict.max_error_p_fused);
+  EXPECT_FALSE(j.accepted);
+
+  ASSERT_TRUE(r.cut.ok()) << r.cut.status().ToString();
+  const StereoCandidate& c = r.cut->candidates[0];
+  ASSERT_TRUE(c.background_cut);
   EXPECT_EQ(r.cut->answer, 0);
   EXPECT_NEAR(c.silhouette_scale_m, r.test.true_scale, 0.1 * r.test.true_scale);
 }

@@ -190,12 +190,16 @@ Result<StereoClassModel> StereoRecogniser::Prepare(const StereoSignature& signat
 
 bool StereoRecogniser::LeakSuspected(const StereoClassModel& model,
                                      const StereoCandidate& c) const {
-  // Measured larger than trained. A region whose own colours could not make it accepted
-  // (a wall in a shade off the class's colours pulled them down) is cut too, but must then
-  // score other_region_min_score (CutBackgroundAndRescore): at min_score alone, on
-  // heldout_dev a dark grey class took a grey table top cut out of its region, a wrong
-  // class and an answer where none was right (docs/EVALUATION_STEREO.md).
-  return model.train_silhouette_scale_m > 0 && c.silhouette_error_p > params_.max_error_p_fused &&
+  // Not accepted, and measured larger than trained: by any amount, since a joined patch
+  // of wall or occluder also pulls the colours down, and a region 1.6x its size (errorP
+  // 23) was refused for its colours alone (development 88.2 % -> 89.1 %, no pair lost;
+  // beyond errorP max_error_p_fused only: 88.2 %). A region whose own colours could not
+  // make it accepted (a wall in a shade off the class's colours pulled them down) is cut
+  // too, but must then score other_region_min_score (CutBackgroundAndRescore): at
+  // min_score alone, on heldout_dev a dark grey class took a grey table top cut out of
+  // its region, a wrong class and an answer where none was right
+  // (docs/EVALUATION_STEREO.md).
+  return model.train_silhouette_scale_m > 0 && !c.accepted &&
          c.silhouette_scale_m >
              std::max(model.train_silhouette_scale_m, model.train_region_silhouette_scale_m);
 }
@@ -204,17 +208,34 @@ double StereoRecogniser::CutScoreBound(double colour_similarity) const {
   return FusedScore(params_, 0, colour_similarity, 1);
 }
 
+Result<const SceneDisparity*> StereoRecogniser::DisparityOver(const StereoPair& pair,
+                                                              const StereoPairNoise& noise,
+                                                              const cv::Rect& region,
+                                                              DisparityCache* cache) const {
+  for (const auto& [covered, d] : *cache) {
+    if ((region & covered) == region) return &d;
+  }
+  SILHOUETTE_ASSIGN_OR_RETURN(
+      SceneDisparity d,
+      ComputeSceneDisparity(pair.left, pair.right, noise.left_sigma, params_.disparity, region));
+  cache->emplace_back(region, std::move(d));
+  return &cache->back().second;
+}
+
 Status StereoRecogniser::CutBackgroundAndRescore(const StereoPair& pair,
                                                  const StereoPairNoise& noise,
                                                  const StereoClassModel& model, StereoCandidate* c,
-                                                 StereoMeasurement* m, StageTimes* times) const {
+                                                 StereoMeasurement* m, DisparityCache* disparities,
+                                                 StageTimes* times) const {
   ScopedStageTimer timer(times, "background_cut");
-  // Where the region lies.
-  SILHOUETTE_ASSIGN_OR_RETURN(const SceneDisparity d,
-                              ComputeSceneDisparity(pair.left, pair.right, noise.left_sigma,
-                                                    params_.disparity, m->left.box));
+  // Where the region lies, over the box its relief needs: the answer's relief, when it is
+  // this region or its cut, takes the same map.
+  SILHOUETTE_ASSIGN_OR_RETURN(
+      const SceneDisparity* d,
+      DisparityOver(pair, noise, ReliefBox(m->left.mask, params_.disparity.shrink, params_.relief),
+                    disparities));
   SILHOUETTE_ASSIGN_OR_RETURN(const BackgroundCut left,
-                              CutBackground(m->left.mask, d, params_.background_cut));
+                              CutBackground(m->left.mask, *d, params_.background_cut));
   if (left.planes == 0 || cv::countNonZero(left.mask) == 0) return Status::Ok();
   // Two masks cut apart independently disagree at the corners the cut rounds, and the
   // silhouette scale takes their disagreement for depth: the cut region is measured as a
@@ -294,14 +315,14 @@ Result<StereoMeasurement> StereoRecogniser::MeasureClass(
 
 Status StereoRecogniser::CheckRelief(const StereoPair& pair, const StereoPairNoise& noise,
                                      const StereoMeasurement& m, StereoCandidate* c,
-                                     StageTimes* times) const {
+                                     DisparityCache* disparities, StageTimes* times) const {
   ScopedStageTimer timer(times, "relief");
   SILHOUETTE_ASSIGN_OR_RETURN(
-      const SceneDisparity d,
-      ComputeSceneDisparity(pair.left, pair.right, noise.left_sigma, params_.disparity,
-                            ReliefBox(m.left.mask, params_.disparity.shrink, params_.relief)));
+      const SceneDisparity* d,
+      DisparityOver(pair, noise, ReliefBox(m.left.mask, params_.disparity.shrink, params_.relief),
+                    disparities));
   SILHOUETTE_ASSIGN_OR_RETURN(const RegionRelief relief,
-                              MeasureRegionRelief(m.left.mask, d, params_.relief));
+                              MeasureRegionRelief(m.left.mask, *d, params_.relief));
   c->relief_step_fraction = relief.step_fraction;
   c->relief_disparity_px = relief.median_disparity_px;
   if (relief.flat) {
@@ -428,6 +449,7 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
   if (colours_found > 0 && unrectified == colours_found && !scene_rectified()) {
     return last_unrectified;
   }
+  DisparityCache disparities;
   if (params_.rule == StereoRule::kFused && params_.cut_background) {
     // Suspected leaks, the most promising first, while a cut could still give an
     // answer better than the best accepted one: the cut never changes an answer it skips.
@@ -444,8 +466,8 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
                      [&](auto* a, auto* b) { return bound(a) > bound(b); });
     for (StereoCandidate* c : suspects) {
       if (bound(c) <= best_accepted) break;
-      SILHOUETTE_RETURN_IF_ERROR(CutBackgroundAndRescore(pair, noise, models[c->model], c,
-                                                         &*measurements[c->model], &out.times));
+      SILHOUETTE_RETURN_IF_ERROR(CutBackgroundAndRescore(
+          pair, noise, models[c->model], c, &*measurements[c->model], &disparities, &out.times));
       if (c->accepted) best_accepted = std::max(best_accepted, c->score);
     }
   }
@@ -462,7 +484,8 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
     StereoCandidate& c = out.candidates[i];
     if (!c.measured) break;
     if (c.accepted && params_.rule == StereoRule::kFused && params_.check_relief) {
-      SILHOUETTE_RETURN_IF_ERROR(CheckRelief(pair, noise, *measurements[c.model], &c, &out.times));
+      SILHOUETTE_RETURN_IF_ERROR(
+          CheckRelief(pair, noise, *measurements[c.model], &c, &disparities, &out.times));
     }
     if (!c.flat) {
       best = i;

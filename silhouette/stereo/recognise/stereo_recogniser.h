@@ -140,12 +140,13 @@ class StereoRecogniser {
     // (development split 87.3 % -> 88.2 %, robot 62 -> 72 %; beyond the thesis's ranges
     // 63.6 % -> 65.7 %, no pair lost).
     bool compare_region_scale = true;
-    // kFused (ours): a class whose silhouette scale comes out larger than trained, beyond
-    // max_error_p_fused, is measured once more on its masks cut free of the textured wall
-    // or floor they joined (SceneDisparity where the region lies, BackgroundCut), and the
+    // kFused (ours): a class not accepted whose silhouette scale comes out larger than
+    // trained is measured once more on its masks cut free of the textured wall, floor or
+    // occluder they joined (SceneDisparity where the region lies, BackgroundCut), and the
     // better scoring of the two measurements stands; where the region's colours could not
     // reach min_score (the wall's pixels pulled them off), the cut must score
-    // other_region_min_score (development 86.6 % -> 87.3 %, no pair lost).
+    // other_region_min_score (development 86.6 % -> 87.3 %, no pair lost; cutting every
+    // such region, not only those beyond max_error_p_fused: 88.2 % -> 89.1 %).
     // A room surface in a shade of the object's colours that touches it makes such a
     // leak (docs/EVALUATION_STEREO.md, "Where it is lost").
     bool cut_background = true;
@@ -214,16 +215,25 @@ class StereoRecogniser {
                                          const StereoClassModel& model,
                                          const std::function<bool()>& scene_rectified,
                                          StereoCandidate* c, StageTimes* times) const;
+  // The scene disparities of one pair computed so far (a background cut's serves the
+  // relief of its region after it): each over its region (full-size left pixels).
+  using DisparityCache = std::vector<std::pair<cv::Rect, SceneDisparity>>;
+  // A SceneDisparity of `pair` covering `region`: one in `cache` that does, else computed
+  // over `region` and kept there.
+  Result<const SceneDisparity*> DisparityOver(const StereoPair& pair, const StereoPairNoise& noise,
+                                              const cv::Rect& region, DisparityCache* cache) const;
   // `c` and its measurement `m` of `model` replaced by those on masks cut free of their
   // background, when that scores better; unchanged when no background is found or
   // nothing measurable is left.
   Status CutBackgroundAndRescore(const StereoPair& pair, const StereoPairNoise& noise,
                                  const StereoClassModel& model, StereoCandidate* c,
-                                 StereoMeasurement* m, StageTimes* times) const;
+                                 StereoMeasurement* m, DisparityCache* disparities,
+                                 StageTimes* times) const;
   // `c`, the answer, refused (accepted false, flat true) when its region `m` lies on the
   // surfaces around it; its relief recorded either way.
   Status CheckRelief(const StereoPair& pair, const StereoPairNoise& noise,
-                     const StereoMeasurement& m, StereoCandidate* c, StageTimes* times) const;
+                     const StereoMeasurement& m, StereoCandidate* c, DisparityCache* disparities,
+                     StageTimes* times) const;
   // The shape features of an outline; kinds that are degenerate for it are left out.
   ContourFeatures ShapeFeatures(const std::vector<cv::Point>& outline) const;
   // Mean over shape_descriptors of the best agreement with any of `model`'s shapes,
