@@ -328,6 +328,28 @@ TEST(StereoRecogniserTest, ARegionWhoseWallPulledItsColoursOffIsCutToo) {
   EXPECT_NEAR(c.silhouette_scale_m, r.test.true_scale, 0.1 * r.test.true_scale);
 }
 
+// The same region, but a new hypothesis must score more than its cut can: the cut is
+// refused, the region stands, and nothing is answered.
+TEST(StereoRecogniserTest, ACutOfARegionWhoseColoursCouldNotPassMustScoreTheOtherRegionBar) {
+  StereoRecogniser::Params demanding;
+  demanding.other_region_min_score = 0.999;
+  const CutComparison r = RecogniseBeforeAPanel(
+      [](const cv::Rect& box) {
+        return cv::Rect(box.x + box.width / 2, box.y - 120, 400, box.height + 240) &
+               cv::Rect(0, 0, 640, 480);
+      },
+      cv::Scalar(0, 5, 0), demanding);
+  ASSERT_TRUE(r.joined.ok()) << r.joined.status().ToString();
+  ASSERT_TRUE(r.cut.ok()) << r.cut.status().ToString();
+  const StereoCandidate& j = r.joined->candidates[0];
+  const StereoCandidate& c = r.cut->candidates[0];
+  EXPECT_LT(StereoRecogniser::FusedScore(demanding, 0, j.colour_similarity, 1),
+            demanding.min_score);
+  EXPECT_FALSE(c.background_cut);
+  EXPECT_DOUBLE_EQ(c.score, j.score);
+  EXPECT_EQ(r.cut->answer, -1);
+}
+
 // A strip of wall in the object's shades joins it: the region is measured only a little
 // larger than trained (within max_error_p_fused), and is refused, here by a stricter
 // min_score. It is cut all the same, and its cut is accepted.
