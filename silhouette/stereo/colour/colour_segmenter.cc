@@ -197,6 +197,19 @@ std::vector<cv::Point> LargestOuterBoundary(const cv::Mat& mask) {
   return boundary;
 }
 
+cv::Mat LargestConnectedRegion(const cv::Mat& mask) {
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  int largest = 0;
+  for (int c = 1; c < n; ++c) {
+    if (largest == 0 ||
+        stats.at<int>(c, cv::CC_STAT_AREA) > stats.at<int>(largest, cv::CC_STAT_AREA)) {
+      largest = c;
+    }
+  }
+  return largest == 0 ? cv::Mat(cv::Mat::zeros(mask.size(), CV_8UC1)) : cv::Mat(labels == largest);
+}
+
 Status ColourSegmenter::Params::Validate() const {
   if (rule != MatchRule::kShadedMean && rule != MatchRule::kPaletteIndex) {
     return FieldError("rule", "must be kShadedMean or kPaletteIndex", static_cast<int>(rule));

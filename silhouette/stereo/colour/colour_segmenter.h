@@ -54,6 +54,10 @@ struct ColourSegmentation {
 // pixel in findContours order; empty for an empty mask.
 std::vector<cv::Point> LargestOuterBoundary(const cv::Mat& mask);
 
+// The largest 8-connected region of `mask` (CV_8UC1, nonzero inside), 255 on it, 0 elsewhere
+// (the first of equal ones in scan order); all 0 for an empty mask.
+cv::Mat LargestConnectedRegion(const cv::Mat& mask);
+
 class ColourSegmenter {
  public:
   enum class MatchRule { kShadedMean = 0, kPaletteIndex = 1 };

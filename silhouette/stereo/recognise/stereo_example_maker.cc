@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "silhouette/stereo/colour/colour_image.h"
+#include "silhouette/stereo/colour/colour_segmenter.h"
 
 namespace silhouette {
 
@@ -50,21 +51,14 @@ Result<cv::Mat> StereoExampleMaker::MaskOfBox(const cv::Mat& left, const cv::Rec
   }
   const cv::Mat object = (labels == cv::GC_FGD) | (labels == cv::GC_PR_FGD);
   // The largest connected region: specks of a look-alike background are not the object.
-  cv::Mat components, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(object, components, stats, centroids, 8, CV_32S);
-  int best = 0;
-  for (int c = 1; c < n; ++c) {
-    if (best == 0 || stats.at<int>(c, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) {
-      best = c;
-    }
-  }
-  if (best == 0) {
+  const cv::Mat largest = LargestConnectedRegion(object);
+  if (cv::countNonZero(largest) == 0) {
     return Status::FailedPrecondition(
         "bbox: GrabCut found no object in the box (its colours match the surroundings); give "
         "a mask");
   }
   cv::Mat mask = cv::Mat::zeros(left.size(), CV_8UC1);
-  mask(roi).setTo(255, components == best);
+  largest.copyTo(mask(roi));
   return mask;
 }
 

@@ -198,14 +198,8 @@ Result<ColourSegmentation> StereoMeasurer::FindInMark(const StereoPair& pair,
     return Status::NotFound("left image: no region of the colours lies in the mask");
   }
   // The mark can split a region that left it (a wall patch joining the object).
-  cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(best, labels, stats, centroids, 8, CV_32S);
-  int largest = 1;
-  for (int c = 2; c < n; ++c) {
-    if (stats.at<int>(c, cv::CC_STAT_AREA) > stats.at<int>(largest, cv::CC_STAT_AREA)) largest = c;
-  }
   Result<ColourSegmentation> described =
-      segmenter_.Describe(pair.left, cv::Mat(labels == largest), colour, noise.left_sigma);
+      segmenter_.Describe(pair.left, LargestConnectedRegion(best), colour, noise.left_sigma);
   if (!described.ok()) return described.status().WithPrefix("left image");
   return described;
 }
