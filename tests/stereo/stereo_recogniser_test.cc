@@ -446,6 +446,83 @@ TEST(StereoRecogniserTest, AClassWithAPartApartFromItsBodyIsFoundByTheBodysScale
   EXPECT_LT(found->candidates[0].silhouette_error_p, 3);
 }
 
+// A part of the object in `bgr` directly above its body, `height_px` tall and as wide,
+// at the body's disparity, and in the object's mask.
+void AddTopPart(Scene* s, int height_px, const cv::Scalar& bgr, double z_m) {
+  const cv::Rect body = cv::boundingRect(s->mask);
+  const cv::Rect part(body.x, body.y - height_px, body.width, height_px);
+  const int d = cvRound(testing::kRigFx * testing::kRigBaselineM / z_m);
+  cv::rectangle(s->pair.left, part, bgr, cv::FILLED);
+  cv::rectangle(s->pair.right, part - cv::Point(d, 0), bgr, cv::FILLED);
+  s->mask(part).setTo(255);
+}
+
+// A red body under a blue head, and a one-colour class of the body's red registered a
+// little larger than the body: that class finds the body alone and matches its colour
+// exactly, the object's class finds it whole with its head a little off the trained
+// blue. The part scores higher; the whole holds it and fits its own scale better, and
+// answers.
+TEST(StereoRecogniserTest, APartInOneColourGivesWayToTheWholeObject) {
+  const cv::Scalar blue(200, 60, 20), blue_off(200, 78, 20);
+  Scene object_train = DrawStereoScene(SquareOutline(0.2), 1.2, kRed, 15);
+  Scene object_test = DrawStereoScene(SquareOutline(0.2), 1.2, kRed, 16);
+  AddTopPart(&object_train, 40, blue, 1.2);
+  AddTopPart(&object_test, 40, blue_off, 1.2);
+  const Scene body_class = DrawStereoScene(SquareOutline(0.24), 1.2, kRed, 17);
+
+  // A fixed colour tolerance, so that the head's other shade still matches. The relief
+  // is left out: the body's outline runs along the head, at its depth, and the drawn
+  // wall behind has no texture to show a step (the relief has its own tests).
+  StereoRecogniser::Params wholes;
+  wholes.measurer.segmenter.noise_tolerance_factor = 0;
+  wholes.check_relief = false;
+  ASSERT_GT(wholes.whole_min_cover, 0);
+  StereoRecogniser::Params parts = wholes;
+  parts.whole_min_cover = 0;
+  const StereoRecogniser part_first(parts), whole_first(wholes);
+  const std::vector<StereoClassModel> models = {
+      *whole_first.Prepare({1, "robot", {MustMake(object_train)}}),
+      *whole_first.Prepare({2, "tv", {MustMake(body_class)}})};
+
+  Result<StereoRecognition> part = part_first.Recognise(object_test.pair, models);
+  ASSERT_TRUE(part.ok()) << part.status().ToString();
+  ASSERT_EQ(part->candidates.size(), 2u);
+  ASSERT_EQ(part->answer, 0) << part->candidates[0].why_not;
+  EXPECT_EQ(models[part->candidates[0].model].class_name, "tv");
+  const StereoCandidate& robot = part->candidates[1];
+  ASSERT_TRUE(robot.accepted) << robot.why_not << " score " << robot.score;
+  EXPECT_LT(robot.rule_error_p, part->candidates[0].rule_error_p);
+  EXPECT_LT(robot.colour_similarity, part->candidates[0].colour_similarity);
+
+  Result<StereoRecognition> whole = whole_first.Recognise(object_test.pair, models);
+  ASSERT_TRUE(whole.ok()) << whole.status().ToString();
+  ASSERT_EQ(whole->answer, 0) << whole->candidates[0].why_not;
+  EXPECT_EQ(models[whole->candidates[0].model].class_name, "robot");
+  ASSERT_TRUE(whole->measurement.has_value());
+  EXPECT_GT(testing::MaskIoU(whole->measurement->left.mask, object_test.mask), 0.9);
+  EXPECT_EQ(models[whole->candidates[1].model].class_name, "tv");
+
+  // A whole that fits its class's scale worse than the part fits its own is no whole of
+  // it (a region that leaked into another thing of a colour): the part stands.
+  Scene larger_train = DrawStereoScene(SquareOutline(0.23), 1.2, kRed, 18);
+  AddTopPart(&larger_train, 46, blue, 1.2);
+  const Scene exact_body = DrawStereoScene(SquareOutline(0.2), 1.2, kRed, 19);
+  const std::vector<StereoClassModel> leak_models = {
+      *whole_first.Prepare({1, "robot", {MustMake(larger_train)}}),
+      *whole_first.Prepare({2, "tv", {MustMake(exact_body)}})};
+  Result<StereoRecognition> kept = whole_first.Recognise(object_test.pair, leak_models);
+  ASSERT_TRUE(kept.ok()) << kept.status().ToString();
+  ASSERT_EQ(kept->answer, 0) << kept->candidates[0].why_not;
+  EXPECT_EQ(leak_models[kept->candidates[0].model].class_name, "tv");
+  ASSERT_TRUE(kept->candidates[1].accepted) << kept->candidates[1].score;
+  EXPECT_GT(kept->candidates[1].rule_error_p, kept->candidates[0].rule_error_p);
+
+  // The body class alone still answers: a part with no whole beside it stands.
+  Result<StereoRecognition> alone = whole_first.Recognise(object_test.pair, {models[1]});
+  ASSERT_TRUE(alone.ok()) << alone.status().ToString();
+  EXPECT_EQ(alone->answer, 0) << alone->candidates[0].why_not;
+}
+
 // A poster of the class's colour, size and shape painted on a textured wall passes the
 // class's colour, scale and shape; only its relief tells it from the object, which
 // stands before the same wall.
