@@ -78,12 +78,6 @@ Status StereoRecogniser::Params::Validate() const {
   if (!InUnitRange(other_region_min_score)) {
     return Status::InvalidArgument("stereo.other_region_min_score: not in [0, 1]");
   }
-  if (!InUnitRange(whole_min_cover)) {
-    return Status::InvalidArgument("stereo.whole_min_cover: not in [0, 1]");
-  }
-  if (!(whole_min_area_ratio >= 1) || !std::isfinite(whole_min_area_ratio)) {
-    return Status::InvalidArgument("stereo.whole_min_area_ratio: must be >= 1");
-  }
   if (prefilter_shrink < 1 || prefilter_shrink > 16) {
     return Status::InvalidArgument("stereo.prefilter_shrink: must be in [1, 16]");
   }
@@ -319,26 +313,6 @@ Result<StereoMeasurement> StereoRecogniser::MeasureClass(
   return best;
 }
 
-void StereoRecogniser::PreferWholeObject(
-    const std::vector<std::optional<StereoMeasurement>>& measurements,
-    StereoRecognition* recognition) const {
-  std::vector<StereoCandidate>& candidates = recognition->candidates;
-  if (candidates.empty() || !candidates[0].accepted) return;
-  const cv::Mat& part = measurements[candidates[0].model]->left.mask;
-  const int part_area = cv::countNonZero(part);
-  for (size_t k = 1; k < candidates.size() && candidates[k].measured; ++k) {
-    const StereoCandidate& whole = candidates[k];
-    if (!whole.accepted || whole.rule_error_p >= candidates[0].rule_error_p) continue;
-    const cv::Mat& mask = measurements[whole.model]->left.mask;
-    if (cv::countNonZero(mask) < params_.whole_min_area_ratio * part_area ||
-        cv::countNonZero(mask & part) < params_.whole_min_cover * part_area) {
-      continue;
-    }
-    std::rotate(candidates.begin(), candidates.begin() + k, candidates.begin() + k + 1);
-    return;
-  }
-}
-
 Status StereoRecogniser::CheckRelief(const StereoPair& pair, const StereoPairNoise& noise,
                                      const StereoMeasurement& m, StereoCandidate* c,
                                      DisparityCache* disparities, StageTimes* times) const {
@@ -503,9 +477,6 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
                      if (a.measured != b.measured) return a.measured;
                      return a.score > b.score;
                    });
-  if (params_.rule == StereoRule::kFused && params_.whole_min_cover > 0) {
-    PreferWholeObject(measurements, &out);
-  }
   // The best candidate answers when it is accepted; under kFused, one refused for lying
   // flat on its surroundings gives way to the next.
   int best = 0;

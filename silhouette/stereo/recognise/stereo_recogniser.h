@@ -75,9 +75,7 @@ struct StereoCandidate {
 };
 
 struct StereoRecognition {
-  // Best first, measured before unmeasured; under kFused, a part's whole before the part
-  // (StereoRecogniser::Params::whole_min_cover).
-  std::vector<StereoCandidate> candidates;
+  std::vector<StereoCandidate> candidates;  // best first; measured before unmeasured
   // Index into candidates; -1: none accepted. The first candidate, or under kFused the
   // first one not refused for lying flat on its surroundings (those before it are).
   int answer = -1;
@@ -159,17 +157,6 @@ class StereoRecogniser {
     // class's shade is no object (docs/EVALUATION_STEREO.md, "Where it is lost").
     bool check_relief = true;
     RegionReliefParams relief;
-    // kFused (ours): the best accepted candidate gives way to another accepted one whose
-    // left region holds at least whole_min_cover of its region, is at least
-    // whole_min_area_ratio times as large, and agrees better in scale (a smaller rule
-    // errorP): the first was a part of that object in one of its colours, as a robot's
-    // grey body is taken for a grey TV, which its colour matches more closely than the
-    // robot's two colours match the robot. The scale condition keeps an answer whose
-    // region leaked into a larger one of another class's colour (development split:
-    // 7 pairs fixed, none lost; without it, 9 fixed and 5 lost, each such a leak).
-    // whole_min_cover 0: off.
-    double whole_min_cover = 0.8;
-    double whole_min_area_ratio = 1.2;
     // The contour descriptors compared by kFused (rotation-invariant ones).
     std::vector<DescriptorKind> shape_descriptors = {DescriptorKind::kZernike,
                                                      DescriptorKind::kArt};
@@ -247,11 +234,6 @@ class StereoRecogniser {
   Status CheckRelief(const StereoPair& pair, const StereoPairNoise& noise,
                      const StereoMeasurement& m, StereoCandidate* c, DisparityCache* disparities,
                      StageTimes* times) const;
-  // The best of `recognition`'s candidates (sorted) moved behind the accepted one that is
-  // the whole object it is a part of (see whole_min_cover), which goes first;
-  // `measurements` per model.
-  void PreferWholeObject(const std::vector<std::optional<StereoMeasurement>>& measurements,
-                         StereoRecognition* recognition) const;
   // The shape features of an outline; kinds that are degenerate for it are left out.
   ContourFeatures ShapeFeatures(const std::vector<cv::Point>& outline) const;
   // Mean over shape_descriptors of the best agreement with any of `model`'s shapes,
