@@ -45,7 +45,7 @@ target_compile_definitions(silhouette-eval PRIVATE
 # the library's stereo pipeline.
 silhouette_library(silhouette_eval_stereo
   SOURCES eval/stereo_truth.cc eval/stereo_middlebury.cc eval/stereo_evaluation.cc
-          eval/stereo_fused_fit.cc
+          eval/stereo_fused_fit.cc eval/stereo_losses.cc
   DEPS silhouette_eval_range silhouette_mesh_sim silhouette_stereo_recognise opencv_imgproc
        opencv_imgcodecs)
 target_sources(silhouette-eval PRIVATE eval/stereo_command.cc)

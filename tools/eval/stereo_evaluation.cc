@@ -23,7 +23,9 @@ namespace silhouette::eval {
 namespace {
 
 // One seed per room; the splits' rooms, and the training, test, negative and validation
-// rooms of a split, never meet.
+// rooms of a split, never meet. The test split's rooms are its second draw (seed + 1):
+// the first draw's rooms were looked into for a decision on 2026-12-25 and are history
+// (docs/EVALUATION_STEREO.md).
 enum RoomKind : uint64_t {
   kTrainRoom = 0,
   kTestRoom = 1,
@@ -32,7 +34,8 @@ enum RoomKind : uint64_t {
   kValidationNegativeRoom = 4,
 };
 uint64_t RoomSeed(const StereoEvalOptions& o, RoomKind kind, uint64_t index) {
-  return ((o.seed * 2 + static_cast<uint64_t>(o.split)) * 8 + kind) * 1000000 + index;
+  const uint64_t draw = o.split == sim::StereoSplit::kTest ? o.seed + 1 : o.seed;
+  return ((draw * 2 + static_cast<uint64_t>(o.split)) * 8 + kind) * 1000000 + index;
 }
 
 enum Answerer { kThesisRule = 0, kFusedRule = 1, kShapeContext = 2, kAnswerers = 3 };
@@ -496,6 +499,14 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
       }
       ms[a] += r.ms[a];
     }
+    if (jobs[i].negative && r.answer[kFusedRule] >= 0) {
+      ++report.fused_object_free_answers[objects[r.answer[kFusedRule]]->name];
+    } else if (!jobs[i].negative && r.answer[kFusedRule] != jobs[i].object) {
+      const int loss = static_cast<int>(ClassifyFusedLoss(
+          r.fused_candidates, models, model_of_object(jobs[i].object), fused.params()));
+      ++report.fused_losses[loss];
+      if (r.answer[kFusedRule] >= 0) ++report.fused_losses_false_positive[loss];
+    }
     render_ms += r.render_ms;
     if (!jobs[i].negative) by_object[object].push_back(&r);
   }
@@ -586,6 +597,23 @@ std::string FormatStereoMarkdown(const StereoEvalReport& r, const StereoEvalOpti
   }
   md << "\nThesis (its own photographs, its rule): about 93.6 % overall; target for the fused "
         "rule: 97 %; shape context clearly below.\n\n";
+  // Where the fused rule is lost (tools/eval/stereo_losses.h).
+  int lost = 0;
+  for (int n : r.fused_losses) lost += n;
+  md << "Where the fused rule is lost: " << lost << " of " << r.test_pairs
+     << " positive pairs, by the true class's candidate (of them, answered with another "
+        "class)\n\n| why | pairs | another class answered |\n|---|---|---|\n";
+  for (int k = 0; k < kFusedLosses; ++k) {
+    md << "| " << FusedLossName(static_cast<FusedLoss>(k)) << " | " << r.fused_losses[k] << " | "
+       << r.fused_losses_false_positive[k] << " |\n";
+  }
+  md << "\nObject-free pairs answered, by class:";
+  const char* separator = " ";
+  for (const auto& [name, n] : r.fused_object_free_answers) {
+    md << separator << name << " " << n;
+    separator = ", ";
+  }
+  md << (r.fused_object_free_answers.empty() ? " none.\n\n" : ".\n\n");
   if (r.fitted) {
     const FusedFit& f = r.fused_fit;
     const StereoRecogniser::Params d;

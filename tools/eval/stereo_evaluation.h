@@ -28,6 +28,7 @@
 
 #include "silhouette/core/result.h"
 #include "tools/eval/stereo_fused_fit.h"
+#include "tools/eval/stereo_losses.h"
 #include "tools/sim/stereo_scenes.h"
 
 namespace silhouette::eval {
@@ -114,6 +115,12 @@ struct StereoEvalReport {
   // The same for the silhouette scale.
   std::vector<ScaleError> silhouette_scale_errors;
   ScaleError silhouette_scale_overall;
+  // The fused rule's misses among the positive pairs, by why (tools/eval/stereo_losses.h,
+  // indexed by FusedLoss), with the false positives among them; and its answers on the
+  // object-free pairs, by class.
+  std::vector<int> fused_losses = std::vector<int>(kFusedLosses, 0);
+  std::vector<int> fused_losses_false_positive = std::vector<int>(kFusedLosses, 0);
+  std::map<std::string, int> fused_object_free_answers;
   bool fitted = false;
   FusedFit fused_fit;  // when fit_rooms > 0
   int test_pairs = 0, negative_pairs = 0;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "tools/eval/stereo_fused_fit.h"
+#include "tools/eval/stereo_losses.h"
 #include "tools/eval/stereo_truth.h"
 
 namespace silhouette::eval {
@@ -95,6 +96,54 @@ TEST(FitFusedWeightsTest, UnmeasuredCandidatesAreNeverTheAnswer) {
   c.measured = false;
   p.candidates = {c};
   EXPECT_EQ(FusedAnswer(p, StereoRecogniser::Params{}), -1);
+}
+
+// Each reason a true class can lose for, at the first stage it fails.
+TEST(ClassifyFusedLossTest, NamesTheFirstStageTheTrueClassFailed) {
+  StereoRecogniser::Params p;
+  p.rule = StereoRule::kFused;
+  std::vector<StereoClassModel> models(2);
+  models[0].train_silhouette_scale_m = 1.0;
+  models[0].train_region_silhouette_scale_m = 0.8;
+  models[1].train_scale_m = 0.5;  // a class stored without a silhouette scale
+  auto unmeasured = [](std::string why) {
+    StereoCandidate c;
+    c.model = 0;
+    c.why_not = std::move(why);
+    return c;
+  };
+  auto loss = [&](const StereoCandidate& c, int true_model = 0) {
+    return ClassifyFusedLoss({Candidate(1 - true_model, 0, 1, 1), c}, models, true_model, p);
+  };
+  EXPECT_EQ(ClassifyFusedLoss({Candidate(1, 0, 1, 1)}, models, 0, p), FusedLoss::kColoursNotFound);
+  EXPECT_EQ(loss(unmeasured("colours not in the image (pre-filter): colour_segmenter: ...")),
+            FusedLoss::kColoursNotFound);
+  EXPECT_EQ(loss(unmeasured("NOT_FOUND: left image: colour_segmenter: ...")),
+            FusedLoss::kColoursNotFound);
+  EXPECT_EQ(loss(unmeasured("NOT_FOUND: right image: colour_segmenter: ...")),
+            FusedLoss::kNotInRightView);
+  EXPECT_EQ(loss(unmeasured("FAILED_PRECONDITION: silhouette scale: too few rows ...")),
+            FusedLoss::kNotMeasurable);
+
+  StereoCandidate leak = Candidate(0, p.max_error_p_fused + 1, 0.9, 0.9);
+  leak.silhouette_scale_m = 1.6;
+  EXPECT_EQ(loss(leak), FusedLoss::kLargerThanTrained);
+  StereoCandidate fragment = leak;
+  fragment.silhouette_scale_m = 0.5;  // below both of the class's scales
+  EXPECT_EQ(loss(fragment), FusedLoss::kSmallerThanTrained);
+  StereoCandidate by_d = Candidate(1, p.max_error_p_fused + 1, 0.9, 0.9);
+  by_d.scale_m = 0.9;  // no silhouette scale stored: D against trainD
+  EXPECT_EQ(loss(by_d, 1), FusedLoss::kLargerThanTrained);
+
+  StereoCandidate low = Candidate(0, 5, 0.5, 0.5);
+  EXPECT_EQ(loss(low), FusedLoss::kScoreTooLow);
+  StereoCandidate flat = Candidate(0, 5, 0.99, 0.9);
+  flat.flat = true;
+  EXPECT_EQ(loss(flat), FusedLoss::kRefusedFlat);
+  StereoCandidate beaten = Candidate(0, 5, 0.99, 0.9);
+  beaten.accepted = true;
+  EXPECT_EQ(loss(beaten), FusedLoss::kAnotherClassFirst);
+  EXPECT_STREQ(FusedLossName(FusedLoss::kLargerThanTrained), "larger than trained");
 }
 
 TEST(VisibleExtentTest, FrontoParallelSquareIsItsDiagonal) {
@@ -187,7 +236,20 @@ TEST(RunStereoEvaluationTest, TinySetCountsEveryPairOnce) {
   text << header.rdbuf();
   EXPECT_NE(text.str().find("inline constexpr FusedRuleWeights kFusedRule = {"), std::string::npos);
   EXPECT_NE(text.str().find("--fit-rooms 1"), std::string::npos);
+  // Every positive pair the fused rule missed has one reason; those it answered with
+  // another class are counted among them.
+  int lost = 0, lost_wrong = 0;
+  for (int k = 0; k < kFusedLosses; ++k) {
+    lost += r->fused_losses[k];
+    lost_wrong += r->fused_losses_false_positive[k];
+  }
+  EXPECT_EQ(lost, r->tables[1].overall.false_positive + r->tables[1].overall.false_negative);
+  EXPECT_EQ(lost_wrong, r->tables[1].overall.false_positive);
+  int object_free = 0;
+  for (const auto& [name, n] : r->fused_object_free_answers) object_free += n;
+  EXPECT_EQ(object_free, r->tables[1].negatives.false_positive);
   const std::string md = FormatStereoMarkdown(*r, o);
+  EXPECT_NE(md.find("Where the fused rule is lost: 0 of 2 positive pairs"), std::string::npos);
   EXPECT_NE(md.find("development split"), std::string::npos);
   EXPECT_NE(md.find("rooms without their object"), std::string::npos);
 }
