@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
+#include "silhouette/stereo/depth/disparity_planes.h"
 #include "silhouette/stereo/depth/scene_disparity.h"
 #include "tests/testing/stereo_fixtures.h"
 
@@ -59,6 +62,46 @@ TEST(BackgroundCutTest, ARegionWithoutABackgroundPlaneIsLeftAsItIs) {
   ASSERT_TRUE(cut.ok()) << cut.status().ToString();
   EXPECT_EQ(cut->planes, 0);
   EXPECT_EQ(cv::countNonZero(cut->mask != s.left_box), 0);
+}
+
+// A hand-made scene map over a region: every pixel at the wall's disparity, the given
+// share of them textured (trusted), spread evenly.
+SceneDisparity WallMap(double textured_share) {
+  SceneDisparity d;
+  d.disparity = cv::Mat(120, 160, CV_32F, cv::Scalar(kWallDisparity));
+  d.texture = cv::Mat::zeros(120, 160, CV_32F);
+  d.min_texture = 6;
+  const int every = static_cast<int>(std::lround(1 / textured_share));
+  for (int i = 0; i < d.texture.rows * d.texture.cols; i += every) {
+    d.texture.at<float>(i / d.texture.cols, i % d.texture.cols) = 10;
+  }
+  return d;
+}
+
+// A dark wall is textured in few of its pixels: a plane through all of them is a surface
+// even though it explains less than min_plane_fraction of the region. An untextured
+// object's few trusted pixels (its edges) make no surface.
+TEST(DisparityPlanesTest, APlaneThroughMostTexturedPixelsOfAFewIsASurface) {
+  const cv::Mat where(120, 160, CV_8UC1, cv::Scalar(255));
+  DisparityPlaneParams params;
+  ASSERT_GT(params.min_textured_share, 0);
+  ASSERT_LT(0.15, params.min_plane_fraction);
+  const std::vector<DisparityPlane> dark_wall = FitDisparityPlanes(WallMap(0.15), where, params);
+  ASSERT_EQ(dark_wall.size(), 1u);
+  EXPECT_NEAR(dark_wall[0].At(80, 60), kWallDisparity, 0.1);
+
+  DisparityPlaneParams all_pixels = params;
+  all_pixels.min_textured_share = 0;
+  EXPECT_TRUE(FitDisparityPlanes(WallMap(0.15), where, all_pixels).empty());
+  // Below min_textured_share: the trusted pixels could be an object's own edges.
+  EXPECT_TRUE(FitDisparityPlanes(WallMap(0.05), where, params).empty());
+
+  DisparityPlaneParams bad = params;
+  bad.min_textured_plane_fraction = 0;
+  EXPECT_NE(bad.Validate().message().find("min_textured_plane_fraction"), std::string::npos);
+  bad = params;
+  bad.min_textured_share = 1.5;
+  EXPECT_NE(bad.Validate().message().find("min_textured_share"), std::string::npos);
 }
 
 TEST(BackgroundCutTest, BadInputIsNamed) {

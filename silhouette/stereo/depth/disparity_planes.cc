@@ -57,6 +57,12 @@ Status DisparityPlaneParams::Validate() const {
   if (!(min_plane_fraction > 0 && min_plane_fraction <= 1)) {
     return Status::InvalidArgument("min_plane_fraction: must be in (0, 1]");
   }
+  if (!(min_textured_share >= 0 && min_textured_share <= 1)) {
+    return Status::InvalidArgument("min_textured_share: must be in [0, 1]");
+  }
+  if (!(min_textured_plane_fraction > 0 && min_textured_plane_fraction <= 1)) {
+    return Status::InvalidArgument("min_textured_plane_fraction: must be in (0, 1]");
+  }
   if (!(plane_tolerance_px > 0) || !std::isfinite(plane_tolerance_px)) {
     return Status::InvalidArgument("plane_tolerance_px: must be positive");
   }
@@ -77,6 +83,9 @@ std::vector<DisparityPlane> FitDisparityPlanes(const SceneDisparity& scene, cons
     }
   }
   const int area = cv::countNonZero(where);
+  const double trusted = static_cast<double>(samples.size());
+  const bool textured =
+      params.min_textured_share > 0 && trusted >= params.min_textured_share * area;
   std::mt19937 rng(params.seed);
   std::vector<DisparityPlane> planes;
   for (int k = 0; k < params.max_planes; ++k) {
@@ -88,7 +97,9 @@ std::vector<DisparityPlane> FitDisparityPlanes(const SceneDisparity& scene, cons
         FitPlane(subset, params.plane_tolerance_px, params.ransac_iterations, rng);
     const double explained =
         subset.empty() ? 0 : static_cast<double>(count) * samples.size() / subset.size();
-    if (explained < params.min_plane_fraction * area || count == 0) break;
+    const bool surface = explained >= params.min_plane_fraction * area ||
+                         (textured && explained >= params.min_textured_plane_fraction * trusted);
+    if (!surface || count == 0) break;
     planes.push_back(plane);
     std::erase_if(samples, [&, p = plane](const Sample& u) {
       return std::abs(p.At(u.x, u.y) - u.d) < params.plane_tolerance_px;

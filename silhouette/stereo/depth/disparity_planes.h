@@ -19,6 +19,14 @@ struct DisparityPlaneParams {
   // A plane is a surface when it explains at least this share of the pixels it is fitted
   // on. Ours: 0.2 leaves an object's own painted edges (a few percent) alone.
   double min_plane_fraction = 0.2;
+  // Or, where at least min_textured_share of the pixels have trusted disparities, when it
+  // explains at least min_textured_plane_fraction of those: a dark wall at low light is
+  // textured in few of its pixels, and a plane through all of them explained 15 % of a
+  // region that joined it, never 20 %. An untextured object's trusted pixels are its
+  // edges, a few percent of it. Ours: 0.1 and 0.5 (development: 3 pairs fixed, none
+  // lost; beyond the thesis's ranges 2 fixed, none lost). min_textured_share 0: off.
+  double min_textured_share = 0.1;
+  double min_textured_plane_fraction = 0.5;
   // Distance (px at the disparity map's size) within which a disparity lies on a plane,
   // and by which it must be nearer to count as in front of it. Ours: SGBM's sub-pixel
   // error on a noise texture is ~0.3 px; 1 px is 3 of them.
@@ -41,7 +49,8 @@ struct DisparityPlane {
 
 // The surfaces among the pixels of `where` (CV_8UC1 at the scene's size) whose
 // disparity is trusted (SceneDisparity::Trusted): up to max_planes planes, each explaining at least
-// min_plane_fraction of where's pixels (textured or not); none when no plane does.
+// min_plane_fraction of where's pixels (textured or not), or of its trusted pixels as
+// min_textured_share and min_textured_plane_fraction say; none when no plane does.
 std::vector<DisparityPlane> FitDisparityPlanes(const SceneDisparity& scene, const cv::Mat& where,
                                                const DisparityPlaneParams& params);
 

@@ -3,7 +3,7 @@
 // from recognitions of the development split's validation rooms (neither training
 // nor test rooms; tools/eval/stereo_evaluation.h). Do not edit by hand: rerun the
 // command and commit this file with its report (docs/results/stereo_fit.md).
-// Validation: 591 of 660 pairs correct (591 with the weights before the fit).
+// Validation: 589 of 660 pairs correct (589 with the weights before the fit).
 #pragma once
 
 namespace silhouette::fitted {
