@@ -495,6 +495,32 @@ TEST(ColourSegmenterTest, SegmentRegionsRanksTheRegionsBestFirst) {
   EXPECT_NE(none.status().message().find("max_regions"), std::string::npos);
 }
 
+TEST(ColourSegmenterTest, ASmoothedImageGivenOnceSegmentsAsTheImageAlone) {
+  const ColourDescriptor d = TrainedDescriptor();
+  SceneSpec spec = TestSpec();
+  spec.patch = cv::Rect(20, 100, 200, 330);
+  const Scene scene = MakeScene(spec);
+  const ColourSegmenter segmenter((ColourSegmenter::Params()));
+  const cv::Mat smoothed = segmenter.Smoothed(scene.bgr);
+  // Smoothing changed the noisy image, so the equality below is not trivial.
+  EXPECT_GT(cv::norm(smoothed, scene.bgr, cv::NORM_L1), 0);
+  const Result<std::vector<ColourSegmentation>> alone = segmenter.SegmentRegions(scene.bgr, d, 3);
+  const Result<std::vector<ColourSegmentation>> given =
+      segmenter.SegmentRegions(scene.bgr, smoothed, d, 3);
+  ASSERT_TRUE(alone.ok()) << alone.status().ToString();
+  ASSERT_TRUE(given.ok()) << given.status().ToString();
+  ASSERT_EQ(given->size(), alone->size());
+  for (size_t i = 0; i < alone->size(); ++i) {
+    EXPECT_EQ(cv::countNonZero((*given)[i].mask != (*alone)[i].mask), 0) << i;
+    EXPECT_EQ((*given)[i].colour_similarity, (*alone)[i].colour_similarity) << i;
+  }
+  // A smoothed image of another image's size is refused, named.
+  const Result<std::vector<ColourSegmentation>> wrong =
+      segmenter.SegmentRegions(scene.bgr, smoothed(cv::Rect(0, 0, 100, 100)), d, 3);
+  EXPECT_EQ(wrong.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(wrong.status().message().find("smoothed"), std::string::npos);
+}
+
 TEST(ColourSegmenterTest, ToleranceFollowsTheImageNoise) {
   const ColourSegmenter segmenter((ColourSegmenter::Params()));
   EXPECT_DOUBLE_EQ(segmenter.Tolerance(0.5), 6.0);    // the floor

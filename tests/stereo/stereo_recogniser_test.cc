@@ -524,9 +524,9 @@ TEST(StereoExampleMakerTest, TheRegionOfTheColoursInAMarkIsTheBody) {
   EXPECT_NEAR(whole->region_silhouette_scale_m, whole->silhouette_scale_m,
               0.02 * whole->silhouette_scale_m);
 
-  const StereoPairNoise noise = StereoMeasurer::EstimateNoise(two_parts.pair);
+  const StereoPairPrep prep = measurer.PreparePair(two_parts.pair);
   Result<ColourSegmentation> body =
-      measurer.FindInMark(two_parts.pair, whole->colour, two_parts.mask, noise);
+      measurer.FindInMark(two_parts.pair, whole->colour, two_parts.mask, prep);
   ASSERT_TRUE(body.ok()) << body.status().ToString();
   EXPECT_GT(testing::MaskIoU(body->mask, square.mask), 0.95);
   EXPECT_GT(body->colour_similarity, 0.9);
@@ -539,14 +539,14 @@ TEST(StereoExampleMakerTest, TheRegionOfTheColoursInAMarkIsTheBody) {
   background(cv::Rect(10, 400, 30, 30)).setTo(255);
   background &= ~square.mask;
   const Result<ColourSegmentation> nothing =
-      measurer.FindInMark(square.pair, whole->colour, background, noise);
+      measurer.FindInMark(square.pair, whole->colour, background, prep);
   EXPECT_EQ(nothing.status().code(), StatusCode::kNotFound) << nothing.status().ToString();
   const Result<ColourSegmentation> empty = measurer.FindInMark(
-      square.pair, whole->colour, cv::Mat::zeros(square.mask.size(), CV_8UC1), noise);
+      square.pair, whole->colour, cv::Mat::zeros(square.mask.size(), CV_8UC1), prep);
   EXPECT_EQ(empty.status().code(), StatusCode::kInvalidArgument);
   EXPECT_NE(empty.status().message().find("mask: empty"), std::string::npos);
   const Result<ColourSegmentation> small =
-      measurer.FindInMark(square.pair, whole->colour, cv::Mat::ones(10, 10, CV_8UC1), noise);
+      measurer.FindInMark(square.pair, whole->colour, cv::Mat::ones(10, 10, CV_8UC1), prep);
   EXPECT_EQ(small.status().code(), StatusCode::kInvalidArgument);
 }
 

@@ -406,7 +406,7 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
     const StereoPair pair = PairOf(*s);
     // The image noise, once per pair for the shape-context baseline (timed with it) and
     // the scale truth below; the recognisers estimate it themselves, as the server does.
-    StereoPairNoise noise;
+    StereoPairPrep prep;
     const StereoRecogniser* rules[2] = {&thesis, &fused};
     for (int a = 0; a < 2; ++a) {
       const double t = ThreadCpuMs();
@@ -427,11 +427,11 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
       // Shape context: the nearest training outline among the classes whose colours
       // segment an object.
       const double t = ThreadCpuMs();
-      noise = StereoMeasurer::EstimateNoise(pair);
+      prep = measurer.PreparePair(pair);
       double best = 0;
       for (size_t m = 0; m < models.size(); ++m) {
         Result<ColourSegmentation> seg =
-            segmenter.Segment(pair.left, models[m].colour, noise.left_sigma);
+            segmenter.Segment(pair.left, models[m].colour, prep.left_sigma);
         if (!seg.ok()) continue;
         for (const StereoExample& e : signatures[object_of_model[m]].examples) {
           Result<double> d = shape_context.Distance(ToFloat(seg->boundary), ToFloat(e.boundary));
@@ -458,7 +458,7 @@ Result<StereoEvalReport> RunStereoEvaluation(const StereoEvalOptions& options,
           r.silhouette = c.silhouette_scale_m;
         }
       }
-      Result<StereoMeasurement> mm = measurer.Measure(pair, models[m].colour, nullptr, noise);
+      Result<StereoMeasurement> mm = measurer.Measure(pair, models[m].colour, nullptr, prep);
       if (mm.ok()) {
         if (mm->thesis_status.ok()) {
           r.scale_measured = true;

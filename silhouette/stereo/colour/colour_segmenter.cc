@@ -113,12 +113,11 @@ void DescribeRegion(const ColourSegmenter& segmenter, const ModelPalette& palett
 // SegmentRegions() after its checks.
 Result<std::vector<ColourSegmentation>> SegmentChecked(const ColourSegmenter& segmenter,
                                                        const ModelPalette& palette,
-                                                       const cv::Mat& bgr,
+                                                       const cv::Mat& bgr, const cv::Mat& smoothed,
                                                        const ColourDescriptor& descriptor,
                                                        double tolerance, int max_regions) {
   const ColourSegmenter::Params& p = segmenter.params();
-  const cv::Mat labels = MatchLabels(internal::MedianSmoothed(bgr, p.median_blur_px), descriptor, p,
-                                     palette, tolerance);
+  const cv::Mat labels = MatchLabels(smoothed, descriptor, p, palette, tolerance);
 
   // Connected regions of matching pixels (either colour) with their areas and counts of
   // first-colour pixels. (connectedComponents and one pass of ours: ~9x faster than
@@ -311,9 +310,31 @@ Result<std::vector<ColourSegmentation>> ColourSegmenter::SegmentRegions(
                                    std::to_string(max_regions));
   }
   return Guarded([&]() -> Result<std::vector<ColourSegmentation>> {
-    return SegmentChecked(*this, palette_, bgr, descriptor, ToleranceOf(bgr, noise_sigma),
+    return SegmentChecked(*this, palette_, bgr, Smoothed(bgr), descriptor,
+                          ToleranceOf(bgr, noise_sigma), max_regions);
+  });
+}
+
+Result<std::vector<ColourSegmentation>> ColourSegmenter::SegmentRegions(
+    const cv::Mat& bgr, const cv::Mat& smoothed, const ColourDescriptor& descriptor,
+    int max_regions, double noise_sigma) const {
+  SILHOUETTE_RETURN_IF_ERROR(CheckInputs(*this, bgr, descriptor, noise_sigma));
+  if (max_regions < 1) {
+    return Status::InvalidArgument("colour_segmenter: max_regions must be >= 1, got " +
+                                   std::to_string(max_regions));
+  }
+  if (smoothed.size() != bgr.size() || smoothed.type() != bgr.type()) {
+    return Status::InvalidArgument(
+        "colour_segmenter: smoothed image must be of the image's size and type");
+  }
+  return Guarded([&]() -> Result<std::vector<ColourSegmentation>> {
+    return SegmentChecked(*this, palette_, bgr, smoothed, descriptor, ToleranceOf(bgr, noise_sigma),
                           max_regions);
   });
+}
+
+cv::Mat ColourSegmenter::Smoothed(const cv::Mat& bgr) const {
+  return internal::MedianSmoothed(bgr, params_.median_blur_px);
 }
 
 Result<ColourSegmentation> ColourSegmenter::Describe(const cv::Mat& bgr, const cv::Mat& mask,
@@ -334,8 +355,7 @@ Result<ColourSegmentation> ColourSegmenter::Describe(const cv::Mat& bgr, const c
                              cv::Rect(0, 0, bgr.cols, bgr.rows);
     const double tolerance = ToleranceOf(bgr, noise_sigma);
     const cv::Mat labels =
-        MatchLabels(internal::MedianSmoothed(bgr(matched), params_.median_blur_px), descriptor,
-                    params_, palette_, tolerance);
+        MatchLabels(Smoothed(bgr(matched)), descriptor, params_, palette_, tolerance);
     DescribeRegion(*this, palette_, bgr(matched), labels, out.mask(matched), descriptor, tolerance,
                    &out);
     return out;

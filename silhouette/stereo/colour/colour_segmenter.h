@@ -132,6 +132,19 @@ class ColourSegmenter {
                                                          int max_regions,
                                                          double noise_sigma = -1) const;
 
+  // SegmentRegions() of `bgr` given its Smoothed() image, for a caller that searches one
+  // image for many descriptors: the smoothing is done once. InvalidArgument also when
+  // `smoothed` is not of `bgr`'s size and type.
+  Result<std::vector<ColourSegmentation>> SegmentRegions(const cv::Mat& bgr,
+                                                         const cv::Mat& smoothed,
+                                                         const ColourDescriptor& descriptor,
+                                                         int max_regions,
+                                                         double noise_sigma = -1) const;
+
+  // `bgr` median-smoothed as it is before matching (Params::median_blur_px; `bgr` itself
+  // when that is 0 or 1). REQUIRES: valid Params, a CV_8UC3 image.
+  cv::Mat Smoothed(const cv::Mat& bgr) const;
+
   // The region `mask` (CV_8UC1 of the image's size, nonzero inside) described as Segment()
   // describes the object it finds: the mask, its box and outer boundary, the mean colour
   // and share of its pixels that match each of the descriptor's colours, and their colour

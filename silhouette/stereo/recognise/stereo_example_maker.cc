@@ -83,8 +83,8 @@ Result<StereoExample> StereoExampleMaker::Make(const StereoPair& pair,
   if (!object_mask.empty()) {
     // The object as recognition will find it, measured as marked (see
     // region_silhouette_scale_m). Nothing of it found: the mark's scale stands alone.
-    Result<ColourSegmentation> region = measurer_.FindInMark(pair, example.colour, object_mask,
-                                                             StereoMeasurer::EstimateNoise(pair));
+    Result<ColourSegmentation> region =
+        measurer_.FindInMark(pair, example.colour, object_mask, measurer_.PreparePair(pair));
     if (region.ok()) {
       Result<StereoMeasurement> found = measurer_.MeasureMarked(pair, example.colour, region->mask);
       if (found.ok()) example.region_silhouette_scale_m = found->silhouette.scale_m;

@@ -65,11 +65,12 @@ StereoMeasurer::StereoMeasurer(const Params& params)
       scale_(params.scale),
       silhouette_(params.silhouette) {}
 
-StereoPairNoise StereoMeasurer::EstimateNoise(const StereoPair& pair) {
+StereoPairPrep StereoMeasurer::PreparePair(const StereoPair& pair) const {
   // Below 8 x 8 there is no estimate: the segmenter's largest tolerance (negative).
   const Result<double> left = EstimateImageNoise(pair.left);
   const Result<double> right = EstimateImageNoise(pair.right);
-  return StereoPairNoise{left.ok() ? *left : -1, right.ok() ? *right : -1};
+  return StereoPairPrep{left.ok() ? *left : -1, right.ok() ? *right : -1,
+                        segmenter_.Smoothed(pair.left)};
 }
 
 Result<std::vector<ColourSegmentation>> StereoMeasurer::SegmentIn(const cv::Mat& image,
@@ -145,27 +146,30 @@ Status StereoMeasurer::MeasureScales(const StereoCalibration& calibration,
 
 Result<StereoMeasurement> StereoMeasurer::Measure(
     const StereoPair& pair, const ColourDescriptor& colour, StageTimes* times,
-    std::optional<StereoPairNoise> noise, const std::function<bool()>& scene_rectified) const {
+    std::optional<StereoPairPrep> prep, const std::function<bool()>& scene_rectified) const {
   SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
   SILHOUETTE_RETURN_IF_ERROR(ValidateStereoPair(pair));
-  if (!noise) {
+  if (!prep) {
     ScopedStageTimer timer(times, "colour");
-    noise = EstimateNoise(pair);
+    prep = PreparePair(pair);
   }
   SILHOUETTE_ASSIGN_OR_RETURN(std::vector<ColourSegmentation> left,
-                              FindInLeft(pair, colour, 1, *noise, times));
-  return MeasureLeftRegion(pair, colour, std::move(left.front()), times, *noise, scene_rectified);
+                              FindInLeft(pair, colour, 1, *prep, times));
+  return MeasureLeftRegion(pair, colour, std::move(left.front()), times, *prep, scene_rectified);
 }
 
 Result<std::vector<ColourSegmentation>> StereoMeasurer::FindInLeft(const StereoPair& pair,
                                                                    const ColourDescriptor& colour,
                                                                    int max_regions,
-                                                                   const StereoPairNoise& noise,
+                                                                   const StereoPairPrep& prep,
                                                                    StageTimes* times) const {
   // Sec. 3.1: the stored colours separate the object from the background, in each view.
   ScopedStageTimer timer(times, "colour");
   Result<std::vector<ColourSegmentation>> regions =
-      segmenter_.SegmentRegions(pair.left, colour, max_regions, noise.left_sigma);
+      prep.left_smoothed.empty()
+          ? segmenter_.SegmentRegions(pair.left, colour, max_regions, prep.left_sigma)
+          : segmenter_.SegmentRegions(pair.left, prep.left_smoothed, colour, max_regions,
+                                      prep.left_sigma);
   if (!regions.ok()) return regions.status().WithPrefix("left image");
   return regions;
 }
@@ -173,7 +177,7 @@ Result<std::vector<ColourSegmentation>> StereoMeasurer::FindInLeft(const StereoP
 Result<ColourSegmentation> StereoMeasurer::FindInMark(const StereoPair& pair,
                                                       const ColourDescriptor& colour,
                                                       const cv::Mat& left_mask,
-                                                      const StereoPairNoise& noise) const {
+                                                      const StereoPairPrep& prep) const {
   SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
   SILHOUETTE_RETURN_IF_ERROR(ValidateStereoPair(pair));
   if (left_mask.type() != CV_8UC1 || left_mask.size() != pair.left.size()) {
@@ -185,7 +189,7 @@ Result<ColourSegmentation> StereoMeasurer::FindInMark(const StereoPair& pair,
   // Ours: the body and up to three parts or background patches of the colours in the box.
   constexpr int kRegionsInMark = 4;
   Result<std::vector<ColourSegmentation>> regions =
-      SegmentIn(pair.left, box, colour, kRegionsInMark, noise.left_sigma);
+      SegmentIn(pair.left, box, colour, kRegionsInMark, prep.left_sigma);
   if (!regions.ok()) return regions.status().WithPrefix("left image");
   cv::Mat best;
   int best_inside = 0;
@@ -199,14 +203,14 @@ Result<ColourSegmentation> StereoMeasurer::FindInMark(const StereoPair& pair,
   }
   // The mark can split a region that left it (a wall patch joining the object).
   Result<ColourSegmentation> described =
-      segmenter_.Describe(pair.left, LargestConnectedRegion(best), colour, noise.left_sigma);
+      segmenter_.Describe(pair.left, LargestConnectedRegion(best), colour, prep.left_sigma);
   if (!described.ok()) return described.status().WithPrefix("left image");
   return described;
 }
 
 Result<StereoMeasurement> StereoMeasurer::MeasureRegion(
     const StereoPair& pair, const ColourDescriptor& colour, ColourSegmentation left,
-    StageTimes* times, const StereoPairNoise& noise,
+    StageTimes* times, const StereoPairPrep& prep,
     const std::function<bool()>& scene_rectified) const {
   SILHOUETTE_RETURN_IF_ERROR(params_.Validate());
   SILHOUETTE_RETURN_IF_ERROR(ValidateStereoPair(pair));
@@ -214,12 +218,12 @@ Result<StereoMeasurement> StereoMeasurer::MeasureRegion(
     return Status::InvalidArgument(
         "left region: need a non-empty CV_8UC1 mask of the left image's size");
   }
-  return MeasureLeftRegion(pair, colour, std::move(left), times, noise, scene_rectified);
+  return MeasureLeftRegion(pair, colour, std::move(left), times, prep, scene_rectified);
 }
 
 Result<StereoMeasurement> StereoMeasurer::MeasureLeftRegion(
     const StereoPair& pair, const ColourDescriptor& colour, ColourSegmentation left,
-    StageTimes* times, const StereoPairNoise& noise,
+    StageTimes* times, const StereoPairPrep& prep,
     const std::function<bool()>& scene_rectified) const {
   StereoMeasurement m;
   {
@@ -230,7 +234,7 @@ Result<StereoMeasurement> StereoMeasurer::MeasureLeftRegion(
     const int x0 = b.x - static_cast<int>(std::ceil(params_.matcher.max_disparity_px)) - margin;
     const cv::Rect band(x0, b.y - margin, b.x + b.width + margin - x0, b.height + 2 * margin);
     Result<std::vector<ColourSegmentation>> right =
-        SegmentIn(pair.right, band, colour, 1, noise.right_sigma);
+        SegmentIn(pair.right, band, colour, 1, prep.right_sigma);
     if (!right.ok()) return right.status().WithPrefix("right image");
     m.left = std::move(left);
     m.right = std::move(right->front());
@@ -259,13 +263,13 @@ Result<StereoMeasurement> StereoMeasurer::MeasureMarked(const StereoPair& pair,
 }
 
 Status StereoMeasurer::DescribeColours(const StereoPair& pair, const ColourDescriptor& colour,
-                                       const StereoPairNoise& noise, StereoMeasurement* m) const {
+                                       const StereoPairPrep& prep, StereoMeasurement* m) const {
   SILHOUETTE_ASSIGN_OR_RETURN(
       const ColourSegmentation left,
-      segmenter_.Describe(pair.left, m->left.mask, colour, noise.left_sigma));
+      segmenter_.Describe(pair.left, m->left.mask, colour, prep.left_sigma));
   SILHOUETTE_ASSIGN_OR_RETURN(
       const ColourSegmentation right,
-      segmenter_.Describe(pair.right, m->right.mask, colour, noise.right_sigma));
+      segmenter_.Describe(pair.right, m->right.mask, colour, prep.right_sigma));
   m->left.found = left.found;
   m->left.colour_similarity = left.colour_similarity;
   m->right.found = right.found;

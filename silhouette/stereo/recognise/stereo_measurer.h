@@ -38,10 +38,14 @@ struct StereoPair {
 // 320x240") or the calibration field; also when the calibration is for another size.
 Status ValidateStereoPair(const StereoPair& pair);
 
-// The sensor noise of each image of a pair (EstimateImageNoise; negative: none), which
-// sets the colour segmenter's tolerance.
-struct StereoPairNoise {
+// What every class's search of one pair shares, computed once per pair
+// (StereoMeasurer::PreparePair): the sensor noise of each image (EstimateImageNoise;
+// negative: none), which sets the colour segmenter's tolerance, and the left image as
+// the segmenter matches it (ColourSegmenter::Smoothed; empty: smoothed at each search).
+// Eleven classes smoothed the same left image eleven times, ~0.2 ms each at 640x480.
+struct StereoPairPrep {
   double left_sigma = -1, right_sigma = -1;
+  cv::Mat left_smoothed;
 };
 
 struct StereoMeasurement {
@@ -81,26 +85,27 @@ class StereoMeasurer {
   // image; FailedPrecondition when the silhouettes say the pair is unrectified or give
   // no scale. A failure of the thesis's chain is not an error: see thesis_status. Stage
   // times go to `times` (may be null) under "colour", "silhouette_scale",
-  // "curve_features", "matching" and "scale". `noise`: the pair's EstimateNoise (once
-  // per pair when several classes are measured); nullopt: estimated here.
+  // "curve_features", "matching" and "scale". `prep`: the pair's PreparePair() (once
+  // per pair when several classes are measured); nullopt: prepared here.
   // `scene_rectified`: asked only when the two masks do not line up row for row; when
   // it answers true (the caller found the whole scene rectified), the masks are
   // measured as they are (SilhouetteScale::Measure's known_rectified) instead of
   // refusing the pair. Empty: refused.
   Result<StereoMeasurement> Measure(const StereoPair& pair, const ColourDescriptor& colour,
                                     StageTimes* times = nullptr,
-                                    std::optional<StereoPairNoise> noise = std::nullopt,
+                                    std::optional<StereoPairPrep> prep = std::nullopt,
                                     const std::function<bool()>& scene_rectified = {}) const;
 
-  // The noise of both images (EstimateImageNoise), for Measure().
-  static StereoPairNoise EstimateNoise(const StereoPair& pair);
+  // The pair's shared inputs (see StereoPairPrep), for Measure() and the searches below.
+  // REQUIRES: a valid pair (ValidateStereoPair).
+  StereoPairPrep PreparePair(const StereoPair& pair) const;
 
   // The up to `max_regions` regions of `colour` in the left image, best first
   // (ColourSegmenter::SegmentRegions; Measure() measures the first). Errors as
   // SegmentRegions()'s, prefixed "left image".
   Result<std::vector<ColourSegmentation>> FindInLeft(const StereoPair& pair,
                                                      const ColourDescriptor& colour,
-                                                     int max_regions, const StereoPairNoise& noise,
+                                                     int max_regions, const StereoPairPrep& prep,
                                                      StageTimes* times = nullptr) const;
 
   // The region of `colour` that recognition would find of the object `left_mask` marks
@@ -111,8 +116,7 @@ class StereoMeasurer {
   // Errors: InvalidArgument for a bad pair, Params or mask; NotFound ("left image: ...")
   // when no region of the colours lies in the mark.
   Result<ColourSegmentation> FindInMark(const StereoPair& pair, const ColourDescriptor& colour,
-                                        const cv::Mat& left_mask,
-                                        const StereoPairNoise& noise) const;
+                                        const cv::Mat& left_mask, const StereoPairPrep& prep) const;
 
   // A region `left` of the left image (one of FindInLeft()'s, or any region as the
   // segmenter describes it) measured as Measure() measures its best one: the right view
@@ -120,7 +124,7 @@ class StereoMeasurer {
   // for a mask that is empty or not of the left image's size.
   Result<StereoMeasurement> MeasureRegion(const StereoPair& pair, const ColourDescriptor& colour,
                                           ColourSegmentation left, StageTimes* times,
-                                          const StereoPairNoise& noise,
+                                          const StereoPairPrep& prep,
                                           const std::function<bool()>& scene_rectified = {}) const;
 
   // The object a user marked with `left_mask` (CV_8UC1 over the left image, nonzero on
@@ -138,7 +142,7 @@ class StereoMeasurer {
   // (ColourSegmenter::Describe, with the pair's noise), for masks found otherwise than by
   // the colours: MeasureMarked's, or a region cut by depth. Errors as Describe()'s.
   Status DescribeColours(const StereoPair& pair, const ColourDescriptor& colour,
-                         const StereoPairNoise& noise, StereoMeasurement* m) const;
+                         const StereoPairPrep& prep, StereoMeasurement* m) const;
 
   const Params& params() const { return params_; }
 
@@ -152,7 +156,7 @@ class StereoMeasurer {
   Result<StereoMeasurement> MeasureLeftRegion(const StereoPair& pair,
                                               const ColourDescriptor& colour,
                                               ColourSegmentation left, StageTimes* times,
-                                              const StereoPairNoise& noise,
+                                              const StereoPairPrep& prep,
                                               const std::function<bool()>& scene_rectified) const;
   // From the two segmentations of `m`: the silhouette scale (its error is returned) and
   // the thesis's chain (its outcome in m->thesis_status).

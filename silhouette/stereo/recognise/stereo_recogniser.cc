@@ -209,7 +209,7 @@ double StereoRecogniser::CutScoreBound(double colour_similarity) const {
 }
 
 Result<const SceneDisparity*> StereoRecogniser::DisparityOver(const StereoPair& pair,
-                                                              const StereoPairNoise& noise,
+                                                              const StereoPairPrep& prep,
                                                               const cv::Rect& region,
                                                               DisparityCache* cache) const {
   for (const auto& [covered, d] : *cache) {
@@ -217,13 +217,12 @@ Result<const SceneDisparity*> StereoRecogniser::DisparityOver(const StereoPair& 
   }
   SILHOUETTE_ASSIGN_OR_RETURN(
       SceneDisparity d,
-      ComputeSceneDisparity(pair.left, pair.right, noise.left_sigma, params_.disparity, region));
+      ComputeSceneDisparity(pair.left, pair.right, prep.left_sigma, params_.disparity, region));
   cache->emplace_back(region, std::move(d));
   return &cache->back().second;
 }
 
-Status StereoRecogniser::CutBackgroundAndRescore(const StereoPair& pair,
-                                                 const StereoPairNoise& noise,
+Status StereoRecogniser::CutBackgroundAndRescore(const StereoPair& pair, const StereoPairPrep& prep,
                                                  const StereoClassModel& model, StereoCandidate* c,
                                                  StereoMeasurement* m, DisparityCache* disparities,
                                                  StageTimes* times) const {
@@ -232,7 +231,7 @@ Status StereoRecogniser::CutBackgroundAndRescore(const StereoPair& pair,
   // this region or its cut, takes the same map.
   SILHOUETTE_ASSIGN_OR_RETURN(
       const SceneDisparity* d,
-      DisparityOver(pair, noise, ReliefBox(m->left.mask, params_.disparity.shrink, params_.relief),
+      DisparityOver(pair, prep, ReliefBox(m->left.mask, params_.disparity.shrink, params_.relief),
                     disparities));
   SILHOUETTE_ASSIGN_OR_RETURN(const BackgroundCut left,
                               CutBackground(m->left.mask, *d, params_.background_cut));
@@ -245,7 +244,7 @@ Status StereoRecogniser::CutBackgroundAndRescore(const StereoPair& pair,
   StereoCandidate with_cut;
   with_cut.model = c->model;
   SILHOUETTE_ASSIGN_OR_RETURN(std::optional<StereoMeasurement> cut,
-                              MeasureFoundRegion(pair, noise, model, left.mask, &with_cut, times));
+                              MeasureFoundRegion(pair, prep, model, left.mask, &with_cut, times));
   // Not seen in the right view, or nothing measurable left: the region stands.
   if (!cut) return Status::Ok();
   // A region whose colours could not have made it accepted is a new hypothesis, as a
@@ -263,25 +262,25 @@ Status StereoRecogniser::CutBackgroundAndRescore(const StereoPair& pair,
 }
 
 Result<std::optional<StereoMeasurement>> StereoRecogniser::MeasureFoundRegion(
-    const StereoPair& pair, const StereoPairNoise& noise, const StereoClassModel& model,
+    const StereoPair& pair, const StereoPairPrep& prep, const StereoClassModel& model,
     const cv::Mat& left_mask, StereoCandidate* scored, StageTimes* times) const {
   Result<StereoMeasurement> m = measurer_.MeasureMarked(pair, model.colour, left_mask);
   if (!m.ok()) return std::optional<StereoMeasurement>();
-  SILHOUETTE_RETURN_IF_ERROR(measurer_.DescribeColours(pair, model.colour, noise, &*m));
+  SILHOUETTE_RETURN_IF_ERROR(measurer_.DescribeColours(pair, model.colour, prep, &*m));
   SILHOUETTE_RETURN_IF_ERROR(Score(model, *m, scored, times));
   return std::optional<StereoMeasurement>(std::move(m).value());
 }
 
 Result<StereoMeasurement> StereoRecogniser::MeasureClass(
-    const StereoPair& pair, const StereoPairNoise& noise, const StereoClassModel& model,
+    const StereoPair& pair, const StereoPairPrep& prep, const StereoClassModel& model,
     const std::function<bool()>& scene_rectified, StereoCandidate* c, StageTimes* times) const {
   const int max_regions = params_.rule == StereoRule::kFused ? 1 + params_.other_regions : 1;
   SILHOUETTE_ASSIGN_OR_RETURN(std::vector<ColourSegmentation> regions,
-                              measurer_.FindInLeft(pair, model.colour, max_regions, noise, times));
+                              measurer_.FindInLeft(pair, model.colour, max_regions, prep, times));
   // Where the whole scene lines up row for row, a region whose two masks do not (an
   // occluder hides more of it in one view) is measured as its masks are.
   Result<StereoMeasurement> best = measurer_.MeasureRegion(
-      pair, model.colour, std::move(regions[0]), times, noise, scene_rectified);
+      pair, model.colour, std::move(regions[0]), times, prep, scene_rectified);
   if (best.ok()) SILHOUETTE_RETURN_IF_ERROR(Score(model, *best, c, times));
   if (regions.size() == 1 || (best.ok() && c->accepted) ||
       best.status().code() == StatusCode::kInvalidArgument) {
@@ -301,7 +300,7 @@ Result<StereoMeasurement> StereoRecogniser::MeasureClass(
     scored.model = c->model;
     SILHOUETTE_ASSIGN_OR_RETURN(
         std::optional<StereoMeasurement> other,
-        MeasureFoundRegion(pair, noise, model, regions[k].mask, &scored, times));
+        MeasureFoundRegion(pair, prep, model, regions[k].mask, &scored, times));
     if (!other) continue;  // not seen in the right view, or no scale
     if (scored.accepted && scored.score >= params_.other_region_min_score &&
         (!best.ok() || scored.score > c->score)) {
@@ -313,13 +312,13 @@ Result<StereoMeasurement> StereoRecogniser::MeasureClass(
   return best;
 }
 
-Status StereoRecogniser::CheckRelief(const StereoPair& pair, const StereoPairNoise& noise,
+Status StereoRecogniser::CheckRelief(const StereoPair& pair, const StereoPairPrep& prep,
                                      const StereoMeasurement& m, StereoCandidate* c,
                                      DisparityCache* disparities, StageTimes* times) const {
   ScopedStageTimer timer(times, "relief");
   SILHOUETTE_ASSIGN_OR_RETURN(
       const SceneDisparity* d,
-      DisparityOver(pair, noise, ReliefBox(m.left.mask, params_.disparity.shrink, params_.relief),
+      DisparityOver(pair, prep, ReliefBox(m.left.mask, params_.disparity.shrink, params_.relief),
                     disparities));
   SILHOUETTE_ASSIGN_OR_RETURN(const RegionRelief relief,
                               MeasureRegionRelief(m.left.mask, *d, params_.relief));
@@ -394,10 +393,10 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
                         std::max(1, pair.left.rows / params_.prefilter_shrink)),
                0, 0, cv::INTER_NEAREST);
   }
-  StereoPairNoise noise;
+  StereoPairPrep prep;
   {
-    ScopedStageTimer timer(&out.times, "noise");
-    noise = StereoMeasurer::EstimateNoise(pair);
+    ScopedStageTimer timer(&out.times, "prepare");
+    prep = measurer_.PreparePair(pair);
   }
   // Whether the whole scene lines up row for row (phase correlation), computed when
   // first asked.
@@ -419,7 +418,7 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
       ScopedStageTimer timer(&out.times, "prefilter");
       // The full image's tolerance: its samples carry the full image's noise.
       Result<ColourSegmentation> found =
-          prefilter_.Segment(shrunk, models[i].colour, noise.left_sigma);
+          prefilter_.Segment(shrunk, models[i].colour, prep.left_sigma);
       if (found.status().code() == StatusCode::kNotFound) {
         c.why_not = "colours not in the image (pre-filter): " + found.status().message();
         out.candidates.push_back(std::move(c));
@@ -427,7 +426,7 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
       }
     }
     Result<StereoMeasurement> m =
-        MeasureClass(pair, noise, models[i], scene_rectified, &c, &out.times);
+        MeasureClass(pair, prep, models[i], scene_rectified, &c, &out.times);
     if (!m.ok()) {
       if (m.status().code() == StatusCode::kInvalidArgument) return m.status();
       c.why_not = m.status().ToString();
@@ -467,7 +466,7 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
     for (StereoCandidate* c : suspects) {
       if (bound(c) <= best_accepted) break;
       SILHOUETTE_RETURN_IF_ERROR(CutBackgroundAndRescore(
-          pair, noise, models[c->model], c, &*measurements[c->model], &disparities, &out.times));
+          pair, prep, models[c->model], c, &*measurements[c->model], &disparities, &out.times));
       if (c->accepted) best_accepted = std::max(best_accepted, c->score);
     }
   }
@@ -485,7 +484,7 @@ Result<StereoRecognition> StereoRecogniser::Recognise(
     if (!c.measured) break;
     if (c.accepted && params_.rule == StereoRule::kFused && params_.check_relief) {
       SILHOUETTE_RETURN_IF_ERROR(
-          CheckRelief(pair, noise, *measurements[c.model], &c, &disparities, &out.times));
+          CheckRelief(pair, prep, *measurements[c.model], &c, &disparities, &out.times));
     }
     if (!c.flat) {
       best = i;

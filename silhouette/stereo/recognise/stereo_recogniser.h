@@ -204,14 +204,14 @@ class StereoRecogniser {
   // colours, and scored into `scored` (scored->model set); nullopt when it is not seen in
   // the right view or has no scale. Errors: describing or scoring it failed.
   Result<std::optional<StereoMeasurement>> MeasureFoundRegion(
-      const StereoPair& pair, const StereoPairNoise& noise, const StereoClassModel& model,
+      const StereoPair& pair, const StereoPairPrep& prep, const StereoClassModel& model,
       const cv::Mat& left_mask, StereoCandidate* scored, StageTimes* times) const;
   // `model` measured in `pair` and scored into `c` (c->model set): on the best region of
   // its colours in the left image, or under kFused, when that is not accepted, on the
   // first of the other_regions after it that is (see other_regions). Errors: the best
   // region's refusal when no region stands (InvalidArgument for bad input). OK:
   // c->measured may still be false (the thesis rule without a D).
-  Result<StereoMeasurement> MeasureClass(const StereoPair& pair, const StereoPairNoise& noise,
+  Result<StereoMeasurement> MeasureClass(const StereoPair& pair, const StereoPairPrep& prep,
                                          const StereoClassModel& model,
                                          const std::function<bool()>& scene_rectified,
                                          StereoCandidate* c, StageTimes* times) const;
@@ -220,20 +220,19 @@ class StereoRecogniser {
   using DisparityCache = std::vector<std::pair<cv::Rect, SceneDisparity>>;
   // A SceneDisparity of `pair` covering `region`: one in `cache` that does, else computed
   // over `region` and kept there.
-  Result<const SceneDisparity*> DisparityOver(const StereoPair& pair, const StereoPairNoise& noise,
+  Result<const SceneDisparity*> DisparityOver(const StereoPair& pair, const StereoPairPrep& prep,
                                               const cv::Rect& region, DisparityCache* cache) const;
   // `c` and its measurement `m` of `model` replaced by those on masks cut free of their
   // background, when that scores better; unchanged when no background is found or
   // nothing measurable is left.
-  Status CutBackgroundAndRescore(const StereoPair& pair, const StereoPairNoise& noise,
+  Status CutBackgroundAndRescore(const StereoPair& pair, const StereoPairPrep& prep,
                                  const StereoClassModel& model, StereoCandidate* c,
                                  StereoMeasurement* m, DisparityCache* disparities,
                                  StageTimes* times) const;
   // `c`, the answer, refused (accepted false, flat true) when its region `m` lies on the
   // surfaces around it; its relief recorded either way.
-  Status CheckRelief(const StereoPair& pair, const StereoPairNoise& noise,
-                     const StereoMeasurement& m, StereoCandidate* c, DisparityCache* disparities,
-                     StageTimes* times) const;
+  Status CheckRelief(const StereoPair& pair, const StereoPairPrep& prep, const StereoMeasurement& m,
+                     StereoCandidate* c, DisparityCache* disparities, StageTimes* times) const;
   // The shape features of an outline; kinds that are degenerate for it are left out.
   ContourFeatures ShapeFeatures(const std::vector<cv::Point>& outline) const;
   // Mean over shape_descriptors of the best agreement with any of `model`'s shapes,
