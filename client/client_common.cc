@@ -3,9 +3,10 @@
 #include <google/protobuf/util/json_util.h>
 
 #include <chrono>
+#include <cstdio>
 #include <fstream>
-#include <sstream>
 #include <iostream>
+#include <sstream>
 
 namespace silhouette {
 
@@ -67,6 +68,14 @@ void PrintJson(const google::protobuf::Message& m) {
   opts.preserve_proto_field_names = true;
   (void)google::protobuf::util::MessageToJsonString(m, &out, opts);
   std::cout << out;
+}
+
+void PrintDescriptorModel(const v1::DescriptorModelInfo& m) {
+  std::printf(
+      "    %-12s kernel %-10s C %-7g gamma %-8.4g threshold %-8.4f cv_auc %.4f cv_acc %.4f "
+      "(+%d/-%d, %d dims)\n",
+      m.descriptor_name().c_str(), m.kernel().c_str(), m.c(), m.gamma(), m.threshold(), m.cv_auc(),
+      m.cv_accuracy(), m.positives(), m.negatives(), m.eigenspace_dimensions());
 }
 
 }  // namespace silhouette

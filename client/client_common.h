@@ -9,6 +9,7 @@
 #include <string>
 
 #include "silhouette/core/result.h"
+#include "silhouette/v1/silhouette.pb.h"
 
 namespace silhouette {
 
@@ -38,5 +39,9 @@ int Fail(const Status& s);
 
 // The message as JSON with the proto's field names, to stdout.
 void PrintJson(const google::protobuf::Message& m);
+
+// One descriptor's model (kernel, C, gamma, threshold, CV figures, training set) as an
+// indented line, to stdout: what `class get` and `class versions` show of each.
+void PrintDescriptorModel(const v1::DescriptorModelInfo& m);
 
 }  // namespace silhouette

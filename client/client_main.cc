@@ -6,15 +6,16 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <optional>
-#include <iostream>
 #include <sstream>
 
 #include "client/annotate.h"
 #include "client/client_common.h"
 #include "client/file_transfer.h"
 #include "client/stereo_commands.h"
+#include "client/version_commands.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "proto/convert.h"
 #include "silhouette/scan/organizer.h"
@@ -124,21 +125,16 @@ void PrintClass(const v1::ClassInfo& c) {
               c.num_positive_contours(), c.num_negative_contours(), c.cv_auc(),
               c.description().c_str());
   if (c.target_fp_rate() > 0) {
-    std::printf("    decision calibrated for %.2f %% false positives per candidate: expected "
-                "recall %.1f %%\n",
-                100 * c.target_fp_rate(), 100 * c.expected_recall());
+    std::printf(
+        "    decision calibrated for %.2f %% false positives per candidate: expected "
+        "recall %.1f %%\n",
+        100 * c.target_fp_rate(), 100 * c.expected_recall());
   }
   if (c.num_stereo_examples() > 0) {
     std::printf("    stereo: %d pairs, silhouette scale %.3f m, trainD %.3f m\n",
                 c.num_stereo_examples(), c.stereo_silhouette_scale_m(), c.stereo_scale_m());
   }
-  for (const auto& m : c.models()) {
-    std::printf(
-        "    %-12s kernel %-10s C %-7g gamma %-8.4g threshold %-8.4f cv_auc %.4f cv_acc %.4f "
-        "(+%d/-%d, %d dims)\n",
-        m.descriptor_name().c_str(), m.kernel().c_str(), m.c(), m.gamma(), m.threshold(),
-        m.cv_auc(), m.cv_accuracy(), m.positives(), m.negatives(), m.eigenspace_dimensions());
-  }
+  for (const auto& m : c.models()) PrintDescriptorModel(m);
 }
 
 std::vector<double> ParseNumbers(const std::string& text, size_t n, const std::string& flag) {
@@ -189,7 +185,7 @@ int main(int argc, char** argv) {
                       "The file is in a camera optical frame (z forward, y down)");
   recognize->add_flag("--stream", force_stream, "Send the scan in chunks (RecognizeScanStream)");
 
-  // class create|list|get|delete
+  // class create|list|get|delete|export|import
   auto* cls = app.add_subcommand("class", "Manage object classes");
   cls->require_subcommand(1);
   std::string class_name, description;
@@ -210,6 +206,9 @@ int main(int argc, char** argv) {
       cls->add_subcommand("import", "Add a class from a file `class export` wrote, model included");
   cls_import->add_option("FILE", class_file, "Class file")->required()->check(CLI::ExistingFile);
   cls_import->add_option("--as", class_name, "Store it under this name (default: its own)");
+
+  // class versions|activate (client/version_commands.h)
+  VersionCommands versions(cls);
 
   // store backup|restore (online, admin scope)
   auto* store = app.add_subcommand("store", "Back up or restore the server's model store");
@@ -247,9 +246,10 @@ int main(int argc, char** argv) {
                      "File of one integer label per point in the scan file's order, marking "
                      "several instances (for one scan; or FILE.labels beside each scan when "
                      "'auto')");
-  ex_add->add_option("--label-values", label_values,
-                     "With --labels: the labels that are instances of the class, one instance "
-                     "each (default: every nonzero label)")
+  ex_add
+      ->add_option("--label-values", label_values,
+                   "With --labels: the labels that are instances of the class, one instance "
+                   "each (default: every nonzero label)")
       ->delimiter(',');
   ex_add->add_flag("--silhouette", silhouettes, "FILES are binary silhouette images");
   ex_add->add_flag("--optical-frame", ex_optical, "Scans are in a camera optical frame");
@@ -265,9 +265,10 @@ int main(int argc, char** argv) {
                     "False positives per candidate the decision threshold allows on held-out "
                     "negatives (server default 0.002; 0: the paper's margin 0)");
   std::string other_classes = "distinct";
-  train->add_option("--other-classes", other_classes,
-                    "Other classes' positives as negatives: distinct (all but those of the same "
-                    "kind of object), all, none")
+  train
+      ->add_option("--other-classes", other_classes,
+                   "Other classes' positives as negatives: distinct (all but those of the same "
+                   "kind of object), all, none")
       ->check(CLI::IsMember({"distinct", "all", "none"}));
 
   // stereo add|recognize (client/stereo_commands.h)
@@ -286,6 +287,7 @@ int main(int argc, char** argv) {
   if (!connected.ok()) return Fail(connected.status());
   const std::shared_ptr<grpc::Channel> channel = *connected;
   if (stereo.chosen()) return stereo.Run(g, channel);
+  if (versions.chosen()) return versions.Run(g, channel);
   auto recog = v1::Recognition::NewStub(channel);
   auto models = v1::Models::NewStub(channel);
 
@@ -569,8 +571,7 @@ int main(int argc, char** argv) {
     req.set_class_name(class_name);
     for (const auto& d : train_descriptors) req.add_descriptors(d);
     if (target_fp_rate) req.set_target_fp_rate(*target_fp_rate);
-    req.set_other_class_negatives(other_classes == "all"
-                                      ? v1::TrainClassRequest::OTHER_CLASSES_ALL
+    req.set_other_class_negatives(other_classes == "all" ? v1::TrainClassRequest::OTHER_CLASSES_ALL
                                   : other_classes == "none"
                                       ? v1::TrainClassRequest::OTHER_CLASSES_NONE
                                       : v1::TrainClassRequest::OTHER_CLASSES_DISTINCT);
@@ -593,17 +594,19 @@ int main(int argc, char** argv) {
     std::printf("trained %s: version %lld, cv_auc %.4f in %.0f ms\n", class_name.c_str(),
                 static_cast<long long>(r.model_version()), r.cv_auc(), r.duration_ms());
     if (r.target_fp_rate() > 0) {
-      std::printf("    combined threshold %.3f for %.2f %% false positives per candidate "
-                  "(held-out): expected recall %.1f %%\n",
-                  r.decision_threshold(), 100 * r.target_fp_rate(), 100 * r.expected_recall());
+      std::printf(
+          "    combined threshold %.3f for %.2f %% false positives per candidate "
+          "(held-out): expected recall %.1f %%\n",
+          r.decision_threshold(), 100 * r.target_fp_rate(), 100 * r.expected_recall());
     }
     for (const auto& n : r.negative_classes()) {
       std::printf("    negatives also from class %s\n", n.c_str());
     }
     for (const auto& same : r.same_kind_classes()) {
-      std::printf("    class %s left out of the negatives: the same kind of object (%.0f %% of "
-                  "its positives taken for %s)\n",
-                  same.name().c_str(), 100 * same.share_taken(), class_name.c_str());
+      std::printf(
+          "    class %s left out of the negatives: the same kind of object (%.0f %% of "
+          "its positives taken for %s)\n",
+          same.name().c_str(), 100 * same.share_taken(), class_name.c_str());
     }
     for (const auto& m : r.models()) {
       std::printf(

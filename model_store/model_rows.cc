@@ -23,17 +23,39 @@ const char kInsertEigenspaceSql[] =
     "INSERT INTO eigenspaces (model_id, centring, rows, cols, basis, class_mean, "
     "singular_values) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)";
 
+// The columns of a decoded model row (Column below), shared by the two selects.
+#define SILHOUETTE_MODEL_COLUMNS                                                       \
+  "m.id, m.class_id, c.name, m.version, "                                              \
+  "m.descriptor, m.kernel, m.c, m.gamma, m.degree, m.coef0, m.threshold, m.cv_auc, "   \
+  "m.cv_accuracy, m.positives, m.negatives, m.score_sign, m.feature_mean, "            \
+  "m.feature_scale, m.svm, "                                                           \
+  "e.model_id, e.centring, e.rows, e.cols, e.basis, e.class_mean, e.singular_values, " \
+  "m.calibration_threshold, m.calibration_target_fp_rate, m.calibration_cv_fp_rate, "  \
+  "m.calibration_expected_recall, m.calibration_positives, m.calibration_negatives"
+
 const char kSelectActiveModelsSql[] =
-    "SELECT m.id, m.class_id, c.name, m.version, "
-    "m.descriptor, m.kernel, m.c, m.gamma, m.degree, m.coef0, m.threshold, m.cv_auc, "
-    "m.cv_accuracy, m.positives, m.negatives, m.score_sign, m.feature_mean, "
-    "m.feature_scale, m.svm, "
-    "e.model_id, e.centring, e.rows, e.cols, e.basis, e.class_mean, e.singular_values, "
-    "m.calibration_threshold, m.calibration_target_fp_rate, m.calibration_cv_fp_rate, "
-    "m.calibration_expected_recall, m.calibration_positives, m.calibration_negatives "
-    "FROM classes c JOIN models m ON m.class_id = c.id AND m.version = c.active_version "
+    "SELECT " SILHOUETTE_MODEL_COLUMNS
+    " FROM classes c JOIN models m ON m.class_id = c.id AND m.version = c.active_version "
     "LEFT JOIN eigenspaces e ON e.model_id = m.id "
     "ORDER BY c.id, m.descriptor";
+
+const char kSelectVersionsSql[] = "SELECT " SILHOUETTE_MODEL_COLUMNS
+                                  ", m.created_unix_ms, c.active_version "
+                                  "FROM classes c JOIN models m ON m.class_id = c.id "
+                                  "LEFT JOIN eigenspaces e ON e.model_id = m.id "
+                                  "WHERE c.id = ?1 ORDER BY m.version, m.descriptor";
+
+#undef SILHOUETTE_MODEL_COLUMNS
+
+const char kActivateVersionSql[] =
+    "UPDATE classes SET active_version = ?2 WHERE id = ?1 AND EXISTS "
+    "(SELECT 1 FROM models m WHERE m.class_id = ?1 AND m.version = ?2)";
+
+const char kPruneVersionsSql[] =
+    "DELETE FROM models WHERE class_id = ?1 "
+    "AND version <> (SELECT active_version FROM classes WHERE id = ?1) "
+    "AND version NOT IN (SELECT DISTINCT version FROM models WHERE class_id = ?1 "
+    "ORDER BY version DESC LIMIT ?2)";
 
 namespace {
 
@@ -71,6 +93,8 @@ enum Column : int {
   kCalibrationExpectedRecall,
   kCalibrationPositives,
   kCalibrationNegatives,
+  kVersionCreated,  // kSelectVersionsSql only
+  kVersionActive,
 };
 
 // Builds "<table> row <id> column <column>: <what>" errors for one model row.
@@ -166,22 +190,54 @@ Status BindEigenspace(int64_t model_id, const EigenCssSpace& space, Statement* i
   return insert->BindBlob(7, EncodeVector(space.singular_values()));
 }
 
+const int kVersionCreatedColumn = kVersionCreated;
+const int kVersionActiveColumn = kVersionActive;
+
+void AppendModelRow(const ActiveModelRow& head, DescriptorModel descriptor,
+                    std::vector<ClassModel>* models) {
+  if (models->empty() || models->back().class_id != head.class_id ||
+      models->back().version != head.version) {
+    models->push_back(ClassModel{.class_id = head.class_id,
+                                 .class_name = head.class_name,
+                                 .version = head.version,
+                                 .descriptors = {},
+                                 .calibration = head.calibration});
+  }
+  models->back().descriptors.push_back(std::move(descriptor));
+}
+
+void AppendVersionRow(const ActiveModelRow& head, DescriptorModel descriptor,
+                      int64_t created_unix_ms, int64_t active_version,
+                      std::vector<ModelVersion>* versions) {
+  if (versions->empty() || versions->back().model.version != head.version) {
+    versions->push_back(ModelVersion{.model = ClassModel{.class_id = head.class_id,
+                                                         .class_name = head.class_name,
+                                                         .version = head.version,
+                                                         .descriptors = {},
+                                                         .calibration = head.calibration},
+                                     .created_unix_ms = created_unix_ms,
+                                     .active = head.version == active_version});
+  }
+  versions->back().model.descriptors.push_back(std::move(descriptor));
+}
+
 Result<ActiveModelRow> ReadActiveModelRow(const Statement& row) {
   constexpr int64_t kIntMax = std::numeric_limits<int>::max();
   const RowErrors e(row.ColumnInt(kModelId));
-  ActiveModelRow out{row.ColumnInt(kModelId), row.ColumnInt(kClassId), row.ColumnText(kClassName),
-                     row.ColumnInt(kVersion), {}};
+  ActiveModelRow out{row.ColumnInt(kModelId),
+                     row.ColumnInt(kClassId),
+                     row.ColumnText(kClassName),
+                     row.ColumnInt(kVersion),
+                     {}};
   CombinedCalibration& c = out.calibration;
   SILHOUETTE_ASSIGN_OR_RETURN(c.threshold,
                               FiniteColumn(row, kCalibrationThreshold, "calibration_threshold", e));
-  SILHOUETTE_ASSIGN_OR_RETURN(
-      c.target_fp_rate,
-      FiniteColumn(row, kCalibrationTargetFpRate, "calibration_target_fp_rate", e));
+  SILHOUETTE_ASSIGN_OR_RETURN(c.target_fp_rate, FiniteColumn(row, kCalibrationTargetFpRate,
+                                                             "calibration_target_fp_rate", e));
   SILHOUETTE_ASSIGN_OR_RETURN(c.cv_fp_rate,
                               FiniteColumn(row, kCalibrationCvFpRate, "calibration_cv_fp_rate", e));
-  SILHOUETTE_ASSIGN_OR_RETURN(
-      c.expected_recall,
-      FiniteColumn(row, kCalibrationExpectedRecall, "calibration_expected_recall", e));
+  SILHOUETTE_ASSIGN_OR_RETURN(c.expected_recall, FiniteColumn(row, kCalibrationExpectedRecall,
+                                                              "calibration_expected_recall", e));
   for (const double share : {c.target_fp_rate, c.cv_fp_rate, c.expected_recall}) {
     if (share < 0 || share > 1) return e.Bad("models", "calibration", "a rate outside [0, 1]");
   }

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "model_store/model_store.h"
 #include "model_store/sqlite_statement.h"
 #include "silhouette/classify/class_model.h"
 
@@ -21,6 +22,19 @@ extern const char kInsertEigenspaceSql[];
 // The active version's rows of every class with their eigenspaces, by class id then
 // descriptor. Columns: those of ActiveModelRow, then DecodeModelRow's.
 extern const char kSelectActiveModelsSql[];
+
+// Every stored version's rows of class ?1, oldest version first, then by descriptor.
+// Columns: kSelectActiveModelsSql's, then m.created_unix_ms (kVersionCreatedColumn) and
+// c.active_version (kVersionActiveColumn).
+extern const char kSelectVersionsSql[];
+extern const int kVersionCreatedColumn;
+extern const int kVersionActiveColumn;
+// Makes version ?2 of class ?1 active when that version is stored (one row changed);
+// changes nothing otherwise.
+extern const char kActivateVersionSql[];
+// Removes the `models` rows (their eigenspaces by cascade) of every version of class ?1
+// but its ?2 newest and the active one.
+extern const char kPruneVersionsSql[];
 
 // `calibration` is the version's (ClassModel::calibration), the same on each of its rows.
 Status BindModel(int64_t class_id, int64_t version, const DescriptorModel& model,
@@ -37,6 +51,16 @@ struct ActiveModelRow {
   CombinedCalibration calibration;
 };
 Result<ActiveModelRow> ReadActiveModelRow(const Statement& row);
+// Appends one decoded row to `models`, rows of one class version in a row (the order of
+// kSelectActiveModelsSql and kSelectVersionsSql): a new ClassModel when the class or
+// the version changes, else one more descriptor of the last.
+void AppendModelRow(const ActiveModelRow& head, DescriptorModel descriptor,
+                    std::vector<ClassModel>* models);
+// The same for a kSelectVersionsSql row of one class, with its version's creation time
+// and the class's active version (its kVersionCreatedColumn, kVersionActiveColumn).
+void AppendVersionRow(const ActiveModelRow& head, DescriptorModel descriptor,
+                      int64_t created_unix_ms, int64_t active_version,
+                      std::vector<ModelVersion>* versions);
 Result<DescriptorModel> DecodeModelRow(const Statement& row);
 
 // Checks the model (validation.h's ValidateModel) and gives its SVMs as OpenCV ml YAML,

@@ -74,6 +74,13 @@ struct ClassBundle {
   int64_t exported_version = 0;                // its version in the exporting store
 };
 
+// One stored version of a class's model, for listing and rolling back.
+struct ModelVersion {
+  ClassModel model;  // its descriptors (SVMs, eigenspaces) and calibration
+  int64_t created_unix_ms = 0;
+  bool active = false;
+};
+
 class ModelStore {
  public:
   virtual ~ModelStore() = default;
@@ -103,6 +110,19 @@ class ModelStore {
   virtual Result<int64_t> SaveModel(const ClassModel& model) = 0;
   // The active model of every trained class.
   virtual Result<std::vector<ClassModel>> LoadActiveModels() = 0;
+
+  // Model versions (a training saves the next one and makes it active):
+  // every stored version of the class, oldest first, read in one snapshot. NotFound for
+  // an unknown class; DataLoss as LoadActiveModels.
+  virtual Result<std::vector<ModelVersion>> ListVersions(int64_t class_id) = 0;
+  // Makes the stored `version` the class's active one (a rollback or roll-forward), in
+  // one transaction; ChangeGeneration moves. NotFound for an unknown class or a version
+  // that is not stored (never trained, or removed by PruneVersions).
+  virtual Status ActivateVersion(int64_t class_id, int64_t version) = 0;
+  // Retention: removes every version of the class but its `keep` newest and the active
+  // one, in one transaction. Keeping the newest means a version number is never handed
+  // out twice. InvalidArgument for keep < 1; NotFound for an unknown class.
+  virtual Status PruneVersions(int64_t class_id, int keep) = 0;
 
   // Stereo pipeline (Byeon 2010): keeps what labelled stereo pairs gave a class, in one
   // transaction; returns their ids. A class may hold range examples and stereo examples

@@ -45,8 +45,26 @@ const std::string& InsertEigenspaceSql() {
   return sql;
 }
 
+const std::string& SelectVersionsSql() {
+  static const std::string sql = ToPgPlaceholders(kSelectVersionsSql);
+  return sql;
+}
+
+const std::string& ActivateVersionSql() {
+  static const std::string sql = ToPgPlaceholders(kActivateVersionSql);
+  return sql;
+}
+
+const std::string& PruneVersionsSql() {
+  static const std::string sql = ToPgPlaceholders(kPruneVersionsSql);
+  return sql;
+}
+
 }  // namespace
 
+const char* PgSelectVersionsSql() { return SelectVersionsSql().c_str(); }
+const char* PgActivateVersionSql() { return ActivateVersionSql().c_str(); }
+const char* PgPruneVersionsSql() { return PruneVersionsSql().c_str(); }
 const char* PgInsertModelSql() { return InsertModelSql().c_str(); }
 const char* PgInsertEigenspaceSql() { return InsertEigenspaceSql().c_str(); }
 const char* PgSelectActiveModelsSql() { return kSelectActiveModelsSql; }  // no placeholders

@@ -28,6 +28,9 @@ namespace silhouette::internal {
 const char* PgInsertModelSql();
 const char* PgInsertEigenspaceSql();
 const char* PgSelectActiveModelsSql();
+const char* PgSelectVersionsSql();
+const char* PgActivateVersionSql();
+const char* PgPruneVersionsSql();
 
 // SQLite's "?N" placeholders of constant `sql` written as PostgreSQL's "$N" (our SQL has
 // no string literals, so every '?' is a placeholder).
@@ -44,8 +47,8 @@ class RowCarrier {
   // The parameters of PgInsertModelSql / PgInsertEigenspaceSql, as BindModel /
   // BindEigenspace bind them. REQUIRES: ValidateModel passed.
   Result<PgParams> ModelParams(int64_t class_id, int64_t version, const DescriptorModel& model,
-                               const CombinedCalibration& calibration,
-                               const std::string& svm_yaml, int64_t created_unix_ms);
+                               const CombinedCalibration& calibration, const std::string& svm_yaml,
+                               int64_t created_unix_ms);
   Result<PgParams> EigenspaceParams(int64_t model_id, const EigenCssSpace& space);
 
   // Row `row` of PgSelectActiveModelsSql's result: its head and the decoded model, or

@@ -324,16 +324,56 @@ Result<std::vector<ClassModel>> PostgresStore::LoadActiveModelsIn() {
   for (int i = 0; i < rows.rows(); ++i) {
     SILHOUETTE_ASSIGN_OR_RETURN(internal::RowCarrier::ActiveModel row,
                                 carrier_->DecodeActiveModel(rows, i));
-    if (models.empty() || models.back().class_id != row.head.class_id) {
-      models.push_back(ClassModel{.class_id = row.head.class_id,
-                                  .class_name = row.head.class_name,
-                                  .version = row.head.version,
-                                  .descriptors = {},
-                                  .calibration = row.head.calibration});
-    }
-    models.back().descriptors.push_back(std::move(row.model));
+    internal::AppendModelRow(row.head, std::move(row.model), &models);
   }
   return models;
+}
+
+Result<std::vector<ModelVersion>> PostgresStore::ListVersions(int64_t class_id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<ModelVersion> versions;
+  SILHOUETTE_RETURN_IF_ERROR(InTransaction(Transaction::kRead, [&]() -> Status {
+    SILHOUETTE_RETURN_IF_ERROR(ClassMustExist(*conn_, class_id, false));
+    PgParams id;
+    id.AddInt(class_id);
+    SILHOUETTE_ASSIGN_OR_RETURN(const PgResult rows,
+                                conn_->Exec(internal::PgSelectVersionsSql(), id));
+    for (int i = 0; i < rows.rows(); ++i) {
+      SILHOUETTE_ASSIGN_OR_RETURN(internal::RowCarrier::ActiveModel row,
+                                  carrier_->DecodeActiveModel(rows, i));
+      internal::AppendVersionRow(row.head, std::move(row.model),
+                                 rows.Int(i, internal::kVersionCreatedColumn),
+                                 rows.Int(i, internal::kVersionActiveColumn), &versions);
+    }
+    return Status::Ok();
+  }));
+  return versions;
+}
+
+Status PostgresStore::ActivateVersion(int64_t class_id, int64_t version) {
+  std::lock_guard<std::mutex> lock(mu_);
+  return InTransaction(Transaction::kWrite, [&]() -> Status {
+    SILHOUETTE_RETURN_IF_ERROR(ClassMustExist(*conn_, class_id, true));
+    PgParams params;
+    params.AddInt(class_id);
+    params.AddInt(version);
+    SILHOUETTE_ASSIGN_OR_RETURN(const PgResult r,
+                                conn_->Exec(internal::PgActivateVersionSql(), params));
+    if (r.affected() == 0) return internal::VersionNotFound(class_id, version);
+    return Status::Ok();
+  });
+}
+
+Status PostgresStore::PruneVersions(int64_t class_id, int keep) {
+  SILHOUETTE_RETURN_IF_ERROR(internal::ValidateKeepVersions(keep));
+  std::lock_guard<std::mutex> lock(mu_);
+  return InTransaction(Transaction::kWrite, [&]() -> Status {
+    SILHOUETTE_RETURN_IF_ERROR(ClassMustExist(*conn_, class_id, true));
+    PgParams params;
+    params.AddInt(class_id);
+    params.AddInt(keep);
+    return conn_->Exec(internal::PgPruneVersionsSql(), params).status();
+  });
 }
 
 // ---- stereo examples -------------------------------------------------------------------

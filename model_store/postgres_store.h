@@ -93,6 +93,9 @@ class PostgresStore : public ModelStore {
   Result<int64_t> SaveModel(const ClassModel& model) override;
   // DataLoss naming the table, row and column for a stored row that does not decode.
   Result<std::vector<ClassModel>> LoadActiveModels() override;
+  Result<std::vector<ModelVersion>> ListVersions(int64_t class_id) override;
+  Status ActivateVersion(int64_t class_id, int64_t version) override;
+  Status PruneVersions(int64_t class_id, int keep) override;
   Result<std::vector<int64_t>> AddStereoExamples(
       int64_t class_id, const std::vector<StereoExample>& examples) override;
   Result<std::vector<StereoSignature>> LoadStereoSignatures() override;

@@ -697,16 +697,59 @@ Result<std::vector<ClassModel>> SqliteStore::LoadActiveModelsIn() {
     SILHOUETTE_ASSIGN_OR_RETURN(const internal::ActiveModelRow head,
                                 internal::ReadActiveModelRow(select));
     SILHOUETTE_ASSIGN_OR_RETURN(DescriptorModel descriptor, internal::DecodeModelRow(select));
-    if (models.empty() || models.back().class_id != head.class_id) {
-      models.push_back(ClassModel{.class_id = head.class_id,
-                                  .class_name = head.class_name,
-                                  .version = head.version,
-                                  .descriptors = {},
-                                  .calibration = head.calibration});
-    }
-    models.back().descriptors.push_back(std::move(descriptor));
+    internal::AppendModelRow(head, std::move(descriptor), &models);
   }
   return models;
+}
+
+Result<std::vector<ModelVersion>> SqliteStore::ListVersions(int64_t class_id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<ModelVersion> versions;
+  SILHOUETTE_RETURN_IF_ERROR(InTransaction(Transaction::kRead, [&]() -> Status {
+    SILHOUETTE_RETURN_IF_ERROR(ClassMustExist(db_, class_id));
+    SILHOUETTE_ASSIGN_OR_RETURN(Statement select,
+                                Statement::Prepare(db_, internal::kSelectVersionsSql));
+    SILHOUETTE_RETURN_IF_ERROR(select.BindInt(1, class_id));
+    while (true) {
+      SILHOUETTE_ASSIGN_OR_RETURN(const bool row, select.Step());
+      if (!row) break;
+      SILHOUETTE_ASSIGN_OR_RETURN(const internal::ActiveModelRow head,
+                                  internal::ReadActiveModelRow(select));
+      SILHOUETTE_ASSIGN_OR_RETURN(DescriptorModel descriptor, internal::DecodeModelRow(select));
+      internal::AppendVersionRow(head, std::move(descriptor),
+                                 select.ColumnInt(internal::kVersionCreatedColumn),
+                                 select.ColumnInt(internal::kVersionActiveColumn), &versions);
+    }
+    return Status::Ok();
+  }));
+  return versions;
+}
+
+Status SqliteStore::ActivateVersion(int64_t class_id, int64_t version) {
+  std::lock_guard<std::mutex> lock(mu_);
+  return InTransaction(Transaction::kWrite, [&]() -> Status {
+    SILHOUETTE_RETURN_IF_ERROR(ClassMustExist(db_, class_id));
+    SILHOUETTE_ASSIGN_OR_RETURN(Statement activate,
+                                Statement::Prepare(db_, internal::kActivateVersionSql));
+    SILHOUETTE_RETURN_IF_ERROR(activate.BindInt(1, class_id));
+    SILHOUETTE_RETURN_IF_ERROR(activate.BindInt(2, version));
+    SILHOUETTE_RETURN_IF_ERROR(activate.Run());
+    if (sqlite3_changes(db_) == 0) return internal::VersionNotFound(class_id, version);
+    return Status::Ok();
+  });
+}
+
+Status SqliteStore::PruneVersions(int64_t class_id, int keep) {
+  SILHOUETTE_RETURN_IF_ERROR(internal::ValidateKeepVersions(keep));
+  std::lock_guard<std::mutex> lock(mu_);
+  return InTransaction(Transaction::kWrite, [&]() -> Status {
+    SILHOUETTE_RETURN_IF_ERROR(ClassMustExist(db_, class_id));
+    SILHOUETTE_ASSIGN_OR_RETURN(Statement prune,
+                                Statement::Prepare(db_, internal::kPruneVersionsSql));
+    SILHOUETTE_RETURN_IF_ERROR(prune.BindInt(1, class_id));
+    SILHOUETTE_RETURN_IF_ERROR(prune.BindInt(2, keep));
+    return prune.Run();
+  });
 }
 
 Result<ClassBundle> SqliteStore::ExportClass(const std::string& name) {

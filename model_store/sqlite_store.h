@@ -62,6 +62,9 @@ class SqliteStore : public ModelStore {
   // By class id; each model's descriptors by DescriptorKind. DataLoss naming the table,
   // row and column for a stored row that does not decode.
   Result<std::vector<ClassModel>> LoadActiveModels() override;
+  Result<std::vector<ModelVersion>> ListVersions(int64_t class_id) override;
+  Status ActivateVersion(int64_t class_id, int64_t version) override;
+  Status PruneVersions(int64_t class_id, int keep) override;
   Result<std::vector<int64_t>> AddStereoExamples(
       int64_t class_id, const std::vector<StereoExample>& examples) override;
   // DataLoss naming the row for a stored example that does not decode.

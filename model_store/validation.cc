@@ -230,4 +230,16 @@ Status ValidateStereoExamples(const std::vector<StereoExample>& examples) {
   return Status::Ok();
 }
 
+Status ValidateKeepVersions(int keep) {
+  if (keep >= 1) return Status::Ok();
+  return Status::InvalidArgument(
+      "keep_versions: must be >= 1 (the newest version is always kept), got " +
+      std::to_string(keep));
+}
+
+Status VersionNotFound(int64_t class_id, int64_t version) {
+  return Status::NotFound("class id " + std::to_string(class_id) + ": version " +
+                          std::to_string(version) + ": not found");
+}
+
 }  // namespace silhouette::internal

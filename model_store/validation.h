@@ -30,6 +30,11 @@ Status ValidateModel(const ClassModel& model);
 // positive finite scale, matches >= 0, a boundary of 3 or more points.
 Status ValidateStereoExamples(const std::vector<StereoExample>& examples);
 
+// Retention: at least one version kept ("keep_versions: ...").
+Status ValidateKeepVersions(int keep);
+// NotFound "class id C: version V: not found", for a version that is not stored.
+Status VersionNotFound(int64_t class_id, int64_t version);
+
 // `value` is a DescriptorKind this library implements.
 bool KnownDescriptor(int64_t value);
 

@@ -1,5 +1,6 @@
 #include "server/grpc_services.h"
 
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -8,6 +9,7 @@
 #include <fstream>
 
 #include "server/request_convert.h"
+#include "server/request_log.h"
 #include "server/scratch_file.h"
 #include "server/status_mapping.h"
 
@@ -276,6 +278,45 @@ grpc::Status ModelsService::TrainClass(grpc::ServerContext* ctx, const v1::Train
     DescriptorModelToProto(d, result->add_models());
   }
   writer->Write(last);
+  if (!summary->retention.ok()) {
+    spdlog::warn("\"event\":\"prune_versions_failed\",\"class\":\"{}\",\"error\":\"{}\"",
+                 JsonEscape(req->class_name()), JsonEscape(summary->retention.ToString()));
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status ModelsService::ListVersions(grpc::ServerContext* ctx,
+                                         const v1::ListVersionsRequest* req,
+                                         v1::ListVersionsResponse* resp) {
+  const CallGate::Ticket ticket = gate_->Admit(ctx, Scope::kRecognize, "Models.ListVersions");
+  if (!ticket.ok()) return ticket.status();
+  if (req->name().empty()) return Invalid("name: missing");
+  Result<std::vector<ModelVersion>> versions = core_->ListVersions(req->name());
+  if (!versions.ok()) return ToGrpc(versions.status());
+  for (const ModelVersion& v : *versions) {
+    v1::ModelVersionInfo* out = resp->add_versions();
+    out->set_version(v.model.version);
+    out->set_created_unix_ms(v.created_unix_ms);
+    out->set_active(v.active);
+    out->set_cv_auc(v.model.MeanCvAuc());
+    for (const DescriptorModel& d : v.model.descriptors)
+      DescriptorModelToProto(d, out->add_models());
+    out->set_decision_threshold(v.model.calibration.threshold);
+    out->set_target_fp_rate(v.model.calibration.target_fp_rate);
+    out->set_expected_recall(v.model.calibration.expected_recall);
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status ModelsService::ActivateVersion(grpc::ServerContext* ctx,
+                                            const v1::ActivateVersionRequest* req,
+                                            v1::ClassInfo* resp) {
+  const CallGate::Ticket ticket = gate_->Admit(ctx, Scope::kAdmin, "Models.ActivateVersion");
+  if (!ticket.ok()) return ticket.status();
+  if (req->name().empty()) return Invalid("name: missing");
+  Result<ClassInfo> info = core_->ActivateVersion(req->name(), req->version());
+  if (!info.ok()) return ToGrpc(info.status());
+  FillClassInfo(*info, resp);
   return grpc::Status::OK;
 }
 

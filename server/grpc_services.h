@@ -76,6 +76,10 @@ class ModelsService final : public v1::Models::Service {
   grpc::Status TrainClass(grpc::ServerContext* ctx, const v1::TrainClassRequest* req,
                           grpc::ServerWriter<v1::TrainProgress>* writer) override;
   // All pairs are measured before any is stored: one bad pair stores nothing.
+  grpc::Status ListVersions(grpc::ServerContext* ctx, const v1::ListVersionsRequest* req,
+                            v1::ListVersionsResponse* resp) override;
+  grpc::Status ActivateVersion(grpc::ServerContext* ctx, const v1::ActivateVersionRequest* req,
+                               v1::ClassInfo* resp) override;
   grpc::Status AddStereoExamples(grpc::ServerContext* ctx, const v1::AddStereoExamplesRequest* req,
                                  v1::AddStereoExamplesResponse* resp) override;
   // Through a temporary file beside the store (or in the system's temp folder for an

@@ -43,6 +43,7 @@ struct Flags {
   std::string metrics_listen;
   std::string replica_id;  // empty: the host name
   int store_poll_ms = 250;
+  int keep_versions = silhouette::ServiceCore::Params().keep_versions;
   bool candidate_unions = silhouette::CandidateGenerator::Params().unions;
   bool wall_labels = silhouette::WallLabeller::Params().enabled;
   double min_contour_area_px = silhouette::ContourExtractor::Params().min_area_px;
@@ -151,6 +152,11 @@ int main(int argc, char** argv) {
                  "Check the store for changes made by other replicas this often, ms (0: never)")
       ->capture_default_str()
       ->check(CLI::Range(0, 3600000));
+  app.add_option("--keep-versions", flags.keep_versions,
+                 "Model versions kept per class after each training: the newest ones, and the "
+                 "active one besides when it is older (roll back with `silhouette class activate`)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
   CLI11_PARSE(app, argc, argv);
   ConfigureLogging(flags.log_level);
 
@@ -185,6 +191,7 @@ int main(int argc, char** argv) {
   core_params.labeller.segment.contours.min_area_px = flags.min_contour_area_px;
   core_params.calibration.target_fp_rate = flags.target_fp_rate;
   core_params.augmentation.enabled = flags.augment;
+  core_params.keep_versions = flags.keep_versions;
   core_params.replica_id = flags.replica_id.empty() ? DefaultReplicaId() : flags.replica_id;
   ServiceCore core(std::move(store).value(), core_params);
   if (Status s = core.LoadModels(); !s.ok()) {

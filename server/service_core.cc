@@ -13,12 +13,15 @@ namespace {
 
 // Why a marked instance has no positive candidate, and what to change.
 std::string UnsegmentedInstanceMessage(const InstanceCoverage& c, size_t instances) {
-  const auto percent = [](double f) { return std::to_string(static_cast<int>(std::lround(100 * f))); };
+  const auto percent = [](double f) {
+    return std::to_string(static_cast<int>(std::lround(100 * f)));
+  };
   const std::string which =
       instances == 1 ? "the marked object" : "marked instance " + std::to_string(c.instance);
   if (c.coverage < 0.05) {
-    return which + " gives no contour of its own in any training view (too small or too far "
-                   "in the range image, hidden, or removed as floor)";
+    return which +
+           " gives no contour of its own in any training view (too small or too far "
+           "in the range image, hidden, or removed as floor)";
   }
   if (c.purity < 0.5) {
     return which + " is joined to unmarked surroundings: the candidate that holds " +
@@ -355,10 +358,37 @@ Result<ServiceCore::TrainSummary> ServiceCore::Train(const std::string& class_na
     SILHOUETTE_ASSIGN_OR_RETURN(model.version, store_->SaveModel(model));
     registry_.Put(std::make_shared<const ClassModel>(model));
   }
+  // The model is saved and served; a failed clean-up only leaves old versions longer
+  // (the next training prunes again).
+  summary.retention = store_->PruneVersions(info.id, params_.keep_versions);
   report(1.0, "done");
   summary.model = std::move(model);
   summary.duration_ms = MsSince(start);
   return summary;
+}
+
+Result<std::vector<ModelVersion>> ServiceCore::ListVersions(const std::string& class_name) {
+  SILHOUETTE_ASSIGN_OR_RETURN(const ClassInfo info, store_->GetClass(class_name));
+  return store_->ListVersions(info.id);
+}
+
+Result<ClassInfo> ServiceCore::ActivateVersion(const std::string& class_name, int64_t version) {
+  SILHOUETTE_ASSIGN_OR_RETURN(const ClassInfo info, store_->GetClass(class_name));
+  if (version < 1) {
+    return Status::InvalidArgument("version: must be >= 1, got " + std::to_string(version));
+  }
+  {
+    // As a training's save and swap: a reload never puts the version before back.
+    std::lock_guard<std::mutex> lock(swap_mu_);
+    SILHOUETTE_RETURN_IF_ERROR(store_->ActivateVersion(info.id, version));
+    SILHOUETTE_ASSIGN_OR_RETURN(std::vector<ModelVersion> versions, store_->ListVersions(info.id));
+    for (ModelVersion& v : versions) {
+      if (v.model.version != version) continue;
+      registry_.Put(std::make_shared<const ClassModel>(std::move(v.model)));
+      break;
+    }
+  }
+  return store_->GetClass(class_name);
 }
 
 Result<Recognition> ServiceCore::Recognize(const Scan& scan, const Detector::Options& options,

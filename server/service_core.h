@@ -8,8 +8,8 @@
 #include <functional>
 #include <memory>
 #include <mutex>
-#include <optional>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -53,6 +53,11 @@ class ServiceCore {
     // progress reports every third of this. A replica that died mid-training frees its
     // classes after this long.
     int64_t training_lease_ms = 60 * 1000;
+    // Retention: model versions kept per class after each training, the newest ones
+    // (the active one is kept besides, when a rollback made an older one active). 10: a
+    // rollback reaches back ten trainings, and a version of six descriptors takes
+    // ~0.1-2 MB of SVM rows, so a class keeps at most a few tens of MB.
+    int keep_versions = 10;
   };
 
   // One example: a scan with the object's points marked, or a silhouette image.
@@ -99,6 +104,9 @@ class ServiceCore {
       double share = 0;  // of its positives the class's own model took for its own
     };
     std::vector<SameKind> same_kind_classes;  // left out as negatives (kDistinct)
+    // Removing the versions beyond keep_versions: not OK leaves them for the next
+    // training to remove (the new model is saved and served either way).
+    Status retention;
   };
 
   using Progress = std::function<void(double fraction, const std::string& stage)>;
@@ -132,6 +140,14 @@ class ServiceCore {
   // InvalidArgument for a target_fp_rate outside [0, 1).
   Result<TrainSummary> Train(const std::string& class_name, const TrainOptions& options,
                              const Progress& progress = {});
+
+  // Every stored model version of the class, oldest first (at most keep_versions and
+  // the active one). NotFound for an unknown class.
+  Result<std::vector<ModelVersion>> ListVersions(const std::string& class_name);
+  // Makes a stored version the class's active one (roll back or forward) and serves it
+  // at once, swapped in as a training's model is: a request keeps the model set it
+  // started with, none fails. NotFound for an unknown class or a version not stored.
+  Result<ClassInfo> ActivateVersion(const std::string& class_name, int64_t version);
 
   // Recognises with the active models of `class_names` (empty = all trained classes).
   // NotFound for an unknown class, FailedPrecondition for an untrained one.

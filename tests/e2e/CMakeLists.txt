@@ -33,9 +33,10 @@ add_dependencies(backup_e2e_test silhouette-server silhouette silhouette-sim)
 find_package(SQLite3 REQUIRED)
 silhouette_test(fault_tolerance_e2e_test
   SOURCES fault_tolerance_e2e_test.cc server_process.cc ../testing/child_process.cc
+          ../testing/built_binary.cc
   DEPS silhouette_proto_convert silhouette_synth SQLite::SQLite3)
 target_include_directories(fault_tolerance_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
-add_dependencies(fault_tolerance_e2e_test silhouette-server)
+add_dependencies(fault_tolerance_e2e_test silhouette-server silhouette)
 
 find_package(PostgreSQL REQUIRED)
 # Three servers on one throw-away PostgreSQL server (tests/testing/postgres_server.h).

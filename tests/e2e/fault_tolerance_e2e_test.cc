@@ -5,7 +5,10 @@
 //    the last one a training acknowledged, and no acknowledged example is lost;
 //  - retraining while serving: concurrent clients recognise while the class is retrained
 //    and swapped in twice; no request fails and every answer comes from one model
-//    version that existed, never a mix.
+//    version that existed, never a mix;
+//  - rolling back while serving: four clients recognise while ActivateVersion switches
+//    the class to its first version and back (through the CLI); no request fails, every
+//    answer comes from one version, and each activated version answers.
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 #include <unistd.h>
@@ -25,6 +28,7 @@
 #include "silhouette/synth/demo_scenes.h"
 #include "silhouette/v1/silhouette.grpc.pb.h"
 #include "tests/e2e/server_process.h"
+#include "tests/testing/built_binary.h"
 
 namespace silhouette {
 namespace {
@@ -92,6 +96,15 @@ bool AddExample(v1::Models::Stub* models, const v1::AddExamplesRequest& req) {
   return models->AddExamples(&ctx, req, &resp).ok();
 }
 
+bool CreatePerson(v1::Models::Stub* models) {
+  grpc::ClientContext ctx;
+  ctx.set_deadline(In(30));
+  v1::CreateClassRequest create;
+  create.set_name("person");
+  v1::ClassInfo info;
+  return models->CreateClass(&ctx, create, &info).ok();
+}
+
 Result<v1::ClassInfo> GetPerson(v1::Models::Stub* models) {
   grpc::ClientContext ctx;
   ctx.set_deadline(In(30));
@@ -121,6 +134,88 @@ std::string IntegrityCheck(const std::string& path) {
   return result;
 }
 
+// `n` clients that recognise `request` on `server` until stopped, each answer's model
+// version recorded in arrival order; a failed call, or an answer without a detection or
+// with detections of two versions, is a failure.
+class RecognisingClients {
+ public:
+  RecognisingClients(const ServerProcess& server, const v1::RecognizeScanRequest& request, int n) {
+    for (int c = 0; c < n; ++c) {
+      threads_.emplace_back([this, &server, request] {
+        auto recognition = v1::Recognition::NewStub(server.Channel());
+        while (!stop_) {
+          grpc::ClientContext ctx;
+          ctx.set_deadline(In(60));
+          v1::RecognizeScanResponse resp;
+          const grpc::Status s = recognition->RecognizeScan(&ctx, request, &resp);
+          std::set<int64_t> in_answer;
+          for (const auto& d : resp.detections()) in_answer.insert(d.model_version());
+          std::lock_guard<std::mutex> lock(mu_);
+          if (!s.ok()) {
+            failures_.push_back(s.error_message());
+          } else if (in_answer.size() != 1) {
+            failures_.push_back(std::to_string(in_answer.size()) + " model versions in one answer");
+          } else {
+            versions_.push_back(*in_answer.begin());
+          }
+        }
+      });
+    }
+  }
+  ~RecognisingClients() { Stop(); }
+
+  void Stop() {
+    stop_ = true;
+    for (std::thread& t : threads_) {
+      if (t.joinable()) t.join();
+    }
+  }
+  size_t answers() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    return versions_.size();
+  }
+  // Waits until `n` answers came after the first `from` (bounded generously: under the
+  // sanitizers one recognition takes seconds); the versions of the answers after
+  // those in flight at `from` (one per client), until now.
+  std::set<int64_t> VersionsAfter(size_t from, size_t n) const {
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(300);
+    while (answers() < from + n && std::chrono::steady_clock::now() < give_up) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    std::lock_guard<std::mutex> lock(mu_);
+    std::set<int64_t> seen;
+    for (size_t i = from + threads_.size(); i < versions_.size(); ++i) seen.insert(versions_[i]);
+    return seen;
+  }
+  // Waits (bounded as above) until an answer came from `version`.
+  bool WaitForVersion(int64_t version) const {
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(300);
+    while (std::chrono::steady_clock::now() < give_up) {
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        if (std::find(versions_.begin(), versions_.end(), version) != versions_.end()) return true;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return false;
+  }
+  std::set<int64_t> AllVersions() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    return std::set<int64_t>(versions_.begin(), versions_.end());
+  }
+  std::vector<std::string> failures() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    return failures_;
+  }
+
+ private:
+  mutable std::mutex mu_;
+  std::vector<std::string> failures_;  // GUARDED_BY(mu_)
+  std::vector<int64_t> versions_;      // GUARDED_BY(mu_)
+  std::atomic<bool> stop_{false};
+  std::vector<std::thread> threads_;
+};
+
 TEST(FaultToleranceE2eTest, SigkillDuringUploadAndTrainingLosesNothingAcknowledged) {
   TempDir dir("silhouette_crash");
   const std::string store = dir.File("store.db");
@@ -135,11 +230,7 @@ TEST(FaultToleranceE2eTest, SigkillDuringUploadAndTrainingLosesNothingAcknowledg
     ServerProcess server(store, {"--no-seed-class"});
     ASSERT_TRUE(server.ok()) << server.log();
     auto models = v1::Models::NewStub(server.Channel());
-    grpc::ClientContext ctx;
-    v1::CreateClassRequest create;
-    create.set_name("person");
-    v1::ClassInfo info;
-    ASSERT_TRUE(models->CreateClass(&ctx, create, &info).ok());
+    ASSERT_TRUE(CreatePerson(models.get()));
     for (int i = 0; i < 8; ++i) acked_examples += AddExample(models.get(), examples[i]);
     acked_version = Train(models.get());
     ASSERT_GT(acked_version, 0);
@@ -217,13 +308,7 @@ TEST(FaultToleranceE2eTest, RecognitionKeepsSucceedingWhileTheClassIsRetrained) 
   ServerProcess server(dir.File("store.db"), {"--no-seed-class"});
   ASSERT_TRUE(server.ok()) << server.log();
   auto models = v1::Models::NewStub(server.Channel());
-  {
-    grpc::ClientContext ctx;
-    v1::CreateClassRequest create;
-    create.set_name("person");
-    v1::ClassInfo info;
-    ASSERT_TRUE(models->CreateClass(&ctx, create, &info).ok());
-  }
+  ASSERT_TRUE(CreatePerson(models.get()));
   for (int i = 0; i < 8; ++i) AddExample(models.get(), examples[i]);
   const int64_t first = Train(models.get());
   ASSERT_GT(first, 0);
@@ -235,56 +320,23 @@ TEST(FaultToleranceE2eTest, RecognitionKeepsSucceedingWhileTheClassIsRetrained) 
   v1::RecognizeScanRequest recognize;
   ScanToProto((*probe)[0].scan, recognize.mutable_scan());
 
-  std::mutex mu;
-  std::vector<std::string> failures;
-  std::set<int64_t> versions_seen;
-  std::atomic<bool> stop{false};
-  std::atomic<int> answers{0};
-  std::vector<std::thread> clients;
-  for (int c = 0; c < 3; ++c) {
-    clients.emplace_back([&] {
-      auto recognition = v1::Recognition::NewStub(server.Channel());
-      while (!stop) {
-        grpc::ClientContext ctx;
-        ctx.set_deadline(In(60));
-        v1::RecognizeScanResponse resp;
-        const grpc::Status s = recognition->RecognizeScan(&ctx, recognize, &resp);
-        std::lock_guard<std::mutex> lock(mu);
-        if (!s.ok()) {
-          failures.push_back(s.error_message());
-          continue;
-        }
-        ++answers;
-        std::set<int64_t> in_answer;
-        for (const auto& d : resp.detections()) in_answer.insert(d.model_version());
-        if (in_answer.size() > 1) failures.push_back("an answer from two model versions");
-        versions_seen.insert(in_answer.begin(), in_answer.end());
-      }
-    });
-  }
+  RecognisingClients clients(server, recognize, 3);
   // Two retrainings, each with one more example, swapped in while the clients run; after
-  // each, the clients go on until an answer came from the new model (bounded, generously:
-  // under the sanitizers one recognition takes seconds).
+  // each, the clients go on until an answer came from the new model.
   std::vector<int64_t> versions = {first};
   for (int i = 0; i < 2; ++i) {
     AddExample(models.get(), examples[8 + i]);
     const int64_t v = Train(models.get());
     EXPECT_GT(v, versions.back());
     versions.push_back(v);
-    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(300);
-    while (std::chrono::steady_clock::now() < give_up) {
-      {
-        std::lock_guard<std::mutex> lock(mu);
-        if (versions_seen.count(v) != 0) break;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
+    EXPECT_TRUE(clients.WaitForVersion(v)) << "version " << v << " never answered";
   }
-  stop = true;
-  for (std::thread& t : clients) t.join();
+  clients.Stop();
+  const std::vector<std::string> failures = clients.failures();
+  const std::set<int64_t> versions_seen = clients.AllVersions();
 
   EXPECT_TRUE(failures.empty()) << failures.size() << " failures, first: " << failures.front();
-  EXPECT_GT(answers.load(), 2);
+  EXPECT_GT(clients.answers(), 2u);
   for (int64_t v : versions_seen) {
     EXPECT_TRUE(std::find(versions.begin(), versions.end(), v) != versions.end())
         << "version " << v << " was never trained";
@@ -292,6 +344,78 @@ TEST(FaultToleranceE2eTest, RecognitionKeepsSucceedingWhileTheClassIsRetrained) 
   // Each swapped-in model answered too, not only the first.
   for (int64_t v : versions)
     EXPECT_EQ(versions_seen.count(v), 1u) << "version " << v << " never answered";
+}
+
+TEST(FaultToleranceE2eTest, RollbackWhileServingFailsNoCallAndEachAnswerIsOneVersion) {
+  TempDir dir("silhouette_rollback");
+  const std::vector<v1::AddExamplesRequest> examples = PersonExamples(9, /*seed=*/5);
+  ASSERT_EQ(examples.size(), 9u);
+  ServerProcess server(dir.File("store.db"), {"--no-seed-class"});
+  ASSERT_TRUE(server.ok()) << server.log();
+  auto models = v1::Models::NewStub(server.Channel());
+  ASSERT_TRUE(CreatePerson(models.get()));
+  for (int i = 0; i < 8; ++i) ASSERT_TRUE(AddExample(models.get(), examples[i]));
+  const int64_t first = Train(models.get());
+  ASSERT_TRUE(AddExample(models.get(), examples[8]));
+  const int64_t second = Train(models.get());
+  ASSERT_EQ(first, 1);
+  ASSERT_EQ(second, 2);
+
+  // The CLI lists both, the newest active.
+  const std::string cli = "--server " + server.address() + " ";
+  const testing::BinaryRun listed =
+      testing::RunBuiltBinary("silhouette", cli + "class versions person");
+  ASSERT_EQ(listed.exit_code, 0) << listed.out;
+  auto line_of = [&](const std::string& start) {
+    const size_t at = listed.out.find(start);
+    if (at == std::string::npos) return std::string();
+    return listed.out.substr(at, listed.out.find('\n', at) - at);
+  };
+  EXPECT_NE(line_of("version 1 "), "") << listed.out;
+  EXPECT_EQ(line_of("version 1 ").find(" active "), std::string::npos) << listed.out;
+  EXPECT_NE(line_of("version 2 ").find(" active "), std::string::npos) << listed.out;
+
+  const Result<std::vector<DemoTrainingScan>> probe = MakeDemoTrainingScans(1, /*seed=*/5);
+  ASSERT_TRUE(probe.ok());
+  v1::RecognizeScanRequest recognize;
+  ScanToProto((*probe)[0].scan, recognize.mutable_scan());
+
+  RecognisingClients clients(server, recognize, 4);
+  const std::set<int64_t> before = clients.VersionsAfter(0, 8);
+  EXPECT_EQ(before, (std::set<int64_t>{2}));
+
+  // Roll back to version 1 through the CLI, then forward to 2 through the API.
+  const testing::BinaryRun back =
+      testing::RunBuiltBinary("silhouette", cli + "class activate person 1");
+  ASSERT_EQ(back.exit_code, 0) << back.out;
+  EXPECT_NE(back.out.find("now serves version 1"), std::string::npos) << back.out;
+  const std::set<int64_t> rolled_back = clients.VersionsAfter(clients.answers(), 12);
+  {
+    grpc::ClientContext ctx;
+    v1::ActivateVersionRequest req;
+    req.set_name("person");
+    req.set_version(2);
+    v1::ClassInfo info;
+    const grpc::Status s = models->ActivateVersion(&ctx, req, &info);
+    ASSERT_TRUE(s.ok()) << s.error_message();
+    EXPECT_EQ(info.active_version(), 2);
+  }
+  const std::set<int64_t> forward = clients.VersionsAfter(clients.answers(), 12);
+  clients.Stop();
+
+  const std::vector<std::string> failures = clients.failures();
+  EXPECT_TRUE(failures.empty()) << failures.size() << " failures, first: " << failures.front();
+  EXPECT_EQ(rolled_back, (std::set<int64_t>{1}));
+  EXPECT_EQ(forward, (std::set<int64_t>{2}));
+  // A version that is not stored is NOT_FOUND and changes nothing.
+  grpc::ClientContext ctx;
+  v1::ActivateVersionRequest missing;
+  missing.set_name("person");
+  missing.set_version(9);
+  v1::ClassInfo info;
+  EXPECT_EQ(models->ActivateVersion(&ctx, missing, &info).error_code(),
+            grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(GetPerson(models.get())->active_version(), 2);
 }
 
 }  // namespace

@@ -18,6 +18,7 @@ namespace {
 using testing::ExpectCalibrationRoundTrip;
 using testing::ExpectSameContour;
 using testing::ExpectSameModel;
+using testing::ExpectVersionLifecycle;
 using testing::MakeContour;
 using testing::MakeStereoExample;
 using testing::ModelFor;
@@ -285,6 +286,13 @@ TEST_F(PostgresStoreTest, ModelCalibrationRoundTripsThroughAnotherConnection) {
   std::unique_ptr<PostgresStore> other = MustOpenPostgres(conninfo_);
   ASSERT_NE(other, nullptr);
   ExpectCalibrationRoundTrip(*store_, *other, chair);
+}
+
+TEST_F(PostgresStoreTest, VersionsAreListedActivatedAndPrunedThroughAnotherConnection) {
+  const ClassInfo chair = MustCreate("chair");
+  std::unique_ptr<PostgresStore> other = MustOpenPostgres(conninfo_);
+  ASSERT_NE(other, nullptr);
+  ExpectVersionLifecycle(*store_, *other, chair);
 }
 
 // A trigger makes a write fail halfway, after its first rows are in: the transaction

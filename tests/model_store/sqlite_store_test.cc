@@ -111,6 +111,7 @@ std::unique_ptr<SqliteStore> MustOpen(const std::string& path,
 // The data every store's tests store (store_test_data.h).
 using testing::ExpectCalibrationRoundTrip;
 using testing::ExpectSameContour;
+using testing::ExpectVersionLifecycle;
 using testing::MakeStereoExample;
 using testing::ModelFor;
 using testing::TrainedModel;
@@ -333,6 +334,11 @@ TEST_P(StoreTest, SaveModelTwiceMakesVersionTwoActive) {
 TEST_P(StoreTest, ModelCalibrationRoundTripsAndIsShownInClassInfo) {
   const ClassInfo chair = MustCreate("chair");
   ExpectCalibrationRoundTrip(*store_, *store_, chair);
+}
+
+TEST_P(StoreTest, VersionsAreListedActivatedAndPruned) {
+  const ClassInfo chair = MustCreate("chair");
+  ExpectVersionLifecycle(*store_, *store_, chair);
 }
 
 TEST_P(StoreTest, SaveModelRejectsBadModels) {

@@ -174,4 +174,82 @@ void ExpectCalibrationRoundTrip(ModelStore& writer, ModelStore& reader, const Cl
   EXPECT_EQ(reader.GetClass("chair")->active_version, 2);
 }
 
+namespace {
+
+std::vector<int64_t> VersionNumbers(const std::vector<ModelVersion>& versions) {
+  std::vector<int64_t> out;
+  for (const ModelVersion& v : versions) out.push_back(v.model.version);
+  return out;
+}
+
+std::vector<int64_t> ActiveNumbers(const std::vector<ModelVersion>& versions) {
+  std::vector<int64_t> out;
+  for (const ModelVersion& v : versions) {
+    if (v.active) out.push_back(v.model.version);
+  }
+  return out;
+}
+
+}  // namespace
+
+void ExpectVersionLifecycle(ModelStore& writer, ModelStore& reader, const ClassInfo& info) {
+  Result<std::vector<ModelVersion>> versions = reader.ListVersions(info.id);
+  ASSERT_TRUE(versions.ok()) << versions.status().ToString();
+  EXPECT_TRUE(versions->empty());
+  for (int k = 1; k <= 3; ++k) {
+    ClassModel m = ModelFor(info);
+    m.calibration.threshold = -0.5 * k;
+    ASSERT_EQ(*writer.SaveModel(m), k);
+  }
+  versions = reader.ListVersions(info.id);
+  ASSERT_TRUE(versions.ok()) << versions.status().ToString();
+  EXPECT_EQ(VersionNumbers(*versions), (std::vector<int64_t>{1, 2, 3}));
+  EXPECT_EQ(ActiveNumbers(*versions), (std::vector<int64_t>{3}));
+  for (const ModelVersion& v : *versions) {
+    EXPECT_EQ(v.model.class_id, info.id);
+    EXPECT_EQ(v.model.class_name, info.name);
+    EXPECT_DOUBLE_EQ(v.model.calibration.threshold, -0.5 * v.model.version);
+    EXPECT_GT(v.created_unix_ms, 0);
+    ASSERT_EQ(v.model.descriptors.size(), 1u);
+    ExpectSameModel(TrainedModel().model, v.model.descriptors[0]);
+  }
+
+  // Roll back to version 1: the store serves it, and says so.
+  ASSERT_TRUE(writer.ActivateVersion(info.id, 1).ok());
+  Result<std::vector<ClassModel>> active = reader.LoadActiveModels();
+  ASSERT_TRUE(active.ok()) << active.status().ToString();
+  ASSERT_EQ(active->size(), 1u);
+  EXPECT_EQ((*active)[0].version, 1);
+  EXPECT_DOUBLE_EQ((*active)[0].calibration.threshold, -0.5);
+  EXPECT_EQ(reader.GetClass(info.name)->active_version, 1);
+  EXPECT_EQ(ActiveNumbers(*reader.ListVersions(info.id)), (std::vector<int64_t>{1}));
+
+  // What is not stored is NotFound, and changes nothing.
+  const Status missing = writer.ActivateVersion(info.id, 7);
+  EXPECT_EQ(missing.code(), StatusCode::kNotFound);
+  EXPECT_NE(missing.message().find("version 7"), std::string::npos) << missing.ToString();
+  EXPECT_EQ(writer.ActivateVersion(info.id + 1000, 1).code(), StatusCode::kNotFound);
+  EXPECT_EQ(reader.ListVersions(info.id + 1000).status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(reader.GetClass(info.name)->active_version, 1);
+
+  // Retention: the newest and the active one stay.
+  const Status bad_keep = writer.PruneVersions(info.id, 0);
+  EXPECT_EQ(bad_keep.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(bad_keep.message().find("keep_versions"), std::string::npos);
+  EXPECT_EQ(writer.PruneVersions(info.id + 1000, 1).code(), StatusCode::kNotFound);
+  ASSERT_TRUE(writer.PruneVersions(info.id, 1).ok());
+  EXPECT_EQ(VersionNumbers(*reader.ListVersions(info.id)), (std::vector<int64_t>{1, 3}));
+  EXPECT_EQ(reader.ActivateVersion(info.id, 2).code(), StatusCode::kNotFound);
+  // The next training is version 4, not a second 2 or 3.
+  ASSERT_EQ(*writer.SaveModel(ModelFor(info)), 4);
+  ASSERT_TRUE(writer.PruneVersions(info.id, 2).ok());
+  versions = reader.ListVersions(info.id);
+  EXPECT_EQ(VersionNumbers(*versions), (std::vector<int64_t>{3, 4}));
+  EXPECT_EQ(ActiveNumbers(*versions), (std::vector<int64_t>{4}));
+  Result<std::vector<ClassModel>> after = reader.LoadActiveModels();
+  ASSERT_TRUE(after.ok()) << after.status().ToString();
+  ASSERT_EQ(after->size(), 1u);
+  EXPECT_EQ((*after)[0].version, 4);
+}
+
 }  // namespace silhouette::testing

@@ -41,4 +41,13 @@ void ExpectSameModel(const DescriptorModel& want, const DescriptorModel& got);
 // nothing.
 void ExpectCalibrationRoundTrip(ModelStore& writer, ModelStore& reader, const ClassInfo& chair);
 
+// Saves three versions of `info`'s model through `writer` (told apart by their decision
+// thresholds), and expects through `reader`: ListVersions oldest first with the newest
+// active; ActivateVersion rolling back to version 1 (LoadActiveModels and ClassInfo
+// follow, its model bit for bit); NotFound for a version not stored or an unknown class;
+// PruneVersions(1) keeping the active version 1 and the newest 3 only; the next save
+// numbered 4 (a number is never handed out twice); InvalidArgument for keep < 1.
+// `info` must be a class without models.
+void ExpectVersionLifecycle(ModelStore& writer, ModelStore& reader, const ClassInfo& info);
+
 }  // namespace silhouette::testing

@@ -56,8 +56,8 @@ TEST(ServiceCoreTest, NewDescriptorTrainsFromKeptContoursAndIsStored) {
   SqliteStore* store = owned.get();
   ServiceCore core(std::move(owned), ServiceCore::Params{});
 
-  Result<ServiceCore::TrainSummary> trained =
-      core.Train("ellipse", {.descriptors = {DescriptorKind::kGeometricHu, DescriptorKind::kZernike}});
+  Result<ServiceCore::TrainSummary> trained = core.Train(
+      "ellipse", {.descriptors = {DescriptorKind::kGeometricHu, DescriptorKind::kZernike}});
   ASSERT_TRUE(trained.ok()) << trained.status().ToString();
   ASSERT_EQ(trained->model.descriptors.size(), 2u);
   for (const DescriptorModel& d : trained->model.descriptors) {
@@ -87,6 +87,51 @@ TEST(ServiceCoreTest, NewDescriptorTrainsFromKeptContoursAndIsStored) {
   ASSERT_TRUE(trained.ok()) << trained.status().ToString();
   EXPECT_EQ(trained->model.descriptors.size(), AllDescriptors().size());
   EXPECT_EQ(trained->model.version, 2);
+}
+
+TEST(ServiceCoreTest, TrainingKeepsTheNewestVersionsAndARollbackIsServedAtOnce) {
+  int64_t class_id = 0;
+  ServiceCore::Params params;
+  params.keep_versions = 2;
+  ServiceCore core(OldStore(&class_id), params);
+  const std::vector<DescriptorKind> hu = {DescriptorKind::kGeometricHu};
+  const std::vector<DescriptorKind> hu_zernike = {DescriptorKind::kGeometricHu,
+                                                  DescriptorKind::kZernike};
+  // Versions 1 and 3 with one descriptor, 2 with two: what is served tells them apart.
+  ASSERT_TRUE(core.Train("ellipse", {.descriptors = hu}).ok());
+  ASSERT_TRUE(core.Train("ellipse", {.descriptors = hu_zernike}).ok());
+  Result<ServiceCore::TrainSummary> third = core.Train("ellipse", {.descriptors = hu});
+  ASSERT_TRUE(third.ok()) << third.status().ToString();
+  EXPECT_TRUE(third->retention.ok()) << third->retention.ToString();
+  Result<std::vector<ModelVersion>> versions = core.ListVersions("ellipse");
+  ASSERT_TRUE(versions.ok()) << versions.status().ToString();
+  ASSERT_EQ(versions->size(), 2u);  // keep_versions: version 1 is gone
+  EXPECT_EQ((*versions)[0].model.version, 2);
+  EXPECT_EQ((*versions)[1].model.version, 3);
+  EXPECT_TRUE((*versions)[1].active);
+
+  Result<ClassInfo> rolled = core.ActivateVersion("ellipse", 2);
+  ASSERT_TRUE(rolled.ok()) << rolled.status().ToString();
+  EXPECT_EQ(rolled->active_version, 2);
+  ASSERT_NE(core.ActiveModel(class_id), nullptr);
+  EXPECT_EQ(core.ActiveModel(class_id)->version, 2);
+  EXPECT_EQ(core.ActiveModel(class_id)->descriptors.size(), 2u);
+
+  EXPECT_EQ(core.ActivateVersion("ellipse", 1).status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(core.ActivateVersion("ellipse", 0).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(core.ActivateVersion("nope", 2).status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(core.ListVersions("nope").status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(core.ActiveModel(class_id)->version, 2);
+
+  // The next training is version 4 and active: the rolled-back version 2 goes, as the
+  // oldest beyond the two newest.
+  ASSERT_TRUE(core.Train("ellipse", {.descriptors = hu}).ok());
+  versions = core.ListVersions("ellipse");
+  ASSERT_TRUE(versions.ok());
+  ASSERT_EQ(versions->size(), 2u);
+  EXPECT_EQ((*versions)[0].model.version, 3);
+  EXPECT_EQ((*versions)[1].model.version, 4);
+  EXPECT_EQ(core.ActiveModel(class_id)->version, 4);
 }
 
 // A class whose positives are ellipses (or stars) and whose negatives are the other shape.
@@ -122,7 +167,7 @@ TEST(ServiceCoreTest, CombinedThresholdIsCalibratedOnHeldOutMarginsUnlessAskedNo
   EXPECT_DOUBLE_EQ(c.target_fp_rate, ServiceCore::Params().calibration.target_fp_rate);
   EXPECT_EQ(c.positives, 12);
   EXPECT_EQ(c.negatives, 24);
-  EXPECT_LE(c.threshold, 0.0);  // never above the paper's margin 0
+  EXPECT_LE(c.threshold, 0.0);          // never above the paper's margin 0
   EXPECT_DOUBLE_EQ(c.cv_fp_rate, 0.0);  // 24 negatives at 0.2 %: none may pass
   EXPECT_GT(c.expected_recall, 0.9);    // the shapes are easy
   // What ClassInfo shows is what the training promised.
@@ -158,15 +203,15 @@ TEST(ServiceCoreTest, OtherClassesOfTheSameKindAreNotTakenAsNegatives) {
   // to reject them.
   EXPECT_EQ(trained->model.descriptors[0].negatives, 24 + 12);
 
-  trained = core.Train("oval", {.descriptors = two,
-                                .other_classes = ServiceCore::OtherClassNegatives::kAll});
+  trained = core.Train(
+      "oval", {.descriptors = two, .other_classes = ServiceCore::OtherClassNegatives::kAll});
   ASSERT_TRUE(trained.ok());
   EXPECT_TRUE(trained->same_kind_classes.empty());
   EXPECT_EQ(trained->negative_classes, (std::vector<std::string>{"ellipse", "star"}));
   EXPECT_EQ(trained->model.descriptors[0].negatives, 24 + 12 + 12);
 
-  trained = core.Train("oval", {.descriptors = two,
-                                .other_classes = ServiceCore::OtherClassNegatives::kNone});
+  trained = core.Train(
+      "oval", {.descriptors = two, .other_classes = ServiceCore::OtherClassNegatives::kNone});
   ASSERT_TRUE(trained.ok());
   EXPECT_TRUE(trained->negative_classes.empty());
   EXPECT_EQ(trained->model.descriptors[0].negatives, 24);
@@ -212,7 +257,8 @@ TEST(ServiceCoreTest, ReplicaSharingTheStoreServesWhatAnotherTrainedAfterRefresh
   ASSERT_TRUE(b.RefreshIfChanged().ok());
   EXPECT_EQ(b.ActiveModel(class_id), nullptr);
 
-  Result<ServiceCore::TrainSummary> trained = a.Train("ellipse", {.descriptors = {DescriptorKind::kGeometricHu}});
+  Result<ServiceCore::TrainSummary> trained =
+      a.Train("ellipse", {.descriptors = {DescriptorKind::kGeometricHu}});
   ASSERT_TRUE(trained.ok()) << trained.status().ToString();
   EXPECT_EQ(b.ActiveModel(class_id), nullptr);  // not before b looks at the store
   ASSERT_TRUE(b.RefreshIfChanged().ok());
@@ -235,7 +281,8 @@ TEST(ServiceCoreTest, TrainingLeaseHeldByAnotherReplicaRefusesTraining) {
   ServiceCore core(std::move(owned), Replica("replica-b"));
 
   ASSERT_TRUE((*other)->AcquireTrainingLease(class_id, "replica-c", 60000).ok());
-  Result<ServiceCore::TrainSummary> refused = core.Train("ellipse", {.descriptors = {DescriptorKind::kGeometricHu}});
+  Result<ServiceCore::TrainSummary> refused =
+      core.Train("ellipse", {.descriptors = {DescriptorKind::kGeometricHu}});
   ASSERT_FALSE(refused.ok());
   EXPECT_EQ(refused.status().code(), StatusCode::kFailedPrecondition);
   EXPECT_NE(refused.status().message().find("replica-c"), std::string::npos)
@@ -243,7 +290,8 @@ TEST(ServiceCoreTest, TrainingLeaseHeldByAnotherReplicaRefusesTraining) {
   EXPECT_EQ(core.ActiveModel(class_id), nullptr);
 
   ASSERT_TRUE((*other)->ReleaseTrainingLease(class_id, "replica-c").ok());
-  Result<ServiceCore::TrainSummary> trained = core.Train("ellipse", {.descriptors = {DescriptorKind::kGeometricHu}});
+  Result<ServiceCore::TrainSummary> trained =
+      core.Train("ellipse", {.descriptors = {DescriptorKind::kGeometricHu}});
   ASSERT_TRUE(trained.ok()) << trained.status().ToString();
   // The lease was given back at the end, so the other replica may train now.
   EXPECT_TRUE((*other)->AcquireTrainingLease(class_id, "replica-c", 60000).ok());
