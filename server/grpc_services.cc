@@ -83,10 +83,19 @@ grpc::Status RecognitionService::RecognizeScanStream(
   v1::RecognizeScanChunk chunk;
   int index = 1;
   while (reader->Read(&chunk)) {
-    if (chunk.scan().width() != 0 || chunk.scan().height() != 0 ||
-        chunk.scan().fields_size() != 0) {
-      return Invalid("chunk[" + std::to_string(index) +
-                     "].scan: only data may be set after the first chunk");
+    // After the first chunk only more bytes come: a header field or options there would
+    // be ignored, so the sender is told instead.
+    const std::string at = "chunk[" + std::to_string(index) + "]";
+    if (chunk.has_options()) {
+      return Invalid(at + ".options: only the first chunk carries options");
+    }
+    v1::PointCloud header = chunk.scan();
+    header.clear_data();
+    std::vector<const google::protobuf::FieldDescriptor*> set;
+    header.GetReflection()->ListFields(header, &set);
+    if (!set.empty()) {
+      return Invalid(at + ".scan." + set.front()->name() +
+                     ": only data may be set after the first chunk (the header is the first's)");
     }
     if (static_cast<int64_t>(data->size() + chunk.scan().data().size()) >
         limits_.max_stream_bytes) {
@@ -411,9 +420,8 @@ grpc::Status ModelsService::BackupStore(grpc::ServerContext* ctx, const v1::Back
   const CallGate::Ticket ticket = gate_->Admit(ctx, Scope::kAdmin, "Models.BackupStore");
   if (!ticket.ok()) return ticket.status();
   const ScratchFile file(limits_.scratch_dir, "backup");
-  if (Status s = core_->BackupStore(file.path()); !s.ok()) {
-    return grpc::Status(grpc::StatusCode::INTERNAL, "backup: " + s.message());
-  }
+  // UNIMPLEMENTED on PostgreSQL (pg_dump backs it up), INTERNAL when the copy fails.
+  if (Status s = core_->BackupStore(file.path()); !s.ok()) return ToGrpc(s.WithPrefix("backup"));
   return SendFile(ctx, file.path(), writer);
 }
 

@@ -181,6 +181,48 @@ TEST(ReplicasE2eTest, ThreeReplicasOnOnePostgresServeWhatAnyOfThemTrains) {
   EXPECT_EQ(refused.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
   EXPECT_NE(refused.error_message().find("replica-"), std::string::npos) << refused.error_message();
 
+  // Rolled back through replica 2 to the first version: it serves it at once, and the
+  // others after their next poll.
+  {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(In(30));
+    v1::ActivateVersionRequest req;
+    req.set_name("person");
+    req.set_version(v1_version);
+    v1::ClassInfo info;
+    const grpc::Status s = replicas[2].models->ActivateVersion(&ctx, req, &info);
+    ASSERT_TRUE(s.ok()) << s.error_message();
+    EXPECT_EQ(info.active_version(), v1_version);
+  }
+  EXPECT_EQ(ServedVersion(replicas[2], probe), v1_version);
+  EXPECT_GE(SecondsUntilServed(replicas, 2, v1_version, probe), 0)
+      << "replicas 0 and 1 never served the rolled-back version " << v1_version;
+
+  // A PostgreSQL store is backed up with pg_dump: both calls say so, UNIMPLEMENTED.
+  {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(In(30));
+    auto reader = replicas[0].models->BackupStore(&ctx, v1::BackupStoreRequest());
+    v1::StoreFileChunk chunk;
+    EXPECT_FALSE(reader->Read(&chunk));
+    const grpc::Status s = reader->Finish();
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::UNIMPLEMENTED) << s.error_message();
+    EXPECT_NE(s.error_message().find("pg_dump"), std::string::npos) << s.error_message();
+  }
+  {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(In(30));
+    v1::RestoreStoreResponse resp;
+    auto writer = replicas[0].models->RestoreStore(&ctx, &resp);
+    v1::StoreFileChunk chunk;
+    chunk.set_data("SQLite format 3");
+    writer->Write(chunk);
+    writer->WritesDone();
+    const grpc::Status s = writer->Finish();
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::UNIMPLEMENTED) << s.error_message();
+    EXPECT_NE(s.error_message().find("pg_restore"), std::string::npos) << s.error_message();
+  }
+
   // Deleted through replica 2: no replica serves the class any more.
   {
     grpc::ClientContext ctx;

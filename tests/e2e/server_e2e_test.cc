@@ -257,6 +257,31 @@ TEST_F(ServerE2eTest, RegisterTrainRecogniseRestartRecognise) {
     for (int i = 0; i < streamed.detections_size(); ++i) {
       EXPECT_DOUBLE_EQ(streamed.detections(i).score(), before_restart.detections(i).score());
     }
+    // A later chunk carries only bytes: options or a header field there are refused,
+    // named, rather than ignored.
+    auto stream_with_second = [&](const v1::RecognizeScanChunk& second) {
+      grpc::ClientContext c;
+      v1::RecognizeScanResponse r;
+      auto w = recognition->RecognizeScanStream(&c, &r);
+      w->Write(first);
+      w->Write(second);
+      w->WritesDone();
+      return w->Finish();
+    };
+    v1::RecognizeScanChunk with_options;
+    with_options.mutable_scan()->set_data(data.substr(100000, 100000));
+    with_options.mutable_options()->set_min_margin(0.5);
+    const grpc::Status options_refused = stream_with_second(with_options);
+    EXPECT_EQ(options_refused.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_NE(options_refused.error_message().find("chunk[1].options"), std::string::npos)
+        << options_refused.error_message();
+    v1::RecognizeScanChunk with_header;
+    with_header.mutable_scan()->set_data(data.substr(100000, 100000));
+    with_header.mutable_scan()->set_point_step(12);
+    const grpc::Status header_refused = stream_with_second(with_header);
+    EXPECT_EQ(header_refused.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_NE(header_refused.error_message().find("chunk[1].scan.point_step"), std::string::npos)
+        << header_refused.error_message();
     EXPECT_EQ(server.Stop(), 0) << "graceful shutdown on SIGTERM exits 0\n" << server.log();
   }
   {
