@@ -166,6 +166,10 @@ int main(int argc, char** argv) {
 
   // health
   auto* health = app.add_subcommand("health", "Ask the server whether it is serving");
+  std::string health_service;
+  health->add_option("--service", health_service,
+                     "A service to ask about (default: the overall status, readiness); "
+                     "`liveness`: whether the process answers at all");
 
   // recognize
   auto* recognize =
@@ -296,6 +300,7 @@ int main(int argc, char** argv) {
     grpc::ClientContext ctx;
     PrepareCall(ctx, g);
     grpc::health::v1::HealthCheckRequest req;
+    req.set_service(health_service);
     grpc::health::v1::HealthCheckResponse resp;
     grpc::Status s = stub->Check(&ctx, req, &resp);
     if (!s.ok()) return Fail(s);

@@ -5,14 +5,14 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(prometheus-cpp CONFIG REQUIRED)
 
 add_library(silhouette_service_core STATIC service_core.cc class_fitting.cc stereo_service.cc
-            seed_class.cc)
+            seed_class.cc warm_up.cc)
 target_include_directories(silhouette_service_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(silhouette_service_core PUBLIC silhouette_detect
   silhouette_stereo_recognise silhouette_model_store spdlog::spdlog)
 
 add_library(silhouette_grpc_front STATIC grpc_services.cc status_mapping.cc request_log.cc
             call_gate.cc token_table.cc server_security.cc service_metrics.cc store_watcher.cc
-            request_convert.cc)
+            request_convert.cc readiness.cc)
 target_include_directories(silhouette_grpc_front PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(silhouette_grpc_front PUBLIC silhouette_service_core silhouette_proto_convert
   gRPC::grpc++ spdlog::spdlog prometheus-cpp::pull)

@@ -15,6 +15,7 @@
 #include "model_store/model_store.h"
 #include "server/allocator.h"
 #include "server/grpc_services.h"
+#include "server/readiness.h"
 #include "server/request_log.h"
 #include "server/seed_class.h"
 #include "server/server_security.h"
@@ -302,10 +303,31 @@ int main(int argc, char** argv) {
       tokens ? tokens->size() : 0, flags.max_concurrent, metrics_port,
       JsonEscape(core_params.replica_id), JsonEscape(AllocatorName()));
 
-  // Other replicas (or processes) sharing the store: serve what they train.
+  // NOT_SERVING until the models are warmed up, and while the store cannot be read.
+  Readiness readiness(server->GetHealthCheckService());
+  // Other replicas (or processes) sharing the store: serve what they train. Each poll
+  // also tells whether the store can be read (--store-poll-ms 0: never asked).
   std::optional<StoreWatcher> watcher;
-  if (flags.store_poll_ms > 0)
-    watcher.emplace(&core, std::chrono::milliseconds(flags.store_poll_ms));
+  if (flags.store_poll_ms > 0) {
+    watcher.emplace(
+        &core, std::chrono::milliseconds(flags.store_poll_ms),
+        [&readiness](const Status& polled) { readiness.SetStoreReachable(polled.ok()); });
+  }
+  std::thread warm_up([&core, &readiness] {
+    const auto started = std::chrono::steady_clock::now();
+    Result<int> warmed = core.WarmUp();
+    if (!warmed.ok()) {
+      // A model that cannot run: the replica stays NOT_SERVING, so no traffic reaches it.
+      spdlog::error("\"event\":\"warm_up_failed\",\"error\":\"{}\"",
+                    JsonEscape(warmed.status().ToString()));
+      return;
+    }
+    spdlog::info(
+        "\"event\":\"warmed_up\",\"models\":{},\"ms\":{:.1f}", *warmed,
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started)
+            .count());
+    readiness.SetWarmedUp();
+  });
 
   std::thread waiter([&]() {
     int sig = 0;
@@ -316,6 +338,7 @@ int main(int argc, char** argv) {
   });
   server->Wait();
   waiter.join();
+  warm_up.join();
   spdlog::info("\"event\":\"stopped\"");
   return 0;
 }

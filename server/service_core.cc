@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "server/class_fitting.h"
+#include "server/warm_up.h"
 #include "silhouette/contours/contour_extractor.h"
 
 namespace silhouette {
@@ -64,6 +65,25 @@ Status ServiceCore::LoadModelsLocked() {
   registry_.ReplaceAll(std::move(set));
   loaded_generation_ = generation;
   return Status::Ok();
+}
+
+Result<int> ServiceCore::WarmUp() {
+  int models = 0;
+  const std::shared_ptr<const ModelSet> range = registry_.Snapshot();
+  if (!range->empty()) {
+    // Every candidate contour is classified by every model.
+    Result<Recognition> r = Recognize(WarmUpScan(), Detector::Options{}, {});
+    if (!r.ok()) return r.status().WithPrefix("warm-up scan");
+    models += static_cast<int>(range->size());
+  }
+  Result<StereoService::Recognition> s = stereo_.Recognize(WarmUpPair(), {}, std::nullopt);
+  if (s.ok()) {
+    models += static_cast<int>(s->models.size());
+  } else if (s.status().code() != StatusCode::kFailedPrecondition) {
+    // FailedPrecondition: no class has stereo examples, nothing to warm.
+    return s.status().WithPrefix("warm-up stereo pair");
+  }
+  return models;
 }
 
 Status ServiceCore::RefreshIfChanged() {

@@ -115,6 +115,10 @@ class ServiceCore {
 
   // Loads every active model and every stereo signature from the store.
   Status LoadModels();
+  // One recognition of warm_up.h's scan with every range model and of its stereo pair
+  // with every stereo model (before the server reports SERVING). Returns how many models
+  // ran; errors: a recognition failed.
+  Result<int> WarmUp();
   // Reloads them when the store's change generation moved since the last load: a model
   // trained, a class deleted or stereo examples added by another replica sharing the
   // store. Called by the server's poller; cheap when nothing changed.

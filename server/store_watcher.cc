@@ -6,8 +6,9 @@
 
 namespace silhouette {
 
-StoreWatcher::StoreWatcher(ServiceCore* core, std::chrono::milliseconds period)
-    : core_(core), period_(period), thread_([this] { Run(); }) {}
+StoreWatcher::StoreWatcher(ServiceCore* core, std::chrono::milliseconds period,
+                           std::function<void(const Status&)> on_poll)
+    : core_(core), period_(period), on_poll_(std::move(on_poll)), thread_([this] { Run(); }) {}
 
 StoreWatcher::~StoreWatcher() {
   {
@@ -31,6 +32,7 @@ void StoreWatcher::Run() {
       spdlog::info("\"event\":\"store_refresh_recovered\"");
     }
     failing = !status.ok();
+    if (on_poll_) on_poll_(status);
     lock.lock();
   }
 }

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <condition_variable>
+#include <functional>
 #include <mutex>
 #include <thread>
 
@@ -18,7 +19,10 @@ class StoreWatcher {
  public:
   // Starts polling at once. `core` must outlive the watcher. A failed refresh is logged
   // (once until it succeeds again) and retried at the next period; what is served stays.
-  StoreWatcher(ServiceCore* core, std::chrono::milliseconds period);
+  // `on_poll` (may be empty) hears every poll's outcome, on the watcher's thread: the
+  // server's readiness follows whether the store can be read.
+  StoreWatcher(ServiceCore* core, std::chrono::milliseconds period,
+               std::function<void(const Status&)> on_poll = {});
   // Stops the thread; waits for a refresh under way.
   ~StoreWatcher();
   StoreWatcher(const StoreWatcher&) = delete;
@@ -29,6 +33,7 @@ class StoreWatcher {
 
   ServiceCore* core_;
   const std::chrono::milliseconds period_;
+  const std::function<void(const Status&)> on_poll_;
   std::mutex mu_;
   std::condition_variable wake_;
   bool stop_ = false;  // GUARDED_BY(mu_)

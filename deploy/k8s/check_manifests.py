@@ -1024,6 +1024,13 @@ def check_probe(obj, probe, where, kind, grpc_port, tls, report):
             report.add(obj, where, "the server serves TLS, which the kubelet's gRPC probe cannot "
                                    "speak: use exec with the image's client "
                                    "(/usr/local/bin/silhouette --tls-ca ... health)")
+            return
+        asks_liveness = "--service" in command and \
+            command.index("--service") + 1 < len(command) and \
+            command[command.index("--service") + 1] == "liveness"
+        if asks_liveness != (kind == "livenessProbe"):
+            report.add(obj, where, "the liveness probe runs `health --service liveness`, the "
+                                   "others plain `health` (the overall status)")
         return
     if handlers != ["grpc"]:
         report.add(obj, where, f"{handlers[0]}: use the native gRPC probe (grpc: port: ...) "
@@ -1033,9 +1040,15 @@ def check_probe(obj, probe, where, kind, grpc_port, tls, report):
     if grpc_port is not None and port != grpc_port:
         report.add(obj, f"{where}.grpc.port", f"{port!r} is not the container's port named "
                                               f"grpc ({grpc_port}), which the server listens on")
-    if get(probe, "grpc", "service", default="") != "":
-        report.add(obj, f"{where}.grpc.service", "the server reports only the overall status "
-                                                 "(service \"\"): leave service out")
+    # Readiness and startup ask the overall status (""); liveness asks `liveness`, which
+    # stays SERVING while a replica waits for its database (server/readiness.h).
+    want = "liveness" if kind == "livenessProbe" else ""
+    service = get(probe, "grpc", "service", default="")
+    if service != want:
+        report.add(obj, f"{where}.grpc.service",
+                   f"{service!r}: " + ("must be 'liveness' (the overall status is readiness: "
+                                       "a replica waiting for its database would be restarted)"
+                                       if want else "leave service out (the overall status)"))
 
 
 def check_service(obj, pods, report):

@@ -120,6 +120,18 @@ class Broken(unittest.TestCase):
                         lambda docs: self.server(docs).pop("livenessProbe"))
         self.assertFails(d, "livenessProbe: missing")
 
+    def test_liveness_probe_on_the_overall_status(self):
+        # Readiness drops while the database is down; a liveness probe on it would restart
+        # every replica then.
+        d = self.mutate("replicated", "deployment.yaml", lambda docs: self.server(docs)
+                        ["livenessProbe"]["grpc"].pop("service"))
+        self.assertFails(d, "livenessProbe.grpc.service: '': must be 'liveness'")
+
+    def test_readiness_probe_on_liveness(self):
+        d = self.mutate("single", "deployment.yaml", lambda docs: self.server(docs)
+                        ["readinessProbe"]["grpc"].update(service="liveness"))
+        self.assertFails(d, "readinessProbe.grpc.service: 'liveness': leave service out")
+
     def test_selector_does_not_match_the_pod_labels(self):
         d = self.mutate("replicated", "deployment.yaml", lambda docs: docs[0]["spec"]["selector"]
                         ["matchLabels"].update({"app.kubernetes.io/component": "serve"}))
@@ -240,7 +252,8 @@ class Broken(unittest.TestCase):
                 del server[probe]["grpc"]
                 server[probe]["exec"] = {"command": [
                     "/usr/local/bin/silhouette", "--server", "localhost:50051", "--tls-ca",
-                    "/etc/silhouette/tls/ca.crt", "--timeout", "3", "health"]}
+                    "/etc/silhouette/tls/ca.crt", "--timeout", "3", "health"] +
+                    (["--service", "liveness"] if probe == "livenessProbe" else [])}
         for variant in ("replicated", "single"):
             code, out = run_check(self.mutate(variant, "deployment.yaml", change))
             self.assertEqual(code, 0, out)

@@ -16,6 +16,7 @@
 #include <thread>
 #include <vector>
 
+#include "grpc/health/v1/health.grpc.pb.h"
 #include "proto/convert.h"
 #include "silhouette/synth/demo_scenes.h"
 #include "silhouette/v1/silhouette.grpc.pb.h"
@@ -244,6 +245,84 @@ TEST(ReplicasE2eTest, ThreeReplicasOnOnePostgresServeWhatAnyOfThemTrains) {
     }
     EXPECT_EQ(served, -2) << "replica " << i << " still knows the deleted class";
   }
+}
+
+// grpc.health.v1 status of `service` on `server` ("" : the overall one); UNKNOWN when the
+// call fails.
+grpc::health::v1::HealthCheckResponse::ServingStatus HealthOf(const ServerProcess& server,
+                                                              const std::string& service) {
+  auto health = grpc::health::v1::Health::NewStub(server.Channel());
+  grpc::ClientContext ctx;
+  ctx.set_deadline(In(10));
+  grpc::health::v1::HealthCheckRequest req;
+  req.set_service(service);
+  grpc::health::v1::HealthCheckResponse resp;
+  if (!health->Check(&ctx, req, &resp).ok()) return grpc::health::v1::HealthCheckResponse::UNKNOWN;
+  return resp.status();
+}
+
+// Seconds until both the overall health and Recognition's are `want` (polled every 20
+// ms), or -1 after 120 s.
+double SecondsUntilHealth(const ServerProcess& server,
+                          grpc::health::v1::HealthCheckResponse::ServingStatus want) {
+  const auto start = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - start < std::chrono::seconds(120)) {
+    if (HealthOf(server, "") == want && HealthOf(server, "silhouette.v1.Recognition") == want) {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return -1;
+}
+
+TEST(ReplicasE2eTest, HealthIsNotServingWhilePostgresIsDownAndServingWhenItIsBack) {
+  using grpc::health::v1::HealthCheckResponse;
+  Result<std::unique_ptr<PostgresServer>> pg = PostgresServer::Start();
+  ASSERT_TRUE(pg.ok()) << pg.status().ToString();
+  Result<std::string> uri = (*pg)->CreateDatabase("readiness");
+  ASSERT_TRUE(uri.ok()) << uri.status().ToString();
+  // Ready (ServerProcess waits for it): warmed up, store reachable.
+  ServerProcess server(*uri, {"--no-seed-class"});
+  ASSERT_TRUE(server.ok()) << server.log();
+  EXPECT_EQ(HealthOf(server, ""), HealthCheckResponse::SERVING);
+  EXPECT_EQ(HealthOf(server, "silhouette.v1.Recognition"), HealthCheckResponse::SERVING);
+
+  // A watcher of the overall status hears each change.
+  auto health = grpc::health::v1::Health::NewStub(server.Channel());
+  grpc::ClientContext watch_ctx;
+  auto watch = health->Watch(&watch_ctx, grpc::health::v1::HealthCheckRequest());
+  HealthCheckResponse heard;
+  ASSERT_TRUE(watch->Read(&heard));
+  EXPECT_EQ(heard.status(), HealthCheckResponse::SERVING);
+
+  (*pg)->Stop();
+  const double down = SecondsUntilHealth(server, HealthCheckResponse::NOT_SERVING);
+  EXPECT_GE(down, 0) << "still SERVING with PostgreSQL stopped\n" << server.log();
+  ASSERT_TRUE(watch->Read(&heard));
+  EXPECT_EQ(heard.status(), HealthCheckResponse::NOT_SERVING);
+  EXPECT_NE(server.log().find("\"event\":\"not_ready\""), std::string::npos);
+  // Not ready, but alive: the liveness probe must not restart it.
+  EXPECT_EQ(HealthOf(server, "liveness"), HealthCheckResponse::SERVING);
+
+  ASSERT_TRUE((*pg)->Restart().ok());
+  const double back = SecondsUntilHealth(server, HealthCheckResponse::SERVING);
+  EXPECT_GE(back, 0) << "not SERVING again after PostgreSQL came back\n" << server.log();
+  ASSERT_TRUE(watch->Read(&heard));
+  EXPECT_EQ(heard.status(), HealthCheckResponse::SERVING);
+  // And it serves: the store answers through it again.
+  {
+    auto models = v1::Models::NewStub(server.Channel());
+    grpc::ClientContext ctx;
+    ctx.set_deadline(In(30));
+    v1::ListClassesResponse classes;
+    const grpc::Status s = models->ListClasses(&ctx, v1::ListClassesRequest(), &classes);
+    EXPECT_TRUE(s.ok()) << s.error_message();
+  }
+  watch_ctx.TryCancel();
+  std::printf(
+      "NOT_SERVING %.3f s after PostgreSQL stopped, SERVING %.3f s after it was back "
+      "(--store-poll-ms at its default)\n",
+      down, back);
 }
 
 }  // namespace

@@ -40,7 +40,9 @@ ServerProcess::ServerProcess(const std::string& store_path,
   while (std::chrono::steady_clock::now() < deadline) {
     std::smatch m;
     const std::string text = log();
-    if (std::regex_search(text, m, serving)) {
+    // Listening, and ready: its models warmed up, health SERVING.
+    if (std::regex_search(text, m, serving) &&
+        text.find("\"event\":\"ready\"") != std::string::npos) {
       port_ = std::stoi(m[1]);
       return;
     }

@@ -13,7 +13,8 @@ namespace silhouette::testing {
 
 class ServerProcess {
  public:
-  // Waits (up to `timeout_s`) until the server logs that it is serving. Generous: under
+  // Waits (up to `timeout_s`) until the server logs that it is serving and ready (its
+  // models warmed up: health SERVING). Generous: under
   // the sanitizers (CI) on a busy machine a start with a migration takes long.
   // On failure, ok() is false and log() tells why.
   ServerProcess(const std::string& store_path, const std::vector<std::string>& extra_flags,

@@ -192,6 +192,11 @@ void PostgresServer::Stop() {
   child_ = -1;
 }
 
+Status PostgresServer::Restart() {
+  if (child_ >= 0) return Status::Ok();
+  return Launch(port_);
+}
+
 PostgresServer::~PostgresServer() {
   Stop();
   std::error_code ec;

@@ -44,6 +44,9 @@ class PostgresServer {
   // Fast shutdown (SIGINT: open connections are cut) and waits for the server to exit;
   // SIGKILL after 30 s. Does nothing once stopped.
   void Stop();
+  // Starts a stopped server again, on its port and data, and waits as Start() does.
+  // Does nothing while it runs.
+  Status Restart();
 
  private:
   PostgresServer(std::string dir, std::string bin) : dir_(std::move(dir)), bin_(std::move(bin)) {}

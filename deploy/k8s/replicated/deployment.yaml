@@ -119,7 +119,8 @@ spec:
               containerPort: 9090
               protocol: TCP
           # grpc.health.v1.Health/Check with the empty service name: the server's overall
-          # status (grpc::EnableDefaultHealthCheckService), which needs no token.
+          # status, its readiness (server/readiness.h: SERVING once the models are warmed
+          # up and while the store can be read), which needs no token.
           startupProbe:
             grpc:
               port: 50051
@@ -137,6 +138,9 @@ spec:
           livenessProbe:
             grpc:
               port: 50051
+              # Whether the process answers: SERVING while readiness is not (a replica
+              # waiting for its database is kept out of traffic, not restarted).
+              service: liveness
             periodSeconds: 20
             timeoutSeconds: 5
             failureThreshold: 3

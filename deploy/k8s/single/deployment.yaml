@@ -108,6 +108,9 @@ spec:
           livenessProbe:
             grpc:
               port: 50051
+              # Whether the process answers: SERVING while readiness is not (a replica
+              # waiting for its database is kept out of traffic, not restarted).
+              service: liveness
             periodSeconds: 20
             timeoutSeconds: 5
             failureThreshold: 3
