@@ -5,7 +5,7 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(prometheus-cpp CONFIG REQUIRED)
 
 add_library(silhouette_service_core STATIC service_core.cc class_fitting.cc stereo_service.cc
-            seed_class.cc warm_up.cc)
+            seed_class.cc warm_up.cc class_statistics.cc)
 target_include_directories(silhouette_service_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(silhouette_service_core PUBLIC silhouette_detect
   silhouette_stereo_recognise silhouette_model_store spdlog::spdlog)

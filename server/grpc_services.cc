@@ -7,6 +7,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include "server/request_convert.h"
 #include "server/request_log.h"
@@ -313,6 +314,33 @@ grpc::Status ModelsService::ListVersions(grpc::ServerContext* ctx,
     out->set_decision_threshold(v.model.calibration.threshold);
     out->set_target_fp_rate(v.model.calibration.target_fp_rate);
     out->set_expected_recall(v.model.calibration.expected_recall);
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status ModelsService::GetClassStatistics(grpc::ServerContext* ctx,
+                                               const v1::GetClassStatisticsRequest* req,
+                                               v1::GetClassStatisticsResponse* resp) {
+  const CallGate::Ticket ticket = gate_->Admit(ctx, Scope::kRecognize, "Models.GetClassStatistics");
+  if (!ticket.ok()) return ticket.status();
+  const std::set<std::string> names(req->names().begin(), req->names().end());
+  for (const std::string& name : names) {
+    // An unknown name is NOT_FOUND; a known class never used has no entry.
+    if (Result<ClassInfo> info = core_->GetClass(name); !info.ok()) {
+      return ToGrpc(info.status().WithPrefix("names"));
+    }
+  }
+  for (const ClassStatistics::Entry& e : core_->Statistics()) {
+    if (!names.empty() && names.count(e.class_name) == 0) continue;
+    v1::ClassStatistics* out = resp->add_classes();
+    out->set_class_name(e.class_name);
+    out->set_pipeline(PipelineName(e.pipeline));
+    out->set_requests(e.requests);
+    out->set_detections(e.detections);
+    out->set_mean_latency_ms(e.requests > 0 ? 1000 * e.total_seconds / e.requests : 0);
+    out->set_max_latency_ms(1000 * e.max_seconds);
+    out->set_last_used_unix_ms(e.last_used_unix_ms);
+    out->set_model_version(e.model_version);
   }
   return grpc::Status::OK;
 }

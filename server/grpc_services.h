@@ -80,6 +80,9 @@ class ModelsService final : public v1::Models::Service {
                             v1::ListVersionsResponse* resp) override;
   grpc::Status ActivateVersion(grpc::ServerContext* ctx, const v1::ActivateVersionRequest* req,
                                v1::ClassInfo* resp) override;
+  grpc::Status GetClassStatistics(grpc::ServerContext* ctx,
+                                  const v1::GetClassStatisticsRequest* req,
+                                  v1::GetClassStatisticsResponse* resp) override;
   grpc::Status AddStereoExamples(grpc::ServerContext* ctx, const v1::AddStereoExamplesRequest* req,
                                  v1::AddStereoExamplesResponse* resp) override;
   // Through a temporary file beside the store (or in the system's temp folder for an

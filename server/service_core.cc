@@ -45,7 +45,7 @@ double MsSince(std::chrono::steady_clock::time_point start) {
 ServiceCore::ServiceCore(std::unique_ptr<ModelStore> store, Params params)
     : params_(std::move(params)),
       store_(std::move(store)),
-      stereo_(store_.get(), params_.stereo),
+      stereo_(store_.get(), params_.stereo, &statistics_),
       detector_(params_.detector),
       labeller_(params_.labeller) {}
 
@@ -71,12 +71,13 @@ Result<int> ServiceCore::WarmUp() {
   int models = 0;
   const std::shared_ptr<const ModelSet> range = registry_.Snapshot();
   if (!range->empty()) {
-    // Every candidate contour is classified by every model.
-    Result<Recognition> r = Recognize(WarmUpScan(), Detector::Options{}, {});
+    // Every candidate contour is classified by every model; not counted as a client's.
+    Result<Recognition> r = detector_.Run(WarmUpScan(), *range, Detector::Options{}, {});
     if (!r.ok()) return r.status().WithPrefix("warm-up scan");
     models += static_cast<int>(range->size());
   }
-  Result<StereoService::Recognition> s = stereo_.Recognize(WarmUpPair(), {}, std::nullopt);
+  Result<StereoService::Recognition> s =
+      stereo_.Recognize(WarmUpPair(), {}, std::nullopt, /*count=*/false);
   if (s.ok()) {
     models += static_cast<int>(s->models.size());
   } else if (s.status().code() != StatusCode::kFailedPrecondition) {
@@ -165,6 +166,7 @@ Status ServiceCore::DeleteClass(const std::string& name) {
   SILHOUETTE_RETURN_IF_ERROR(store_->DeleteClass(name));
   registry_.Remove(info.id);
   stereo_.Forget(info.id);
+  statistics_.Forget(name);
   return Status::Ok();
 }
 
@@ -433,7 +435,17 @@ Result<Recognition> ServiceCore::Recognize(const Scan& scan, const Detector::Opt
                                         "' has no trained model yet (call TrainClass)");
     }
   }
-  return detector_.Run(scan, selected, options, cancel);
+  const auto started = std::chrono::steady_clock::now();
+  Result<Recognition> out = detector_.Run(scan, selected, options, cancel);
+  if (!out.ok()) return out;
+  std::vector<std::pair<std::string, int64_t>> ran;
+  for (const auto& m : selected) ran.emplace_back(m->class_name, m->version);
+  std::vector<std::string> found;
+  for (const Detection& d : out->detections) found.push_back(d.class_name);
+  statistics_.Record(
+      ClassStatistics::Pipeline::kRange, ran, found,
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+  return out;
 }
 
 }  // namespace silhouette

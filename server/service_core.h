@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "model_store/model_store.h"
+#include "server/class_statistics.h"
 #include "server/model_registry.h"
 #include "server/stereo_service.h"
 #include "silhouette/classify/class_trainer.h"
@@ -178,6 +179,9 @@ class ServiceCore {
   // class; AlreadyExists when the name is taken.
   Result<ClassInfo> ImportClass(const std::string& path, const std::string& rename);
 
+  // How each class's models were used since the server started (client recognitions).
+  std::vector<ClassStatistics::Entry> Statistics() const { return statistics_.Snapshot(); }
+
   const Params& params() const { return params_; }
   const Segmenter& segmenter() const { return detector_.segmenter(); }
   StereoService& stereo() { return stereo_; }
@@ -190,7 +194,8 @@ class ServiceCore {
   Params params_;
   std::unique_ptr<ModelStore> store_;
   ModelRegistry<ClassModel> registry_;
-  StereoService stereo_;  // uses store_; declared after it
+  ClassStatistics statistics_;
+  StereoService stereo_;  // uses store_ and statistics_; declared after them
   Detector detector_;     // also the segmenter and descriptors of training examples
   ExampleLabeller labeller_;
 

@@ -56,7 +56,40 @@ class ServiceMetrics::ModelsCollector : public prometheus::Collectable {
     prometheus::ClientMetric m;
     m.gauge.value = bytes;
     store.metric.push_back(m);
-    return {models, store};
+    // Per class and pipeline, from the core's statistics.
+    prometheus::MetricFamily requests{"silhouette_class_requests_total",
+                                      "Recognitions that ran the class's model, by class and "
+                                      "pipeline",
+                                      prometheus::MetricType::Counter,
+                                      {}};
+    prometheus::MetricFamily latency{"silhouette_class_request_duration_seconds",
+                                     "Latency of the recognitions that ran the class's model "
+                                     "(count and sum), by class and pipeline",
+                                     prometheus::MetricType::Summary,
+                                     {}};
+    prometheus::MetricFamily last_used{"silhouette_class_last_used_timestamp_seconds",
+                                       "When a recognition last ran the class's model, Unix "
+                                       "seconds, by class and pipeline",
+                                       prometheus::MetricType::Gauge,
+                                       {}};
+    for (const ClassStatistics::Entry& e : core_->Statistics()) {
+      const std::vector<prometheus::ClientMetric::Label> labels = {
+          {"class", e.class_name}, {"pipeline", PipelineName(e.pipeline)}};
+      prometheus::ClientMetric r;
+      r.label = labels;
+      r.counter.value = static_cast<double>(e.requests);
+      requests.metric.push_back(std::move(r));
+      prometheus::ClientMetric l;
+      l.label = labels;
+      l.summary.sample_count = static_cast<std::uint64_t>(e.requests);
+      l.summary.sample_sum = e.total_seconds;
+      latency.metric.push_back(std::move(l));
+      prometheus::ClientMetric u;
+      u.label = labels;
+      u.gauge.value = static_cast<double>(e.last_used_unix_ms) / 1000;
+      last_used.metric.push_back(std::move(u));
+    }
+    return {models, store, requests, latency, last_used};
   }
 
  private:

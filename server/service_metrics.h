@@ -8,8 +8,11 @@
 //   silhouette_training_runs_total{class, outcome}     counter (ok / error)
 //   silhouette_training_duration_seconds{class}        histogram
 //   silhouette_store_bytes                              gauge (the store file with its WAL)
-// Models and store size are read when scraped (a Collectable over ServiceCore), so they
-// are never stale. Thread-safe.
+//   silhouette_class_requests_total{class, pipeline}    counter (ClassStatistics)
+//   silhouette_class_request_duration_seconds{class, pipeline}  summary (count, sum)
+//   silhouette_class_last_used_timestamp_seconds{class, pipeline}  gauge
+// Models, store size and the per-class statistics are read when scraped (a Collectable over
+// ServiceCore), so they are never stale. Thread-safe.
 #pragma once
 
 #include <prometheus/collectable.h>

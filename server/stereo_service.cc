@@ -1,6 +1,7 @@
 #include "server/stereo_service.h"
 
 #include <algorithm>
+#include <chrono>
 #include <utility>
 
 namespace silhouette {
@@ -13,9 +14,10 @@ StereoRecogniser::Params WithRule(StereoRecogniser::Params p, StereoRule rule) {
 
 }  // namespace
 
-StereoService::StereoService(ModelStore* store, const Params& params)
+StereoService::StereoService(ModelStore* store, const Params& params, ClassStatistics* statistics)
     : params_(params),
       store_(store),
+      statistics_(statistics),
       maker_(params.examples),
       thesis_(WithRule(params.recogniser, StereoRule::kThesis)),
       fused_(WithRule(params.recogniser, StereoRule::kFused)) {}
@@ -93,7 +95,8 @@ Result<StereoService::AddSummary> StereoService::AddExamples(
 
 Result<StereoService::Recognition> StereoService::Recognize(
     const StereoPair& pair, const std::vector<std::string>& class_names,
-    std::optional<StereoRule> rule) {
+    std::optional<StereoRule> rule, bool count) {
+  const auto started = std::chrono::steady_clock::now();
   std::shared_ptr<const ModelRegistry<StereoClassModel>::Set> snapshot = registry_.Snapshot();
   Recognition out;
   if (class_names.empty()) {
@@ -117,6 +120,17 @@ Result<StereoService::Recognition> StereoService::Recognize(
   out.rule = rule.value_or(params_.recogniser.rule);
   const StereoRecogniser& recogniser = out.rule == StereoRule::kThesis ? thesis_ : fused_;
   SILHOUETTE_ASSIGN_OR_RETURN(out.result, recogniser.Recognise(pair, out.models));
+  if (count && statistics_ != nullptr) {
+    std::vector<std::pair<std::string, int64_t>> ran;
+    for (const StereoClassModel& m : out.models) ran.emplace_back(m.class_name, 0);
+    std::vector<std::string> found;
+    if (out.result.answer >= 0) {
+      found.push_back(out.models[out.result.candidates[out.result.answer].model].class_name);
+    }
+    statistics_->Record(
+        ClassStatistics::Pipeline::kStereo, ran, found,
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+  }
   return out;
 }
 

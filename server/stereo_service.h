@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "model_store/model_store.h"
+#include "server/class_statistics.h"
 #include "server/model_registry.h"
 #include "silhouette/stereo/recognise/stereo_example_maker.h"
 #include "silhouette/stereo/recognise/stereo_recogniser.h"
@@ -53,8 +54,9 @@ class StereoService {
     StereoRule rule = StereoRule::kFused;
   };
 
-  // `store` must outlive the service.
-  StereoService(ModelStore* store, const Params& params);
+  // `store` (and `statistics`, when given: every recognition is recorded there) must
+  // outlive the service.
+  StereoService(ModelStore* store, const Params& params, ClassStatistics* statistics = nullptr);
 
   // Prepares every class's stored stereo examples into the registry.
   Status Load();
@@ -68,8 +70,9 @@ class StereoService {
   // Recognises against `class_names` (empty: every class with stereo examples).
   // NotFound for an unknown class, FailedPrecondition for a class without stereo
   // examples or when there are none at all; the recogniser's errors.
+  // `count`: recorded in the statistics (false: the warm-up's).
   Result<Recognition> Recognize(const StereoPair& pair, const std::vector<std::string>& class_names,
-                                std::optional<StereoRule> rule);
+                                std::optional<StereoRule> rule, bool count = true);
 
   // The prepared model of a class, or nullptr when it has no stereo example.
   std::shared_ptr<const StereoClassModel> Model(int64_t class_id) const;
@@ -81,6 +84,7 @@ class StereoService {
 
   Params params_;
   ModelStore* store_;
+  ClassStatistics* statistics_;  // may be null
   StereoExampleMaker maker_;
   StereoRecogniser thesis_, fused_;  // the two rules, built once (descriptor bases)
   ModelRegistry<StereoClassModel> registry_;

@@ -11,6 +11,7 @@
 #include <regex>
 #include <string>
 
+#include "silhouette/v1/silhouette.grpc.pb.h"
 #include "tests/e2e/server_process.h"
 #include "tests/testing/built_binary.h"
 
@@ -109,6 +110,51 @@ TEST(ObservabilityE2eTest, MetricsEndpointCountsRequestsDetectionsAndTraining) {
       << after;
   // Training made version 2 the active one.
   EXPECT_EQ(Sample(after, R"(silhouette_model_loaded{class="person",version="2"})"), 1) << after;
+  // Per class: the one recognition (not the warm-up's), its latency and last use.
+  EXPECT_EQ(Sample(after, R"(silhouette_class_requests_total{class="person",pipeline="range"})"), 1)
+      << after;
+  EXPECT_EQ(
+      Sample(after,
+             R"(silhouette_class_request_duration_seconds_count{class="person",pipeline="range"})"),
+      1)
+      << after;
+  EXPECT_GT(
+      Sample(after,
+             R"(silhouette_class_request_duration_seconds_sum{class="person",pipeline="range"})"),
+      0)
+      << after;
+  EXPECT_GT(
+      Sample(after,
+             R"(silhouette_class_last_used_timestamp_seconds{class="person",pipeline="range"})"),
+      1.7e9)
+      << after;
+  // The same through the RPC, with the model version that answered.
+  auto models = v1::Models::NewStub(server.Channel());
+  {
+    grpc::ClientContext ctx;
+    v1::GetClassStatisticsRequest req;
+    v1::GetClassStatisticsResponse resp;
+    ASSERT_TRUE(models->GetClassStatistics(&ctx, req, &resp).ok());
+    ASSERT_EQ(resp.classes_size(), 1);
+    const v1::ClassStatistics& person = resp.classes(0);
+    EXPECT_EQ(person.class_name(), "person");
+    EXPECT_EQ(person.pipeline(), "range");
+    EXPECT_EQ(person.requests(), 1);
+    EXPECT_GE(person.detections(), 1);
+    EXPECT_EQ(person.detections(), static_cast<int64_t>(Sample(
+                                       after, R"(silhouette_detections_total{class="person"})")));
+    EXPECT_GT(person.mean_latency_ms(), 0);
+    EXPECT_GE(person.max_latency_ms(), person.mean_latency_ms());
+    EXPECT_EQ(person.model_version(), 1);  // recognised before the training
+  }
+  {
+    grpc::ClientContext ctx;
+    v1::GetClassStatisticsRequest req;
+    req.add_names("no-such-class");
+    v1::GetClassStatisticsResponse resp;
+    EXPECT_EQ(models->GetClassStatistics(&ctx, req, &resp).error_code(),
+              grpc::StatusCode::NOT_FOUND);
+  }
   fs::remove_all(dir);
 }
 

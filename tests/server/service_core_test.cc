@@ -8,6 +8,7 @@
 
 #include "model_store/sqlite_store.h"
 #include "server/class_fitting.h"
+#include "server/warm_up.h"
 #include "silhouette/descriptors/contour_descriptors.h"
 
 namespace silhouette {
@@ -132,6 +133,32 @@ TEST(ServiceCoreTest, TrainingKeepsTheNewestVersionsAndARollbackIsServedAtOnce) 
   EXPECT_EQ((*versions)[0].model.version, 3);
   EXPECT_EQ((*versions)[1].model.version, 4);
   EXPECT_EQ(core.ActiveModel(class_id)->version, 4);
+}
+
+TEST(ServiceCoreTest, ClientRecognitionsAreCountedPerClassAndTheWarmUpIsNot) {
+  int64_t class_id = 0;
+  ServiceCore core(OldStore(&class_id), ServiceCore::Params{});
+  ASSERT_TRUE(core.Train("ellipse", {.descriptors = {DescriptorKind::kGeometricHu}}).ok());
+  Result<int> warmed = core.WarmUp();
+  ASSERT_TRUE(warmed.ok()) << warmed.status().ToString();
+  EXPECT_EQ(*warmed, 1);  // the one range model; no class has stereo examples
+  EXPECT_TRUE(core.Statistics().empty());
+
+  for (int i = 0; i < 2; ++i) ASSERT_TRUE(core.Recognize(WarmUpScan(), {}, {}).ok());
+  std::vector<ClassStatistics::Entry> stats = core.Statistics();
+  ASSERT_EQ(stats.size(), 1u);
+  EXPECT_EQ(stats[0].class_name, "ellipse");
+  EXPECT_EQ(stats[0].pipeline, ClassStatistics::Pipeline::kRange);
+  EXPECT_EQ(stats[0].requests, 2);
+  EXPECT_GT(stats[0].total_seconds, 0);
+  EXPECT_GE(stats[0].max_seconds, stats[0].total_seconds / 2);
+  EXPECT_GT(stats[0].last_used_unix_ms, 0);
+  EXPECT_EQ(stats[0].model_version, 1);
+  // A failed recognition (an unknown class) counts for nothing.
+  EXPECT_FALSE(core.Recognize(WarmUpScan(), {}, {"nope"}).ok());
+  EXPECT_EQ(core.Statistics()[0].requests, 2);
+  ASSERT_TRUE(core.DeleteClass("ellipse").ok());
+  EXPECT_TRUE(core.Statistics().empty());
 }
 
 // A class whose positives are ellipses (or stars) and whose negatives are the other shape.
