@@ -1,3 +1,5 @@
+# Debian's python3 (no third-party modules) for the Python tests and checks below.
+find_program(SILHOUETTE_PYTHON3 NAMES python3 HINTS /usr/bin REQUIRED)
 silhouette_test(server_e2e_test
   SOURCES server_e2e_test.cc server_process.cc ../testing/child_process.cc ../testing/built_binary.cc
   DEPS silhouette_proto_convert silhouette_synth silhouette_scan opencv_imgcodecs)
@@ -22,6 +24,8 @@ silhouette_test(observability_e2e_test
   SOURCES observability_e2e_test.cc server_process.cc ../testing/child_process.cc ../testing/built_binary.cc
   DEPS silhouette_proto_convert)
 target_include_directories(observability_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(observability_e2e_test PRIVATE
+    SILHOUETTE_PYTHON3="${SILHOUETTE_PYTHON3}")
 add_dependencies(observability_e2e_test silhouette-server silhouette)
 
 silhouette_test(backup_e2e_test
@@ -48,7 +52,6 @@ add_dependencies(replicas_e2e_test silhouette-server)
 
 # bench/heldout_range.py on a tiny subset of the heldout_dev range scans (skipped, exit
 # 77, when the shared data is missing). Debian's python3, no third-party modules.
-find_program(SILHOUETTE_PYTHON3 NAMES python3 HINTS /usr/bin)
 if(SILHOUETTE_PYTHON3)
   add_test(NAME heldout_range_smoke_test
            COMMAND ${SILHOUETTE_PYTHON3} -B ${CMAKE_CURRENT_SOURCE_DIR}/heldout_range_smoke_test.py
@@ -76,4 +79,8 @@ if(SILHOUETTE_PYTHON3)
                    --build-dir ${CMAKE_BINARY_DIR}
                    --data ${SILHOUETTE_SHARED_DATA})
   set_tests_properties(heldout_stereo_smoke_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+  # The Grafana dashboard's checker refuses broken dashboards (observability_e2e_test
+  # runs it on the shipped dashboard against a real scrape).
+  add_test(NAME grafana_dashboard_check_test
+           COMMAND ${SILHOUETTE_PYTHON3} -B ${PROJECT_SOURCE_DIR}/deploy/grafana/check_dashboard_test.py)
 endif()

@@ -7,7 +7,9 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <regex>
 #include <string>
 
@@ -128,6 +130,18 @@ TEST(ObservabilityE2eTest, MetricsEndpointCountsRequestsDetectionsAndTraining) {
              R"(silhouette_class_last_used_timestamp_seconds{class="person",pipeline="range"})"),
       1.7e9)
       << after;
+  // Every series and label the Grafana dashboard asks for is in this scrape (a server
+  // that has recognised and trained exports all of them).
+  {
+    const fs::path scrape = dir / "scrape.txt";
+    std::ofstream(scrape) << after;
+    const std::string source = SILHOUETTE_SOURCE_DIR;
+    const std::string check = std::string(SILHOUETTE_PYTHON3) + " -B '" + source +
+                              "/deploy/grafana/check_dashboard.py' '" + source +
+                              "/deploy/grafana/silhouette.json' --metrics '" + scrape.string() +
+                              "'";
+    EXPECT_EQ(std::system(check.c_str()), 0) << check;
+  }
   // The same through the RPC, with the model version that answered.
   auto models = v1::Models::NewStub(server.Channel());
   {
