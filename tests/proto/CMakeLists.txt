@@ -8,3 +8,8 @@ silhouette_test(proto_convert_ring_test
   SOURCES convert_ring_test.cc
   DEPS silhouette_proto_convert silhouette_grpc_front)
 target_include_directories(proto_convert_ring_test PRIVATE ${PROJECT_SOURCE_DIR})
+# ... organized clouds, poses, images and options
+silhouette_test(proto_convert_test
+  SOURCES convert_test.cc
+  DEPS silhouette_proto_convert)
+target_include_directories(proto_convert_test PRIVATE ${PROJECT_SOURCE_DIR})

@@ -97,5 +97,66 @@ TEST(RequestConvertTest, BadMarkingsAreRefusedNamingTheField) {
       << s.message();
 }
 
+TEST(RequestConvertTest, ABoxMarksThePointsInsideItAndAViewIsKept) {
+  v1::AddExamplesRequest req = OneScan();
+  v1::ScanExample* ex = req.mutable_examples(0)->mutable_scan();
+  // Points at x 3, y 0.1 c, z 0.1 r: the box takes columns 1-2 of rows 0-1.
+  v1::Box3* box = ex->mutable_box();
+  box->mutable_min()->set_x(2.9);
+  box->mutable_min()->set_y(0.05);
+  box->mutable_min()->set_z(-0.05);
+  box->mutable_max()->set_x(3.1);
+  box->mutable_max()->set_y(0.25);
+  box->mutable_max()->set_z(0.15);
+  PoseToProto(Eigen::Isometry3d(Eigen::Translation3d(0, 0.5, 0)), ex->add_views());
+  const Segmenter segmenter({});
+  Result<std::vector<ServiceCore::Example>> got = ExamplesFromProto(req, {}, segmenter);
+  ASSERT_TRUE(got.ok()) << got.status().ToString();
+  ASSERT_EQ(got->size(), 1u);
+  const ServiceCore::Example& e = got->front();
+  EXPECT_FALSE(e.is_silhouette);
+  ASSERT_EQ(e.marked.size(), 12u);
+  EXPECT_EQ(std::count(e.marked.begin(), e.marked.end(), 1), 4);
+  for (int i : {1, 2, 5, 6}) EXPECT_EQ(e.marked[i], 1) << i;
+  ASSERT_EQ(e.views.size(), 1u);
+  EXPECT_DOUBLE_EQ(e.views[0].translation().y(), 0.5);
+
+  // An inverted box, and a view that is not a pose, are refused by field. (A box that
+  // holds no point marks nothing here; the core refuses an example without a positive.)
+  box->mutable_min()->set_x(3.2);
+  Status s = Refusal(req);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(s.message().rfind("examples[0].scan.box: min must be below max", 0), 0u) << s.message();
+  req = OneScan();
+  req.mutable_examples(0)->mutable_scan()->mutable_indices()->add_indices(3);
+  req.mutable_examples(0)->mutable_scan()->add_views()->mutable_orientation()->set_w(2);
+  s = Refusal(req);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(s.message().rfind("examples[0].scan.views[0]", 0), 0u) << s.message();
+}
+
+TEST(RequestConvertTest, SilhouettesAndUnmarkedExamples) {
+  v1::AddExamplesRequest req;
+  req.set_class_name("chair");
+  cv::Mat1b image = cv::Mat1b::zeros(20, 30);
+  image(cv::Rect(5, 4, 12, 10)) = 255;
+  GrayImageToProto(image, req.add_examples()->mutable_silhouette()->mutable_image());
+  const Segmenter segmenter({});
+  Result<std::vector<ServiceCore::Example>> got = ExamplesFromProto(req, {}, segmenter);
+  ASSERT_TRUE(got.ok()) << got.status().ToString();
+  ASSERT_EQ(got->size(), 1u);
+  EXPECT_TRUE(got->front().is_silhouette);
+  EXPECT_EQ(cv::countNonZero(got->front().silhouette), 120);
+
+  // An example with neither source, and a scan without a marking, name the example.
+  req.add_examples();
+  Status s = Refusal(req);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(s.message().rfind("examples[1]", 0), 0u) << s.message();
+  s = Refusal(OneScan());
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(s.message().rfind("examples[0].scan", 0), 0u) << s.message();
+}
+
 }  // namespace
 }  // namespace silhouette
