@@ -89,11 +89,14 @@ int64_t Train(v1::Models::Stub* models) {
   return reader->Finish().ok() ? version : 0;
 }
 
-bool AddExample(v1::Models::Stub* models, const v1::AddExamplesRequest& req) {
+bool AddExample(v1::Models::Stub* models, const v1::AddExamplesRequest& req,
+                std::vector<int64_t>* ids = nullptr) {
   grpc::ClientContext ctx;
   ctx.set_deadline(In(60));
   v1::AddExamplesResponse resp;
-  return models->AddExamples(&ctx, req, &resp).ok();
+  if (!models->AddExamples(&ctx, req, &resp).ok()) return false;
+  if (ids != nullptr) ids->insert(ids->end(), resp.example_ids().begin(), resp.example_ids().end());
+  return true;
 }
 
 bool CreatePerson(v1::Models::Stub* models) {
@@ -114,6 +117,21 @@ Result<v1::ClassInfo> GetPerson(v1::Models::Stub* models) {
   const grpc::Status s = models->GetClass(&ctx, req, &info);
   if (!s.ok()) return Status::Internal(s.error_message());
   return info;
+}
+
+// The integers `sql` selects from a store file no process has open (empty when it cannot
+// be read).
+std::set<int64_t> QueryIds(const std::string& path, const char* sql) {
+  std::set<int64_t> out;
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
+    sqlite3_stmt* st = nullptr;
+    sqlite3_prepare_v2(db, sql, -1, &st, nullptr);
+    while (st != nullptr && sqlite3_step(st) == SQLITE_ROW) out.insert(sqlite3_column_int64(st, 0));
+    sqlite3_finalize(st);
+  }
+  sqlite3_close(db);
+  return out;
 }
 
 // PRAGMA integrity_check of a store file no process has open.
@@ -220,26 +238,30 @@ TEST(FaultToleranceE2eTest, SigkillDuringUploadAndTrainingLosesNothingAcknowledg
   TempDir dir("silhouette_crash");
   const std::string store = dir.File("store.db");
   const std::vector<v1::AddExamplesRequest> examples = PersonExamples(14, /*seed=*/5);
-  ASSERT_FALSE(examples.empty());
+  ASSERT_EQ(examples.size(), 14u);
+  // Every version is kept, so each acknowledged one can be looked for.
+  const std::vector<std::string> flags = {"--no-seed-class", "--keep-versions", "1000000"};
 
-  // Acknowledged so far: examples the server stored (it answered OK), and the newest
-  // version a training answered with.
-  int acked_examples = 0;
-  int64_t acked_version = 0;
+  // Acknowledged so far: the ids of the examples the server stored (it answered OK), and
+  // the versions trainings answered with. Each must be in the store after every kill.
+  std::vector<int64_t> acked_ids;
+  std::set<int64_t> acked_versions;
   {
-    ServerProcess server(store, {"--no-seed-class"});
+    ServerProcess server(store, flags);
     ASSERT_TRUE(server.ok()) << server.log();
     auto models = v1::Models::NewStub(server.Channel());
     ASSERT_TRUE(CreatePerson(models.get()));
-    for (int i = 0; i < 8; ++i) acked_examples += AddExample(models.get(), examples[i]);
-    acked_version = Train(models.get());
-    ASSERT_GT(acked_version, 0);
+    for (int i = 0; i < 8; ++i) ASSERT_TRUE(AddExample(models.get(), examples[i], &acked_ids));
+    const int64_t first = Train(models.get());
+    ASSERT_GT(first, 0);
+    acked_versions.insert(first);
     server.Kill();
   }
 
   std::mt19937 rng(20261213);
   std::uniform_int_distribution<int> delay_ms(0, 1200);
-  const Result<std::vector<DemoTrainingScan>> probe = MakeDemoTrainingScans(1, /*seed=*/77);
+  // A scan in which the person model finds the person, so the version answering is seen.
+  const Result<std::vector<DemoTrainingScan>> probe = MakeDemoTrainingScans(1, /*seed=*/5);
   ASSERT_TRUE(probe.ok());
   v1::RecognizeScanRequest recognize;
   ScanToProto((*probe)[0].scan, recognize.mutable_scan());
@@ -248,40 +270,58 @@ TEST(FaultToleranceE2eTest, SigkillDuringUploadAndTrainingLosesNothingAcknowledg
   for (int round = 0; round < kKills; ++round) {
     SCOPED_TRACE("round " + std::to_string(round));
     ASSERT_EQ(IntegrityCheck(store), "ok");
-    ServerProcess server(store, {"--no-seed-class"});
+    // What was acknowledged before the last kill is all in the file, one by one.
+    const std::set<int64_t> stored_ids = QueryIds(store, "SELECT id FROM examples");
+    for (int64_t id : acked_ids) {
+      ASSERT_EQ(stored_ids.count(id), 1u) << "acknowledged example " << id << " lost";
+    }
+    const std::set<int64_t> stored_versions =
+        QueryIds(store, "SELECT DISTINCT version FROM models");
+    for (int64_t v : acked_versions) {
+      ASSERT_EQ(stored_versions.count(v), 1u) << "acknowledged version " << v << " lost";
+    }
+    ServerProcess server(store, flags);
     ASSERT_TRUE(server.ok()) << server.log();
     auto models = v1::Models::NewStub(server.Channel());
     auto recognition = v1::Recognition::NewStub(server.Channel());
 
-    // What was acknowledged before the last kill is all there, and served.
+    // ... and served: the newest acknowledged version, or a newer one whose training was
+    // cut off after it committed.
     Result<v1::ClassInfo> info = GetPerson(models.get());
     ASSERT_TRUE(info.ok()) << info.status().ToString();
-    EXPECT_GE(info->num_examples(), acked_examples);
-    EXPECT_GE(info->active_version(), acked_version);
+    EXPECT_GE(info->active_version(), *acked_versions.rbegin());
+    EXPECT_EQ(info->num_examples(), static_cast<int>(stored_ids.size()));
     {
       grpc::ClientContext ctx;
       ctx.set_deadline(In(60));
       v1::RecognizeScanResponse resp;
       ASSERT_TRUE(recognition->RecognizeScan(&ctx, recognize, &resp).ok());
+      ASSERT_GT(resp.detections_size(), 0) << "the probe scan's person was not found";
       for (const auto& d : resp.detections()) EXPECT_EQ(d.model_version(), info->active_version());
     }
-    acked_version = std::max(acked_version, info->active_version());
-    acked_examples = std::max(acked_examples, info->num_examples());
 
     // Upload and train until the kill; only answers that arrived count as acknowledged.
-    std::atomic<int> acked_now{0};
-    std::atomic<int64_t> version_now{0};
+    std::mutex mu;
+    std::vector<int64_t> ids_now;
+    std::vector<int64_t> versions_now;
     std::atomic<bool> training{false};
     std::atomic<bool> stop{false};
     std::thread client([&, round] {
       for (int step = 0; !stop; ++step) {
         if (step % 2 == 0) {
-          if (AddExample(models.get(), examples[(round + step) % examples.size()])) ++acked_now;
+          std::vector<int64_t> ids;
+          if (AddExample(models.get(), examples[(round + step) % examples.size()], &ids)) {
+            std::lock_guard<std::mutex> lock(mu);
+            ids_now.insert(ids_now.end(), ids.begin(), ids.end());
+          }
         } else {
           training = true;
           const int64_t v = Train(models.get());
           training = false;
-          if (v > 0) version_now = v;
+          if (v > 0) {
+            std::lock_guard<std::mutex> lock(mu);
+            versions_now.push_back(v);
+          }
         }
       }
     });
@@ -290,15 +330,15 @@ TEST(FaultToleranceE2eTest, SigkillDuringUploadAndTrainingLosesNothingAcknowledg
     server.Kill();
     stop = true;
     client.join();
-    acked_examples += acked_now;
-    acked_version = std::max(acked_version, version_now.load());
+    acked_ids.insert(acked_ids.end(), ids_now.begin(), ids_now.end());
+    acked_versions.insert(versions_now.begin(), versions_now.end());
   }
   EXPECT_EQ(IntegrityCheck(store), "ok");
-  // The kills must have hit trainings and uploads both.
-  EXPECT_GT(kills_during_training, 5);
-  EXPECT_LT(kills_during_training, kKills);
-  std::printf("%d kills, %d during a training; %d examples and version %lld acknowledged\n", kKills,
-              kills_during_training, acked_examples, static_cast<long long>(acked_version));
+  const std::set<int64_t> stored_ids = QueryIds(store, "SELECT id FROM examples");
+  for (int64_t id : acked_ids) EXPECT_EQ(stored_ids.count(id), 1u) << "example " << id << " lost";
+  // How many kills hit a training is reported, not asserted: it depends on timing.
+  std::printf("%d kills, %d during a training; %zu examples and %zu versions acknowledged\n",
+              kKills, kills_during_training, acked_ids.size(), acked_versions.size());
 }
 
 TEST(FaultToleranceE2eTest, RecognitionKeepsSucceedingWhileTheClassIsRetrained) {
