@@ -6,6 +6,7 @@
 // The time from a training's answer to the last replica serving it is printed; the
 // figure is measured in docs/BENCHMARKS.md, not asserted here.
 #include <gtest/gtest.h>
+#include <libpq-fe.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -170,17 +171,30 @@ TEST(ReplicasE2eTest, ThreeReplicasOnOnePostgresServeWhatAnyOfThemTrains) {
       "(--store-poll-ms at its default)\n",
       first, second);
 
-  // The same class trained through two replicas at once: the lease lets one train.
-  int64_t va = 0, vb = 0;
-  std::future<grpc::Status> a =
-      std::async(std::launch::async, [&] { return Train(replicas[0].models.get(), &va); });
-  std::future<grpc::Status> b =
-      std::async(std::launch::async, [&] { return Train(replicas[2].models.get(), &vb); });
-  const grpc::Status sa = a.get(), sb = b.get();
-  ASSERT_NE(sa.ok(), sb.ok()) << sa.error_message() << " / " << sb.error_message();
-  const grpc::Status& refused = sa.ok() ? sb : sa;
-  EXPECT_EQ(refused.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
-  EXPECT_NE(refused.error_message().find("replica-"), std::string::npos) << refused.error_message();
+  // While another replica holds the class's training lease (a row of the store, as a
+  // replica training now leaves it), a training through any replica is refused naming
+  // the holder; once the lease is gone, it trains. (Held through SQL, not by racing two
+  // trainings: which of two would start first is up to the scheduler.)
+  auto sql = [&](const std::string& statement) {
+    PGconn* conn = PQconnectdb(uri->c_str());
+    ASSERT_EQ(PQstatus(conn), CONNECTION_OK) << PQerrorMessage(conn);
+    PGresult* r = PQexec(conn, statement.c_str());
+    EXPECT_EQ(PQresultStatus(r), PGRES_COMMAND_OK) << PQerrorMessage(conn);
+    PQclear(r);
+    PQfinish(conn);
+  };
+  sql("INSERT INTO training_leases (class_id, owner, expires_unix_ms) "
+      "SELECT id, 'replica-elsewhere', (extract(epoch FROM clock_timestamp()) * 1000)::bigint "
+      "+ 3600000 FROM classes WHERE name = 'person'");
+  int64_t refused_version = 0;
+  const grpc::Status refused = Train(replicas[2].models.get(), &refused_version);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::FAILED_PRECONDITION) << refused.error_message();
+  EXPECT_NE(refused.error_message().find("replica-elsewhere"), std::string::npos)
+      << refused.error_message();
+  sql("DELETE FROM training_leases");
+  int64_t v3_version = 0;
+  ASSERT_TRUE(Train(replicas[2].models.get(), &v3_version).ok());
+  EXPECT_GT(v3_version, v2_version);
 
   // Rolled back through replica 2 to the first version: it serves it at once, and the
   // others after their next poll.

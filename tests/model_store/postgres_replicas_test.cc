@@ -131,14 +131,18 @@ TEST_F(PostgresStoreTest, TrainingLeaseIsExclusiveRenewableAndExpires) {
   EXPECT_EQ(b->AcquireTrainingLease(cup, "replica-b", 60000).code(),
             StatusCode::kFailedPrecondition);
   ASSERT_TRUE(store_->ReleaseTrainingLease(cup, "replica-a").ok());
-  EXPECT_TRUE(b->AcquireTrainingLease(cup, "replica-b", 200).ok());
+  EXPECT_TRUE(b->AcquireTrainingLease(cup, "replica-b", 60000).ok());
   EXPECT_EQ(store_->AcquireTrainingLease(cup, "replica-a", 60000).code(),
             StatusCode::kFailedPrecondition);
 
-  // The lease of a replica that died (never released) expires on the database's clock.
-  std::this_thread::sleep_for(400ms);
-  EXPECT_TRUE(store_->AcquireTrainingLease(cup, "replica-a", 60000).ok());
+  // The lease of a replica that died (never released) expires on the database's clock:
+  // its expiry moved to a millisecond ago there, rather than waited for.
   RawPg raw(conninfo_);
+  raw.Exec(
+      "UPDATE training_leases SET expires_unix_ms = "
+      "(extract(epoch FROM clock_timestamp()) * 1000)::bigint - 1 WHERE class_id = " +
+      std::to_string(cup));
+  EXPECT_TRUE(store_->AcquireTrainingLease(cup, "replica-a", 60000).ok());
   EXPECT_EQ(raw.Int("SELECT count(*) FROM training_leases WHERE owner = 'replica-a' AND "
                     "expires_unix_ms > (extract(epoch FROM clock_timestamp()) * 1000)::bigint "
                     "+ 50000"),

@@ -1206,10 +1206,17 @@ TEST_F(FileStoreTest, TrainingLeaseIsExclusiveRenewableAndExpires) {
   EXPECT_EQ(b->AcquireTrainingLease(cup, "replica-b", 60000).code(),
             StatusCode::kFailedPrecondition);
   ASSERT_TRUE(a->ReleaseTrainingLease(cup, "replica-a").ok());
-  EXPECT_TRUE(b->AcquireTrainingLease(cup, "replica-b", 50).ok());
+  EXPECT_TRUE(b->AcquireTrainingLease(cup, "replica-b", 60000).ok());
+  EXPECT_EQ(a->AcquireTrainingLease(cup, "replica-a", 60000).code(),
+            StatusCode::kFailedPrecondition);
 
-  // The lease of a replica that died (never released) expires.
-  std::this_thread::sleep_for(std::chrono::milliseconds(120));
+  // The lease of a replica that died (never released) expires: its expiry moved into
+  // the past (the epoch's first millisecond), rather than waited for.
+  {
+    RawDb raw(path());
+    raw.Exec("UPDATE training_leases SET expires_unix_ms = 1 WHERE class_id = " +
+             std::to_string(cup));
+  }
   EXPECT_TRUE(a->AcquireTrainingLease(cup, "replica-a", 60000).ok());
 
   // Deleting the class drops its lease; unknown classes and bad arguments are refused.
