@@ -68,18 +68,28 @@ class MeshScenesTest : public ::testing::Test {
   static void SetUpTestSuite() {
     if (!std::filesystem::exists(kData + "/meshes_sweethome3d/catalog.tsv")) return;
     Result<MeshCatalog> catalog = MeshCatalog::LoadSharedData(kData);
-    if (catalog.ok()) catalog_ = new MeshCatalog(std::move(*catalog));
+    if (catalog.ok()) {
+      catalog_ = new MeshCatalog(std::move(*catalog));
+    } else {
+      load_error_ = new std::string(catalog.status().ToString());
+    }
   }
   static void TearDownTestSuite() {
     delete catalog_;
     catalog_ = nullptr;
+    delete load_error_;
+    load_error_ = nullptr;
   }
   void SetUp() override {
+    // Present but unreadable data fails; only missing data skips.
+    if (load_error_ != nullptr) FAIL() << "shared meshes present but not loaded: " << *load_error_;
     if (catalog_ == nullptr) GTEST_SKIP() << "shared meshes not present";
   }
   static MeshCatalog* catalog_;
+  static std::string* load_error_;  // set when the data is present but does not load
 };
 MeshCatalog* MeshScenesTest::catalog_ = nullptr;
+std::string* MeshScenesTest::load_error_ = nullptr;
 
 TEST(MeshSceneParamsTest, ValidateNamesTheBadField) {
   EXPECT_TRUE(MeshSceneParams{}.Validate().ok());

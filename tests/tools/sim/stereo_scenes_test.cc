@@ -34,13 +34,21 @@ class StereoScenesTest : public ::testing::Test {
   static void SetUpTestSuite() {
     if (!std::filesystem::exists(kData + "/meshes_sweethome3d/catalog.tsv")) return;
     Result<MeshCatalog> catalog = MeshCatalog::LoadSharedData(kData);
-    if (catalog.ok()) catalog_ = new MeshCatalog(std::move(*catalog));
+    if (catalog.ok()) {
+      catalog_ = new MeshCatalog(std::move(*catalog));
+    } else {
+      load_error_ = new std::string(catalog.status().ToString());
+    }
   }
   static void TearDownTestSuite() {
     delete catalog_;
     catalog_ = nullptr;
+    delete load_error_;
+    load_error_ = nullptr;
   }
   void SetUp() override {
+    // Present but unreadable data fails; only missing data skips.
+    if (load_error_ != nullptr) FAIL() << "shared meshes present but not loaded: " << *load_error_;
     if (catalog_ == nullptr) GTEST_SKIP() << "shared meshes not present";
   }
   StereoSample Sample(const std::string& object, StereoCondition condition, int step, uint64_t seed,
@@ -54,8 +62,10 @@ class StereoScenesTest : public ::testing::Test {
     return s.ok() ? std::move(*s) : StereoSample{};
   }
   static MeshCatalog* catalog_;
+  static std::string* load_error_;  // set when the data is present but does not load
 };
 MeshCatalog* StereoScenesTest::catalog_ = nullptr;
+std::string* StereoScenesTest::load_error_ = nullptr;
 
 TEST(StereoSceneParamsTest, ValidateNamesTheBadField) {
   EXPECT_TRUE(StereoSceneParams{}.Validate().ok());
