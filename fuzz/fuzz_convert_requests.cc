@@ -9,7 +9,7 @@
 #include "fuzz/fuzz_limits.h"
 #include "proto/convert.h"
 #include "proto/stereo_convert.h"
-#include "server/request_convert.h"
+#include "server/grpc/request_convert.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace silhouette;

@@ -1,18 +1,20 @@
-# The service core (no gRPC) and the gRPC front end over it.
+# The service core (server/core/: no gRPC) and the gRPC front end over it (server/grpc/);
+# main.cc and the allocator here.
 find_package(spdlog REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 # Debian's prometheus-cpp-dev: the metrics registry and the pull (HTTP) exposer.
 find_package(prometheus-cpp CONFIG REQUIRED)
 
-add_library(silhouette_service_core STATIC service_core.cc class_fitting.cc stereo_service.cc
-            seed_class.cc warm_up.cc class_statistics.cc)
+add_library(silhouette_service_core STATIC core/service_core.cc core/class_fitting.cc
+            core/stereo_service.cc core/seed_class.cc core/warm_up.cc core/class_statistics.cc
+            core/store_watcher.cc core/json_log.cc)
 target_include_directories(silhouette_service_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(silhouette_service_core PUBLIC silhouette_detect
   silhouette_stereo_recognise silhouette_model_store spdlog::spdlog)
 
-add_library(silhouette_grpc_front STATIC grpc_services.cc status_mapping.cc request_log.cc
-            call_gate.cc token_table.cc server_security.cc service_metrics.cc store_watcher.cc
-            request_convert.cc readiness.cc)
+add_library(silhouette_grpc_front STATIC grpc/grpc_services.cc grpc/status_mapping.cc
+            grpc/request_log.cc grpc/call_gate.cc grpc/token_table.cc grpc/server_security.cc
+            grpc/service_metrics.cc grpc/request_convert.cc grpc/readiness.cc)
 target_include_directories(silhouette_grpc_front PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(silhouette_grpc_front PUBLIC silhouette_service_core silhouette_proto_convert
   gRPC::grpc++ spdlog::spdlog prometheus-cpp::pull)

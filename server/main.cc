@@ -14,13 +14,13 @@
 
 #include "model_store/model_store.h"
 #include "server/allocator.h"
-#include "server/grpc_services.h"
-#include "server/readiness.h"
-#include "server/request_log.h"
-#include "server/seed_class.h"
-#include "server/server_security.h"
-#include "server/service_core.h"
-#include "server/store_watcher.h"
+#include "server/core/seed_class.h"
+#include "server/core/service_core.h"
+#include "server/core/store_watcher.h"
+#include "server/grpc/grpc_services.h"
+#include "server/grpc/readiness.h"
+#include "server/grpc/request_log.h"
+#include "server/grpc/server_security.h"
 
 namespace {
 

@@ -1041,7 +1041,7 @@ def check_probe(obj, probe, where, kind, grpc_port, tls, report):
         report.add(obj, f"{where}.grpc.port", f"{port!r} is not the container's port named "
                                               f"grpc ({grpc_port}), which the server listens on")
     # Readiness and startup ask the overall status (""); liveness asks `liveness`, which
-    # stays SERVING while a replica waits for its database (server/readiness.h).
+    # stays SERVING while a replica waits for its database (server/grpc/readiness.h).
     want = "liveness" if kind == "livenessProbe" else ""
     service = get(probe, "grpc", "service", default="")
     if service != want:

@@ -1,6 +1,6 @@
 // A success-or-error value with a code and a message, after LevelDB's Status.
 // The codes are the subset of gRPC's that the library can produce; the server maps
-// them one-to-one (server/status_mapping.cc). Messages name the field, file or offset.
+// them one-to-one (server/grpc/status_mapping.cc). Messages name the field, file or offset.
 // Thread-compatible: distinct objects may be used from distinct threads.
 #pragma once
 

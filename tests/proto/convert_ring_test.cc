@@ -1,6 +1,6 @@
 // ScanFromProto on unorganized clouds with a `ring` field (the Velodyne and Ouster
 // drivers' PointCloud2): organized by beam id, wire indices mapped to cells, also for
-// the point indices that mark a training example (server/request_convert.h).
+// the point indices that mark a training example (server/grpc/request_convert.h).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "proto/convert.h"
-#include "server/request_convert.h"
+#include "server/grpc/request_convert.h"
 #include "silhouette/scan/ring_organizer.h"
 #include "tests/scan/scan_test_util.h"
 

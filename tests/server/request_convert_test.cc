@@ -1,4 +1,4 @@
-#include "server/request_convert.h"
+#include "server/grpc/request_convert.h"
 
 #include <gtest/gtest.h>
 

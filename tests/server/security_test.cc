@@ -2,8 +2,8 @@
 // rule, and the TLS flag checks.
 #include <gtest/gtest.h>
 
-#include "server/server_security.h"
-#include "server/token_table.h"
+#include "server/grpc/server_security.h"
+#include "server/grpc/token_table.h"
 
 namespace silhouette {
 namespace {

@@ -1,4 +1,4 @@
-#include "server/service_core.h"
+#include "server/core/service_core.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -7,8 +7,8 @@
 #include <random>
 
 #include "model_store/sqlite_store.h"
-#include "server/class_fitting.h"
-#include "server/warm_up.h"
+#include "server/core/class_fitting.h"
+#include "server/core/warm_up.h"
 #include "silhouette/descriptors/contour_descriptors.h"
 
 namespace silhouette {

@@ -1,6 +1,6 @@
-// The stereo half of the service core (server/stereo_service.h) through ServiceCore, on
+// The stereo half of the service core (server/core/stereo_service.h) through ServiceCore, on
 // drawn pairs (tests/testing/stereo_fixtures.h) and a SQLite store.
-#include "server/stereo_service.h"
+#include "server/core/stereo_service.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -9,7 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "model_store/sqlite_store.h"
-#include "server/service_core.h"
+#include "server/core/service_core.h"
 #include "tests/testing/stereo_fixtures.h"
 
 namespace silhouette {

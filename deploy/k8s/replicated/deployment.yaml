@@ -119,7 +119,7 @@ spec:
               containerPort: 9090
               protocol: TCP
           # grpc.health.v1.Health/Check with the empty service name: the server's overall
-          # status, its readiness (server/readiness.h: SERVING once the models are warmed
+          # status, its readiness (server/grpc/readiness.h: SERVING once the models are warmed
           # up and while the store can be read), which needs no token.
           startupProbe:
             grpc:

@@ -11,7 +11,7 @@
 #include <mutex>
 #include <thread>
 
-#include "server/service_core.h"
+#include "server/core/service_core.h"
 
 namespace silhouette {
 

@@ -1,4 +1,4 @@
-#include "server/token_table.h"
+#include "server/grpc/token_table.h"
 
 #include <fstream>
 #include <sstream>

@@ -1,12 +1,12 @@
-#include "server/service_core.h"
+#include "server/core/service_core.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 
-#include "server/class_fitting.h"
-#include "server/warm_up.h"
+#include "server/core/class_fitting.h"
+#include "server/core/warm_up.h"
 #include "silhouette/contours/contour_extractor.h"
 
 namespace silhouette {

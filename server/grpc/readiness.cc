@@ -1,4 +1,4 @@
-#include "server/readiness.h"
+#include "server/grpc/readiness.h"
 
 #include <spdlog/spdlog.h>
 

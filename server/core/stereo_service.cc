@@ -1,4 +1,4 @@
-#include "server/stereo_service.h"
+#include "server/core/stereo_service.h"
 
 #include <algorithm>
 #include <chrono>

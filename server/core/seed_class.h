@@ -6,7 +6,7 @@
 
 #include <string>
 
-#include "server/service_core.h"
+#include "server/core/service_core.h"
 
 namespace silhouette {
 

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "proto/convert.h"
-#include "server/service_core.h"
+#include "server/core/service_core.h"
 #include "silhouette/v1/silhouette.pb.h"
 
 namespace silhouette {

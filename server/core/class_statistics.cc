@@ -1,4 +1,4 @@
-#include "server/class_statistics.h"
+#include "server/core/class_statistics.h"
 
 #include <algorithm>
 #include <chrono>

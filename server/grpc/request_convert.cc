@@ -1,4 +1,4 @@
-#include "server/request_convert.h"
+#include "server/grpc/request_convert.h"
 
 #include <string>
 
@@ -20,9 +20,9 @@ Result<std::vector<uint8_t>> MarkWireInstances(const Scan& scan, const ScanFromW
   }
   std::vector<uint8_t> marked(static_cast<size_t>(scan.size()), 0);
   for (size_t k = 0; k < lists.size(); ++k) {
-    const std::string where =
-        lists.size() == 1 && field.ends_with(".indices") ? field
-                                                         : field + "[" + std::to_string(k) + "]";
+    const std::string where = lists.size() == 1 && field.ends_with(".indices")
+                                  ? field
+                                  : field + "[" + std::to_string(k) + "]";
     if (lists[k]->indices().empty()) return Status::InvalidArgument(where + ": no point index");
     for (int64_t index : lists[k]->indices()) {
       if (index < 0 || index >= wire.wire_points) {

@@ -1,4 +1,4 @@
-#include "server/service_metrics.h"
+#include "server/grpc/service_metrics.h"
 
 #include <prometheus/metric_family.h>
 

@@ -1,12 +1,12 @@
-#include "server/seed_class.h"
+#include "server/core/seed_class.h"
 
 #include <spdlog/spdlog.h>
 
 #include <chrono>
 #include <filesystem>
 
-#include "server/request_log.h"
-#include "server/scratch_file.h"
+#include "server/core/json_log.h"
+#include "server/core/scratch_file.h"
 
 namespace silhouette {
 

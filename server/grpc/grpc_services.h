@@ -6,9 +6,9 @@
 
 #include "proto/convert.h"
 #include "proto/stereo_convert.h"
-#include "server/call_gate.h"
-#include "server/service_core.h"
-#include "server/service_metrics.h"
+#include "server/core/service_core.h"
+#include "server/grpc/call_gate.h"
+#include "server/grpc/service_metrics.h"
 #include "silhouette/v1/silhouette.grpc.pb.h"
 
 namespace silhouette {

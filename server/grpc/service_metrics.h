@@ -25,7 +25,7 @@
 #include <memory>
 #include <string>
 
-#include "server/service_core.h"
+#include "server/core/service_core.h"
 #include "silhouette/core/stage_timer.h"
 
 namespace silhouette {

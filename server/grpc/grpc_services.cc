@@ -1,4 +1,4 @@
-#include "server/grpc_services.h"
+#include "server/grpc/grpc_services.h"
 
 #include <spdlog/spdlog.h>
 #include <unistd.h>
@@ -9,10 +9,10 @@
 #include <fstream>
 #include <set>
 
-#include "server/request_convert.h"
-#include "server/request_log.h"
-#include "server/scratch_file.h"
-#include "server/status_mapping.h"
+#include "server/core/scratch_file.h"
+#include "server/grpc/request_convert.h"
+#include "server/grpc/request_log.h"
+#include "server/grpc/status_mapping.h"
 
 namespace silhouette {
 namespace {

@@ -23,7 +23,7 @@
 #include <mutex>
 #include <thread>
 
-#include "server/token_table.h"
+#include "server/grpc/token_table.h"
 
 namespace silhouette {
 

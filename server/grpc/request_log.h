@@ -7,6 +7,8 @@
 #include <memory>
 #include <string>
 
+#include "server/core/json_log.h"  // JsonEscape, for the front end's log lines
+
 namespace silhouette {
 
 class ServiceMetrics;
@@ -15,8 +17,5 @@ class ServiceMetrics;
 // status code, with its latency.
 std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface> MakeRequestLogInterceptor(
     ServiceMetrics* metrics = nullptr);
-
-// JSON string escaping for log values.
-std::string JsonEscape(const std::string& s);
 
 }  // namespace silhouette

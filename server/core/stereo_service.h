@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "model_store/model_store.h"
-#include "server/class_statistics.h"
-#include "server/model_registry.h"
+#include "server/core/class_statistics.h"
+#include "server/core/model_registry.h"
 #include "silhouette/stereo/recognise/stereo_example_maker.h"
 #include "silhouette/stereo/recognise/stereo_recogniser.h"
 

@@ -1,4 +1,4 @@
-#include "server/class_fitting.h"
+#include "server/core/class_fitting.h"
 
 #include <cmath>
 
@@ -70,14 +70,14 @@ Result<ClassModel> FitClassModel(const ClassTrainer& trainer, const ClassFitInpu
     const double span = 1.0 / kinds.size();
     const std::string name(DescriptorName(kind));
     std::vector<double> scores;
-    SILHOUETTE_ASSIGN_OR_RETURN(
-        DescriptorModel dm,
-        trainer.Train(
-            kind, positives, negatives, groups,
-            [&](double f, const std::string& what) {
-              if (progress) progress(base + span * f, name + ": " + what);
-            },
-            &scores));
+    SILHOUETTE_ASSIGN_OR_RETURN(DescriptorModel dm, trainer.Train(
+                                                        kind, positives, negatives, groups,
+                                                        [&](double f, const std::string& what) {
+                                                          if (progress)
+                                                            progress(base + span * f,
+                                                                     name + ": " + what);
+                                                        },
+                                                        &scores));
     if (scores.size() == positive_rows.size() + negative_rows.size()) {
       for (size_t i = 0; i < positive_rows.size(); ++i) cv_scores[k][positive_rows[i]] = scores[i];
       for (size_t j = 0; j < negative_rows.size(); ++j) {

@@ -1,8 +1,8 @@
-#include "server/store_watcher.h"
+#include "server/core/store_watcher.h"
 
 #include <spdlog/spdlog.h>
 
-#include "server/request_log.h"
+#include "server/core/json_log.h"
 
 namespace silhouette {
 

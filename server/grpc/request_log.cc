@@ -1,4 +1,4 @@
-#include "server/request_log.h"
+#include "server/grpc/request_log.h"
 
 #include <grpcpp/grpcpp.h>
 #include <spdlog/spdlog.h>
@@ -7,7 +7,7 @@
 #include <chrono>
 #include <cstdio>
 
-#include "server/service_metrics.h"
+#include "server/grpc/service_metrics.h"
 
 namespace silhouette {
 namespace {
@@ -67,36 +67,6 @@ class RequestLogFactory final : public grpc::experimental::ServerInterceptorFact
 std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface> MakeRequestLogInterceptor(
     ServiceMetrics* metrics) {
   return std::make_unique<RequestLogFactory>(metrics);
-}
-
-std::string JsonEscape(const std::string& s) {
-  std::string out;
-  out.reserve(s.size());
-  for (unsigned char c : s) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (c < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          out += buf;
-        } else {
-          out += static_cast<char>(c);
-        }
-    }
-  }
-  return out;
 }
 
 }  // namespace silhouette

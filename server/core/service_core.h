@@ -15,9 +15,9 @@
 #include <vector>
 
 #include "model_store/model_store.h"
-#include "server/class_statistics.h"
-#include "server/model_registry.h"
-#include "server/stereo_service.h"
+#include "server/core/class_statistics.h"
+#include "server/core/model_registry.h"
+#include "server/core/stereo_service.h"
 #include "silhouette/classify/class_trainer.h"
 #include "silhouette/classify/combined_calibration.h"
 #include "silhouette/contours/contour_augmentation.h"

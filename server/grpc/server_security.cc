@@ -1,4 +1,4 @@
-#include "server/server_security.h"
+#include "server/grpc/server_security.h"
 
 #include <fstream>
 #include <sstream>

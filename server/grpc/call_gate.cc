@@ -1,4 +1,4 @@
-#include "server/call_gate.h"
+#include "server/grpc/call_gate.h"
 
 #include <optional>
 #include <string>
