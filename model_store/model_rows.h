@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "model_store/model_store.h"
-#include "model_store/sqlite_statement.h"
+#include "model_store/sqlite/sqlite_statement.h"
 #include "silhouette/classify/class_model.h"
 
 namespace silhouette::internal {

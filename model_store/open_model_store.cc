@@ -2,7 +2,7 @@
 #include <string_view>
 
 #include "model_store/model_store.h"
-#include "model_store/postgres_store.h"
+#include "model_store/postgres/postgres_store.h"
 
 namespace silhouette {
 

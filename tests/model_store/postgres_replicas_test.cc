@@ -9,8 +9,8 @@
 #include <thread>
 #include <vector>
 
-#include "model_store/postgres_store.h"
-#include "model_store/sqlite_store.h"
+#include "model_store/postgres/postgres_store.h"
+#include "model_store/sqlite/sqlite_store.h"
 #include "tests/model_store/postgres_test_support.h"
 #include "tests/model_store/store_test_data.h"
 

@@ -2,7 +2,7 @@
 // sqlite_store_test.cc checks it for SqliteStore (round trips bit for bit, error codes
 // and the fields they name, all-or-nothing writes, cascades, DataLoss for damaged rows).
 // Replicas, generation, leases, migrations and connections: postgres_replicas_test.cc.
-#include "model_store/postgres_store.h"
+#include "model_store/postgres/postgres_store.h"
 
 #include <cmath>
 #include <string>

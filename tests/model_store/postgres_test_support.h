@@ -11,7 +11,7 @@
 #include <memory>
 #include <string>
 
-#include "model_store/postgres_store.h"
+#include "model_store/postgres/postgres_store.h"
 #include "tests/testing/postgres_server.h"
 
 namespace silhouette::testing {

@@ -1,4 +1,4 @@
-#include "model_store/sqlite_store.h"
+#include "model_store/sqlite/sqlite_store.h"
 
 #include <gtest/gtest.h>
 #include <sqlite3.h>

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <random>
 
-#include "model_store/sqlite_store.h"
+#include "model_store/sqlite/sqlite_store.h"
 #include "server/core/class_fitting.h"
 #include "server/core/warm_up.h"
 #include "silhouette/descriptors/contour_descriptors.h"

@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 
-#include "model_store/sqlite_store.h"
+#include "model_store/sqlite/sqlite_store.h"
 #include "server/core/service_core.h"
 #include "tests/testing/stereo_fixtures.h"
 

@@ -1,4 +1,4 @@
-#include "model_store/pg_contour_rows.h"
+#include "model_store/postgres/pg_contour_rows.h"
 
 #include <limits>
 #include <string>

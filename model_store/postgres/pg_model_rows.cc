@@ -1,11 +1,11 @@
-#include "model_store/pg_model_rows.h"
+#include "model_store/postgres/pg_model_rows.h"
 
 #include <sqlite3.h>
 
 #include <cctype>
 #include <utility>
 
-#include "model_store/sqlite_statement.h"
+#include "model_store/sqlite/sqlite_statement.h"
 
 namespace silhouette::internal {
 namespace {

@@ -1,4 +1,4 @@
-#include "model_store/sqlite_statement.h"
+#include "model_store/sqlite/sqlite_statement.h"
 
 #include <utility>
 

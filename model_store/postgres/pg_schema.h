@@ -2,7 +2,7 @@
 // Not thread-safe: runs on the store's connection, under its mutex.
 #pragma once
 
-#include "model_store/pg_connection.h"
+#include "model_store/postgres/pg_connection.h"
 #include "silhouette/core/status.h"
 
 namespace silhouette::internal {

@@ -16,7 +16,7 @@
 #include <string_view>
 
 #include "model_store/model_rows.h"
-#include "model_store/pg_connection.h"
+#include "model_store/postgres/pg_connection.h"
 #include "silhouette/classify/class_model.h"
 
 struct sqlite3;

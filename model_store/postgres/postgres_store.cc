@@ -2,18 +2,18 @@
 // examples, models and stereo examples: pg_class_rows.h, pg_contour_rows.h,
 // pg_model_rows.h, pg_stereo_rows.h. Timestamps (created_unix_ms, lease expiry) come
 // from the database's clock, so replicas on machines with skewed clocks agree.
-#include "model_store/postgres_store.h"
+#include "model_store/postgres/postgres_store.h"
 
 #include <utility>
 
 #include "model_store/class_bundle.h"
 #include "model_store/model_rows.h"
-#include "model_store/pg_class_rows.h"
-#include "model_store/pg_connection.h"
-#include "model_store/pg_contour_rows.h"
-#include "model_store/pg_model_rows.h"
-#include "model_store/pg_schema.h"
-#include "model_store/pg_stereo_rows.h"
+#include "model_store/postgres/pg_class_rows.h"
+#include "model_store/postgres/pg_connection.h"
+#include "model_store/postgres/pg_contour_rows.h"
+#include "model_store/postgres/pg_model_rows.h"
+#include "model_store/postgres/pg_schema.h"
+#include "model_store/postgres/pg_stereo_rows.h"
 #include "model_store/validation.h"
 
 namespace silhouette {

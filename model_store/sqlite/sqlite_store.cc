@@ -41,7 +41,7 @@
 // Migrations: kMigrations[i] takes user_version i to i + 1. Open applies the missing
 // steps in order inside one transaction, so a store is at one version or the next,
 // never in between. Add a step for a schema change; never edit a released one.
-#include "model_store/sqlite_store.h"
+#include "model_store/sqlite/sqlite_store.h"
 
 #include <sqlite3.h>
 
@@ -55,7 +55,7 @@
 #include "model_store/blob_codec.h"
 #include "model_store/class_bundle.h"
 #include "model_store/model_rows.h"
-#include "model_store/sqlite_statement.h"
+#include "model_store/sqlite/sqlite_statement.h"
 #include "model_store/validation.h"
 
 namespace silhouette {

@@ -1,4 +1,4 @@
-#include "model_store/pg_class_rows.h"
+#include "model_store/postgres/pg_class_rows.h"
 
 #include <utility>
 

@@ -12,7 +12,7 @@
 // Migrations: kMigrations[i] takes schema_meta.version i to i + 1 (0: an empty
 // database), all missing steps in the caller's one transaction. Add a step for a schema
 // change; never edit a released one.
-#include "model_store/pg_schema.h"
+#include "model_store/postgres/pg_schema.h"
 
 #include <iterator>
 #include <string>

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "model_store/model_store.h"
-#include "model_store/pg_connection.h"
+#include "model_store/postgres/pg_connection.h"
 
 namespace silhouette::internal {
 

@@ -8,7 +8,7 @@
 
 #include <cstdint>
 
-#include "model_store/pg_connection.h"
+#include "model_store/postgres/pg_connection.h"
 #include "silhouette/stereo/stereo_types.h"
 
 namespace silhouette::internal {

@@ -1,4 +1,4 @@
-#include "model_store/pg_stereo_rows.h"
+#include "model_store/postgres/pg_stereo_rows.h"
 
 #include <limits>
 #include <string>

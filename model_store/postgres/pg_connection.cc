@@ -1,4 +1,4 @@
-#include "model_store/pg_connection.h"
+#include "model_store/postgres/pg_connection.h"
 
 #include <bit>
 #include <cstdlib>
