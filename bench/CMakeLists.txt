@@ -1,7 +1,8 @@
 # benchmarks
 
 add_executable(floor_bench floor_bench.cc)
-target_link_libraries(floor_bench PRIVATE silhouette_floor silhouette_synth benchmark::benchmark)
+target_link_libraries(floor_bench PRIVATE silhouette_floor silhouette_floor_evaluation silhouette_synth
+  benchmark::benchmark)
 # The SemanticKITTI scan, read in place.
 target_compile_definitions(floor_bench PRIVATE
                            SILHOUETTE_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
@@ -30,7 +31,7 @@ target_link_libraries(segmentation_bench PRIVATE silhouette_detect silhouette_sy
 # Descriptor time per contour and SVM training time (descriptors/classify).
 set(DESCRIPTOR_BENCH_DATA "${PROJECT_SOURCE_DIR}/../shared/data")
 add_executable(descriptor_bench descriptor_bench.cc)
-target_link_libraries(descriptor_bench PRIVATE silhouette_descriptors opencv_imgproc
+target_link_libraries(descriptor_bench PRIVATE silhouette_descriptors silhouette_shape_context opencv_imgproc
                       opencv_imgcodecs benchmark::benchmark)
 target_compile_definitions(descriptor_bench PRIVATE
                            SILHOUETTE_SHARED_DATA="${DESCRIPTOR_BENCH_DATA}")

@@ -13,9 +13,13 @@ target_include_directories(silhouette_scan PRIVATE ${LZF_INCLUDE_DIR})
 
 silhouette_library(silhouette_floor
   SOURCES floor/floor_labeller.cc floor/floor_sweep.cc floor/floor_refinement.cc
-          floor/cloud_floor_labeller.cc floor/floor_metrics.cc floor/support_plane.cc
-          floor/wall_labeller.cc
+          floor/support_plane.cc floor/wall_labeller.cc
   DEPS silhouette_scan)
+# Evaluation only (tools/eval and the tests; the server does not link it): the floor
+# labelling's scores and the labeller on raw, unorganized clouds the protocols compare.
+silhouette_library(silhouette_floor_evaluation
+  SOURCES floor/cloud_floor_labeller.cc floor/floor_metrics.cc
+  DEPS silhouette_floor)
 
 silhouette_library(silhouette_range_image
   SOURCES range_image/range_image.cc range_image/range_image_renderer.cc
@@ -31,10 +35,14 @@ silhouette_library(silhouette_contours
 silhouette_library(silhouette_descriptors
   SOURCES descriptors/descriptor_kind.cc descriptors/contour_sampling.cc descriptors/eigen_css.cc
           descriptors/eigen_css_space.cc descriptors/contour_descriptors.cc
-          descriptors/shape_context.cc
           descriptors/geometric_hu.cc descriptors/border_signature.cc
           descriptors/disk_basis.cc descriptors/zernike.cc descriptors/art.cc
-  DEPS silhouette_core opencv_core opencv_imgproc PkgConfig::FFTW3 opencv_shape)
+  DEPS silhouette_core opencv_core opencv_imgproc PkgConfig::FFTW3)
+# Evaluation only: shape context (Belongie et al. 2002), the baseline the shape and
+# stereo evaluations compare the paper's descriptors with; the server does not link it.
+silhouette_library(silhouette_shape_context
+  SOURCES descriptors/shape_context.cc
+  DEPS silhouette_descriptors opencv_shape)
 
 silhouette_library(silhouette_classify
   SOURCES classify/roc.cc classify/cv_folds.cc classify/svm_classifier.cc classify/class_model.cc

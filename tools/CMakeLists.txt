@@ -23,7 +23,8 @@ silhouette_library(silhouette_eval
   SOURCES eval/gif_image.cc eval/mpeg7_dataset.cc eval/shape_retrieval.cc
           eval/svm_cross_validation.cc eval/shapes_evaluation.cc
           eval/real_scan_segmentation.cc eval/report_output.cc
-  DEPS silhouette_descriptors silhouette_contours silhouette_detect opencv_ml ${GIF_LIBRARIES})
+  DEPS silhouette_descriptors silhouette_shape_context silhouette_contours silhouette_detect
+       opencv_ml ${GIF_LIBRARIES})
 target_include_directories(silhouette_eval PRIVATE ${GIF_INCLUDE_DIRS})
 add_executable(silhouette-eval eval/eval_main.cc eval/shapes_command.cc eval/segment_command.cc)
 target_include_directories(silhouette-eval PRIVATE ${PROJECT_SOURCE_DIR})
@@ -35,7 +36,8 @@ silhouette_library(silhouette_eval_range
           eval/range_examples.cc eval/range_detection.cc
           eval/range_evaluation.cc eval/range_markdown.cc eval/roc_plot.cc
           eval/floor_evaluation.cc
-  DEPS silhouette_mesh_sim silhouette_detect opencv_imgproc opencv_imgcodecs)
+  DEPS silhouette_mesh_sim silhouette_detect silhouette_floor_evaluation opencv_imgproc
+       opencv_imgcodecs)
 target_sources(silhouette-eval PRIVATE eval/range_command.cc eval/range_scans_command.cc)
 target_link_libraries(silhouette-eval PRIVATE silhouette_eval_range)
 target_compile_definitions(silhouette-eval PRIVATE
@@ -46,8 +48,8 @@ target_compile_definitions(silhouette-eval PRIVATE
 silhouette_library(silhouette_eval_stereo
   SOURCES eval/stereo_truth.cc eval/stereo_middlebury.cc eval/stereo_evaluation.cc
           eval/stereo_fused_fit.cc eval/stereo_losses.cc
-  DEPS silhouette_eval_range silhouette_mesh_sim silhouette_stereo_recognise opencv_imgproc
-       opencv_imgcodecs)
+  DEPS silhouette_eval_range silhouette_mesh_sim silhouette_stereo_recognise
+       silhouette_shape_context opencv_imgproc opencv_imgcodecs)
 target_sources(silhouette-eval PRIVATE eval/stereo_command.cc)
 target_link_libraries(silhouette-eval PRIVATE silhouette_eval_stereo)
 

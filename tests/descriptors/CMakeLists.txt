@@ -5,7 +5,7 @@ silhouette_test(descriptors_test
   DEPS silhouette_descriptors opencv_imgproc opencv_imgcodecs)
 silhouette_test(shape_context_test
   SOURCES shape_context_test.cc
-  DEPS silhouette_descriptors opencv_imgproc opencv_imgcodecs)
+  DEPS silhouette_shape_context opencv_imgproc opencv_imgcodecs)
 
 # Region-moment descriptors (Zernike, ART) and their shared disk grid.
 silhouette_test(moments_test

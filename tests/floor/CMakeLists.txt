@@ -5,4 +5,4 @@ silhouette_test(floor_test
   SOURCES floor_labeller_test.cc floor_labeller_synthetic_test.cc floor_labeller_kitti_test.cc
           floor_metrics_test.cc cloud_floor_labeller_test.cc
           support_plane_test.cc wall_labeller_test.cc ../testing/scan_fixtures.cc
-  DEPS silhouette_floor silhouette_synth)
+  DEPS silhouette_floor silhouette_floor_evaluation silhouette_synth)
