@@ -9,7 +9,7 @@
 #include <string>
 
 #include "silhouette/core/result.h"
-#include "silhouette/v1/silhouette.pb.h"
+#include "silhouette/v1/silhouette.grpc.pb.h"
 
 namespace silhouette {
 

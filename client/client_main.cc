@@ -12,10 +12,10 @@
 #include <sstream>
 
 #include "client/annotate.h"
+#include "client/class_commands.h"
 #include "client/client_common.h"
-#include "client/file_transfer.h"
 #include "client/stereo_commands.h"
-#include "client/version_commands.h"
+#include "client/store_commands.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "proto/convert.h"
 #include "silhouette/scan/organizer.h"
@@ -119,24 +119,6 @@ bool ReadLabelsFile(const std::string& path, const std::vector<int>& cell_of_fil
   return true;
 }
 
-void PrintClass(const v1::ClassInfo& c) {
-  std::printf("%-20s version %-3lld examples %-4d contours +%d/-%d  cv_auc %.4f  %s\n",
-              c.name().c_str(), static_cast<long long>(c.active_version()), c.num_examples(),
-              c.num_positive_contours(), c.num_negative_contours(), c.cv_auc(),
-              c.description().c_str());
-  if (c.target_fp_rate() > 0) {
-    std::printf(
-        "    decision calibrated for %.2f %% false positives per candidate: expected "
-        "recall %.1f %%\n",
-        100 * c.target_fp_rate(), 100 * c.expected_recall());
-  }
-  if (c.num_stereo_examples() > 0) {
-    std::printf("    stereo: %d pairs, silhouette scale %.3f m, trainD %.3f m\n",
-                c.num_stereo_examples(), c.stereo_silhouette_scale_m(), c.stereo_scale_m());
-  }
-  for (const auto& m : c.models()) PrintDescriptorModel(m);
-}
-
 std::vector<double> ParseNumbers(const std::string& text, size_t n, const std::string& flag) {
   std::vector<double> v;
   std::stringstream ss(text);
@@ -189,45 +171,12 @@ int main(int argc, char** argv) {
                       "The file is in a camera optical frame (z forward, y down)");
   recognize->add_flag("--stream", force_stream, "Send the scan in chunks (RecognizeScanStream)");
 
-  // class create|list|get|delete|export|import
-  auto* cls = app.add_subcommand("class", "Manage object classes");
-  cls->require_subcommand(1);
-  std::string class_name, description;
-  auto* cls_create = cls->add_subcommand("create", "Create a class");
-  cls_create->add_option("NAME", class_name)->required();
-  cls_create->add_option("--description", description);
-  auto* cls_list = cls->add_subcommand("list", "List classes");
-  auto* cls_get = cls->add_subcommand("get", "Show one class and its active model");
-  cls_get->add_option("NAME", class_name)->required();
-  auto* cls_delete = cls->add_subcommand("delete", "Delete a class with its examples and models");
-  cls_delete->add_option("NAME", class_name)->required();
-  std::string class_file;
-  auto* cls_export = cls->add_subcommand(
-      "export", "Write one class (examples, stereo examples, active model) to a file");
-  cls_export->add_option("NAME", class_name)->required();
-  cls_export->add_option("FILE", class_file, "Class file to write (must not exist)")->required();
-  auto* cls_import =
-      cls->add_subcommand("import", "Add a class from a file `class export` wrote, model included");
-  cls_import->add_option("FILE", class_file, "Class file")->required()->check(CLI::ExistingFile);
-  cls_import->add_option("--as", class_name, "Store it under this name (default: its own)");
-
-  // class versions|activate (client/version_commands.h)
-  VersionCommands versions(cls);
-
-  // store backup|restore (online, admin scope)
-  auto* store = app.add_subcommand("store", "Back up or restore the server's model store");
-  store->require_subcommand(1);
-  std::string store_file;
-  auto* store_backup =
-      store->add_subcommand("backup", "Copy the whole store, while it serves, into a new file");
-  store_backup->add_option("FILE", store_file, "Backup file to write (must not exist)")->required();
-  auto* store_restore = store->add_subcommand(
-      "restore", "Replace the server's store by a backup file (checked before anything changes)");
-  store_restore->add_option("FILE", store_file, "Backup file")
-      ->required()
-      ->check(CLI::ExistingFile);
+  // class ... (client/class_commands.h), store backup|restore (client/store_commands.h)
+  ClassCommands classes(app);
+  StoreCommands store(app);
 
   // examples add
+  std::string class_name;
   auto* examples = app.add_subcommand("examples", "Manage training examples");
   examples->require_subcommand(1);
   auto* ex_add =
@@ -291,7 +240,8 @@ int main(int argc, char** argv) {
   if (!connected.ok()) return Fail(connected.status());
   const std::shared_ptr<grpc::Channel> channel = *connected;
   if (stereo.chosen()) return stereo.Run(g, channel);
-  if (versions.chosen()) return versions.Run(g, channel);
+  if (classes.chosen()) return classes.Run(g, channel);
+  if (store.chosen()) return store.Run(g, channel);
   auto recog = v1::Recognition::NewStub(channel);
   auto models = v1::Models::NewStub(channel);
 
@@ -374,105 +324,6 @@ int main(int argc, char** argv) {
     std::printf("stages:");
     for (const auto& t : resp.timings()) std::printf(" %s %.2f ms", t.stage().c_str(), t.ms());
     std::printf("\n");
-    return 0;
-  }
-
-  if (*store) {
-    grpc::ClientContext ctx;
-    PrepareCall(ctx, g);
-    if (*store_backup) {
-      if (std::filesystem::exists(store_file)) {
-        return Fail(Status::InvalidArgument(store_file + ": exists (not overwritten)"));
-      }
-      int64_t bytes = 0;
-      const grpc::Status s =
-          DownloadFile(store_file, models->BackupStore(&ctx, v1::BackupStoreRequest()), &bytes);
-      if (!s.ok()) return Fail(s);
-      std::printf("backed up the store to %s (%lld bytes)\n", store_file.c_str(),
-                  static_cast<long long>(bytes));
-      return 0;
-    }
-    v1::RestoreStoreResponse resp;
-    auto writer = models->RestoreStore(&ctx, &resp);
-    const grpc::Status s = UploadFile(store_file, v1::StoreFileChunk(), writer.get());
-    if (!s.ok()) return Fail(s);
-    if (g.json) {
-      PrintJson(resp);
-    } else {
-      std::printf("restored the store from %s: %d classes, %d trained\n", store_file.c_str(),
-                  resp.classes(), resp.trained_classes());
-    }
-    return 0;
-  }
-
-  if (*cls_export) {
-    if (std::filesystem::exists(class_file)) {
-      return Fail(Status::InvalidArgument(class_file + ": exists (not overwritten)"));
-    }
-    grpc::ClientContext ctx;
-    PrepareCall(ctx, g);
-    v1::ExportClassRequest req;
-    req.set_name(class_name);
-    int64_t bytes = 0;
-    const grpc::Status s = DownloadFile(class_file, models->ExportClass(&ctx, req), &bytes);
-    if (!s.ok()) return Fail(s);
-    std::printf("exported class %s to %s (%lld bytes)\n", class_name.c_str(), class_file.c_str(),
-                static_cast<long long>(bytes));
-    return 0;
-  }
-  if (*cls_import) {
-    grpc::ClientContext ctx;
-    PrepareCall(ctx, g);
-    v1::ClassInfo resp;
-    auto writer = models->ImportClass(&ctx, &resp);
-    v1::ImportClassChunk first;
-    first.set_name(class_name);
-    const grpc::Status s = UploadFile(class_file, first, writer.get());
-    if (!s.ok()) return Fail(s);
-    g.json ? PrintJson(resp) : PrintClass(resp);
-    return 0;
-  }
-
-  if (*cls) {
-    grpc::ClientContext ctx;
-    PrepareCall(ctx, g);
-    grpc::Status s;
-    if (*cls_create) {
-      v1::CreateClassRequest req;
-      req.set_name(class_name);
-      req.set_description(description);
-      v1::ClassInfo resp;
-      s = models->CreateClass(&ctx, req, &resp);
-      if (!s.ok()) return Fail(s);
-      g.json ? PrintJson(resp) : PrintClass(resp);
-    } else if (*cls_list) {
-      v1::ListClassesResponse resp;
-      s = models->ListClasses(&ctx, v1::ListClassesRequest(), &resp);
-      if (!s.ok()) return Fail(s);
-      if (g.json) {
-        PrintJson(resp);
-      } else {
-        for (const auto& c : resp.classes()) PrintClass(c);
-        if (resp.classes_size() == 0) std::printf("(no classes)\n");
-      }
-    } else if (*cls_get) {
-      v1::GetClassRequest req;
-      req.set_name(class_name);
-      v1::ClassInfo resp;
-      s = models->GetClass(&ctx, req, &resp);
-      if (!s.ok()) return Fail(s);
-      g.json ? PrintJson(resp) : PrintClass(resp);
-    } else if (*cls_delete) {
-      v1::DeleteClassRequest req;
-      req.set_name(class_name);
-      v1::DeleteClassResponse resp;
-      s = models->DeleteClass(&ctx, req, &resp);
-      if (!s.ok()) return Fail(s);
-      if (!g.json)
-        std::printf("deleted %s\n", class_name.c_str());
-      else
-        PrintJson(resp);
-    }
     return 0;
   }
 

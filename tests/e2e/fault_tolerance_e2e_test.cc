@@ -165,6 +165,7 @@ class RecognisingClients {
           grpc::ClientContext ctx;
           ctx.set_deadline(In(60));
           v1::RecognizeScanResponse resp;
+          const int epoch = epoch_;  // read before the request is sent
           const grpc::Status s = recognition->RecognizeScan(&ctx, request, &resp);
           std::set<int64_t> in_answer;
           for (const auto& d : resp.detections()) in_answer.insert(d.model_version());
@@ -175,6 +176,7 @@ class RecognisingClients {
             failures_.push_back(std::to_string(in_answer.size()) + " model versions in one answer");
           } else {
             versions_.push_back(*in_answer.begin());
+            epochs_.push_back(epoch);
           }
         }
       });
@@ -192,17 +194,29 @@ class RecognisingClients {
     std::lock_guard<std::mutex> lock(mu_);
     return versions_.size();
   }
-  // Waits until `n` answers came after the first `from` (bounded generously: under the
-  // sanitizers one recognition takes seconds); the versions of the answers after
-  // those in flight at `from` (one per client), until now.
-  std::set<int64_t> VersionsAfter(size_t from, size_t n) const {
+  // Starts a new epoch (call it after a change to what is served has returned): every
+  // request sent from now on belongs to it, and so must see the change.
+  int NextEpoch() { return ++epoch_; }
+  // Waits until `n` answers to requests sent in epoch `epoch` or later came (bounded
+  // generously: under the sanitizers one recognition takes seconds), and gives their
+  // versions. Requests sent before, still in flight, do not count.
+  std::set<int64_t> VersionsSince(int epoch, size_t n) const {
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(300);
-    while (answers() < from + n && std::chrono::steady_clock::now() < give_up) {
+    while (std::chrono::steady_clock::now() < give_up) {
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        if (static_cast<size_t>(std::count_if(epochs_.begin(), epochs_.end(),
+                                              [&](int e) { return e >= epoch; })) >= n) {
+          break;
+        }
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     std::lock_guard<std::mutex> lock(mu_);
     std::set<int64_t> seen;
-    for (size_t i = from + threads_.size(); i < versions_.size(); ++i) seen.insert(versions_[i]);
+    for (size_t i = 0; i < versions_.size(); ++i) {
+      if (epochs_[i] >= epoch) seen.insert(versions_[i]);
+    }
     return seen;
   }
   // Waits (bounded as above) until an answer came from `version`.
@@ -230,6 +244,8 @@ class RecognisingClients {
   mutable std::mutex mu_;
   std::vector<std::string> failures_;  // GUARDED_BY(mu_)
   std::vector<int64_t> versions_;      // GUARDED_BY(mu_)
+  std::vector<int> epochs_;            // GUARDED_BY(mu_); each answer's request's epoch
+  std::atomic<int> epoch_{0};
   std::atomic<bool> stop_{false};
   std::vector<std::thread> threads_;
 };
@@ -421,7 +437,7 @@ TEST(FaultToleranceE2eTest, RollbackWhileServingFailsNoCallAndEachAnswerIsOneVer
   ScanToProto((*probe)[0].scan, recognize.mutable_scan());
 
   RecognisingClients clients(server, recognize, 4);
-  const std::set<int64_t> before = clients.VersionsAfter(0, 8);
+  const std::set<int64_t> before = clients.VersionsSince(0, 8);
   EXPECT_EQ(before, (std::set<int64_t>{2}));
 
   // Roll back to version 1 through the CLI, then forward to 2 through the API.
@@ -429,7 +445,7 @@ TEST(FaultToleranceE2eTest, RollbackWhileServingFailsNoCallAndEachAnswerIsOneVer
       testing::RunBuiltBinary("silhouette", cli + "class activate person 1");
   ASSERT_EQ(back.exit_code, 0) << back.out;
   EXPECT_NE(back.out.find("now serves version 1"), std::string::npos) << back.out;
-  const std::set<int64_t> rolled_back = clients.VersionsAfter(clients.answers(), 12);
+  const std::set<int64_t> rolled_back = clients.VersionsSince(clients.NextEpoch(), 12);
   {
     grpc::ClientContext ctx;
     v1::ActivateVersionRequest req;
@@ -440,7 +456,7 @@ TEST(FaultToleranceE2eTest, RollbackWhileServingFailsNoCallAndEachAnswerIsOneVer
     ASSERT_TRUE(s.ok()) << s.error_message();
     EXPECT_EQ(info.active_version(), 2);
   }
-  const std::set<int64_t> forward = clients.VersionsAfter(clients.answers(), 12);
+  const std::set<int64_t> forward = clients.VersionsSince(clients.NextEpoch(), 12);
   clients.Stop();
 
   const std::vector<std::string> failures = clients.failures();
