@@ -16,9 +16,11 @@ CC=clang CXX=clang++ cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=No
   -DSILHOUETTE_SANITIZE=address,undefined -DSILHOUETTE_BUILD_FUZZERS=ON >/dev/null
 ninja -C build-sanitize -j"$(nproc)"
 
-# Leaks: off. gRPC, protobuf and OpenCV keep process-lifetime singletons that LSan
-# reports; every other ASan error and any undefined behaviour aborts the test.
-export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:detect_stack_use_after_return=0
+# LeakSanitizer on: a leak fails the test (or the fuzz target) like any other ASan error;
+# scripts/lsan.supp names the one other library's leak it tolerates (c-ares). Any
+# undefined behaviour aborts the test too.
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=0
+export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 if [[ "${1:-}" != "--fuzz-only" ]]; then
   # A hung test fails after 10 min instead of using up CI's time (the slowest, the 50

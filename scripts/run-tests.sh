@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The second set-up command: install what is missing, build, and run every test. CI runs
 # it as it is:
-#   1. the GoogleTest suite under AddressSanitizer and UndefinedBehaviorSanitizer, then
+#   1. the GoogleTest suite under AddressSanitizer (LeakSanitizer on) and
+#      UndefinedBehaviorSanitizer, then
 #      each libFuzzer target for a bounded time (scripts/run-sanitizers.sh, clang,
 #      build-sanitize/); the suite includes the PostgreSQL store and replica tests, each
 #      on a throw-away PostgreSQL server;
