@@ -1,5 +1,5 @@
 # The model store: persistence of classes, examples and trained models in SQLite or
-# PostgreSQL (outside the library, which knows nothing of either; STYLE.md sec. 7).
+# PostgreSQL (outside the library, which knows nothing of either; ../shared/STYLE.md sec. 7).
 find_package(SQLite3 REQUIRED)
 # libpq only (Debian: libpq-dev); the server headers are not needed.
 find_package(PostgreSQL REQUIRED)

@@ -1,4 +1,4 @@
-# Tests mirror the library's tree (STYLE.md sec. 8); end-to-end tests in e2e/.
+# Tests mirror the library's tree (../shared/STYLE.md sec. 8); end-to-end tests in e2e/.
 set(SILHOUETTE_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
     "The shared public data sets (read-only, never copied into the repository)")
 

@@ -16,7 +16,7 @@ namespace silhouette {
 class EigenCssSpace {
  public:
   // Step 2 reads "subtract from each vector x its mean value x-bar"; the text allows two
-  // readings (REFERENCE.md B). Stored as integers: never renumber.
+  // readings (../shared/REFERENCE.md B). Stored as integers: never renumber.
   enum class Centring : int {
     // Each vector minus the mean of its own entries (x-bar_i per column, as the
     // paper's X = [x_1 - x-bar_1, ...] is written).

@@ -1,5 +1,5 @@
 // The plain data of the stereo pipeline for non-textured objects (Byeon 2010, the
-// thesis of REFERENCE.md section D), passed between its stages:
+// thesis of ../shared/REFERENCE.md section D), passed between its stages:
 //   stereo pair -> colour (ColourClusterer / ColourSegmenter) -> object mask and
 //   boundary -> curve features (CurveFeatureDetector) -> left/right matches
 //   (StereoMatcher) -> 3D points and the object's 3D scale (ObjectScale) -> match

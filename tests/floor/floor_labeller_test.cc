@@ -16,7 +16,7 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-// REFERENCE.md A.1 and the header transcribed as plainly as possible, in double with
+// ../shared/REFERENCE.md A.1 and the header transcribed as plainly as possible, in double with
 // atan2, with the foot-of-objects refinement when Params ask for it (the ground planes
 // are tested apart): the labeller's vectorised search must give the same labels. Points
 // whose label hangs on rounding (a candidate within 1e-5 relative of min_step, two

@@ -1,5 +1,5 @@
 // FormatRangeMarkdown of range_evaluation.h: our tables beside Stiene 2006's
-// (REFERENCE.md C; human standing frontal, Pentium IV 3 GHz); FormatFloorMarkdown of
+// (../shared/REFERENCE.md C; human standing frontal, Pentium IV 3 GHz); FormatFloorMarkdown of
 // floor_evaluation.h: our floor labelling beside the targets and the figures the
 // issue gives for ground segmentation on SemanticKITTI.
 #include <cstdio>

@@ -1,4 +1,4 @@
-// The test conditions of the stereo evaluation (Byeon 2010 sec. 4.1, REFERENCE.md D.5):
+// The test conditions of the stereo evaluation (Byeon 2010 sec. 4.1, ../shared/REFERENCE.md D.5):
 // illumination 100-300 lux, occlusion up to 20 %, scale 0.5x-2x, roll -180..180 deg and
 // yaw -30..30 deg, each in 10 steps. One condition varies at a time; the others stay at
 // the base values (factor 1, no occluder, scale 1, roll 0, yaw 0).
@@ -70,7 +70,7 @@ struct StereoConditions {
   static std::vector<StereoConditions> Steps(StereoCondition condition);
 };
 
-// The five conditions of the thesis in the order it lists them (sec. 4.1; REFERENCE.md
+// The five conditions of the thesis in the order it lists them (sec. 4.1; ../shared/REFERENCE.md
 // D.5 names them A-E in this order).
 std::vector<StereoCondition> ThesisStereoConditions();
 // The four conditions beyond the thesis (file comment), in that order.

@@ -1,4 +1,4 @@
-// Multi-scale curve features on an object's boundary (Byeon 2010, sec. 3.2; REFERENCE.md
+// Multi-scale curve features on an object's boundary (Byeon 2010, sec. 3.2; ../shared/REFERENCE.md
 // D.2): the high-curvature points the stereo matcher pairs between the left and right
 // views and triangulates for the object's 3D scale.
 //   0. The boundary pixels are smoothed along the boundary (Gaussian, sigma 1 point) and
