@@ -193,15 +193,24 @@ Status BindEigenspace(int64_t model_id, const EigenCssSpace& space, Statement* i
 const int kVersionCreatedColumn = kVersionCreated;
 const int kVersionActiveColumn = kVersionActive;
 
+namespace {
+
+// The class version a row belongs to, without its descriptors yet.
+ClassModel ModelOfRow(const ActiveModelRow& head) {
+  return ClassModel{.class_id = head.class_id,
+                    .class_name = head.class_name,
+                    .version = head.version,
+                    .descriptors = {},
+                    .calibration = head.calibration};
+}
+
+}  // namespace
+
 void AppendModelRow(const ActiveModelRow& head, DescriptorModel descriptor,
                     std::vector<ClassModel>* models) {
   if (models->empty() || models->back().class_id != head.class_id ||
       models->back().version != head.version) {
-    models->push_back(ClassModel{.class_id = head.class_id,
-                                 .class_name = head.class_name,
-                                 .version = head.version,
-                                 .descriptors = {},
-                                 .calibration = head.calibration});
+    models->push_back(ModelOfRow(head));
   }
   models->back().descriptors.push_back(std::move(descriptor));
 }
@@ -210,11 +219,7 @@ void AppendVersionRow(const ActiveModelRow& head, DescriptorModel descriptor,
                       int64_t created_unix_ms, int64_t active_version,
                       std::vector<ModelVersion>* versions) {
   if (versions->empty() || versions->back().model.version != head.version) {
-    versions->push_back(ModelVersion{.model = ClassModel{.class_id = head.class_id,
-                                                         .class_name = head.class_name,
-                                                         .version = head.version,
-                                                         .descriptors = {},
-                                                         .calibration = head.calibration},
+    versions->push_back(ModelVersion{.model = ModelOfRow(head),
                                      .created_unix_ms = created_unix_ms,
                                      .active = head.version == active_version});
   }

@@ -30,11 +30,6 @@ void Readiness::SetStoreReachable(bool reachable) {
   Publish();
 }
 
-bool Readiness::serving() const {
-  std::lock_guard<std::mutex> lock(mu_);
-  return published_.value_or(false);
-}
-
 void Readiness::Publish() {
   const bool serving = warmed_up_ && store_reachable_;
   if (published_ == serving) return;

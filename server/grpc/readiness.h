@@ -25,13 +25,11 @@ class Readiness {
   // From every poll of the store: whether it could be read.
   void SetStoreReachable(bool reachable);
 
-  bool serving() const;
-
  private:
   void Publish();  // REQUIRES: mu_ held
 
   grpc::HealthCheckServiceInterface* health_;
-  mutable std::mutex mu_;
+  std::mutex mu_;
   bool warmed_up_ = false;         // GUARDED_BY(mu_)
   bool store_reachable_ = true;    // GUARDED_BY(mu_)
   std::optional<bool> published_;  // GUARDED_BY(mu_); what health_ says

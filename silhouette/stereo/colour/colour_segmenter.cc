@@ -304,14 +304,10 @@ Result<ColourSegmentation> ColourSegmenter::Segment(const cv::Mat& bgr,
 Result<std::vector<ColourSegmentation>> ColourSegmenter::SegmentRegions(
     const cv::Mat& bgr, const ColourDescriptor& descriptor, int max_regions,
     double noise_sigma) const {
+  // Checked first: Smoothed() needs valid Params and a BGR image.
   SILHOUETTE_RETURN_IF_ERROR(CheckInputs(*this, bgr, descriptor, noise_sigma));
-  if (max_regions < 1) {
-    return Status::InvalidArgument("colour_segmenter: max_regions must be >= 1, got " +
-                                   std::to_string(max_regions));
-  }
   return Guarded([&]() -> Result<std::vector<ColourSegmentation>> {
-    return SegmentChecked(*this, palette_, bgr, Smoothed(bgr), descriptor,
-                          ToleranceOf(bgr, noise_sigma), max_regions);
+    return SegmentRegions(bgr, Smoothed(bgr), descriptor, max_regions, noise_sigma);
   });
 }
 
