@@ -1,6 +1,6 @@
 #include "model_store/class_bundle.h"
 
-#include "model_store/model_rows.h"
+#include "model_store/sql/model_rows.h"
 #include "model_store/validation.h"
 
 namespace silhouette::internal {

@@ -1,6 +1,7 @@
 #include "model_store/sqlite/sqlite_statement.h"
 
 #include <utility>
+#include <vector>
 
 namespace silhouette::internal {
 
@@ -99,6 +100,27 @@ Status Statement::BindBlob(int index, std::span<const uint8_t> value) {
   return BindResult(sqlite3_bind_blob64(stmt_, index, data, value.size(), SQLITE_TRANSIENT), index);
 }
 
+Status Statement::BindAll(const SqlParams& params) {
+  for (size_t i = 0; i < params.size(); ++i) {
+    const int index = static_cast<int>(i) + 1;
+    const SqlValue& v = params[i];
+    Status bound;
+    if (const int64_t* n = std::get_if<int64_t>(&v)) {
+      bound = BindInt(index, *n);
+    } else if (const double* d = std::get_if<double>(&v)) {
+      bound = BindDouble(index, *d);
+    } else if (const std::string* t = std::get_if<std::string>(&v)) {
+      bound = BindText(index, *t);
+    } else if (const SqlBlob* b = std::get_if<SqlBlob>(&v)) {
+      bound = BindBlob(index, b->bytes);
+    } else {
+      bound = BindResult(sqlite3_bind_null(stmt_, index), index);
+    }
+    SILHOUETTE_RETURN_IF_ERROR(bound);
+  }
+  return Status::Ok();
+}
+
 Result<bool> Statement::Step() {
   const int rc = sqlite3_step(stmt_);
   if (rc == SQLITE_ROW) return true;
@@ -135,6 +157,33 @@ std::span<const uint8_t> Statement::ColumnBlob(int col) const {
 
 bool Statement::ColumnIsNull(int col) const {
   return sqlite3_column_type(stmt_, col) == SQLITE_NULL;
+}
+
+SqlRow Statement::Row() const {
+  const int n = sqlite3_column_count(stmt_);
+  std::vector<SqlValue> values;
+  values.reserve(n);
+  for (int col = 0; col < n; ++col) {
+    switch (sqlite3_column_type(stmt_, col)) {
+      case SQLITE_INTEGER:
+        values.emplace_back(ColumnInt(col));
+        break;
+      case SQLITE_FLOAT:
+        values.emplace_back(ColumnDouble(col));
+        break;
+      case SQLITE_TEXT:
+        values.emplace_back(ColumnText(col));
+        break;
+      case SQLITE_BLOB: {
+        const std::span<const uint8_t> blob = ColumnBlob(col);
+        values.emplace_back(SqlBlob{{blob.begin(), blob.end()}});
+        break;
+      }
+      default:
+        values.emplace_back(std::monostate{});
+    }
+  }
+  return SqlRow(std::move(values));
 }
 
 }  // namespace silhouette::internal

@@ -11,6 +11,7 @@
 #include <string>
 #include <string_view>
 
+#include "model_store/sql/sql_value.h"
 #include "silhouette/core/result.h"
 
 namespace silhouette::internal {
@@ -41,6 +42,8 @@ class Statement {
   Status BindDouble(int index, double value);
   Status BindText(int index, std::string_view value);
   Status BindBlob(int index, std::span<const uint8_t> value);
+  // Binds params[i] to ?(i + 1), each by its type (a monostate as NULL).
+  Status BindAll(const SqlParams& params);
 
   // true while a row is available, false once done.
   Result<bool> Step();
@@ -57,6 +60,8 @@ class Statement {
   // Valid until the next Step / Reset.
   std::span<const uint8_t> ColumnBlob(int col) const;
   bool ColumnIsNull(int col) const;
+  // Every column of the current row, by SQLite's type of each value.
+  SqlRow Row() const;
 
  private:
   Statement(sqlite3* db, sqlite3_stmt* stmt) : db_(db), stmt_(stmt) {}

@@ -1,4 +1,4 @@
-#include "model_store/model_rows.h"
+#include "model_store/sql/model_rows.h"
 
 #include <cmath>
 #include <limits>
@@ -17,7 +17,7 @@ const char kInsertModelSql[] =
     "calibration_cv_fp_rate, calibration_expected_recall, calibration_positives, "
     "calibration_negatives) "
     "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, "
-    "?19, ?20, ?21, ?22, ?23, ?24)";
+    "?19, ?20, ?21, ?22, ?23, ?24) RETURNING id";
 
 const char kInsertEigenspaceSql[] =
     "INSERT INTO eigenspaces (model_id, centring, rows, cols, basis, class_mean, "
@@ -111,20 +111,20 @@ class RowErrors {
   std::string row_;
 };
 
-Result<double> FiniteColumn(const Statement& row, int col, const char* name, const RowErrors& e) {
-  const double v = row.ColumnDouble(col);
+Result<double> FiniteColumn(const SqlRow& row, int col, const char* name, const RowErrors& e) {
+  const double v = row.Double(col);
   if (!std::isfinite(v)) return e.Bad("models", name, "not finite");
   return v;
 }
 
-Result<int> IntColumn(const Statement& row, int col, int64_t lo, int64_t hi, const char* table,
+Result<int> IntColumn(const SqlRow& row, int col, int64_t lo, int64_t hi, const char* table,
                       const char* name, const RowErrors& e) {
-  const int64_t v = row.ColumnInt(col);
+  const int64_t v = row.Int(col);
   if (v < lo || v > hi) return e.Bad(table, name, std::to_string(v) + " out of range");
   return static_cast<int>(v);
 }
 
-Result<EigenCssSpace> DecodeEigenspace(const Statement& row, const RowErrors& e) {
+Result<EigenCssSpace> DecodeEigenspace(const SqlRow& row, const RowErrors& e) {
   constexpr int64_t kIntMax = std::numeric_limits<int>::max();
   SILHOUETTE_ASSIGN_OR_RETURN(const int centring,
                               IntColumn(row, kCentring, 0, 1, "eigenspaces", "centring", e));
@@ -132,15 +132,14 @@ Result<EigenCssSpace> DecodeEigenspace(const Statement& row, const RowErrors& e)
                               IntColumn(row, kRows, 1, kIntMax, "eigenspaces", "rows", e));
   SILHOUETTE_ASSIGN_OR_RETURN(const int cols,
                               IntColumn(row, kCols, 1, kIntMax, "eigenspaces", "cols", e));
-  SILHOUETTE_ASSIGN_OR_RETURN(
-      Eigen::MatrixXd basis,
-      DecodeMatrix(row.ColumnBlob(kBasis), rows, cols, e.At("eigenspaces", "basis")));
+  SILHOUETTE_ASSIGN_OR_RETURN(Eigen::MatrixXd basis, DecodeMatrix(row.Blob(kBasis), rows, cols,
+                                                                  e.At("eigenspaces", "basis")));
   SILHOUETTE_ASSIGN_OR_RETURN(
       Eigen::VectorXd class_mean,
-      DecodeVector(row.ColumnBlob(kClassMean), rows, e.At("eigenspaces", "class_mean")));
+      DecodeVector(row.Blob(kClassMean), rows, e.At("eigenspaces", "class_mean")));
   SILHOUETTE_ASSIGN_OR_RETURN(
       Eigen::VectorXd singular_values,
-      DecodeVector(row.ColumnBlob(kSingularValues), cols, e.At("eigenspaces", "singular_values")));
+      DecodeVector(row.Blob(kSingularValues), cols, e.At("eigenspaces", "singular_values")));
   Result<EigenCssSpace> space =
       EigenCssSpace::FromParts(static_cast<EigenCssSpace::Centring>(centring), std::move(basis),
                                std::move(class_mean), std::move(singular_values));
@@ -150,44 +149,44 @@ Result<EigenCssSpace> DecodeEigenspace(const Statement& row, const RowErrors& e)
 
 }  // namespace
 
-Status BindModel(int64_t class_id, int64_t version, const DescriptorModel& model,
-                 const CombinedCalibration& calibration, const std::string& svm_yaml,
-                 int64_t created_unix_ms, Statement* insert) {
+SqlParams ModelParams(int64_t class_id, int64_t version, const DescriptorModel& model,
+                      const CombinedCalibration& calibration, const std::string& svm_yaml,
+                      int64_t created_unix_ms) {
   const SvmClassifier::Selection& s = model.svm.selection();
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(1, class_id));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(2, version));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(3, static_cast<int64_t>(model.kind)));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(4, static_cast<int64_t>(s.kernel)));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindDouble(5, s.c));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindDouble(6, s.gamma));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(7, s.degree));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindDouble(8, s.coef0));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindDouble(9, s.threshold));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindDouble(10, s.cv_auc));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindDouble(11, s.cv_accuracy));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(12, model.positives));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(13, model.negatives));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindDouble(14, model.svm.score_sign()));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindBlob(15, EncodeVector(model.svm.feature_mean())));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindBlob(16, EncodeVector(model.svm.feature_scale())));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindText(17, svm_yaml));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(18, created_unix_ms));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindDouble(19, calibration.threshold));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindDouble(20, calibration.target_fp_rate));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindDouble(21, calibration.cv_fp_rate));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindDouble(22, calibration.expected_recall));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(23, calibration.positives));
-  return insert->BindInt(24, calibration.negatives);
+  return {SqlInt(class_id),
+          SqlInt(version),
+          SqlInt(static_cast<int64_t>(model.kind)),
+          SqlInt(static_cast<int64_t>(s.kernel)),
+          SqlReal(s.c),
+          SqlReal(s.gamma),
+          SqlInt(s.degree),
+          SqlReal(s.coef0),
+          SqlReal(s.threshold),
+          SqlReal(s.cv_auc),
+          SqlReal(s.cv_accuracy),
+          SqlInt(model.positives),
+          SqlInt(model.negatives),
+          SqlReal(model.svm.score_sign()),
+          SqlBytes(EncodeVector(model.svm.feature_mean())),
+          SqlBytes(EncodeVector(model.svm.feature_scale())),
+          SqlText(svm_yaml),
+          SqlInt(created_unix_ms),
+          SqlReal(calibration.threshold),
+          SqlReal(calibration.target_fp_rate),
+          SqlReal(calibration.cv_fp_rate),
+          SqlReal(calibration.expected_recall),
+          SqlInt(calibration.positives),
+          SqlInt(calibration.negatives)};
 }
 
-Status BindEigenspace(int64_t model_id, const EigenCssSpace& space, Statement* insert) {
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(1, model_id));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(2, static_cast<int64_t>(space.centring())));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(3, space.basis().rows()));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindInt(4, space.basis().cols()));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindBlob(5, EncodeMatrix(space.basis())));
-  SILHOUETTE_RETURN_IF_ERROR(insert->BindBlob(6, EncodeVector(space.class_mean())));
-  return insert->BindBlob(7, EncodeVector(space.singular_values()));
+SqlParams EigenspaceParams(int64_t model_id, const EigenCssSpace& space) {
+  return {SqlInt(model_id),
+          SqlInt(static_cast<int64_t>(space.centring())),
+          SqlInt(space.basis().rows()),
+          SqlInt(space.basis().cols()),
+          SqlBytes(EncodeMatrix(space.basis())),
+          SqlBytes(EncodeVector(space.class_mean())),
+          SqlBytes(EncodeVector(space.singular_values()))};
 }
 
 const int kVersionCreatedColumn = kVersionCreated;
@@ -226,14 +225,11 @@ void AppendVersionRow(const ActiveModelRow& head, DescriptorModel descriptor,
   versions->back().model.descriptors.push_back(std::move(descriptor));
 }
 
-Result<ActiveModelRow> ReadActiveModelRow(const Statement& row) {
+Result<ActiveModelRow> ReadActiveModelRow(const SqlRow& row) {
   constexpr int64_t kIntMax = std::numeric_limits<int>::max();
-  const RowErrors e(row.ColumnInt(kModelId));
-  ActiveModelRow out{row.ColumnInt(kModelId),
-                     row.ColumnInt(kClassId),
-                     row.ColumnText(kClassName),
-                     row.ColumnInt(kVersion),
-                     {}};
+  const RowErrors e(row.Int(kModelId));
+  ActiveModelRow out{
+      row.Int(kModelId), row.Int(kClassId), row.Text(kClassName), row.Int(kVersion), {}};
   CombinedCalibration& c = out.calibration;
   SILHOUETTE_ASSIGN_OR_RETURN(c.threshold,
                               FiniteColumn(row, kCalibrationThreshold, "calibration_threshold", e));
@@ -253,10 +249,10 @@ Result<ActiveModelRow> ReadActiveModelRow(const Statement& row) {
   return out;
 }
 
-Result<DescriptorModel> DecodeModelRow(const Statement& row) {
+Result<DescriptorModel> DecodeModelRow(const SqlRow& row) {
   constexpr int64_t kIntMax = std::numeric_limits<int>::max();
-  const RowErrors e(row.ColumnInt(kModelId));
-  const int64_t descriptor = row.ColumnInt(kDescriptor);
+  const RowErrors e(row.Int(kModelId));
+  const int64_t descriptor = row.Int(kDescriptor);
   if (!KnownDescriptor(descriptor)) {
     return e.Bad("models", "descriptor", "unknown descriptor " + std::to_string(descriptor));
   }
@@ -279,19 +275,19 @@ Result<DescriptorModel> DecodeModelRow(const Statement& row) {
                               FiniteColumn(row, kScoreSign, "score_sign", e));
 
   std::optional<EigenCssSpace> eigenspace;
-  if (!row.ColumnIsNull(kEigenModelId)) {
+  if (!row.IsNull(kEigenModelId)) {
     SILHOUETTE_ASSIGN_OR_RETURN(eigenspace, DecodeEigenspace(row, e));
   }
   // With an eigenspace the SVM reads its projections: one value per basis vector.
   const int64_t dims = eigenspace ? eigenspace->basis_size() : -1;
-  SILHOUETTE_ASSIGN_OR_RETURN(Eigen::VectorXd mean, DecodeVector(row.ColumnBlob(kFeatureMean), dims,
+  SILHOUETTE_ASSIGN_OR_RETURN(Eigen::VectorXd mean, DecodeVector(row.Blob(kFeatureMean), dims,
                                                                  e.At("models", "feature_mean")));
   if (mean.size() == 0) return e.Bad("models", "feature_mean", "empty");
   SILHOUETTE_ASSIGN_OR_RETURN(
       Eigen::VectorXd scale,
-      DecodeVector(row.ColumnBlob(kFeatureScale), mean.size(), e.At("models", "feature_scale")));
-  Result<SvmClassifier> svm = SvmClassifier::FromParts(row.ColumnText(kSvm), std::move(mean),
-                                                       std::move(scale), score_sign, s);
+      DecodeVector(row.Blob(kFeatureScale), mean.size(), e.At("models", "feature_scale")));
+  Result<SvmClassifier> svm =
+      SvmClassifier::FromParts(row.Text(kSvm), std::move(mean), std::move(scale), score_sign, s);
   if (!svm.ok()) return e.Bad("models", "svm", svm.status().message());
   return DescriptorModel{.kind = static_cast<DescriptorKind>(descriptor),
                          .eigenspace = std::move(eigenspace),

@@ -1,8 +1,8 @@
-// How one DescriptorModel maps onto a `models` row and its `eigenspaces` row (schema:
-// sqlite_store.cc): the SQL, the binding of its parameters, the decoding of a row.
-// Binding assumes validation.h's ValidateModel passed; decoding checks every column and
-// returns DataLoss naming the table, row id and column, so a corrupt row never crashes.
-// Not thread-safe (statements of one connection): used under SqliteStore's mutex.
+// How one DescriptorModel maps onto a `models` row and its `eigenspaces` row, in both
+// back ends (schemas: sqlite/sqlite_schema.cc, postgres/pg_schema.cc): the SQL, its
+// parameters, the decoding of a row. The parameters assume validation.h's ValidateModel
+// passed; decoding checks every column and returns DataLoss naming the table, row id and
+// column, so a corrupt row never crashes. Pure functions: thread-safe.
 #pragma once
 
 #include <cstdint>
@@ -10,14 +10,14 @@
 #include <vector>
 
 #include "model_store/model_store.h"
-#include "model_store/sqlite/sqlite_statement.h"
+#include "model_store/sql/sql_value.h"
 #include "silhouette/classify/class_model.h"
 
 namespace silhouette::internal {
 
-// Parameters: BindModel's.
+// Parameters: ModelParams'; returns the new row's id.
 extern const char kInsertModelSql[];
-// Parameters: BindEigenspace's.
+// Parameters: EigenspaceParams'.
 extern const char kInsertEigenspaceSql[];
 // The active version's rows of every class with their eigenspaces, by class id then
 // descriptor. Columns: those of ActiveModelRow, then DecodeModelRow's.
@@ -37,10 +37,10 @@ extern const char kActivateVersionSql[];
 extern const char kPruneVersionsSql[];
 
 // `calibration` is the version's (ClassModel::calibration), the same on each of its rows.
-Status BindModel(int64_t class_id, int64_t version, const DescriptorModel& model,
-                 const CombinedCalibration& calibration, const std::string& svm_yaml,
-                 int64_t created_unix_ms, Statement* insert);
-Status BindEigenspace(int64_t model_id, const EigenCssSpace& space, Statement* insert);
+SqlParams ModelParams(int64_t class_id, int64_t version, const DescriptorModel& model,
+                      const CombinedCalibration& calibration, const std::string& svm_yaml,
+                      int64_t created_unix_ms);
+SqlParams EigenspaceParams(int64_t model_id, const EigenCssSpace& space);
 
 // The class columns of a kSelectActiveModelsSql row, and its version's calibration.
 struct ActiveModelRow {
@@ -50,7 +50,7 @@ struct ActiveModelRow {
   int64_t version = 0;
   CombinedCalibration calibration;
 };
-Result<ActiveModelRow> ReadActiveModelRow(const Statement& row);
+Result<ActiveModelRow> ReadActiveModelRow(const SqlRow& row);
 // Appends one decoded row to `models`, rows of one class version in a row (the order of
 // kSelectActiveModelsSql and kSelectVersionsSql): a new ClassModel when the class or
 // the version changes, else one more descriptor of the last.
@@ -61,10 +61,10 @@ void AppendModelRow(const ActiveModelRow& head, DescriptorModel descriptor,
 void AppendVersionRow(const ActiveModelRow& head, DescriptorModel descriptor,
                       int64_t created_unix_ms, int64_t active_version,
                       std::vector<ModelVersion>* versions);
-Result<DescriptorModel> DecodeModelRow(const Statement& row);
+Result<DescriptorModel> DecodeModelRow(const SqlRow& row);
 
 // Checks the model (validation.h's ValidateModel) and gives its SVMs as OpenCV ml YAML,
-// one per descriptor, for BindModel. InvalidArgument naming the descriptor when an SVM
+// one per descriptor, for ModelParams. InvalidArgument naming the descriptor when an SVM
 // is not trained. Slow (OpenCV's writer): call it before taking the store's lock.
 Result<std::vector<std::string>> SerializeSvms(const ClassModel& model);
 
