@@ -14,3 +14,9 @@ silhouette_test(postgres_store_test
   SOURCES postgres_store_test.cc postgres_replicas_test.cc postgres_test_support.cc
           store_test_data.cc ../testing/postgres_server.cc ../testing/child_process.cc
   DEPS silhouette_model_store PostgreSQL::PostgreSQL)
+
+# The ModelStore contract, one suite over SQLite (memory, file) and PostgreSQL.
+silhouette_test(store_contract_test
+  SOURCES store_contract_test.cc postgres_test_support.cc store_test_data.cc
+          ../testing/postgres_server.cc ../testing/child_process.cc
+  DEPS silhouette_model_store SQLite::SQLite3 PostgreSQL::PostgreSQL)

@@ -1,10 +1,10 @@
 #include "model_store/blob_codec.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <limits>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 namespace silhouette::internal {
 namespace {

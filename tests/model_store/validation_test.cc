@@ -1,11 +1,11 @@
 #include "model_store/validation.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <limits>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 namespace silhouette::internal {
 namespace {
