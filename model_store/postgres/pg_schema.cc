@@ -1,5 +1,5 @@
 // The PostgreSQL schema (version 2, schema_meta.version = 2): the tables of SqliteStore's
-// schema 5 (sqlite_store.cc) with PostgreSQL's types -- BIGINT identity ids, BIGINT
+// schema 5 (sqlite_schema.cc) with PostgreSQL's types -- BIGINT identity ids, BIGINT
 // integers, DOUBLE PRECISION reals, BYTEA blobs in blob_codec.h's layout, every column
 // NOT NULL, the same CHECKs, foreign keys ON DELETE CASCADE, the same indices --, plus
 //
