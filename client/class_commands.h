@@ -1,4 +1,4 @@
-// The client's class commands, beside client_main.cc's range ones and stereo_commands.h:
+// The client's class commands, beside range_commands.h and stereo_commands.h:
 //   silhouette class create NAME [--description D] | list | get NAME | delete NAME
 //   silhouette class export NAME FILE | import FILE [--as NEW]
 //   silhouette class versions NAME          every stored model version, oldest first

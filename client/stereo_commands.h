@@ -1,4 +1,4 @@
-// The client's stereo commands (Byeon 2010), beside client_main.cc's range ones:
+// The client's stereo commands (Byeon 2010), beside range_commands.h's range ones:
 //   silhouette stereo add --class NAME --left L.png --right R.png [--left ... --right ...]
 //       (--calibration C.yml | --ros-left l.yaml --ros-right r.yaml)
 //       (--mask M.png ... | --box x,y,w,h ...)
