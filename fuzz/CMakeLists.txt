@@ -22,7 +22,8 @@ target_link_libraries(silhouette-fuzz-corpus PRIVATE silhouette_proto_convert si
 # Coverage feedback from the code the targets parse with (fuzz_decode_image's decoders
 # are OpenCV's, not instrumented); the rest of the tree is built as usual.
 if(SILHOUETTE_BUILD_FUZZERS)
-  foreach(lib silhouette_scan silhouette_proto_convert silhouette_grpc_front)
+  foreach(lib silhouette_scan silhouette_proto_convert silhouette_grpc_front
+          silhouette_service_core)
     target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link)
   endforeach()
 endif()

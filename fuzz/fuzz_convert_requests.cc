@@ -1,14 +1,16 @@
 // libFuzzer target: the conversion of every request message that carries data into
 // library types. The first byte picks the message, the rest is its wire
 // form: RecognizeScanRequest (scan, options), AddExamplesRequest (scans with their
-// markings, silhouettes, views), RecognizeStereoRequest (pair, calibration, rule),
-// AddStereoExamplesRequest (pairs with masks or boxes).
+// markings, resolved into their points as the service core does, silhouettes, views),
+// RecognizeStereoRequest (pair, calibration, rule), AddStereoExamplesRequest (pairs with
+// masks or boxes).
 #include <cstddef>
 #include <cstdint>
 
 #include "fuzz/fuzz_limits.h"
 #include "proto/convert.h"
 #include "proto/stereo_convert.h"
+#include "server/core/example_marking.h"
 #include "server/grpc/request_convert.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -30,7 +32,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     case 1: {
       v1::AddExamplesRequest req;
       if (!req.ParseFromArray(wire, n)) return 0;
-      (void)ExamplesFromProto(req, kFuzzLimits, segmenter);
+      Result<std::vector<ServiceCore::Example>> examples = ExamplesFromProto(req, kFuzzLimits);
+      if (!examples.ok()) return 0;
+      for (const ServiceCore::Example& e : *examples) {
+        if (!e.is_silhouette) {
+          (void)MarkCells(e.scan, e.cell_of_point, e.marking, segmenter, "examples[0].scan");
+        }
+      }
       break;
     }
     case 2: {

@@ -5,9 +5,9 @@ find_package(CLI11 CONFIG REQUIRED)
 # Debian's prometheus-cpp-dev: the metrics registry and the pull (HTTP) exposer.
 find_package(prometheus-cpp CONFIG REQUIRED)
 
-add_library(silhouette_service_core STATIC core/service_core.cc core/class_fitting.cc
-            core/stereo_service.cc core/seed_class.cc core/warm_up.cc core/class_statistics.cc
-            core/store_watcher.cc core/json_log.cc)
+add_library(silhouette_service_core STATIC core/service_core.cc core/example_marking.cc
+            core/class_fitting.cc core/stereo_service.cc core/seed_class.cc core/warm_up.cc
+            core/class_statistics.cc core/store_watcher.cc core/json_log.cc)
 target_include_directories(silhouette_service_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(silhouette_service_core PUBLIC silhouette_detect
   silhouette_stereo_recognise silhouette_model_store spdlog::spdlog)

@@ -171,7 +171,7 @@ Status ServiceCore::DeleteClass(const std::string& name) {
 }
 
 Result<std::vector<std::pair<StoredContour, bool>>> ServiceCore::ContoursOf(
-    const Example& example, const std::string& field) const {
+    const Example& example, const std::vector<uint8_t>& marked, const std::string& field) const {
   std::vector<std::pair<StoredContour, bool>> out;
   auto add = [&](const Contour& contour, int view, bool positive) {
     StoredContour stored;
@@ -200,11 +200,11 @@ Result<std::vector<std::pair<StoredContour, bool>>> ServiceCore::ContoursOf(
     Result<std::vector<LabelledContour>> labelled = Status::Internal("unset");
     std::vector<InstanceCoverage> coverage;
     if (example.views.empty()) {
-      labelled = labeller_.Label(example.scan, example.marked, &coverage);
+      labelled = labeller_.Label(example.scan, marked, &coverage);
     } else {
       ExampleLabeller::Params p = params_.labeller;
       p.views = example.views;
-      labelled = ExampleLabeller(p).Label(example.scan, example.marked, &coverage);
+      labelled = ExampleLabeller(p).Label(example.scan, marked, &coverage);
     }
     if (!labelled.ok()) return labelled.status().WithPrefix(field);
     // Refused only when a marked object is not one object to the segmentation.
@@ -232,12 +232,21 @@ Result<ServiceCore::AddSummary> ServiceCore::AddExamples(const std::string& clas
                                    " given, at most " +
                                    std::to_string(params_.max_examples_per_call) + " per call");
   }
+  // Every marking first: a bad one is refused before any example is labelled.
+  std::vector<std::vector<uint8_t>> marked(examples.size());
+  for (size_t i = 0; i < examples.size(); ++i) {
+    const Example& e = examples[i];
+    if (e.is_silhouette) continue;
+    SILHOUETTE_ASSIGN_OR_RETURN(marked[i],
+                                MarkCells(e.scan, e.cell_of_point, e.marking, detector_.segmenter(),
+                                          "examples[" + std::to_string(i) + "].scan"));
+  }
   SILHOUETTE_ASSIGN_OR_RETURN(ClassInfo info, store_->GetClass(class_name));
   AddSummary summary;
   std::vector<NewExample> rows;
   for (size_t i = 0; i < examples.size(); ++i) {
     const std::string field = "examples[" + std::to_string(i) + "]";
-    SILHOUETTE_ASSIGN_OR_RETURN(auto contours, ContoursOf(examples[i], field));
+    SILHOUETTE_ASSIGN_OR_RETURN(auto contours, ContoursOf(examples[i], marked[i], field));
     NewExample row;
     row.source = examples[i].is_silhouette ? "silhouette" : "scan";
     for (auto& [contour, positive] : contours) {

@@ -16,6 +16,7 @@
 
 #include "model_store/model_store.h"
 #include "server/core/class_statistics.h"
+#include "server/core/example_marking.h"
 #include "server/core/model_registry.h"
 #include "server/core/stereo_service.h"
 #include "silhouette/classify/class_trainer.h"
@@ -61,11 +62,15 @@ class ServiceCore {
     int keep_versions = 10;
   };
 
-  // One example: a scan with the object's points marked, or a silhouette image.
+  // One example: a scan with its objects marked (AddExamples resolves the marking into
+  // the points, example_marking.h), or a silhouette image.
   struct Example {
     bool is_silhouette = false;
     Scan scan;
-    std::vector<uint8_t> marked;           // per scan cell: 0 background, k instance k
+    Marking marking;  // box, indices, instances, labels or mask
+    // The scan cell of each point as the client numbered them, which indices and
+    // labels count in (-1: no cell); empty: point i is cell i.
+    std::vector<int> cell_of_point;
     std::vector<Eigen::Isometry3d> views;  // empty: params.labeller.views
     cv::Mat1b silhouette;                  // nonzero = object
   };
@@ -132,9 +137,11 @@ class ServiceCore {
   std::shared_ptr<const ClassModel> ActiveModel(int64_t class_id) const;
   Status DeleteClass(const std::string& name);
 
-  // Labels every example's contours and stores them with their features, all or
-  // nothing. InvalidArgument (naming "examples[i]") when an example yields no positive
-  // contour; NotFound for an unknown class.
+  // Resolves every scan's marking (refusing a bad one first, before any labelling),
+  // then labels every example's contours and stores them with their features, all or
+  // nothing. InvalidArgument naming the example: a bad marking ("examples[i].scan.mask:
+  // ...", MarkCells) or one that yields no positive contour ("examples[i]: ...");
+  // NotFound for an unknown class.
   Result<AddSummary> AddExamples(const std::string& class_name,
                                  const std::vector<Example>& examples);
 
@@ -183,12 +190,13 @@ class ServiceCore {
   std::vector<ClassStatistics::Entry> Statistics() const { return statistics_.Snapshot(); }
 
   const Params& params() const { return params_; }
-  const Segmenter& segmenter() const { return detector_.segmenter(); }
   StereoService& stereo() { return stereo_; }
 
  private:
   Status LoadModelsLocked();  // REQUIRES: swap_mu_ held
+  // `marked`: the instance of each scan cell (MarkCells); unused for a silhouette.
   Result<std::vector<std::pair<StoredContour, bool>>> ContoursOf(const Example& example,
+                                                                 const std::vector<uint8_t>& marked,
                                                                  const std::string& field) const;
 
   Params params_;

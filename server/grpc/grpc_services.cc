@@ -211,8 +211,7 @@ grpc::Status ModelsService::AddExamples(grpc::ServerContext* ctx, const v1::AddE
   if (!ticket.ok()) return ticket.status();
   if (req->class_name().empty()) return Invalid("class_name: missing");
   if (grpc::Status st = CheckExampleCount(req->examples_size(), limits_); !st.ok()) return st;
-  Result<std::vector<ServiceCore::Example>> examples =
-      ExamplesFromProto(*req, limits_.scan, core_->segmenter());
+  Result<std::vector<ServiceCore::Example>> examples = ExamplesFromProto(*req, limits_.scan);
   if (!examples.ok()) return ToGrpc(examples.status());
   if (ctx->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
   Result<ServiceCore::AddSummary> summary = core_->AddExamples(req->class_name(), *examples);

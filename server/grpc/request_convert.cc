@@ -2,75 +2,66 @@
 
 #include <string>
 
-#include "silhouette/detect/example_labeller.h"
-
 namespace silhouette {
 namespace {
 
-constexpr int kMaxInstances = 255;  // a marking value is one byte
-
-// Instance k + 1 for the points of lists[k] (indices into the cloud as sent).
-Result<std::vector<uint8_t>> MarkWireInstances(const Scan& scan, const ScanFromWire& wire,
-                                               const std::vector<const v1::PointIndices*>& lists,
-                                               const std::string& field) {
-  if (lists.empty()) return Status::InvalidArgument(field + ": no instance given");
-  if (static_cast<int>(lists.size()) > kMaxInstances) {
-    return Status::InvalidArgument(field + ": " + std::to_string(lists.size()) +
-                                   " instances, at most " + std::to_string(kMaxInstances));
-  }
-  std::vector<uint8_t> marked(static_cast<size_t>(scan.size()), 0);
-  for (size_t k = 0; k < lists.size(); ++k) {
-    const std::string where = lists.size() == 1 && field.ends_with(".indices")
-                                  ? field
-                                  : field + "[" + std::to_string(k) + "]";
-    if (lists[k]->indices().empty()) return Status::InvalidArgument(where + ": no point index");
-    for (int64_t index : lists[k]->indices()) {
-      if (index < 0 || index >= wire.wire_points) {
-        return Status::InvalidArgument(where + ": index " + std::to_string(index) +
-                                       " outside the scan's " + std::to_string(wire.wire_points) +
-                                       " points");
-      }
-      // A point without a return has no cell (organized by ring): nothing to mark.
-      const int64_t at = wire.WireToScanIndex(index);
-      if (at < 0) continue;
-      uint8_t& cell = marked[static_cast<size_t>(at)];
-      if (cell != 0 && cell != k + 1) {
-        return Status::InvalidArgument(where + ": point " + std::to_string(index) +
-                                       " is also in instance " + std::to_string(cell - 1));
-      }
-      cell = static_cast<uint8_t>(k + 1);
-    }
-  }
-  return marked;
+std::vector<int64_t> Indices(const v1::PointIndices& list) {
+  return {list.indices().begin(), list.indices().end()};
 }
 
-Result<std::vector<uint8_t>> MarkWireLabels(const Scan& scan, const ScanFromWire& wire,
-                                            const v1::PointLabels& labels,
-                                            const std::string& field) {
-  if (labels.labels_size() != wire.wire_points) {
-    return Status::InvalidArgument(field + ": " + std::to_string(labels.labels_size()) +
-                                   " labels for a scan of " + std::to_string(wire.wire_points) +
-                                   " points (one per point)");
+// The scan cell of each wire point, for markings that number the points as sent; empty
+// when that is the scan's own order.
+std::vector<int> CellOfWirePoint(const ScanFromWire& wire) {
+  if (!wire.rows_flipped && wire.cell_of_wire.empty()) return {};
+  std::vector<int> cells(static_cast<size_t>(wire.wire_points));
+  for (int64_t i = 0; i < wire.wire_points; ++i) {
+    cells[static_cast<size_t>(i)] = static_cast<int>(wire.WireToScanIndex(i));
   }
-  std::vector<uint8_t> marked(static_cast<size_t>(scan.size()), 0);
-  for (int i = 0; i < labels.labels_size(); ++i) {
-    const uint32_t label = labels.labels(i);
-    if (label > kMaxInstances) {
-      return Status::InvalidArgument(field + "[" + std::to_string(i) + "]: instance " +
-                                     std::to_string(label) + " above " +
-                                     std::to_string(kMaxInstances));
+  return cells;
+}
+
+// The wire's marking as it is, into ex->marking (and ex->cell_of_point); the core
+// resolves it (example_marking.h).
+Status MarkingFromProto(const v1::ScanExample& s, const ScanFromWire& wire,
+                        const std::string& field, ServiceCore::Example* ex) {
+  switch (s.marking_case()) {
+    case v1::ScanExample::kBox: {
+      const auto& lo = s.box().min();
+      const auto& hi = s.box().max();
+      ex->marking = MarkedBox{{lo.x(), lo.y(), lo.z()}, {hi.x(), hi.y(), hi.z()}};
+      return Status::Ok();
     }
-    const int64_t at = wire.WireToScanIndex(i);
-    if (at >= 0) marked[static_cast<size_t>(at)] = static_cast<uint8_t>(label);
+    case v1::ScanExample::kMask: {
+      SILHOUETTE_ASSIGN_OR_RETURN(cv::Mat1b mask, GrayImageFromProto(s.mask(), field + ".mask"));
+      ex->marking = MarkedMask{std::move(mask)};
+      return Status::Ok();
+    }
+    case v1::ScanExample::kIndices:
+      ex->marking = MarkedIndices{Indices(s.indices())};
+      break;
+    case v1::ScanExample::kInstances: {
+      MarkedInstances instances;
+      for (const v1::PointIndices& list : s.instances().instances()) {
+        instances.instances.push_back(Indices(list));
+      }
+      ex->marking = std::move(instances);
+      break;
+    }
+    case v1::ScanExample::kLabels:
+      ex->marking = MarkedLabels{{s.labels().labels().begin(), s.labels().labels().end()}};
+      break;
+    case v1::ScanExample::MARKING_NOT_SET:
+      return Status::Ok();  // the core refuses it, naming the field
   }
-  return marked;
+  // Indices and labels number the points as sent.
+  ex->cell_of_point = CellOfWirePoint(wire);
+  return Status::Ok();
 }
 
 }  // namespace
 
 Result<std::vector<ServiceCore::Example>> ExamplesFromProto(const v1::AddExamplesRequest& request,
-                                                            const ConvertLimits& limits,
-                                                            const Segmenter& segmenter) {
+                                                            const ConvertLimits& limits) {
   std::vector<ServiceCore::Example> examples;
   for (int i = 0; i < request.examples_size(); ++i) {
     const std::string field = "examples[" + std::to_string(i) + "]";
@@ -86,47 +77,14 @@ Result<std::vector<ServiceCore::Example>> ExamplesFromProto(const v1::AddExample
       const v1::ScanExample& s = in.scan();
       Result<ScanFromWire> scan = ScanFromProto(s.scan(), limits, field + ".scan.scan");
       if (!scan.ok()) return scan.status();
-      ex.scan = scan->scan;
       for (int v = 0; v < s.views_size(); ++v) {
         Result<Eigen::Isometry3d> view =
             PoseFromProto(s.views(v), field + ".scan.views[" + std::to_string(v) + "]");
         if (!view.ok()) return view.status();
         ex.views.push_back(*view);
       }
-      if (s.has_box()) {
-        const auto& lo = s.box().min();
-        const auto& hi = s.box().max();
-        if (!(lo.x() < hi.x() && lo.y() < hi.y() && lo.z() < hi.z())) {
-          return Status::InvalidArgument(field + ".scan.box: min must be below max on every axis");
-        }
-        ex.marked = MarkPointsInBox(ex.scan, {lo.x(), lo.y(), lo.z()}, {hi.x(), hi.y(), hi.z()});
-      } else if (s.has_indices()) {
-        Result<std::vector<uint8_t>> marked =
-            MarkWireInstances(ex.scan, *scan, {&s.indices()}, field + ".scan.indices");
-        if (!marked.ok()) return marked.status();
-        ex.marked = std::move(marked).value();
-      } else if (s.has_instances()) {
-        std::vector<const v1::PointIndices*> lists;
-        for (const v1::PointIndices& list : s.instances().instances()) lists.push_back(&list);
-        Result<std::vector<uint8_t>> marked =
-            MarkWireInstances(ex.scan, *scan, lists, field + ".scan.instances");
-        if (!marked.ok()) return marked.status();
-        ex.marked = std::move(marked).value();
-      } else if (s.has_labels()) {
-        Result<std::vector<uint8_t>> marked =
-            MarkWireLabels(ex.scan, *scan, s.labels(), field + ".scan.labels");
-        if (!marked.ok()) return marked.status();
-        ex.marked = std::move(marked).value();
-      } else if (s.has_mask()) {
-        Result<cv::Mat1b> mask = GrayImageFromProto(s.mask(), field + ".scan.mask");
-        if (!mask.ok()) return mask.status();
-        Result<std::vector<uint8_t>> marked = MarkPointsUnderMask(ex.scan, *mask, segmenter);
-        if (!marked.ok()) return marked.status().WithPrefix(field + ".scan.mask");
-        ex.marked = std::move(marked).value();
-      } else {
-        return Status::InvalidArgument(
-            field + ".scan: one of mask, box, indices, instances or labels must mark the object");
-      }
+      SILHOUETTE_RETURN_IF_ERROR(MarkingFromProto(s, *scan, field + ".scan", &ex));
+      ex.scan = std::move(scan->scan);
     } else {
       return Status::InvalidArgument(field + ": neither scan nor silhouette is set");
     }

@@ -1,6 +1,7 @@
 // ScanFromProto on unorganized clouds with a `ring` field (the Velodyne and Ouster
 // drivers' PointCloud2): organized by beam id, wire indices mapped to cells, also for
-// the point indices that mark a training example (server/grpc/request_convert.h).
+// the point indices that mark a training example (server/grpc/request_convert.h, resolved
+// by server/core/example_marking.h).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "proto/convert.h"
+#include "server/core/example_marking.h"
 #include "server/grpc/request_convert.h"
 #include "silhouette/scan/ring_organizer.h"
 #include "tests/scan/scan_test_util.h"
@@ -98,29 +100,34 @@ TEST(ConvertRingTest, ExampleIndicesMarkTheirCells) {
   const std::vector<int64_t> marked = {3, 7, 100, 5000};
   for (int64_t i : marked) ex->mutable_indices()->add_indices(i);
   const Segmenter segmenter(Segmenter::Params{});
-  Result<std::vector<ServiceCore::Example>> r = ExamplesFromProto(req, ConvertLimits{}, segmenter);
+  Result<std::vector<ServiceCore::Example>> r = ExamplesFromProto(req, ConvertLimits{});
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   ASSERT_EQ(r->size(), 1u);
   const ServiceCore::Example& e = (*r)[0];
   std::vector<int> cell;
   ASSERT_TRUE(RingOrganizer({}).Organize(s.points, s.rings, &cell).ok());
+  EXPECT_EQ(e.cell_of_point, cell);
+  Result<std::vector<uint8_t>> got =
+      MarkCells(e.scan, e.cell_of_point, e.marking, segmenter, "examples[0].scan");
+  ASSERT_TRUE(got.ok()) << got.status().ToString();
   std::vector<uint8_t> want(e.scan.size(), 0);
   for (int64_t i : marked) {
     if (cell[i] >= 0) want[cell[i]] = 1;
   }
-  EXPECT_EQ(e.marked, want);
-  EXPECT_EQ(std::count(e.marked.begin(), e.marked.end(), 1), 3);
+  EXPECT_EQ(*got, want);
+  EXPECT_EQ(std::count(got->begin(), got->end(), 1), 3);
 
   // The grid has more cells than the list has points: the list's size is the bound.
   ASSERT_GT(e.scan.size(), static_cast<int>(s.points.size()));
-  ex->mutable_indices()->add_indices(static_cast<int64_t>(s.points.size()));
-  r = ExamplesFromProto(req, ConvertLimits{}, segmenter);
-  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(r.status().message().find("examples[0].scan.indices: index " +
-                                      std::to_string(s.points.size()) + " outside the scan's " +
-                                      std::to_string(s.points.size()) + " points"),
+  MarkedIndices past = std::get<MarkedIndices>(e.marking);
+  past.indices.push_back(static_cast<int64_t>(s.points.size()));
+  got = MarkCells(e.scan, e.cell_of_point, past, segmenter, "examples[0].scan");
+  EXPECT_EQ(got.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(got.status().message().find("examples[0].scan.indices: index " +
+                                        std::to_string(s.points.size()) + " outside the scan's " +
+                                        std::to_string(s.points.size()) + " points"),
             std::string::npos)
-      << r.status().message();
+      << got.status().message();
 }
 
 TEST(ConvertRingTest, OrganizedCloudKeepsItsGrid) {

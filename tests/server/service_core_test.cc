@@ -10,6 +10,7 @@
 #include "server/core/class_fitting.h"
 #include "server/core/warm_up.h"
 #include "silhouette/descriptors/contour_descriptors.h"
+#include "tests/testing/scan_fixtures.h"
 
 namespace silhouette {
 namespace {
@@ -49,6 +50,53 @@ std::unique_ptr<SqliteStore> OldStore(int64_t* class_id, const std::string& path
   }
   EXPECT_TRUE((*store)->AddExamples(info->id, {example}).ok());
   return std::move(store).value();
+}
+
+// The fixture's first box (x 3..3.4, y -0.4..0.4, z -1..0.2; the second gives the
+// negatives) marked by a 3D box as a front end hands it over: the marking as sent.
+ServiceCore::Example BoxMarkedScan(const Eigen::Vector3d& min_m, const Eigen::Vector3d& max_m) {
+  ServiceCore::Example e;
+  e.scan = testing::MakeFixtureScan(testing::WallFloorTwoBoxesScene()).scan;
+  e.marking = MarkedBox{min_m, max_m};
+  return e;
+}
+
+TEST(ServiceCoreTest, AddExamplesResolvesTheMarkingsAndRefusesABadOneNamingIt) {
+  ServiceCore core(std::move(SqliteStore::Open(":memory:")).value(), ServiceCore::Params{});
+  ASSERT_TRUE(core.CreateClass("box", "").ok());
+  const ServiceCore::Example good =
+      BoxMarkedScan(Eigen::Vector3d(2.95, -0.45, -0.99), Eigen::Vector3d(3.45, 0.45, 0.25));
+  // The second's box is inverted: refused by field, and nothing is stored.
+  const ServiceCore::Example inverted =
+      BoxMarkedScan(Eigen::Vector3d(3.45, -0.45, -0.99), Eigen::Vector3d(2.95, 0.45, 0.25));
+  Result<ServiceCore::AddSummary> refused = core.AddExamples("box", {good, inverted});
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(refused.status().message().rfind("examples[1].scan.box: min must be below max", 0), 0u)
+      << refused.status().message();
+  // A bad marking is refused before the class is looked up (as a bad message is).
+  EXPECT_EQ(core.AddExamples("no such class", {inverted}).status().code(),
+            StatusCode::kInvalidArgument);
+  ServiceCore::Example unmarked = good;
+  unmarked.marking = std::monostate{};
+  refused = core.AddExamples("box", {good, good, unmarked});
+  EXPECT_EQ(refused.status().message().rfind("examples[2].scan: one of mask, box", 0), 0u)
+      << refused.status().message();
+  Result<ClassInfo> info = core.GetClass("box");
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(info->num_examples, 0);
+
+  Result<ServiceCore::AddSummary> added = core.AddExamples("box", {good});
+  ASSERT_TRUE(added.ok()) << added.status().ToString();
+  EXPECT_EQ(added->example_ids.size(), 1u);
+  EXPECT_GE(added->positives, 1);
+  EXPECT_GE(added->negatives, 1);
+  // A box on the floor beside the object marks only floor, which gives no contour:
+  // refused by the labelling, naming the example.
+  refused = core.AddExamples(
+      "box", {BoxMarkedScan(Eigen::Vector3d(4.0, 0.6, -1.05), Eigen::Vector3d(5.0, 1.0, -0.95))});
+  EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(refused.status().message().rfind("examples[0]: ", 0), 0u) << refused.status().message();
 }
 
 TEST(ServiceCoreTest, NewDescriptorTrainsFromKeptContoursAndIsStored) {
