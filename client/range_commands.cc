@@ -1,6 +1,9 @@
 #include "client/range_commands.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -109,13 +112,23 @@ bool ReadLabelsFile(const std::string& path, const std::vector<int>& cell_of_fil
   return true;
 }
 
-std::vector<double> ParseNumbers(const std::string& text, size_t n, const std::string& flag) {
+// `n` comma-separated finite numbers, or InvalidArgument naming `flag` (a typo in a
+// flag is a local error, not an uncaught exception).
+Result<std::vector<double>> ParseNumbers(const std::string& text, size_t n,
+                                         const std::string& flag) {
   std::vector<double> v;
   std::stringstream ss(text);
   std::string item;
-  while (std::getline(ss, item, ',')) v.push_back(std::stod(item));
-  if (v.size() != n)
-    throw CLI::ValidationError(flag, "expects " + std::to_string(n) + " comma-separated numbers");
+  while (std::getline(ss, item, ',')) {
+    char* end = nullptr;
+    const double x = std::strtod(item.c_str(), &end);
+    if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(x)) break;
+    v.push_back(x);
+  }
+  if (v.size() != n || std::count(text.begin(), text.end(), ',') + 1 != static_cast<long>(n)) {
+    return Status::InvalidArgument(flag + ": expects " + std::to_string(n) +
+                                   " comma-separated numbers, got '" + text + "'");
+  }
   return v;
 }
 
@@ -280,7 +293,9 @@ int RangeCommands::AddExamples(const GlobalFlags& g,
       v1::ScanExample* se = ex->mutable_scan();
       ScanToProto(*scan, se->mutable_scan());
       if (!box_text_.empty()) {
-        const auto b = ParseNumbers(box_text_, 6, "--box");
+        const Result<std::vector<double>> parsed = ParseNumbers(box_text_, 6, "--box");
+        if (!parsed.ok()) return Fail(parsed.status());
+        const std::vector<double>& b = *parsed;
         se->mutable_box()->mutable_min()->set_x(b[0]);
         se->mutable_box()->mutable_min()->set_y(b[1]);
         se->mutable_box()->mutable_min()->set_z(b[2]);

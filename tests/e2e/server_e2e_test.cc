@@ -373,6 +373,16 @@ TEST_F(ServerE2eTest, CliIndicesAreInTheFilesPointOrder) {
                          " is not a point of the scan file"),
             std::string::npos)
       << bad.out;
+  // So is a box that is not six numbers: a local error, never a crash of the client.
+  for (const char* box : {"1,2", "1,2,3,4,5,x", "1,2,3,4,5,6,"}) {
+    const testing::BinaryRun bad_box = testing::RunBuiltBinary(
+        "silhouette",
+        cli + "examples add person " + (dir / "scan0_up.pcd").string() + " --box " + box,
+        /*merge_stderr=*/true);
+    EXPECT_EQ(bad_box.exit_code, 1) << box << ": " << bad_box.out;
+    EXPECT_NE(bad_box.out.find("--box: expects 6 comma-separated numbers"), std::string::npos)
+        << bad_box.out;
+  }
 }
 
 TEST_F(ServerE2eTest, BadInputsGetClearErrorsAndChangeNothing) {
