@@ -35,14 +35,19 @@ target_include_directories(backup_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(backup_e2e_test silhouette-server silhouette silhouette-sim)
 
 find_package(SQLite3 REQUIRED)
+find_package(PostgreSQL REQUIRED)
+# On a SQLite file and on throw-away PostgreSQL servers (tests/testing/postgres_server.h),
+# read back through the store's own API, a SQLite file checked and a PostgreSQL database
+# held and watched through plain connections.
 silhouette_test(fault_tolerance_e2e_test
   SOURCES fault_tolerance_e2e_test.cc server_process.cc ../testing/child_process.cc
-          ../testing/built_binary.cc
-  DEPS silhouette_proto_convert silhouette_synth SQLite::SQLite3)
+          ../testing/built_binary.cc ../testing/postgres_server.cc
+          ../model_store/postgres_test_support.cc
+  DEPS silhouette_proto_convert silhouette_synth silhouette_model_store SQLite::SQLite3
+       PostgreSQL::PostgreSQL)
 target_include_directories(fault_tolerance_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(fault_tolerance_e2e_test silhouette-server silhouette)
 
-find_package(PostgreSQL REQUIRED)
 # Three servers on one throw-away PostgreSQL server (tests/testing/postgres_server.h).
 silhouette_test(replicas_e2e_test
   SOURCES replicas_e2e_test.cc server_process.cc ../testing/child_process.cc ../testing/postgres_server.cc

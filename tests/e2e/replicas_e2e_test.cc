@@ -27,7 +27,9 @@
 namespace silhouette {
 namespace {
 
+using testing::HealthOf;
 using testing::PostgresServer;
+using testing::SecondsUntilHealth;
 using testing::ServerProcess;
 
 std::chrono::system_clock::time_point In(int seconds) {
@@ -259,34 +261,6 @@ TEST(ReplicasE2eTest, ThreeReplicasOnOnePostgresServeWhatAnyOfThemTrains) {
     }
     EXPECT_EQ(served, -2) << "replica " << i << " still knows the deleted class";
   }
-}
-
-// grpc.health.v1 status of `service` on `server` ("" : the overall one); UNKNOWN when the
-// call fails.
-grpc::health::v1::HealthCheckResponse::ServingStatus HealthOf(const ServerProcess& server,
-                                                              const std::string& service) {
-  auto health = grpc::health::v1::Health::NewStub(server.Channel());
-  grpc::ClientContext ctx;
-  ctx.set_deadline(In(10));
-  grpc::health::v1::HealthCheckRequest req;
-  req.set_service(service);
-  grpc::health::v1::HealthCheckResponse resp;
-  if (!health->Check(&ctx, req, &resp).ok()) return grpc::health::v1::HealthCheckResponse::UNKNOWN;
-  return resp.status();
-}
-
-// Seconds until both the overall health and Recognition's are `want` (polled every 20
-// ms), or -1 after 120 s.
-double SecondsUntilHealth(const ServerProcess& server,
-                          grpc::health::v1::HealthCheckResponse::ServingStatus want) {
-  const auto start = std::chrono::steady_clock::now();
-  while (std::chrono::steady_clock::now() - start < std::chrono::seconds(120)) {
-    if (HealthOf(server, "") == want && HealthOf(server, "silhouette.v1.Recognition") == want) {
-      return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return -1;
 }
 
 TEST(ReplicasE2eTest, HealthIsNotServingWhilePostgresIsDownAndServingWhenItIsBack) {

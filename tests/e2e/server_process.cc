@@ -88,4 +88,26 @@ std::string ServerProcess::log() const {
   return ss.str();
 }
 
+ServingStatus HealthOf(const ServerProcess& server, const std::string& service) {
+  auto health = grpc::health::v1::Health::NewStub(server.Channel());
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  grpc::health::v1::HealthCheckRequest req;
+  req.set_service(service);
+  grpc::health::v1::HealthCheckResponse resp;
+  if (!health->Check(&ctx, req, &resp).ok()) return grpc::health::v1::HealthCheckResponse::UNKNOWN;
+  return resp.status();
+}
+
+double SecondsUntilHealth(const ServerProcess& server, ServingStatus want) {
+  const auto start = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - start < std::chrono::seconds(120)) {
+    if (HealthOf(server, "") == want && HealthOf(server, "silhouette.v1.Recognition") == want) {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return -1;
+}
+
 }  // namespace silhouette::testing

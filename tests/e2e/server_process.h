@@ -1,5 +1,6 @@
 // Starts the real silhouette-server binary on 127.0.0.1 with an ephemeral port and a
-// given store, for end-to-end tests; stops it with SIGTERM.
+// given store, for end-to-end tests; stops it with SIGTERM. Asks its grpc.health.v1
+// status.
 #pragma once
 
 #include <grpcpp/grpcpp.h>
@@ -8,6 +9,8 @@
 #include <memory>
 #include <string>
 #include <vector>
+
+#include "grpc/health/v1/health.grpc.pb.h"
 
 namespace silhouette::testing {
 
@@ -38,5 +41,15 @@ class ServerProcess {
   int port_ = 0;
   std::string log_path_;
 };
+
+using ServingStatus = grpc::health::v1::HealthCheckResponse::ServingStatus;
+
+// The health status of `service` on `server` ("": the overall one, readiness;
+// "liveness"); UNKNOWN when the call fails.
+ServingStatus HealthOf(const ServerProcess& server, const std::string& service);
+
+// Seconds until both the overall health and Recognition's are `want` (polled every 20
+// ms), or -1 after 120 s.
+double SecondsUntilHealth(const ServerProcess& server, ServingStatus want);
 
 }  // namespace silhouette::testing

@@ -152,10 +152,12 @@ Status PostgresServer::Init() {
 Status PostgresServer::Launch(int port) {
   if (port <= 0) return Status::Internal("no free port");
   const std::string log = dir_ + "/postgres.log";
-  // Durability is pointless for data that dies with the test; these make it faster.
+  // Flushing to disk is pointless for data that dies with the test; these make it faster.
+  // Commits stay synchronous (written to the OS before they are acknowledged), so a
+  // Crash() loses none; full pages are not needed since a shutdown signal never tears a
+  // page write (the machine does not crash).
   child_ = Spawn({bin_ + "/postgres", "-D", dir_ + "/data", "-k", dir_, "-h", "127.0.0.1", "-p",
-                  std::to_string(port), "-c", "fsync=off", "-c", "synchronous_commit=off", "-c",
-                  "full_page_writes=off"},
+                  std::to_string(port), "-c", "fsync=off", "-c", "full_page_writes=off"},
                  log, as_postgres_, /*die_with_parent=*/true);
   if (child_ < 0) return Status::Internal("cannot fork for postgres");
   port_ = port;
@@ -176,14 +178,18 @@ Status PostgresServer::Launch(int port) {
   return Status::Internal("postgres did not accept connections within 30 s: " + Tail(log));
 }
 
-void PostgresServer::Stop() {
+void PostgresServer::Stop() { Shutdown(SIGINT); }
+
+void PostgresServer::Crash() { Shutdown(SIGQUIT); }
+
+void PostgresServer::Shutdown(int signal) {
   if (child_ < 0) return;
   // The postmaster's own pid (under runuser, child_ is runuser's): first line of the file.
   pid_t postmaster = child_;
   std::ifstream pid_file(dir_ + "/data/postmaster.pid");
   long pid = 0;
   if (pid_file >> pid && pid > 0) postmaster = static_cast<pid_t>(pid);
-  kill(postmaster, SIGINT);  // fast shutdown: a smart one would wait for every client
+  kill(postmaster, signal);  // SIGINT, not SIGTERM: a smart shutdown waits for every client
   if (WaitFor(child_, std::chrono::seconds(30)) < 0) {
     kill(postmaster, SIGKILL);
     kill(child_, SIGKILL);

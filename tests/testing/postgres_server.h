@@ -1,8 +1,8 @@
 // A throw-away PostgreSQL server for tests: `initdb` into a fresh temporary directory,
 // `postgres` listening on 127.0.0.1 at a free port (its Unix socket in the same
 // directory; trust authentication for the superuser `postgres`; fsync off, since the
-// data dies with the test), databases created on demand. The destructor stops the
-// server and removes the directory.
+// data dies with the test and the machine does not crash under it), databases created on
+// demand. The destructor stops the server and removes the directory.
 //
 // The binaries come from /usr/lib/postgresql/<version>/bin (the highest version there;
 // $SILHOUETTE_POSTGRES_BIN names another directory). initdb and postgres refuse to run
@@ -44,6 +44,11 @@ class PostgresServer {
   // Fast shutdown (SIGINT: open connections are cut) and waits for the server to exit;
   // SIGKILL after 30 s. Does nothing once stopped.
   void Stop();
+  // A crash: immediate shutdown (SIGQUIT: every server process quits at once, with no
+  // checkpoint and transactions in flight cut off) and waits as Stop() does. Restart()
+  // recovers from the WAL, which holds every acknowledged commit (commits are
+  // synchronous: with fsync off that costs a write, not a flush).
+  void Crash();
   // Starts a stopped server again, on its port and data, and waits as Start() does.
   // Does nothing while it runs.
   Status Restart();
@@ -52,6 +57,7 @@ class PostgresServer {
   PostgresServer(std::string dir, std::string bin) : dir_(std::move(dir)), bin_(std::move(bin)) {}
   Status Init();
   Status Launch(int port);
+  void Shutdown(int signal);
 
   std::string dir_;           // the temporary directory: data/, the socket, logs
   std::string bin_;           // the directory holding initdb and postgres
