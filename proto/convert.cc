@@ -7,6 +7,7 @@
 
 #include "silhouette/descriptors/descriptor_kind.h"
 #include "silhouette/scan/organizer.h"
+#include "silhouette/scan/readers/scan_reader.h"
 #include "silhouette/scan/ring_organizer.h"
 
 namespace silhouette {
@@ -209,6 +210,46 @@ Result<ScanFromWire> ScanFromProto(const v1::PointCloud& cloud, const ConvertLim
   if (ring == nullptr) out.rows_flipped = OrientRowsUpward(scan);
   SILHOUETTE_RETURN_IF_ERROR(scan.Validate(limits.max_range_m).WithPrefix(field));
   return out;
+}
+
+Result<ScanFromWire> ScanFromFileProto(const v1::ScanFile& file, const ConvertLimits& limits,
+                                       const std::string& field) {
+  if (file.data().empty()) return Bad(field + ".data", "empty");
+  std::vector<int> cell_of_file_point;
+  Result<Scan> parsed = ParseScanFile(file.data(), file.format(), field, &cell_of_file_point);
+  if (!parsed.ok()) {
+    // The readers name the file (`field` here); whatever their code, it is the
+    // client's error.
+    return Status::InvalidArgument(parsed.status().message());
+  }
+  Scan scan = std::move(parsed).value();
+  if (file.optical_frame()) scan = ConvertOpticalToRep103(std::move(scan), &cell_of_file_point);
+  // Through the cloud's own checks (limits, absurd coordinates, row order), so a file
+  // is held to what a cloud is.
+  v1::PointCloud cloud;
+  ScanToProto(scan, &cloud);
+  SILHOUETTE_ASSIGN_OR_RETURN(ScanFromWire checked, ScanFromProto(cloud, limits, field));
+  std::vector<int> cell_of_wire(cell_of_file_point.size(), -1);
+  for (size_t i = 0; i < cell_of_file_point.size(); ++i) {
+    const int cell = cell_of_file_point[i];
+    if (cell >= 0) cell_of_wire[i] = static_cast<int>(checked.WireToScanIndex(cell));
+  }
+  checked.wire_points = static_cast<int64_t>(cell_of_wire.size());
+  checked.rows_flipped = false;
+  checked.cell_of_wire = std::move(cell_of_wire);
+  return checked;
+}
+
+Result<ScanFromWire> ScanFromCloudOrFile(const v1::PointCloud* cloud, const v1::ScanFile* file,
+                                         const ConvertLimits& limits,
+                                         const std::string& cloud_field,
+                                         const std::string& file_field) {
+  if (cloud != nullptr && file != nullptr) {
+    return Bad(cloud_field, "set together with " + file_field + ": send one of the two");
+  }
+  if (file != nullptr) return ScanFromFileProto(*file, limits, file_field);
+  if (cloud == nullptr) return Bad(cloud_field, "missing (or " + file_field + ")");
+  return ScanFromProto(*cloud, limits, cloud_field);
 }
 
 void ScanToProto(const Scan& scan, v1::PointCloud* cloud) {

@@ -52,6 +52,18 @@ struct ScanFromWire {
 // clouds keep their grid (height 1 stays one row).
 Result<ScanFromWire> ScanFromProto(const v1::PointCloud& cloud, const ConvertLimits& limits,
                                    const std::string& field = "scan");
+// Reads a scan file sent as bytes with the server's readers (ParseScanFile), then checks
+// it as ScanFromProto checks a cloud. Wire points are the file's points in the file's
+// order (cell_of_wire maps them), so indices and labels made on the file find their
+// points. InvalidArgument naming `field` (".format", ".data", or the reader's message).
+Result<ScanFromWire> ScanFromFileProto(const v1::ScanFile& file, const ConvertLimits& limits,
+                                       const std::string& field = "scan_file");
+// The scan of a message that carries a cloud or a file, exactly one (null: not set):
+// InvalidArgument "<cloud_field>: missing" for neither, naming both for both.
+Result<ScanFromWire> ScanFromCloudOrFile(const v1::PointCloud* cloud, const v1::ScanFile* file,
+                                         const ConvertLimits& limits,
+                                         const std::string& cloud_field,
+                                         const std::string& file_field);
 // Packs a scan as FLOAT32 x y z (point_step 12), NaN for invalid points.
 void ScanToProto(const Scan& scan, v1::PointCloud* cloud);
 

@@ -43,10 +43,10 @@ Detector::CancelCheck CancelCheckFor(grpc::ServerContext* ctx) {
 
 }  // namespace
 
-grpc::Status RecognitionService::Recognize(grpc::ServerContext* ctx, const v1::PointCloud& cloud,
+grpc::Status RecognitionService::Recognize(grpc::ServerContext* ctx,
+                                           const Result<ScanFromWire>& scan,
                                            const v1::RecognizeOptions& options,
                                            v1::RecognizeScanResponse* resp) {
-  Result<ScanFromWire> scan = ScanFromProto(cloud, limits_.scan, "scan");
   if (!scan.ok()) return ToGrpc(scan.status());
   Detector::Options run;
   Status applied = ApplyRecognizeOptions(options, &run);
@@ -67,8 +67,11 @@ grpc::Status RecognitionService::RecognizeScan(grpc::ServerContext* ctx,
                                                v1::RecognizeScanResponse* resp) {
   const CallGate::Ticket ticket = gate_->Admit(ctx, Scope::kRecognize, "Recognition.RecognizeScan");
   if (!ticket.ok()) return ticket.status();
-  if (!req->has_scan()) return Invalid("scan: missing");
-  return Recognize(ctx, req->scan(), req->options(), resp);
+  return Recognize(ctx,
+                   ScanFromCloudOrFile(req->has_scan() ? &req->scan() : nullptr,
+                                       req->has_scan_file() ? &req->scan_file() : nullptr,
+                                       limits_.scan, "scan", "scan_file"),
+                   req->options(), resp);
 }
 
 grpc::Status RecognitionService::RecognizeScanStream(
@@ -107,7 +110,7 @@ grpc::Status RecognitionService::RecognizeScanStream(
     data->append(chunk.scan().data());
     ++index;
   }
-  return Recognize(ctx, cloud, first.options(), resp);
+  return Recognize(ctx, ScanFromProto(cloud, limits_.scan, "scan"), first.options(), resp);
 }
 
 grpc::Status RecognitionService::RecognizeStereo(grpc::ServerContext* ctx,

@@ -49,7 +49,8 @@ class RecognitionService final : public v1::Recognition::Service {
                                v1::RecognizeStereoResponse* resp) override;
 
  private:
-  grpc::Status Recognize(grpc::ServerContext* ctx, const v1::PointCloud& cloud,
+  // Recognises a converted scan (or answers its conversion's error).
+  grpc::Status Recognize(grpc::ServerContext* ctx, const Result<ScanFromWire>& scan,
                          const v1::RecognizeOptions& options, v1::RecognizeScanResponse* resp);
   ServiceCore* core_;
   FrontEndLimits limits_;

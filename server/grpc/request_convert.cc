@@ -75,7 +75,9 @@ Result<std::vector<ServiceCore::Example>> ExamplesFromProto(const v1::AddExample
       ex.silhouette = *image;
     } else if (in.has_scan()) {
       const v1::ScanExample& s = in.scan();
-      Result<ScanFromWire> scan = ScanFromProto(s.scan(), limits, field + ".scan.scan");
+      Result<ScanFromWire> scan = ScanFromCloudOrFile(
+          s.has_scan() ? &s.scan() : nullptr, s.has_scan_file() ? &s.scan_file() : nullptr, limits,
+          field + ".scan.scan", field + ".scan.scan_file");
       if (!scan.ok()) return scan.status();
       for (int v = 0; v < s.views_size(); ++v) {
         Result<Eigen::Isometry3d> view =

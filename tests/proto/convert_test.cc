@@ -53,7 +53,9 @@ TEST(ConvertTest, AScanComesBackAsItWasSent) {
     const int j = static_cast<int>(got->WireToScanIndex(i));
     ASSERT_GE(j, 0);
     EXPECT_EQ(got->scan.valid[j], sent.valid[i]) << i;
-    if (sent.valid[i]) EXPECT_EQ(got->scan.points[j], sent.points[i]) << i;
+    if (sent.valid[i]) {
+      EXPECT_EQ(got->scan.points[j], sent.points[i]) << i;
+    }
   }
   EXPECT_EQ(got->scan.CountValid(), 10);
   EXPECT_TRUE(got->scan.pose.position.isApprox(sent.pose.position));
@@ -97,6 +99,69 @@ TEST(ConvertTest, BadCloudsAreRefusedNamingTheField) {
         }
       },
       "scan");
+}
+
+// An organized 3 x 2 ASCII PCD, top row first as cameras write it, one point without a
+// return.
+std::string SmallPcd() {
+  return "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+         "WIDTH 3\nHEIGHT 2\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 6\nDATA ascii\n"
+         "2 0.5 1.0\n2 0 1.0\n2 -0.5 1.0\n"
+         "2 0.5 0.2\nnan nan nan\n2 -0.5 0.2\n";
+}
+
+TEST(ConvertTest, AScanFileIsReadByTheServersReadersKeepingTheFilesPointOrder) {
+  v1::ScanFile file;
+  file.set_format("PCD");
+  file.set_data(SmallPcd());
+  Result<ScanFromWire> got = ScanFromFileProto(file, ConvertLimits());
+  ASSERT_TRUE(got.ok()) << got.status().ToString();
+  EXPECT_EQ(got->scan.width, 3);
+  EXPECT_EQ(got->scan.height, 2);
+  EXPECT_EQ(got->scan.CountValid(), 5);
+  ASSERT_EQ(got->wire_points, 6);
+  // Each of the file's points, by its place in the file, finds its own coordinates.
+  const float z_of_file_point[6] = {1.0f, 1.0f, 1.0f, 0.2f, NAN, 0.2f};
+  const float y_of_file_point[6] = {0.5f, 0.0f, -0.5f, 0.5f, NAN, -0.5f};
+  for (int i = 0; i < 6; ++i) {
+    const int64_t cell = got->WireToScanIndex(i);
+    if (i == 4) {
+      EXPECT_TRUE(cell < 0 || !got->scan.valid[cell]) << "the point without a return";
+      continue;
+    }
+    ASSERT_GE(cell, 0) << i;
+    EXPECT_FLOAT_EQ(got->scan.points[cell].z(), z_of_file_point[i]) << i;
+    EXPECT_FLOAT_EQ(got->scan.points[cell].y(), y_of_file_point[i]) << i;
+  }
+  // The lowest elevation comes first, as for a cloud.
+  EXPECT_LT(got->scan.points[0].z(), got->scan.points[3].z());
+}
+
+TEST(ConvertTest, BadScanFilesAreRefusedNamingTheField) {
+  v1::ScanFile file;
+  file.set_format("pcd");
+  ExpectRefused(ScanFromFileProto(file, ConvertLimits(), "scan_file").status(),
+                "scan_file.data: empty");
+  file.set_data(SmallPcd());
+  file.set_format("xyz");
+  ExpectRefused(ScanFromFileProto(file, ConvertLimits(), "scan_file").status(),
+                "scan_file: unknown scan file format 'xyz'");
+  file.set_format("pcd");
+  file.set_data(SmallPcd().substr(0, 60));
+  ExpectRefused(ScanFromFileProto(file, ConvertLimits(), "scan_file").status(), "scan_file");
+  file.set_data(SmallPcd());
+  ConvertLimits small;
+  small.max_points = 4;
+  ExpectRefused(ScanFromFileProto(file, small, "scan_file").status(), "scan_file");
+  v1::PointCloud cloud;
+  ScanToProto(SmallScan(), &cloud);
+  ExpectRefused(ScanFromCloudOrFile(&cloud, &file, ConvertLimits(), "scan", "scan_file").status(),
+                "scan: set together with scan_file");
+  ExpectRefused(
+      ScanFromCloudOrFile(nullptr, nullptr, ConvertLimits(), "scan", "scan_file").status(),
+      "scan: missing");
+  EXPECT_TRUE(ScanFromCloudOrFile(nullptr, &file, ConvertLimits(), "scan", "scan_file").ok());
+  EXPECT_TRUE(ScanFromCloudOrFile(&cloud, nullptr, ConvertLimits(), "scan", "scan_file").ok());
 }
 
 TEST(ConvertTest, PosesRoundTripAndBadOnesAreRefused) {

@@ -49,4 +49,17 @@ Result<Scan> ReadScanFile(const std::string& path, std::vector<int>* cell_of_fil
                                  "' (expected .3d, .pcd, .ply or .bin)");
 }
 
+Result<Scan> ParseScanFile(std::string_view data, const std::string& format,
+                           const std::string& name, std::vector<int>* cell_of_file_point) {
+  std::string f = format;
+  std::transform(f.begin(), f.end(), f.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (f == "3d") return Parse3dtk(data, name, cell_of_file_point);
+  if (f == "pcd") return ParsePcd(data, name, cell_of_file_point);
+  if (f == "ply") return ParsePly(data, name, cell_of_file_point);
+  if (f == "bin") return ParseKittiBin(data, name, cell_of_file_point);
+  return Status::InvalidArgument(name + ": unknown scan file format '" + format +
+                                 "' (expected 3d, pcd, ply or bin)");
+}
+
 }  // namespace silhouette

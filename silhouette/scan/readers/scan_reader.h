@@ -96,6 +96,12 @@ Result<std::vector<uint32_t>> ReadSemanticKittiLabels(const std::string& path);
 // Picks the reader from the extension (.3d, .pcd, .ply, .bin; any case). Another
 // extension is InvalidArgument naming it.
 Result<Scan> ReadScanFile(const std::string& path, std::vector<int>* cell_of_file_point = nullptr);
+// The same on a file's bytes in memory (a scan file sent over the network): `format` is
+// the extension without its dot ("3d", "pcd", "ply", "bin", any case), `name` stands for
+// the file in messages. No side files (.pose, .ring) are read. InvalidArgument naming
+// the format when it is none of those.
+Result<Scan> ParseScanFile(std::string_view data, const std::string& format,
+                           const std::string& name, std::vector<int>* cell_of_file_point = nullptr);
 
 // Writers used by tools and tests to make fixtures; the readers give back the same
 // grid (points to float precision, 3DTK: 1e-5 m), valid flags and pose. Invalid cells
