@@ -369,18 +369,24 @@ Result<StereoSample> MakeStereoSample(const StereoObject& object,
   // A surface's colour: a shade of one of the object's (object_shade_probability), or
   // any hue at up to `max_saturation`.
   auto room_colour = [&params, &object](std::mt19937_64& rng, double max_saturation) {
+    // Each draw in a statement of its own: the order of a call's arguments (or of an
+    // operator's operands) is the compiler's, and the room must not depend on it. This
+    // order is the one g++ gave the evaluation's published rooms.
     if (std::bernoulli_distribution(params.object_shade_probability)(rng)) {
-      Rgb c = Pick(rng, object.colours) * Uniform(rng, 0.6, 1.4);
+      const double gain = Uniform(rng, 0.6, 1.4);
+      Rgb c = Pick(rng, object.colours) * gain;
       for (int k = 0; k < 3; ++k) {
         c[k] =
             std::clamp(c[k] + Uniform(rng, -params.shade_jitter, params.shade_jitter), 0.0, 255.0);
       }
       return c;
     }
+    const double value = Uniform(rng, params.min_value, params.max_value);
+    const double saturation = Uniform(rng, 0, max_saturation);
+    const double hue = Uniform(rng, 0, 360);
     cv::Mat3f hsv(1, 1,
-                  cv::Vec3f(static_cast<float>(Uniform(rng, 0, 360)),
-                            static_cast<float>(Uniform(rng, 0, max_saturation)),
-                            static_cast<float>(Uniform(rng, params.min_value, params.max_value))));
+                  cv::Vec3f(static_cast<float>(hue), static_cast<float>(saturation),
+                            static_cast<float>(value)));
     cv::Mat3f rgb;
     cv::cvtColor(hsv, rgb, cv::COLOR_HSV2RGB);
     const cv::Vec3f v = rgb(0, 0);
