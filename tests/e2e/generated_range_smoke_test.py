@@ -3,9 +3,10 @@
 of the range evaluation's training scans, tested on 2 of its detection scans) through
 silhouette-eval range-scans, silhouette-server and the silhouette CLI. It checks the
 report's structure and counts, that the person box and the found flag agree with the
-labels read here independently, and that the default-margin detections are a subset of
-the ranking pass; and a tiny lidar64 run whose trained class is exported. It asserts
-nothing on recognition quality.
+labels read here independently, that the default-margin detections are a subset of
+the ranking pass, and the figures of that known run (seeded scans, deterministic training
+and recognition: a change of the pipeline moves them); and a tiny lidar64 run whose
+trained class is exported, with its figures.
 
     generated_range_smoke_test.py --build-dir BUILD --data SHARED_DATA
 
@@ -23,6 +24,8 @@ import subprocess
 import sys
 import tempfile
 import unittest
+
+from known_figures import assert_all_close, assert_close
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCRIPT = os.path.join(HERE, "..", "..", "bench", "generated_range.py")
@@ -90,6 +93,27 @@ class TinyFewShotRun(unittest.TestCase):
         self.assertEqual(len(run["train"]) + len(run["refused"]), 3)
         self.assertIn("| few-shot-3 | ", self.proc.stdout)
 
+    def test_figures_of_the_known_run(self):
+        # Known figures: `bench/generated_range.py --split dev --protocol paper --count 2
+        # --train-scans 3` (two runs alike).
+        p = self.report["protocols"][0]
+        run = p["runs"][0]
+        self.assertEqual(run["refused"], [])
+        self.assertEqual((run["positive_contours"], run["negative_contours"]), (9, 43))
+        assert_close(self, run["training"]["cv_auc"], 0.9974160, "cv_auc")
+        assert_close(self, run["training"]["decision_threshold"], -1.1793687, "threshold")
+        assert_close(self, run["training"]["expected_recall"], 1.0, "expected_recall")
+        self.assertEqual([(r["persons"][0]["points"], r["persons"][0]["found"], r["fp"],
+                           r["contours_considered"]) for r in p["rows"]],
+                         [(573, True, 0, 10), (5601, True, 2, 12)])
+        assert_all_close(self, [r["persons"][0]["best_margin"] for r in p["rows"]],
+                         [3.2025, 2.0005], "best margins", digits=4)
+        assert_all_close(self, [d["margin"] for r in p["rows"] for d in r["decided"]],
+                         [3.2025, 2.0005, 1.0661, 0.8241], "decided margins", digits=4)
+        s = p["summary"]
+        self.assertEqual((s["found"], s["fp"], s["ranking_negatives"]), (2, 2, 20))
+        assert_close(self, s["ranking_auc"], 1.0, "ranking_auc")
+
     def test_scoring_matches_labels(self):
         folder = os.path.join(self.tmp, "scans")
         proc = subprocess.run(
@@ -131,6 +155,15 @@ class TinyLidarRunExportsItsClass(unittest.TestCase):
             # small in its views), the second one trains the class that is exported.
             self.assertEqual((len(run["train"]), len(run["refused"])), (1, 1))
             self.assertNotIn("error", run["training"])
+            # Known figures of this command (two runs alike).
+            self.assertEqual((run["positive_contours"], run["negative_contours"]), (3, 33))
+            assert_close(self, run["training"]["cv_auc"], 1.0, "cv_auc")
+            assert_close(self, run["training"]["decision_threshold"], -2.2468567, "threshold")
+            row = p["rows"][0]
+            self.assertEqual((row["persons"][0]["points"], row["persons"][0]["found"],
+                              row["fp"], row["contours_considered"]), (1185, True, 1, 8))
+            assert_all_close(self, [d["margin"] for d in row["decided"]], [1.0983, 0.6645],
+                             "decided margins", digits=4)
             with open(exported, "rb") as f:
                 self.assertEqual(f.read(16), b"SQLite format 3\x00")
         finally:

@@ -4,8 +4,9 @@
 through silhouette-server and the silhouette CLI. It checks the report's structure and
 counts, that both training scans were accepted (their person indices, given in the
 .pcd file's order, mark the person), that the person box and the found flag agree with
-the labels read here independently, and that the default-margin detections agree with
-the lowered-margin ranking pass. It asserts nothing on recognition quality.
+the labels read here independently, that the default-margin detections agree with the
+lowered-margin ranking pass, and the figures of that known run (fixed scans,
+deterministic training and recognition: a change of the pipeline moves them).
 
     heldout_range_smoke_test.py --build-dir BUILD --data .../heldout_dev/range
 
@@ -23,6 +24,8 @@ import subprocess
 import sys
 import tempfile
 import unittest
+
+from known_figures import assert_all_close, assert_close
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCRIPT = os.path.join(HERE, "..", "..", "bench", "heldout_range.py")
@@ -97,6 +100,30 @@ class TinyRun(unittest.TestCase):
         self.assertNotIn("error", run["training"])
         self.assertGreaterEqual(run["positive_contours"], 2)
         self.assertGreater(run["training"]["model_version"], 0)
+
+    def test_figures_of_the_known_run(self):
+        # Known figures: `bench/heldout_range.py --protocols paperlike-to-wild --max-train 2
+        # --max-test-positives 1 --max-test-negatives 1` (two runs alike).
+        p = self.report["protocols"][0]
+        run = p["runs"][0]
+        self.assertEqual((run["positive_contours"], run["negative_contours"]), (6, 27))
+        assert_close(self, run["training"]["cv_auc"], 0.9063786, "cv_auc")
+        # The calibrated threshold is capped at margin -1.
+        assert_close(self, run["training"]["decision_threshold"], -1.0, "threshold")
+        assert_close(self, run["training"]["expected_recall"], 0.5, "expected_recall")
+        positive, negative = p["rows"]
+        self.assertEqual((positive["persons"][0]["points"], positive["persons"][0]["found"],
+                          positive["fp"], positive["contours_scored"]), (434, True, 0, 6))
+        assert_close(self, positive["persons"][0]["best_margin"], 2.5132, "best margin", digits=4)
+        self.assertEqual((negative["fp"], negative["contours_scored"]), (1, 6))
+        assert_all_close(self, [d["margin"] for r in p["rows"] for d in r["decided"]],
+                         [2.5132, 1.1589], "decided margins", digits=4)
+        assert_all_close(self, positive["ranking_negatives"],
+                         [-2.6999, -3.599, -4.0242, -4.1099, -5.2886], "ranked negatives",
+                         digits=4)
+        s = p["summary"]
+        self.assertEqual((s["found"], s["fp"], s["ranking_negatives"]), (1, 1, 11))
+        assert_close(self, s["ranking_auc"], 1.0, "ranking_auc")
 
     def test_scoring_matches_labels(self):
         p = self.report["protocols"][0]

@@ -21,6 +21,8 @@ import sys
 import tempfile
 import unittest
 
+from known_figures import assert_close
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCRIPT = os.path.join(HERE, "..", "..", "bench", "heldout_stereo.py")
 ARGS = None
@@ -87,12 +89,21 @@ class WholeSet(unittest.TestCase):
                 self.assertAlmostEqual(e["true_scale_m"], truth["max_pairwise_distance_visible_m"])
 
     def test_figures_of_the_current_pipeline(self):
+        # Known figures: `bench/heldout_stereo.py` (two runs alike).
         s = self.report["summary"]
         self.assertEqual((s["train_pairs_refused"], s["correct"], s["false_positives"],
                           s["misses"]), (0, 18, 0, 3))
         self.assertEqual((s["negative_pairs"], s["negatives_answered_none"]), (21, 21))
-        self.assertEqual(s["train_silhouette_measured"], 21)
-        self.assertLess(s["train_silhouette_error_median"], 0.1)
+        self.assertEqual((s["train_silhouette_measured"], s["silhouette_scale_measured"],
+                          s["scale_measured"]), (21, 20, 14))
+        for key, known in (("silhouette_error_median", 0.09143382),
+                           ("silhouette_error_p90", 0.40504753),
+                           ("scale_error_median", 0.17736880),
+                           ("train_silhouette_error_median", 0.03732635),
+                           ("train_silhouette_error_p90", 0.09544142)):
+            assert_close(self, s[key], known, key)
+        self.assertEqual([r["pair"] for r in self.report["rows"] if not r["correct"]],
+                         ["test/kettle/pair001", "test/table/pair000", "test/table/pair002"])
 
 
 class BrokenData(unittest.TestCase):

@@ -4,8 +4,9 @@ sweep) through silhouette-server and the silhouette CLI, once with the server's
 first-start class and once with that class exported and imported (--class-file). It
 checks the report's structure, that the persons and their boxes agree with the .label
 file read here independently, that found and fp agree with the decided detections and
-those boxes, that the ranking pass contains the decided detections, and that both runs
-answer the same. It asserts nothing on recognition quality.
+those boxes, that the ranking pass contains the decided detections, that both runs
+answer the same, and the figures of that known run (the shipped class on a fixed frame:
+a change of the pipeline or of models/person.class moves them).
 
     real_range_smoke_test.py --build-dir BUILD --data .../shared/data
 
@@ -23,6 +24,8 @@ import subprocess
 import sys
 import tempfile
 import unittest
+
+from known_figures import assert_all_close, assert_close
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 BENCH = os.path.join(HERE, "..", "..", "bench")
@@ -153,6 +156,23 @@ class OneFrame(unittest.TestCase):
         s = r["summary"]
         self.assertEqual((s["frames"], s["persons"], s["found"], s["fp"]),
                          (1, row["persons"], row["found"], row["fp"]))
+
+    def test_figures_of_the_known_run(self):
+        # Known figures: `bench/real_range.py --frames semantickitti_000000` (two runs
+        # alike): neither scored person becomes a contour, one false positive.
+        r = self.reports[0]
+        self.assertEqual((r["class"]["num_examples"], r["class"]["num_positive_contours"],
+                          r["class"]["num_negative_contours"]), (161, 451, 3469))
+        row = r["rows"][0]
+        self.assertEqual((row["persons"], row["found"], row["fp"], row["contours_scored"]),
+                         (2, 0, 1, 11))
+        self.assertEqual([d["num_points"] for d in row["decided"]], [472])
+        assert_all_close(self, [d["margin"] for d in row["decided"]], [1.4844], "decided",
+                         digits=4)
+        assert_all_close(self, [d["margin"] for d in row["ranked"][:3]],
+                         [1.4844, -3.0942, -3.2604], "best ranked margins", digits=4)
+        assert_all_close(self, [q["nearest_contour_m"] for q in row["person_rows"]
+                                if q["scored"]], [15.404, 14.734], "nearest contours", digits=3)
 
     def test_imported_class_answers_the_same(self):
         a, b = (r["rows"][0] for r in self.reports)

@@ -81,29 +81,40 @@ class FloorEvaluationTest : public ::testing::Test {
   std::optional<sim::MeshCatalog> catalog_;
 };
 
-TEST_F(FloorEvaluationTest, SmallRunGivesEveryCaseWithFiguresInRange) {
+// Known figures of this small run (SmallOptions(); seeded, the same with 1 and 2 threads,
+// checked below): per case the points scored, the summed TP / FP / FN (P, R and F1 follow
+// from them) and the points left out (KITTI's unlabelled and vegetation floor points).
+TEST_F(FloorEvaluationTest, SmallRunGivesEveryCaseItsKnownCounts) {
   Result<FloorReport> r = RunFloorEvaluation(*catalog_, SmallOptions(), {});
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_TRUE(r->kitti_missing.empty()) << r->kitti_missing;
   ASSERT_EQ(r->cases.size(), 5u);  // flat, tilted, uneven; KITTI preset and paper
+  struct Known {
+    const char* name;
+    int scans, points, tp, fp, fn, ignored;
+  };
+  const Known known[] = {
+      {"generated, flat floor", 2, 90500, 38717, 424, 360, 0},
+      {"generated, tilted floor", 2, 90500, 40881, 381, 354, 0},
+      {"generated, uneven floor", 2, 90500, 39684, 419, 351, 0},
+      // Every point of the scan is scored.
+      {"SemanticKITTI 000000", 1, 123389, 80733, 957, 1343, 7006},
+      {"SemanticKITTI 000000", 1, 123389, 78398, 1245, 3678, 6621},
+  };
   for (size_t i = 0; i < r->cases.size(); ++i) {
     const FloorCase& c = r->cases[i];
-    EXPECT_EQ(c.scans, i < 3 ? 2 : 1) << c.name;
-    EXPECT_GT(c.points, 0) << c.name;
-    EXPECT_GT(c.score.true_positives + c.score.false_negatives, 0) << c.name;
-    EXPECT_LE(c.score.true_positives + c.score.false_negatives + c.score.false_positives +
-                  c.score.ignored,
-              c.points)
-        << c.name;
-    for (double v : {c.score.precision(), c.score.recall(), c.score.f1()}) {
-      EXPECT_GE(v, 0) << c.name;
-      EXPECT_LE(v, 1) << c.name;
-    }
-    EXPECT_GE(c.ms_per_scan, 0) << c.name;
+    SCOPED_TRACE(c.name + " / " + c.labeller);
+    EXPECT_EQ(c.name, known[i].name);
+    EXPECT_EQ(c.scans, known[i].scans);
+    EXPECT_EQ(c.points, known[i].points);
+    EXPECT_EQ(c.score.true_positives, known[i].tp);
+    EXPECT_EQ(c.score.false_positives, known[i].fp);
+    EXPECT_EQ(c.score.false_negatives, known[i].fn);
+    EXPECT_EQ(c.score.ignored, known[i].ignored);
+    EXPECT_GE(c.ms_per_scan, 0);
   }
-  EXPECT_EQ(r->cases[0].name, "generated, flat floor");
   EXPECT_EQ(r->cases[3].labeller, "KittiHdl64()");
-  EXPECT_EQ(r->cases[3].points, 123389);  // every point of the scan is scored
+  EXPECT_EQ(r->cases[4].labeller, "Params{} (paper)");
 
   // The counts depend on the seed alone, not on the number of threads.
   FloorEvalOptions one = SmallOptions();

@@ -34,7 +34,13 @@ TEST(RealScanSegmentationTest, GeneratedRoomHasFloorContoursAndThreePanels) {
   EXPECT_NEAR(r->floor_points, true_floor, 0.05 * true_floor);
   EXPECT_EQ(r->floor_points + r->ceiling_points + r->wall_points + r->object_points,
             r->valid_points);
-  EXPECT_GE(r->contours, 2);  // the person and the box at least
+  // Known figures of this seeded scene (MakeDemoScene(2, 7), seed 7): the labels' counts,
+  // the image and the contours (the person and the box among them).
+  EXPECT_EQ(r->floor_points, 21189);
+  EXPECT_EQ(r->ceiling_points, 14166);
+  EXPECT_EQ(r->wall_points, 8800);
+  EXPECT_EQ(r->image_size, cv::Size(726, 486));
+  EXPECT_EQ(r->contours, 6);
   EXPECT_EQ(r->picture.cols, r->image_size.width);
   EXPECT_GT(r->picture.rows, 3 * r->image_size.height);  // label grid + three image panels
   EXPECT_GT(r->times.Get(kStageRendering), 0.0);
@@ -49,9 +55,13 @@ TEST(RealScanSegmentationTest, RealThreeDtkScanAndErrorsNameTheFile) {
   if (std::filesystem::exists(real)) {
     Result<RealScanSegmentation> r = SegmentRealScan(real, Segmenter::Params{});
     ASSERT_TRUE(r.ok()) << r.status().ToString();
-    EXPECT_GT(r->valid_points, 10000);
-    EXPECT_GT(r->floor_points, 0);
-    EXPECT_GT(r->contours, 0);
+    // Known figures (also the row of `silhouette-eval segment` on it).
+    EXPECT_EQ(r->valid_points, 79879);
+    EXPECT_EQ(r->floor_points, 20631);
+    EXPECT_EQ(r->ceiling_points, 6699);
+    EXPECT_EQ(r->wall_points, 22493);
+    EXPECT_EQ(r->image_size, cv::Size(725, 469));
+    EXPECT_EQ(r->contours, 21);
   }
   Result<RealScanSegmentation> missing = SegmentRealScan("/nonexistent/x.pcd", {});
   ASSERT_FALSE(missing.ok());

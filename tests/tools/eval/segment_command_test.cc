@@ -1,5 +1,6 @@
-// Runs the built `silhouette-eval segment` on a fixture scan written as PCD: the table
-// on stdout and in --output, and a failed --output write reported as an error.
+// Runs the built `silhouette-eval segment` on a fixture scan written as PCD and on a real
+// 3DTK scan of the shared data: the known figures of each row, the table on stdout and in
+// --output, and a failed --output write reported as an error.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -42,12 +43,29 @@ TEST_F(SegmentCommandTest, TableGoesToStdoutAndOutput) {
   EXPECT_EQ(testing::MarkdownCells(header).front(), "scan");
   const std::vector<std::string> cells = testing::MarkdownCells(row);
   ASSERT_EQ(cells.size(), testing::MarkdownCells(header).size()) << row;
-  EXPECT_EQ(cells[0], "room.pcd");
-  EXPECT_EQ(cells[1], "121 x 81");  // FixtureGrid
+  // Known figures of `silhouette-eval segment room.pcd` (WallFloorBoxScene in FixtureGrid;
+  // the last four columns are times): points, floor / ceiling / wall %, image, contours.
+  EXPECT_TRUE(
+      testing::FiguresMatch(testing::JoinColumns({cells}, {0, 1, 2, 3, 4, 5, 6, 7}),
+                            {"room.pcd | 121 x 81 | 9801 | 23.1 | 0.0 | 63.3 | 65 x 90 | 1"}));
   std::ifstream in(Path("table.md"));
   std::stringstream file;
   file << in.rdbuf();
   EXPECT_EQ(file.str(), run.out);
+}
+
+TEST_F(SegmentCommandTest, RealThreeDtkScanGivesItsKnownRow) {
+  const std::string scan =
+      std::string(SILHOUETTE_SHARED_DATA) + "/lidar_3dtk_example_scans/scan000.3d";
+  if (!std::filesystem::exists(scan)) GTEST_SKIP() << "no 3DTK scan at " << scan;
+  const testing::BinaryRun run = testing::RunBuiltBinary("silhouette-eval", "segment " + scan);
+  ASSERT_EQ(run.exit_code, 0) << run.out;  // data present: it must load
+  // Known figures: `silhouette-eval segment ../shared/data/lidar_3dtk_example_scans/scan000.3d`.
+  const std::vector<std::string> row = testing::LinesStartingWith(run.out, "| scan000.3d |");
+  ASSERT_EQ(row.size(), 1u) << run.out;
+  EXPECT_TRUE(testing::FiguresMatch(
+      testing::JoinColumns({testing::MarkdownCells(row[0])}, {0, 1, 2, 3, 4, 5, 6, 7}),
+      {"scan000.3d | 360 x 226 | 79879 | 25.8 | 8.4 | 28.2 | 725 x 469 | 21"}));
 }
 
 TEST_F(SegmentCommandTest, UnwritableOutputIsAnError) {

@@ -215,22 +215,26 @@ TEST(RunStereoEvaluationTest, TinySetCountsEveryPairOnce) {
   };
   EXPECT_EQ(outcome(0), (std::vector<int>{0, 0, 2, 2, 0}));  // thesis
   EXPECT_EQ(outcome(1), (std::vector<int>{2, 0, 0, 2, 0}));  // fused
-  // Shape context answers whenever some class's colours segment anything, and whether a
-  // speck in an empty room does depends on the build's floating point: its positives
-  // only.
-  const std::vector<int> shape_context = outcome(2);
-  EXPECT_EQ(std::vector<int>(shape_context.begin(), shape_context.begin() + 3),
-            (std::vector<int>{2, 0, 0}));
-  EXPECT_NEAR(r->silhouette_scale_overall.median_percent, 4.74, 0.05);
+  // Shape context answers whenever some class's colours segment anything: a speck in one
+  // empty room is answered too (the same with g++ and clang since the rooms' colours are
+  // drawn in a fixed order, tools/sim/stereo_scenes.cc).
+  EXPECT_EQ(outcome(2), (std::vector<int>{2, 0, 0, 1, 1}));
+  // Known scale errors of the same run (median over both pairs, in %), to 1e-4 relative:
+  // the silhouette scale's and D's.
+  EXPECT_NEAR(r->silhouette_scale_overall.median_percent, 4.7360942, 4.7360942 * 1e-4);
+  EXPECT_NEAR(r->scale_overall.median_percent, 80.944251, 80.944251 * 1e-4);
   EXPECT_EQ(r->training_examples.at("cup"), 2);
   EXPECT_EQ(r->training_examples.at("bottle"), 2);
   // Both objects stand within 2 m at the base step: every pair counts for the scale.
   EXPECT_EQ(r->silhouette_scale_overall.pairs, 2);
   EXPECT_EQ(r->scale_overall.pairs, 2);
-  EXPECT_LE(r->silhouette_scale_overall.measured, 2);
+  EXPECT_EQ(r->silhouette_scale_overall.measured, 2);
+  EXPECT_EQ(r->scale_overall.measured, 2);
   ASSERT_TRUE(r->fitted);
   EXPECT_EQ(r->fused_fit.pairs, 4);  // one validation room per positive and per negative
-  EXPECT_GE(r->fused_fit.correct, r->fused_fit.base_correct);
+  // The weights in use answer all four validation pairs, so the fit keeps them.
+  EXPECT_EQ(r->fused_fit.base_correct, 4);
+  EXPECT_EQ(r->fused_fit.correct, 4);
   std::ifstream header(o.write_fit);
   std::stringstream text;
   text << header.rdbuf();

@@ -1,5 +1,6 @@
 // Runs the built `silhouette-sim scene` and reads back what it wrote: the scan through
-// the library's readers, the labels file, and the table of placed objects it prints.
+// the library's readers, the labels file, and the table of placed objects it prints; and
+// the known figures of each seeded run (objects, points, ranges, models, label counts).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -15,6 +16,7 @@
 #include "silhouette/scan/readers/scan_reader.h"
 #include "silhouette/synth/synthetic_scanner.h"
 #include "tests/testing/built_binary.h"
+#include "tests/testing/markdown_table.h"
 #include "tools/sim/scan_labels.h"
 
 namespace silhouette::sim {
@@ -31,6 +33,24 @@ std::string ReadAll(const std::string& path) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// The lines the command printed after its first ("wrote ...", which holds times): the
+// table of placed objects, header first.
+std::vector<std::string> ObjectTable(const std::string& out) {
+  std::vector<std::string> lines;
+  std::istringstream in(out);
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) lines.push_back(line);
+  return lines;
+}
+
+// Cells per SurfaceKind (none, floor, ceiling, wall, object) of a labels file.
+std::vector<int> KindCounts(const std::vector<CellLabel>& labels) {
+  std::vector<int> counts(5, 0);
+  for (const CellLabel& l : labels) ++counts.at(static_cast<int>(l.kind));
+  return counts;
 }
 
 class SceneCommandTest : public ::testing::Test {
@@ -62,6 +82,16 @@ TEST_F(SceneCommandTest, WritesAScanWithMatchingLabels) {
   Result<std::vector<CellLabel>> labels = ReadLabels(Path("a.labels"));
   ASSERT_TRUE(labels.ok());
   ASSERT_EQ(labels->size(), static_cast<size_t>(scan->size()));
+  // Known figures of this command: the person stands hidden behind a door (0 points).
+  EXPECT_NE(run.out.find("181x250, 45250 valid points;"), std::string::npos) << run.out;
+  EXPECT_TRUE(testing::FiguresMatch(
+      ObjectTable(run.out),
+      {"instance\tclass\tpoints\trange_m\tmodel",
+       "1\tperson\t0\t5.54\tperson/Reallusion__female03/female03.obj",
+       "2\tdoor\t980\t2.53\tdoor/KatorLegaz__exterior-door-01/exterior-door-01.obj",
+       "3\tdoor\t3369\t2.42\tdoor/Scopia__double_door_2/double_door_2.obj",
+       "4\tdoor\t830\t4.01\tdoor/KatorLegaz__exterior-door-01/exterior-door-01.obj"}));
+  EXPECT_EQ(KindCounts(*labels), (std::vector<int>{0, 19792, 12251, 8028, 5179}));
   // The printed table: "instance<TAB>class<TAB>points<TAB>range_m<TAB>model".
   std::map<int, std::string> printed_class;
   std::map<int, int> printed_points;
@@ -153,6 +183,16 @@ TEST_F(SceneCommandTest, Lidar64WritesARingCloudThatReadsBackOneRowPerRing) {
   ASSERT_TRUE(labels.ok());
   ASSERT_EQ(labels->size(), cell_of_point.size());
   EXPECT_EQ(scan->CountValid(), static_cast<int>(cell_of_point.size()));
+  // Known figures of this command.
+  EXPECT_NE(run.out.find("2048x64, 131072 valid points;"), std::string::npos) << run.out;
+  EXPECT_TRUE(testing::FiguresMatch(
+      ObjectTable(run.out),
+      {"instance\tclass\tpoints\trange_m\tmodel",
+       "1\tperson\t3227\t2.14\tperson/Reallusion__holdingMale01/holdingMale01.obj",
+       "2\tchair\t609\t3.01\tchair/Scopia__chair4/chair4.obj",
+       "3\tdoor\t6656\t2.65\tdoor/Scopia__glass_door/glass_door.obj",
+       "4\tlamp\t0\t4.12\tlamp/Scopia__ceiling-lamp/ceiling-lamp.obj"}));
+  EXPECT_EQ(KindCounts(*labels), (std::vector<int>{0, 16409, 0, 104171, 10492}));
   const auto objects = PrintedObjects(run.out);
   ASSERT_TRUE(objects.count(1));
   EXPECT_EQ(objects.at(1).first, "person");
@@ -167,7 +207,6 @@ TEST_F(SceneCommandTest, Lidar64WritesARingCloudThatReadsBackOneRowPerRing) {
   }
   EXPECT_GT(walls, 0) << "a room";
   for (const auto& [id, object] : objects) EXPECT_EQ(counted[id], object.second) << id;
-  EXPECT_GT(counted[1], 50) << "the person";
 }
 
 TEST_F(SceneCommandTest, Lidar64OutdoorHasNoWallsNorCeiling) {
@@ -185,9 +224,19 @@ TEST_F(SceneCommandTest, Lidar64OutdoorHasNoWallsNorCeiling) {
     floor += l.kind == SurfaceKind::kFloor;
     objects += l.kind == SurfaceKind::kObject;
   }
-  EXPECT_GT(floor, 30000);
-  EXPECT_GT(objects, 0);
-  EXPECT_EQ(PrintedObjects(run.out).at(1).first, "person");
+  // Known figures of this command.
+  EXPECT_EQ(floor, 110643);
+  EXPECT_EQ(objects, 2187);
+  EXPECT_NE(run.out.find("2048x64, 112830 valid points;"), std::string::npos) << run.out;
+  EXPECT_TRUE(testing::FiguresMatch(
+      ObjectTable(run.out),
+      {"instance\tclass\tpoints\trange_m\tmodel",
+       "1\tperson\t152\t14.97\tperson/KatorLegaz__male-01-suit/male-01-suit.obj",
+       "2\trobot\t218\t12.34\trobot/RobotExpressive_bindpose.obj",
+       "3\tdoor\t718\t11.03\tdoor/KatorLegaz__exterior-door-03/exterior-door-03.obj",
+       "4\ttable\t36\t11.93\ttable/KatorLegaz__cafe-table/cafe-table.obj",
+       "5\tdesk\t513\t6.06\tdesk/BlendSwap-CC-0__lbDesk/lbDesk.obj",
+       "6\tdesk\t550\t6.92\tdesk/Scopia__kids_desk_table/kids_desk_table.obj"}));
 }
 
 TEST_F(SceneCommandTest, BadArgumentsFail) {
