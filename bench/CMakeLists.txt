@@ -15,7 +15,7 @@ if(SILHOUETTE_BUILD_SERVICE)
   target_link_libraries(silhouette_load_setup PUBLIC silhouette_proto_convert silhouette_synth)
   add_executable(silhouette-load load_client.cc)
   target_include_directories(silhouette-load PRIVATE ${PROJECT_SOURCE_DIR})
-  target_link_libraries(silhouette-load PRIVATE silhouette_load_setup CLI11::CLI11)
+  target_link_libraries(silhouette-load PRIVATE silhouette_load_setup silhouette_scan CLI11::CLI11)
   # The soak benchmark (not in CI): starts silhouette-server itself, mixed load
   # for 10 minutes. Its stereo pairs are the tests' drawn ones.
   add_executable(silhouette-soak soak.cc ${PROJECT_SOURCE_DIR}/tests/testing/stereo_fixtures.cc

@@ -14,6 +14,7 @@
 
 #include "bench/load_setup.h"
 #include "proto/convert.h"
+#include "silhouette/scan/readers/scan_reader.h"
 #include "silhouette/synth/demo_scenes.h"
 #include "silhouette/v1/silhouette.grpc.pb.h"
 
@@ -23,6 +24,7 @@ int main(int argc, char** argv) {
   std::string server = "127.0.0.1:50051";
   int concurrency = 4, requests = 400, warmup = 10;
   bool setup = false;
+  std::string scan_file;
   CLI::App app{"silhouette-load: RecognizeScan load client (loopback)"};
   app.add_option("--server", server, "host:port, or ipv4:A:P,A:P,... for several replicas")
       ->capture_default_str();
@@ -34,6 +36,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 100000));
   app.add_option("--warmup", warmup, "Unmeasured requests first")->capture_default_str();
   app.add_flag("--setup", setup, "Create and train classes person, box, cylinder first");
+  app.add_option("--scan", scan_file,
+                 "Send this scan file (.pcd .ply .3d .bin) instead of a demo room")
+      ->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
 
   grpc::ChannelArguments args;
@@ -50,12 +55,22 @@ int main(int argc, char** argv) {
     }
   }
 
-  // The measured scan: a demo room not used for training.
-  const DemoScene scene = MakeDemoScene(0, 777);
-  Result<SyntheticScan> scan = SyntheticScanner({}).Capture(scene.scene, scene.scanner_pose, 1);
-  if (!scan.ok()) return 1;
+  // The measured scan: a demo room not used for training, or the file given (as a cloud,
+  // as the CLI sends it).
   v1::RecognizeScanRequest req;
-  ScanToProto(scan->scan, req.mutable_scan());
+  if (!scan_file.empty()) {
+    Result<Scan> scan = ReadScanFile(scan_file);
+    if (!scan.ok()) {
+      std::fprintf(stderr, "error: %s\n", scan.status().ToString().c_str());
+      return 1;
+    }
+    ScanToProto(*scan, req.mutable_scan());
+  } else {
+    const DemoScene scene = MakeDemoScene(0, 777);
+    Result<SyntheticScan> scan = SyntheticScanner({}).Capture(scene.scene, scene.scanner_pose, 1);
+    if (!scan.ok()) return 1;
+    ScanToProto(scan->scan, req.mutable_scan());
+  }
 
   std::atomic<int> next{0}, errors{0};
   std::vector<double> latencies(requests);
@@ -95,7 +110,8 @@ int main(int argc, char** argv) {
     return latencies[std::min<size_t>(latencies.size() - 1, p * latencies.size())];
   };
   std::printf("requests %d  concurrency %d  errors %d  scan %dx%d (%zu bytes)\n", requests,
-              concurrency, errors.load(), scan->scan.width, scan->scan.height, req.ByteSizeLong());
+              concurrency, errors.load(), req.scan().width(), req.scan().height(),
+              req.ByteSizeLong());
   std::printf("p50 %.2f ms  p90 %.2f ms  p99 %.2f ms  max %.2f ms  throughput %.1f scans/s\n",
               pct(0.5), pct(0.9), pct(0.99), latencies.back(), requests / seconds);
   return errors.load() == 0 ? 0 : 1;

@@ -11,9 +11,11 @@ packages=(
 )
 if [[ "${1:-}" == "--test" ]]; then
   # postgresql: the server postgres_store_test starts (initdb, postgres) for each test.
-  # python3: tests/e2e/heldout_range_smoke_test.py (bench/heldout_range.py).
+  # python3: tests/e2e/heldout_range_smoke_test.py (bench/heldout_range.py); the rest of
+  # the python3 packages: the Python client's tests (client/python: a venv, pip, pytest).
   packages+=(libgtest-dev libgmock-dev libbenchmark-dev sqlite3 openssl clang libclang-rt-14-dev postgresql
-    python3)
+    python3 python3-venv python3-pip python3-grpcio python3-protobuf python3-numpy python3-pytest
+    python3-tqdm)
 fi
 SUDO=""
 if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi

@@ -89,3 +89,10 @@ if(SILHOUETTE_PYTHON3)
   add_test(NAME grafana_dashboard_check_test
            COMMAND ${SILHOUETTE_PYTHON3} -B ${PROJECT_SOURCE_DIR}/deploy/grafana/check_dashboard_test.py)
 endif()
+
+# The Python client (client/python) against the real server: installed into a fresh
+# virtualenv with pip (no package index), then its pytest suite.
+add_test(NAME python_client_test
+         COMMAND ${PROJECT_SOURCE_DIR}/client/python/tests/run.sh
+                 ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/python_client)
+set_tests_properties(python_client_test PROPERTIES TIMEOUT 900)
