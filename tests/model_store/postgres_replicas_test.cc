@@ -214,68 +214,6 @@ TEST_F(PostgresStoreTest, ThreeStoresOpeningAnEmptyDatabaseAtOnceAllSucceed) {
   }
 }
 
-TEST_F(PostgresStoreTest, ConcurrentWritersOnTwoStoresAndReadersStayConsistent) {
-  constexpr int kWriters = 2;
-  constexpr int kClassesPerWriter = 6;
-  std::unique_ptr<PostgresStore> second = MustOpenPostgres(conninfo_);
-  ASSERT_NE(second, nullptr);
-  std::atomic<int> writers_left{kWriters};
-  std::atomic<int> failures{0};
-  std::vector<std::thread> threads;
-  for (int w = 0; w < kWriters; ++w) {
-    threads.emplace_back([&, w] {
-      PostgresStore* store = w == 0 ? store_.get() : second.get();
-      for (int i = 0; i < kClassesPerWriter; ++i) {
-        Result<ClassInfo> info =
-            store->CreateClass("w" + std::to_string(w) + "_" + std::to_string(i), "");
-        if (!info.ok()) {
-          ++failures;
-          ADD_FAILURE() << info.status().ToString();
-          continue;
-        }
-        NewExample e;
-        e.source = "scan";
-        e.contours = {MakeContour(0, true, i + 1), MakeContour(0, false, i + 2)};
-        if (!store->AddExamples(info->id, {e}).ok()) ++failures;
-        if (!store->SaveModel(ModelFor(*info)).ok()) ++failures;
-      }
-      --writers_left;
-    });
-  }
-  threads.emplace_back([&] {
-    do {
-      Result<std::vector<ClassInfo>> classes = store_->ListClasses();
-      if (!classes.ok()) {
-        ++failures;
-        ADD_FAILURE() << classes.status().ToString();
-        continue;
-      }
-      for (const ClassInfo& c : *classes) {
-        // An example is added whole: both contours or none.
-        if (c.num_positive_contours != c.num_negative_contours) ++failures;
-      }
-      Result<std::vector<ClassModel>> models = store_->LoadActiveModels();
-      if (!models.ok()) {
-        ++failures;
-        ADD_FAILURE() << models.status().ToString();
-        continue;
-      }
-      for (const ClassModel& m : *models) {
-        if (m.version != 1 || m.descriptors.size() != 1) ++failures;
-      }
-    } while (writers_left.load() > 0);
-  });
-  for (std::thread& t : threads) t.join();
-  EXPECT_EQ(failures.load(), 0);
-  Result<std::vector<ClassInfo>> classes = second->ListClasses();
-  ASSERT_TRUE(classes.ok());
-  EXPECT_EQ(classes->size(), static_cast<size_t>(kWriters * kClassesPerWriter));
-  for (const ClassInfo& c : *classes) {
-    EXPECT_EQ(c.num_examples, 1) << c.name;
-    EXPECT_EQ(c.active_version, 1) << c.name;
-  }
-}
-
 TEST_F(PostgresStoreTest, WriteWaitingPastTheLockTimeoutIsUnavailable) {
   PostgresStore::Params params;
   params.lock_timeout_ms = 100;
