@@ -1,6 +1,11 @@
 # silhouette-client, the Python package: the wheel lands in <build>/python/. Debian's
 # python3 (its grpcio, protobuf, numpy), never a pyenv or virtualenv found first on PATH.
-find_program(SILHOUETTE_PYTHON3 NAMES python3 HINTS /usr/bin REQUIRED)
+# Without python3 (the server's container build stage) there is no wheel to build.
+find_program(SILHOUETTE_PYTHON3 NAMES python3 HINTS /usr/bin)
+if(NOT SILHOUETTE_PYTHON3)
+  message(STATUS "python3 not found: the silhouette-client wheel is not built")
+  return()
+endif()
 file(GLOB_RECURSE SILHOUETTE_PY_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/silhouette_client/*.py
   ${CMAKE_CURRENT_SOURCE_DIR}/build_backend/*.py)
