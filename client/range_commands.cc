@@ -1,5 +1,7 @@
 #include "client/range_commands.h"
 
+#include <google/protobuf/util/json_util.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -8,9 +10,11 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "client/annotate.h"
+#include "client/bag_clouds.h"
 #include "proto/convert.h"
 #include "silhouette/scan/organizer.h"
 #include "silhouette/scan/readers/scan_reader.h"
@@ -132,12 +136,47 @@ Result<std::vector<double>> ParseNumbers(const std::string& text, size_t n,
   return v;
 }
 
+// Sends a recognition request: unary, or in chunks (RecognizeScanStream) when it would
+// pass the message size limit or `force_stream`.
+grpc::Status SendRecognize(const GlobalFlags& g, const std::shared_ptr<grpc::Channel>& channel,
+                           const v1::RecognizeScanRequest& req, bool force_stream,
+                           v1::RecognizeScanResponse* resp) {
+  grpc::ClientContext ctx;
+  PrepareCall(ctx, g);
+  const bool stream = force_stream || req.ByteSizeLong() + (1 << 16) >
+                                          (static_cast<size_t>(g.max_message_mb) << 20);
+  auto recog = v1::Recognition::NewStub(channel);
+  if (!stream) return recog->RecognizeScan(&ctx, req, resp);
+  auto writer = recog->RecognizeScanStream(&ctx, resp);
+  const std::string& data = req.scan().data();
+  const size_t chunk = 1 << 20;
+  v1::RecognizeScanChunk first;
+  *first.mutable_scan() = req.scan();
+  first.mutable_scan()->set_data(data.substr(0, chunk));
+  *first.mutable_options() = req.options();
+  bool ok = writer->Write(first);
+  for (size_t off = chunk; ok && off < data.size(); off += chunk) {
+    v1::RecognizeScanChunk more;
+    more.mutable_scan()->set_data(data.substr(off, chunk));
+    ok = writer->Write(more);
+  }
+  writer->WritesDone();
+  return writer->Finish();
+}
+
+bool IsBag(const std::string& path) { return std::filesystem::path(path).extension() == ".bag"; }
+
 }  // namespace
 
 RangeCommands::RangeCommands(CLI::App& app) {
-  recognize_ =
-      app.add_subcommand("recognize", "Recognise objects in a scan file (.3d .pcd .ply .bin)");
-  recognize_->add_option("FILE", scan_file_, "Scan file")->required()->check(CLI::ExistingFile);
+  recognize_ = app.add_subcommand(
+      "recognize", "Recognise objects in a scan file (.3d .pcd .ply .bin) or a ROS bag (.bag)");
+  recognize_->add_option("FILE", scan_file_, "Scan file, or a ROS 1 bag with --topic")
+      ->required()
+      ->check(CLI::ExistingFile);
+  recognize_->add_option("--topic", bag_topic_,
+                         "With a .bag: the sensor_msgs/PointCloud2 topic; prints one JSON line "
+                         "per message");
   recognize_->add_option("--class", only_classes_, "Only try these classes (repeatable)");
   recognize_->add_option("--descriptor", descriptors_, "Only use these descriptors (repeatable)");
   recognize_->add_option("--min-margin", min_margin_, "Report when score - threshold >= this")
@@ -194,43 +233,28 @@ int RangeCommands::Run(const GlobalFlags& g, const std::shared_ptr<grpc::Channel
   return 0;
 }
 
+v1::RecognizeOptions RangeCommands::Options() const {
+  v1::RecognizeOptions opts;
+  for (const auto& c : only_classes_) opts.add_classes(c);
+  for (const auto& d : descriptors_) opts.add_descriptors(d);
+  opts.set_min_margin(min_margin_);
+  opts.set_return_range_image(!annotate_path_.empty());
+  return opts;
+}
+
 int RangeCommands::Recognize(const GlobalFlags& g,
                              const std::shared_ptr<grpc::Channel>& channel) const {
+  if (IsBag(scan_file_)) return RecognizeBag(g, channel);
+  if (!bag_topic_.empty()) {
+    return Fail(Status::InvalidArgument("--topic: only for a .bag file, not " + scan_file_));
+  }
   Result<Scan> scan = LoadScan(scan_file_, optical_);
   if (!scan.ok()) return Fail(scan.status());
   v1::RecognizeScanRequest req;
   ScanToProto(*scan, req.mutable_scan());
-  v1::RecognizeOptions* opts = req.mutable_options();
-  for (const auto& c : only_classes_) opts->add_classes(c);
-  for (const auto& d : descriptors_) opts->add_descriptors(d);
-  opts->set_min_margin(min_margin_);
-  opts->set_return_range_image(!annotate_path_.empty());
+  *req.mutable_options() = Options();
   v1::RecognizeScanResponse resp;
-  grpc::ClientContext ctx;
-  PrepareCall(ctx, g);
-  const bool stream = force_stream_ || req.ByteSizeLong() + (1 << 16) >
-                                           (static_cast<size_t>(g.max_message_mb) << 20);
-  auto recog = v1::Recognition::NewStub(channel);
-  grpc::Status s;
-  if (stream) {
-    auto writer = recog->RecognizeScanStream(&ctx, &resp);
-    const std::string data = req.scan().data();
-    const size_t chunk = 1 << 20;
-    v1::RecognizeScanChunk first;
-    *first.mutable_scan() = req.scan();
-    first.mutable_scan()->set_data(data.substr(0, chunk));
-    *first.mutable_options() = req.options();
-    bool ok = writer->Write(first);
-    for (size_t off = chunk; ok && off < data.size(); off += chunk) {
-      v1::RecognizeScanChunk more;
-      more.mutable_scan()->set_data(data.substr(off, chunk));
-      ok = writer->Write(more);
-    }
-    writer->WritesDone();
-    s = writer->Finish();
-  } else {
-    s = recog->RecognizeScan(&ctx, req, &resp);
-  }
+  const grpc::Status s = SendRecognize(g, channel, req, force_stream_, &resp);
   if (!s.ok()) return Fail(s);
   if (!annotate_path_.empty()) {
     if (Status a = WriteAnnotatedImage(resp, 0, annotate_path_); !a.ok()) return Fail(a);
@@ -258,6 +282,47 @@ int RangeCommands::Recognize(const GlobalFlags& g,
   for (const auto& t : resp.timings()) std::printf(" %s %.2f ms", t.stage().c_str(), t.ms());
   std::printf("\n");
   return 0;
+}
+
+int RangeCommands::RecognizeBag(const GlobalFlags& g,
+                                const std::shared_ptr<grpc::Channel>& channel) const {
+  if (bag_topic_.empty()) return Fail(Status::InvalidArgument("--topic: needed for a .bag file"));
+  if (!annotate_path_.empty()) {
+    return Fail(Status::InvalidArgument("--annotate: not for a .bag file (one image per scan)"));
+  }
+  if (optical_) {
+    return Fail(Status::InvalidArgument(
+        "--optical-frame: not for a .bag file (a cloud is sent as it was published)"));
+  }
+  v1::RecognizeScanRequest req;
+  *req.mutable_options() = Options();
+  int failed = 0;
+  const Status read = ForEachBagCloud(scan_file_, bag_topic_, [&](const BagCloud& item) {
+    *req.mutable_scan() = item.cloud;
+    v1::RecognizeScanResponse resp;
+    const grpc::Status s = SendRecognize(g, channel, req, force_stream_, &resp);
+    nlohmann::json line = {{"message", item.index},
+                           {"stamp", item.stamp_s},
+                           {"seq", item.seq},
+                           {"frame_id", item.cloud.frame_id()},
+                           {"topic", bag_topic_}};
+    if (s.ok()) {
+      std::string response;
+      google::protobuf::util::JsonPrintOptions opts;
+      opts.preserve_proto_field_names = true;
+      (void)google::protobuf::util::MessageToJsonString(resp, &response, opts);
+      line["response"] = nlohmann::json::parse(response);
+    } else {
+      ++failed;
+      line["error"] = {{"code", StatusCodeName(static_cast<StatusCode>(s.error_code()))},
+                       {"message", s.error_message()}};
+    }
+    std::cout << line.dump() << "\n" << std::flush;
+    return true;
+  });
+  if (!read.ok()) return Fail(read);
+  // As for `examples add`: the messages the server took are answered, the command fails.
+  return failed > 0 ? 1 : 0;
 }
 
 int RangeCommands::AddExamples(const GlobalFlags& g,

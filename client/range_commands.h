@@ -2,12 +2,18 @@
 // store_commands.h and stereo_commands.h:
 //   silhouette recognize FILE [--class C ...] [--descriptor D ...] [--min-margin M]
 //       [--annotate out.png] [--stream] [--optical-frame]
+//   silhouette recognize FILE.bag --topic T [--class C ...] [--descriptor D ...]
+//       [--min-margin M] [--stream]
 //   silhouette examples add CLASS FILES... (--box x0,y0,z0,x1,y1,z1 | --indices FILE|auto
 //       | --labels FILE|auto [--label-values V,...] | --mask PNG | --silhouette)
 //   silhouette train CLASS [--descriptor D ...] [--target-fp-rate R]
 //       [--other-classes distinct|all|none]
 // Scans are read from .3d, .pcd, .ply or .bin (KITTI) files and sent as organized
 // clouds; `recognize` streams a scan larger than --max-message-mb (or with --stream).
+// A ROS 1 bag's sensor_msgs/PointCloud2 messages on --topic are sent as published (the
+// node's packing, client/bag_clouds.h), one call each, and answered by one JSON line
+// each ({"message", "stamp", "seq", "frame_id", "topic", "response" | "error"}); a
+// refused message does not stop the rest, and makes the command exit 1.
 // `examples add` sends one AddExamples call per file, so a scan the server refuses
 // (INVALID_ARGUMENT) is reported and the others are still stored; the command then
 // exits 1. --indices and --labels are in the scan file's own point order, mapped to the
@@ -42,6 +48,9 @@ class RangeCommands {
 
  private:
   int Recognize(const GlobalFlags& g, const std::shared_ptr<grpc::Channel>& channel) const;
+  int RecognizeBag(const GlobalFlags& g, const std::shared_ptr<grpc::Channel>& channel) const;
+  // The recognize flags as request options.
+  v1::RecognizeOptions Options() const;
   int AddExamples(const GlobalFlags& g, const std::shared_ptr<grpc::Channel>& channel) const;
   int Train(const GlobalFlags& g, const std::shared_ptr<grpc::Channel>& channel) const;
 
@@ -50,7 +59,7 @@ class RangeCommands {
   CLI::App* add_ = nullptr;
   CLI::App* train_ = nullptr;
   // recognize
-  std::string scan_file_, annotate_path_;
+  std::string scan_file_, annotate_path_, bag_topic_;
   std::vector<std::string> only_classes_, descriptors_;
   double min_margin_ = 0;
   bool optical_ = false, force_stream_ = false;

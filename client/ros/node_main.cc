@@ -1,0 +1,30 @@
+// silhouette_node: see silhouette_node.h. rosrun-style: parameters in the node's private
+// namespace (_server:=host:port, _classes:="[person]", ...), topics remapped as usual.
+#include <ros/ros.h>
+
+#include "client/ros/silhouette_node.h"
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "silhouette_node");
+  ros::NodeHandle node, private_node("~");
+  silhouette::Result<silhouette::NodeParams> params = silhouette::ReadNodeParams(private_node);
+  if (!params.ok()) {
+    ROS_FATAL("silhouette_node: %s", params.status().ToString().c_str());
+    return 1;
+  }
+  silhouette::Result<std::shared_ptr<grpc::Channel>> channel =
+      silhouette::Connect(params->connection);
+  if (!channel.ok()) {
+    ROS_FATAL("silhouette_node: %s", channel.status().ToString().c_str());
+    return 1;
+  }
+  ROS_INFO("silhouette_node: serving %s%s%s to %s", params->scan ? "clouds" : "",
+           params->scan && params->stereo ? " and " : "", params->stereo ? "stereo pairs" : "",
+           params->connection.server.c_str());
+  {
+    // One callback thread: the callbacks only queue; the workers make the calls.
+    silhouette::SilhouetteNode running(node, private_node, *std::move(params), *channel);
+    ros::spin();
+  }
+  return 0;
+}
