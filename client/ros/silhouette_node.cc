@@ -18,6 +18,7 @@
 #include "client/ros/detection_messages.h"
 #include "client/ros/drop_oldest_queue.h"
 #include "client/ros/ros_wire.h"
+#include "client/ros/sequence_gaps.h"
 
 namespace silhouette {
 namespace {
@@ -43,6 +44,16 @@ class InputWorker {
   ~InputWorker() {
     queue_.Close();
     thread_.join();
+  }
+
+  // From the subscription's callback (one thread): never blocks on a call.
+  void CountArrival(const std::string& publisher, uint32_t seq) {
+    const uint64_t lost = gaps_.Lost(publisher, seq);
+    if (lost == 0) return;
+    std::lock_guard<std::mutex> lock(mu_);
+    stats_.lost += lost;
+    ROS_WARN_THROTTLE(5, "silhouette_node: %s: %llu message(s) lost before reaching the node",
+                      stats_.input.c_str(), static_cast<unsigned long long>(stats_.lost));
   }
 
   // From the subscription's callback: never blocks on a call.
@@ -77,6 +88,7 @@ class InputWorker {
   DropOldestQueue<Item> queue_;
   ros::Publisher stats_pub_;
   std::function<bool(const Item&)> handle_;
+  SequenceGaps gaps_;
   std::mutex mu_;
   silhouette_msgs::NodeStats stats_;
   std::thread thread_;
@@ -204,11 +216,18 @@ SilhouetteNode::SilhouetteNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodePara
     p.scan_worker = std::make_unique<InputWorker<sensor_msgs::PointCloud2::ConstPtr>>(
         "scan", queue, p.stats,
         [&p](const sensor_msgs::PointCloud2::ConstPtr& c) { return p.RecognizeCloud(c); });
-    // roscpp's own queue only hands messages to the callback, which returns at once.
-    p.cloud_sub = nh.subscribe<sensor_msgs::PointCloud2>(
-        "cloud", static_cast<uint32_t>(queue) + 1,
-        [&p](const sensor_msgs::PointCloud2::ConstPtr& c) { p.scan_worker->Push(c); },
-        ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+    // roscpp's own queue only hands messages to the callback, which returns at once; a
+    // few places absorb a burst that arrives faster than the callback thread runs.
+    using CloudEvent = ros::MessageEvent<const sensor_msgs::PointCloud2>;
+    ros::SubscribeOptions cloud;
+    cloud.initByFullCallbackType<const CloudEvent&>(
+        "cloud", static_cast<uint32_t>(queue) + 4, [&p](const CloudEvent& event) {
+          const sensor_msgs::PointCloud2::ConstPtr& c = event.getConstMessage();
+          p.scan_worker->CountArrival(event.getPublisherName(), c->header.seq);
+          p.scan_worker->Push(c);
+        });
+    cloud.transport_hints = ros::TransportHints().tcpNoDelay();
+    p.cloud_sub = nh.subscribe(cloud);
   }
   if (p.params.stereo) {
     p.stereo_detections = nh.advertise<silhouette_msgs::Detection3DArray>("stereo/detections", 10);
@@ -222,6 +241,12 @@ SilhouetteNode::SilhouetteNode(ros::NodeHandle nh, ros::NodeHandle pnh, NodePara
     p.right_sub.subscribe(nh, "right/image_rect_color", sync_queue, hints);
     p.left_info_sub.subscribe(nh, "left/camera_info", sync_queue, hints);
     p.right_info_sub.subscribe(nh, "right/camera_info", sync_queue, hints);
+    p.left_sub.registerCallback(
+        boost::function<void(const ros::MessageEvent<const sensor_msgs::Image>&)>(
+            [&p](const ros::MessageEvent<const sensor_msgs::Image>& event) {
+              p.stereo_worker->CountArrival(event.getPublisherName(),
+                                            event.getConstMessage()->header.seq);
+            }));
     if (p.params.approximate_sync) {
       p.approximate_sync =
           std::make_unique<message_filters::Synchronizer<Pipelines::ApproximatePolicy>>(
