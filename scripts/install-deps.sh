@@ -15,7 +15,13 @@ if [[ "${1:-}" == "--test" ]]; then
   # the python3 packages: the Python client's tests (client/python: a venv, pip, pytest).
   packages+=(libgtest-dev libgmock-dev libbenchmark-dev sqlite3 openssl clang libclang-rt-14-dev postgresql
     python3 python3-venv python3-pip python3-grpcio python3-protobuf python3-numpy python3-pytest
-    python3-tqdm)
+    python3-tqdm
+    # silhouette_node and bag reading (client/ros), and their test against a real roscore:
+    # roscpp, message_filters, rosbag_storage, the messages' headers and, for gencpp, the
+    # definitions of the ones ours embed; roscore (ros-core) and rosbag record.
+    libroscpp-dev libmessage-filters-dev librosbag-storage-dev libstd-msgs-dev
+    libgeometry-msgs-dev libsensor-msgs-dev libvisualization-msgs-dev python3-gencpp
+    ros-std-msgs ros-geometry-msgs ros-core python3-rosbag)
 fi
 SUDO=""
 if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi

@@ -13,7 +13,8 @@ cd "$(dirname "$0")/.."
 scripts/install-deps.sh --test
 CC=clang CXX=clang++ cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=None \
   -DCMAKE_C_FLAGS="-O1 -gline-tables-only" -DCMAKE_CXX_FLAGS="-O1 -gline-tables-only" \
-  -DSILHOUETTE_SANITIZE=address,undefined -DSILHOUETTE_BUILD_FUZZERS=ON >/dev/null
+  -DSILHOUETTE_SANITIZE=address,undefined -DSILHOUETTE_BUILD_FUZZERS=ON \
+  -DSILHOUETTE_WITH_ROS=ON >/dev/null
 ninja -C build-sanitize -j"$(nproc)"
 
 # LeakSanitizer on: a leak fails the test (or the fuzz target) like any other ASan error;

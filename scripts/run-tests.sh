@@ -16,7 +16,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 if [[ "${1:-}" == "--plain" ]]; then
   scripts/install-deps.sh --test
-  scripts/build.sh
+  scripts/build.sh -DSILHOUETTE_WITH_ROS=ON
   ctest --test-dir build --output-on-failure --timeout 600 -j"$(nproc)"
   exit 0
 fi

@@ -9,9 +9,16 @@ target_link_libraries(ros_test_support PUBLIC silhouette_proto_convert silhouett
 target_compile_definitions(ros_test_support PRIVATE SILHOUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SILHOUETTE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 
+# roscore, silhouette_node, clouds and a topic's collector (the test and bench/).
+add_library(ros_harness STATIC ros_harness.cc)
+target_include_directories(ros_harness PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(ros_harness PUBLIC ros_test_support silhouette_msgs)
+target_compile_definitions(ros_harness PRIVATE SILHOUETTE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+set_target_properties(ros_harness PROPERTIES CXX_STANDARD 17)
+
 find_package(nlohmann_json 3 CONFIG REQUIRED)
 silhouette_test(ros_node_test
   SOURCES ros_node_test.cc
-  DEPS ros_test_support silhouette_msgs nlohmann_json::nlohmann_json)
+  DEPS ros_harness nlohmann_json::nlohmann_json)
 set_target_properties(ros_node_test PROPERTIES CXX_STANDARD 17)
 add_dependencies(ros_node_test silhouette-server silhouette silhouette_node)

@@ -4,7 +4,6 @@
 // the same bytes; a bag recorded from that publisher with `rosbag record` goes through
 // the CLI. Built as C++17, with the ROS 1 headers (client/ros/CMakeLists.txt).
 #include <gtest/gtest.h>
-#include <netinet/in.h>
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
@@ -12,20 +11,16 @@
 #include <signal.h>
 #include <silhouette_msgs/Detection3DArray.h>
 #include <silhouette_msgs/NodeStats.h>
-#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <visualization_msgs/MarkerArray.h>
 
 #include <chrono>
-#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <memory>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -34,6 +29,7 @@
 
 #include "silhouette/v1/silhouette.grpc.pb.h"
 #include "tests/e2e/server_process.h"
+#include "tests/ros/ros_harness.h"
 #include "tests/ros/ros_test_fixtures.h"
 #include "tests/testing/built_binary.h"
 #include "tests/testing/child_process.h"
@@ -41,116 +37,16 @@
 namespace silhouette {
 namespace {
 
+using testing::Collector;
+using testing::Interrupt;
+using testing::ReadFile;
+using testing::RosCloud;
 using testing::ServerProcess;
 using testing::SpawnChild;
 
 namespace fs = std::filesystem;
 
 constexpr char kNs[] = "/silhouette_test";
-
-// A loopback port nobody listens on now (the kernel's choice for port 0).
-int FreePort() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  addr.sin_port = 0;
-  socklen_t len = sizeof addr;
-  int port = 0;
-  if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0 &&
-      ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len) == 0) {
-    port = ntohs(addr.sin_port);
-  }
-  ::close(fd);
-  return port;
-}
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-// SIGINT (what rosbag record and roscore shut down cleanly on) to the process, or to its
-// process group when it leads one (`rosbag record` runs the recorder as its child), then
-// SIGKILL after `grace_s`; waits. Returns the exit status, or -1.
-int Interrupt(pid_t pid, bool group = false, double grace_s = 20) {
-  if (pid <= 0) return -1;
-  ::kill(group ? -pid : pid, SIGINT);
-  const auto deadline =
-      std::chrono::steady_clock::now() + std::chrono::milliseconds(int(grace_s * 1000));
-  int status = 0;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (::waitpid(pid, &status, WNOHANG) == pid) return status;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  ::kill(group ? -pid : pid, SIGKILL);
-  ::waitpid(pid, &status, 0);
-  return -1;
-}
-
-// Keeps every message of one topic; waits for one that satisfies a predicate.
-template <typename M>
-class Collector {
- public:
-  explicit Collector(const std::string& topic) {
-    ros::NodeHandle nh;
-    sub_ = nh.subscribe<M>(topic, 100, [this](const typename M::ConstPtr& m) {
-      std::lock_guard<std::mutex> lock(mu_);
-      messages_.push_back(*m);
-      changed_.notify_all();
-    });
-  }
-
-  // The first message for which `want` holds, waiting up to `timeout_s`; false if none.
-  bool WaitFor(const std::function<bool(const M&)>& want, M* out, double timeout_s = 120) {
-    std::unique_lock<std::mutex> lock(mu_);
-    return changed_.wait_for(lock, std::chrono::milliseconds(int(timeout_s * 1000)), [&] {
-      for (const M& m : messages_) {
-        if (want(m)) {
-          if (out != nullptr) *out = m;
-          return true;
-        }
-      }
-      return false;
-    });
-  }
-
-  std::vector<M> messages() {
-    std::lock_guard<std::mutex> lock(mu_);
-    return messages_;
-  }
-
- private:
-  ros::Subscriber sub_;
-  std::mutex mu_;
-  std::condition_variable changed_;
-  std::vector<M> messages_;
-};
-
-// What a driver publishes: the wire cloud's fields, with the sample's frame.
-sensor_msgs::PointCloud2 RosCloud(const v1::PointCloud& wire, const ros::Time& stamp) {
-  sensor_msgs::PointCloud2 c;
-  c.header.stamp = stamp;
-  c.header.frame_id = "laser";
-  c.height = wire.height();
-  c.width = wire.width();
-  for (const v1::PointField& f : wire.fields()) {
-    sensor_msgs::PointField r;
-    r.name = f.name();
-    r.offset = f.offset();
-    r.datatype = static_cast<uint8_t>(f.datatype());
-    r.count = f.count();
-    c.fields.push_back(r);
-  }
-  c.is_bigendian = false;
-  c.point_step = wire.point_step();
-  c.row_step = wire.row_step();
-  c.data.assign(wire.data().begin(), wire.data().end());
-  c.is_dense = wire.is_dense();
-  return c;
-}
 
 sensor_msgs::Image RosImage(const cv::Mat& bgr, const ros::Time& stamp) {
   sensor_msgs::Image im;
@@ -188,27 +84,9 @@ class RosNodeTest : public ::testing::Test {
     dir_ = fs::temp_directory_path() / ("silhouette_ros_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
-    const int master_port = FreePort();
-    const std::string master = "http://127.0.0.1:" + std::to_string(master_port);
-    // Everything ROS writes stays in the test's folder; everything talks over loopback.
-    ::setenv("ROS_MASTER_URI", master.c_str(), 1);
-    ::setenv("ROS_HOME", dir_.c_str(), 1);
-    ::setenv("ROS_LOG_DIR", (dir_ / "log").c_str(), 1);
-    ::setenv("ROS_IP", "127.0.0.1", 1);
-    ::unsetenv("ROS_HOSTNAME");
-    testing::SpawnOptions die;
-    die.die_with_parent = true;
-    roscore_ = SpawnChild({"roscore", "-p", std::to_string(master_port)},
-                          (dir_ / "roscore.log").string(), die);
-    ASSERT_GT(roscore_, 0);
-    int argc = 1;
-    char name[] = "silhouette_node_test";
-    char* argv[] = {name, nullptr};
-    ros::init(argc, argv, "silhouette_node_test", ros::init_options::NoSigintHandler);
-    for (int i = 0; i < 600 && !ros::master::check(); ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    ASSERT_TRUE(ros::master::check()) << ReadFile(dir_ / "roscore.log");
+    std::string error;
+    roscore_ = testing::StartRosMaster(dir_, "silhouette_node_test", &error);
+    ASSERT_GT(roscore_, 0) << error;
     spinner_ = new ros::AsyncSpinner(2);
     spinner_->start();
 
@@ -232,10 +110,7 @@ class RosNodeTest : public ::testing::Test {
       const grpc::Status s = models->AddStereoExamples(&ctx, add, &added);
       ASSERT_TRUE(s.ok()) << s.error_message();
     }
-    node_ = SpawnChild(
-        {std::string(SILHOUETTE_BIN_DIR) + "/silhouette_node", std::string("__ns:=") + kNs,
-         "_server:=" + server_->address(), "_queue_size:=1"},
-        (dir_ / "node.log").string(), die);
+    node_ = testing::StartNode(dir_, kNs, server_->address(), /*queue_size=*/1);
     ASSERT_GT(node_, 0);
   }
 
