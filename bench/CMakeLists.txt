@@ -69,3 +69,11 @@ target_link_libraries(stereo_curves_bench PRIVATE silhouette_stereo_curves openc
 add_executable(stereo_match_bench stereo_match_bench.cc)
 target_link_libraries(stereo_match_bench PRIVATE silhouette_stereo_match silhouette_stereo_scale
                       benchmark::benchmark)
+# silhouette_node's latency against RecognizeScan, and a 20 Hz publisher (starts its own
+# roscore, server and node; the tests' ROS harness).
+if(SILHOUETTE_ROS_BUILT AND TARGET ros_harness)
+  add_executable(ros_node_latency ros_node_latency.cc)
+  target_link_libraries(ros_node_latency PRIVATE ros_harness)
+  set_target_properties(ros_node_latency PROPERTIES CXX_STANDARD 17)
+  add_dependencies(ros_node_latency silhouette-server silhouette_node)
+endif()
