@@ -22,3 +22,8 @@ silhouette_test(ros_node_test
   DEPS ros_harness nlohmann_json::nlohmann_json)
 set_target_properties(ros_node_test PROPERTIES CXX_STANDARD 17)
 add_dependencies(ros_node_test silhouette-server silhouette silhouette_node)
+
+silhouette_test(ros_wire_test
+  SOURCES ros_wire_test.cc
+  DEPS silhouette_ros_node silhouette_stereo_calibration)
+set_target_properties(ros_wire_test PROPERTIES CXX_STANDARD 17)

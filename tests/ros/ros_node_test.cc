@@ -11,6 +11,7 @@
 #include <signal.h>
 #include <silhouette_msgs/Detection3DArray.h>
 #include <silhouette_msgs/NodeStats.h>
+#include <std_msgs/String.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <visualization_msgs/MarkerArray.h>
@@ -333,15 +334,22 @@ TEST_F(RosNodeTest, RecordedBagThroughTheCli) {
   testing::SpawnOptions group;
   group.die_with_parent = true;
   group.own_process_group = true;
-  const pid_t recorder = SpawnChild({"rosbag", "record", "-O", bag.string(), topic},
+  const std::string notes = std::string(kNs) + "/notes";  // not clouds
+  const pid_t recorder = SpawnChild({"rosbag", "record", "-O", bag.string(), topic, notes},
                                     (dir_ / "record.log").string(), group);
   ASSERT_GT(recorder, 0);
   ros::NodeHandle nh;
   ros::Publisher pub = nh.advertise<sensor_msgs::PointCloud2>(topic, 10);
-  for (int i = 0; i < 1200 && pub.getNumSubscribers() == 0; ++i) {
+  ros::Publisher note_pub = nh.advertise<std_msgs::String>(notes, 10);
+  for (int i = 0; i < 1200 && (pub.getNumSubscribers() == 0 || note_pub.getNumSubscribers() == 0);
+       ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   ASSERT_GT(pub.getNumSubscribers(), 0u) << ReadFile(dir_ / "record.log");
+  ASSERT_GT(note_pub.getNumSubscribers(), 0u) << ReadFile(dir_ / "record.log");
+  std_msgs::String note;
+  note.data = "recorded beside the clouds";
+  note_pub.publish(note);
   const int messages = 3;
   for (int i = 0; i < messages; ++i) {
     pub.publish(RosCloud(Sample(), ros::Time(1700000300 + i, 5000)));
@@ -387,6 +395,15 @@ TEST_F(RosNodeTest, RecordedBagThroughTheCli) {
   EXPECT_EQ(wrong.exit_code, 1);
   EXPECT_NE(wrong.out.find("no message on topic '/nothing'"), std::string::npos) << wrong.out;
   EXPECT_NE(wrong.out.find(topic + " (sensor_msgs/PointCloud2)"), std::string::npos) << wrong.out;
+  // A topic of another type: named, with its type.
+  const testing::BinaryRun strings = testing::RunBuiltBinary(
+      "silhouette",
+      "--server " + server_->address() + " recognize " + bag.string() + " --topic " + notes,
+      /*merge_stderr=*/true);
+  EXPECT_EQ(strings.exit_code, 1);
+  EXPECT_NE(strings.out.find("carries std_msgs/String, not sensor_msgs/PointCloud2"),
+            std::string::npos)
+      << strings.out;
   // A file that is not a bag.
   const fs::path fake = dir_ / "fake.bag";
   std::ofstream(fake) << "not a bag";
