@@ -78,17 +78,22 @@ int Run(int requests, double rate_hz, double rate_seconds) {
     }
     auto stub = v1::Recognition::NewStub(server.Channel());
     uint32_t next_stamp = 1;
-    // Publish one cloud and wait for its answer; the time from publish to arrival.
+    // Publish one cloud and wait for its answer; the time from publish to arrival (and,
+    // in node_call_ms, the node's own timing of its RecognizeScan call).
+    std::vector<double> node_call_ms;
     auto through_node = [&]() -> double {
       const ros::Time stamp(1700000000 + next_stamp++, 0);
       sensor_msgs::PointCloud2 msg = testing::RosCloud(cloud, stamp);
       const auto start = Clock::now();
       pub.publish(msg);
-      if (!detections.WaitFor([&](const auto& m) { return m.header.stamp == stamp; }, nullptr,
+      silhouette_msgs::Detection3DArray answer;
+      if (!detections.WaitFor([&](const auto& m) { return m.header.stamp == stamp; }, &answer,
                               60)) {
         return -1;
       }
-      return Ms(Clock::now() - start);
+      const double ms = Ms(Clock::now() - start);
+      node_call_ms.push_back(answer.call_ms);
+      return ms;
     };
     auto direct = [&]() -> double {
       v1::RecognizeScanRequest req;
@@ -103,6 +108,7 @@ int Run(int requests, double rate_hz, double rate_seconds) {
       direct();
       through_node();
     }
+    node_call_ms.clear();
     std::vector<double> node_ms, direct_ms;
     for (int i = 0; i < requests; ++i) {
       const double d = direct(), n = through_node();
@@ -120,6 +126,8 @@ int Run(int requests, double rate_hz, double rate_seconds) {
                 Percentile(direct_ms, 0.5), Percentile(direct_ms, 0.9));
     std::printf("| publish PointCloud2 -> Detection3DArray received | %.1f | %.1f |\n",
                 Percentile(node_ms, 0.5), Percentile(node_ms, 0.9));
+    std::printf("| (the node's RecognizeScan call, as it timed it) | %.1f | %.1f |\n",
+                Percentile(node_call_ms, 0.5), Percentile(node_call_ms, 0.9));
     std::printf("node p50 - RecognizeScan p50: %+.1f ms\n\n",
                 Percentile(node_ms, 0.5) - Percentile(direct_ms, 0.5));
 

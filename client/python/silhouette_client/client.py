@@ -11,6 +11,7 @@ import grpc
 import numpy as np
 
 from . import wire
+from ._allocator import keep_large_buffers
 from ._proto.grpc.health.v1 import health_pb2, health_pb2_grpc
 from ._proto.silhouette.v1 import silhouette_pb2 as pb
 from ._proto.silhouette.v1 import silhouette_pb2_grpc as pb_grpc
@@ -79,10 +80,15 @@ class Client:
     ``--tokens-file``); ``tls`` a :class:`TlsConfig` (or ``True`` for the system's CAs).
     ``timeout`` bounds every call, in seconds. Errors raise :class:`SilhouetteError`
     subclasses carrying the gRPC code and the server's message.
+
+    The first client raises glibc's mmap and trim thresholds for the process, so that
+    the few-MB buffers of each scan are reused rather than faulted in afresh (see
+    ``_allocator.py``; ``SILHOUETTE_MALLOC_DEFAULTS=1`` keeps glibc's defaults).
     """
 
     def __init__(self, address: str, token: Optional[str] = None,
                  tls: Union[TlsConfig, bool, None] = None, timeout: Optional[float] = 60.0):
+        keep_large_buffers()
         options = [("grpc.max_send_message_length", MAX_MESSAGE_BYTES),
                    ("grpc.max_receive_message_length", MAX_MESSAGE_BYTES)]
         if tls:

@@ -213,3 +213,22 @@ def test_unreachable_server_is_unavailable():
         with pytest.raises(SilhouetteError) as down:
             c.classes()
     assert down.value.code.name in ("UNAVAILABLE", "DEADLINE_EXCEEDED")
+
+
+def test_large_buffers_are_kept_unless_the_user_chose_otherwise():
+    """The first Client raises glibc's thresholds (silhouette_client._allocator), once, and
+    not when the environment already sets them or asks for glibc's defaults."""
+    import os
+    import subprocess
+    import sys
+    probe = ("from silhouette_client import Client, _allocator\n"
+             "Client('127.0.0.1:1').close()\n"
+             "print(_allocator._applied, _allocator.keep_large_buffers())\n")
+    base = {k: v for k, v in os.environ.items()
+            if k not in ("SILHOUETTE_MALLOC_DEFAULTS", "MALLOC_MMAP_THRESHOLD_",
+                         "MALLOC_TRIM_THRESHOLD_")}
+    for extra, want in (({}, "True True"), ({"SILHOUETTE_MALLOC_DEFAULTS": "1"}, "False False"),
+                        ({"MALLOC_TRIM_THRESHOLD_": "1048576"}, "False False")):
+        out = subprocess.run([sys.executable, "-c", probe], env={**base, **extra}, check=True,
+                             capture_output=True, text=True).stdout.split()
+        assert " ".join(out) == want, (extra, out)
