@@ -10,10 +10,12 @@
 #include <silhouette_msgs/NodeStats.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <functional>
 #include <mutex>
+#include <sstream>
 
 #include "client/ros/detection_messages.h"
 #include "client/ros/drop_oldest_queue.h"
@@ -58,10 +60,15 @@ class InputWorker {
 
   // From the subscription's callback: never blocks on a call.
   void Push(Item item) {
+    {
+      // Counted before the worker can take it, so published + dropped + failed never
+      // passes received.
+      std::lock_guard<std::mutex> lock(mu_);
+      ++stats_.received;
+    }
     const bool dropped = queue_.Push(std::move(item));
-    std::lock_guard<std::mutex> lock(mu_);
-    ++stats_.received;
     if (dropped) {
+      std::lock_guard<std::mutex> lock(mu_);
       ++stats_.dropped;
       ROS_WARN_THROTTLE(5, "silhouette_node: %s: %llu message(s) dropped so far (queue_size %u)",
                         stats_.input.c_str(), static_cast<unsigned long long>(stats_.dropped),
@@ -173,26 +180,81 @@ struct SilhouetteNode::Pipelines {
   }
 };
 
+namespace {
+
+// A private parameter read strictly: absent keeps `*value`; present but of another type
+// is an error naming it (roscpp's param() would quietly keep the default, and a
+// `_queue_size:=two` would go unnoticed). Integers are taken where a double is asked.
+template <typename T>
+Status ReadParam(const ros::NodeHandle& pnh, const std::string& name, const char* type, T* value) {
+  if (!pnh.hasParam(name) || pnh.getParam(name, *value)) return Status::Ok();
+  return Status::InvalidArgument("~" + name + ": must be " + type);
+}
+
+// A string parameter; a number given on the command line (`_token:=1234`, which
+// rosparam reads as an integer) is taken as its text.
+Status ReadStringParam(const ros::NodeHandle& pnh, const std::string& name, std::string* value) {
+  XmlRpc::XmlRpcValue v;
+  if (!pnh.getParam(name, v)) return Status::Ok();
+  if (v.getType() == XmlRpc::XmlRpcValue::TypeString) {
+    *value = static_cast<std::string>(v);
+  } else if (v.getType() == XmlRpc::XmlRpcValue::TypeInt) {
+    *value = std::to_string(static_cast<int>(v));
+  } else {
+    return Status::InvalidArgument("~" + name + ": must be a string");
+  }
+  return Status::Ok();
+}
+
+// Class names: a list (a launch file's or rosparam's YAML), or one string of names
+// separated by commas, optionally in brackets (`_classes:=person,cup` or
+// `_classes:="[person, cup]"`: roscpp reads a command-line value as a plain string).
+Status ReadNamesParam(const ros::NodeHandle& pnh, const std::string& name,
+                      std::vector<std::string>* names) {
+  if (!pnh.hasParam(name) || pnh.getParam(name, *names)) return Status::Ok();
+  std::string text;
+  if (!pnh.getParam(name, text)) {
+    return Status::InvalidArgument("~" + name +
+                                   ": must be a list of class names or a comma-separated string");
+  }
+  if (text.size() >= 2 && text.front() == '[' && text.back() == ']') {
+    text = text.substr(1, text.size() - 2);
+  }
+  names->clear();
+  std::stringstream items(text);
+  std::string item;
+  while (std::getline(items, item, ',')) {
+    const size_t first = item.find_first_not_of(" \t");
+    if (first == std::string::npos) continue;
+    names->push_back(item.substr(first, item.find_last_not_of(" \t") - first + 1));
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
 Result<NodeParams> ReadNodeParams(const ros::NodeHandle& pnh) {
   NodeParams p;
   GlobalFlags& g = p.connection;
-  pnh.param<std::string>("server", g.server, g.server);
-  pnh.param<std::string>("token", g.token, "");
+  g.timeout_s = 10;  // a robot waits less for an answer than a person at a terminal
+  SILHOUETTE_RETURN_IF_ERROR(ReadStringParam(pnh, "server", &g.server));
+  SILHOUETTE_RETURN_IF_ERROR(ReadStringParam(pnh, "token", &g.token));
   if (g.token.empty()) {
     if (const char* env = std::getenv("SILHOUETTE_TOKEN")) g.token = env;
   }
-  pnh.param<std::string>("tls_ca", g.tls_ca, "");
-  pnh.param<std::string>("tls_cert", g.tls_cert, "");
-  pnh.param<std::string>("tls_key", g.tls_key, "");
-  pnh.param("timeout_s", g.timeout_s, 10.0);
-  pnh.param("classes", p.classes, p.classes);
-  pnh.param("stereo_classes", p.stereo_classes, p.stereo_classes);
-  pnh.param("min_margin", p.min_margin, p.min_margin);
-  pnh.param("queue_size", p.queue_size, p.queue_size);
-  pnh.param("scan", p.scan, p.scan);
-  pnh.param("stereo", p.stereo, p.stereo);
-  pnh.param("approximate_sync", p.approximate_sync, p.approximate_sync);
-  pnh.param("sync_slop_s", p.sync_slop_s, p.sync_slop_s);
+  SILHOUETTE_RETURN_IF_ERROR(ReadStringParam(pnh, "tls_ca", &g.tls_ca));
+  SILHOUETTE_RETURN_IF_ERROR(ReadStringParam(pnh, "tls_cert", &g.tls_cert));
+  SILHOUETTE_RETURN_IF_ERROR(ReadStringParam(pnh, "tls_key", &g.tls_key));
+  SILHOUETTE_RETURN_IF_ERROR(ReadParam(pnh, "timeout_s", "a number", &g.timeout_s));
+  SILHOUETTE_RETURN_IF_ERROR(ReadNamesParam(pnh, "classes", &p.classes));
+  SILHOUETTE_RETURN_IF_ERROR(ReadNamesParam(pnh, "stereo_classes", &p.stereo_classes));
+  SILHOUETTE_RETURN_IF_ERROR(ReadParam(pnh, "min_margin", "a number", &p.min_margin));
+  SILHOUETTE_RETURN_IF_ERROR(ReadParam(pnh, "queue_size", "an integer", &p.queue_size));
+  SILHOUETTE_RETURN_IF_ERROR(ReadParam(pnh, "scan", "true or false", &p.scan));
+  SILHOUETTE_RETURN_IF_ERROR(ReadParam(pnh, "stereo", "true or false", &p.stereo));
+  SILHOUETTE_RETURN_IF_ERROR(
+      ReadParam(pnh, "approximate_sync", "true or false", &p.approximate_sync));
+  SILHOUETTE_RETURN_IF_ERROR(ReadParam(pnh, "sync_slop_s", "a number", &p.sync_slop_s));
   if (p.queue_size < 1) return Status::InvalidArgument("~queue_size: must be at least 1");
   if (!(g.timeout_s > 0)) return Status::InvalidArgument("~timeout_s: must be positive");
   if (!(p.sync_slop_s >= 0)) return Status::InvalidArgument("~sync_slop_s: must be >= 0");

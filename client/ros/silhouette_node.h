@@ -26,10 +26,11 @@
 namespace silhouette {
 
 struct NodeParams {
-  // ~server, ~token (else $SILHOUETTE_TOKEN), ~tls_ca, ~tls_cert, ~tls_key, ~timeout_s:
-  // as the CLI's flags of those names.
+  // ~server, ~token (else $SILHOUETTE_TOKEN), ~tls_ca, ~tls_cert, ~tls_key, ~timeout_s
+  // (10 s here): as the CLI's flags of those names.
   GlobalFlags connection;
-  // ~classes: the range classes to try; empty: every trained class.
+  // ~classes: the range classes to try (a list, or one comma-separated string); empty:
+  // every trained class.
   std::vector<std::string> classes;
   // ~stereo_classes: the stereo classes to try; empty: every class with stereo examples.
   std::vector<std::string> stereo_classes;
@@ -49,8 +50,9 @@ struct NodeParams {
   double sync_slop_s = 0.01;
 };
 
-// Reads the private parameters above; InvalidArgument naming the parameter
-// ("~queue_size: must be at least 1").
+// Reads the private parameters above; InvalidArgument naming the parameter when one is
+// of the wrong type or out of range ("~queue_size: must be an integer", "~queue_size:
+// must be at least 1").
 Result<NodeParams> ReadNodeParams(const ros::NodeHandle& private_node);
 
 class SilhouetteNode {

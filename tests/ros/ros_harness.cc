@@ -111,12 +111,15 @@ pid_t StartRosMaster(const fs::path& dir, const std::string& node_name, std::str
 }
 
 pid_t StartNode(const fs::path& dir, const std::string& ns, const std::string& server,
-                int queue_size) {
+                int queue_size, const std::vector<std::string>& extra_args,
+                const std::string& log_name) {
   SpawnOptions die;
   die.die_with_parent = true;
-  return SpawnChild({std::string(SILHOUETTE_BIN_DIR) + "/silhouette_node", "__ns:=" + ns,
-                     "_server:=" + server, "_queue_size:=" + std::to_string(queue_size)},
-                    (dir / "node.log").string(), die);
+  std::vector<std::string> args = {std::string(SILHOUETTE_BIN_DIR) + "/silhouette_node",
+                                   "__ns:=" + ns, "_server:=" + server,
+                                   "_queue_size:=" + std::to_string(queue_size)};
+  args.insert(args.end(), extra_args.begin(), extra_args.end());
+  return SpawnChild(args, (dir / log_name).string(), die);
 }
 
 }  // namespace silhouette::testing

@@ -37,10 +37,12 @@ int Interrupt(pid_t pid, bool group = false, double grace_s = 20);
 pid_t StartRosMaster(const std::filesystem::path& dir, const std::string& node_name,
                      std::string* error);
 
-// Starts <bin>/silhouette_node in namespace `ns`, against `server`, with `queue_size`;
-// its log in dir/node.log. Dies with this process.
+// Starts <bin>/silhouette_node in namespace `ns`, against `server`, with `queue_size`
+// and `extra_args` (more _param:=value); its log in dir/<log_name>. Dies with this
+// process.
 pid_t StartNode(const std::filesystem::path& dir, const std::string& ns, const std::string& server,
-                int queue_size);
+                int queue_size, const std::vector<std::string>& extra_args = {},
+                const std::string& log_name = "node.log");
 
 // The wire cloud as a driver publishes it, in frame `frame_id`.
 sensor_msgs::PointCloud2 RosCloud(const v1::PointCloud& wire, const ros::Time& stamp,

@@ -26,6 +26,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "silhouette/v1/silhouette.grpc.pb.h"
@@ -324,6 +325,58 @@ TEST_F(RosNodeTest, BurstIsAnsweredOrCountedNeverQueued) {
   EXPECT_EQ(answered.back(), stamps.back());
   EXPECT_EQ(answered.size(), after.published - before.published);
   for (size_t i = 1; i < answered.size(); ++i) EXPECT_LT(answered[i - 1], answered[i]);
+}
+
+// A parameter of the wrong type stops the node at start with its name; a refused call
+// (an unknown class among the bracketed names of the command line) is counted as
+// failed, publishes no detection array, and the node carries on.
+TEST_F(RosNodeTest, BadParametersAndRefusedCallsAreNamedAndCounted) {
+  // As a launch file would set it: a list, of numbers.
+  XmlRpc::XmlRpcValue numbers;
+  numbers[0] = 1;
+  numbers[1] = 2;
+  ros::param::set("/silhouette_bad_list/silhouette_node/classes", numbers);
+  for (const auto& [ns, arg, message] :
+       std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"/silhouette_bad", "_queue_size:=two", "~queue_size: must be an integer"},
+           {"/silhouette_bad", "_queue_size:=0", "~queue_size: must be at least 1"},
+           {"/silhouette_bad_list", "_scan:=true", "~classes: must be a list of class names"},
+           {"/silhouette_bad", "_min_margin:=high", "~min_margin: must be a number"}}) {
+    const pid_t bad = testing::StartNode(dir_, ns, server_->address(), 1, {arg}, "bad_node.log");
+    int status = 0;
+    for (int i = 0; i < 1200 && ::waitpid(bad, &status, WNOHANG) != bad; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    if (!WIFEXITED(status)) Interrupt(bad);  // still running: it took the parameter
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1) << arg << ": " << status;
+    EXPECT_NE(ReadFile(dir_ / "bad_node.log").find(message), std::string::npos)
+        << arg << ":\n"
+        << ReadFile(dir_ / "bad_node.log");
+  }
+
+  const std::string ns = "/silhouette_refused";
+  const pid_t node =
+      testing::StartNode(dir_, ns, server_->address(), 1,
+                         {"_classes:=[person, nobody]", "_stereo:=false"}, "refused_node.log");
+  Collector<silhouette_msgs::NodeStats> stats(ns + "/silhouette_node/stats");
+  Collector<silhouette_msgs::Detection3DArray> detections(ns + "/detections");
+  ros::NodeHandle nh;
+  ros::Publisher pub = nh.advertise<sensor_msgs::PointCloud2>(ns + "/cloud", 10);
+  for (int i = 0; i < 1200 && pub.getNumSubscribers() == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_GT(pub.getNumSubscribers(), 0u) << ReadFile(dir_ / "refused_node.log");
+  pub.publish(RosCloud(Sample(), ros::Time(1700000400, 0)));
+  silhouette_msgs::NodeStats after;
+  ASSERT_TRUE(stats.WaitFor([](const auto& s) { return s.failed == 1; }, &after))
+      << ReadFile(dir_ / "refused_node.log");
+  EXPECT_EQ(after.received, 1u);
+  EXPECT_EQ(after.published, 0u);
+  EXPECT_TRUE(detections.messages().empty());
+  Interrupt(node);
+  const std::string log = ReadFile(dir_ / "refused_node.log");
+  EXPECT_NE(log.find("NOT_FOUND"), std::string::npos) << log;
+  EXPECT_NE(log.find("nobody"), std::string::npos) << log;
 }
 
 // `rosbag record` of the published clouds, read back by `silhouette recognize FILE.bag
