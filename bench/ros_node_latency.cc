@@ -73,8 +73,10 @@ int Run(int requests, double rate_hz, double rate_seconds) {
     testing::Collector<silhouette_msgs::NodeStats> stats(ns + "/silhouette_node/stats");
     ros::NodeHandle nh;
     ros::Publisher pub = nh.advertise<sensor_msgs::PointCloud2>(ns + "/cloud", 100);
-    for (int i = 0; i < 1200 && pub.getNumSubscribers() == 0; ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (!testing::WaitForSubscriber(pub)) {
+      std::fprintf(stderr, "silhouette_node did not subscribe:\n%s\n",
+                   testing::ReadFile(dir / "node.log").c_str());
+      return 1;
     }
     auto stub = v1::Recognition::NewStub(server.Channel());
     uint32_t next_stamp = 1;

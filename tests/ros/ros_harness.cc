@@ -78,6 +78,15 @@ sensor_msgs::PointCloud2 RosCloud(const v1::PointCloud& wire, const ros::Time& s
   return c;
 }
 
+bool WaitForSubscriber(const ros::Publisher& publisher, double timeout_s) {
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::milliseconds(int(timeout_s * 1000));
+  while (publisher.getNumSubscribers() == 0 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return publisher.getNumSubscribers() > 0;
+}
+
 pid_t StartRosMaster(const fs::path& dir, const std::string& node_name, std::string* error) {
   const int port = FreePort();
   const std::string master = "http://127.0.0.1:" + std::to_string(port);

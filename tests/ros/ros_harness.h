@@ -44,6 +44,10 @@ pid_t StartNode(const std::filesystem::path& dir, const std::string& ns, const s
                 int queue_size, const std::vector<std::string>& extra_args = {},
                 const std::string& log_name = "node.log");
 
+// Whether `publisher` has a subscriber within `timeout_s` (roscpp connects
+// subscribers in the background after advertise()).
+bool WaitForSubscriber(const ros::Publisher& publisher, double timeout_s = 120);
+
 // The wire cloud as a driver publishes it, in frame `frame_id`.
 sensor_msgs::PointCloud2 RosCloud(const v1::PointCloud& wire, const ros::Time& stamp,
                                   const std::string& frame_id = "laser");

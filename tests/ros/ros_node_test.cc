@@ -131,10 +131,7 @@ class RosNodeTest : public ::testing::Test {
   static ros::Publisher PublisherTo(const std::string& topic, uint32_t queue = 100) {
     ros::NodeHandle nh;
     ros::Publisher pub = nh.advertise<M>(std::string(kNs) + "/" + topic, queue);
-    for (int i = 0; i < 1200 && pub.getNumSubscribers() == 0; ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    EXPECT_GT(pub.getNumSubscribers(), 0u)
+    EXPECT_TRUE(testing::WaitForSubscriber(pub))
         << "silhouette_node did not subscribe to " << topic << ":\n"
         << ReadFile(dir_ / "node.log");
     return pub;
@@ -362,10 +359,7 @@ TEST_F(RosNodeTest, BadParametersAndRefusedCallsAreNamedAndCounted) {
   Collector<silhouette_msgs::Detection3DArray> detections(ns + "/detections");
   ros::NodeHandle nh;
   ros::Publisher pub = nh.advertise<sensor_msgs::PointCloud2>(ns + "/cloud", 10);
-  for (int i = 0; i < 1200 && pub.getNumSubscribers() == 0; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  ASSERT_GT(pub.getNumSubscribers(), 0u) << ReadFile(dir_ / "refused_node.log");
+  ASSERT_TRUE(testing::WaitForSubscriber(pub)) << ReadFile(dir_ / "refused_node.log");
   pub.publish(RosCloud(Sample(), ros::Time(1700000400, 0)));
   silhouette_msgs::NodeStats after;
   ASSERT_TRUE(stats.WaitFor([](const auto& s) { return s.failed == 1; }, &after))
@@ -394,12 +388,8 @@ TEST_F(RosNodeTest, RecordedBagThroughTheCli) {
   ros::NodeHandle nh;
   ros::Publisher pub = nh.advertise<sensor_msgs::PointCloud2>(topic, 10);
   ros::Publisher note_pub = nh.advertise<std_msgs::String>(notes, 10);
-  for (int i = 0; i < 1200 && (pub.getNumSubscribers() == 0 || note_pub.getNumSubscribers() == 0);
-       ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  ASSERT_GT(pub.getNumSubscribers(), 0u) << ReadFile(dir_ / "record.log");
-  ASSERT_GT(note_pub.getNumSubscribers(), 0u) << ReadFile(dir_ / "record.log");
+  ASSERT_TRUE(testing::WaitForSubscriber(pub)) << ReadFile(dir_ / "record.log");
+  ASSERT_TRUE(testing::WaitForSubscriber(note_pub)) << ReadFile(dir_ / "record.log");
   std_msgs::String note;
   note.data = "recorded beside the clouds";
   note_pub.publish(note);
